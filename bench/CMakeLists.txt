@@ -1,0 +1,1 @@
+# Benchmarks: Google Benchmark binaries and bench tools. Run them with scripts/bench.sh.

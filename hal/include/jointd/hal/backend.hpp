@@ -1,0 +1,123 @@
+// jointd HAL — the one seam between the daemon and joint hardware (real CAN boards, the Simbody
+// GuRoo, a mock). The HAL knows joints, boards, motors and time; it knows nothing of controllers.
+//
+// Non-RT: configure (parses the backend's YAML, throws hal::ConfigError naming file:line:column and
+// key), arm/disarm. [RT] read, write, advance: noexcept, no allocation, no locks, no blocking I/O
+// beyond the backend's own bounded deadline. A lockstep backend advances simulated time by exactly
+// one control period in advance(); a real-time backend's advance() does nothing and the daemon's
+// clock sleeps instead.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace YAML {
+class Node;
+}
+
+namespace jointd::hal {
+
+enum class ActuatorKind : std::uint8_t {
+  kDcMotor,  // command is a motor voltage (V)
+  kServo,    // command is a position target (rad)
+};
+
+struct JointInfo {
+  std::string name;
+  ActuatorKind actuator = ActuatorKind::kDcMotor;
+  std::uint8_t board = 0;    // motor board index
+  std::uint8_t channel = 0;  // motor on that board, 0..2
+  double command_limit = 0;  // |command| never exceeds this (V for motors, rad range for servos)
+  double position_min = 0;   // joint range (rad)
+  double position_max = 0;
+};
+
+struct JointState {
+  double position = 0;  // rad, as the encoder reports it (quantised, delayed)
+  double velocity = 0;  // rad/s
+  double current = 0;   // A
+  bool valid = false;   // false when the joint's board is stale or faulted
+};
+
+struct BoardHealth {
+  bool online = false;
+  bool armed = false;
+  std::uint32_t fault_bits = 0;   // backend-specific, 0 = healthy
+  std::uint64_t stale_ticks = 0;  // consecutive ticks without a fresh status
+  std::uint64_t frames_lost = 0;  // lifetime count
+};
+
+// Body attitude where the backend can measure it (the simulator always; the robot with an IMU).
+struct BaseState {
+  bool valid = false;
+  double roll = 0;   // rad
+  double pitch = 0;  // rad
+  double height = 0;  // m, pelvis above ground
+};
+
+// One tick's view of the hardware. Spans point into storage the caller owns and sized from
+// joints() and board_count() once, before the RT loop starts.
+struct StateFrame {
+  double time = 0;  // s, backend time of the sample
+  std::span<JointState> joints;
+  std::span<BoardHealth> boards;
+  BaseState base;
+};
+
+struct CommandFrame {
+  std::span<const double> commands;  // one per joint, in the units of its ActuatorKind
+};
+
+enum class ClockKind : std::uint8_t { kRealTime, kLockstep };
+
+// A YAML mistake a person can act on: "file:line:column: key.path: what was expected".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a backend's config came from, for error messages.
+struct ConfigSource {
+  const YAML::Node& node;
+  std::string file;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+
+  virtual void configure(const ConfigSource& config) = 0;
+  virtual std::span<const JointInfo> joints() const = 0;
+  virtual std::size_t board_count() const = 0;
+  virtual ClockKind clock() const = 0;
+  virtual double period() const = 0;  // s, the joint-loop period (0.004 for GuRoo)
+
+  virtual bool arm(std::string& why_not) = 0;
+  virtual void disarm() = 0;
+
+  virtual void read(StateFrame& out) noexcept = 0;
+  virtual void write(const CommandFrame& commands) noexcept = 0;
+  virtual void advance() noexcept {}
+};
+
+using BackendFactory = std::function<std::unique_ptr<Backend>()>;
+
+// Backends register by name ("sim", "socketcan", "mock"); the daemon wires which exist.
+class Registry {
+ public:
+  void add(std::string name, BackendFactory factory);
+  std::unique_ptr<Backend> create(std::string_view name) const;  // throws ConfigError if unknown
+  std::vector<std::string> names() const;
+
+ private:
+  std::vector<std::pair<std::string, BackendFactory>> factories_;
+};
+
+}  // namespace jointd::hal

@@ -1,0 +1,118 @@
+// C++ side of the controller ABI for plugin authors: write a class, export it with
+// JOINTD_EXPORT_CONTROLLER(Class), and this adapter builds the C descriptor. It turns exceptions
+// from the non-RT calls into error messages, so none crosses the C boundary.
+//
+// The class provides: static kName, kSummary, kRate, params() (span of jointd_param_decl);
+// a constructor from jointd_create_info; std::string configure(std::span<const double>) returning
+// "" or a reason; activate(); deactivate(); set_params(span) noexcept; update(signals&) noexcept.
+// A learning controller adds state_size(), export_state(), import_state(), reset(), checkpoint()
+// and rollback(), detected at compile time.
+#pragma once
+
+#include <jointd/controller_abi.h>
+
+#include <concepts>
+#include <cstddef>
+#include <cstdio>
+#include <exception>
+#include <span>
+#include <string>
+
+namespace jointd::plugin {
+
+inline void write_error(char* err, std::size_t err_len, const char* text) noexcept {
+  if (err != nullptr && err_len > 0) std::snprintf(err, err_len, "%s", text);
+}
+
+template <class C>
+concept Learner = requires(C& c, const C& cc, std::span<std::byte> out,
+                           std::span<const std::byte> in, std::span<char> err) {
+  { cc.state_size() } -> std::same_as<std::size_t>;
+  { cc.export_state(out) } -> std::same_as<bool>;
+  { c.import_state(in, err) } -> std::same_as<bool>;
+  c.reset();
+  c.checkpoint();
+  c.rollback();
+};
+
+template <class C>
+struct Adapter {
+  static C& self(void* p) noexcept { return *static_cast<C*>(p); }
+  static const C& self(const void* p) noexcept { return *static_cast<const C*>(p); }
+
+  static void* create(const jointd_create_info* info) noexcept {
+    try {
+      return new C(*info);
+    } catch (...) {
+      return nullptr;
+    }
+  }
+  static void destroy(void* p) noexcept { delete static_cast<C*>(p); }
+  static int configure(void* p, const double* values, char* err, std::size_t err_len) noexcept {
+    try {
+      const std::string problem = self(p).configure(std::span(values, C::params().size()));
+      if (problem.empty()) return 0;
+      write_error(err, err_len, problem.c_str());
+    } catch (const std::exception& e) {
+      write_error(err, err_len, e.what());
+    } catch (...) {
+      write_error(err, err_len, "unknown exception in configure");
+    }
+    return -1;
+  }
+  static void activate(void* p) noexcept { self(p).activate(); }
+  static void deactivate(void* p) noexcept { self(p).deactivate(); }
+  static void set_params(void* p, const double* values) noexcept {
+    self(p).set_params(std::span(values, C::params().size()));
+  }
+  static void update(void* p, jointd_joint_signals* io) noexcept { self(p).update(*io); }
+
+  static std::size_t state_size(const void* p) noexcept { return self(p).state_size(); }
+  static int export_state(const void* p, void* buf, std::size_t len) noexcept {
+    return self(p).export_state(std::span(static_cast<std::byte*>(buf), len)) ? 0 : -1;
+  }
+  static int import_state(void* p, const void* buf, std::size_t len, char* err,
+                          std::size_t err_len) noexcept {
+    const bool ok = self(p).import_state(std::span(static_cast<const std::byte*>(buf), len),
+                                         std::span(err, err == nullptr ? 0 : err_len));
+    return ok ? 0 : -1;
+  }
+  static void reset(void* p) noexcept { self(p).reset(); }
+  static void checkpoint(void* p) noexcept { self(p).checkpoint(); }
+  static void rollback(void* p) noexcept { self(p).rollback(); }
+
+  static inline const jointd_learner_ops learner_ops{&state_size, &export_state, &import_state,
+                                                     &reset,      &checkpoint,   &rollback};
+
+  static constexpr const jointd_learner_ops* learner() noexcept {
+    if constexpr (Learner<C>) {
+      return &learner_ops;
+    } else {
+      return nullptr;
+    }
+  }
+
+  static inline const jointd_controller_descriptor descriptor{
+      JOINTD_CONTROLLER_ABI_VERSION,
+      C::kName,
+      C::kSummary,
+      C::kRate,
+      C::params().size(),
+      C::params().data(),
+      &create,
+      &destroy,
+      &configure,
+      &activate,
+      &deactivate,
+      &set_params,
+      &update,
+      learner()};
+};
+
+}  // namespace jointd::plugin
+
+#define JOINTD_EXPORT_CONTROLLER(Class)                                                   \
+  extern "C" __attribute__((visibility("default"))) const jointd_controller_descriptor* \
+  jointd_controller_entry(void) {                                                        \
+    return &::jointd::plugin::Adapter<Class>::descriptor;                                \
+  }

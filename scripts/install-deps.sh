@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs everything jointd needs to build, test and benchmark, from Debian 12 packages only.
+# Idempotent: when every package is already installed it does nothing (no network needed).
+set -euo pipefail
+
+packages=(
+  # toolchain
+  g++ cmake ninja-build pkg-config make clang
+  # libraries of the design card and their peers
+  libsimbody-dev liburdfdom-dev liburdfdom-tools libyaml-cpp-dev libboost-dev libfmt-dev
+  libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev
+  # the daemon's unit check, plots
+  systemd python3 python3-matplotlib
+)
+
+missing=()
+for pkg in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+if [[ $(id -u) -ne 0 ]]; then
+  echo "install-deps: missing packages (${missing[*]}); run as root or install them" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q
+apt-get install -y -q --no-install-recommends "${missing[@]}"
