@@ -1,11 +1,12 @@
 include(GoogleTest)
+set(JOINTD_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # jointd_add_test(NAME SOURCES... LIBS...): one GoogleTest binary, each test registered with ctest.
 function(jointd_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_include_directories(${name} PRIVATE ${JOINTD_TEST_SUPPORT_DIR})
   target_compile_definitions(${name} PRIVATE
     JOINTD_PLUGIN_BUILD_DIR="${JOINTD_PLUGIN_BUILD_DIR}"
     JOINTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,144 @@
+// The self-describing blob a learning controller exports through jointd_learner_ops and the daemon
+// stores as a table file: a fixed header (magic, format version, controller kind, joint, table
+// shape and input ranges, CRC-32 of the payload) followed by the cells as doubles. Import checks
+// every field, so a table of another joint, shape or range, a truncated or corrupted file is
+// refused with a reason instead of being silently misread. Header-only; no allocation.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <span>
+#include <string_view>
+
+namespace jointd::learned {
+
+inline constexpr std::array<char, 8> kMagic{'J', 'O', 'I', 'N', 'T', 'D', 'L', 'S'};
+inline constexpr std::uint32_t kFormatVersion = 1;
+
+// Shape and ranges of a table: up to four axes, unused ones zero.
+struct Shape {
+  std::array<std::uint32_t, 4> sizes{};
+  std::array<double, 4> ranges{};
+
+  std::size_t cell_count() const noexcept {
+    std::size_t count = 1;
+    for (std::uint32_t s : sizes) count *= s == 0 ? 1 : s;
+    return count;
+  }
+  bool operator==(const Shape&) const = default;
+};
+
+struct Header {
+  std::array<char, 8> magic = kMagic;
+  std::uint32_t format_version = kFormatVersion;
+  std::uint32_t payload_crc32 = 0;
+  std::array<char, 16> kind{};   // controller name, NUL-padded
+  std::array<char, 48> joint{};  // joint name, NUL-padded
+  Shape shape;
+  std::uint64_t cell_count = 0;
+  std::uint64_t updates = 0;  // learning updates applied so far (informational)
+};
+static_assert(sizeof(Header) == 144, "the table file header is part of the on-disk format");
+
+inline std::uint32_t crc32(std::span<const std::byte> data) noexcept {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::byte b : data) {
+    crc ^= static_cast<std::uint32_t>(b);
+    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+inline std::size_t blob_size(const Shape& shape) noexcept {
+  return sizeof(Header) + shape.cell_count() * sizeof(double);
+}
+
+template <std::size_t N>
+void copy_name(std::array<char, N>& out, std::string_view name) noexcept {
+  out.fill('\0');
+  std::memcpy(out.data(), name.data(), name.size() < N - 1 ? name.size() : N - 1);
+}
+
+// Writes header and cells into `out` (blob_size(shape) bytes). False if `out` is too small.
+inline bool write_blob(std::span<std::byte> out, std::string_view kind, std::string_view joint,
+                       const Shape& shape, std::span<const double> cells,
+                       std::uint64_t updates) noexcept {
+  if (cells.size() != shape.cell_count() || out.size() < blob_size(shape)) return false;
+  Header header;
+  copy_name(header.kind, kind);
+  copy_name(header.joint, joint);
+  header.shape = shape;
+  header.cell_count = cells.size();
+  header.updates = updates;
+  const auto payload = std::as_bytes(cells);
+  header.payload_crc32 = crc32(payload);
+  std::memcpy(out.data(), &header, sizeof header);
+  std::memcpy(out.data() + sizeof header, payload.data(), payload.size());
+  return true;
+}
+
+// Checks `blob` against what this controller expects and copies the cells into `cells_out`.
+// On refusal writes the reason into `err` and leaves `cells_out` untouched.
+inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
+                      std::string_view joint, const Shape& expected, std::span<double> cells_out,
+                      std::uint64_t& updates_out, std::span<char> err) noexcept {
+  auto fail = [&](const char* fmt, auto... args) {
+    if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);
+    return false;
+  };
+  if (blob.size() < sizeof(Header)) {
+    return fail("truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
+  }
+  Header header;
+  std::memcpy(&header, blob.data(), sizeof header);
+  if (header.magic != kMagic) return fail("not a jointd learned-state file (bad magic)");
+  if (header.format_version != kFormatVersion) {
+    return fail("format version %u, expected %u", header.format_version, kFormatVersion);
+  }
+  Header wanted;
+  copy_name(wanted.kind, kind);
+  copy_name(wanted.joint, joint);
+  if (header.kind != wanted.kind) {
+    return fail("table of controller '%.16s', expected '%.*s'", header.kind.data(),
+                static_cast<int>(kind.size()), kind.data());
+  }
+  if (header.joint != wanted.joint) {
+    return fail("table of joint '%.48s', expected '%.*s'", header.joint.data(),
+                static_cast<int>(joint.size()), joint.data());
+  }
+  for (std::size_t axis = 0; axis < expected.sizes.size(); ++axis) {
+    if (header.shape.sizes[axis] != expected.sizes[axis]) {
+      return fail("axis %zu has %u sets, expected %u", axis, header.shape.sizes[axis],
+                  expected.sizes[axis]);
+    }
+    if (header.shape.ranges[axis] != expected.ranges[axis]) {
+      return fail("axis %zu range %g, expected %g", axis, header.shape.ranges[axis],
+                  expected.ranges[axis]);
+    }
+  }
+  const std::size_t cells = expected.cell_count();
+  if (header.cell_count != cells || cells_out.size() != cells) {
+    return fail("%llu cells, expected %zu", static_cast<unsigned long long>(header.cell_count),
+                cells);
+  }
+  if (blob.size() != blob_size(expected)) {
+    return fail("size %zu bytes, expected %zu (truncated or padded)", blob.size(),
+                blob_size(expected));
+  }
+  const auto payload = blob.subspan(sizeof(Header));
+  if (crc32(payload) != header.payload_crc32) return fail("payload checksum mismatch (corrupt)");
+  double scratch = 0;
+  for (std::size_t i = 0; i < cells; ++i) {
+    std::memcpy(&scratch, payload.data() + i * sizeof(double), sizeof(double));
+    if (!std::isfinite(scratch)) return fail("cell %zu is not finite", i);
+  }
+  std::memcpy(cells_out.data(), payload.data(), payload.size());
+  updates_out = header.updates;
+  return true;
+}
+
+}  // namespace jointd::learned

@@ -1,0 +1,155 @@
+// The FAM as a jointd controller plugin: runs in the 50 Hz trajectory task and adds its position
+// correction to the joint's signals. Parameters and their reasons: docs/fam.md.
+#include <jointd/controller_plugin.hpp>
+#include <jointd/learned_state.hpp>
+
+#include <algorithm>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fam.hpp"
+
+namespace jointd::fam {
+namespace {
+
+constexpr const char* kAlphaModes[] = {"per_update", "per_cycle", nullptr};
+constexpr const char* kUpdateRules[] = {"every_active", "weighted", "max_only", nullptr};
+
+enum Param : std::size_t {
+  kPhaseSets,
+  kErrorSets,
+  kErrorRange,
+  kAlpha,
+  kAlphaMode,
+  kUpdateRule,
+  kSensorDelay,
+  kActuatorDelay,
+  kLeak,
+  kMaxCorrection,
+  kLearning,
+  kParamCount
+};
+
+constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
+
+// The defaults are the paper's (section 4); the project's tuned values live in config/.
+constexpr std::array<jointd_param_decl, kParamCount> kParams{{
+    {"phase_sets", JOINTD_PARAM_INT, "", 2, 720, 36, "triangular sets on the motion phase axis",
+     nullptr, 0},
+    {"error_sets", JOINTD_PARAM_INT, "", 2, 1024, 64, "triangular sets on the position error axis",
+     nullptr, 0},
+    {"error_range", JOINTD_PARAM_DOUBLE, "rad", 1e-4, 1.0, 0.1,
+     "the error axis spans +-error_range; larger errors clamp to the end sets", nullptr, 0},
+    {"alpha", JOINTD_PARAM_DOUBLE, "", 0, 10, 0.2, "learning rate of dx += alpha * eps", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"alpha_mode", JOINTD_PARAM_ENUM, "", 0, 1, 0,
+     "per_update: the paper's alpha at each update; per_cycle: alpha per motion cycle",
+     kAlphaModes, JOINTD_PARAM_RUNTIME},
+    {"update_rule", JOINTD_PARAM_ENUM, "", 0, 2, 0,
+     "every_active (paper), weighted by membership, or max_only", kUpdateRules,
+     JOINTD_PARAM_RUNTIME},
+    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 0,
+     "activity queue 1: delay of the desired position to match the measured one", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"actuator_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 12,
+     "activity queues 2 and 3: errors are credited to the inputs this many ticks ago", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, 0,
+     "fraction of its value a learning cell forgets per update (0 = none)", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
+     "bound of every table cell and of the output", nullptr, JOINTD_PARAM_RUNTIME},
+    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
+     JOINTD_PARAM_RUNTIME},
+}};
+
+Settings settings_from(std::span<const double> v) noexcept {
+  Settings s;
+  s.alpha = v[kAlpha];
+  s.alpha_mode = static_cast<AlphaMode>(v[kAlphaMode]);
+  s.rule = static_cast<UpdateRule>(v[kUpdateRule]);
+  s.sensor_delay_ticks = static_cast<std::uint32_t>(v[kSensorDelay]);
+  s.actuator_delay_ticks = static_cast<std::uint32_t>(v[kActuatorDelay]);
+  s.leak = v[kLeak];
+  s.max_correction = v[kMaxCorrection];
+  s.learning = v[kLearning] != 0;
+  return s;
+}
+
+class FamController {
+ public:
+  static constexpr const char* kName = "fam";
+  static constexpr const char* kSummary =
+      "Fuzzy Associative Memory feed-forward: learns a phase x error table of position corrections";
+  static constexpr jointd_rate kRate = JOINTD_RATE_TRAJECTORY;
+  static std::span<const jointd_param_decl> params() { return kParams; }
+
+  explicit FamController(const jointd_create_info& info)
+      : joint_(info.joint_name), period_s_(info.period_s) {}
+
+  std::string configure(std::span<const double> values) {
+    learner_.emplace(static_cast<std::uint32_t>(values[kPhaseSets]),
+                     static_cast<std::uint32_t>(values[kErrorSets]), values[kErrorRange]);
+    learner_->set(settings_from(values));
+    const auto cells = learner_->table().cells();
+    checkpoint_.assign(cells.begin(), cells.end());
+    return {};
+  }
+  void activate() { learner_->clear_history(); }
+  void deactivate() {}
+  void set_params(std::span<const double> values) noexcept {
+    learner_->set(settings_from(values));
+  }
+
+  void update(jointd_joint_signals& io) noexcept {
+    const bool moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;
+    const bool frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0;
+    Learner::Inputs in;
+    in.phase = moving ? io.phase : 0.0;
+    in.position_desired = io.position_desired;
+    in.position_measured = io.position_measured;
+    in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
+    in.learn = moving && !frozen;
+    io.position_correction += learner_->step(in);
+  }
+
+  learned::Shape shape() const noexcept {
+    const Table& t = learner_->table();
+    return learned::Shape{{t.phase_sets(), t.error_sets(), 0, 0}, {1.0, t.error_range(), 0, 0}};
+  }
+  std::size_t state_size() const { return learned::blob_size(shape()); }
+  bool export_state(std::span<std::byte> out) const noexcept {
+    return learned::write_blob(out, kName, joint_, shape(), learner_->table().cells(),
+                               learner_->counters().updates);
+  }
+  bool import_state(std::span<const std::byte> blob, std::span<char> err) noexcept {
+    std::uint64_t updates = 0;
+    if (!learned::read_blob(blob, kName, joint_, shape(), learner_->table().cells(), updates,
+                            err)) {
+      return false;
+    }
+    learner_->set_updates(updates);
+    return true;
+  }
+  void reset() noexcept { learner_->table().clear(); }
+  void checkpoint() noexcept {
+    const auto cells = learner_->table().cells();
+    std::copy(cells.begin(), cells.end(), checkpoint_.begin());
+  }
+  void rollback() noexcept {
+    std::copy(checkpoint_.begin(), checkpoint_.end(), learner_->table().cells().begin());
+  }
+
+ private:
+  std::string joint_;
+  double period_s_;
+  std::optional<Learner> learner_;
+  std::vector<double> checkpoint_;
+};
+
+}  // namespace
+}  // namespace jointd::fam
+
+JOINTD_EXPORT_CONTROLLER(jointd::fam::FamController)
