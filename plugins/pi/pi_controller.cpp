@@ -1,0 +1,79 @@
+// The PI velocity loop as a controller plugin: reads io.velocity_setpoint and
+// io.velocity_measured at the 250 Hz joint rate and writes io.motor_command.
+#include <fmt/format.h>
+#include <jointd/controller_plugin.hpp>
+
+#include <array>
+#include <span>
+#include <string>
+
+#include "pi_loop.hpp"
+#include "pi_params.hpp"
+
+namespace jointd::pi {
+namespace {
+
+std::string describe(const PiParamProblem& problem, std::span<const double> values) {
+  const jointd_param_decl& decl = pi_param_decls()[problem.index];
+  const double value = values[problem.index];
+  switch (problem.fault) {
+    case PiParamFault::kNone:
+      break;
+    case PiParamFault::kNotFinite:
+      return fmt::format("pi.{}: {} is not a finite number", decl.name, value);
+    case PiParamFault::kOutOfRange:
+      return fmt::format("pi.{}: {} is outside [{}, {}] {}", decl.name, value, decl.min_value,
+                         decl.max_value, decl.unit);
+    case PiParamFault::kNotWhole:
+      return fmt::format("pi.{}: {} is not a whole number", decl.name, value);
+  }
+  return {};
+}
+
+class PiController {
+ public:
+  static constexpr const char* kName = "pi";
+  static constexpr const char* kSummary =
+      "PI velocity loop with output clamp, anti-windup and bumpless gain changes";
+  static constexpr jointd_rate kRate = JOINTD_RATE_JOINT;
+  static std::span<const jointd_param_decl> params() noexcept { return pi_param_decls(); }
+
+  explicit PiController(const jointd_create_info& info) : loop_(info.period_s, defaults()) {}
+
+  std::string configure(std::span<const double> values) {
+    if (!(loop_.period_s() > 0.0)) {
+      return fmt::format("pi: the task period must be positive, got {} s", loop_.period_s());
+    }
+    const PiParamProblem problem = find_pi_param_problem(values);
+    if (problem.fault != PiParamFault::kNone) return describe(problem, values);
+    loop_.set_settings(pi_settings_from(values));
+    return {};
+  }
+
+  void activate() { loop_.reset(); }
+  // Nothing to release: the daemon stops calling update, and activate clears the integral.
+  void deactivate() {}
+
+  // Every PI parameter is runtime, and the daemon has range-checked them already.
+  void set_params(std::span<const double> values) noexcept {
+    loop_.set_settings(pi_settings_from(values));
+  }
+
+  void update(jointd_joint_signals& io) noexcept {
+    io.motor_command = loop_.update(io.velocity_setpoint, io.velocity_measured);
+  }
+
+ private:
+  static PiSettings defaults() noexcept {
+    std::array<double, kPiParamCount> values{};
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = pi_param_decls()[i].default_value;
+    return pi_settings_from(values);
+  }
+
+  PiLoop loop_;
+};
+
+}  // namespace
+}  // namespace jointd::pi
+
+JOINTD_EXPORT_CONTROLLER(jointd::pi::PiController)

@@ -1,0 +1,45 @@
+// The PI controller's declared parameters and their mapping onto PiSettings. The declarations are
+// the single source for validation, defaults and the generated parameter table.
+#pragma once
+
+#include <jointd/controller_abi.h>
+
+#include <cstddef>
+#include <span>
+
+#include "pi_loop.hpp"
+
+namespace jointd::pi {
+
+// Positions in the parameter vector (declaration order).
+enum PiParam : std::size_t {
+  kKp,
+  kKi,
+  kOutputLimit,
+  kAntiWindup,
+  kTrackingGain,
+  kPiParamCount,
+};
+
+std::span<const jointd_param_decl> pi_param_decls() noexcept;
+
+// values: kPiParamCount entries that passed find_pi_param_problem().
+PiSettings pi_settings_from(std::span<const double> values) noexcept;
+
+enum class PiParamFault {
+  kNone,
+  kNotFinite,
+  kOutOfRange,
+  kNotWhole,  // an enum index with a fraction
+};
+
+struct PiParamProblem {
+  PiParamFault fault = PiParamFault::kNone;
+  std::size_t index = 0;  // the offending parameter
+};
+
+// First value (declaration order) that its declaration refuses; configure's own check, since
+// configure must not rely on the caller having validated.
+PiParamProblem find_pi_param_problem(std::span<const double> values) noexcept;
+
+}  // namespace jointd::pi
