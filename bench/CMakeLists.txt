@@ -1,1 +1,2 @@
 # Benchmarks: Google Benchmark binaries and bench tools. Run them with scripts/bench.sh.
+add_subdirectory(fam)
