@@ -83,10 +83,16 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Where a backend's config came from, for error messages.
+// Where a backend's config came from, for error messages. With includes, parts of one section may
+// come from different files: file_for(key path, e.g. "hal.joints[3].board") names the right one.
 struct ConfigSource {
-  const YAML::Node& node;
-  std::string file;
+  const YAML::Node& node;  // the "hal" section
+  std::string file;        // the file of the section itself
+  std::function<std::string(std::string_view key_path)> file_of_path = {};
+
+  std::string file_for(std::string_view key_path) const {
+    return file_of_path ? file_of_path(key_path) : file;
+  }
 };
 
 class Backend {
