@@ -1,2 +1,3 @@
-add_library(jointd_hal STATIC registry.cpp)
+add_library(jointd_hal STATIC registry.cpp config_source.cpp)
 target_include_directories(jointd_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(jointd_hal PUBLIC yaml-cpp)

@@ -83,16 +83,15 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Where a backend's config came from, for error messages. With includes, parts of one section may
-// come from different files: file_for(key path, e.g. "hal.joints[3].board") names the right one.
+// Where a backend's config came from, for error messages. With includes, one section may be
+// merged from several files; `locate` then gives the true "file:line:column" of a key path.
 struct ConfigSource {
   const YAML::Node& node;  // the "hal" section
   std::string file;        // the file of the section itself
-  std::function<std::string(std::string_view key_path)> file_of_path = {};
+  std::function<std::string(std::string_view key_path)> locate = {};
 
-  std::string file_for(std::string_view key_path) const {
-    return file_of_path ? file_of_path(key_path) : file;
-  }
+  // "file:line:column" of the value at `key_path` (e.g. "hal.joints[3].board"), which is `at`.
+  std::string where(std::string_view key_path, const YAML::Node& at) const;
 };
 
 class Backend {

@@ -1,0 +1,13 @@
+#include <jointd/hal/backend.hpp>
+#include <yaml-cpp/yaml.h>
+
+namespace jointd::hal {
+
+std::string ConfigSource::where(std::string_view key_path, const YAML::Node& at) const {
+  if (locate) return locate(key_path);
+  const YAML::Mark mark = at.Mark();
+  if (mark.is_null()) return file;
+  return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+}  // namespace jointd::hal
