@@ -1,1 +1,2 @@
 # daemon
+add_subdirectory(loader)
