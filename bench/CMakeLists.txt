@@ -1,2 +1,3 @@
 # Benchmarks: Google Benchmark binaries and bench tools. Run them with scripts/bench.sh.
 add_subdirectory(fam)
+add_subdirectory(rt)

@@ -1,0 +1,165 @@
+#include <jointd/persist/atomic_file.hpp>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <utility>
+
+namespace jointd::persist {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string describe(const std::string& operation, const fs::path& path) {
+  return operation + " " + path.string();
+}
+
+// The directory the target lives in; "." for a bare file name.
+fs::path directory_of(const fs::path& target) {
+  const fs::path parent = target.parent_path();
+  return parent.empty() ? fs::path(".") : parent;
+}
+
+class FileDescriptor {
+ public:
+  explicit FileDescriptor(int fd) noexcept : fd_(fd) {}
+  ~FileDescriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  FileDescriptor(const FileDescriptor&) = delete;
+  FileDescriptor& operator=(const FileDescriptor&) = delete;
+  int get() const noexcept { return fd_; }
+
+ private:
+  int fd_;
+};
+
+void fsync_directory(const fs::path& directory) {
+  const FileDescriptor fd(::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (fd.get() < 0) throw FileError("open", directory, errno);
+  if (::fsync(fd.get()) != 0) throw FileError("fsync", directory, errno);
+}
+
+}  // namespace
+
+FileError::FileError(const std::string& operation, fs::path path, int error)
+    : std::system_error(error, std::generic_category(), describe(operation, path)),
+      path_(std::move(path)) {}
+
+AtomicFileWriter::AtomicFileWriter(fs::path target, mode_t mode) : target_(std::move(target)) {
+  std::string pattern = (directory_of(target_) / (temp_file_prefix(target_) + "XXXXXX")).string();
+  fd_ = ::mkostemp(pattern.data(), O_CLOEXEC);
+  if (fd_ < 0) throw FileError("create a temporary file for", target_, errno);
+  temp_path_ = pattern;
+  // mkostemp creates 0600; the table gets the mode asked for (the umask does not apply).
+  if (::fchmod(fd_, mode) != 0) {
+    const int error = errno;
+    discard();
+    throw FileError("chmod", temp_path_, error);
+  }
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  discard();
+}
+
+void AtomicFileWriter::discard() noexcept {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(temp_path_.c_str());
+  fd_ = -1;
+}
+
+void AtomicFileWriter::write(std::span<const std::byte> bytes) {
+  if (fd_ < 0) throw FileError("write to a committed", temp_path_, EBADF);
+  while (!bytes.empty()) {
+    const ssize_t written = ::write(fd_, bytes.data(), bytes.size());
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      throw FileError("write", temp_path_, errno);
+    }
+    bytes = bytes.subspan(static_cast<std::size_t>(written));
+  }
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw FileError("commit a committed", temp_path_, EBADF);
+  if (::fsync(fd_) != 0) throw FileError("fsync", temp_path_, errno);
+  // close() can report a deferred write error (NFS); the fd is gone either way.
+  const int fd = std::exchange(fd_, -1);
+  if (::close(fd) != 0) {
+    const int error = errno;
+    ::unlink(temp_path_.c_str());
+    throw FileError("close", temp_path_, error);
+  }
+  if (::rename(temp_path_.c_str(), target_.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temp_path_.c_str());
+    throw FileError("rename " + temp_path_.string() + " ->", target_, error);
+  }
+  fsync_directory(directory_of(target_));
+}
+
+void write_file_atomically(const fs::path& target, std::span<const std::byte> bytes, mode_t mode) {
+  AtomicFileWriter writer(target, mode);
+  writer.write(bytes);
+  writer.commit();
+}
+
+std::vector<std::byte> read_file(const fs::path& path) {
+  const FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) throw FileError("open", path, errno);
+  struct stat info {};
+  if (::fstat(fd.get(), &info) != 0) throw FileError("stat", path, errno);
+  if (S_ISDIR(info.st_mode)) throw FileError("read", path, EISDIR);
+
+  // st_size is a hint: the loop reads to end of file whatever the size turns out to be.
+  std::vector<std::byte> bytes(static_cast<std::size_t>(info.st_size) + 1);
+  std::size_t filled = 0;
+  for (;;) {
+    if (filled == bytes.size()) bytes.resize(bytes.size() * 2);
+    const ssize_t got = ::read(fd.get(), bytes.data() + filled, bytes.size() - filled);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw FileError("read", path, errno);
+    }
+    if (got == 0) break;
+    filled += static_cast<std::size_t>(got);
+  }
+  bytes.resize(filled);
+  return bytes;
+}
+
+std::string temp_file_prefix(const fs::path& target) {
+  // Appended piecewise: GCC 12 misreports `"." + std::string` under -O2 (-Wrestrict, PR 105329).
+  std::string prefix(1, '.');
+  prefix += target.filename().string();
+  prefix += ".tmp-";
+  return prefix;
+}
+
+std::size_t remove_stale_temp_files(const fs::path& target) {
+  const fs::path directory = directory_of(target);
+  const std::string prefix = temp_file_prefix(target);
+  constexpr std::size_t kRandomSuffix = 6;  // mkostemp's XXXXXX
+  std::size_t removed = 0;
+  std::error_code error;
+  for (fs::directory_iterator it(directory, error); !error && it != fs::directory_iterator();
+       it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() != prefix.size() + kRandomSuffix || !name.starts_with(prefix)) continue;
+    if (::unlink(it->path().c_str()) != 0) throw FileError("remove", it->path(), errno);
+    ++removed;
+  }
+  // A missing directory has nothing to clean up.
+  if (error && error != std::errc::no_such_file_or_directory) {
+    throw FileError("list", directory, error.value());
+  }
+  return removed;
+}
+
+}  // namespace jointd::persist

@@ -1,0 +1,163 @@
+#include <jointd/rt/rt_thread.hpp>
+
+#include <alloca.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+#include <system_error>
+
+namespace jointd::rt {
+
+namespace {
+
+// Room left below the prefaulted part for the body's own frames and the guard page's neighbours.
+constexpr std::size_t kStackReserve = 64 << 10;
+constexpr std::size_t kThreadNameMax = 15;  // pthread_setname_np limit without the terminator
+
+void settle(SetupStep& step, int error, const char* remedy) noexcept {
+  step.status = error == 0 ? SetupStep::Status::kApplied : SetupStep::Status::kRefused;
+  step.error = error;
+  if (error != 0) step.remedy = remedy;
+}
+
+int apply_affinity(const std::vector<int>& cpus) noexcept {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (const int cpu : cpus) CPU_SET(static_cast<std::size_t>(cpu), &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+}
+
+int apply_scheduler(int priority) noexcept {
+  sched_param param{};
+  param.sched_priority = priority;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+}
+
+// Touch the stack pages the loop will use, so the first deep call on the RT path does not fault.
+[[gnu::noinline]] void prefault_stack(std::size_t bytes) noexcept {
+  const auto page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  auto* region = static_cast<volatile unsigned char*>(alloca(bytes));
+  for (std::size_t offset = 0; offset < bytes; offset += page) region[offset] = 0;
+}
+
+std::string describe_cpus(const std::vector<int>& cpus) {
+  std::string text = "CPU affinity {";
+  for (std::size_t i = 0; i < cpus.size(); ++i) {
+    if (i > 0) text += ",";
+    text += std::to_string(cpus[i]);
+  }
+  return text + "}";
+}
+
+void validate(const RtThreadConfig& config) {
+  if (config.prefault_stack + kStackReserve > config.stack_size) {
+    throw std::invalid_argument("thread '" + config.name + "': prefault_stack (" +
+                                std::to_string(config.prefault_stack) + " B) must leave " +
+                                std::to_string(kStackReserve) + " B of stack_size (" +
+                                std::to_string(config.stack_size) + " B)");
+  }
+  for (const int cpu : config.cpus) {
+    if (cpu < 0 || cpu >= CPU_SETSIZE) {
+      throw std::invalid_argument("thread '" + config.name + "': CPU " + std::to_string(cpu) +
+                                  " is outside 0.." + std::to_string(CPU_SETSIZE - 1));
+    }
+  }
+}
+
+}  // namespace
+
+std::string SetupStep::warning() const {
+  return request + " refused: " + std::strerror(error) + " (" + remedy + ")";
+}
+
+SetupStep lock_memory() {
+  SetupStep step{.request = "mlockall(MCL_CURRENT|MCL_FUTURE)"};
+  const int error = mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
+  settle(step, error,
+         error == ENOMEM
+             ? "RLIMIT_MEMLOCK is below the process size; systemd: LimitMEMLOCK=infinity"
+             : "grant CAP_IPC_LOCK or raise RLIMIT_MEMLOCK; systemd: LimitMEMLOCK=infinity");
+  return step;
+}
+
+std::vector<std::string> RtThreadReport::warnings() const {
+  std::vector<std::string> lines;
+  for (const SetupStep* step : {&scheduler, &affinity}) {
+    if (step->refused()) lines.push_back(step->warning());
+  }
+  return lines;
+}
+
+RtThread::RtThread(const RtThreadConfig& config, Body body)
+    : config_(config), body_(std::move(body)) {
+  validate(config_);
+  if (config_.priority != 0) {
+    report_.scheduler.request = "SCHED_FIFO priority " + std::to_string(config_.priority);
+  }
+  if (!config_.cpus.empty()) report_.affinity.request = describe_cpus(config_.cpus);
+
+  pthread_attr_t attributes;
+  pthread_attr_init(&attributes);
+  int error = pthread_attr_setstacksize(&attributes, config_.stack_size);
+  if (error == 0) error = pthread_create(&thread_, &attributes, &RtThread::trampoline, this);
+  pthread_attr_destroy(&attributes);
+  if (error != 0) {
+    throw std::system_error(error, std::system_category(),
+                            "cannot start thread '" + config_.name + "'");
+  }
+  joinable_ = true;
+  set_up_.wait(false, std::memory_order_acquire);
+}
+
+RtThread::~RtThread() {
+  request_stop();
+  if (joinable_) pthread_join(thread_, nullptr);
+}
+
+void RtThread::join() {
+  if (!joinable_) return;
+  const int error = pthread_join(thread_, nullptr);
+  if (error != 0) throw std::system_error(error, std::system_category(), "pthread_join");
+  joinable_ = false;
+}
+
+void* RtThread::trampoline(void* self) noexcept {
+  static_cast<RtThread*>(self)->set_up_and_run();
+  return nullptr;
+}
+
+void RtThread::set_up_and_run() noexcept {
+  if (!config_.cpus.empty()) {
+    settle(report_.affinity, apply_affinity(config_.cpus),
+           "a CPU outside this process's cpuset; systemd: AllowedCPUs=");
+  }
+  if (config_.priority != 0) {
+    const int error = apply_scheduler(config_.priority);
+    settle(report_.scheduler, error,
+           error == EINVAL ? "SCHED_FIFO priorities are 1..99"
+                           : "grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO=");
+  }
+  char name[kThreadNameMax + 1] = {};
+  std::snprintf(name, sizeof(name), "%s", config_.name.c_str());
+  pthread_setname_np(pthread_self(), name);
+  prefault_stack(config_.prefault_stack);
+
+  set_up_.store(true, std::memory_order_release);
+  set_up_.notify_one();
+
+  try {
+    body_(stop_.get_token());
+  } catch (const std::exception& e) {
+    std::snprintf(failure_.data(), failure_.size(), "%s", e.what());
+  } catch (...) {
+    std::snprintf(failure_.data(), failure_.size(), "%s", "unknown exception");
+  }
+}
+
+}  // namespace jointd::rt

@@ -1,0 +1,1 @@
+jointd_add_test(persist_test SOURCES atomic_file_test.cpp LIBS jointd_persist)

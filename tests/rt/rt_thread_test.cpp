@@ -1,0 +1,213 @@
+#include <jointd/rt/rt_thread.hpp>
+
+#include <gtest/gtest.h>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace jointd::rt {
+namespace {
+
+using Status = SetupStep::Status;
+
+struct ObservedScheduling {
+  int policy = -1;
+  int priority = -1;
+  int cpus_allowed = 0;
+};
+
+ObservedScheduling observe_this_thread() {
+  ObservedScheduling seen;
+  sched_param param{};
+  pthread_getschedparam(pthread_self(), &seen.policy, &param);
+  seen.priority = param.sched_priority;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  pthread_getaffinity_np(pthread_self(), sizeof(set), &set);
+  seen.cpus_allowed = CPU_COUNT(&set);
+  return seen;
+}
+
+// Runs a thread that records how it is scheduled and returns; the report and the observation.
+std::pair<RtThreadReport, ObservedScheduling> run_observing(const RtThreadConfig& config) {
+  ObservedScheduling seen;
+  RtThread thread(config, [&](std::stop_token) { seen = observe_this_thread(); });
+  thread.join();
+  return {thread.report(), seen};
+}
+
+TEST(RtThread, WithoutRealTimeSettingsNothingIsRequestedOrRefused) {
+  const auto [report, seen] = run_observing(RtThreadConfig{});
+  EXPECT_EQ(report.scheduler.status, Status::kNotRequested);
+  EXPECT_EQ(report.affinity.status, Status::kNotRequested);
+  EXPECT_FALSE(report.real_time());
+  EXPECT_TRUE(report.warnings().empty());
+  EXPECT_EQ(seen.policy, SCHED_OTHER);
+}
+
+TEST(RtThread, RunsTheBodyUntilStopIsRequested) {
+  std::atomic<int> loops{0};
+  RtThread thread(RtThreadConfig{}, [&](std::stop_token stop) {
+    while (!stop.stop_requested()) {
+      loops.fetch_add(1);
+      usleep(100);
+    }
+  });
+  while (loops.load() < 3) usleep(100);
+  thread.request_stop();
+  thread.join();
+  EXPECT_GE(loops.load(), 3);
+  EXPECT_EQ(thread.failure(), "");
+}
+
+// Root here, so SCHED_FIFO is normally granted; where it is not, the refusal is what this checks.
+TEST(RtThread, AppliesSchedFifoAndAffinityWhenPermitted) {
+  RtThreadConfig config;
+  config.name = "jointd-rt-test";
+  config.priority = 10;
+  config.cpus = {0};
+  const auto [report, seen] = run_observing(config);
+  EXPECT_EQ(report.scheduler.request, "SCHED_FIFO priority 10");
+  EXPECT_EQ(report.affinity.request, "CPU affinity {0}");
+  ASSERT_EQ(report.affinity.status, Status::kApplied);
+  EXPECT_EQ(seen.cpus_allowed, 1);
+  if (report.scheduler.refused()) {
+    EXPECT_EQ(report.scheduler.error, EPERM);
+    EXPECT_FALSE(report.real_time());
+    GTEST_SKIP() << "SCHED_FIFO not permitted here: " << report.scheduler.warning();
+  }
+  EXPECT_EQ(report.scheduler.status, Status::kApplied);
+  EXPECT_TRUE(report.real_time());
+  EXPECT_TRUE(report.warnings().empty());
+  EXPECT_EQ(seen.policy, SCHED_FIFO);
+  EXPECT_EQ(seen.priority, 10);
+}
+
+TEST(RtThread, AnInvalidPriorityIsReportedAndTheThreadRunsOn) {
+  RtThreadConfig config;
+  config.priority = 150;
+  const auto [report, seen] = run_observing(config);
+  EXPECT_TRUE(report.scheduler.refused());
+  EXPECT_EQ(report.scheduler.error, EINVAL);
+  ASSERT_EQ(report.warnings().size(), 1u);
+  EXPECT_EQ(report.warnings()[0],
+            "SCHED_FIFO priority 150 refused: Invalid argument (SCHED_FIFO priorities are 1..99)");
+  EXPECT_EQ(seen.policy, SCHED_OTHER) << "the body ran, at normal priority";
+}
+
+TEST(RtThread, ACpuOutsideTheAllowedSetIsReportedAndTheThreadRunsOn) {
+  RtThreadConfig config;
+  config.cpus = {CPU_SETSIZE - 1};
+  const auto [report, seen] = run_observing(config);
+  EXPECT_TRUE(report.affinity.refused());
+  EXPECT_EQ(report.affinity.error, EINVAL);
+  ASSERT_EQ(report.warnings().size(), 1u);
+  EXPECT_NE(report.warnings()[0].find("CPU affinity {1023} refused: Invalid argument"),
+            std::string::npos)
+      << report.warnings()[0];
+  EXPECT_GT(seen.cpus_allowed, 0);
+}
+
+// What a container without CAP_SYS_NICE / CAP_IPC_LOCK, or an unprivileged user without
+// LimitRTPRIO / LimitMEMLOCK, sees: a child process drops root and both are refused with EPERM.
+TEST(RtThread, WithoutPrivilegesSchedFifoAndMlockallAreRefusedNotFatal) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to drop privileges in a child";
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(pipe_fds[0]);
+    const rlimit none{0, 0};
+    if (setrlimit(RLIMIT_RTPRIO, &none) != 0 || setrlimit(RLIMIT_MEMLOCK, &none) != 0 ||
+        setgid(65534) != 0 || setuid(65534) != 0) {
+      _exit(2);
+    }
+    RtThreadConfig config;
+    config.priority = 20;
+    bool body_ran = false;
+    RtThread thread(config, [&](std::stop_token) { body_ran = true; });
+    thread.join();
+    const SetupStep memory = lock_memory();
+    const int result[4] = {thread.report().scheduler.error, memory.error,
+                           static_cast<int>(memory.status), body_ran ? 1 : 0};
+    const bool sent = write(pipe_fds[1], result, sizeof(result)) == sizeof(result);
+    _exit(sent ? 0 : 3);
+  }
+  close(pipe_fds[1]);
+  int result[4] = {};
+  const ssize_t got = read(pipe_fds[0], result, sizeof(result));
+  close(pipe_fds[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "2: could not drop privileges, 3: pipe";
+  ASSERT_EQ(got, static_cast<ssize_t>(sizeof(result)));
+  EXPECT_EQ(result[0], EPERM) << "SCHED_FIFO";
+  EXPECT_EQ(result[1], EPERM) << "mlockall";
+  EXPECT_EQ(result[2], static_cast<int>(Status::kRefused));
+  EXPECT_EQ(result[3], 1) << "the body ran anyway";
+}
+
+TEST(RtThread, RefusalsReadAsActionableWarnings) {
+  SetupStep step{.request = "SCHED_FIFO priority 80",
+                 .status = Status::kRefused,
+                 .error = EPERM,
+                 .remedy = "grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO="};
+  EXPECT_EQ(step.warning(),
+            "SCHED_FIFO priority 80 refused: Operation not permitted (grant CAP_SYS_NICE or raise "
+            "RLIMIT_RTPRIO; systemd: LimitRTPRIO=)");
+}
+
+TEST(RtThread, AnExceptionFromTheBodyEndsTheThreadNotTheProcess) {
+  RtThread thread(RtThreadConfig{}, [](std::stop_token) { throw std::runtime_error("HAL gone"); });
+  thread.join();
+  EXPECT_EQ(thread.failure(), "HAL gone");
+}
+
+TEST(RtThread, RejectsAnInconsistentConfig) {
+  RtThreadConfig too_much_prefault;
+  too_much_prefault.stack_size = 128 << 10;
+  too_much_prefault.prefault_stack = 128 << 10;
+  EXPECT_THROW(RtThread(too_much_prefault, [](std::stop_token) {}), std::invalid_argument);
+  RtThreadConfig negative_cpu;
+  negative_cpu.cpus = {-1};
+  EXPECT_THROW(RtThread(negative_cpu, [](std::stop_token) {}), std::invalid_argument);
+}
+
+std::int64_t locked_kib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.starts_with("VmLck:")) return std::stoll(line.substr(6));
+  }
+  return -1;
+}
+
+TEST(LockMemory, LocksThePagesOfTheProcessWhenPermitted) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "mlockall would try to lock the sanitizer's terabytes of shadow memory";
+#else
+  const SetupStep step = lock_memory();
+  EXPECT_EQ(step.request, "mlockall(MCL_CURRENT|MCL_FUTURE)");
+  if (step.refused()) {
+    EXPECT_NE(step.warning().find("LimitMEMLOCK=infinity"), std::string::npos);
+    GTEST_SKIP() << step.warning();
+  }
+  EXPECT_EQ(step.status, Status::kApplied);
+  EXPECT_GT(locked_kib(), 0);
+  munlockall();
+#endif
+}
+
+}  // namespace
+}  // namespace jointd::rt
