@@ -78,6 +78,11 @@ std::string SetupStep::warning() const {
 
 SetupStep lock_memory() {
   SetupStep step{.request = "mlockall(MCL_CURRENT|MCL_FUTURE)"};
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // The sanitizers intercept mlockall as a no-op that reports success; say so instead.
+  settle(step, ENOSYS, "sanitizer builds cannot lock memory; run the release build for real time");
+  return step;
+#endif
   const int error = mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
   settle(step, error,
          error == ENOMEM

@@ -20,6 +20,12 @@ namespace {
 
 using Status = SetupStep::Status;
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;  // lock_memory() reports ENOSYS: mlockall is intercepted
+#else
+constexpr bool kSanitized = false;
+#endif
+
 struct ObservedScheduling {
   int policy = -1;
   int priority = -1;
@@ -154,7 +160,7 @@ TEST(RtThread, WithoutPrivilegesSchedFifoAndMlockallAreRefusedNotFatal) {
   ASSERT_EQ(WEXITSTATUS(status), 0) << "2: could not drop privileges, 3: pipe";
   ASSERT_EQ(got, static_cast<ssize_t>(sizeof(result)));
   EXPECT_EQ(result[0], EPERM) << "SCHED_FIFO";
-  EXPECT_EQ(result[1], EPERM) << "mlockall";
+  EXPECT_EQ(result[1], kSanitized ? ENOSYS : EPERM) << "mlockall";
   EXPECT_EQ(result[2], static_cast<int>(Status::kRefused));
   EXPECT_EQ(result[3], 1) << "the body ran anyway";
 }
@@ -185,6 +191,15 @@ TEST(RtThread, RejectsAnInconsistentConfig) {
   EXPECT_THROW(RtThread(negative_cpu, [](std::stop_token) {}), std::invalid_argument);
 }
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+TEST(LockMemory, SanitizerBuildsReportThatTheyCannotLock) {
+  const SetupStep step = lock_memory();
+  EXPECT_TRUE(step.refused());
+  EXPECT_EQ(step.error, ENOSYS);
+  EXPECT_NE(step.warning().find("sanitizer builds cannot lock memory"), std::string::npos);
+}
+#else
+
 std::int64_t locked_kib() {
   std::ifstream status("/proc/self/status");
   for (std::string line; std::getline(status, line);) {
@@ -194,9 +209,6 @@ std::int64_t locked_kib() {
 }
 
 TEST(LockMemory, LocksThePagesOfTheProcessWhenPermitted) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  GTEST_SKIP() << "mlockall would try to lock the sanitizer's terabytes of shadow memory";
-#else
   const SetupStep step = lock_memory();
   EXPECT_EQ(step.request, "mlockall(MCL_CURRENT|MCL_FUTURE)");
   if (step.refused()) {
@@ -206,8 +218,8 @@ TEST(LockMemory, LocksThePagesOfTheProcessWhenPermitted) {
   EXPECT_EQ(step.status, Status::kApplied);
   EXPECT_GT(locked_kib(), 0);
   munlockall();
-#endif
 }
+#endif
 
 }  // namespace
 }  // namespace jointd::rt
