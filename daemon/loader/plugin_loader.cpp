@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <string>
 #include <system_error>
+#include <type_traits>
 
 namespace jointd::loader {
 namespace {
@@ -37,14 +38,23 @@ bool is_whole(double value) {
   return value == std::trunc(value);
 }
 
+// A plugin may leave any bits in an enum field; loading them as the enum type would be undefined
+// behaviour when they name no enumerator, so they are read as the underlying integer.
+template <class Enum>
+std::underlying_type_t<Enum> raw_value(const Enum& field) {
+  std::underlying_type_t<Enum> raw;
+  std::memcpy(&raw, &field, sizeof raw);
+  return raw;
+}
+
 std::string param_problem(const jointd_param_decl& p) {
   if (p.name == nullptr || !is_identifier(p.name)) {
     return fmt::format("name {} must be lower-case letters, digits and '_'",
                        quoted_or_null(p.name));
   }
-  if (p.type < JOINTD_PARAM_DOUBLE || p.type > JOINTD_PARAM_ENUM) {
+  if (const auto type = raw_value(p.type); type > JOINTD_PARAM_ENUM) {
     return fmt::format("type {} is not a jointd_param_type (0 double, 1 int, 2 bool, 3 enum)",
-                       static_cast<int>(p.type));
+                       type);
   }
   if (p.unit == nullptr) return "unit is null (use \"\" when dimensionless)";
   if (p.doc == nullptr || *p.doc == '\0') return "doc is empty";
@@ -114,9 +124,9 @@ std::string descriptor_problem(const jointd_controller_descriptor& d) {
                        quoted_or_null(d.name));
   }
   if (d.summary == nullptr) return "summary is null";
-  if (d.rate != JOINTD_RATE_TRAJECTORY && d.rate != JOINTD_RATE_JOINT) {
+  if (const auto rate = raw_value(d.rate); rate > JOINTD_RATE_JOINT) {
     return fmt::format("rate {} is neither JOINTD_RATE_TRAJECTORY (0) nor JOINTD_RATE_JOINT (1)",
-                       static_cast<int>(d.rate));
+                       rate);
   }
   if (d.param_count > JOINTD_MAX_PARAMS) {
     return fmt::format("param_count {} exceeds JOINTD_MAX_PARAMS ({})", d.param_count,

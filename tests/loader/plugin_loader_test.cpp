@@ -6,11 +6,13 @@
 #include <dlfcn.h>
 
 #include <array>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "params.hpp"
@@ -248,6 +250,12 @@ TEST(PluginLoader, TheLibraryStaysMappedUntilTheLastCopyGoes) {
   EXPECT_FALSE(is_mapped(path));
 }
 
+// Stores an integer that names no enumerator, as a foreign plugin might; a cast would be undefined.
+template <class Enum>
+void store_raw(Enum& field, std::underlying_type_t<Enum> raw) {
+  std::memcpy(&field, &raw, sizeof raw);
+}
+
 // Descriptor checks, one spoiled field at a time, on an in-process descriptor.
 struct Spoiled {
   const char* what;
@@ -276,7 +284,7 @@ TEST(DescriptorProblem, NamesTheInvalidField) {
       {"null name", [](auto& s) { s.descriptor.name = nullptr; },
        "name null must be lower-case letters, digits and '_'"},
       {"summary", [](auto& s) { s.descriptor.summary = nullptr; }, "summary is null"},
-      {"rate", [](auto& s) { s.descriptor.rate = static_cast<jointd_rate>(7); },
+      {"rate", [](auto& s) { store_raw(s.descriptor.rate, 7); },
        "rate 7 is neither JOINTD_RATE_TRAJECTORY (0) nor JOINTD_RATE_JOINT (1)"},
       {"param_count", [](auto& s) { s.descriptor.param_count = JOINTD_MAX_PARAMS + 1; },
        "param_count 33 exceeds JOINTD_MAX_PARAMS (32)"},
@@ -291,7 +299,7 @@ TEST(DescriptorProblem, NamesTheInvalidField) {
        "'_'"},
       {"duplicate", [](auto& s) { s.params[2].name = "gain"; },
        "params[0] and params[2] are both named \"gain\""},
-      {"type", [](auto& s) { s.params[0].type = static_cast<jointd_param_type>(9); },
+      {"type", [](auto& s) { store_raw(s.params[0].type, 9); },
        "params[0] (\"gain\"): type 9 is not a jointd_param_type (0 double, 1 int, 2 bool, 3 "
        "enum)"},
       {"unit", [](auto& s) { s.params[0].unit = nullptr; },
