@@ -1,0 +1,255 @@
+#include "app/daemon_app.hpp"
+
+#include <jointd/rt/loop_clock.hpp>
+#include <jointd/rt/rt_thread.hpp>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <optional>
+
+#include "app/run_report.hpp"
+#include "app/systemd_notify.hpp"
+#include "app/telemetry_csv.hpp"
+#include "config/daemon_config.hpp"
+#include "config/document.hpp"
+#include "core/control_loop.hpp"
+#include "loader/plugin_loader.hpp"
+
+#ifndef JOINTD_INSTALL_PLUGIN_DIR
+#define JOINTD_INSTALL_PLUGIN_DIR "/usr/local/lib/jointd/plugins"
+#endif
+
+namespace jointd::app {
+
+namespace {
+
+constexpr std::uint32_t kTrajectoryDivider = 5;  // 250 Hz joint loop, 50 Hz trajectory task
+
+// Loads each plugin once and keeps it mapped for the life of the run.
+class PluginCache {
+ public:
+  explicit PluginCache(std::vector<std::filesystem::path> dirs) : dirs_(std::move(dirs)) {}
+  const jointd_controller_descriptor& get(std::string_view name) {
+    auto found = plugins_.find(name);
+    if (found == plugins_.end()) {
+      found = plugins_.emplace(std::string(name), loader::load_controller_plugin_by_name(name, dirs_))
+                  .first;
+      spdlog::debug("loaded controller plugin {} from {}", name, found->second.path().string());
+    }
+    return found->second.descriptor();
+  }
+
+ private:
+  std::vector<std::filesystem::path> dirs_;
+  std::map<std::string, loader::ControllerPlugin, std::less<>> plugins_;
+};
+
+std::vector<core::JointStack> build_stacks(const std::vector<hal::JointInfo>& joints,
+                                           std::vector<config::JointSpec> specs,
+                                           double joint_period) {
+  std::vector<core::JointStack> stacks;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    core::JointStack stack;
+    stack.info = joints[j];
+    stack.position_gain = specs[j].position_gain;
+    for (const config::StageSpec& stage : specs[j].stack) {
+      const bool joint_rate = stage.descriptor->rate == JOINTD_RATE_JOINT;
+      auto instance = std::make_unique<core::ControllerInstance>(
+          *stage.descriptor, joints[j].name,
+          joint_rate ? joint_period : joint_period * kTrajectoryDivider, stage.params);
+      if (joint_rate) {
+        stack.velocity_stage = std::move(instance);
+      } else {
+        stack.trajectory_stages.push_back(std::move(instance));
+      }
+    }
+    stacks.push_back(std::move(stack));
+  }
+  return stacks;
+}
+
+sigset_t stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  return set;
+}
+
+double degrees(double radians) { return radians * 180.0 / std::numbers::pi; }
+
+}  // namespace
+
+std::vector<std::filesystem::path> default_plugin_dirs() {
+  std::vector<std::filesystem::path> dirs;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    dirs.push_back(exe.parent_path().parent_path() / "plugins");  // build tree
+    dirs.push_back(exe.parent_path().parent_path() / "lib" / "jointd" / "plugins");  // prefix
+  }
+  dirs.emplace_back(JOINTD_INSTALL_PLUGIN_DIR);
+  return dirs;
+}
+
+int run_daemon(const RunOptions& options, const hal::Registry& backends) {
+  // Stop signals are taken synchronously by this thread only; the RT thread never sees them.
+  const sigset_t signals = stop_signals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::optional<config::Document> document;
+  std::shared_ptr<PluginCache> plugins;  // outlives the instances made from its descriptors
+  config::DaemonSettings settings;
+  std::unique_ptr<hal::Backend> backend;
+  std::unique_ptr<motion::Trajectory> trajectory;
+  std::vector<core::JointStack> stacks;
+  try {
+    document.emplace(config::Document::load(options.config));
+    settings = config::parse_daemon_settings(*document);
+    const config::Cursor hal_section(*document, document->root()["hal"], "hal");
+    if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
+    const std::string backend_name = hal_section["backend"].text();
+    backend = backends.create(backend_name);
+    backend->configure(document->hal_source());
+    const std::vector<hal::JointInfo> joints(backend->joints().begin(), backend->joints().end());
+
+    std::vector<std::filesystem::path> dirs = options.plugin_dirs;
+    dirs.insert(dirs.end(), settings.plugin_dirs.begin(), settings.plugin_dirs.end());
+    for (auto& d : default_plugin_dirs()) dirs.push_back(std::move(d));
+    plugins = std::make_shared<PluginCache>(dirs);
+    auto specs = config::parse_joints(
+        *document, joints,
+        [&plugins](std::string_view name) -> const jointd_controller_descriptor& {
+          return plugins->get(name);
+        });
+    trajectory = config::parse_motion(*document, joints);
+    stacks = build_stacks(joints, std::move(specs), backend->period());
+  } catch (const hal::ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return kExitConfigError;
+  } catch (const loader::PluginLoadError& e) {
+    spdlog::error("{}", e.what());
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", options.config.string(), e.what());
+    return kExitConfigError;
+  }
+  if (options.check_only) {
+    spdlog::info("{}: configuration valid ({} joints)", options.config.string(), stacks.size());
+    return kExitOk;
+  }
+
+  if (settings.lock_memory) {
+    const rt::SetupStep locked = rt::lock_memory();
+    if (locked.refused()) spdlog::warn("{}", locked.warning());
+  }
+  std::string why_not;
+  if (!backend->arm(why_not)) {
+    spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
+    return kExitRuntimeError;
+  }
+
+  core::ControlLoop::Options loop_options;
+  loop_options.trajectory_divider = kTrajectoryDivider;
+  loop_options.duration_s = options.duration_s;
+  loop_options.telemetry_every =
+      settings.telemetry_rate_hz > 0
+          ? static_cast<std::uint32_t>(std::max(1.0, 50.0 / settings.telemetry_rate_hz))
+          : 0;
+  core::ControlLoop loop(*backend, std::move(stacks), std::move(trajectory), loop_options);
+  loop.prepare();
+
+  const auto period = std::chrono::nanoseconds(std::llround(backend->period() * 1e9));
+  std::unique_ptr<rt::LoopClock> clock;
+  if (options.lockstep) {
+    clock = std::make_unique<rt::LockstepClock>(period, [] {});
+  } else {
+    clock = std::make_unique<rt::PeriodicClock>(period);
+  }
+
+  std::optional<TelemetryCsv> csv;
+  if (!options.telemetry_csv.empty()) csv.emplace(options.telemetry_csv, loop.joints());
+  RunReport report(loop.joints(), options.steady_cycles);
+
+  rt::RtThreadConfig thread_config;
+  thread_config.name = "jointd-rt";
+  thread_config.priority = settings.rt_priority;
+  thread_config.cpus = settings.cpus;
+  const auto wall_start = std::chrono::steady_clock::now();
+  rt::RtThread rt_thread(thread_config,
+                         [&](std::stop_token stop) { loop.run(*clock, std::move(stop)); });
+  for (const std::string& warning : rt_thread.report().warnings()) {
+    spdlog::warn("{}; running on without it", warning);
+  }
+
+  SystemdNotifier systemd;
+  systemd.ready(fmt::format("running {} joints, {}", loop.joints().size(),
+                            options.lockstep ? "lockstep" : "real time"));
+  std::uint64_t last_ticks = 0;
+  auto drain = [&] {
+    loop.telemetry().drain([&](const core::TelemetryRow& row) {
+      if (csv) csv->write(row);
+    });
+    loop.cycles().drain([&](const core::CycleRecord& record) {
+      report.add(record);
+      std::string line;
+      for (std::size_t j = 0; j < loop.joints().size(); ++j) {
+        if (loop.joints()[j].trajectory_stages.empty()) continue;
+        line += fmt::format(" {} {:.3f}", loop.joints()[j].info.name, degrees(record.rms[j]));
+      }
+      spdlog::info("cycle {} done at {:.1f} s; learning joints' RMS [deg]:{}", record.cycle,
+                   record.end_time, line.empty() ? " none" : line);
+      systemd.status(fmt::format("cycle {} done", record.cycle));
+    });
+  };
+  while (!loop.finished()) {
+    const timespec wait{0, 20'000'000};
+    const int signal = sigtimedwait(&signals, nullptr, &wait);
+    if (signal == SIGTERM || signal == SIGINT) {
+      spdlog::info("signal {}: stopping (commands ramp to zero)", signal);
+      systemd.stopping();
+      loop.request_stop();
+    }
+    drain();
+    const std::uint64_t ticks = loop.counters().ticks;
+    systemd.keep_alive(ticks != last_ticks);
+    last_ticks = ticks;
+  }
+  rt_thread.join();
+  const auto wall_end = std::chrono::steady_clock::now();
+  drain();
+  if (csv) csv->flush();
+  loop.shut_down();
+  backend->disarm();
+  if (!rt_thread.failure().empty()) spdlog::error("RT thread failed: {}", rt_thread.failure());
+
+  RunReport::Timing timing;
+  timing.simulated_s = loop.time();
+  timing.wall_s = std::chrono::duration<double>(wall_end - wall_start).count();
+  timing.lockstep = options.lockstep;
+  timing.clock = clock->counters();
+  timing.latency = clock->latency().snapshot().summary();
+  timing.loop = loop.counters();
+  if (!options.report.empty()) {
+    std::ofstream out(options.report);
+    out << report.to_json(timing, options.config.string());
+    if (!out) {
+      spdlog::error("cannot write the report to {}", options.report.string());
+      return kExitRuntimeError;
+    }
+  }
+  std::fputs(report.table().c_str(), stdout);
+  spdlog::info("{:.1f} s simulated in {:.1f} s wall ({:.1f}x real time), {} overruns",
+               timing.simulated_s, timing.wall_s,
+               timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0,
+               timing.clock.overruns);
+  return rt_thread.failure().empty() ? kExitOk : kExitRuntimeError;
+}
+
+}  // namespace jointd::app

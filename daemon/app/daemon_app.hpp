@@ -1,0 +1,32 @@
+// The daemon from config file to report: validate everything, load plugins, build the joint
+// stacks, start the RT thread, serve the non-RT side (telemetry, reports, systemd, signals) until
+// the run ends, and stop in a controlled way.
+#pragma once
+
+#include <jointd/hal/backend.hpp>
+
+#include <filesystem>
+#include <vector>
+
+namespace jointd::app {
+
+struct RunOptions {
+  std::filesystem::path config;
+  bool lockstep = false;       // the sim runs as fast as it can instead of in real time
+  double duration_s = 0;       // 0 = until SIGTERM/SIGINT
+  std::filesystem::path report;         // JSON report; empty = none
+  std::filesystem::path telemetry_csv;  // empty = none
+  std::vector<std::filesystem::path> plugin_dirs;
+  bool check_only = false;  // validate the config and plugins, then exit
+  std::size_t steady_cycles = 3;
+};
+
+enum ExitCode : int { kExitOk = 0, kExitRuntimeError = 1, kExitConfigError = 2 };
+
+// The folders searched for plugins by name after the config's and the command line's: next to
+// the executable in the build tree, and the install prefix's lib/jointd/plugins.
+std::vector<std::filesystem::path> default_plugin_dirs();
+
+int run_daemon(const RunOptions& options, const hal::Registry& backends);
+
+}  // namespace jointd::app

@@ -1,0 +1,124 @@
+#include "app/run_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+namespace jointd::app {
+
+namespace {
+constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
+// A standing robot tilts a few degrees at most; past this it has fallen over.
+constexpr double kFallTilt = 0.6;  // rad, about 34 degrees
+
+double rms_of_cycles(const std::vector<double>& cycle_rms, std::size_t first) {
+  if (first >= cycle_rms.size()) return std::nan("");
+  double sum_sq = 0;
+  for (std::size_t i = first; i < cycle_rms.size(); ++i) sum_sq += cycle_rms[i] * cycle_rms[i];
+  return std::sqrt(sum_sq / static_cast<double>(cycle_rms.size() - first));
+}
+
+double degrees(double radians) { return radians * kDegreesPerRadian; }
+}  // namespace
+
+RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t steady_cycles)
+    : steady_cycles_(steady_cycles) {
+  for (const auto& joint : joints) {
+    JointResult result;
+    result.name = joint.info.name;
+    for (const auto& stage : joint.trajectory_stages) result.stack.push_back(stage->descriptor().name);
+    if (joint.velocity_stage) result.stack.push_back(joint.velocity_stage->descriptor().name);
+    joints_.push_back(std::move(result));
+  }
+}
+
+void RunReport::add(const core::CycleRecord& record) {
+  for (std::size_t j = 0; j < joints_.size() && j < record.joint_count; ++j) {
+    joints_[j].cycle_rms.push_back(record.rms[j]);
+    joints_[j].max_abs = std::max(joints_[j].max_abs, record.max_abs[j]);
+  }
+  cycle_end_times_.push_back(record.end_time);
+  cycle_max_tilt_.push_back(record.max_tilt);
+  cycle_min_height_.push_back(record.min_height);
+}
+
+double RunReport::overall_rms(std::size_t joint) const {
+  return rms_of_cycles(joints_[joint].cycle_rms, 0);
+}
+
+double RunReport::steady_rms(std::size_t joint) const {
+  const auto& cycles = joints_[joint].cycle_rms;
+  return rms_of_cycles(cycles, cycles.size() > steady_cycles_ ? cycles.size() - steady_cycles_ : 0);
+}
+
+bool RunReport::fell() const noexcept {
+  return std::any_of(cycle_max_tilt_.begin(), cycle_max_tilt_.end(),
+                     [](double tilt) { return tilt > kFallTilt; });
+}
+
+std::string RunReport::to_json(const Timing& timing, const std::string& config_file) const {
+  nlohmann::json out;
+  out["config"] = config_file;
+  out["lockstep"] = timing.lockstep;
+  out["simulated_s"] = timing.simulated_s;
+  out["wall_s"] = timing.wall_s;
+  out["realtime_factor"] = timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0;
+  out["ticks"] = timing.loop.ticks;
+  out["overruns"] = timing.clock.overruns;
+  out["missed_periods"] = timing.clock.missed_periods;
+  out["telemetry_dropped"] = timing.loop.telemetry_dropped;
+  out["cycle_records_dropped"] = timing.loop.cycles_dropped;
+  out["ticks_with_invalid_joints"] = timing.loop.invalid_joint_samples;
+  auto us = [](std::chrono::nanoseconds ns) { return static_cast<double>(ns.count()) / 1000.0; };
+  out["latency_us"] = {{"samples", timing.latency.count},
+                       {"p50", us(timing.latency.p50)},
+                       {"p99", us(timing.latency.p99)},
+                       {"p999", us(timing.latency.p999)},
+                       {"max", us(timing.latency.max)}};
+  out["cycles"] = cycles();
+  out["steady_cycles"] = std::min(steady_cycles_, cycles());
+  out["fell"] = fell();
+  nlohmann::json joints = nlohmann::json::array();
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const JointResult& r = joints_[j];
+    nlohmann::json cycle_rms = nlohmann::json::array();
+    for (double v : r.cycle_rms) cycle_rms.push_back(degrees(v));
+    joints.push_back({{"name", r.name},
+                      {"stack", r.stack},
+                      {"rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(overall_rms(j))},
+                      {"steady_rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(steady_rms(j))},
+                      {"max_deg", degrees(r.max_abs)},
+                      {"cycle_rms_deg", cycle_rms}});
+  }
+  out["joints"] = joints;
+  nlohmann::json cycle_list = nlohmann::json::array();
+  for (std::size_t c = 0; c < cycles(); ++c) {
+    cycle_list.push_back({{"cycle", c},
+                          {"end_s", cycle_end_times_[c]},
+                          {"max_tilt_deg", degrees(cycle_max_tilt_[c])},
+                          {"min_pelvis_height_m", cycle_min_height_[c]}});
+  }
+  out["cycle_summary"] = cycle_list;
+  return out.dump(2) + "\n";
+}
+
+std::string RunReport::table() const {
+  std::string text = fmt::format("{:<18} {:<10} {:>10} {:>12} {:>9}\n", "joint", "stack",
+                                 "RMS [deg]", "steady [deg]", "max [deg]");
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const JointResult& r = joints_[j];
+    if (r.cycle_rms.empty()) continue;
+    std::string stack;
+    for (const auto& s : r.stack) stack += (stack.empty() ? "" : "+") + s;
+    text += fmt::format("{:<18} {:<10} {:>10.3f} {:>12.3f} {:>9.3f}\n", r.name,
+                        stack.empty() ? "-" : stack, degrees(overall_rms(j)),
+                        degrees(steady_rms(j)), degrees(r.max_abs));
+  }
+  text += fmt::format("{} cycles{}\n", cycles(), fell() ? "; the robot FELL" : "");
+  return text;
+}
+
+}  // namespace jointd::app

@@ -1,0 +1,58 @@
+// What a run leaves behind: per joint the RMS tracking error over the run and per motion cycle,
+// the largest error, the steady state (mean square of the last cycles), the loop's timing, and
+// whether the robot fell. Built off the RT thread from the loop's cycle records; written as the
+// JSON of `--report` and printed as a table.
+#pragma once
+
+#include <jointd/rt/latency_histogram.hpp>
+#include <jointd/rt/loop_clock.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/control_loop.hpp"
+
+namespace jointd::app {
+
+struct JointResult {
+  std::string name;
+  std::vector<std::string> stack;
+  std::vector<double> cycle_rms;  // rad
+  double max_abs = 0;             // rad, over all cycles
+};
+
+class RunReport {
+ public:
+  RunReport(const std::vector<core::JointStack>& joints, std::size_t steady_cycles);
+
+  void add(const core::CycleRecord& record);
+
+  // RMS over every completed cycle (rad): sqrt of the mean of the cycles' mean squares.
+  double overall_rms(std::size_t joint) const;
+  // RMS over the last `steady_cycles` completed cycles (rad).
+  double steady_rms(std::size_t joint) const;
+  const std::vector<JointResult>& joints() const noexcept { return joints_; }
+  std::size_t cycles() const noexcept { return cycle_end_times_.size(); }
+  bool fell() const noexcept;
+
+  struct Timing {
+    double simulated_s = 0;
+    double wall_s = 0;
+    bool lockstep = true;
+    rt::ClockCounters clock;
+    rt::LatencySummary latency;
+    core::LoopCounters loop;
+  };
+  std::string to_json(const Timing& timing, const std::string& config_file) const;
+  std::string table() const;  // per joint RMS in degrees, overall and steady
+
+ private:
+  std::size_t steady_cycles_;
+  std::vector<JointResult> joints_;
+  std::vector<double> cycle_end_times_;
+  std::vector<double> cycle_max_tilt_;
+  std::vector<double> cycle_min_height_;
+};
+
+}  // namespace jointd::app

@@ -1,0 +1,38 @@
+#include "app/telemetry_csv.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace jointd::app {
+
+TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
+                           const std::vector<core::JointStack>& joints)
+    : file_(std::fopen(file.c_str(), "w")) {
+  if (!file_) {
+    throw std::runtime_error("cannot write telemetry to " + file.string() + ": " +
+                             std::strerror(errno));
+  }
+  std::fputs("time_s,phase", file_.get());
+  for (const auto& joint : joints) {
+    const char* name = joint.info.name.c_str();
+    std::fprintf(file_.get(),
+                 ",%s.desired_rad,%s.measured_rad,%s.error_rad,%s.correction_rad,%s.command", name,
+                 name, name, name, name);
+  }
+  std::fputc('\n', file_.get());
+}
+
+void TelemetryCsv::write(const core::TelemetryRow& row) {
+  std::fprintf(file_.get(), "%.3f,%.4f", row.time, row.phase);
+  for (std::uint32_t j = 0; j < row.joint_count; ++j) {
+    const core::JointSample& s = row.joints[j];
+    std::fprintf(file_.get(), ",%.6g,%.6g,%.6g,%.6g,%.6g", s.desired, s.measured,
+                 s.desired - s.measured, s.correction, s.command);
+  }
+  std::fputc('\n', file_.get());
+}
+
+void TelemetryCsv::flush() { std::fflush(file_.get()); }
+
+}  // namespace jointd::app

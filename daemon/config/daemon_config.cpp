@@ -1,0 +1,232 @@
+#include "config/daemon_config.hpp"
+
+#include <algorithm>
+#include <numbers>
+
+#include "loader/params.hpp"
+#include "loader/plugin_loader.hpp"
+
+namespace jointd::config {
+
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+std::string joint_names(std::span<const hal::JointInfo> joints) {
+  std::string names;
+  for (const auto& j : joints) names += (names.empty() ? "" : ", ") + j.name;
+  return names;
+}
+
+// Per-joint values in degrees from a map {joint: degrees}; joints not named get 0.
+std::vector<double> per_joint_radians(const Cursor& map, std::span<const hal::JointInfo> joints,
+                                      double limit_deg) {
+  std::vector<double> values(joints.size(), 0.0);
+  if (!map.defined()) return values;
+  for (const std::string& name : map.keys()) {
+    values[joint_index(joints, map[name], name)] = map[name].number(-limit_deg, limit_deg) * kDegree;
+  }
+  return values;
+}
+
+}  // namespace
+
+std::size_t joint_index(std::span<const hal::JointInfo> joints, const Cursor& where,
+                        const std::string& name) {
+  const auto found = std::find_if(joints.begin(), joints.end(),
+                                  [&](const hal::JointInfo& j) { return j.name == name; });
+  if (found == joints.end()) {
+    where.fail("'" + name + "' is not a joint of the HAL config (joints: " + joint_names(joints) +
+               ")");
+  }
+  return static_cast<std::size_t>(found - joints.begin());
+}
+
+DaemonSettings parse_daemon_settings(const Document& document) {
+  const Cursor daemon(document, document.root()["daemon"], "daemon");
+  DaemonSettings settings;
+  if (!daemon.defined()) return settings;
+  daemon.allow_only({"plugin_dirs", "rt_priority", "cpus", "lock_memory", "state_dir",
+                     "telemetry_rate_hz"});
+  if (daemon["plugin_dirs"].defined()) {
+    const Cursor dirs = daemon["plugin_dirs"];
+    for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
+      settings.plugin_dirs.push_back(dirs[i].path_value());
+    }
+  }
+  settings.rt_priority = static_cast<int>(daemon["rt_priority"].integer_or(0, 0, 99));
+  if (daemon["cpus"].defined()) {
+    const Cursor cpus = daemon["cpus"];
+    if (!cpus.is_sequence()) cpus.fail("expected a list of CPU numbers");
+    for (std::size_t i = 0; i < cpus.size(); ++i) {
+      settings.cpus.push_back(static_cast<int>(cpus[i].integer(0, 1023)));
+    }
+  }
+  settings.lock_memory = daemon["lock_memory"].boolean_or(true);
+  if (daemon["state_dir"].defined()) settings.state_dir = daemon["state_dir"].path_value();
+  settings.telemetry_rate_hz = daemon["telemetry_rate_hz"].number_or(50, 0, 50);
+  return settings;
+}
+
+std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
+                                                 std::span<const hal::JointInfo> joints) {
+  const Cursor motion(document, document.root()["motion"], "motion");
+  if (!motion.defined()) motion.fail("missing: the motion to run (kind: crouch or gait)");
+  motion.allow_only({"kind", "period_s", "settle_s", "rest_deg", "crouch", "gait"});
+  const std::string kind = motion["kind"].choice({"crouch", "gait"});
+  const double period = motion["period_s"].number(0.1, 600);
+  const double settle = motion["settle_s"].number_or(2.0, 0.02, 600);
+  std::vector<double> rest = per_joint_radians(motion["rest_deg"], joints, 180);
+
+  std::unique_ptr<motion::CyclicMotion> cyclic;
+  if (kind == "crouch") {
+    const Cursor crouch = motion["crouch"];
+    if (!crouch.defined()) crouch.fail("missing: amplitude_deg of the crouch");
+    crouch.allow_only({"depth", "amplitude_deg"});
+    const double depth = crouch["depth"].number_or(1.0, 0, 2);
+    std::vector<double> amplitude = per_joint_radians(crouch["amplitude_deg"], joints, 90);
+    for (double& a : amplitude) a *= depth;
+    cyclic = std::make_unique<motion::Crouch>(std::move(rest), std::move(amplitude), period);
+  } else {
+    const Cursor gait = motion["gait"];
+    if (!gait.defined()) gait.fail("missing: the waves of the gait");
+    gait.allow_only({"waves"});
+    std::vector<motion::Gait::JointWave> waves(joints.size());
+    const Cursor wave_map = gait["waves"];
+    for (const std::string& name : wave_map.keys()) {
+      const Cursor w = wave_map[name];
+      w.allow_only({"first_deg", "second_deg", "shift"});
+      auto& wave = waves[joint_index(joints, w, name)];
+      wave.first = w["first_deg"].number_or(0, -90, 90) * kDegree;
+      wave.second = w["second_deg"].number_or(0, -90, 90) * kDegree;
+      wave.shift = w["shift"].number_or(0, -1, 1);
+    }
+    cyclic = std::make_unique<motion::Gait>(std::move(rest), std::move(waves), period);
+  }
+  return std::make_unique<motion::Trajectory>(std::move(cyclic), settle);
+}
+
+namespace {
+
+// One layer of joint settings (defaults, a group entry or a joint entry) in the order applied.
+struct Layer {
+  Cursor cursor;
+  std::vector<std::size_t> joints;
+};
+
+std::vector<std::size_t> group_members(const Cursor& groups, const std::string& name,
+                                       std::span<const hal::JointInfo> joints) {
+  const Cursor group = groups[name];
+  std::vector<std::size_t> members;
+  for (std::size_t i = 0; i < group.text_list().size(); ++i) {
+    members.push_back(joint_index(joints, group[i], group[i].text()));
+  }
+  return members;
+}
+
+}  // namespace
+
+std::vector<JointSpec> parse_joints(const Document& document,
+                                    std::span<const hal::JointInfo> joints,
+                                    const PluginResolver& resolve) {
+  const Cursor section(document, document.root()["joints"], "joints");
+  if (!section.defined()) section.fail("missing: the joints' controller stacks");
+  section.allow_only({"defaults", "groups", "settings"});
+  const Cursor groups = section["groups"];
+  if (groups.defined()) {
+    for (const std::string& name : groups.keys()) {
+      if (std::any_of(joints.begin(), joints.end(),
+                      [&](const hal::JointInfo& j) { return j.name == name; })) {
+        groups[name].fail("a group may not be named like a joint");
+      }
+      group_members(groups, name, joints);  // validates the members
+    }
+  }
+
+  std::vector<std::size_t> everyone(joints.size());
+  for (std::size_t i = 0; i < everyone.size(); ++i) everyone[i] = i;
+  std::vector<Layer> layers;
+  if (section["defaults"].defined()) layers.push_back({section["defaults"], everyone});
+  const Cursor settings = section["settings"];
+  if (settings.defined()) {
+    for (const std::string& name : settings.keys()) {
+      const bool is_group = groups.defined() && groups[name].defined();
+      layers.push_back({settings[name], is_group ? group_members(groups, name, joints)
+                                                 : std::vector<std::size_t>{joint_index(
+                                                       joints, settings[name], name)}});
+    }
+  }
+
+  // Each layer: keys are `stack`, `position_gain` or a plugin name with its parameters.
+  std::vector<const Cursor*> stack_source(joints.size(), nullptr);
+  std::vector<JointSpec> specs(joints.size());
+  for (const Layer& layer : layers) {
+    layer.cursor.require_map();
+    for (const std::string& key : layer.cursor.keys()) {
+      const Cursor value = layer.cursor[key];
+      if (key == "stack") {
+        value.text_list();
+        for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
+      } else if (key == "position_gain") {
+        const double gain = value.number(0, 1000);
+        for (std::size_t j : layer.joints) specs[j].position_gain = gain;
+      } else {
+        try {
+          resolve(key);
+        } catch (const loader::PluginLoadError& e) {
+          value.fail(std::string("no controller plugin of that name: ") + e.what());
+        }
+        value.require_map();
+      }
+    }
+  }
+
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    JointSpec& spec = specs[j];
+    if (stack_source[j] != nullptr) {
+      const Cursor stack = (*stack_source[j])["stack"];
+      bool joint_rate_seen = false;
+      for (std::size_t i = 0; i < stack.size(); ++i) {
+        const Cursor stage = stack[i];
+        StageSpec s;
+        s.plugin = stage.text();
+        try {
+          s.descriptor = &resolve(s.plugin);
+        } catch (const loader::PluginLoadError& e) {
+          stage.fail(std::string("cannot load controller plugin: ") + e.what());
+        }
+        if (joint_rate_seen) stage.fail("the 250 Hz velocity-loop controller must come last");
+        joint_rate_seen = s.descriptor->rate == JOINTD_RATE_JOINT;
+        s.params = loader::default_param_values(*s.descriptor);
+        spec.stack.push_back(std::move(s));
+      }
+      const bool motor = joints[j].actuator == hal::ActuatorKind::kDcMotor;
+      if (motor && !joint_rate_seen) {
+        stack.fail("joint " + joints[j].name +
+                   " drives a DC motor: its stack needs a velocity-loop controller (e.g. pi) last");
+      }
+      if (!motor && joint_rate_seen) {
+        stack.fail("joint " + joints[j].name +
+                   " is a position servo: a velocity-loop controller cannot drive it");
+      }
+    } else if (joints[j].actuator == hal::ActuatorKind::kDcMotor) {
+      section.fail("joint " + joints[j].name + " has no stack (set joints.defaults.stack)");
+    }
+    // Parameters, layer by layer, for the plugins in this joint's stack.
+    for (const Layer& layer : layers) {
+      if (std::find(layer.joints.begin(), layer.joints.end(), j) == layer.joints.end()) continue;
+      for (StageSpec& stage : spec.stack) {
+        const Cursor params = layer.cursor[stage.plugin];
+        if (!params.defined()) continue;
+        for (const std::string& name : params.keys()) {
+          const std::string problem =
+              loader::set_param(*stage.descriptor, stage.params, name, params[name].text());
+          if (!problem.empty()) params[name].fail(problem);
+        }
+      }
+    }
+  }
+  return specs;
+}
+
+}  // namespace jointd::config

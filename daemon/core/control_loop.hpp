@@ -1,0 +1,153 @@
+// The real-time heart of jointd: one 250 Hz tick reads the HAL, runs the 50 Hz trajectory task on
+// every fifth tick, runs each joint's velocity loop and writes the HAL. Everything here after
+// prepare() is [RT]: no allocation, no locks, no I/O, no exceptions. What leaves the RT thread
+// (telemetry rows, per-cycle RMS) goes through single-producer single-consumer rings.
+//
+// How the 50 Hz task forms the velocity loop's setpoint (docs/running.md):
+//   q_cmd = clamp(q_des + c, joint range)        c = sum of the trajectory-rate controllers (FAM)
+//   v_sp  = v_des + k_pos * (q_cmd - q_meas)     held for the five 250 Hz ticks that follow
+// A position servo gets q_cmd as its command instead.
+#pragma once
+
+#include <jointd/hal/backend.hpp>
+#include <jointd/rt/spsc_ring.hpp>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "core/controller_instance.hpp"
+#include "motion/motion.hpp"
+
+namespace jointd::rt {
+class LoopClock;
+}
+
+namespace jointd::core {
+
+inline constexpr std::size_t kMaxJoints = 32;
+
+struct JointStack {
+  hal::JointInfo info;
+  double position_gain = 0;
+  std::vector<std::unique_ptr<ControllerInstance>> trajectory_stages;  // 50 Hz, in stack order
+  std::unique_ptr<ControllerInstance> velocity_stage;                  // 250 Hz; none for servos
+};
+
+struct JointSample {
+  double desired = 0;
+  double measured = 0;
+  double correction = 0;
+  double command = 0;
+};
+
+struct TelemetryRow {
+  std::uint64_t tick = 0;
+  double time = 0;
+  double phase = 0;
+  std::uint32_t joint_count = 0;
+  std::array<JointSample, kMaxJoints> joints{};
+};
+
+// RMS and largest tracking error (rad) of each joint over one motion cycle, at 50 Hz.
+struct CycleRecord {
+  std::uint64_t cycle = 0;
+  double end_time = 0;
+  std::uint32_t joint_count = 0;
+  std::array<double, kMaxJoints> rms{};
+  std::array<double, kMaxJoints> max_abs{};
+  double max_tilt = 0;      // rad, largest body roll or pitch in the cycle
+  double min_height = 0;    // m, lowest pelvis height in the cycle
+};
+
+struct LoopCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t telemetry_dropped = 0;
+  std::uint64_t cycles_dropped = 0;
+  std::uint64_t invalid_joint_samples = 0;
+};
+
+class ControlLoop {
+ public:
+  struct Options {
+    std::uint32_t trajectory_divider = 5;  // joint-loop ticks per trajectory tick
+    double duration_s = 0;                 // stop by itself after this much time; 0 = never
+    double stop_ramp_s = 0.2;              // commands ramp to zero over this on a stop
+    std::uint32_t telemetry_every = 1;     // trajectory ticks per telemetry row; 0 = none
+  };
+
+  ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
+              std::unique_ptr<motion::Trajectory> trajectory, const Options& options);
+  ~ControlLoop();
+
+  // Off-RT: read the posture the robot is in, start the trajectory there, activate controllers.
+  void prepare();
+  // [RT] Runs ticks until the duration has passed or a stop has ramped down.
+  void run(rt::LoopClock& clock, std::stop_token stop) noexcept;
+  // [RT] One 250 Hz tick; exposed for tests.
+  void tick() noexcept;
+
+  // Any thread (a signal handler too): ramp down and finish.
+  void request_stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  bool finished() const noexcept { return finished_.load(std::memory_order_acquire); }
+  // Off-RT, after run() returned: deactivate the controllers.
+  void shut_down();
+
+  rt::SpscRing<TelemetryRow, 1024>& telemetry() noexcept { return telemetry_; }
+  rt::SpscRing<CycleRecord, 256>& cycles() noexcept { return cycles_; }
+  LoopCounters counters() const noexcept;
+  double time() const noexcept { return current_time_.load(std::memory_order_relaxed); }
+  double period() const noexcept { return period_; }
+  const std::vector<JointStack>& joints() const noexcept { return joints_; }
+  std::vector<JointStack>& joints() noexcept { return joints_; }
+  const motion::Trajectory& trajectory() const noexcept { return *trajectory_; }
+
+ private:
+  void trajectory_tick(double time) noexcept;
+  void account_cycle(const motion::Setpoints& setpoints, double time) noexcept;
+
+  hal::Backend& backend_;
+  std::vector<JointStack> joints_;
+  std::unique_ptr<motion::Trajectory> trajectory_;
+  Options options_;
+  double period_;
+
+  // Preallocated RT state.
+  std::vector<hal::JointState> joint_states_;
+  std::vector<hal::BoardHealth> board_health_;
+  hal::StateFrame frame_;
+  std::vector<double> commands_;
+  std::vector<double> desired_position_;
+  std::vector<double> desired_velocity_;
+  motion::Setpoints setpoints_;
+  std::vector<jointd_joint_signals> signals_;
+  std::vector<double> cycle_sum_sq_;
+  std::vector<double> cycle_max_abs_;
+  std::uint32_t cycle_samples_ = 0;
+  CycleRecord cycle_base_{};
+  std::uint64_t current_cycle_ = 0;
+  bool in_cycle_ = false;
+
+  std::uint64_t tick_ = 0;
+  std::uint64_t trajectory_ticks_ = 0;
+  std::uint64_t ramp_ticks_left_ = 0;
+  std::uint64_t ramp_ticks_ = 0;
+  bool stopping_ = false;
+
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> finished_{false};
+  std::atomic<double> current_time_{0};
+  std::atomic<std::uint64_t> ticks_done_{0};
+  std::atomic<std::uint64_t> telemetry_dropped_{0};
+  std::atomic<std::uint64_t> cycles_dropped_{0};
+  std::atomic<std::uint64_t> invalid_samples_{0};
+
+  rt::SpscRing<TelemetryRow, 1024> telemetry_;
+  rt::SpscRing<CycleRecord, 256> cycles_;
+};
+
+}  // namespace jointd::core

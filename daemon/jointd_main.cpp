@@ -1,0 +1,58 @@
+// jointd: the joint-control daemon. `jointd --config FILE` runs until SIGTERM; with --lockstep
+// and --duration it runs a simulated experiment to completion (CI, docs/reproducing.md).
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/systemd_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+
+#include "app/daemon_app.hpp"
+#include "backends.hpp"
+
+namespace {
+
+// Under systemd (JOURNAL_STREAM is set) log to the journal with its priorities, else to stderr.
+void set_up_logging(const std::string& level) {
+  std::shared_ptr<spdlog::logger> logger;
+  if (std::getenv("JOURNAL_STREAM") != nullptr) {
+    logger = std::make_shared<spdlog::logger>(
+        "jointd", std::make_shared<spdlog::sinks::systemd_sink_mt>("jointd"));
+  } else {
+    logger = spdlog::stderr_color_mt("jointd");
+    logger->set_pattern("%^%L%$ %H:%M:%S.%e %v");
+  }
+  logger->set_level(spdlog::level::from_str(level));
+  spdlog::set_default_logger(logger);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"jointd: real-time joint control with learning feed-forward controllers"};
+  jointd::app::RunOptions options;
+  std::string log_level = "info";
+  std::vector<std::string> plugin_dirs;
+  cli.add_option("-c,--config", options.config, "YAML configuration file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cli.add_flag("--lockstep", options.lockstep,
+               "step the simulation as fast as it runs instead of in real time");
+  cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--report", options.report, "write the run's report as JSON to this file");
+  cli.add_option("--telemetry", options.telemetry_csv, "write telemetry as CSV to this file");
+  cli.add_option("--plugin-dir", plugin_dirs, "search controller plugins here first");
+  cli.add_option("--steady-cycles", options.steady_cycles,
+                 "cycles at the end that count as steady state in the report");
+  cli.add_flag("--check", options.check_only, "validate the configuration and plugins, then exit");
+  cli.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
+  }
+  for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);
+  set_up_logging(log_level);
+  return jointd::app::run_daemon(options, jointd::app::backend_registry());
+}

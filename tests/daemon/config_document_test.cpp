@@ -1,0 +1,100 @@
+// Config files with includes: merged values, and errors that name the file, line, column and key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "config/document.hpp"
+
+namespace jointd::config {
+namespace {
+
+class ConfigDocument : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("jointd-config-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_ / "sub");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string error_of(const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ConfigDocument, IncludedMapsMergeAndOverridesWin) {
+  write("sub/base.yaml",
+        "motion:\n  kind: crouch\n  period_s: 8\n  rest_deg: {a: 1, b: 2}\nlist: [1, 2, 3]\n");
+  const auto main = write("main.yaml",
+                          "include: sub/base.yaml\nmotion:\n  period_s: 6\n  rest_deg: {b: 5}\n"
+                          "list: [9]\n");
+  const Document doc = Document::load(main);
+  const Cursor motion(doc, doc.root()["motion"], "motion");
+  EXPECT_EQ(motion["kind"].text(), "crouch");
+  EXPECT_DOUBLE_EQ(motion["period_s"].number(0, 100), 6);
+  EXPECT_DOUBLE_EQ(motion["rest_deg"]["a"].number(0, 100), 1);
+  EXPECT_DOUBLE_EQ(motion["rest_deg"]["b"].number(0, 100), 5);
+  const Cursor list(doc, doc.root()["list"], "list");
+  EXPECT_EQ(list.size(), 1u);  // a sequence replaces, it does not merge
+}
+
+TEST_F(ConfigDocument, ErrorsNameTheFileLineColumnAndKeyWhereTheValueWasWritten) {
+  const auto base = write("sub/base.yaml", "motion:\n  kind: crouch\n  period_s: fast\n");
+  const auto main = write("main.yaml", "include: sub/base.yaml\nmotion:\n  settle_s: -4\n");
+  const Document doc = Document::load(main);
+  const Cursor motion(doc, doc.root()["motion"], "motion");
+  EXPECT_EQ(error_of([&] { motion["period_s"].number(0, 100); }),
+            base.string() + ":3:13: motion.period_s: expected a number, found 'fast'");
+  EXPECT_EQ(error_of([&] { motion["settle_s"].number(0, 100); }),
+            main.string() + ":3:13: motion.settle_s: -4 is outside [0, 100]");
+}
+
+TEST_F(ConfigDocument, UnknownKeysAndWrongTypesAreNamed) {
+  const auto main = write("main.yaml", "daemon:\n  rt_priorty: 80\n  cpus: one\n");
+  const Document doc = Document::load(main);
+  const Cursor daemon(doc, doc.root()["daemon"], "daemon");
+  EXPECT_EQ(error_of([&] { daemon.allow_only({"rt_priority", "cpus"}); }),
+            main.string() + ":2:15: daemon.rt_priorty: unknown key (expected one of: rt_priority, cpus)");
+  EXPECT_EQ(error_of([&] { daemon["cpus"].text_list(); }),
+            main.string() + ":3:9: daemon.cpus: expected a list, found 'one'");
+  EXPECT_EQ(error_of([&] { daemon["cpus"].choice({"a", "b"}); }),
+            main.string() + ":3:9: daemon.cpus: expected one of a, b, found 'one'");
+}
+
+TEST_F(ConfigDocument, SyntaxErrorsMissingFilesAndCyclesAreRefused) {
+  const auto bad = write("bad.yaml", "motion: {kind: crouch\n");
+  EXPECT_NE(error_of([&] { Document::load(bad); }).find(bad.string() + ":"), std::string::npos);
+  EXPECT_NE(error_of([&] { Document::load(bad); }).find("YAML syntax error"), std::string::npos);
+
+  const auto missing = write("missing.yaml", "include: nowhere.yaml\n");
+  EXPECT_NE(error_of([&] { Document::load(missing); }).find("nowhere.yaml: cannot read the file"),
+            std::string::npos);
+
+  write("a.yaml", "include: b.yaml\n");
+  const auto b = write("b.yaml", "include: a.yaml\n");
+  EXPECT_NE(error_of([&] { Document::load(b); }).find("include cycle"), std::string::npos);
+}
+
+TEST_F(ConfigDocument, RelativePathsResolveAgainstTheFileThatWroteThem) {
+  write("sub/base.yaml", "hal:\n  sim:\n    model: ../robot.urdf\n");
+  const auto main = write("main.yaml", "include: sub/base.yaml\n");
+  const Document doc = Document::load(main);
+  const Cursor model(doc, doc.root()["hal"]["sim"]["model"], "hal.sim.model");
+  EXPECT_EQ(model.path_value(), dir_ / "sub" / "../robot.urdf");
+}
+
+}  // namespace
+}  // namespace jointd::config
