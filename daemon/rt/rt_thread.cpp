@@ -16,7 +16,7 @@ namespace jointd::rt {
 
 namespace {
 
-// Room left below the prefaulted part for the body's own frames and the guard page's neighbours.
+// Stack left untouched below the prefaulted part, for the frames the set-up itself needs.
 constexpr std::size_t kStackReserve = 64 << 10;
 constexpr std::size_t kThreadNameMax = 15;  // pthread_setname_np limit without the terminator
 
@@ -39,11 +39,29 @@ int apply_scheduler(int priority) noexcept {
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
 }
 
+// Bytes of this thread's stack below the caller's frame. glibc carves static TLS out of the
+// thread's stack, so this can be far less than stack_size (a TSan build's TLS is ~800 KiB).
+std::size_t stack_below_here() noexcept {
+  pthread_attr_t attributes;
+  if (pthread_getattr_np(pthread_self(), &attributes) != 0) return 0;
+  void* low = nullptr;
+  std::size_t size = 0;
+  pthread_attr_getstack(&attributes, &low, &size);
+  pthread_attr_destroy(&attributes);
+  const char marker = 0;
+  return static_cast<std::size_t>(&marker - static_cast<const char*>(low));
+}
+
 // Touch the stack pages the loop will use, so the first deep call on the RT path does not fault.
-[[gnu::noinline]] void prefault_stack(std::size_t bytes) noexcept {
+// Returns the bytes touched: at most `bytes`, and always kStackReserve short of the stack's end.
+[[gnu::noinline]] std::size_t prefault_stack(std::size_t bytes) noexcept {
+  const std::size_t available = stack_below_here();
+  if (available <= kStackReserve) return 0;
+  if (bytes > available - kStackReserve) bytes = available - kStackReserve;
   const auto page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
   auto* region = static_cast<volatile unsigned char*>(alloca(bytes));
   for (std::size_t offset = 0; offset < bytes; offset += page) region[offset] = 0;
+  return bytes;
 }
 
 std::string describe_cpus(const std::vector<int>& cpus) {
@@ -151,7 +169,7 @@ void RtThread::set_up_and_run() noexcept {
   char name[kThreadNameMax + 1] = {};
   std::snprintf(name, sizeof(name), "%s", config_.name.c_str());
   pthread_setname_np(pthread_self(), name);
-  prefault_stack(config_.prefault_stack);
+  report_.stack_prefaulted = prefault_stack(config_.prefault_stack);
 
   set_up_.store(true, std::memory_order_release);
   set_up_.notify_one();

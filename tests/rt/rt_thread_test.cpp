@@ -61,6 +61,31 @@ TEST(RtThread, WithoutRealTimeSettingsNothingIsRequestedOrRefused) {
   EXPECT_EQ(seen.policy, SCHED_OTHER);
 }
 
+TEST(RtThread, PrefaultsTheStackItWasAskedTo) {
+  RtThreadConfig config;
+  config.stack_size = 1 << 20;
+  config.prefault_stack = 256 << 10;
+  const auto [report, seen] = run_observing(config);
+  if (kSanitized) {
+    EXPECT_GT(report.stack_prefaulted, 0u);  // TSan's thread-local storage takes ~800 KiB
+  } else {
+    EXPECT_EQ(report.stack_prefaulted, config.prefault_stack);
+  }
+}
+
+// The thread's TLS and descriptor sit in its stack, so a prefault of nearly all of stack_size is
+// cut to what is really there instead of running into the guard page. (glibc may hand out a
+// larger cached stack, in which case nothing needs cutting; TSan builds always cut.)
+TEST(RtThread, APrefaultOfNearlyTheWholeStackStaysInsideIt) {
+  RtThreadConfig config;
+  config.stack_size = 512 << 10;
+  config.prefault_stack = config.stack_size - (64 << 10);
+  const auto [report, seen] = run_observing(config);
+  EXPECT_GT(report.stack_prefaulted, 0u);
+  EXPECT_LE(report.stack_prefaulted, config.prefault_stack);
+  EXPECT_EQ(seen.policy, SCHED_OTHER) << "the body ran";
+}
+
 TEST(RtThread, RunsTheBodyUntilStopIsRequested) {
   std::atomic<int> loops{0};
   RtThread thread(RtThreadConfig{}, [&](std::stop_token stop) {

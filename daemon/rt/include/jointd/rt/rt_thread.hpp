@@ -45,6 +45,8 @@ struct RtThreadConfig {
 struct RtThreadReport {
   SetupStep scheduler;
   SetupStep affinity;
+  // Less than prefault_stack asked for when thread-local storage takes much of the stack.
+  std::size_t stack_prefaulted = 0;
 
   bool real_time() const noexcept { return scheduler.status == SetupStep::Status::kApplied; }
   // One line per refused step; empty when everything asked for was applied.
