@@ -13,23 +13,6 @@
 namespace jointd::pi {
 namespace {
 
-std::string describe(const PiParamProblem& problem, std::span<const double> values) {
-  const jointd_param_decl& decl = pi_param_decls()[problem.index];
-  const double value = values[problem.index];
-  switch (problem.fault) {
-    case PiParamFault::kNone:
-      break;
-    case PiParamFault::kNotFinite:
-      return fmt::format("pi.{}: {} is not a finite number", decl.name, value);
-    case PiParamFault::kOutOfRange:
-      return fmt::format("pi.{}: {} is outside [{}, {}] {}", decl.name, value, decl.min_value,
-                         decl.max_value, decl.unit);
-    case PiParamFault::kNotWhole:
-      return fmt::format("pi.{}: {} is not a whole number", decl.name, value);
-  }
-  return {};
-}
-
 class PiController {
  public:
   static constexpr const char* kName = "pi";
@@ -44,8 +27,6 @@ class PiController {
     if (!(loop_.period_s() > 0.0)) {
       return fmt::format("pi: the task period must be positive, got {} s", loop_.period_s());
     }
-    const PiParamProblem problem = find_pi_param_problem(values);
-    if (problem.fault != PiParamFault::kNone) return describe(problem, values);
     loop_.set_settings(pi_settings_from(values));
     return {};
   }

@@ -24,7 +24,7 @@ struct PiSettings {
 
 class PiLoop {
  public:
-  // period_s > 0; settings within the declared ranges (find_pi_param_problem in pi_params.hpp).
+  // period_s > 0; settings within the declared ranges (checked by the plugin adapter).
   PiLoop(double period_s, const PiSettings& settings) noexcept;
 
   // [RT] New gains take effect on the next update without a jump in the output: Ki lives inside

@@ -44,17 +44,4 @@ PiSettings pi_settings_from(std::span<const double> values) noexcept {
   };
 }
 
-PiParamProblem find_pi_param_problem(std::span<const double> values) noexcept {
-  for (std::size_t i = 0; i < kDecls.size(); ++i) {
-    const jointd_param_decl& decl = kDecls[i];
-    const double value = values[i];
-    if (!std::isfinite(value)) return {PiParamFault::kNotFinite, i};
-    if (value < decl.min_value || value > decl.max_value) return {PiParamFault::kOutOfRange, i};
-    if (decl.type != JOINTD_PARAM_DOUBLE && value != std::trunc(value)) {
-      return {PiParamFault::kNotWhole, i};
-    }
-  }
-  return {};
-}
-
 }  // namespace jointd::pi

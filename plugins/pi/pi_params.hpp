@@ -23,23 +23,7 @@ enum PiParam : std::size_t {
 
 std::span<const jointd_param_decl> pi_param_decls() noexcept;
 
-// values: kPiParamCount entries that passed find_pi_param_problem().
+// values: kPiParamCount entries within their declared ranges (checked by the plugin adapter).
 PiSettings pi_settings_from(std::span<const double> values) noexcept;
-
-enum class PiParamFault {
-  kNone,
-  kNotFinite,
-  kOutOfRange,
-  kNotWhole,  // an enum index with a fraction
-};
-
-struct PiParamProblem {
-  PiParamFault fault = PiParamFault::kNone;
-  std::size_t index = 0;  // the offending parameter
-};
-
-// First value (declaration order) that its declaration refuses; configure's own check, since
-// configure must not rely on the caller having validated.
-PiParamProblem find_pi_param_problem(std::span<const double> values) noexcept;
 
 }  // namespace jointd::pi

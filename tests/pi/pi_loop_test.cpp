@@ -1,6 +1,7 @@
 #include "pi_loop.hpp"
 
 #include <gtest/gtest.h>
+#include <jointd/controller_plugin.hpp>
 
 #include <algorithm>
 #include <array>
@@ -197,27 +198,28 @@ TEST(PiLoop, NonFiniteInputHoldsTheOutputAndIsCounted) {
   EXPECT_EQ(loop.update(1.0, 0.3), twin.update(1.0, 0.3));
 }
 
-TEST(PiParams, DefaultsPassTheirOwnDeclarations) {
-  EXPECT_EQ(find_pi_param_problem(default_values()).fault, PiParamFault::kNone);
+// The plugin adapter checks every configure against the declarations (controller_plugin.hpp).
+std::string declared_problem(const std::array<double, kPiParamCount>& values) {
+  char err[160] = {};
+  return jointd::plugin::declared_param_problem("pi", pi_param_decls(), values.data(), err,
+                                                sizeof err)
+             ? err
+             : "";
 }
 
-TEST(PiParams, FindsTheFirstRefusedValue) {
-  const auto values = default_values();
+TEST(PiParams, DefaultsPassTheirOwnDeclarations) { EXPECT_EQ(declared_problem(default_values()), ""); }
 
+TEST(PiParams, TheFirstRefusedValueIsNamed) {
+  const auto values = default_values();
   auto out_of_range = values;
   out_of_range[kKi] = -1.0;
-  EXPECT_EQ(find_pi_param_problem(out_of_range).fault, PiParamFault::kOutOfRange);
-  EXPECT_EQ(find_pi_param_problem(out_of_range).index, kKi);
-
+  EXPECT_EQ(declared_problem(out_of_range), "pi.ki: -1 is outside [0, 2000] V/rad");
   auto not_finite = values;
   not_finite[kOutputLimit] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(find_pi_param_problem(not_finite).fault, PiParamFault::kNotFinite);
-  EXPECT_EQ(find_pi_param_problem(not_finite).index, kOutputLimit);
-
+  EXPECT_EQ(declared_problem(not_finite), "pi.output_limit: nan is not a finite number");
   auto fractional_choice = values;
   fractional_choice[kAntiWindup] = 0.5;
-  EXPECT_EQ(find_pi_param_problem(fractional_choice).fault, PiParamFault::kNotWhole);
-  EXPECT_EQ(find_pi_param_problem(fractional_choice).index, kAntiWindup);
+  EXPECT_EQ(declared_problem(fractional_choice), "pi.anti_windup: 0.5 is not a whole number");
 }
 
 TEST(PiParams, AntiWindupChoicesFollowTheEnumOrder) {

@@ -11,6 +11,7 @@
 
 #include <jointd/controller_abi.h>
 
+#include <cmath>
 #include <concepts>
 #include <cstddef>
 #include <cstdio>
@@ -22,6 +23,31 @@ namespace jointd::plugin {
 
 inline void write_error(char* err, std::size_t err_len, const char* text) noexcept {
   if (err != nullptr && err_len > 0) std::snprintf(err, err_len, "%s", text);
+}
+
+// True, with the reason in err, when a value breaks its declaration: not finite, outside
+// [min, max], or not whole for an int, bool or enum. The adapter checks this before every
+// configure, so no controller repeats the declared ranges in code.
+inline bool declared_param_problem(const char* controller, std::span<const jointd_param_decl> decls,
+                                   const double* values, char* err, std::size_t err_len) noexcept {
+  for (std::size_t i = 0; i < decls.size(); ++i) {
+    const jointd_param_decl& d = decls[i];
+    const double v = values[i];
+    const char* format = nullptr;
+    if (!std::isfinite(v)) {
+      format = "%s.%s: %g is not a finite number";
+    } else if (v < d.min_value || v > d.max_value) {
+      format = "%s.%s: %g is outside [%g, %g] %s";
+    } else if (d.type != JOINTD_PARAM_DOUBLE && v != std::trunc(v)) {
+      format = "%s.%s: %g is not a whole number";
+    }
+    if (format == nullptr) continue;
+    if (err != nullptr && err_len > 0) {
+      std::snprintf(err, err_len, format, controller, d.name, v, d.min_value, d.max_value, d.unit);
+    }
+    return true;
+  }
+  return false;
 }
 
 template <class C>
@@ -49,6 +75,7 @@ struct Adapter {
   }
   static void destroy(void* p) noexcept { delete static_cast<C*>(p); }
   static int configure(void* p, const double* values, char* err, std::size_t err_len) noexcept {
+    if (declared_param_problem(C::kName, C::params(), values, err, err_len)) return -1;
     try {
       const std::string problem = self(p).configure(std::span(values, C::params().size()));
       if (problem.empty()) return 0;
