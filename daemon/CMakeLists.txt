@@ -2,3 +2,21 @@
 add_subdirectory(rt)
 add_subdirectory(persist)
 add_subdirectory(loader)
+
+# Everything of the daemon but main(): tests run the loop and the whole daemon in-process.
+add_library(jointd_core STATIC
+  config/document.cpp
+  config/daemon_config.cpp
+  motion/motion.cpp
+  core/controller_instance.cpp
+  core/control_loop.cpp
+  app/run_report.cpp
+  app/telemetry_csv.cpp
+  app/systemd_notify.cpp
+  app/daemon_app.cpp)
+target_include_directories(jointd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(jointd_core PUBLIC
+  jointd_hal jointd_rt jointd_loader jointd_persist jointd_controller_abi
+  yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
+target_compile_definitions(jointd_core PRIVATE
+  JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")
