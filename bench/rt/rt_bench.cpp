@@ -110,7 +110,9 @@ void BM_SpscRingPushPopSmall(benchmark::State& state) {
 }
 BENCHMARK(BM_SpscRingPushPopSmall);
 
-// The RT thread's push while a consumer thread drains continuously; per pushed record.
+// The RT thread pushing flat out while a consumer thread drains: the cost of a push under
+// contention, and how many 21-joint records per second the consumer takes (the RT thread makes
+// 250).
 void BM_SpscRingPushWhileConsumerDrains(benchmark::State& state) {
   auto ring = std::make_unique<TelemetryRing>();
   std::atomic<bool> stop{false};
@@ -131,6 +133,9 @@ void BM_SpscRingPushWhileConsumerDrains(benchmark::State& state) {
   consumer.join();
   state.counters["drop_fraction"] =
       static_cast<double>(drops) / static_cast<double>(state.iterations());
+  // What the logger thread keeps up with: records that made it through, per second.
+  state.counters["delivered_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() - drops), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SpscRingPushWhileConsumerDrains)->UseRealTime();
 
