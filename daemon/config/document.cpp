@@ -48,6 +48,8 @@ Document Document::load(const std::filesystem::path& file) {
   std::vector<std::filesystem::path> chain;
   document.root_ = YAML::Node(YAML::NodeType::Map);
   document.load_layer(file, chain, document.root_);
+  const YAML::Node& root = document.root_;
+  document.hal_ = root["hal"];
   return document;
 }
 
@@ -152,7 +154,7 @@ std::filesystem::path Document::directory_of(std::string_view key_path) const {
 
 hal::ConfigSource Document::hal_source() const {
   const Document* self = this;
-  return hal::ConfigSource{root_["hal"], where("hal"),
+  return hal::ConfigSource{hal_, where("hal"),
                            [self](std::string_view key_path) { return self->where(key_path); }};
 }
 

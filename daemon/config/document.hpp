@@ -33,7 +33,8 @@ class Document {
   std::filesystem::path directory_of(std::string_view key_path) const;
   const std::filesystem::path& main_file() const noexcept { return files_.front(); }
 
-  // The HAL's view of its section, with errors located through this document.
+  // The HAL's view of its section, with errors located through this document; valid while the
+  // document lives.
   hal::ConfigSource hal_source() const;
 
  private:
@@ -49,6 +50,7 @@ class Document {
   const Origin* origin_of(std::string_view key_path) const;
 
   YAML::Node root_;
+  YAML::Node hal_;  // the section hal_source() refers to, alive as long as the document
   std::vector<std::filesystem::path> files_;
   std::map<std::string, Origin, std::less<>> origins_;
 };
