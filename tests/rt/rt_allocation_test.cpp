@@ -99,7 +99,7 @@ TEST(RtAllocations, AnRtThreadBodyUsingEveryBlockAllocatesNothing) {
   PeriodicClock clock(std::chrono::microseconds(200));
   params.publish(Params{1.0});
 
-  RtThread thread(RtThreadConfig{}, [&](std::stop_token stop) {
+  RtThread thread(RtThreadConfig{}, [&](const std::stop_token& stop) {
     test::count_allocations_on_this_thread();
     clock.start();
     std::uint64_t tick = 0;

@@ -47,7 +47,7 @@ ObservedScheduling observe_this_thread() {
 // Runs a thread that records how it is scheduled and returns; the report and the observation.
 std::pair<RtThreadReport, ObservedScheduling> run_observing(const RtThreadConfig& config) {
   ObservedScheduling seen;
-  RtThread thread(config, [&](std::stop_token) { seen = observe_this_thread(); });
+  RtThread thread(config, [&](const std::stop_token&) { seen = observe_this_thread(); });
   thread.join();
   return {thread.report(), seen};
 }
@@ -88,7 +88,7 @@ TEST(RtThread, APrefaultOfNearlyTheWholeStackStaysInsideIt) {
 
 TEST(RtThread, RunsTheBodyUntilStopIsRequested) {
   std::atomic<int> loops{0};
-  RtThread thread(RtThreadConfig{}, [&](std::stop_token stop) {
+  RtThread thread(RtThreadConfig{}, [&](const std::stop_token& stop) {
     while (!stop.stop_requested()) {
       loops.fetch_add(1);
       usleep(100);
@@ -167,7 +167,7 @@ TEST(RtThread, WithoutPrivilegesSchedFifoAndMlockallAreRefusedNotFatal) {
     RtThreadConfig config;
     config.priority = 20;
     bool body_ran = false;
-    RtThread thread(config, [&](std::stop_token) { body_ran = true; });
+    RtThread thread(config, [&](const std::stop_token&) { body_ran = true; });
     thread.join();
     const SetupStep memory = lock_memory();
     const int result[4] = {thread.report().scheduler.error, memory.error,
@@ -201,7 +201,8 @@ TEST(RtThread, RefusalsReadAsActionableWarnings) {
 }
 
 TEST(RtThread, AnExceptionFromTheBodyEndsTheThreadNotTheProcess) {
-  RtThread thread(RtThreadConfig{}, [](std::stop_token) { throw std::runtime_error("HAL gone"); });
+  RtThread thread(RtThreadConfig{},
+                  [](const std::stop_token&) { throw std::runtime_error("HAL gone"); });
   thread.join();
   EXPECT_EQ(thread.failure(), "HAL gone");
 }
@@ -210,10 +211,10 @@ TEST(RtThread, RejectsAnInconsistentConfig) {
   RtThreadConfig too_much_prefault;
   too_much_prefault.stack_size = 128 << 10;
   too_much_prefault.prefault_stack = 128 << 10;
-  EXPECT_THROW(RtThread(too_much_prefault, [](std::stop_token) {}), std::invalid_argument);
+  EXPECT_THROW(RtThread(too_much_prefault, [](const std::stop_token&) {}), std::invalid_argument);
   RtThreadConfig negative_cpu;
   negative_cpu.cpus = {-1};
-  EXPECT_THROW(RtThread(negative_cpu, [](std::stop_token) {}), std::invalid_argument);
+  EXPECT_THROW(RtThread(negative_cpu, [](const std::stop_token&) {}), std::invalid_argument);
 }
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)

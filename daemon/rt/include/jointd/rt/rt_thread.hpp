@@ -58,7 +58,7 @@ struct RtThreadReport {
 // An exception escaping `body` ends the thread, not the process; failure() tells.
 class RtThread {
  public:
-  using Body = std::function<void(std::stop_token)>;
+  using Body = std::function<void(const std::stop_token&)>;
 
   // Throws std::invalid_argument for an inconsistent config and std::system_error when the
   // thread cannot be created at all.
