@@ -1,3 +1,4 @@
-add_library(jointd_hal STATIC registry.cpp config_source.cpp)
+add_library(jointd_hal STATIC registry.cpp config_source.cpp config_reader.cpp joint_map.cpp
+            mock_backend.cpp)
 target_include_directories(jointd_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jointd_hal PUBLIC yaml-cpp)

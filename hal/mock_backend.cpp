@@ -1,0 +1,119 @@
+#include <jointd/hal/config_reader.hpp>
+#include <jointd/hal/joint_map.hpp>
+#include <jointd/hal/mock_backend.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace jointd::hal {
+
+namespace {
+
+class MockBackend final : public Backend {
+ public:
+  void configure(const ConfigSource& source) override {
+    HalConfig config = parse_hal_config(source);
+    const ConfigReader mock = ConfigReader(source)["mock"];
+    if (mock.defined()) mock.allow_only({"speed_per_volt", "time_constant_s", "amps_per_volt"});
+    speed_per_volt_ = mock["speed_per_volt"].number_or(0.1, 1e-6, 1e3);
+    const double time_constant = mock["time_constant_s"].number_or(0.02, 1e-6, 1e3);
+    amps_per_volt_ = mock["amps_per_volt"].number_or(0.5, 0, 1e3);
+    period_ = config.period_s;
+    lag_ = 1.0 - std::exp(-period_ / time_constant);
+    joints_ = std::move(config.joints);
+    boards_ = config.boards;
+    position_.assign(joints_.size(), 0.0);
+    velocity_.assign(joints_.size(), 0.0);
+    current_.assign(joints_.size(), 0.0);
+    command_.assign(joints_.size(), 0.0);
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      position_[j] = std::clamp(0.0, joints_[j].position_min, joints_[j].position_max);
+    }
+    hold_servos();
+    ticks_ = 0;
+    configured_ = true;
+  }
+
+  std::span<const JointInfo> joints() const override { return joints_; }
+  std::size_t board_count() const override { return boards_; }
+  ClockKind clock() const override { return ClockKind::kLockstep; }
+  double period() const override { return period_; }
+
+  bool arm(std::string& why_not) override {
+    if (!configured_) {
+      why_not = "mock backend not configured";
+      return false;
+    }
+    hold_servos();
+    armed_ = true;
+    return true;
+  }
+  void disarm() override { armed_ = false; }
+
+  void read(StateFrame& out) noexcept override {
+    out.time = static_cast<double>(ticks_) * period_;
+    const std::size_t joints = std::min(out.joints.size(), joints_.size());
+    for (std::size_t j = 0; j < joints; ++j) {
+      out.joints[j] = JointState{position_[j], velocity_[j], current_[j], true};
+    }
+    for (BoardHealth& board : out.boards) board = BoardHealth{true, armed_, 0, 0, 0};
+    out.base = BaseState{};
+  }
+
+  void write(const CommandFrame& commands) noexcept override {
+    if (!armed_) return;
+    const std::size_t joints = std::min(commands.commands.size(), joints_.size());
+    for (std::size_t j = 0; j < joints; ++j) {
+      const double limit = joints_[j].command_limit;
+      command_[j] = std::clamp(commands.commands[j], -limit, limit);
+    }
+  }
+
+  void advance() noexcept override {
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      const JointInfo& joint = joints_[j];
+      const double before = position_[j];
+      double moved = 0;
+      if (joint.actuator == ActuatorKind::kDcMotor) {
+        const double volts = armed_ ? command_[j] : 0.0;  // disarmed: the bridge is open
+        velocity_[j] += lag_ * (speed_per_volt_ * volts - velocity_[j]);
+        current_[j] = armed_ ? amps_per_volt_ * (volts - velocity_[j] / speed_per_volt_) : 0.0;
+        moved = before + velocity_[j] * period_;
+      } else {
+        const double target = std::clamp(command_[j], joint.position_min, joint.position_max);
+        moved = before + lag_ * (target - before);
+        velocity_[j] = (moved - before) / period_;
+      }
+      position_[j] = std::clamp(moved, joint.position_min, joint.position_max);
+      if (position_[j] != moved) velocity_[j] = (position_[j] - before) / period_;
+    }
+    ++ticks_;
+  }
+
+ private:
+  // A servo's target starts where the servo is, so arming does not make it jump.
+  void hold_servos() {
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      command_[j] = joints_[j].actuator == ActuatorKind::kServo ? position_[j] : 0.0;
+    }
+  }
+
+  std::vector<JointInfo> joints_;
+  std::size_t boards_ = 0;
+  double period_ = 0;
+  double lag_ = 0;
+  double speed_per_volt_ = 0;
+  double amps_per_volt_ = 0;
+  std::vector<double> position_, velocity_, current_, command_;
+  std::uint64_t ticks_ = 0;
+  bool configured_ = false;
+  bool armed_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_mock_backend() {
+  return std::make_unique<MockBackend>();
+}
+
+}  // namespace jointd::hal
