@@ -1,0 +1,33 @@
+// The `sim` HAL backend: the GuRoo humanoid simulated in Simbody from config/guroo.urdf, behind
+// the firmware-like interface of its motor boards (quantised encoders, current readings, CAN
+// latency, sensor delay, lost frames). Lockstep clock: advance() simulates exactly one period.
+// Same config and seed, same run, bit for bit. The `hal.sim` section is described in
+// config/hal/guroo.yaml and docs/guroo-model.md.
+//
+// Beyond the HAL, it tells what only a simulator knows, for tests, benches and experiment logs;
+// the daemon needs none of it to drive the robot.
+#pragma once
+
+#include <jointd/hal/backend.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+namespace jointd::sim {
+
+// BoardHealth::fault_bits of every board once the physics has broken down (the plant stops).
+inline constexpr std::uint32_t kFaultPlantDiverged = 1u << 0;
+
+class SimBackend : public hal::Backend {
+ public:
+  virtual double time() const = 0;               // s, simulated
+  virtual double total_mass() const = 0;         // kg, robot plus any payload carried
+  virtual double mechanical_energy() const = 0;  // J: links and rotors, plus gravity above z = 0
+  virtual double joint_angle(std::size_t joint) const = 0;      // rad, true (not the encoder)
+  virtual double actuator_torque(std::size_t joint) const = 0;  // N·m the actuator applies now
+};
+
+std::unique_ptr<SimBackend> make_sim_backend();
+
+}  // namespace jointd::sim
