@@ -98,38 +98,45 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
   return dirs;
 }
 
+Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
+  Assembly a;
+  a.document.emplace(config::Document::load(options.config));
+  const config::Document& document = *a.document;
+  config::Cursor(document, document.root(), "").allow_only({"daemon", "hal", "motion", "joints"});
+  a.settings = config::parse_daemon_settings(document);
+  const config::Cursor hal_section(document, document.root()["hal"], "hal");
+  if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
+  const config::Cursor backend_name = hal_section["backend"];
+  try {
+    a.backend = backends.create(backend_name.text());
+  } catch (const hal::ConfigError& e) {
+    backend_name.fail(e.what());
+  }
+  a.backend->configure(document.hal_source());
+  const std::vector<hal::JointInfo> joints(a.backend->joints().begin(), a.backend->joints().end());
+
+  std::vector<std::filesystem::path> dirs = options.plugin_dirs;
+  dirs.insert(dirs.end(), a.settings.plugin_dirs.begin(), a.settings.plugin_dirs.end());
+  for (auto& d : default_plugin_dirs()) dirs.push_back(std::move(d));
+  auto plugins = std::make_shared<PluginCache>(dirs);
+  a.plugins = plugins;
+  auto specs = config::parse_joints(
+      document, joints, [&plugins](std::string_view name) -> const jointd_controller_descriptor& {
+        return plugins->get(name);
+      });
+  a.trajectory = config::parse_motion(document, joints);
+  a.stacks = build_stacks(joints, std::move(specs), a.backend->period());
+  return a;
+}
+
 int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   // Stop signals are taken synchronously by this thread only; the RT thread never sees them.
   const sigset_t signals = stop_signals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  std::optional<config::Document> document;
-  std::shared_ptr<PluginCache> plugins;  // outlives the instances made from its descriptors
-  config::DaemonSettings settings;
-  std::unique_ptr<hal::Backend> backend;
-  std::unique_ptr<motion::Trajectory> trajectory;
-  std::vector<core::JointStack> stacks;
+  Assembly assembly;
   try {
-    document.emplace(config::Document::load(options.config));
-    settings = config::parse_daemon_settings(*document);
-    const config::Cursor hal_section(*document, document->root()["hal"], "hal");
-    if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
-    const std::string backend_name = hal_section["backend"].text();
-    backend = backends.create(backend_name);
-    backend->configure(document->hal_source());
-    const std::vector<hal::JointInfo> joints(backend->joints().begin(), backend->joints().end());
-
-    std::vector<std::filesystem::path> dirs = options.plugin_dirs;
-    dirs.insert(dirs.end(), settings.plugin_dirs.begin(), settings.plugin_dirs.end());
-    for (auto& d : default_plugin_dirs()) dirs.push_back(std::move(d));
-    plugins = std::make_shared<PluginCache>(dirs);
-    auto specs = config::parse_joints(
-        *document, joints,
-        [&plugins](std::string_view name) -> const jointd_controller_descriptor& {
-          return plugins->get(name);
-        });
-    trajectory = config::parse_motion(*document, joints);
-    stacks = build_stacks(joints, std::move(specs), backend->period());
+    assembly = assemble(options, backends);
   } catch (const hal::ConfigError& e) {
     spdlog::error("{}", e.what());
     return kExitConfigError;
@@ -140,8 +147,11 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
     spdlog::error("{}: {}", options.config.string(), e.what());
     return kExitConfigError;
   }
+  const config::DaemonSettings& settings = assembly.settings;
+  hal::Backend* backend = assembly.backend.get();
   if (options.check_only) {
-    spdlog::info("{}: configuration valid ({} joints)", options.config.string(), stacks.size());
+    spdlog::info("{}: configuration valid ({} joints)", options.config.string(),
+                 assembly.stacks.size());
     return kExitOk;
   }
 
@@ -162,7 +172,8 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
       settings.telemetry_rate_hz > 0
           ? static_cast<std::uint32_t>(std::max(1.0, 50.0 / settings.telemetry_rate_hz))
           : 0;
-  core::ControlLoop loop(*backend, std::move(stacks), std::move(trajectory), loop_options);
+  core::ControlLoop loop(*backend, std::move(assembly.stacks), std::move(assembly.trajectory),
+                         loop_options);
   loop.prepare();
 
   const auto period = std::chrono::nanoseconds(std::llround(backend->period() * 1e9));

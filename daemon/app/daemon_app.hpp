@@ -6,7 +6,14 @@
 #include <jointd/hal/backend.hpp>
 
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <vector>
+
+#include "config/daemon_config.hpp"
+#include "config/document.hpp"
+#include "core/control_loop.hpp"
+#include "motion/motion.hpp"
 
 namespace jointd::app {
 
@@ -26,6 +33,21 @@ enum ExitCode : int { kExitOk = 0, kExitRuntimeError = 1, kExitConfigError = 2 }
 // The folders searched for plugins by name after the config's and the command line's: next to
 // the executable in the build tree, and the install prefix's lib/jointd/plugins.
 std::vector<std::filesystem::path> default_plugin_dirs();
+
+// Everything a run is made of, validated and configured, before anything moves.
+struct Assembly {
+  std::optional<config::Document> document;
+  config::DaemonSettings settings;
+  std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
+  std::unique_ptr<hal::Backend> backend;
+  std::unique_ptr<motion::Trajectory> trajectory;
+  std::vector<core::JointStack> stacks;
+};
+
+// Loads and validates the config, configures the backend, loads the plugins and configures a
+// controller instance per joint and stage. Throws hal::ConfigError (located) or
+// loader::PluginLoadError.
+Assembly assemble(const RunOptions& options, const hal::Registry& backends);
 
 int run_daemon(const RunOptions& options, const hal::Registry& backends);
 
