@@ -48,7 +48,10 @@ class MockBackend final : public Backend {
     armed_ = true;
     return true;
   }
-  void disarm() override { armed_ = false; }
+  void disarm() override {
+    armed_ = false;
+    hold_servos();
+  }
 
   void read(StateFrame& out) noexcept override {
     out.time = static_cast<double>(ticks_) * period_;
