@@ -10,6 +10,7 @@ add_library(jointd_core STATIC
   motion/motion.cpp
   core/controller_instance.cpp
   core/control_loop.cpp
+  core/learning_supervisor.cpp
   app/run_report.cpp
   app/telemetry_csv.cpp
   app/systemd_notify.cpp
@@ -20,3 +21,12 @@ target_link_libraries(jointd_core PUBLIC
   yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(jointd_core PRIVATE
   JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")
+
+# The HAL backends the daemon knows by name.
+add_library(jointd_backends STATIC backends.cpp)
+target_include_directories(jointd_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(jointd_backends PUBLIC jointd_hal)
+
+add_executable(jointd jointd_main.cpp)
+target_link_libraries(jointd PRIVATE jointd_core jointd_backends CLI11::CLI11)
+install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -102,8 +102,10 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;
   a.document.emplace(config::Document::load(options.config));
   const config::Document& document = *a.document;
-  config::Cursor(document, document.root(), "").allow_only({"daemon", "hal", "motion", "joints"});
+  config::Cursor(document, document.root(), "").allow_only(
+      {"daemon", "hal", "motion", "joints", "supervisor"});
   a.settings = config::parse_daemon_settings(document);
+  a.supervisor = config::parse_supervisor(document);
   const config::Cursor hal_section(document, document.root()["hal"], "hal");
   if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
   const config::Cursor backend_name = hal_section["backend"];
@@ -168,6 +170,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   core::ControlLoop::Options loop_options;
   loop_options.trajectory_divider = kTrajectoryDivider;
   loop_options.duration_s = options.duration_s;
+  loop_options.supervisor = assembly.supervisor;
   loop_options.telemetry_every =
       settings.telemetry_rate_hz > 0
           ? static_cast<std::uint32_t>(std::max(1.0, 50.0 / settings.telemetry_rate_hz))

@@ -38,6 +38,7 @@ std::vector<std::filesystem::path> default_plugin_dirs();
 struct Assembly {
   std::optional<config::Document> document;
   config::DaemonSettings settings;
+  core::SupervisorSettings supervisor;
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<motion::Trajectory> trajectory;

@@ -68,6 +68,25 @@ DaemonSettings parse_daemon_settings(const Document& document) {
   return settings;
 }
 
+core::SupervisorSettings parse_supervisor(const Document& document) {
+  const Cursor section(document, document.root()["supervisor"], "supervisor");
+  core::SupervisorSettings s;
+  if (!section.defined()) return s;
+  section.allow_only({"enabled", "warmup_cycles", "rise_fraction", "rises_to_roll_back",
+                      "rollbacks_to_freeze", "rms_floor_deg", "max_error_deg", "max_tilt_deg"});
+  s.enabled = section["enabled"].boolean_or(s.enabled);
+  s.warmup_cycles = static_cast<std::uint32_t>(section["warmup_cycles"].integer_or(1, 0, 100));
+  s.rise_fraction = section["rise_fraction"].number_or(s.rise_fraction, 0, 10);
+  s.rises_to_roll_back =
+      static_cast<std::uint32_t>(section["rises_to_roll_back"].integer_or(2, 1, 100));
+  s.rollbacks_to_freeze =
+      static_cast<std::uint32_t>(section["rollbacks_to_freeze"].integer_or(3, 1, 1000));
+  s.rms_floor = section["rms_floor_deg"].number_or(s.rms_floor / kDegree, 0, 90) * kDegree;
+  s.max_error = section["max_error_deg"].number_or(s.max_error / kDegree, 0.01, 180) * kDegree;
+  s.max_tilt = section["max_tilt_deg"].number_or(s.max_tilt / kDegree, 0.01, 90) * kDegree;
+  return s;
+}
+
 std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
                                                  std::span<const hal::JointInfo> joints) {
   const Cursor motion(document, document.root()["motion"], "motion");

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "config/document.hpp"
+#include "core/learning_supervisor.hpp"
 #include "motion/motion.hpp"
 
 namespace jointd::config {
@@ -37,6 +38,10 @@ struct DaemonSettings {
 };
 
 DaemonSettings parse_daemon_settings(const Document& document);
+
+//   supervisor: {enabled: true, warmup_cycles: 1, rise_fraction: 0.05, rises_to_roll_back: 2,
+//                rollbacks_to_freeze: 3, rms_floor_deg: 0.05, max_error_deg: 10, max_tilt_deg: 15}
+core::SupervisorSettings parse_supervisor(const Document& document);
 
 std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
                                                  std::span<const hal::JointInfo> joints);

@@ -49,7 +49,7 @@ Document Document::load(const std::filesystem::path& file) {
   document.root_ = YAML::Node(YAML::NodeType::Map);
   document.load_layer(file, chain, document.root_);
   const YAML::Node& root = document.root_;
-  document.hal_ = root["hal"];
+  if (const YAML::Node hal = root["hal"]; hal.IsDefined()) document.hal_ = hal;
   return document;
 }
 

@@ -31,6 +31,13 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   cycle_sum_sq_.assign(n, 0.0);
   cycle_max_abs_.assign(n, 0.0);
   ramp_ticks_ = std::max<std::uint64_t>(1, std::llround(options_.stop_ramp_s / period_));
+  std::vector<std::vector<ControllerInstance*>> learners(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    for (auto& stage : joints_[j].trajectory_stages) {
+      if (stage->learner() != nullptr) learners[j].push_back(stage.get());
+    }
+  }
+  supervisor_ = std::make_unique<LearningSupervisor>(std::move(learners), options_.supervisor);
 }
 
 ControlLoop::~ControlLoop() = default;
@@ -68,14 +75,21 @@ void ControlLoop::run(rt::LoopClock& clock, std::stop_token stop) noexcept {
     if (stop.stop_requested()) request_stop();
     tick();
     if (finished()) break;
-    clock.wait_next_tick();
+    // After an overrun the missed periods are skipped, not run back to back: time and the
+    // motion's phase stay on the wall clock's grid.
+    tick_ += clock.wait_next_tick() - 1;
   }
 }
 
 void ControlLoop::tick() noexcept {
   const double time = static_cast<double>(tick_) * period_;
   backend_.read(frame_);
-  if (tick_ % options_.trajectory_divider == 0) trajectory_tick(time);
+  serve_mailbox();
+  const std::uint64_t slot = tick_ / options_.trajectory_divider;
+  if (slot != last_trajectory_slot_) {
+    last_trajectory_slot_ = slot;
+    trajectory_tick(time);
+  }
 
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const JointStack& joint = joints_[j];
@@ -116,10 +130,46 @@ void ControlLoop::tick() noexcept {
   }
 }
 
+void ControlLoop::update_motion_state(double time) noexcept {
+  const int request = motion_request_.exchange(kMotionNone, std::memory_order_relaxed);
+  if (request == kMotionStart && motion_held_) {
+    motion_held_ = false;
+    motion_origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
+    in_cycle_ = false;
+  } else if (request == kMotionStop && !motion_held_) {
+    motion_stopping_ = true;
+  }
+  if (motion_held_) {
+    // Holding the rest posture: the motion at phase 0, standing still.
+    trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
+    std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
+    setpoints_.phase = 0;
+    setpoints_.cyclic = false;
+  } else {
+    const std::uint64_t cycle_before = setpoints_.cycle;
+    const bool was_cyclic = setpoints_.cyclic;
+    trajectory_->sample(time - motion_origin_, setpoints_);
+    if (motion_stopping_ && was_cyclic && setpoints_.cycle != cycle_before) {
+      motion_stopping_ = false;
+      motion_held_ = true;
+      account_cycle(setpoints_, time);  // closes the finished cycle
+      trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
+      std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
+      setpoints_.cyclic = false;
+      in_cycle_ = false;
+    }
+  }
+  if (setpoints_.cyclic && !was_cyclic_) supervisor_->motion_started();
+  was_cyclic_ = setpoints_.cyclic;
+  motion_running_.store(setpoints_.cyclic, std::memory_order_relaxed);
+}
+
 void ControlLoop::trajectory_tick(double time) noexcept {
-  trajectory_->sample(time, setpoints_);
+  update_motion_state(time);
   const double period = trajectory_->motion().period();
   const std::uint32_t flags = setpoints_.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u;
+  const double tilt =
+      frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0;
   bool all_valid = true;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     JointStack& joint = joints_[j];
@@ -129,7 +179,7 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     s.phase = setpoints_.phase;
     s.motion_period_s = setpoints_.cyclic ? period : 0.0;
     s.motion_cycle = setpoints_.cycle;
-    s.flags = flags | (state.valid ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+    s.flags = flags | supervisor_->flags(j) | (state.valid ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
     s.position_desired = desired_position_[j];
     s.velocity_desired = desired_velocity_[j];
     if (state.valid) {
@@ -139,6 +189,10 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     }
     s.position_correction = 0;
     for (auto& stage : joint.trajectory_stages) stage->update(s, trajectory_ticks_);
+    if (setpoints_.cyclic &&
+        supervisor_->guard(j, s.position_desired - s.position_measured, tilt)) {
+      s.position_correction = 0;
+    }
     const double commanded = std::clamp(s.position_desired + s.position_correction,
                                         joint.info.position_min, joint.info.position_max);
     if (joint.velocity_stage) {
@@ -178,6 +232,10 @@ void ControlLoop::account_cycle(const motion::Setpoints& setpoints, double time)
       record.rms[j] = std::sqrt(cycle_sum_sq_[j] / cycle_samples_);
       record.max_abs[j] = cycle_max_abs_[j];
     }
+    supervisor_->cycle_finished(record.rms.data(), joints_.size());
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
+    }
     if (!cycles_.try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
     std::fill(cycle_sum_sq_.begin(), cycle_sum_sq_.end(), 0.0);
     std::fill(cycle_max_abs_.begin(), cycle_max_abs_.end(), 0.0);
@@ -200,6 +258,46 @@ void ControlLoop::account_cycle(const motion::Setpoints& setpoints, double time)
         {cycle_base_.max_tilt, std::abs(frame_.base.roll), std::abs(frame_.base.pitch)});
     cycle_base_.min_height = std::min(cycle_base_.min_height, frame_.base.height);
   }
+}
+
+}  // namespace jointd::core
+
+namespace jointd::core {
+
+void ControlLoop::serve_mailbox() noexcept {
+  const rt::Request* request = mailbox_.pending();
+  if (request == nullptr) return;
+  const std::size_t joint = request->target / 256;
+  const std::size_t stage = request->target % 256;
+  ControllerInstance* instance = nullptr;
+  if (joint < joints_.size() && stage < joints_[joint].trajectory_stages.size()) {
+    instance = joints_[joint].trajectory_stages[stage].get();
+  }
+  const jointd_learner_ops* ops = instance != nullptr ? instance->learner() : nullptr;
+  int status = -1;
+  if (ops != nullptr) {
+    const std::span<std::byte> payload = request->payload;
+    switch (request->kind) {
+      case kExportState:
+        status = ops->export_state(instance->handle(), payload.data(), payload.size());
+        break;
+      case kImportState:
+        if (payload.size() > kErrorTextSize) {
+          const std::size_t blob = payload.size() - kErrorTextSize;
+          status = ops->import_state(instance->handle(), payload.data(), blob,
+                                     reinterpret_cast<char*>(payload.data() + blob),
+                                     kErrorTextSize);
+        }
+        break;
+      case kResetState:
+        ops->reset(instance->handle());
+        status = 0;
+        break;
+      default:
+        break;
+    }
+  }
+  mailbox_.complete(status, tick_);
 }
 
 }  // namespace jointd::core

@@ -20,7 +20,10 @@
 #include <string>
 #include <vector>
 
+#include <jointd/rt/mailbox.hpp>
+
 #include "core/controller_instance.hpp"
+#include "core/learning_supervisor.hpp"
 #include "motion/motion.hpp"
 
 namespace jointd::rt {
@@ -78,7 +81,17 @@ class ControlLoop {
     double duration_s = 0;                 // stop by itself after this much time; 0 = never
     double stop_ramp_s = 0.2;              // commands ramp to zero over this on a stop
     std::uint32_t telemetry_every = 1;     // trajectory ticks per telemetry row; 0 = none
+    SupervisorSettings supervisor;
   };
+
+  // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
+  // joint * 256 + stage (index in the joint's trajectory stages). Completion.status 0 = done.
+  enum RequestKind : std::uint32_t {
+    kExportState = 1,  // payload: state_size() bytes to fill
+    kImportState = 2,  // payload: the blob, then kErrorTextSize bytes for the refusal's reason
+    kResetState = 3,
+  };
+  static constexpr std::size_t kErrorTextSize = 256;
 
   ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
               std::unique_ptr<motion::Trajectory> trajectory, const Options& options);
@@ -93,6 +106,18 @@ class ControlLoop {
 
   // Any thread (a signal handler too): ramp down and finish.
   void request_stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  // Any thread: start the cyclic motion again from its rest posture, or finish the current cycle
+  // and hold the rest posture.
+  void request_motion(bool run) noexcept {
+    motion_request_.store(run ? kMotionStart : kMotionStop, std::memory_order_relaxed);
+  }
+  bool motion_running() const noexcept { return motion_running_.load(std::memory_order_relaxed); }
+  rt::Mailbox& mailbox() noexcept { return mailbox_; }
+  LearningSupervisor& supervisor() noexcept { return *supervisor_; }
+  // Any thread: the per-joint RMS (rad) of the last completed cycle.
+  double last_cycle_rms(std::size_t joint) const noexcept {
+    return last_cycle_rms_[joint].load(std::memory_order_relaxed);
+  }
   bool finished() const noexcept { return finished_.load(std::memory_order_acquire); }
   // Off-RT, after run() returned: deactivate the controllers.
   void shut_down();
@@ -108,7 +133,11 @@ class ControlLoop {
 
  private:
   void trajectory_tick(double time) noexcept;
+  void update_motion_state(double time) noexcept;
   void account_cycle(const motion::Setpoints& setpoints, double time) noexcept;
+  void serve_mailbox() noexcept;
+
+  enum MotionRequest : int { kMotionNone, kMotionStart, kMotionStop };
 
   hal::Backend& backend_;
   std::vector<JointStack> joints_;
@@ -134,6 +163,12 @@ class ControlLoop {
 
   std::uint64_t tick_ = 0;
   std::uint64_t trajectory_ticks_ = 0;
+  std::uint64_t last_trajectory_slot_ = ~std::uint64_t{0};
+  double motion_origin_ = 0;   // trajectory time = loop time - origin
+  bool motion_stopping_ = false;
+  bool motion_held_ = false;   // stopped: holding the rest posture
+  bool was_cyclic_ = false;
+  std::unique_ptr<LearningSupervisor> supervisor_;
   std::uint64_t ramp_ticks_left_ = 0;
   std::uint64_t ramp_ticks_ = 0;
   bool stopping_ = false;
@@ -145,6 +180,10 @@ class ControlLoop {
   std::atomic<std::uint64_t> telemetry_dropped_{0};
   std::atomic<std::uint64_t> cycles_dropped_{0};
   std::atomic<std::uint64_t> invalid_samples_{0};
+  std::atomic<int> motion_request_{kMotionNone};
+  std::atomic<bool> motion_running_{false};
+  std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
+  rt::Mailbox mailbox_;
 
   rt::SpscRing<TelemetryRow, 1024> telemetry_;
   rt::SpscRing<CycleRecord, 256> cycles_;

@@ -1,0 +1,89 @@
+// Guards every learning controller (FAM, ILC) the same way, from the daemon's side of the ABI:
+//
+// - no learning in the first `warmup_cycles` cycles after the motion (re)starts: the error of a
+//   transition is not the error of the cycle to learn;
+// - per cycle: the best table so far is checkpointed; when a joint's cycle RMS is
+//   `rises_to_roll_back` cycles in a row more than `rise_fraction` (and above `rms_floor`,
+//   where noise dominates) above the best, its table is rolled back to that best — freezing would keep a bad
+//   table. After `rollbacks_to_freeze` roll-backs without a new best the joint is frozen;
+// - per tick: when a joint's |error| leaves `max_error`, or the body tilts past `max_tilt`, the
+//   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
+//   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a
+//   changed load (a 5 kg payload) is relearned;
+// - learning can be switched off per joint at runtime (set_enabled), from any thread.
+//
+// All of it is [RT] except construction and set_settings.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/controller_instance.hpp"
+
+namespace jointd::core {
+
+struct SupervisorSettings {
+  bool enabled = true;
+  std::uint32_t warmup_cycles = 1;
+  double rise_fraction = 0.05;
+  std::uint32_t rises_to_roll_back = 2;
+  std::uint32_t rollbacks_to_freeze = 3;
+  double rms_floor = 0.0009;  // rad (0.05 deg)
+  double max_error = 0.17;    // rad (about 10 deg)
+  double max_tilt = 0.26;     // rad (about 15 deg)
+};
+
+struct SupervisorCounters {
+  std::uint64_t checkpoints = 0;
+  std::uint64_t rollbacks = 0;
+  std::uint64_t guard_trips = 0;
+};
+
+class LearningSupervisor {
+ public:
+  // One entry per joint: that joint's learning stages (may be empty).
+  LearningSupervisor(std::vector<std::vector<ControllerInstance*>> learners,
+                     const SupervisorSettings& settings);
+
+  // [RT] Start of a motion (or a restart after a stop): warm-up again, guards cleared.
+  void motion_started() noexcept;
+  // [RT] Before the learning stages of `joint` run: JOINTD_SIGNAL_LEARNING_FROZEN or 0.
+  std::uint32_t flags(std::size_t joint) const noexcept;
+  // [RT] After they ran: trips the guard on a large error or tilt; true if the correction must
+  // be zeroed this tick.
+  bool guard(std::size_t joint, double error, double tilt) noexcept;
+  // [RT] A cycle ended with these per-joint RMS errors (rad).
+  void cycle_finished(const double* rms, std::size_t joints) noexcept;
+
+  // Any thread.
+  void set_enabled(std::size_t joint, bool enabled) noexcept;
+  bool enabled(std::size_t joint) const noexcept;
+  bool frozen(std::size_t joint) const noexcept;
+  SupervisorCounters counters() const noexcept;
+
+ private:
+  struct JointState {
+    double best_rms = 0;
+    std::uint32_t rises = 0;
+    std::uint32_t rollbacks_since_best = 0;
+    bool have_best = false;
+    bool tripped_this_cycle = false;
+    bool guard_frozen = false;
+    bool diverged = false;  // frozen after repeated roll-backs
+  };
+  void apply(std::size_t joint, void (*jointd_learner_ops::*op)(void*)) noexcept;
+
+  std::vector<std::vector<ControllerInstance*>> learners_;
+  SupervisorSettings settings_;
+  std::vector<JointState> joints_;
+  std::unique_ptr<std::atomic<bool>[]> enabled_;
+  std::unique_ptr<std::atomic<bool>[]> frozen_;  // mirror of the RT state, for other threads
+  std::uint32_t cycles_since_start_ = 0;
+  std::atomic<std::uint64_t> checkpoints_{0};
+  std::atomic<std::uint64_t> rollbacks_{0};
+  std::atomic<std::uint64_t> guard_trips_{0};
+};
+
+}  // namespace jointd::core

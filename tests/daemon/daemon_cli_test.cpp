@@ -1,0 +1,226 @@
+// The jointd executable from the outside: config mistakes give their location and exit 2, a bad
+// plugin is refused by name, SIGTERM mid-run still writes a complete report, and a real-time run
+// stops cleanly. Runs on the physics-free mock backend.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+const std::filesystem::path kConfigs = std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs";
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+class Daemon {
+ public:
+  // Starts jointd with `args`; output goes to a file read by wait().
+  explicit Daemon(std::vector<std::string> args) {
+    log_ = std::filesystem::temp_directory_path() /
+           ("jointd-cli-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++) + ".log");
+    args.insert(args.begin(), JOINTD_BINARY);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    EXPECT_EQ(posix_spawn(&pid_, JOINTD_BINARY, &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  Outcome wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    std::ifstream in(log_);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::filesystem::remove(log_);
+    return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), text.str()};
+  }
+
+ private:
+  static inline int counter_ = 0;
+  pid_t pid_ = -1;
+  std::filesystem::path log_;
+};
+
+Outcome run(std::vector<std::string> args) { return Daemon(std::move(args)).wait(); }
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = std::filesystem::temp_directory_path() /
+            ("jointd-cli-" + std::to_string(::getpid()) + "-" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A config that includes the working mock config and overrides a part of it.
+std::string including(const std::string& overrides) {
+  return "include: " + (kConfigs / "mock_crouch.yaml").string() + "\n" + overrides;
+}
+
+struct Mistake {
+  const char* name;
+  std::string config;      // the file's text
+  std::string location;    // "line:column" expected after the file name; "" for another file
+  std::string message;     // expected in the output
+};
+
+void PrintTo(const Mistake& m, std::ostream* os) { *os << m.name; }
+
+class ConfigMistakes : public ::testing::TestWithParam<Mistake> {};
+
+TEST_P(ConfigMistakes, AreReportedWithFileLineKeyAndExitTwo) {
+  const Mistake& m = GetParam();
+  TempDir dir;
+  const auto file = dir.write("bad.yaml", m.config);
+  const Outcome out = run({"--config", file.string(), "--lockstep", "--duration", "1"});
+  EXPECT_EQ(out.exit_code, 2) << out.output;
+  if (!m.location.empty()) {
+    EXPECT_NE(out.output.find(file.string() + ":" + m.location + ": "), std::string::npos)
+        << out.output;
+  }
+  EXPECT_NE(out.output.find(m.message), std::string::npos) << out.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Daemon, ConfigMistakes,
+    ::testing::Values(
+        Mistake{"UnknownSection", including("moton: {kind: crouch}\n"), "2:8",
+                "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor)"},
+        Mistake{"NotANumber", including("motion:\n  period_s: fast\n"), "3:13",
+                "motion.period_s: expected a number, found 'fast'"},
+        Mistake{"UnknownMotion", including("motion:\n  kind: jump\n"), "3:9",
+                "motion.kind: expected one of crouch, gait, found 'jump'"},
+        Mistake{"UnknownPlugin",
+                including("joints:\n  settings:\n    knee: {stack: [famm, pi]}\n"), "4:20",
+                "joints.settings.knee.stack[0]: cannot load controller plugin"},
+        Mistake{"ParamOutOfRange",
+                including("joints:\n  settings:\n    knee: {fam: {alpha: 50}}\n"), "4:25",
+                "fam.alpha: 50 is outside [0, 10]"},
+        Mistake{"UnknownParam",
+                including("joints:\n  settings:\n    knee: {fam: {alpah: 0.1}}\n"), "4:25",
+                "alpah"},
+        Mistake{"UnknownJoint", including("motion:\n  rest_deg: {kneee: 10}\n"), "3:21",
+                "motion.rest_deg.kneee: 'kneee' is not a joint of the HAL config (joints: knee, "
+                "hip, elbow)"},
+        Mistake{"VelocityLoopNotLast",
+                including("joints:\n  settings:\n    knee: {stack: [pi, fam]}\n"), "4:24",
+                "the 250 Hz velocity-loop controller must come last"},
+        Mistake{"ServoWithVelocityLoop",
+                including("joints:\n  settings:\n    elbow: {stack: [pi]}\n"), "",
+                "joint elbow is a position servo"},
+        Mistake{"PriorityOutOfRange", including("daemon:\n  rt_priority: 120\n"), "3:16",
+                "daemon.rt_priority: 120 is outside [0, 99]"},
+        Mistake{"UnknownBackend", including("hal:\n  backend: warp\n"), "3:12",
+                "unknown HAL backend 'warp'"},
+        Mistake{"BadBoard", "hal:\n  backend: mock\n  period_s: 0.004\n  boards: 2\n  joints:\n"
+                            "    - {name: knee, board: 9, channel: 0, actuator: dc_motor, "
+                            "command_limit: 24, range: [-1, 1]}\n",
+                "", "hal.joints[0].board"},
+        Mistake{"GroupOfUnknownJoint",
+                including("joints:\n  groups: {legs: [knee, ankle]}\n"), "3:25",
+                "'ankle' is not a joint"},
+        Mistake{"MissingInclude", "include: nowhere.yaml\n", "", "nowhere.yaml: cannot read the file"},
+        Mistake{"SyntaxError", "motion: {kind: crouch\n", "", "YAML syntax error"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Daemon, PluginOfTheWrongAbiVersionIsRefusedByName) {
+  TempDir dir;
+  // The loader tests' plugin that declares another ABI version, installed under a plugin's name.
+  std::filesystem::copy_file(std::filesystem::path(JOINTD_TEST_PLUGIN_DIR) / "wrong_abi.so",
+                             dir.path() / "jointd_wrong_abi.so");
+  const auto file =
+      dir.write("abi.yaml", including("joints:\n  settings:\n    knee: {stack: [wrong_abi, pi]}\n"));
+  const Outcome out = run({"--config", file.string(), "--lockstep", "--duration", "1",
+                           "--plugin-dir", dir.path().string()});
+  EXPECT_EQ(out.exit_code, 2) << out.output;
+  EXPECT_NE(out.output.find("jointd_wrong_abi.so"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("ABI version"), std::string::npos) << out.output;
+}
+
+TEST(Daemon, LockstepRunWritesAReportWithEveryCycle) {
+  TempDir dir;
+  const auto report = dir.path() / "report.json";
+  const auto csv = dir.path() / "telemetry.csv";
+  const Outcome out = run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--lockstep",
+                           "--duration", "10.5", "--report", report.string(), "--telemetry",
+                           csv.string()});
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const auto json = nlohmann::json::parse(std::ifstream(report));
+  EXPECT_EQ(json["cycles"], 5);  // 0.5 s settle, then 2 s cycles until 10.5 s
+  EXPECT_EQ(json["joints"].size(), 3u);
+  EXPECT_EQ(json["joints"][0]["name"], "knee");
+  EXPECT_EQ(json["joints"][0]["cycle_rms_deg"].size(), 5u);
+  EXPECT_GT(json["joints"][0]["rms_deg"].get<double>(), 0.0);
+  EXPECT_NEAR(json["simulated_s"].get<double>(), 10.5 + 0.2, 0.01);  // plus the stop ramp
+  std::ifstream rows(csv);
+  std::string header;
+  std::getline(rows, header);
+  EXPECT_EQ(header.rfind("time_s,phase,knee.desired_rad", 0), 0u);
+  std::size_t lines = 0;
+  for (std::string line; std::getline(rows, line);) ++lines;
+  EXPECT_GE(lines, 50u * 10u);
+}
+
+TEST(Daemon, SigtermMidRunStillWritesACompleteReport) {
+  TempDir dir;
+  const auto report = dir.path() / "report.json";
+  // Real time, no duration: only the signal ends it.
+  Daemon daemon({"--config", (kConfigs / "mock_crouch.yaml").string(), "--report",
+                 report.string()});
+  std::this_thread::sleep_for(std::chrono::milliseconds(2800));
+  daemon.signal(SIGTERM);
+  const Outcome out = daemon.wait();
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find("stopping"), std::string::npos);
+  const auto json = nlohmann::json::parse(std::ifstream(report));
+  EXPECT_GE(json["cycles"].get<int>(), 1);
+  EXPECT_GT(json["simulated_s"].get<double>(), 2.0);
+  EXPECT_FALSE(json["lockstep"].get<bool>());
+  EXPECT_GT(json["latency_us"]["samples"].get<double>(), 500);
+}
+
+TEST(Daemon, RealTimeRunOfFiveSecondsStopsByItself) {
+  TempDir dir;
+  const auto report = dir.path() / "report.json";
+  const auto start = std::chrono::steady_clock::now();
+  const Outcome out = run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--duration",
+                           "5", "--report", report.string()});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const auto json = nlohmann::json::parse(std::ifstream(report));
+  EXPECT_NEAR(json["simulated_s"].get<double>(), 5.2, 0.01);
+  EXPECT_GE(wall, 5.0);  // it really ran at the robot's pace, not as fast as it could
+}
+
+}  // namespace

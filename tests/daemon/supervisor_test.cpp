@@ -1,0 +1,128 @@
+// The learning supervisor on a stand-in learner that counts what it is asked to do.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/learning_supervisor.hpp"
+
+namespace jointd::core {
+namespace {
+
+struct CountingLearner {
+  int checkpoints = 0;
+  int rollbacks = 0;
+};
+
+const jointd_learner_ops kOps{
+    [](const void*) -> std::size_t { return 0; },
+    [](const void*, void*, std::size_t) { return 0; },
+    [](void*, const void*, std::size_t, char*, std::size_t) { return 0; },
+    [](void*) {},
+    [](void* self) { ++static_cast<CountingLearner*>(self)->checkpoints; },
+    [](void* self) { ++static_cast<CountingLearner*>(self)->rollbacks; },
+};
+
+const jointd_controller_descriptor kDescriptor{
+    JOINTD_CONTROLLER_ABI_VERSION,
+    "counting",
+    "test learner",
+    JOINTD_RATE_TRAJECTORY,
+    0,
+    nullptr,
+    [](const jointd_create_info*) -> void* { return new CountingLearner; },
+    [](void* self) { delete static_cast<CountingLearner*>(self); },
+    [](void*, const double*, char*, std::size_t) { return 0; },
+    [](void*) {},
+    [](void*) {},
+    [](void*, const double*) {},
+    [](void*, jointd_joint_signals*) {},
+    &kOps};
+
+class Supervisor : public ::testing::Test {
+ protected:
+  Supervisor() : instance_(kDescriptor, "knee", 0.02, {}), supervisor_({{&instance_}}, settings()) {}
+  static SupervisorSettings settings() {
+    SupervisorSettings s;
+    s.warmup_cycles = 1;
+    s.rms_floor = 0.001;
+    return s;
+  }
+  CountingLearner& learner() { return *static_cast<CountingLearner*>(instance_.handle()); }
+  void cycle(double rms) { supervisor_.cycle_finished(&rms, 1); }
+  bool frozen() const { return supervisor_.flags(0) == JOINTD_SIGNAL_LEARNING_FROZEN; }
+
+  ControllerInstance instance_;
+  LearningSupervisor supervisor_;
+};
+
+TEST_F(Supervisor, NoLearningInTheFirstCycleAfterAStart) {
+  supervisor_.motion_started();
+  EXPECT_TRUE(frozen());
+  cycle(0.05);
+  EXPECT_FALSE(frozen());
+  EXPECT_EQ(learner().checkpoints, 0);  // the warm-up cycle's table is not a candidate
+}
+
+TEST_F(Supervisor, CheckpointsEveryNewBestAndRollsBackAfterTwoRises) {
+  supervisor_.motion_started();
+  cycle(0.05);  // warm-up
+  cycle(0.04);
+  cycle(0.03);
+  EXPECT_EQ(learner().checkpoints, 2);
+  cycle(0.0305);  // within 5 % of the best: not a rise
+  cycle(0.034);   // a rise
+  EXPECT_EQ(learner().rollbacks, 0);
+  cycle(0.036);   // the second rise in a row: back to the best table
+  EXPECT_EQ(learner().rollbacks, 1);
+  EXPECT_EQ(supervisor_.counters().rollbacks, 1u);
+  EXPECT_FALSE(frozen());
+}
+
+TEST_F(Supervisor, FreezesAfterRepeatedRollbacksWithoutANewBest) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  cycle(0.02);
+  for (int i = 0; i < 6; ++i) cycle(0.03);
+  EXPECT_EQ(learner().rollbacks, 3);
+  EXPECT_TRUE(frozen());
+  supervisor_.motion_started();  // a new motion unfreezes
+  cycle(0.03);
+  EXPECT_FALSE(frozen());
+}
+
+TEST_F(Supervisor, RisesBelowTheFloorAreNoise) {
+  supervisor_.motion_started();
+  cycle(0.01);
+  cycle(0.0002);
+  for (int i = 0; i < 5; ++i) cycle(0.0008);
+  EXPECT_EQ(learner().rollbacks, 0);
+}
+
+TEST_F(Supervisor, GuardZeroesAndFreezesAtOnceAndReleasesAfterACleanCycle) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  EXPECT_FALSE(supervisor_.guard(0, 0.01, 0.0));
+  EXPECT_TRUE(supervisor_.guard(0, 0.5, 0.0));   // |error| beyond 10 degrees
+  EXPECT_TRUE(frozen());
+  EXPECT_TRUE(supervisor_.guard(0, 0.01, 0.0));  // stays off for the rest of the cycle
+  cycle(0.2);                                    // the cycle in which it tripped
+  EXPECT_TRUE(frozen());
+  cycle(0.03);                                   // a whole clean cycle
+  EXPECT_FALSE(frozen());
+  EXPECT_TRUE(supervisor_.guard(0, 0.0, 0.5));   // the body tilts past 15 degrees
+  EXPECT_EQ(supervisor_.counters().guard_trips, 2u);
+}
+
+TEST_F(Supervisor, LearningSwitchesOffPerJoint) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  supervisor_.set_enabled(0, false);
+  EXPECT_TRUE(frozen());
+  cycle(0.01);
+  EXPECT_EQ(learner().checkpoints, 0);
+  supervisor_.set_enabled(0, true);
+  EXPECT_FALSE(frozen());
+}
+
+}  // namespace
+}  // namespace jointd::core
