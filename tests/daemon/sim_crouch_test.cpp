@@ -1,0 +1,53 @@
+// The daemon on the Simbody GuRoo in lockstep: the crouch tracks with [pi] alone, FAM on the knees
+// brings their steady-state error below that, and the robot stands throughout.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+const std::filesystem::path kSource = JOINTD_SOURCE_DIR;
+
+nlohmann::json run_crouch(const std::filesystem::path& config, const std::string& name) {
+  const auto report = std::filesystem::temp_directory_path() /
+                      ("jointd-sim-" + std::to_string(::getpid()) + "-" + name + ".json");
+  // 2 s settle + 12 cycles of 8 s.
+  const std::string command = std::string(JOINTD_BINARY) + " --config " + config.string() +
+                              " --lockstep --duration 98 --log-level warn --report " +
+                              report.string() + " > /dev/null";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  nlohmann::json json = nlohmann::json::parse(std::ifstream(report));
+  std::filesystem::remove(report);
+  return json;
+}
+
+double steady_rms(const nlohmann::json& report, const std::string& joint) {
+  for (const auto& j : report["joints"]) {
+    if (j["name"] == joint) return j["steady_rms_deg"].get<double>();
+  }
+  ADD_FAILURE() << "no joint " << joint;
+  return 0;
+}
+
+TEST(SimCrouch, FamOnTheKneesLowersTheirSteadyStateErrorBelowPiAlone) {
+  const auto pi = run_crouch(kSource / "config/guroo-crouch.yaml", "pi");
+  const auto fam = run_crouch(kSource / "tests/daemon/configs/guroo_fam_knees.yaml", "fam");
+  ASSERT_EQ(pi["cycles"], 12);
+  ASSERT_EQ(fam["cycles"], 12);
+  EXPECT_FALSE(pi["fell"].get<bool>());
+  EXPECT_FALSE(fam["fell"].get<bool>());
+  for (const char* joint : {"l_knee_pitch", "r_knee_pitch", "l_hip_pitch", "l_ankle_pitch"}) {
+    // Bounded tracking with the velocity loop alone: a few degrees at most over the crouch.
+    EXPECT_GT(steady_rms(pi, joint), 0.0) << joint;
+    EXPECT_LT(steady_rms(pi, joint), 5.0) << joint;
+  }
+  for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
+    EXPECT_LT(steady_rms(fam, knee), 0.8 * steady_rms(pi, knee))
+        << knee << ": pi " << steady_rms(pi, knee) << " deg, fam " << steady_rms(fam, knee);
+  }
+}
+
+}  // namespace
