@@ -2,3 +2,4 @@
 add_subdirectory(fam)
 add_subdirectory(rt)
 add_subdirectory(pi)
+add_subdirectory(daemon)

@@ -13,6 +13,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev
   # the daemon's unit check, plots
   systemd python3 python3-matplotlib
+  # benchmark peers: cyclictest for the wake-up latency comparison
+  rt-tests
 )
 
 missing=()
