@@ -122,7 +122,7 @@ void ControlLoop::tick() noexcept {
   backend_.advance();
 
   ++tick_;
-  ticks_done_.store(tick_, std::memory_order_relaxed);
+  ticks_done_.fetch_add(1, std::memory_order_relaxed);
   current_time_.store(static_cast<double>(tick_) * period_, std::memory_order_relaxed);
   if (stopping_) {
     if (ramp_ticks_left_ == 0) finished_.store(true, std::memory_order_release);

@@ -68,7 +68,7 @@ struct CycleRecord {
 };
 
 struct LoopCounters {
-  std::uint64_t ticks = 0;
+  std::uint64_t ticks = 0;  // executed; periods skipped after overruns are the clock's count
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t cycles_dropped = 0;
   std::uint64_t invalid_joint_samples = 0;

@@ -219,7 +219,12 @@ TEST(Daemon, RealTimeRunOfFiveSecondsStopsByItself) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(out.exit_code, 0) << out.output;
   const auto json = nlohmann::json::parse(std::ifstream(report));
-  EXPECT_NEAR(json["simulated_s"].get<double>(), 5.2, 0.01);
+  EXPECT_FALSE(json["lockstep"].get<bool>());
+  // Loop time follows the wall clock: periods missed under load are skipped, not run late, so
+  // the loop's time may end past the 5 s + 0.2 s ramp, never before it.
+  EXPECT_GE(json["simulated_s"].get<double>(), 5.2 - 1e-9);
+  EXPECT_NEAR(json["simulated_s"].get<double>(),
+              0.004 * (json["ticks"].get<double>() + json["missed_periods"].get<double>()), 1e-6);
   EXPECT_GE(wall, 5.0);  // it really ran at the robot's pace, not as fast as it could
 }
 

@@ -30,12 +30,13 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   std::vector<double> tweaked(fam.params().begin(), fam.params().end());
   ASSERT_EQ(loader::set_param(fam.descriptor(), tweaked, "alpha", 0.02), "");
 
+  // Published before the RT thread starts, so its first tick takes the new values for sure.
+  fam.publish_params(tweaked);
   const std::size_t before = test::allocations_on_marked_threads();
   std::thread rt([&] {
     test::count_allocations_on_this_thread();
     for (int tick = 0; tick < 250 * 9; ++tick) loop.tick();  // settle + 4 cycles of 2 s
   });
-  fam.publish_params(tweaked);
   rt.join();
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
 
