@@ -23,3 +23,4 @@ endfunction()
 
 add_subdirectory(fam)
 add_subdirectory(pi)
+add_subdirectory(ilc)

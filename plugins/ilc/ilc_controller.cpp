@@ -1,0 +1,140 @@
+// The ILC as a jointd controller plugin: runs in the 50 Hz trajectory task, learns once per motion
+// cycle and adds its position correction to the joint's signals. Parameters and their reasons:
+// docs/ilc.md.
+#include <jointd/controller_plugin.hpp>
+#include <jointd/learned_state.hpp>
+
+#include <algorithm>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ilc.hpp"
+
+namespace jointd::ilc {
+namespace {
+
+enum Param : std::size_t {
+  kNodes,
+  kHarmonics,
+  kLearningGain,
+  kLeadTicks,
+  kSensorDelay,
+  kMaxCorrection,
+  kRateLimit,
+  kLearning,
+  kParamCount
+};
+
+constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
+// Above 1 a cycle's update overshoots the error it corrects even on a plant of unit gain and
+// perfect lead; the declared range is the hard limit, checked before every configure.
+constexpr double kMaxLearningGain = 1.0;
+
+constexpr std::array<jointd_param_decl, kParamCount> kParams{{
+    {"nodes", JOINTD_PARAM_INT, "", kMinNodes, 720, 72,
+     "phase nodes of the table (triangular memberships over the wrapping phase)", nullptr, 0},
+    {"harmonics", JOINTD_PARAM_INT, "", 0, kMaxHarmonics, 2,
+     "Q keeps Fourier harmonics 0..harmonics of the table per cycle", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"learning_gain", JOINTD_PARAM_DOUBLE, "", 0, kMaxLearningGain, 0.3,
+     "L of u += L * e(phase + lead), per cycle", nullptr, JOINTD_PARAM_RUNTIME},
+    {"lead_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 12,
+     "the error is read this far ahead of the node it corrects (actuator delay)", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 0,
+     "delay of the desired position to match the measured one (as FAM's queue 1)", nullptr,
+     JOINTD_PARAM_RUNTIME},
+    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
+     "bound of every node and of the output", nullptr, JOINTD_PARAM_RUNTIME},
+    {"rate_limit", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.02, "bound of a node's change per cycle",
+     nullptr, JOINTD_PARAM_RUNTIME},
+    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
+     JOINTD_PARAM_RUNTIME},
+}};
+
+Settings settings_from(std::span<const double> v) noexcept {
+  Settings s;
+  s.harmonics = static_cast<std::uint32_t>(v[kHarmonics]);
+  s.learning_gain = v[kLearningGain];
+  s.lead_ticks = static_cast<std::uint32_t>(v[kLeadTicks]);
+  s.sensor_delay_ticks = static_cast<std::uint32_t>(v[kSensorDelay]);
+  s.max_correction = v[kMaxCorrection];
+  s.rate_limit = v[kRateLimit];
+  s.learning = v[kLearning] != 0;
+  return s;
+}
+
+class IlcController {
+ public:
+  static constexpr const char* kName = "ilc";
+  static constexpr const char* kSummary =
+      "Iterative learning feed-forward: a phase table updated once per cycle, band-limited to low "
+      "harmonics";
+  static constexpr jointd_rate kRate = JOINTD_RATE_TRAJECTORY;
+  static std::span<const jointd_param_decl> params() { return kParams; }
+
+  explicit IlcController(const jointd_create_info& info)
+      : joint_(info.joint_name), period_s_(info.period_s) {}
+
+  std::string configure(std::span<const double> values) {
+    learner_.emplace(static_cast<std::uint32_t>(values[kNodes]));
+    learner_->set(settings_from(values));
+    checkpoint_.assign(learner_->table().begin(), learner_->table().end());
+    return {};
+  }
+  void activate() { learner_->restart(); }
+  void deactivate() {}
+  void set_params(std::span<const double> values) noexcept { learner_->set(settings_from(values)); }
+
+  void update(jointd_joint_signals& io) noexcept {
+    Learner::Inputs in;
+    in.moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;
+    in.frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0;
+    in.phase = in.moving ? io.phase : 0.0;
+    in.position_desired = io.position_desired;
+    in.position_measured = io.position_measured;
+    in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
+    in.cycle = io.motion_cycle;
+    io.position_correction += learner_->step(in);
+  }
+
+  learned::Shape shape() const noexcept {
+    return learned::Shape{{learner_->nodes(), 0, 0, 0}, {1.0, 0, 0, 0}};
+  }
+  std::size_t state_size() const { return learned::blob_size(shape()); }
+  bool export_state(std::span<std::byte> out) const noexcept {
+    return learned::write_blob(out, kName, joint_, shape(), learner_->table(),
+                               learner_->counters().updates);
+  }
+  bool import_state(std::span<const std::byte> blob, std::span<char> err) noexcept {
+    std::uint64_t updates = 0;
+    if (!learned::read_blob(blob, kName, joint_, shape(), learner_->table(), updates, err)) {
+      return false;
+    }
+    learner_->set_updates(updates);
+    learner_->discard_cycle();
+    return true;
+  }
+  void reset() noexcept {
+    std::ranges::fill(learner_->table(), 0.0);
+    learner_->discard_cycle();
+  }
+  void checkpoint() noexcept { std::ranges::copy(learner_->table(), checkpoint_.begin()); }
+  void rollback() noexcept {
+    std::ranges::copy(checkpoint_, learner_->table().begin());
+    learner_->discard_cycle();
+  }
+
+ private:
+  std::string joint_;
+  double period_s_;
+  std::optional<Learner> learner_;
+  std::vector<double> checkpoint_;
+};
+
+}  // namespace
+}  // namespace jointd::ilc
+
+JOINTD_EXPORT_CONTROLLER(jointd::ilc::IlcController)
