@@ -2,4 +2,5 @@
 add_subdirectory(fam)
 add_subdirectory(rt)
 add_subdirectory(pi)
+add_subdirectory(ilc)
 add_subdirectory(daemon)
