@@ -11,78 +11,14 @@
 #include <numeric>
 #include <vector>
 
-#include "delayed_joint_plant.hpp"
 #include "fam.hpp"
 #include "ilc.hpp"
+#include "ilc_plant_runs.hpp"
 
 namespace jointd::ilc {
 namespace {
 
-using Plant = test::DelayedJointPlant;
-constexpr int kCycles = 60;
-
-struct Tick {
-  std::size_t index;  // since the start
-  double phase;
-  std::uint64_t cycle;
-  double desired;
-  double measured;
-};
-
-// Per-cycle RMS tracking error (rad) of the plant under `controller` (Tick -> correction). Phase
-// and cycle come from the tick count, as the daemon's trajectory gives them.
-template <class Controller>
-std::vector<double> cycle_rms(std::size_t plant_delay, int cycles, Controller&& controller) {
-  Plant::Config config;
-  config.delay_ticks = plant_delay;
-  Plant plant(config);
-  const std::size_t ticks = plant.ticks_per_cycle();
-  std::vector<double> rms;
-  for (std::size_t t = 0; t < cycles * ticks; ++t) {
-    const Tick tick{t, double(t % ticks) / ticks, t / ticks, plant.desired(plant.time),
-                    plant.position};
-    if (t % ticks == 0) rms.push_back(0);
-    rms.back() += (tick.desired - tick.measured) * (tick.desired - tick.measured);
-    plant.step(controller(tick));
-  }
-  for (double& r : rms) r = std::sqrt(r / ticks);
-  return rms;
-}
-
-Settings with(std::uint32_t harmonics, std::uint32_t lead_ticks) {
-  Settings s;
-  s.harmonics = harmonics;
-  s.lead_ticks = lead_ticks;
-  return s;
-}
-
-// The ILC learner as the plant's controller, period in ticks from the plant.
-struct IlcController {
-  explicit IlcController(const Settings& settings) : learner(72) { learner.set(settings); }
-  double operator()(const Tick& t) {
-    Learner::Inputs in;
-    in.phase = t.phase;
-    in.position_desired = t.desired;
-    in.position_measured = t.measured;
-    in.period_ticks = 4.0 / Plant::kTrajectoryDt;
-    in.cycle = t.cycle;
-    in.moving = true;
-    return learner.step(in);
-  }
-  Learner learner;
-};
-
-std::vector<double> ilc_rms(std::size_t plant_delay, const Settings& settings,
-                            int cycles = kCycles) {
-  return cycle_rms(plant_delay, cycles, IlcController(settings));
-}
-
-double mean_of_last(const std::vector<double>& v, std::size_t n) {
-  return std::accumulate(v.end() - n, v.end(), 0.0) / n;
-}
-double best(const std::vector<double>& v) {
-  return *std::min_element(v.begin(), v.end());
-}
+using namespace runs;
 
 class IlcOnDelayedPlant : public ::testing::TestWithParam<std::size_t> {};
 
@@ -111,35 +47,6 @@ TEST_P(IlcOnDelayedPlant, DoesNotDriftOverSixtyCycles) {
 INSTANTIATE_TEST_SUITE_P(Delays, IlcOnDelayedPlant, ::testing::Values(6, 12),
                          [](const auto& info) { return "delay" + std::to_string(info.param); });
 
-// The plant's steady-state response at harmonic k of its cycle to a correction of that harmonic,
-// with the load off: G_k = (position phasor) / (correction phasor).
-std::complex<double> harmonic_response(std::size_t plant_delay, std::uint32_t k) {
-  Plant::Config config;
-  config.delay_ticks = plant_delay;
-  config.amplitude = 0;
-  config.load_amplitude = 0;
-  config.load_offset = 0;
-  Plant plant(config);
-  const std::size_t ticks = plant.ticks_per_cycle();
-  const double w = 2 * std::numbers::pi * k / ticks;  // rad per tick
-  const double amplitude = 0.01;
-  std::complex<double> sum = 0;
-  for (std::size_t t = 0; t < 20 * ticks; ++t) {
-    plant.step(amplitude * std::cos(w * t));
-    if (t >= 10 * ticks) sum += plant.position * std::exp(std::complex<double>(0, -w * (t + 1)));
-  }
-  const double input_phasor = k == 0 ? amplitude : amplitude / 2;
-  return sum / double(10 * ticks) / input_phasor;
-}
-
-// Harmonic k of the error shrinks per cycle by |1 - L G_k e^{j k w lead}|: the ILC with a band
-// 0..H converges when every harmonic of the band has a factor below 1.
-double contraction(std::size_t plant_delay, std::uint32_t k, std::uint32_t lead_ticks) {
-  const double w = 2 * std::numbers::pi * k / (4.0 / Plant::kTrajectoryDt);
-  const std::complex<double> lead = std::exp(std::complex<double>(0, w * lead_ticks));
-  return std::abs(1.0 - Settings{}.learning_gain * harmonic_response(plant_delay, k) * lead);
-}
-
 TEST(IlcBand, ConvergesExactlyWhenEveryHarmonicOfTheBandContracts) {
   constexpr std::size_t kDelay = 12;
   std::printf("| lead | band | worst factor | cycle 0 | best | cycle 59 |\n");
@@ -160,17 +67,12 @@ TEST(IlcBand, ConvergesExactlyWhenEveryHarmonicOfTheBandContracts) {
   }
 }
 
+// The whole table of responses and factors: bench/ilc/ilc_plant_sweep.
 TEST(IlcBand, DefaultBandContractsOnBothPlantsWithTheLead) {
   for (std::size_t delay : {6u, 12u}) {
     for (std::uint32_t k = 0; k <= Settings{}.harmonics; ++k) {
       const double factor = contraction(delay, k, static_cast<std::uint32_t>(delay));
       EXPECT_LT(factor, 1.0) << "delay " << delay << ", harmonic " << k;
-      std::printf(
-          "delay %2zu, harmonic %u: |G| %.3f, lag %5.1f deg, factor lead=delay %.3f, "
-          "lead=0 %.3f\n",
-          delay, k, std::abs(harmonic_response(delay, k)),
-          0.0 - std::arg(harmonic_response(delay, k)) * 180 / std::numbers::pi, factor,
-          contraction(delay, k, 0));
     }
   }
 }
@@ -188,7 +90,8 @@ TEST(IlcWithoutLead, TwelveTickPlantEndsMarkedlyWorseAtEveryBandAboveOne) {
 
 TEST(IlcGain, AChangeMidRunActsFromTheNextUpdateAndKeepsConverging) {
   constexpr std::size_t kDelay = 12;
-  const std::size_t switch_tick = 20 * 200 + 100;  // half-way through cycle 20
+  const std::size_t ticks = Plant(Plant::Config{}).ticks_per_cycle();
+  const std::size_t switch_tick = 20 * ticks + ticks / 2;  // half-way through cycle 20
   std::vector<double> steady_corrections;
   std::vector<double> switched_corrections;
   auto run = [&](bool switch_gain, std::vector<double>& corrections) {
@@ -209,7 +112,7 @@ TEST(IlcGain, AChangeMidRunActsFromTheNextUpdateAndKeepsConverging) {
   const auto steady = run(false, steady_corrections);
   const auto switched = run(true, switched_corrections);
   // Bit-identical output up to the end of cycle 20: the gain acts at the update, no bump.
-  const std::size_t first_update_after = 21 * 200;
+  const std::size_t first_update_after = 21 * ticks;
   for (std::size_t t = 0; t < first_update_after; ++t) {
     ASSERT_EQ(switched_corrections[t], steady_corrections[t]) << "tick " << t;
   }
@@ -259,7 +162,7 @@ std::vector<double> fam_rms(std::size_t delay, const fam::Settings& settings) {
     in.phase = t.phase;
     in.position_desired = t.desired;
     in.position_measured = t.measured;
-    in.period_ticks = 4.0 / Plant::kTrajectoryDt;
+    in.period_ticks = t.period_ticks;
     in.learn = true;
     return learner.step(in);
   });
