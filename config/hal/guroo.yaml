@@ -39,8 +39,8 @@ hal:
     gravity: 9.81          # m/s², along -z
     fixed_base: false      # true pins the pelvis, level, at base_height (m) above the floor
     seed: 1                # of the frame-loss draws
-    # Where it starts (rad; unlisted joints 0): slightly crouched, arms forward as if to carry.
-    # A free robot starts with its left foot level and its lowest contact sphere on the floor.
+    # Where it starts (rad; unlisted joints 0): slightly crouched, arms hanging, elbows just off
+    # their stops. A free robot starts with its left foot level and its lowest sphere on the floor.
     initial_posture:
       l_hip_pitch: 0.14
       l_knee_pitch: 0.28
@@ -48,10 +48,8 @@ hal:
       r_hip_pitch: 0.14
       r_knee_pitch: 0.28
       r_ankle_pitch: 0.14
-      l_shoulder_pitch: 0.3
-      r_shoulder_pitch: 0.3
-      l_elbow_pitch: 1.27
-      r_elbow_pitch: 1.27
+      l_elbow_pitch: 0.1
+      r_elbow_pitch: 0.1
     motor:                   # every dc_motor joint: Maxon RE32-class, 156:1 planetary gearhead
       supply_voltage: 48.0   # V
       torque_constant: 0.0445  # N·m/A = V·s/rad: 10 N·m at 2 A through 156:1 at 72 %
@@ -87,7 +85,8 @@ hal:
       command_latency_ticks: 1   # commands act one period after they are written
       frame_loss_probability: 0.0
       stale_limit_ticks: 5       # a board's joints read invalid after 5 lost status frames
-    # Scenario events (s from the start), e.g. the paper's load experiment and disturbances:
+    # Scenario events (s from the start), e.g. the paper's load experiment (5 kg carried in both
+    # hands, 0.2 m down the forearms) and disturbances:
     #   - {at: 40.0, type: payload, mass: 5.0, links: [l_forearm, r_forearm], point: [0, 0, -0.2]}
     #   - {at: 10.0, type: push, link: pelvis, force: [40.0, 0.0, 0.0], duration: 0.1}
     #   - {at: 20.0, type: friction, static: 0.5, dynamic: 0.4}

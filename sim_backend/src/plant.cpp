@@ -167,7 +167,10 @@ struct Plant::Impl {
   std::vector<SpatialVec> motion;         // per u: unit motion of the world-origin point
   std::vector<double> system_matrix;      // nu x nu
   std::vector<double> rhs;
-  std::vector<double> generalized;  // per u
+  std::vector<double> generalized;     // per u
+  std::vector<double> predictor_rhs;   // per u: the right-hand side before the midpoint pass
+  std::vector<double> inertial_start;  // per u: generalised inertial forces at the start
+  SimTK::Vector start_speeds;
   SimTK::Vector qdot;
   std::vector<SimTK::Vec3> jacobian;    // rows of one contact point, per chain entry
   std::vector<ActuatorOutput> outputs;  // per HAL joint, end of the last step
@@ -273,6 +276,9 @@ struct Plant::Impl {
     system_matrix.resize(static_cast<std::size_t>(nu * nu));
     rhs.resize(static_cast<std::size_t>(nu));
     generalized.resize(static_cast<std::size_t>(nu));
+    predictor_rhs.resize(static_cast<std::size_t>(nu));
+    inertial_start.resize(static_cast<std::size_t>(nu));
+    start_speeds.resize(nu);
     qdot.resize(nq);
     std::size_t deepest = 0;
     for (const auto& c : chain) deepest = std::max(deepest, c.size());
@@ -408,6 +414,16 @@ struct Plant::Impl {
                            : servo(config.servo, drive.command, drive.powered, q, qd);
   }
 
+  // The velocity-dependent inertial forces alone, generalised, for the realized velocities.
+  void inertial_forces(const Model& m, std::vector<double>& out) noexcept {
+    for (std::size_t i = 0; i < pose.size(); ++i) {
+      const SpatialVec& inertial =
+          m.matter.getTotalCentrifugalForces(m.state, m.bodies[i].getMobilizedBodyIndex());
+      subtree_force[i] = -SpatialVec(inertial[0] + pose[i].p() % inertial[1], inertial[1]);
+    }
+    generalized_forces(out);
+  }
+
   bool substep(double h, const std::vector<PlantDrive>& in) noexcept {
     Model& m = model();
     SimTK::State& s = m.state;
@@ -439,11 +455,27 @@ struct Plant::Impl {
     }
 
     if (!cholesky(system_matrix, nu)) return false;
+    predictor_rhs = rhs;
+    cholesky_solve(system_matrix, nu, rhs);
+
+    // The inertial forces are quadratic in the speeds; taken at the start of the step they pump
+    // energy into fast light limbs. Evaluate them again at the predicted mid-step speeds and
+    // solve once more with the same factorisation.
+    start_speeds = s.getU();
+    inertial_forces(m, inertial_start);
+    SimTK::Vector& midpoint = s.updU();
+    for (int k = 0; k < nu; ++k) midpoint[k] += 0.5 * rhs[static_cast<std::size_t>(k)];
+    m.system.realize(s, SimTK::Stage::Velocity);
+    inertial_forces(m, generalized);
+    for (std::size_t k = 0; k < rhs.size(); ++k) {
+      rhs[k] = predictor_rhs[k] + h * (generalized[k] - inertial_start[k]);
+    }
     cholesky_solve(system_matrix, nu, rhs);
     for (double du : rhs) {
       if (!std::isfinite(du)) return false;
     }
     SimTK::Vector& speeds = s.updU();
+    speeds = start_speeds;
     for (int k = 0; k < nu; ++k) speeds[k] += rhs[static_cast<std::size_t>(k)];
     m.matter.multiplyByN(s, false, s.getU(), qdot);
     SimTK::Vector& coordinates = s.updQ();
@@ -662,7 +694,7 @@ double Plant::total_mass() const noexcept {
   return mass;
 }
 
-double Plant::mechanical_energy() const {
+std::array<double, 2> Plant::kinetic_and_potential_energy() const {
   Impl& p = *impl_;
   const Model& m = p.model();
   p.kinematics(m);
@@ -681,7 +713,7 @@ double Plant::mechanical_energy() const {
     const SimTK::Vec3 com = p.pose[i].p() + p.pose[i].R() * m.links[i].com;
     potential += m.links[i].mass * p.config.gravity * com[2];
   }
-  return kinetic + potential;
+  return {kinetic, potential};
 }
 
 }  // namespace jointd::sim

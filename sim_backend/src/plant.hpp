@@ -5,6 +5,7 @@
 
 #include "sim_parameters.hpp"
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <vector>
@@ -55,8 +56,8 @@ class Plant {
   double actuator_current(std::size_t joint) const noexcept;
   BasePose base() const noexcept;
   double total_mass() const noexcept;
-  // Kinetic energy of links and reflected rotors plus gravitational potential above z = 0.
-  double mechanical_energy() const;
+  // Kinetic energy of links and reflected rotors; gravitational potential above z = 0.
+  std::array<double, 2> kinetic_and_potential_energy() const;
 
  private:
   struct Impl;

@@ -113,7 +113,10 @@ class Simulator final : public SimBackend {
 
   double time() const override { return static_cast<double>(ticks_) * period_; }
   double total_mass() const override { return plant_->total_mass(); }
-  double mechanical_energy() const override { return plant_->mechanical_energy(); }
+  MechanicalEnergy mechanical_energy() const override {
+    const auto [kinetic, potential] = plant_->kinetic_and_potential_energy();
+    return {kinetic, potential};
+  }
   double joint_angle(std::size_t joint) const override { return plant_->joint_position(joint); }
   double actuator_torque(std::size_t joint) const override {
     return plant_->actuator_torque(joint);

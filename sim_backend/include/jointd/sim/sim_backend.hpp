@@ -19,11 +19,17 @@ namespace jointd::sim {
 // BoardHealth::fault_bits of every board once the physics has broken down (the plant stops).
 inline constexpr std::uint32_t kFaultPlantDiverged = 1u << 0;
 
+struct MechanicalEnergy {
+  double kinetic = 0;    // J, links and reflected rotors
+  double potential = 0;  // J, gravity, above z = 0
+  double total() const { return kinetic + potential; }
+};
+
 class SimBackend : public hal::Backend {
  public:
-  virtual double time() const = 0;               // s, simulated
-  virtual double total_mass() const = 0;         // kg, robot plus any payload carried
-  virtual double mechanical_energy() const = 0;  // J: links and rotors, plus gravity above z = 0
+  virtual double time() const = 0;        // s, simulated
+  virtual double total_mass() const = 0;  // kg, robot plus any payload carried
+  virtual MechanicalEnergy mechanical_energy() const = 0;
   virtual double joint_angle(std::size_t joint) const = 0;      // rad, true (not the encoder)
   virtual double actuator_torque(std::size_t joint) const = 0;  // N·m the actuator applies now
 };

@@ -1,0 +1,30 @@
+// The HAL's [RT] calls on the sim backend allocate nothing, payload events included.
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+#include "sim_rig.hpp"
+
+namespace jointd::sim::test {
+namespace {
+
+TEST(SimAllocation, ReadWriteAdvanceAllocateNothing) {
+  SimRig rig([](YAML::Node& hal) {
+    hal["sim"]["can"]["frame_loss_probability"] = 0.05;
+    hal["sim"]["events"] = YAML::Load(
+        "[{at: 0.1, type: payload, mass: 5, links: [l_forearm, r_forearm], point: [0, 0, -0.2]},"
+        " {at: 0.2, type: push, link: pelvis, force: [20, 0, 0], duration: 0.1},"
+        " {at: 0.3, type: friction, static: 0.5, dynamic: 0.4}]");
+  });
+  const std::vector<double> crouch = rig.crouch();
+  rig.arm();
+  jointd::test::AllocationScope scope;
+  for (int k = 0; k < 125; ++k) {
+    rig.hold(crouch);
+    rig.tick();
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GT(rig.backend().total_mass(), 39.0);  // the payload did arrive
+}
+
+}  // namespace
+}  // namespace jointd::sim::test

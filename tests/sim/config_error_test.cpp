@@ -1,0 +1,132 @@
+// Acceptance: a bad model or config is refused with a message naming the file and the element.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sim_rig.hpp"
+
+namespace jointd::sim::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kUrdf = JOINTD_SOURCE_DIR "/config/guroo.urdf";
+
+std::string error_of(const std::function<void(YAML::Node& hal)>& edit) {
+  try {
+    SimRig rig(edit);
+  } catch (const hal::ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// The shipped model with one text replaced, written next to the test's working directory.
+std::string broken_model(const std::string& name, const std::string& from, const std::string& to) {
+  std::ifstream in(kUrdf);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const auto at = urdf.find(from);
+  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the model");
+  urdf.replace(at, from.size(), to);
+  const std::filesystem::path file = std::filesystem::absolute(name);
+  std::ofstream(file) << urdf;
+  return file.string();
+}
+
+std::string error_with_model(const std::string& file) {
+  return error_of([&](YAML::Node& hal) { hal["sim"]["model"] = file; });
+}
+
+TEST(SimConfigErrors, MissingParameterNamesFileLineAndKey) {
+  const std::string error =
+      error_of([](YAML::Node& hal) { hal["sim"]["motor"].remove("resistance"); });
+  EXPECT_THAT(error, HasSubstr("config/hal/guroo.yaml:"));
+  EXPECT_THAT(error, HasSubstr(": hal.sim.motor.resistance: missing (expected a number"));
+}
+
+TEST(SimConfigErrors, MisspeltKeyIsRefused) {
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["sim"]["substep"] = 2; }),
+              HasSubstr("hal.sim.substep: unknown key (expected one of: model, substeps"));
+}
+
+TEST(SimConfigErrors, JointMapAndModelMustAgree) {
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"][3]["name"] = "l_knee"; }),
+              HasSubstr("hal.joints[3].name: no revolute joint 'l_knee' in"));
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"].remove(20); }),
+              HasSubstr("hal.sim.model: joint 'r_elbow_pitch' of the model has no entry in "
+                        "hal.joints"));
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"][3]["range"][1] = 2.5; }),
+              HasSubstr("hal.joints[3].range: exceeds the model's limits [0.000000, 2.200000] of "
+                        "joint 'l_knee_pitch'"));
+}
+
+TEST(SimConfigErrors, EventsNameRealLinks) {
+  EXPECT_THAT(error_of([](YAML::Node& hal) {
+                hal["sim"]["events"] = YAML::Load(
+                    "[{at: 40, type: payload, mass: 5, links: [l_hand], point: [0, 0, 0]}]");
+              }),
+              HasSubstr("hal.sim.events[0].links[0]: no link 'l_hand' in"));
+  EXPECT_THAT(error_of([](YAML::Node& hal) {
+                hal["sim"]["events"] = YAML::Load("[{at: 1, type: shove}]");
+              }),
+              HasSubstr("hal.sim.events[0].type: expected one of payload, push, friction"));
+}
+
+TEST(SimConfigErrors, PostureNamesJointsWithinTheirRange) {
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["sim"]["initial_posture"]["l_knee_pitch"] = -1; }),
+              HasSubstr("hal.sim.initial_posture.l_knee_pitch: expected a number in [0, 2.2], "
+                        "found '-1'"));
+}
+
+TEST(SimModelErrors, MissingFile) {
+  EXPECT_THAT(error_with_model("/nonexistent/guroo.urdf"),
+              HasSubstr("/nonexistent/guroo.urdf: cannot read the robot model"));
+}
+
+TEST(SimModelErrors, NotXmlNamesTheLine) {
+  const std::string file =
+      broken_model("not_xml.urdf", "<link name=\"pelvis\">", "<link name=\"pelvis\"");
+  EXPECT_THAT(error_with_model(file), HasSubstr("not_xml.urdf:10:5: not XML: "));
+}
+
+TEST(SimModelErrors, LinkWithoutMassNamesTheLink) {
+  const std::string file =
+      broken_model("massless.urdf", "<mass value=\"0.9\"/>", "<mass value=\"0\"/>");
+  EXPECT_THAT(
+      error_with_model(file),
+      HasSubstr("massless.urdf:99: link 'l_foot': needs an <inertial> with a mass above 0"));
+}
+
+TEST(SimModelErrors, UnphysicalInertiaNamesTheLink) {
+  const std::string file = broken_model("inertia.urdf", "ixx=\"0.0287833\"", "ixx=\"0.1\"");
+  EXPECT_THAT(error_with_model(file),
+              HasSubstr("inertia.urdf:9: link 'pelvis': inertia is not physical"));
+}
+
+TEST(SimModelErrors, UnsupportedJointNamesTheJoint) {
+  const std::string file = broken_model("prismatic.urdf", "name=\"l_knee_pitch\" type=\"revolute\"",
+                                        "name=\"l_knee_pitch\" type=\"prismatic\"");
+  EXPECT_THAT(error_with_model(file),
+              HasSubstr("prismatic.urdf:62: joint 'l_knee_pitch': type not supported"));
+}
+
+TEST(SimModelErrors, ContactGeometryMustBeSpheres) {
+  const std::string file =
+      broken_model("box_foot.urdf", "<sphere radius=\"0.01\"/>", "<box size=\"0.1 0.1 0.1\"/>");
+  EXPECT_THAT(error_with_model(file),
+              HasSubstr("box_foot.urdf:99: link 'l_foot': <collision> must be a sphere"));
+}
+
+TEST(SimModelErrors, UrdfdomRefusalsKeepItsReason) {
+  const std::string file =
+      broken_model("orphan.urdf", "<parent link=\"l_shank\"/>", "<parent link=\"l_shin\"/>");
+  EXPECT_THAT(error_with_model(file), HasSubstr("orphan.urdf: not a valid URDF: "));
+}
+
+}  // namespace
+}  // namespace jointd::sim::test
