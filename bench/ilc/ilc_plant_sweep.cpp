@@ -1,6 +1,7 @@
 // Prints the ILC's parameter sweeps on the delayed-joint plant as Markdown tables (the figures of
 // docs/ilc.md): lead, learning gain, band and rate limit, one varied at a time around the
-// defaults, 60 cycles each; and the plant's response per harmonic that explains the band.
+// defaults, 60 cycles each; the floor after 200 cycles; and the plant's response per harmonic
+// that explains the band.
 #include <cstdio>
 #include <vector>
 
@@ -54,6 +55,17 @@ int main() {
       Settings s = with(2, static_cast<std::uint32_t>(delay));
       s.rate_limit = rate;
       print_row(delay, rate, s);
+    }
+  }
+
+  // Where the error settles: the part outside the band, the table's linear interpolation
+  // between nodes; a table finer than the cycle's ticks can sample never learns.
+  std::printf(
+      "\n| plant delay | nodes | harmonics | cycle 59 | cycle 199 |\n|---|---|---|---|---|\n");
+  for (std::uint32_t nodes : {72u, 200u, 720u}) {
+    for (std::uint32_t h : {1u, 2u}) {
+      const std::vector<double> r = ilc_rms(12, with(h, 12), 200, nodes);
+      std::printf("| 12 | %u | %u | %.2e | %.2e |\n", nodes, h, r[59], r.back());
     }
   }
 

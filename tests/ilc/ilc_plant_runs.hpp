@@ -62,7 +62,9 @@ inline Settings with(std::uint32_t harmonics, std::uint32_t lead_ticks) {
 
 // The ILC learner as the plant's controller, period in ticks from the plant.
 struct IlcController {
-  explicit IlcController(const Settings& settings) : learner(72) { learner.set(settings); }
+  explicit IlcController(const Settings& settings, std::uint32_t nodes = 72) : learner(nodes) {
+    learner.set(settings);
+  }
   double operator()(const Tick& t) {
     Learner::Inputs in;
     in.phase = t.phase;
@@ -77,8 +79,8 @@ struct IlcController {
 };
 
 inline std::vector<double> ilc_rms(std::size_t plant_delay, const Settings& settings,
-                                   int cycles = kCycles) {
-  return cycle_rms(plant_delay, cycles, IlcController(settings));
+                                   int cycles = kCycles, std::uint32_t nodes = 72) {
+  return cycle_rms(plant_delay, cycles, IlcController(settings, nodes));
 }
 
 inline double mean_of_last(const std::vector<double>& v, std::size_t n) {
