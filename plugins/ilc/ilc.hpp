@@ -112,7 +112,6 @@ class Learner {
   double evaluate(double phase) const noexcept;
   std::span<const double> table() const noexcept { return table_; }
   std::span<double> table() noexcept { return table_; }
-  const HarmonicBasis& basis() const noexcept { return basis_; }
   const Counters& counters() const noexcept { return counters_; }
   void set_updates(std::uint64_t updates) noexcept { counters_.updates = updates; }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -182,6 +183,36 @@ TEST(IlcUpdate, ClampBoundsEveryNode) {
   for (int cycle = 0; cycle < 4; ++cycle) learner.learn(error, 0.0);
   for (double u : learner.table()) EXPECT_DOUBLE_EQ(u, 0.03);
   EXPECT_GT(learner.counters().clamped, 0u);
+}
+
+Learner::Inputs moving_tick(std::size_t t, std::size_t ticks_per_cycle) {
+  Learner::Inputs in;
+  in.phase = double(t % ticks_per_cycle) / ticks_per_cycle;
+  in.position_desired = 0.1;
+  in.position_measured = 0.09;
+  in.period_ticks = static_cast<double>(ticks_per_cycle);
+  in.cycle = t / ticks_per_cycle;
+  in.moving = true;
+  return in;
+}
+
+TEST(IlcCycles, CountsWhatItLearnedFromSkippedAndRejected) {
+  constexpr std::size_t kTicks = 100;
+  Learner learner(kNodes);
+  std::size_t t = 0;
+  for (; t <= kTicks; ++t) learner.step(moving_tick(t, kTicks));
+  EXPECT_EQ(learner.counters().updates, 0u);
+  EXPECT_EQ(learner.counters().skipped_cycles, 1u) << "the first cycle";
+  for (; t <= 2 * kTicks; ++t) learner.step(moving_tick(t, kTicks));
+  EXPECT_EQ(learner.counters().updates, 1u);
+  EXPECT_NEAR(learner.table()[0], 0.3 * 0.01, 1e-12) << "L times the constant error";
+  Learner::Inputs broken = moving_tick(t++, kTicks);
+  broken.position_measured = std::numeric_limits<double>::infinity();
+  learner.step(broken);
+  for (; t <= 3 * kTicks; ++t) learner.step(moving_tick(t, kTicks));
+  EXPECT_EQ(learner.counters().rejected_inputs, 1u);
+  EXPECT_EQ(learner.counters().skipped_cycles, 2u);
+  EXPECT_EQ(learner.counters().updates, 1u);
 }
 
 // A joint that follows the correction one tick late and whose sensor reports its position
