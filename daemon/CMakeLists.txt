@@ -25,7 +25,8 @@ target_compile_definitions(jointd_core PRIVATE
 # The HAL backends the daemon knows by name.
 add_library(jointd_backends STATIC backends.cpp)
 target_include_directories(jointd_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jointd_backends PUBLIC jointd_hal jointd_sim)
+target_link_libraries(jointd_backends PUBLIC
+  jointd_hal jointd_sim jointd_socketcan jointd_can_board_sim)
 
 add_executable(jointd jointd_main.cpp)
 target_link_libraries(jointd PRIVATE jointd_core jointd_backends CLI11::CLI11)

@@ -1,7 +1,9 @@
 #include "backends.hpp"
 
+#include <jointd/can_board_sim/can_sim_backend.hpp>
 #include <jointd/hal/mock_backend.hpp>
 #include <jointd/sim/sim_backend.hpp>
+#include <jointd/socketcan/socketcan_backend.hpp>
 
 namespace jointd::app {
 
@@ -10,6 +12,8 @@ const hal::Registry& backend_registry() {
     hal::Registry r;
     r.add("mock", [] { return hal::make_mock_backend(); });
     r.add("sim", [] { return sim::make_sim_backend(); });
+    r.add("socketcan", [] { return socketcan::make_socketcan_backend(); });
+    r.add("can_sim", [] { return can_board_sim::make_can_sim_backend(backend_registry()); });
     return r;
   }();
   return registry;

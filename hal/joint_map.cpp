@@ -32,7 +32,8 @@ JointInfo parse_joint(const ConfigReader& entry, std::size_t boards) {
 
 HalConfig parse_hal_config(const ConfigSource& source) {
   const ConfigReader hal(source);
-  hal.allow_only({"backend", "period_s", "boards", "joints", "sim", "mock", "socketcan"});
+  hal.allow_only(
+      {"backend", "period_s", "boards", "joints", "sim", "mock", "socketcan", "can_sim"});
   HalConfig config;
   config.backend = hal["backend"].text();
   config.period_s = hal["period_s"].number(1e-4, 1.0);

@@ -35,7 +35,7 @@ struct HalConfig {
 };
 
 // Parses and validates the shared keys of the `hal` section. Backend sections (sim, mock,
-// socketcan) are left to their backends; any other key is refused.
+// socketcan, can_sim) are left to their backends; any other key is refused.
 HalConfig parse_hal_config(const ConfigSource& source);
 
 }  // namespace jointd::hal

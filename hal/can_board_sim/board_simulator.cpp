@@ -1,0 +1,268 @@
+#include <linux/can/error.h>
+#include <jointd/can_board_sim/board_simulator.hpp>
+#include <jointd/hal/config_reader.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace jointd::can_board_sim {
+
+BoardSettings parse_board_settings(const hal::ConfigSource& source) {
+  const hal::ConfigReader section = hal::ConfigReader(source)["can_sim"];
+  section.allow_only({"inner", "watchdog_ticks", "freeze_limit", "supply_voltage"});
+  BoardSettings s;
+  s.inner = section["inner"].text();
+  if (s.inner == "can_sim" || s.inner == "socketcan") {
+    section["inner"].fail("expected a plant backend (sim, mock), found '" + s.inner + "'");
+  }
+  s.watchdog_ticks = static_cast<std::uint32_t>(section["watchdog_ticks"].integer_or(2, 1, 1000));
+  s.freeze_limit = static_cast<std::uint32_t>(section["freeze_limit"].integer_or(3, 2, 1000));
+  s.supply_voltage = section["supply_voltage"].number_or(48.0, 0.0, 63.5);
+  return s;
+}
+
+BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings,
+                               hal::Backend& inner)
+    : inner_(inner),
+      settings_(settings),
+      joints_(hal.joints),
+      boards_(hal.boards),
+      heartbeat_ticks_(static_cast<std::uint32_t>(
+          std::max(1.0, std::round(can::kHeartbeatPeriodS / hal.period_s)))),
+      joint_states_(hal.joints.size()),
+      inner_health_(inner.board_count()),
+      outputs_(hal.joints.size(), 0.0) {
+  for (Board& board : boards_) board.joint.fill(-1);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    Board& board = boards_[joints_[j].board];
+    if (joints_[j].actuator == hal::ActuatorKind::kServo) board.kind = can::BoardKind::kServo;
+    board.pages = static_cast<std::uint8_t>(can::page_count(board.kind));
+    board.joint[joints_[j].channel] = static_cast<int>(j);
+  }
+  plant_.joints = joint_states_;
+  plant_.boards = inner_health_;
+  inner_.read(plant_);
+  for (std::size_t b = 0; b < boards_.size(); ++b) {
+    hold(boards_[b]);
+    heartbeat(b);  // at boot
+  }
+}
+
+BoardView BoardSimulator::board(std::size_t index) const noexcept {
+  const Board& board = boards_[index];
+  return BoardView{board.armed && board.latched == 0, board.latched, board.commands, board.refused};
+}
+
+void BoardSimulator::receive(const can_frame& frame) noexcept {
+  if (bus_off()) return;  // the host's controller is off the bus: nothing it sends arrives
+  const can::Address address = can::classify(frame);
+  if (address.kind != can::MessageKind::kCommand || address.board >= boards_.size()) return;
+  can::Address at;
+  can::Command command;
+  if (!can::decode_command(frame, at, command) || at.page >= boards_[at.board].pages) {
+    ++boards_[address.board].refused;
+    return;
+  }
+  on_command(at, command);
+}
+
+void BoardSimulator::on_command(const can::Address& at, const can::Command& command) noexcept {
+  Board& board = boards_[at.board];
+  ++board.commands;
+  board.since_command = 0;
+  board.version_ok = command.version == can::kProtocolVersion;
+  if (!board.version_ok) latch(board, can::kFaultProtocol);
+  if (at.page == 0) {  // every page of one exchange carries the same sequence
+    board.same_sequence =
+        board.has_sequence && command.sequence == board.last_sequence ? board.same_sequence + 1 : 0;
+    board.has_sequence = true;
+    board.last_sequence = command.sequence;
+    if (board.same_sequence + 1 >= settings_.freeze_limit) latch(board, can::kFaultSequenceFrozen);
+  }
+  if ((command.flags & can::kCommandClearFault) && board.latched != 0) {
+    const bool causes_gone =
+        board.version_ok && board.same_sequence == 0 && ticks_ >= board.latch_until;
+    if (causes_gone) board.latched = 0;  // and disarmed: arming takes a command of its own
+  }
+
+  const bool arm = (command.flags & can::kCommandArm) && board.latched == 0;
+  if (arm && !board.armed) hold(board);
+  if (!arm && board.armed) hold(board);
+  board.armed = arm;
+  if (arm) {
+    for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
+      const std::size_t channel = at.page * can::kChannelsPerPage + c;
+      const std::int16_t raw = command.raw[c];
+      if (board.kind == can::BoardKind::kDcMotor) {
+        board.command[channel] = raw == can::kCommandSentinel ? 0.0 : can::decode_volts(raw);
+      } else if (raw != can::kCommandSentinel) {  // the sentinel keeps the held target
+        board.command[channel] = can::decode_servo_target(raw);
+      }
+    }
+  }
+
+  can::Status status;
+  status.sequence = ticks_ < board.frozen_until ? board.frozen_echo : command.sequence;
+  status.armed = board.armed;
+  status.fault = board.latched != 0;
+  can::Diagnostics diagnostics;
+  diagnostics.fault_bits = board.latched;
+  diagnostics.raw_supply = can::encode_supply(settings_.supply_voltage);
+  for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
+    const int joint = board.joint[at.page * can::kChannelsPerPage + c];
+    if (joint < 0) {
+      status.raw_position[c] = can::kPositionSentinel;
+      diagnostics.raw_current[c] = can::kCurrentSentinel;
+      continue;
+    }
+    const hal::JointState& state = joint_states_[static_cast<std::size_t>(joint)];
+    status.raw_position[c] = can::encode_position(state.position);
+    diagnostics.raw_current[c] = can::encode_current(state.current);
+  }
+  send(at.board, can::encode_status(at.board, at.page, status));
+  if (command.flags & can::kCommandDiagnosticsRequest) {
+    send(at.board, can::encode_diagnostics(at.board, at.page, diagnostics));
+  }
+}
+
+void BoardSimulator::latch(Board& board, std::uint8_t bits) noexcept {
+  if (board.armed) hold(board);
+  board.armed = false;
+  board.latched |= bits;
+}
+
+void BoardSimulator::hold(Board& board) noexcept {
+  for (std::size_t channel = 0; channel < kChannels; ++channel) {
+    const int joint = board.joint[channel];
+    if (joint < 0) continue;
+    board.command[channel] = board.kind == can::BoardKind::kServo
+                                 ? joint_states_[static_cast<std::size_t>(joint)].position
+                                 : 0.0;
+  }
+}
+
+void BoardSimulator::advance() noexcept {
+  for (Board& board : boards_) {
+    if (++board.since_command >= settings_.watchdog_ticks && board.armed) {
+      latch(board, can::kFaultWatchdog);
+    }
+  }
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const Board& board = boards_[joints_[j].board];
+    const double command = board.command[joints_[j].channel];
+    const bool live = board.armed && board.latched == 0;
+    outputs_[j] = live || board.kind == can::BoardKind::kServo ? command : 0.0;
+  }
+  inner_.write(hal::CommandFrame{outputs_});
+  inner_.advance();
+  inner_.read(plant_);
+  ++ticks_;
+
+  if (ticks_ == bus_off_until_) push_error(CAN_ERR_RESTARTED, 0);
+  if (passive_ && ticks_ >= passive_until_) {
+    passive_ = false;
+    push_error(CAN_ERR_CRTL, CAN_ERR_CRTL_ACTIVE);
+  }
+  while (delayed_size_ > 0 && delayed_[delayed_head_].release <= ticks_) {
+    push(delayed_[delayed_head_].frame);
+    delayed_head_ = (delayed_head_ + 1) % kQueue;
+    --delayed_size_;
+  }
+  if (ticks_ % heartbeat_ticks_ == 0) {
+    for (std::size_t b = 0; b < boards_.size(); ++b) heartbeat(b);
+  }
+}
+
+void BoardSimulator::inject(const Fault& fault) noexcept {
+  const std::uint64_t until = ticks_ + fault.duration_ticks;
+  if (fault.kind == FaultKind::kBusOff) {
+    bus_off_until_ = until;
+    push_error(CAN_ERR_BUSOFF, 0);
+    return;
+  }
+  if (fault.kind == FaultKind::kErrorPassive) {
+    passive_ = true;
+    passive_until_ = until;
+    push_error(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE);
+    return;
+  }
+  if (fault.board >= boards_.size()) return;
+  Board& board = boards_[fault.board];
+  switch (fault.kind) {
+    case FaultKind::kSilence:
+      board.silent_until = until;
+      break;
+    case FaultKind::kLateReplies:
+      board.late_until = until;
+      board.late_delay = std::max<std::uint32_t>(1, fault.delay_ticks);
+      break;
+    case FaultKind::kCorruptFrames:
+      board.corrupt_until = until;
+      break;
+    case FaultKind::kFrozenSequence:
+      board.frozen_until = until;
+      board.frozen_echo = board.last_sequence;
+      break;
+    case FaultKind::kLatch:
+      board.latch_until = until;
+      latch(board, fault.bits);
+      break;
+    case FaultKind::kBusOff:
+    case FaultKind::kErrorPassive:
+      break;
+  }
+}
+
+void BoardSimulator::send(std::size_t index, can_frame frame) noexcept {
+  const Board& board = boards_[index];
+  if (bus_off() || ticks_ < board.silent_until) return;
+  if (ticks_ < board.corrupt_until) frame.len = static_cast<std::uint8_t>(frame.len - 1);
+  if (ticks_ < board.late_until) {
+    if (delayed_size_ == kQueue) {
+      ++dropped_;
+      return;
+    }
+    delayed_[(delayed_head_ + delayed_size_) % kQueue] = Delayed{ticks_ + board.late_delay, frame};
+    ++delayed_size_;
+    return;
+  }
+  push(frame);
+}
+
+void BoardSimulator::push(const can_frame& frame) noexcept {
+  if (out_size_ == kQueue) {
+    ++dropped_;
+    return;
+  }
+  outbox_[(out_head_ + out_size_) % kQueue] = frame;
+  ++out_size_;
+}
+
+void BoardSimulator::push_error(canid_t classes, std::uint8_t controller) noexcept {
+  can_frame frame{};
+  frame.can_id = CAN_ERR_FLAG | classes;
+  frame.len = CAN_ERR_DLC;
+  frame.data[1] = controller;
+  push(frame);
+}
+
+void BoardSimulator::heartbeat(std::size_t index) noexcept {
+  const Board& board = boards_[index];
+  can::Heartbeat beat;
+  beat.kind = board.kind;
+  beat.state = board.latched != 0 ? can::BoardState::kFaulted
+               : board.armed      ? can::BoardState::kArmed
+                                  : can::BoardState::kDisarmed;
+  beat.fault_bits = board.latched;
+  send(index, can::encode_heartbeat(static_cast<std::uint8_t>(index), beat));
+}
+
+bool BoardSimulator::transmit(can_frame& out) noexcept {
+  if (out_size_ == 0) return false;
+  out = outbox_[out_head_];
+  out_head_ = (out_head_ + 1) % kQueue;
+  --out_size_;
+  return true;
+}
+
+}  // namespace jointd::can_board_sim

@@ -1,0 +1,144 @@
+// GuRoo's motor boards, simulated: the firmware side of the board protocol (the same codec as the
+// daemon's), driving an inner HAL backend (`sim`: the Simbody GuRoo; `mock`) as the boards' plant.
+// Each board answers its command pages with status pages (and diagnostics when asked), sends a
+// heartbeat every 100 ms, and keeps the firmware's safety rules:
+//   - it drives its outputs only while armed by the commands and no fault is latched;
+//   - it latches a fault when an armed board gets no command for `watchdog_ticks` periods
+//     (kFaultWatchdog), when `freeze_limit` commands in a row carry one sequence number
+//     (kFaultSequenceFrozen), or on a command of another protocol version (kFaultProtocol);
+//   - in the safe state DC channels get 0 V and servos hold where they were when it began;
+//   - a latch clears only on a command with kCommandClearFault, once its cause is gone.
+// Faults can be injected for tests: silence, late replies, corrupt frames, a frozen sequence echo,
+// a latched board fault, bus-off and error-passive (as the host's controller would report them).
+//
+// The inner backend must be configured and armed by the owner (arming it powers the drives).
+// Construction is non-RT; receive, transmit, advance and inject are [RT]: no allocation.
+#pragma once
+
+#include <jointd/can/codec.hpp>
+#include <jointd/hal/backend.hpp>
+#include <jointd/hal/joint_map.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace jointd::can_board_sim {
+
+struct BoardSettings {
+  std::string inner;                 // the backend the boards drive
+  std::uint32_t watchdog_ticks = 2;  // periods without a command before an armed board latches
+  std::uint32_t freeze_limit = 3;    // commands in a row with one sequence before it latches
+  double supply_voltage = 48.0;      // V, reported in the diagnostics
+};
+
+// Reads `hal.can_sim`: {inner: sim, watchdog_ticks: 2, freeze_limit: 3, supply_voltage: 48}.
+BoardSettings parse_board_settings(const hal::ConfigSource& source);
+
+enum class FaultKind : std::uint8_t {
+  kSilence,         // the board transmits nothing (it still hears commands)
+  kLateReplies,     // its replies leave `delay_ticks` periods late
+  kCorruptFrames,   // its replies are malformed (a wrong length)
+  kFrozenSequence,  // its status keeps echoing the sequence of when the fault began
+  kLatch,           // it latches `bits` (e.g. kFaultOverCurrent) for the duration
+  kBusOff,          // bus-wide: error frame; nothing passes; restarted at the end
+  kErrorPassive,    // bus-wide: error-passive error frame; back to active at the end
+};
+
+struct Fault {
+  FaultKind kind = FaultKind::kSilence;
+  std::uint8_t board = 0;  // ignored by the bus-wide kinds
+  std::uint32_t duration_ticks = 1;
+  std::uint32_t delay_ticks = 1;               // kLateReplies
+  std::uint8_t bits = can::kFaultOverCurrent;  // kLatch
+};
+
+// The outside view of one board, for tests.
+struct BoardView {
+  bool armed = false;          // commanded armed and no fault latched: outputs live
+  std::uint8_t latched = 0;    // fault bits
+  std::uint64_t commands = 0;  // command frames received
+  std::uint64_t refused = 0;   // frames addressed to it that did not parse
+};
+
+class BoardSimulator {
+ public:
+  BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings, hal::Backend& inner);
+
+  // A frame seen on the bus. Commands are acted on and answered at once.
+  void receive(const can_frame& frame) noexcept;
+  // The next frame the boards put on the bus; false when there is none.
+  bool transmit(can_frame& out) noexcept;
+  // One period: watchdogs, outputs to the inner backend, its step, heartbeats, fault timers.
+  void advance() noexcept;
+  void inject(const Fault& fault) noexcept;
+
+  bool bus_off() const noexcept { return ticks_ < bus_off_until_; }
+  BoardView board(std::size_t index) const noexcept;
+  std::size_t board_count() const noexcept { return boards_.size(); }
+  const hal::StateFrame& plant() const noexcept { return plant_; }  // the inner's latest read
+  std::uint64_t ticks() const noexcept { return ticks_; }
+  std::uint64_t frames_dropped() const noexcept { return dropped_; }  // outbox full
+
+ private:
+  static constexpr std::size_t kQueue = 512;
+  static constexpr std::size_t kChannels = can::kMaxPages * can::kChannelsPerPage;
+
+  struct Board {
+    can::BoardKind kind = can::BoardKind::kDcMotor;
+    std::uint8_t pages = 1;
+    std::array<int, kChannels> joint{};       // per channel, -1 = none
+    std::array<double, kChannels> command{};  // V or rad, what the outputs get while armed
+    bool armed = false;
+    std::uint8_t latched = 0;
+    std::uint32_t since_command = 0;
+    bool has_sequence = false;
+    std::uint8_t last_sequence = 0;
+    std::uint32_t same_sequence = 0;
+    bool version_ok = true;
+    std::uint64_t commands = 0;
+    std::uint64_t refused = 0;
+    // Injected faults, as the tick they end at.
+    std::uint64_t silent_until = 0, late_until = 0, corrupt_until = 0, frozen_until = 0,
+                  latch_until = 0;
+    std::uint32_t late_delay = 0;
+    std::uint8_t frozen_echo = 0;
+  };
+  struct Delayed {
+    std::uint64_t release = 0;
+    can_frame frame{};
+  };
+
+  void on_command(const can::Address& at, const can::Command& command) noexcept;
+  void latch(Board& board, std::uint8_t bits) noexcept;
+  void hold(Board& board) noexcept;  // servo targets to where the servos are
+  void send(std::size_t board, can_frame frame) noexcept;
+  void push(const can_frame& frame) noexcept;
+  void push_error(canid_t classes, std::uint8_t controller) noexcept;
+  void heartbeat(std::size_t board) noexcept;
+
+  hal::Backend& inner_;
+  BoardSettings settings_;
+  std::vector<hal::JointInfo> joints_;
+  std::vector<Board> boards_;
+  std::uint32_t heartbeat_ticks_;
+
+  std::vector<hal::JointState> joint_states_;
+  std::vector<hal::BoardHealth> inner_health_;
+  hal::StateFrame plant_;
+  std::vector<double> outputs_;
+
+  std::array<can_frame, kQueue> outbox_{};
+  std::size_t out_head_ = 0, out_size_ = 0;
+  std::array<Delayed, kQueue> delayed_{};
+  std::size_t delayed_head_ = 0, delayed_size_ = 0;
+  std::uint64_t dropped_ = 0;
+
+  std::uint64_t ticks_ = 0;
+  std::uint64_t bus_off_until_ = 0;
+  std::uint64_t passive_until_ = 0;
+  bool passive_ = false;
+};
+
+}  // namespace jointd::can_board_sim

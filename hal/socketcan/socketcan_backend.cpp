@@ -1,0 +1,103 @@
+#include <jointd/hal/joint_map.hpp>
+#include <jointd/socketcan/socketcan_backend.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <system_error>
+
+namespace jointd::socketcan {
+
+EventLogger::EventLogger(CanHost& host)
+    : host_(host), thread_([this](std::stop_token stop) {
+        const auto log = [](const HostEvent& event) {
+          std::fprintf(stderr, "jointd socketcan: %s\n", describe(event).c_str());
+        };
+        std::unique_lock lock(mutex_);
+        while (!stop.stop_requested()) {
+          wake_.wait_for(lock, stop, std::chrono::milliseconds(20), [] { return false; });
+          host_.drain_events(log);
+        }
+        host_.drain_events(log);
+      }) {}
+
+EventLogger::~EventLogger() {
+  thread_.request_stop();
+  thread_.join();
+}
+
+namespace {
+
+class SocketCan final : public SocketCanBackend {
+ public:
+  SocketCan(TransportFactory open_bus, bool log_events)
+      : open_bus_(std::move(open_bus)), log_events_(log_events) {}
+
+  void configure(const hal::ConfigSource& source) override {
+    hal::HalConfig hal = hal::parse_hal_config(source);
+    const HostSettings settings = parse_host_settings(source, true);
+    std::unique_ptr<Transport> bus;
+    try {
+      bus = open_bus_ ? open_bus_(hal, settings)
+                      : open_can_socket(settings.interface, CanHost::receive_ids(hal.boards));
+    } catch (const std::system_error& e) {
+      const hal::ConfigReader interface = hal::ConfigReader(source)["socketcan"]["interface"];
+      interface.fail(std::string("cannot open the CAN bus: ") + e.what());
+    }
+    logger_.reset();
+    host_.reset();
+    bus_ = std::move(bus);
+    host_ = std::make_unique<CanHost>(hal, settings, *bus_);
+    if (log_events_) logger_ = std::make_unique<EventLogger>(*host_);
+    joints_ = std::move(hal.joints);
+    boards_ = hal.boards;
+    period_ = hal.period_s;
+  }
+
+  std::span<const hal::JointInfo> joints() const override { return joints_; }
+  std::size_t board_count() const override { return boards_; }
+  hal::ClockKind clock() const override { return hal::ClockKind::kRealTime; }
+  double period() const override { return period_; }
+
+  bool arm(std::string& why_not) override {
+    if (!host_) {
+      why_not = "socketcan backend not configured";
+      return false;
+    }
+    return host_->arm(why_not, false);
+  }
+  void disarm() override {
+    if (host_) host_->disarm();
+  }
+
+  void read(hal::StateFrame& out) noexcept override {
+    host_->read(out);
+    out.base = hal::BaseState{};  // no IMU on this bus
+  }
+  void write(const hal::CommandFrame& commands) noexcept override { host_->write(commands); }
+
+  HostMode mode() const override { return host_->mode(); }
+  HostCounters counters() const override { return host_->counters(); }
+  std::size_t drain_events(const std::function<void(const HostEvent&)>& consume) override {
+    return logger_ ? 0 : host_->drain_events(consume);
+  }
+
+ private:
+  TransportFactory open_bus_;
+  bool log_events_;
+  // Destroyed in reverse: the logger stops before the host it drains, the host before its bus.
+  std::unique_ptr<Transport> bus_;
+  std::unique_ptr<CanHost> host_;
+  std::unique_ptr<EventLogger> logger_;
+  std::vector<hal::JointInfo> joints_;
+  std::size_t boards_ = 0;
+  double period_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<SocketCanBackend> make_socketcan_backend(TransportFactory open_bus,
+                                                         bool log_events) {
+  return std::make_unique<SocketCan>(std::move(open_bus), log_events);
+}
+
+}  // namespace jointd::socketcan
