@@ -33,7 +33,7 @@ struct JointInfo {
   std::string name;
   ActuatorKind actuator = ActuatorKind::kDcMotor;
   std::uint8_t board = 0;    // motor board index
-  std::uint8_t channel = 0;  // motor on that board, 0..2
+  std::uint8_t channel = 0;  // on that board: 0..2 for DC motors, 0..5 on a servo board
   double command_limit = 0;  // |command| never exceeds this (V for motors, rad range for servos)
   double position_min = 0;   // joint range (rad)
   double position_max = 0;
