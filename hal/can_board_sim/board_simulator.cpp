@@ -79,13 +79,14 @@ void BoardSimulator::on_command(const can::Address& at, const can::Command& comm
     board.last_sequence = command.sequence;
     if (board.same_sequence + 1 >= settings_.freeze_limit) latch(board, can::kFaultSequenceFrozen);
   }
+  bool cleared = false;
   if ((command.flags & can::kCommandClearFault) && board.latched != 0) {
-    const bool causes_gone =
-        board.version_ok && board.same_sequence == 0 && ticks_ >= board.latch_until;
-    if (causes_gone) board.latched = 0;  // and disarmed: arming takes a command of its own
+    cleared = board.version_ok && board.same_sequence == 0 && ticks_ >= board.latch_until;
+    if (cleared) board.latched = 0;
   }
 
-  const bool arm = (command.flags & can::kCommandArm) && board.latched == 0;
+  // Arming takes a command of its own after a latch clears.
+  const bool arm = (command.flags & can::kCommandArm) && board.latched == 0 && !cleared;
   if (arm && !board.armed) hold(board);
   if (!arm && board.armed) hold(board);
   board.armed = arm;

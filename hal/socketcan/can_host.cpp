@@ -34,7 +34,7 @@ HostSettings parse_host_settings(const hal::ConfigSource& source, bool with_inte
   s.reply_timeout_s =
       section["reply_timeout_s"].number_or(std::min(s.reply_timeout_s, period), 1e-5, period);
   s.stale_limit_ticks =
-      static_cast<std::uint32_t>(section["stale_limit_ticks"].integer_or(2, 1, 1000));
+      static_cast<std::uint32_t>(section["stale_limit_ticks"].integer_or(1, 1, 1000));
   s.velocity_filter = section["velocity_filter"].number_or(0.5, 0.0, 1.0);
   if (s.velocity_filter <= 0) section["velocity_filter"].fail("expected a filter gain above 0");
   s.diagnostics_every_ticks =
@@ -213,6 +213,11 @@ void CanHost::exchange(std::span<const double> commands, bool arm, bool clear_fa
   ++counters_.exchanges;
   sequence_ = static_cast<std::uint8_t>(sequence_ + 1);
   drain();  // what came after the last deadline: late replies, heartbeats, error frames
+  if (check_faults() && (mode_ == HostMode::kArmed || mode_ == HostMode::kRecovering)) {
+    enter_safe();  // a fault that arrived between exchanges: this tick's commands go out safe
+    arm = false;
+    clear_fault = !bus_off_ && !network_down_;
+  }
   for (Board& board : boards_) board.fresh_pages = 0;
   schedule_diagnostics();
   send_commands(commands, arm, clear_fault);
@@ -429,13 +434,24 @@ bool CanHost::board_clean(const Board& board) const noexcept {
          host_faults(board) == 0;
 }
 
-void CanHost::close_exchange() noexcept {
-  const timespec now = monotonic_now();
-  sample_time_ = seconds_between(epoch_, now);
+bool CanHost::check_faults() noexcept {
   bool any_fault = false;
-  bool all_clean = true;
   for (std::size_t b = 0; b < boards_.size(); ++b) {
-    Board& board = boards_[b];
+    const std::uint32_t faults = host_faults(boards_[b]);
+    if (faults == 0) continue;
+    any_fault = true;
+    // Logged once, on the way into the safe state; arm() reports its own failures.
+    if (!arming_ && (mode_ == HostMode::kArmed || mode_ == HostMode::kRecovering)) {
+      emit(HostEvent::Kind::kSafeState, (faults & kBusWide) ? -1 : static_cast<int>(b), faults);
+    }
+  }
+  return any_fault;
+}
+
+void CanHost::close_exchange() noexcept {
+  sample_time_ = seconds_between(epoch_, monotonic_now());
+  bool all_clean = true;
+  for (Board& board : boards_) {
     for (std::uint8_t page = 0; page < board.pages; ++page) {
       if (!(board.fresh_pages & (1u << page))) ++board.frames_lost;
     }
@@ -445,16 +461,9 @@ void CanHost::close_exchange() noexcept {
         if (index >= 0) joint_state_[static_cast<std::size_t>(index)].resync = true;
       }
     }
-    const std::uint32_t faults = host_faults(board);
-    if (faults != 0) {
-      any_fault = true;
-      // Logged once, on the way into the safe state; arm() reports its own failures.
-      if (!arming_ && (mode_ == HostMode::kArmed || mode_ == HostMode::kRecovering)) {
-        emit(HostEvent::Kind::kSafeState, (faults & kBusWide) ? -1 : static_cast<int>(b), faults);
-      }
-    }
     all_clean = all_clean && board_clean(board);
   }
+  const bool any_fault = check_faults();
 
   switch (mode_) {
     case HostMode::kArmed:
@@ -465,8 +474,9 @@ void CanHost::close_exchange() noexcept {
       }
       if (mode_ == HostMode::kRecovering) {
         clean_exchanges_ = all_clean ? clean_exchanges_ + 1 : 0;
-        if (clean_exchanges_ >= settings_.resync_ticks)
+        if (clean_exchanges_ >= settings_.resync_ticks) {
           finish_recovery(arming_ || settings_.auto_rearm);
+        }
       }
       break;
     case HostMode::kSafe:

@@ -7,7 +7,8 @@
 //     (kFaultWatchdog), when `freeze_limit` commands in a row carry one sequence number
 //     (kFaultSequenceFrozen), or on a command of another protocol version (kFaultProtocol);
 //   - in the safe state DC channels get 0 V and servos hold where they were when it began;
-//   - a latch clears only on a command with kCommandClearFault, once its cause is gone.
+//   - a latch clears only on a command with kCommandClearFault, once its cause is gone; that
+//     command leaves the board disarmed, the next armed one arms it.
 // Faults can be injected for tests: silence, late replies, corrupt frames, a frozen sequence echo,
 // a latched board fault, bus-off and error-passive (as the host's controller would report them).
 //

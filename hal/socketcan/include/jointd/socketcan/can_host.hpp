@@ -41,9 +41,9 @@ inline constexpr std::uint32_t kHostHeldSafe = 1u << 14;      // safe because of
 inline constexpr std::uint32_t kHostErrorPassive = 1u << 15;  // warning only: the bus is noisy
 
 struct HostSettings {
-  std::string interface;            // socketcan only
-  double reply_timeout_s = 0.0015;  // after the command frames are sent
-  std::uint32_t stale_limit_ticks = 2;
+  std::string interface;                // socketcan only
+  double reply_timeout_s = 0.0015;      // after the command frames are sent
+  std::uint32_t stale_limit_ticks = 1;  // a missed deadline is a lost board: all go safe
   double velocity_filter = 0.5;  // v += k (dq/dt - v) per fresh sample, like the board firmware
   std::uint32_t diagnostics_every_ticks = 4;
   std::uint32_t resync_ticks = 3;
@@ -145,6 +145,7 @@ class CanHost {
   void on_diagnostics(const can::Address& at, const can::Diagnostics& diagnostics) noexcept;
   void on_heartbeat(const can::Address& at, const can::Heartbeat& heartbeat) noexcept;
   void on_error(const can::ErrorReport& report) noexcept;
+  bool check_faults() noexcept;  // any board with a host fault; logs them on the way to safe
   void close_exchange() noexcept;
   std::uint32_t host_faults(const Board& board) const noexcept;
   bool board_clean(const Board& board) const noexcept;

@@ -8,7 +8,9 @@
 //       interface: can0           # the bus; set it up with `ip link set can0 type can
 //                                 # bitrate 1000000 restart-ms 100` so bus-off restarts
 //       reply_timeout_s: 0.0015   # all optional from here
-//       stale_limit_ticks: 2      # missed deadlines in a row before a board counts as lost
+//       stale_limit_ticks: 1      # missed deadlines in a row before a board counts as lost
+//                                 # (and every joint goes safe); 2 rides through one lost
+//                                 # reply at the cost of a tick more to react
 //       velocity_filter: 0.5      # of the velocity estimated from successive positions
 //       diagnostics_every_ticks: 4  # currents and fault bits, one board page at a time
 //       resync_ticks: 3           # clean exchanges before a recovery re-arms
