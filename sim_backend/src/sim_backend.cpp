@@ -80,6 +80,7 @@ class Simulator final : public SimBackend {
   }
 
   void read(hal::StateFrame& out) noexcept override {
+    if (!plant_) return;
     out.time = static_cast<double>(ticks_) * period_;
     firmware_->read(out);
     const BasePose base = plant_->base();
@@ -88,10 +89,11 @@ class Simulator final : public SimBackend {
   }
 
   void write(const hal::CommandFrame& commands) noexcept override {
-    firmware_->write(commands.commands);
+    if (firmware_) firmware_->write(commands.commands);
   }
 
   void advance() noexcept override {
+    if (!plant_) return;
     if (!faulted_) {
       run_actions();
       firmware_->transmit();

@@ -36,6 +36,18 @@ TEST(GurooModel, StartsOnItsFeetAtTheConfiguredPosture) {
   EXPECT_DOUBLE_EQ(rig.backend().joint_angle(knee), 0.28);
 }
 
+TEST(GurooModel, UnconfiguredBackendRefusesToArmAndReadsNothing) {
+  const auto backend = make_sim_backend();
+  std::string why;
+  EXPECT_FALSE(backend->arm(why));
+  EXPECT_EQ(why, "sim backend not configured");
+  hal::StateFrame frame;
+  frame.time = -1;
+  backend->advance();
+  backend->read(frame);
+  EXPECT_EQ(frame.time, -1);
+}
+
 TEST(GurooModel, PassesCheckUrdf) {
   const std::string command = "check_urdf " + kUrdf + " > /dev/null";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
