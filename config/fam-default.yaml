@@ -1,0 +1,40 @@
+# The project's default FAM: learning feed-forward on the hip, knee and ankle pitch joints of both
+# legs, with the learning supervisor as its divergence guard. Include it after a motion config
+# (include: [guroo-crouch.yaml, fam-default.yaml]). Chosen from the experiments of docs/results.md,
+# which also gives the reasons; the plugin's own defaults are the paper's (docs/fam.md).
+joints:
+  groups:
+    # The joints that learn; an experiment narrows it (knee-only FAM) by redefining the group.
+    learning: [l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pitch, r_ankle_pitch]
+  settings:
+    learning:
+      stack: [fam, pi]
+      fam:
+        phase_sets: 36          # the paper's
+        # Two error sets: the correction is a(phase) + b(phase) * error. With the paper's 64 the
+        # table is split by the very error it removes, each cell learns only while the error
+        # passes through it, and after 19 cycles the knee is at 1.6 deg instead of 0.02 deg.
+        error_sets: 2
+        error_range: 0.1        # rad: beyond the crouch's largest knee error (4.7 deg, FAM off)
+        # Gain per motion cycle, whatever the period: at 0.5 the knee error falls by a third a cycle.
+        # The paper's 0.2 per 50 Hz update is about 4.4 per cycle here and topples the robot.
+        alpha: 0.5
+        alpha_mode: per_cycle
+        update_rule: weighted
+        sensor_delay_ticks: 0   # the bus's 8 ms is under one 20 ms trajectory tick
+        actuator_delay_ticks: 12  # the paper's 0.24 s; 6-20 ticks do as well, shorter ones worse
+        leak: 0
+        max_correction: 0.1     # rad: 1.6 times the largest correction learned (knee, 3.7 deg)
+
+supervisor:
+  enabled: true
+  warmup_cycles: 1
+  rise_fraction: 0.05
+  rises_to_roll_back: 2
+  rollbacks_to_freeze: 3
+  # Below half a degree a joint's cycle RMS is not acted on: the hip and ankle errors there rise
+  # and fall with the knee's learning and with the load, and rolling them back to their best table
+  # (learned before that change) made them worse. The per-tick guard still covers them.
+  rms_floor_deg: 0.5
+  max_error_deg: 10
+  max_tilt_deg: 15

@@ -1,0 +1,27 @@
+# Stepping in place on the simulated GuRoo, free-standing (the pelvis is not supported), for the
+# paper's walking test (figs 12, 13): the crouch's robot, gains and rest posture, a gait instead
+# of the crouch. Slow and quasi-static, so that it stands without a balance controller:
+# - phase 0.25: hip and ankle roll sway the pelvis over the left foot while the right leg shortens
+#   (hip 2.5, knee 5, ankle 2.5 deg more flexion) and its foot lifts about 7 mm; the left leg
+#   straightens by as much;
+# - phase 0.75: the mirror image, weight on the right foot.
+# Chosen from a grid of periods 5-8 s, sway 4-7 deg, knee lift 4-8 deg: each neighbour of this gait
+# stands through 19 cycles with FAM off and on (alpha 0.2, 0.5, 1.0 per cycle); larger sways or
+# lifts topple it sideways. docs/results.md, "Walking".
+include: guroo-crouch.yaml
+
+motion:
+  kind: gait
+  period_s: 6
+  gait:
+    waves:
+      l_hip_roll: {first_deg: 5.5, shift: 0.5}   # adducts at 0.25: the pelvis moves left
+      r_hip_roll: {first_deg: 5.5}               # abducts at 0.25
+      l_ankle_roll: {first_deg: 5.5}             # keeps the feet flat on the floor
+      r_ankle_roll: {first_deg: 5.5, shift: 0.5}
+      r_hip_pitch: {first_deg: 2.5}
+      r_knee_pitch: {first_deg: 5}
+      r_ankle_pitch: {first_deg: 2.5}
+      l_hip_pitch: {first_deg: 2.5, shift: 0.5}
+      l_knee_pitch: {first_deg: 5, shift: 0.5}
+      l_ankle_pitch: {first_deg: 2.5, shift: 0.5}

@@ -1,0 +1,103 @@
+// The experiments of docs/results.md, shortened to 14 crouch cycles, through the jointd binary:
+// the poorly tuned baseline is in the paper's range, the project's default FAM lowers the knee's
+// and the pitch joints' steady-state error by more than 30 %, the robot stands, the run without
+// the actuator queue ends clearly worse, and a lockstep run repeats exactly.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+const std::filesystem::path kExperiments =
+    std::filesystem::path(JOINTD_SOURCE_DIR) / "config/experiments";
+constexpr int kCycles = 14;
+constexpr double kDuration = 2 + kCycles * 8;  // the settle, then 8 s crouch cycles
+
+nlohmann::json run(const std::string& experiment) {
+  static int counter = 0;
+  const auto report =
+      std::filesystem::temp_directory_path() / ("jointd-experiment-" + std::to_string(::getpid()) +
+                                                "-" + std::to_string(counter++) + ".json");
+  const std::string command = std::string(JOINTD_BINARY) + " --config " +
+                              (kExperiments / (experiment + ".yaml")).string() +
+                              " --lockstep --duration " + std::to_string(kDuration) +
+                              " --log-level warn --report " + report.string() + " > /dev/null";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  nlohmann::json json = nlohmann::json::parse(std::ifstream(report));
+  std::filesystem::remove(report);
+  return json;
+}
+
+double steady(const nlohmann::json& report, const std::string& joint) {
+  for (const auto& j : report["joints"]) {
+    if (j["name"] == joint) return j["steady_rms_deg"].get<double>();
+  }
+  ADD_FAILURE() << "no joint " << joint;
+  return 0;
+}
+
+// Mean of the squared steady-state RMS over the six hip, knee and ankle pitch joints (deg²).
+double pitch_mean_square(const nlohmann::json& report) {
+  double sum = 0;
+  for (const char* side : {"l_", "r_"}) {
+    for (const char* joint : {"hip_pitch", "knee_pitch", "ankle_pitch"}) {
+      const double rms = steady(report, std::string(side) + joint);
+      sum += rms * rms;
+    }
+  }
+  return sum / 6;
+}
+
+// Each run once per test process (ctest runs every test in its own).
+const nlohmann::json& off() {
+  static const nlohmann::json report = run("crouch-off");
+  return report;
+}
+const nlohmann::json& fam() {
+  static const nlohmann::json report = run("crouch-fam");
+  return report;
+}
+
+TEST(Experiments, DefaultFamLowersKneeAndPitchErrorsAndTheRobotStands) {
+  ASSERT_EQ(off()["cycles"], kCycles);
+  ASSERT_EQ(fam()["cycles"], kCycles);
+  EXPECT_FALSE(off()["fell"].get<bool>());
+  EXPECT_FALSE(fam()["fell"].get<bool>());
+  // The poorly tuned baseline is in the paper's range: knee 2-4 deg, hip and ankle well below.
+  const double knee_off = steady(off(), "l_knee_pitch");
+  EXPECT_GT(knee_off, 2.0);
+  EXPECT_LT(knee_off, 4.0);
+  EXPECT_LT(steady(off(), "l_hip_pitch"), 0.5 * knee_off);
+  EXPECT_LT(steady(off(), "l_ankle_pitch"), 0.5 * knee_off);
+  for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
+    EXPECT_LT(steady(fam(), knee), 0.7 * steady(off(), knee))
+        << knee << ": off " << steady(off(), knee) << " deg, FAM " << steady(fam(), knee);
+  }
+  EXPECT_LT(pitch_mean_square(fam()), 0.7 * pitch_mean_square(off()));
+}
+
+TEST(Experiments, WithoutTheActuatorQueueLearningEndsClearlyWorse) {
+  const nlohmann::json no_queue = run("crouch-fam-noqueue");
+  EXPECT_FALSE(no_queue["fell"].get<bool>());
+  // 14 cycles in, the queue-less table leaves 2.4 times the pitch joints' mean square error of
+  // the queued one; at 19 cycles 30 times (docs/results.md).
+  EXPECT_GT(pitch_mean_square(no_queue), 1.8 * pitch_mean_square(fam()))
+      << "no queue " << pitch_mean_square(no_queue) << " deg², 12-tick queue "
+      << pitch_mean_square(fam());
+}
+
+TEST(Experiments, ALockstepRunRepeatsExactly) {
+  const nlohmann::json again = run("crouch-fam");
+  for (std::size_t j = 0; j < again["joints"].size(); ++j) {
+    EXPECT_EQ(again["joints"][j]["cycle_rms_deg"], fam()["joints"][j]["cycle_rms_deg"])
+        << again["joints"][j]["name"];
+  }
+  EXPECT_EQ(again["cycle_summary"], fam()["cycle_summary"]);
+}
+
+}  // namespace
