@@ -31,8 +31,9 @@ HostSettings parse_host_settings(const hal::ConfigSource& source, bool with_inte
     section.allow_only({"reply_timeout_s", "stale_limit_ticks", "velocity_filter",
                         "diagnostics_every_ticks", "resync_ticks", "auto_rearm", "arm_timeout_s"});
   }
+  // Beyond the period the loop overruns: only for emulators and slow test machines.
   s.reply_timeout_s =
-      section["reply_timeout_s"].number_or(std::min(s.reply_timeout_s, period), 1e-5, period);
+      section["reply_timeout_s"].number_or(std::min(s.reply_timeout_s, period), 1e-5, 1.0);
   s.stale_limit_ticks =
       static_cast<std::uint32_t>(section["stale_limit_ticks"].integer_or(1, 1, 1000));
   s.velocity_filter = section["velocity_filter"].number_or(0.5, 0.0, 1.0);
