@@ -8,8 +8,6 @@ namespace jointd::can {
 
 namespace {
 
-constexpr canid_t kFrameFlags = CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG;
-
 can_frame make_frame(canid_t id, std::uint8_t length) noexcept {
   can_frame frame{};
   frame.can_id = id;
@@ -51,8 +49,9 @@ std::int32_t as_position(std::uint64_t bits) noexcept {
 // A frame of `kind` at `base`: standard identifier, no flags, a board and page in range.
 bool addressed(const can_frame& frame, std::uint16_t base, std::size_t pages, std::uint8_t length,
                Address& at) noexcept {
-  if ((frame.can_id & kFrameFlags) != 0 || frame.len != length) return false;
-  const canid_t id = frame.can_id & CAN_SFF_MASK;
+  // No flag and nothing beyond the 11 identifier bits: a standard data frame only.
+  if ((frame.can_id & ~CAN_SFF_MASK) != 0 || frame.len != length) return false;
+  const canid_t id = frame.can_id;
   if (id < base || id >= base + pages * kPageStride) return false;
   at.board = static_cast<std::uint8_t>(id & 0x0F);
   at.page = static_cast<std::uint8_t>((id - base) / kPageStride);
@@ -96,8 +95,8 @@ Address classify(const can_frame& frame) noexcept {
     at.kind = MessageKind::kError;
     return at;
   }
-  if (frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) return at;
-  const canid_t id = frame.can_id & CAN_SFF_MASK;
+  if (frame.can_id & ~CAN_SFF_MASK) return at;  // extended, remote or malformed
+  const canid_t id = frame.can_id;
   at.board = static_cast<std::uint8_t>(id & 0x0F);
   const auto paged = [&](std::uint16_t base, MessageKind kind) {
     if (id < base || id >= base + kMaxPages * kPageStride) return false;

@@ -122,6 +122,9 @@ TEST(CanCodec, MalformedFramesAreRefused) {
   frame.can_id |= CAN_RTR_FLAG;
   EXPECT_FALSE(decode_command(frame, at, command)) << "remote frame";
   frame = good;
+  frame.can_id |= 1u << 24;
+  EXPECT_FALSE(decode_command(frame, at, command)) << "bits beyond the 11-bit identifier";
+  frame = good;
   frame.data[7] |= 0x08;
   EXPECT_FALSE(decode_command(frame, at, command)) << "reserved flag";
   frame = good;

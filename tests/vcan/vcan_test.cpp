@@ -51,8 +51,10 @@ class Intruder {
   int fd_;
 };
 
-int shell(const std::string& command) {
-  const int status = std::system(command.c_str());
+// iproute2's tc (JOINTD_TC: the guest's busybox shell would pick its own applet by name).
+int tc(const std::string& arguments) {
+  const char* program = std::getenv("JOINTD_TC");
+  const int status = std::system(((program ? program : "tc") + (" " + arguments)).c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -80,7 +82,7 @@ TEST_F(BoardProcessTest, ForeignIdentifiersAndBusErrorsAreFilteredOut) {
 TEST_F(BoardProcessTest, EnobufsDropsFramesCountsThemAndNeverBlocks) {
   arm();
   tick(5);
-  ASSERT_EQ(shell("tc qdisc add dev " + bus_.interface + " root tbf rate 8kbit burst 64 limit 64"),
+  ASSERT_EQ(tc("qdisc add dev " + bus_.interface + " root tbf rate 8kbit burst 64 limit 64"),
             0);
   const int dropped = ticks_until([this] { return backend_->counters().sends_dropped > 0; }, 500);
   EXPECT_GT(dropped, 0) << "the full queue refused frames with ENOBUFS";
@@ -90,7 +92,7 @@ TEST_F(BoardProcessTest, EnobufsDropsFramesCountsThemAndNeverBlocks) {
   std::uint64_t lost = 0;
   for (const hal::BoardHealth& board : health_) lost += board.frames_lost;
   EXPECT_GT(lost, 0u);
-  ASSERT_EQ(shell("tc qdisc del dev " + bus_.interface + " root"), 0);
+  ASSERT_EQ(tc("qdisc del dev " + bus_.interface + " root"), 0);
   const int back = ticks_until(
       [this] { return backend_->mode() == socketcan::HostMode::kArmed && every_board_armed(); },
       2000);
