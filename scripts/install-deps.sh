@@ -7,7 +7,7 @@ packages=(
   # toolchain
   g++ cmake ninja-build pkg-config make clang
   # libraries of the design card and their peers
-  libsimbody-dev liburdfdom-dev liburdfdom-tools libyaml-cpp-dev libboost-dev libfmt-dev
+  libsimbody-dev liburdfdom-dev liburdfdom-tools libtinyxml-dev libyaml-cpp-dev libboost-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev

@@ -60,7 +60,8 @@ constexpr std::array<jointd_param_decl, kParamCount> kParams{{
      "fraction of its value a learning cell forgets per update (0 = none)", nullptr,
      JOINTD_PARAM_RUNTIME},
     {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
-     "bound of every table cell and of the output", nullptr, JOINTD_PARAM_RUNTIME},
+     "bound of every table cell and of the output", nullptr,
+     JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
     {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
      JOINTD_PARAM_RUNTIME},
 }};
@@ -78,7 +79,7 @@ Settings settings_from(std::span<const double> v) noexcept {
   return s;
 }
 
-class FamController {
+class FamController : public learned::TableLearner<FamController> {
  public:
   static constexpr const char* kName = "fam";
   static constexpr const char* kSummary =
@@ -93,8 +94,7 @@ class FamController {
     learner_.emplace(static_cast<std::uint32_t>(values[kPhaseSets]),
                      static_cast<std::uint32_t>(values[kErrorSets]), values[kErrorRange]);
     learner_->set(settings_from(values));
-    const auto cells = learner_->table().cells();
-    checkpoint_.assign(cells.begin(), cells.end());
+    size_checkpoint();
     return {};
   }
   void activate() { learner_->clear_history(); }
@@ -115,38 +115,22 @@ class FamController {
     io.position_correction += learner_->step(in);
   }
 
+  // The table's shape, cells and bookkeeping, for learned::TableLearner.
   learned::Shape shape() const noexcept {
     const Table& t = learner_->table();
     return learned::Shape{{t.phase_sets(), t.error_sets(), 0, 0}, {1.0, t.error_range(), 0, 0}};
   }
-  std::size_t state_size() const { return learned::blob_size(shape()); }
-  bool export_state(std::span<std::byte> out) const noexcept {
-    return learned::write_blob(out, kName, joint_, shape(), learner_->table().cells(),
-                               learner_->counters().updates);
-  }
-  bool import_state(std::span<const std::byte> blob, std::span<char> err) noexcept {
-    std::uint64_t updates = 0;
-    if (!learned::read_blob(blob, kName, joint_, shape(), learner_->table().cells(), updates,
-                            err)) {
-      return false;
-    }
-    learner_->set_updates(updates);
-    return true;
-  }
-  void reset() noexcept { learner_->table().clear(); }
-  void checkpoint() noexcept {
-    const auto cells = learner_->table().cells();
-    std::copy(cells.begin(), cells.end(), checkpoint_.begin());
-  }
-  void rollback() noexcept {
-    std::copy(checkpoint_.begin(), checkpoint_.end(), learner_->table().cells().begin());
-  }
+  const std::string& joint_name() const noexcept { return joint_; }
+  std::span<double> cells() noexcept { return learner_->table().cells(); }
+  std::span<const double> cells() const noexcept { return learner_->table().cells(); }
+  std::uint64_t update_count() const noexcept { return learner_->counters().updates; }
+  void set_update_count(std::uint64_t updates) noexcept { learner_->set_updates(updates); }
+  void state_replaced() noexcept {}
 
  private:
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
-  std::vector<double> checkpoint_;
 };
 
 }  // namespace

@@ -66,7 +66,7 @@ Settings settings_from(std::span<const double> v) noexcept {
   return s;
 }
 
-class IlcController {
+class IlcController : public learned::TableLearner<IlcController> {
  public:
   static constexpr const char* kName = "ilc";
   static constexpr const char* kSummary =
@@ -81,7 +81,7 @@ class IlcController {
   std::string configure(std::span<const double> values) {
     learner_.emplace(static_cast<std::uint32_t>(values[kNodes]));
     learner_->set(settings_from(values));
-    checkpoint_.assign(learner_->table().begin(), learner_->table().end());
+    size_checkpoint();
     return {};
   }
   void activate() { learner_->restart(); }
@@ -100,38 +100,22 @@ class IlcController {
     io.position_correction += learner_->step(in);
   }
 
+  // The table's shape, cells and bookkeeping, for learned::TableLearner.
   learned::Shape shape() const noexcept {
     return learned::Shape{{learner_->nodes(), 0, 0, 0}, {1.0, 0, 0, 0}};
   }
-  std::size_t state_size() const { return learned::blob_size(shape()); }
-  bool export_state(std::span<std::byte> out) const noexcept {
-    return learned::write_blob(out, kName, joint_, shape(), learner_->table(),
-                               learner_->counters().updates);
-  }
-  bool import_state(std::span<const std::byte> blob, std::span<char> err) noexcept {
-    std::uint64_t updates = 0;
-    if (!learned::read_blob(blob, kName, joint_, shape(), learner_->table(), updates, err)) {
-      return false;
-    }
-    learner_->set_updates(updates);
-    learner_->discard_cycle();
-    return true;
-  }
-  void reset() noexcept {
-    std::ranges::fill(learner_->table(), 0.0);
-    learner_->discard_cycle();
-  }
-  void checkpoint() noexcept { std::ranges::copy(learner_->table(), checkpoint_.begin()); }
-  void rollback() noexcept {
-    std::ranges::copy(checkpoint_, learner_->table().begin());
-    learner_->discard_cycle();
-  }
+  const std::string& joint_name() const noexcept { return joint_; }
+  std::span<double> cells() noexcept { return learner_->table(); }
+  std::span<const double> cells() const noexcept { return learner_->table(); }
+  std::uint64_t update_count() const noexcept { return learner_->counters().updates; }
+  void set_update_count(std::uint64_t updates) noexcept { learner_->set_updates(updates); }
+  // The cycle in progress was accumulated under another table: it must not drive an update.
+  void state_replaced() noexcept { learner_->discard_cycle(); }
 
  private:
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
-  std::vector<double> checkpoint_;
 };
 
 }  // namespace

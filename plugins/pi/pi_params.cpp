@@ -20,7 +20,7 @@ constexpr std::array<jointd_param_decl, kPiParamCount> kDecls{{
      nullptr, JOINTD_PARAM_RUNTIME},
     {"output_limit", JOINTD_PARAM_DOUBLE, "V", 0.0, 48.0, 24.0,
      "symmetric clamp of the motor command, normally the supply voltage", nullptr,
-     JOINTD_PARAM_RUNTIME},
+     JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
     {"anti_windup", JOINTD_PARAM_ENUM, "", 0.0, 2.0, 0.0,
      "integrator behaviour while the output is clamped", kAntiWindupChoices, JOINTD_PARAM_RUNTIME},
     {"tracking_gain", JOINTD_PARAM_DOUBLE, "1/s", 0.0, 1000.0, 20.0,

@@ -1,2 +1,4 @@
 jointd_add_test(fam_math_test SOURCES fam_math_test.cpp LIBS jointd_fam_core)
 jointd_add_test(fam_plant_test SOURCES fam_plant_test.cpp LIBS jointd_fam_core)
+jointd_add_test(fam_table_file_test SOURCES fam_table_file_test.cpp LIBS jointd_loader jointd_persist)
+add_dependencies(fam_table_file_test jointd_fam)

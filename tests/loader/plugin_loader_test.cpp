@@ -325,7 +325,8 @@ TEST(DescriptorProblem, NamesTheInvalidField) {
       {"choices on a double", [](auto& s) { s.params[0].choices = test::kSampleModes; },
        "params[0] (\"gain\"): choices is set, but only an enum has choices"},
       {"flags", [](auto& s) { s.params[0].flags = 0x6; },
-       "params[0] (\"gain\"): flags 0x6 has bits other than JOINTD_PARAM_RUNTIME"},
+       "params[0] (\"gain\"): flags 0x6 has bits other than JOINTD_PARAM_RUNTIME and "
+       "JOINTD_PARAM_LIMIT"},
   };
   for (const Spoiled& c : cases) {
     test::SampleDescriptor sample;

@@ -1,6 +1,7 @@
 // Acceptance: a bad model or config is refused with a message naming the file and the element.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -33,7 +34,9 @@ std::string broken_model(const std::string& name, const std::string& from, const
   const auto at = urdf.find(from);
   if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the model");
   urdf.replace(at, from.size(), to);
-  const std::filesystem::path file = std::filesystem::absolute(name);
+  // In the temp folder, never the working directory (tests may run from the source tree).
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("jointd-" + std::to_string(::getpid()) + "-" + name);
   std::ofstream(file) << urdf;
   return file.string();
 }

@@ -34,6 +34,9 @@ typedef enum jointd_param_type {
 
 /* A parameter that may change while the controller is active; others are fixed at configure. */
 #define JOINTD_PARAM_RUNTIME 1u
+/* An upper bound (an output clamp, a largest correction): at runtime it may be lowered, but never
+ * raised above the value the daemon's configuration gave it. */
+#define JOINTD_PARAM_LIMIT 2u
 
 typedef struct jointd_param_decl {
   const char* name;
@@ -44,7 +47,7 @@ typedef struct jointd_param_decl {
   double default_value;
   const char* doc;            /* one line */
   const char* const* choices; /* NULL-terminated names, JOINTD_PARAM_ENUM only */
-  uint32_t flags;             /* JOINTD_PARAM_RUNTIME */
+  uint32_t flags;             /* JOINTD_PARAM_RUNTIME, JOINTD_PARAM_LIMIT */
 } jointd_param_decl;
 
 /* Which task runs the controller: the 50 Hz trajectory task or the 250 Hz joint loop. */

@@ -11,8 +11,11 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace jointd::learned {
 
@@ -140,5 +143,50 @@ inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
   updates_out = header.updates;
   return true;
 }
+
+// The learner ops (controller_plugin.hpp's Learner concept) of a controller whose learned state is
+// one table of doubles. Derived provides: kName; joint_name(); shape(); cells() (mutable and
+// const); update_count() and set_update_count(); state_replaced(), told after an import, a reset
+// or a roll-back replaced the table (e.g. to forget a half-accumulated cycle). Call
+// size_checkpoint() at configure, once the table exists.
+template <class Derived>
+class TableLearner {
+ public:
+  std::size_t state_size() const { return blob_size(self().shape()); }
+  bool export_state(std::span<std::byte> out) const noexcept {
+    return write_blob(out, Derived::kName, self().joint_name(), self().shape(), self().cells(),
+                      self().update_count());
+  }
+  bool import_state(std::span<const std::byte> blob, std::span<char> err) noexcept {
+    std::uint64_t updates = 0;
+    if (!read_blob(blob, Derived::kName, self().joint_name(), self().shape(), self().cells(),
+                   updates, err)) {
+      return false;
+    }
+    self().set_update_count(updates);
+    self().state_replaced();
+    return true;
+  }
+  void reset() noexcept {
+    std::ranges::fill(self().cells(), 0.0);
+    self().state_replaced();
+  }
+  void checkpoint() noexcept { std::ranges::copy(self().cells(), checkpoint_.begin()); }
+  void rollback() noexcept {
+    std::ranges::copy(checkpoint_, self().cells().begin());
+    self().state_replaced();
+  }
+
+ protected:
+  void size_checkpoint() {
+    const auto cells = self().cells();
+    checkpoint_.assign(cells.begin(), cells.end());
+  }
+
+ private:
+  Derived& self() noexcept { return static_cast<Derived&>(*this); }
+  const Derived& self() const noexcept { return static_cast<const Derived&>(*this); }
+  std::vector<double> checkpoint_;
+};
 
 }  // namespace jointd::learned
