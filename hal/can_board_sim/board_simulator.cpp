@@ -219,10 +219,7 @@ void BoardSimulator::send(std::size_t index, can_frame frame) noexcept {
   if (bus_off() || ticks_ < board.silent_until) return;
   if (ticks_ < board.corrupt_until) frame.len = static_cast<std::uint8_t>(frame.len - 1);
   if (ticks_ < board.late_until) {
-    if (delayed_size_ == kQueue) {
-      ++dropped_;
-      return;
-    }
+    if (delayed_size_ == kQueue) return;  // a board's transmit queue is full: the frame is lost
     delayed_[(delayed_head_ + delayed_size_) % kQueue] = Delayed{ticks_ + board.late_delay, frame};
     ++delayed_size_;
     return;
@@ -231,10 +228,7 @@ void BoardSimulator::send(std::size_t index, can_frame frame) noexcept {
 }
 
 void BoardSimulator::push(const can_frame& frame) noexcept {
-  if (out_size_ == kQueue) {
-    ++dropped_;
-    return;
-  }
+  if (out_size_ == kQueue) return;  // as on a board: a full transmit queue loses the frame
   outbox_[(out_head_ + out_size_) % kQueue] = frame;
   ++out_size_;
 }

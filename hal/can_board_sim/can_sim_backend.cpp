@@ -77,7 +77,6 @@ class CanSim final : public CanSimBackend {
   BoardSimulator& boards() override { return *boards_; }
   socketcan::HostMode mode() const override { return host_->mode(); }
   socketcan::HostCounters counters() const override { return host_->counters(); }
-  hal::Backend& plant() override { return *plant_; }
   std::size_t drain_events(
       const std::function<void(const socketcan::HostEvent&)>& consume) override {
     return logger_ ? 0 : host_->drain_events(consume);

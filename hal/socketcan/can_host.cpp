@@ -127,12 +127,6 @@ std::vector<canid_t> CanHost::receive_ids(std::size_t boards) {
   return ids;
 }
 
-std::vector<can::BoardKind> CanHost::board_kinds() const {
-  std::vector<can::BoardKind> kinds;
-  for (const Board& board : boards_) kinds.push_back(board.kind);
-  return kinds;
-}
-
 bool CanHost::arm(std::string& why_not, bool lockstep) {
   if (mode_ == HostMode::kArmed) return true;
   const auto attempts = static_cast<std::uint64_t>(

@@ -1,6 +1,5 @@
 #include <jointd/socketcan/transport.hpp>
 
-#include <fcntl.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>

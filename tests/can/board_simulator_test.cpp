@@ -84,6 +84,11 @@ TEST_F(BoardSimulatorTest, BootHeartbeatsAnnounceVersionAndKind) {
 TEST_F(BoardSimulatorTest, EachCommandPageIsAnsweredWithItsPositionsAndSequence) {
   sent();
   command(5, 1, 42, 0);
+  can_frame malformed = can::encode_command(5, 0, can::Command{});
+  malformed.len = 6;
+  boards_->receive(malformed);
+  EXPECT_EQ(boards_->board(5).commands, 1u);
+  EXPECT_EQ(boards_->board(5).refused, 1u) << "counted, not answered";
   const std::vector<can_frame> frames = sent();
   ASSERT_EQ(frames.size(), 1u);
   const can::Status status = status_of(frames, 5, 1);

@@ -79,8 +79,6 @@ class BoardSimulator {
   BoardView board(std::size_t index) const noexcept;
   std::size_t board_count() const noexcept { return boards_.size(); }
   const hal::StateFrame& plant() const noexcept { return plant_; }  // the inner's latest read
-  std::uint64_t ticks() const noexcept { return ticks_; }
-  std::uint64_t frames_dropped() const noexcept { return dropped_; }  // outbox full
 
  private:
   static constexpr std::size_t kQueue = 512;
@@ -134,7 +132,6 @@ class BoardSimulator {
   std::size_t out_head_ = 0, out_size_ = 0;
   std::array<Delayed, kQueue> delayed_{};
   std::size_t delayed_head_ = 0, delayed_size_ = 0;
-  std::uint64_t dropped_ = 0;
 
   std::uint64_t ticks_ = 0;
   std::uint64_t bus_off_until_ = 0;

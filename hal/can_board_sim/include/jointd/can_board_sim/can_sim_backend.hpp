@@ -44,7 +44,6 @@ class CanSimBackend : public hal::Backend {
   virtual BoardSimulator& boards() = 0;
   virtual socketcan::HostMode mode() const = 0;
   virtual socketcan::HostCounters counters() const = 0;
-  virtual hal::Backend& plant() = 0;
   // Safety events not yet logged; only without the logger, for tests.
   virtual std::size_t drain_events(
       const std::function<void(const socketcan::HostEvent&)>& consume) = 0;

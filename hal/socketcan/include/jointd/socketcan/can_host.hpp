@@ -101,10 +101,8 @@ class CanHost {
 
   HostMode mode() const noexcept { return mode_; }
   HostCounters counters() const noexcept { return counters_; }
-  std::uint8_t sequence() const noexcept { return sequence_; }
   // Standard identifiers the boards send: for the CAN socket's exact-ID filter.
   static std::vector<canid_t> receive_ids(std::size_t boards);
-  std::vector<can::BoardKind> board_kinds() const;
 
   template <class Consume>
   std::size_t drain_events(Consume&& consume) {
