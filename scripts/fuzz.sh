@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the board protocol's libFuzzer targets with clang (tests/fuzz, a CMake project of its own)
-# and runs each from its committed seed corpus for a bounded time: FUZZ_SECONDS each (default 30).
+# Builds the libFuzzer targets (the board protocol's, the control socket's) with clang (tests/fuzz,
+# a CMake project of its own) and runs each from its committed seed corpus for a bounded time:
+# FUZZ_SECONDS each (default 30).
 # New inputs go to a scratch corpus, so the committed one changes only by hand. A crash fails.
 #   Usage: scripts/fuzz.sh [target...]      (default: every target)
 set -euo pipefail
@@ -8,7 +9,7 @@ cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-30}
 build=build/fuzz
 targets=("$@")
-((${#targets[@]})) || targets=(can_codec_fuzz can_bus_fuzz)
+((${#targets[@]})) || targets=(can_codec_fuzz can_bus_fuzz control_request_fuzz)
 
 CXX=clang++ cmake -S tests/fuzz -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" --parallel 2 --target "${targets[@]}"
@@ -17,7 +18,9 @@ for target in "${targets[@]}"; do
   trap 'rm -rf "$scratch"' EXIT
   echo "== $target: ${seconds} s from tests/fuzz/corpus/$target"
   status=0
-  "$build/$target" -max_total_time="$seconds" -max_len=1300 -print_final_stats=1 \
+  max_len=1300  # a few CAN frames; the control socket's inputs are request lines
+  [[ $target != control_request_fuzz ]] || max_len=4096
+  "$build/$target" -max_total_time="$seconds" -max_len="$max_len" -print_final_stats=1 \
     -artifact_prefix="$build/$target-" "$scratch" "tests/fuzz/corpus/$target" >"$scratch.log" 2>&1 ||
     status=$?
   # libFuzzer's progress lines hidden; the outcome and any finding shown.

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <ctime>
 #include <fstream>
@@ -13,11 +14,15 @@
 #include <numbers>
 #include <optional>
 
+#include "app/learned_tables.hpp"
 #include "app/run_report.hpp"
 #include "app/systemd_notify.hpp"
 #include "app/telemetry_csv.hpp"
 #include "config/daemon_config.hpp"
 #include "config/document.hpp"
+#include "control/daemon_service.hpp"
+#include "control/dispatcher.hpp"
+#include "control/server.hpp"
 #include "core/control_loop.hpp"
 #include "loader/plugin_loader.hpp"
 
@@ -30,6 +35,8 @@ namespace jointd::app {
 namespace {
 
 constexpr std::uint32_t kTrajectoryDivider = 5;  // 250 Hz joint loop, 50 Hz trajectory task
+// A table export waits for one RT tick; this bounds a save when the loop is stuck.
+constexpr std::chrono::seconds kTableExportTimeout{2};
 
 // Loads each plugin once and keeps it mapped for the life of the run.
 class PluginCache {
@@ -157,6 +164,19 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
     return kExitOk;
   }
 
+  // The socket is bound before anything moves, so a mistake in its settings stops the start.
+  control::Dispatcher dispatcher;
+  std::unique_ptr<control::ControlServer> server;
+  if (!settings.control.socket.empty()) {
+    try {
+      server = std::make_unique<control::ControlServer>(settings.control, dispatcher);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return kExitRuntimeError;
+    }
+    std::signal(SIGPIPE, SIG_IGN);  // a client that hung up is an error code, not a signal
+  }
+
   if (settings.lock_memory) {
     const rt::SetupStep locked = rt::lock_memory();
     if (locked.refused()) spdlog::warn("{}", locked.warning());
@@ -178,6 +198,9 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   core::ControlLoop loop(*backend, std::move(assembly.stacks), std::move(assembly.trajectory),
                          loop_options);
   loop.prepare();
+  LearnerGateway learners(loop);
+  LearnedTables tables(learners, settings.state_dir);
+  tables.warm_start();
 
   const auto period = std::chrono::nanoseconds(std::llround(backend->period() * 1e9));
   std::unique_ptr<rt::LoopClock> clock;
@@ -196,10 +219,20 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   thread_config.priority = settings.rt_priority;
   thread_config.cpus = settings.cpus;
   const auto wall_start = std::chrono::steady_clock::now();
+  learners.mark_running();
   rt::RtThread rt_thread(thread_config,
                          [&](std::stop_token stop) { loop.run(*clock, std::move(stop)); });
   for (const std::string& warning : rt_thread.report().warnings()) {
     spdlog::warn("{}; running on without it", warning);
+  }
+
+  control::DaemonService service(loop, *clock, tables,
+                                 config::parse_joint_groups(*assembly.document, backend->joints()));
+  service.add_methods(dispatcher);
+  if (server) {
+    service.set_server_stats([&server] { return server->stats(); });
+    server->start();
+    spdlog::info("control socket {}", settings.control.socket.string());
   }
 
   SystemdNotifier systemd;
@@ -220,8 +253,12 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
       spdlog::info("cycle {} done at {:.1f} s; learning joints' RMS [deg]:{}", record.cycle,
                    record.end_time, line.empty() ? " none" : line);
       systemd.status(fmt::format("cycle {} done", record.cycle));
+      if (server) server->publish("cycles", service.cycle_notification(record));
     });
   };
+  const bool save_periodically = tables.kept() && settings.save_period_s > 0;
+  const auto save_period = std::chrono::duration<double>(settings.save_period_s);
+  auto last_save = std::chrono::steady_clock::now();
   while (!loop.finished()) {
     const timespec wait{0, 20'000'000};
     const int signal = sigtimedwait(&signals, nullptr, &wait);
@@ -234,10 +271,20 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
     const std::uint64_t ticks = loop.counters().ticks;
     systemd.keep_alive(ticks != last_ticks);
     last_ticks = ticks;
+    if (save_periodically && std::chrono::steady_clock::now() - last_save >= save_period) {
+      tables.save_all(kTableExportTimeout);
+      last_save = std::chrono::steady_clock::now();
+    }
   }
   rt_thread.join();
   const auto wall_end = std::chrono::steady_clock::now();
   drain();
+  if (server) server->stop();
+  if (tables.kept() && rt_thread.failure().empty()) {
+    const std::size_t saved = tables.save_all(kTableExportTimeout);
+    spdlog::info("saved {} of {} learned tables in {}", saved, learners.learners().size(),
+                 tables.state_dir().string());
+  }
   if (csv) csv->flush();
   loop.shut_down();
   backend->disarm();

@@ -1,7 +1,15 @@
 #include "config/daemon_config.hpp"
 
+#include <grp.h>
+#include <pwd.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdlib>
 #include <numbers>
+#include <optional>
 
 #include "loader/params.hpp"
 #include "loader/plugin_loader.hpp"
@@ -42,12 +50,98 @@ std::size_t joint_index(std::span<const hal::JointInfo> joints, const Cursor& wh
   return static_cast<std::size_t>(found - joints.begin());
 }
 
+namespace {
+
+// The first folder of a systemd directory variable ($STATE_DIRECTORY, $RUNTIME_DIRECTORY: a
+// colon-separated list), or empty when it is not set.
+std::filesystem::path systemd_directory(const char* variable) {
+  const char* value = std::getenv(variable);
+  if (value == nullptr) return {};
+  const std::string_view list(value);
+  return std::filesystem::path(list.substr(0, list.find(':')));
+}
+
+// A user or group given by number or by name; `lookup` resolves a name, nullopt if unknown.
+template <class Id, class Lookup>
+Id account_id(const Cursor& at, const char* what, Lookup lookup) {
+  const std::string text = at.text();
+  Id id{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (error == std::errc() && end == text.data() + text.size()) return id;
+  if (const std::optional<Id> found = lookup(text)) return *found;
+  at.fail("'" + text + "' is not a " + what + " of this system (give a name or a number)");
+}
+
+std::optional<uid_t> user_named(const std::string& name) {
+  struct passwd entry {};
+  struct passwd* found = nullptr;
+  std::array<char, 4096> buffer{};
+  if (::getpwnam_r(name.c_str(), &entry, buffer.data(), buffer.size(), &found) != 0 ||
+      found == nullptr) {
+    return std::nullopt;
+  }
+  return found->pw_uid;
+}
+
+std::optional<gid_t> group_named(const std::string& name) {
+  struct group entry {};
+  struct group* found = nullptr;
+  std::array<char, 4096> buffer{};
+  if (::getgrnam_r(name.c_str(), &entry, buffer.data(), buffer.size(), &found) != 0 ||
+      found == nullptr) {
+    return std::nullopt;
+  }
+  return found->gr_gid;
+}
+
+template <class Id, class Lookup>
+std::vector<Id> account_ids(const Cursor& list, const char* what, Lookup lookup) {
+  if (!list.is_sequence()) list.fail(std::string("expected a list of ") + what + " names or numbers");
+  std::vector<Id> ids;
+  for (std::size_t i = 0; i < list.size(); ++i) ids.push_back(account_id<Id>(list[i], what, lookup));
+  return ids;
+}
+
+control::ControlSettings parse_control(const Cursor& control) {
+  control::ControlSettings settings;
+  const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
+  if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
+  settings.group = ::getegid();
+  if (control.defined()) {
+    control.allow_only(
+        {"socket", "group", "allow_uids", "allow_gids", "max_line_bytes", "max_clients"});
+    if (control["socket"].defined()) settings.socket = control["socket"].path_value();
+    if (control["group"].defined()) {
+      settings.group = account_id<gid_t>(control["group"], "group", group_named);
+    }
+    if (control["allow_uids"].defined()) {
+      settings.allow_uids = account_ids<uid_t>(control["allow_uids"], "user", user_named);
+    }
+    settings.max_line_bytes = static_cast<std::size_t>(
+        control["max_line_bytes"].integer_or(65536, 1024, 64L << 20));
+    settings.max_clients =
+        static_cast<std::size_t>(control["max_clients"].integer_or(32, 1, 1024));
+  }
+  if (control.defined() && control["allow_gids"].defined()) {
+    settings.allow_gids = account_ids<gid_t>(control["allow_gids"], "group", group_named);
+  } else {
+    settings.allow_gids = {settings.group};
+  }
+  return settings;
+}
+
+}  // namespace
+
 DaemonSettings parse_daemon_settings(const Document& document) {
   const Cursor daemon(document, document.root()["daemon"], "daemon");
   DaemonSettings settings;
-  if (!daemon.defined()) return settings;
+  settings.state_dir = systemd_directory("STATE_DIRECTORY");
+  if (!daemon.defined()) {
+    settings.control = parse_control(Cursor(document, YAML::Node(), "daemon.control"));
+    return settings;
+  }
   daemon.allow_only({"plugin_dirs", "rt_priority", "cpus", "lock_memory", "state_dir",
-                     "telemetry_rate_hz"});
+                     "save_period_s", "telemetry_rate_hz", "control"});
   if (daemon["plugin_dirs"].defined()) {
     const Cursor dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
@@ -64,7 +158,9 @@ DaemonSettings parse_daemon_settings(const Document& document) {
   }
   settings.lock_memory = daemon["lock_memory"].boolean_or(true);
   if (daemon["state_dir"].defined()) settings.state_dir = daemon["state_dir"].path_value();
+  settings.save_period_s = daemon["save_period_s"].number_or(60, 0, 86400);
   settings.telemetry_rate_hz = daemon["telemetry_rate_hz"].number_or(50, 0, 50);
+  settings.control = parse_control(daemon["control"]);
   return settings;
 }
 
@@ -144,6 +240,15 @@ std::vector<std::size_t> group_members(const Cursor& groups, const std::string& 
 }
 
 }  // namespace
+
+std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
+    const Document& document, std::span<const hal::JointInfo> joints) {
+  std::map<std::string, std::vector<std::size_t>, std::less<>> named;
+  const Cursor groups = Cursor(document, document.root()["joints"], "joints")["groups"];
+  if (!groups.defined()) return named;
+  for (const std::string& name : groups.keys()) named[name] = group_members(groups, name, joints);
+  return named;
+}
 
 std::vector<JointSpec> parse_joints(const Document& document,
                                     std::span<const hal::JointInfo> joints,

@@ -16,6 +16,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "config/document.hpp"
+#include "control/control_settings.hpp"
 #include "core/learning_supervisor.hpp"
 #include "motion/motion.hpp"
 
@@ -33,8 +35,11 @@ struct DaemonSettings {
   int rt_priority = 0;                             // SCHED_FIFO priority, 0 = normal scheduling
   std::vector<int> cpus;                           // affinity of the RT thread
   bool lock_memory = true;
-  std::filesystem::path state_dir;   // learned tables; empty = not kept
-  double telemetry_rate_hz = 50;     // CSV rows per second (at most the 50 Hz task's rate)
+  // Learned tables; defaults to $STATE_DIRECTORY (systemd's StateDirectory=); empty = not kept.
+  std::filesystem::path state_dir;
+  double save_period_s = 60;      // learned tables saved this often while running; 0 = at stop only
+  double telemetry_rate_hz = 50;  // CSV rows per second (at most the 50 Hz task's rate)
+  control::ControlSettings control;
 };
 
 DaemonSettings parse_daemon_settings(const Document& document);
@@ -63,6 +68,10 @@ using PluginResolver = std::function<const jointd_controller_descriptor&(std::st
 std::vector<JointSpec> parse_joints(const Document& document,
                                     std::span<const hal::JointInfo> joints,
                                     const PluginResolver& resolve);
+
+// The named groups of `joints.groups`, as joint indices.
+std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
+    const Document& document, std::span<const hal::JointInfo> joints);
 
 // Index of `name` in `joints`, or a ConfigError at `where` naming the known joints.
 std::size_t joint_index(std::span<const hal::JointInfo> joints, const Cursor& where,

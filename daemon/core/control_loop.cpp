@@ -20,6 +20,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   if (options_.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
   joint_states_.resize(n);
   board_health_.resize(backend.board_count());
+  published_health_ = std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size());
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
   commands_.assign(n, 0.0);
@@ -188,9 +189,11 @@ void ControlLoop::trajectory_tick(double time) noexcept {
       s.motor_current = state.current;
     }
     s.position_correction = 0;
-    for (auto& stage : joint.trajectory_stages) stage->update(s, trajectory_ticks_);
-    if (setpoints_.cyclic &&
-        supervisor_->guard(j, s.position_desired - s.position_measured, tilt)) {
+    // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
+    for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
+    if (supervisor_->bypassed(j) ||
+        (setpoints_.cyclic &&
+         supervisor_->guard(j, s.position_desired - s.position_measured, tilt))) {
       s.position_correction = 0;
     }
     const double commanded = std::clamp(s.position_desired + s.position_correction,
@@ -203,6 +206,9 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     }
   }
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
+  for (std::size_t b = 0; b < board_health_.size(); ++b) {
+    published_health_[b].store(board_health_[b]);
+  }
   account_cycle(setpoints_, time);
 
   if (options_.telemetry_every != 0 && trajectory_ticks_ % options_.telemetry_every == 0) {

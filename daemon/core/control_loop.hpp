@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <jointd/rt/mailbox.hpp>
+#include <jointd/rt/seqlock.hpp>
 
 #include "core/controller_instance.hpp"
 #include "core/learning_supervisor.hpp"
@@ -118,6 +119,11 @@ class ControlLoop {
   double last_cycle_rms(std::size_t joint) const noexcept {
     return last_cycle_rms_[joint].load(std::memory_order_relaxed);
   }
+  // Any thread: each board's health as of the last trajectory tick.
+  std::size_t board_count() const noexcept { return board_health_.size(); }
+  hal::BoardHealth board_health(std::size_t board) const noexcept {
+    return published_health_[board].load();
+  }
   bool finished() const noexcept { return finished_.load(std::memory_order_acquire); }
   // Off-RT, after run() returned: deactivate the controllers.
   void shut_down();
@@ -183,6 +189,7 @@ class ControlLoop {
   std::atomic<int> motion_request_{kMotionNone};
   std::atomic<bool> motion_running_{false};
   std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
+  std::unique_ptr<rt::Seqlock<hal::BoardHealth>[]> published_health_;
   rt::Mailbox mailbox_;
 
   rt::SpscRing<TelemetryRow, 1024> telemetry_;

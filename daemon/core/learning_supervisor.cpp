@@ -10,9 +10,11 @@ LearningSupervisor::LearningSupervisor(std::vector<std::vector<ControllerInstanc
       settings_(settings),
       joints_(learners_.size()),
       enabled_(new std::atomic<bool>[learners_.size()]),
+      bypassed_(new std::atomic<bool>[learners_.size()]),
       frozen_(new std::atomic<bool>[learners_.size()]) {
   for (std::size_t j = 0; j < learners_.size(); ++j) {
     enabled_[j].store(true);
+    bypassed_[j].store(false);
     frozen_[j].store(false);
   }
 }
@@ -35,7 +37,8 @@ void LearningSupervisor::motion_started() noexcept {
 std::uint32_t LearningSupervisor::flags(std::size_t joint) const noexcept {
   const JointState& s = joints_[joint];
   const bool warming_up = settings_.enabled && cycles_since_start_ < settings_.warmup_cycles;
-  const bool frozen = !enabled_[joint].load(std::memory_order_relaxed) || warming_up ||
+  const bool frozen = !enabled_[joint].load(std::memory_order_relaxed) ||
+                      bypassed_[joint].load(std::memory_order_relaxed) || warming_up ||
                       (settings_.enabled && (s.guard_frozen || s.diverged));
   return frozen ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u;
 }
@@ -63,8 +66,9 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
     if (s.guard_frozen && !s.tripped_this_cycle) s.guard_frozen = false;
     s.tripped_this_cycle = false;
     frozen_[j].store(s.guard_frozen || s.diverged, std::memory_order_relaxed);
-    const bool learned_this_cycle =
-        cycles_since_start_ > settings_.warmup_cycles && enabled_[j].load(std::memory_order_relaxed);
+    const bool learned_this_cycle = cycles_since_start_ > settings_.warmup_cycles &&
+                                    enabled_[j].load(std::memory_order_relaxed) &&
+                                    !bypassed_[j].load(std::memory_order_relaxed);
     if (!learned_this_cycle || s.guard_frozen || s.diverged || !std::isfinite(rms[j])) continue;
     if (!s.have_best || rms[j] < s.best_rms) {
       apply(j, &jointd_learner_ops::checkpoint);
@@ -96,6 +100,14 @@ void LearningSupervisor::set_enabled(std::size_t joint, bool enabled) noexcept {
 
 bool LearningSupervisor::enabled(std::size_t joint) const noexcept {
   return enabled_[joint].load(std::memory_order_relaxed);
+}
+
+void LearningSupervisor::set_bypassed(std::size_t joint, bool bypassed) noexcept {
+  bypassed_[joint].store(bypassed, std::memory_order_relaxed);
+}
+
+bool LearningSupervisor::bypassed(std::size_t joint) const noexcept {
+  return bypassed_[joint].load(std::memory_order_relaxed);
 }
 
 bool LearningSupervisor::frozen(std::size_t joint) const noexcept {

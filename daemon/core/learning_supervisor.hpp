@@ -10,7 +10,9 @@
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a
 //   changed load (a 5 kg payload) is relearned;
-// - learning can be switched off per joint at runtime (set_enabled), from any thread.
+// - learning can be switched off per joint at runtime (set_enabled), from any thread, and a
+//   joint's learned correction taken out of its command altogether (set_bypassed): the joint runs
+//   on its velocity loop alone and, its output unused, does not learn either.
 //
 // All of it is [RT] except construction and set_settings.
 #pragma once
@@ -60,6 +62,8 @@ class LearningSupervisor {
   // Any thread.
   void set_enabled(std::size_t joint, bool enabled) noexcept;
   bool enabled(std::size_t joint) const noexcept;
+  void set_bypassed(std::size_t joint, bool bypassed) noexcept;
+  bool bypassed(std::size_t joint) const noexcept;
   bool frozen(std::size_t joint) const noexcept;
   SupervisorCounters counters() const noexcept;
 
@@ -79,6 +83,7 @@ class LearningSupervisor {
   SupervisorSettings settings_;
   std::vector<JointState> joints_;
   std::unique_ptr<std::atomic<bool>[]> enabled_;
+  std::unique_ptr<std::atomic<bool>[]> bypassed_;
   std::unique_ptr<std::atomic<bool>[]> frozen_;  // mirror of the RT state, for other threads
   std::uint32_t cycles_since_start_ = 0;
   std::atomic<std::uint64_t> checkpoints_{0};

@@ -34,3 +34,6 @@ foreach(target can_codec_fuzz can_bus_fuzz)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE fuzz_protocol)
 endforeach()
+
+# The control socket's request parser and dispatcher over the daemon (control.cmake).
+include(control.cmake)

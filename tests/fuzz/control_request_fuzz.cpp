@@ -8,8 +8,8 @@
 #include <unistd.h>
 
 #include <cstddef>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -22,11 +22,11 @@ namespace {
 using jointd::control::Json;
 
 std::filesystem::path state_dir;
-std::unique_ptr<jointd::test::LocalDaemon> daemon;
+std::unique_ptr<jointd::test::LocalDaemon> local_daemon;
 
 void start_daemon() {
-  daemon.reset();
-  daemon = std::make_unique<jointd::test::LocalDaemon>(
+  local_daemon.reset();
+  local_daemon = std::make_unique<jointd::test::LocalDaemon>(
       std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_mock.yaml",
       JOINTD_FUZZ_PLUGIN_DIR, state_dir);
 }
@@ -60,7 +60,7 @@ bool well_formed_response(const std::string& line) {
 
 // The config's limits, which no request may loosen.
 void check_limits() {
-  const auto& joints = daemon->loop().joints();
+  const auto& joints = local_daemon->loop().joints();
   if (joints[0].trajectory_stages[0]->params()[9] > 0.2) __builtin_trap();  // fam.max_correction
   if (joints[1].velocity_stage->params()[2] > 12) __builtin_trap();         // hip pi.output_limit
 }
@@ -85,10 +85,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string_view line = input.substr(0, newline);
     input.remove_prefix(newline == std::string_view::npos ? input.size() : newline + 1);
     if (line.empty()) continue;
-    const std::string response = daemon->request(line);
+    const std::string response = local_daemon->request(line);
     if (!response.empty() && !well_formed_response(response)) __builtin_trap();
     check_limits();
   }
-  if (daemon->loop().finished()) start_daemon();
+  if (local_daemon->loop().finished()) start_daemon();
   return 0;
 }

@@ -1,0 +1,289 @@
+#include "app/learned_tables.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <jointd/persist/atomic_file.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+namespace jointd::app {
+
+namespace {
+
+constexpr std::size_t kErrorTextSize = core::ControlLoop::kErrorTextSize;
+
+core::ControlLoop::RequestKind request_kind(LearnerCall::Kind kind) {
+  switch (kind) {
+    case LearnerCall::Kind::kExport:
+      return core::ControlLoop::kExportState;
+    case LearnerCall::Kind::kImport:
+      return core::ControlLoop::kImportState;
+    case LearnerCall::Kind::kReset:
+      break;
+  }
+  return core::ControlLoop::kResetState;
+}
+
+// Joint names come from the HAL config; only plain ones become file names.
+bool usable_as_file_name(const std::string& name) {
+  return !name.empty() && name.front() != '.' && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
+  });
+}
+
+}  // namespace
+
+LearnerCall::LearnerCall(LearnerGateway& gateway, Kind kind, LearnerRef learner,
+                         std::shared_ptr<std::vector<std::byte>> payload)
+    : gateway_(gateway), kind_(kind), learner_(learner), payload_(std::move(payload)) {}
+
+LearnerCall::~LearnerCall() {
+  if (ticket_ && !done_) gateway_.abandon(*ticket_, std::move(payload_));
+}
+
+std::span<const std::byte> LearnerCall::state() const {
+  if (kind_ != Kind::kExport || !ok_) return {};
+  return *payload_;
+}
+
+void LearnerCall::finish(std::int32_t status, std::uint64_t tick) {
+  done_ = true;
+  tick_ = tick;
+  ok_ = status == 0;
+  if (ok_) return;
+  const std::string& joint = gateway_.joint_name(learner_);
+  const char* controller = gateway_.instance(learner_).descriptor().name;
+  switch (kind_) {
+    case Kind::kImport: {
+      const char* reason =
+          reinterpret_cast<const char*>(payload_->data() + payload_->size() - kErrorTextSize);
+      error_ = fmt::format("{} {}: table refused: {}", joint, controller,
+                           std::string(reason, strnlen(reason, kErrorTextSize)));
+      break;
+    }
+    case Kind::kExport:
+      error_ = fmt::format("{} {}: the controller could not export its table", joint, controller);
+      break;
+    case Kind::kReset:
+      error_ = fmt::format("{} {}: not a learning stage", joint, controller);
+      break;
+  }
+}
+
+bool LearnerCall::poll() {
+  if (done_) return true;
+  rt::Mailbox& mailbox = gateway_.loop_.mailbox();
+  if (ticket_) {
+    if (const auto completion = mailbox.try_collect(*ticket_)) {
+      finish(completion->status, completion->tick);
+      return true;
+    }
+    // The loop's last tick has served the mailbox for the last time: nothing will complete the
+    // request now, and nothing else touches the learners, so do it here.
+    if (!gateway_.loop_.finished()) return false;
+    if (const auto completion = mailbox.try_collect(*ticket_)) {
+      finish(completion->status, completion->tick);
+      return true;
+    }
+    ticket_.reset();
+    gateway_.run_directly(*this);
+    return true;
+  }
+  if (!gateway_.via_mailbox()) {
+    gateway_.run_directly(*this);
+    return true;
+  }
+  gateway_.collect_abandoned();
+  const rt::Request request{static_cast<std::uint32_t>(request_kind(kind_)),
+                            static_cast<std::uint32_t>(learner_.joint * 256 + learner_.stage),
+                            std::span(payload_->data(), payload_->size())};
+  ticket_ = mailbox.try_post(request);
+  return false;
+}
+
+LearnerGateway::LearnerGateway(core::ControlLoop& loop) : loop_(loop) {
+  const auto& joints = loop_.joints();
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    for (std::size_t s = 0; s < joints[j].trajectory_stages.size(); ++s) {
+      if (joints[j].trajectory_stages[s]->learner() != nullptr) learners_.push_back({j, s});
+    }
+  }
+}
+
+const core::ControllerInstance& LearnerGateway::instance(LearnerRef learner) const {
+  return *loop_.joints().at(learner.joint).trajectory_stages.at(learner.stage);
+}
+
+const std::string& LearnerGateway::joint_name(LearnerRef learner) const {
+  return loop_.joints().at(learner.joint).info.name;
+}
+
+bool LearnerGateway::via_mailbox() const noexcept {
+  return running_.load(std::memory_order_acquire) && !loop_.finished();
+}
+
+std::unique_ptr<LearnerCall> LearnerGateway::start(LearnerCall::Kind kind, LearnerRef learner,
+                                                   std::span<const std::byte> blob) {
+  const core::ControllerInstance& stage = instance(learner);
+  if (stage.learner() == nullptr) {
+    throw std::invalid_argument(joint_name(learner) + " " + stage.descriptor().name +
+                                " does not learn");
+  }
+  auto payload = std::make_shared<std::vector<std::byte>>();
+  switch (kind) {
+    case LearnerCall::Kind::kExport:
+      payload->resize(stage.learner()->state_size(stage.handle()));
+      break;
+    case LearnerCall::Kind::kImport:
+      payload->assign(blob.begin(), blob.end());
+      payload->resize(blob.size() + kErrorTextSize);
+      break;
+    case LearnerCall::Kind::kReset:
+      break;
+  }
+  return std::unique_ptr<LearnerCall>(new LearnerCall(*this, kind, learner, std::move(payload)));
+}
+
+bool LearnerGateway::wait(LearnerCall& call, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!call.poll()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(250));
+  }
+  return true;
+}
+
+void LearnerGateway::run_directly(LearnerCall& call) {
+  const std::lock_guard lock(mutex_);
+  const core::ControllerInstance& stage = instance(call.learner_);
+  const jointd_learner_ops& ops = *stage.learner();
+  std::vector<std::byte>& payload = *call.payload_;
+  int status = -1;
+  switch (call.kind_) {
+    case LearnerCall::Kind::kExport:
+      status = ops.export_state(stage.handle(), payload.data(), payload.size());
+      break;
+    case LearnerCall::Kind::kImport:
+      status = ops.import_state(
+          stage.handle(), payload.data(), payload.size() - kErrorTextSize,
+          reinterpret_cast<char*>(payload.data() + payload.size() - kErrorTextSize),
+          kErrorTextSize);
+      break;
+    case LearnerCall::Kind::kReset:
+      ops.reset(stage.handle());
+      status = 0;
+      break;
+  }
+  call.finish(status, loop_.counters().ticks);
+}
+
+void LearnerGateway::abandon(rt::Mailbox::Ticket ticket,
+                             std::shared_ptr<std::vector<std::byte>> payload) {
+  const std::lock_guard lock(mutex_);
+  abandoned_.emplace_back(ticket, std::move(payload));
+}
+
+void LearnerGateway::collect_abandoned() {
+  const std::lock_guard lock(mutex_);
+  std::erase_if(abandoned_, [this](const auto& entry) {
+    return loop_.mailbox().try_collect(entry.first).has_value() || loop_.finished();
+  });
+}
+
+LearnedTables::LearnedTables(LearnerGateway& gateway, std::filesystem::path state_dir)
+    : gateway_(gateway), state_dir_(std::move(state_dir)) {}
+
+std::filesystem::path LearnedTables::file_of(LearnerRef learner) const {
+  const std::string& joint = gateway_.joint_name(learner);
+  if (!kept() || !usable_as_file_name(joint)) return {};
+  return state_dir_ /
+         fmt::format("{}.{}.table", joint, gateway_.instance(learner).descriptor().name);
+}
+
+std::filesystem::path LearnedTables::checked_file_of(LearnerRef learner) const {
+  if (!kept()) {
+    throw std::runtime_error("no state directory: set daemon.state_dir to keep learned tables");
+  }
+  std::filesystem::path file = file_of(learner);
+  if (file.empty()) {
+    throw std::runtime_error("joint name '" + gateway_.joint_name(learner) +
+                             "' cannot name a table file (letters, digits, '_', '-', '.')");
+  }
+  return file;
+}
+
+void LearnedTables::write(LearnerRef learner, std::span<const std::byte> blob) const {
+  persist::write_file_atomically(checked_file_of(learner), blob, 0640);
+}
+
+std::vector<std::byte> LearnedTables::read(LearnerRef learner) const {
+  return persist::read_file(checked_file_of(learner));
+}
+
+void LearnedTables::warm_start() {
+  if (!kept()) return;
+  std::error_code error;
+  std::filesystem::create_directories(state_dir_, error);
+  if (error) {
+    spdlog::warn("state directory {}: {}; learned tables will not be kept", state_dir_.string(),
+                 error.message());
+    return;
+  }
+  for (const LearnerRef learner : gateway_.learners()) {
+    const std::filesystem::path file = file_of(learner);
+    if (file.empty()) {
+      spdlog::warn("joint '{}': its name cannot name a table file; its table is not kept",
+                   gateway_.joint_name(learner));
+      continue;
+    }
+    try {
+      if (const std::size_t stale = persist::remove_stale_temp_files(file); stale > 0) {
+        spdlog::info("{}: removed {} temporary file(s) of an interrupted save", file.string(),
+                     stale);
+      }
+      if (!std::filesystem::exists(file)) continue;
+      const std::vector<std::byte> blob = persist::read_file(file);
+      const auto call = gateway_.start(LearnerCall::Kind::kImport, learner, blob);
+      call->poll();  // before the RT thread: runs at once
+      if (call->ok()) {
+        spdlog::info("{}: learned table loaded (warm start)", file.string());
+        continue;
+      }
+      std::filesystem::path rejected = file;
+      rejected += ".rejected";
+      std::filesystem::rename(file, rejected);
+      spdlog::warn("{}: {}; kept as {}, the learner starts empty", file.string(), call->error(),
+                   rejected.filename().string());
+    } catch (const std::exception& e) {
+      spdlog::warn("{}: {}; the learner starts empty", file.string(), e.what());
+    }
+  }
+}
+
+std::size_t LearnedTables::save_all(std::chrono::milliseconds timeout_per_table) {
+  if (!kept()) return 0;
+  std::size_t saved = 0;
+  for (const LearnerRef learner : gateway_.learners()) {
+    if (file_of(learner).empty()) continue;
+    const auto call = gateway_.start(LearnerCall::Kind::kExport, learner);
+    if (!LearnerGateway::wait(*call, timeout_per_table)) {
+      spdlog::warn("{}: table export not served within {} ms; not saved",
+                   gateway_.joint_name(learner), timeout_per_table.count());
+      continue;
+    }
+    try {
+      if (!call->ok()) throw std::runtime_error(call->error());
+      write(learner, call->state());
+      ++saved;
+    } catch (const std::exception& e) {
+      spdlog::error("saving the learned table of {}: {}", gateway_.joint_name(learner), e.what());
+    }
+  }
+  return saved;
+}
+
+}  // namespace jointd::app

@@ -1,0 +1,138 @@
+// Learned tables (FAM, ILC: any controller with jointd_learner_ops) from the non-RT side: export,
+// import and reset of one learning stage, and their files in the state directory.
+//
+// While the RT thread runs, a learner operation is carried out by it, at the start of a tick,
+// through the control loop's mailbox (one request at a time; a caller finding it busy retries).
+// Before the RT thread starts and after the loop has finished nobody else touches the learners,
+// so the operation runs directly on the calling thread. Callers never block the RT thread: they
+// poll (the control socket's server) or sleep between polls (the main loop's periodic save).
+//
+// Files: <state_dir>/<joint>.<controller>.table, the learner's self-describing blob
+// (plugins/abi/include/jointd/learned_state.hpp), replaced atomically (daemon/persist), so a
+// kill -9 during a save leaves the previous table. At start each table found is imported if it
+// matches (controller, joint, shape, checksum); one that does not is renamed *.rejected and the
+// learner starts empty.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/control_loop.hpp"
+
+namespace jointd::app {
+
+// A learning stage: the joint and the index in its trajectory stages.
+struct LearnerRef {
+  std::size_t joint = 0;
+  std::size_t stage = 0;
+};
+
+class LearnerGateway;
+
+// One learner operation in flight. poll() until it returns true, then read the outcome.
+class LearnerCall {
+ public:
+  enum class Kind { kExport, kImport, kReset };
+
+  ~LearnerCall();
+  LearnerCall(const LearnerCall&) = delete;
+  LearnerCall& operator=(const LearnerCall&) = delete;
+
+  // Posts, collects or runs the operation; true once it has finished.
+  bool poll();
+  bool ok() const noexcept { return ok_; }
+  const std::string& error() const noexcept { return error_; }  // why it failed
+  std::span<const std::byte> state() const;                     // the export's blob
+  std::uint64_t tick() const noexcept { return tick_; }         // the loop tick it ran at
+  LearnerRef learner() const noexcept { return learner_; }
+
+ private:
+  friend class LearnerGateway;
+  LearnerCall(LearnerGateway& gateway, Kind kind, LearnerRef learner,
+              std::shared_ptr<std::vector<std::byte>> payload);
+  void finish(std::int32_t status, std::uint64_t tick);
+
+  LearnerGateway& gateway_;
+  Kind kind_;
+  LearnerRef learner_;
+  std::shared_ptr<std::vector<std::byte>> payload_;  // the RT thread may write it until collected
+  std::optional<rt::Mailbox::Ticket> ticket_;
+  bool done_ = false;
+  bool ok_ = false;
+  std::string error_;
+  std::uint64_t tick_ = 0;
+};
+
+class LearnerGateway {
+ public:
+  explicit LearnerGateway(core::ControlLoop& loop);
+
+  // The RT thread is about to run: from now until the loop finishes, use the mailbox.
+  void mark_running() noexcept { running_.store(true, std::memory_order_release); }
+
+  const std::vector<LearnerRef>& learners() const noexcept { return learners_; }
+  const core::ControllerInstance& instance(LearnerRef learner) const;
+  const std::string& joint_name(LearnerRef learner) const;
+
+  std::unique_ptr<LearnerCall> start(LearnerCall::Kind kind, LearnerRef learner,
+                                     std::span<const std::byte> blob = {});
+  // For threads that may wait: polls `call`, sleeping in between, until it finished (true) or
+  // `timeout` passed (false; the call is then abandoned safely when destroyed).
+  static bool wait(LearnerCall& call, std::chrono::milliseconds timeout);
+
+ private:
+  friend class LearnerCall;
+  bool via_mailbox() const noexcept;
+  void run_directly(LearnerCall& call);
+  void abandon(rt::Mailbox::Ticket ticket, std::shared_ptr<std::vector<std::byte>> payload);
+  void collect_abandoned();
+
+  core::ControlLoop& loop_;
+  std::vector<LearnerRef> learners_;
+  std::atomic<bool> running_{false};
+  std::mutex mutex_;  // non-RT threads only: direct calls and the abandoned tickets
+  std::vector<std::pair<rt::Mailbox::Ticket, std::shared_ptr<std::vector<std::byte>>>> abandoned_;
+};
+
+class LearnedTables {
+ public:
+  // An empty `state_dir` keeps no tables: saving and loading are refused with the reason.
+  LearnedTables(LearnerGateway& gateway, std::filesystem::path state_dir);
+
+  bool kept() const noexcept { return !state_dir_.empty(); }
+  const std::filesystem::path& state_dir() const noexcept { return state_dir_; }
+  // The learner's table file; empty when its joint's name cannot be a file name.
+  std::filesystem::path file_of(LearnerRef learner) const;
+
+  // Start-up, before the RT thread: clears temporary files of crashed saves, imports every table
+  // that matches, renames those that do not. Logs each outcome.
+  void warm_start();
+  // Saves every learner's table, waiting for each export (the main thread: periodically and at
+  // the stop). Logs failures; returns how many were saved.
+  std::size_t save_all(std::chrono::milliseconds timeout_per_table);
+
+  // Writes an exported blob as the learner's table; throws persist::FileError or
+  // std::runtime_error (no state directory, unusable joint name).
+  void write(LearnerRef learner, std::span<const std::byte> blob) const;
+  std::vector<std::byte> read(LearnerRef learner) const;
+
+  LearnerGateway& gateway() noexcept { return gateway_; }
+
+ private:
+  std::filesystem::path checked_file_of(LearnerRef learner) const;
+
+  LearnerGateway& gateway_;
+  std::filesystem::path state_dir_;
+};
+
+}  // namespace jointd::app

@@ -1,0 +1,420 @@
+// Boost 1.74's asio/awaitable.hpp uses std::exchange without including <utility> (GCC 12, C++20).
+#include <utility>
+
+#include "control/server.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/local/stream_protocol.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+namespace jointd::control {
+
+namespace asio = boost::asio;
+using Socket = asio::local::stream_protocol::socket;
+
+namespace {
+
+constexpr auto kPollInterval = std::chrono::milliseconds(1);
+// A connection stops being read while this much of its output is unsent, and drops stream
+// notifications beyond the second bound; answers are never dropped.
+constexpr std::size_t kReadPauseBytes = 256 * 1024;
+constexpr std::size_t kEventDropBytes = 1024 * 1024;
+
+std::optional<PeerCredentials> credentials_of(int fd) {
+  ucred cred{};
+  socklen_t length = sizeof cred;
+  if (::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &length) != 0) return std::nullopt;
+  PeerCredentials peer{cred.pid, cred.uid, cred.gid, {}};
+  std::vector<gid_t> groups(64);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    socklen_t bytes = static_cast<socklen_t>(groups.size() * sizeof(gid_t));
+    if (::getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &bytes) == 0) {
+      groups.resize(bytes / sizeof(gid_t));
+      peer.groups = std::move(groups);
+      break;
+    }
+    if (errno != ERANGE) break;  // an old kernel: the primary group alone decides
+    groups.resize(bytes / sizeof(gid_t) + 1);
+  }
+  return peer;
+}
+
+std::string error_line(int code, const std::string& message) {
+  return serialize(error_message(nullptr, RpcError(code, message))) + "\n";
+}
+
+}  // namespace
+
+bool peer_allowed(const PeerCredentials& peer, const ControlSettings& settings, uid_t own_uid) {
+  const auto listed = [](const auto& list, auto id) {
+    return std::find(list.begin(), list.end(), id) != list.end();
+  };
+  if (peer.uid == 0 || peer.uid == own_uid || listed(settings.allow_uids, peer.uid)) return true;
+  if (listed(settings.allow_gids, peer.gid)) return true;
+  return std::any_of(peer.groups.begin(), peer.groups.end(),
+                     [&](gid_t g) { return listed(settings.allow_gids, g); });
+}
+
+class Connection;
+
+struct ControlServer::Impl {
+  Impl(const ControlSettings& s, Dispatcher& d) : settings(s), dispatcher(d) {}
+
+  void accept();
+  void close_all();
+
+  ControlSettings settings;
+  Dispatcher& dispatcher;
+  asio::io_context io;
+  asio::local::stream_protocol::acceptor acceptor{io};
+  std::set<std::shared_ptr<Connection>> connections;  // server thread only
+  std::thread thread;
+  bool listening = false;
+  std::atomic<std::uint64_t> accepted{0};
+  std::atomic<std::uint64_t> refused{0};
+  std::atomic<std::uint64_t> open{0};
+};
+
+class Connection final : public Session, public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(ControlServer::Impl& server, Socket socket)
+      : server_(server), socket_(std::move(socket)), poll_timer_(server.io) {}
+
+  void start() { read_more(); }
+
+  // Sends one error line and closes: the peer was not allowed in.
+  void refuse(const std::string& line) {
+    close_when_flushed_ = true;
+    send(line, false);
+  }
+
+  void subscribe(std::string_view stream, bool on) override {
+    if (stream == "cycles") subscribed_cycles_ = on;
+  }
+  bool subscribed(const std::string& stream) const {
+    return stream == "cycles" && subscribed_cycles_;
+  }
+
+  void send_event(const std::string& line) { send(line, true); }
+
+  void close() {
+    if (closed_) return;
+    closed_ = true;
+    poll_timer_.cancel();
+    boost::system::error_code ignored;
+    socket_.shutdown(Socket::shutdown_both, ignored);
+    socket_.close(ignored);
+    server_.open.fetch_sub(1, std::memory_order_relaxed);
+    server_.connections.erase(shared_from_this());
+  }
+
+ private:
+  void read_more() {
+    if (closed_ || reading_ || end_of_input_ || close_when_flushed_) return;
+    if (pending_ || outbox_bytes_ > kReadPauseBytes) return;  // resumed when they clear
+    reading_ = true;
+    socket_.async_read_some(
+        asio::buffer(read_buffer_),
+        [self = shared_from_this()](const boost::system::error_code& error, std::size_t bytes) {
+          self->on_read(error, bytes);
+        });
+  }
+
+  void on_read(const boost::system::error_code& error, std::size_t bytes) {
+    reading_ = false;
+    if (closed_) return;
+    if (error) {
+      if (error != asio::error::eof) {
+        close();
+        return;
+      }
+      end_of_input_ = true;  // answer what came before the hang-up, then close
+    } else {
+      inbox_.append(read_buffer_.data(), bytes);
+    }
+    process_lines();
+    read_more();
+    finish_if_done();
+  }
+
+  // Answers complete lines in order until one has to wait for the RT thread.
+  void process_lines() {
+    const std::size_t limit = server_.settings.max_line_bytes;
+    while (!pending_ && !closed_ && !close_when_flushed_) {
+      const std::size_t newline = inbox_.find('\n', scanned_);
+      std::string line;
+      if (newline == std::string::npos) {
+        scanned_ = inbox_.size();
+        if (inbox_.size() > limit) {
+          refuse_overlong();
+          return;
+        }
+        if (!end_of_input_ || inbox_.empty()) return;
+        line = std::move(inbox_);  // a last line without its '\n'
+        inbox_.clear();
+      } else {
+        if (newline > limit) {
+          refuse_overlong();
+          return;
+        }
+        line = inbox_.substr(0, newline);
+        inbox_.erase(0, newline + 1);
+      }
+      scanned_ = 0;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") == std::string::npos) continue;
+      Exchange exchange = server_.dispatcher.handle(line, *this);
+      if (exchange.poll()) {
+        respond(exchange);
+      } else {
+        pending_.emplace(std::move(exchange));
+        schedule_poll();
+      }
+    }
+  }
+
+  void refuse_overlong() {
+    inbox_.clear();
+    scanned_ = 0;
+    refuse(error_line(kInvalidRequest, fmt::format("request line longer than {} bytes; closing",
+                                                   server_.settings.max_line_bytes)));
+  }
+
+  void schedule_poll() {
+    poll_timer_.expires_after(kPollInterval);
+    poll_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& error) {
+      if (error || self->closed_ || !self->pending_) return;
+      if (!self->pending_->poll()) {
+        self->schedule_poll();
+        return;
+      }
+      self->respond(*self->pending_);
+      self->pending_.reset();
+      self->process_lines();
+      self->read_more();
+      self->finish_if_done();
+    });
+  }
+
+  void respond(const Exchange& exchange) {
+    std::string line = exchange.response();
+    if (line.empty()) return;  // notifications only
+    line += '\n';
+    send(std::move(line), false);
+  }
+
+  void send(std::string line, bool droppable) {
+    if (closed_) return;
+    if (droppable && outbox_bytes_ > kEventDropBytes) return;
+    outbox_bytes_ += line.size();
+    outbox_.push_back(std::move(line));
+    if (!writing_) write_next();
+  }
+
+  void write_next() {
+    writing_ = true;
+    asio::async_write(
+        socket_, asio::buffer(outbox_.front()),
+        [self = shared_from_this()](const boost::system::error_code& error, std::size_t) {
+          self->writing_ = false;
+          if (self->closed_) return;
+          self->outbox_bytes_ -= self->outbox_.front().size();
+          self->outbox_.pop_front();
+          if (error) {
+            self->close();
+            return;
+          }
+          if (!self->outbox_.empty()) {
+            self->write_next();
+            return;
+          }
+          self->read_more();
+          self->finish_if_done();
+        });
+  }
+
+  // Closes once a refused or hung-up connection has nothing left to say.
+  void finish_if_done() {
+    if (closed_ || writing_ || !outbox_.empty() || pending_) return;
+    if (close_when_flushed_) {
+      close();
+      return;
+    }
+    if (end_of_input_ && inbox_.empty()) close();
+  }
+
+  ControlServer::Impl& server_;
+  Socket socket_;
+  asio::steady_timer poll_timer_;
+  std::array<char, 16384> read_buffer_{};
+  std::string inbox_;
+  std::size_t scanned_ = 0;  // inbox_ holds no '\n' before this
+  std::optional<Exchange> pending_;
+  std::deque<std::string> outbox_;
+  std::size_t outbox_bytes_ = 0;
+  bool reading_ = false;
+  bool writing_ = false;
+  bool end_of_input_ = false;
+  bool close_when_flushed_ = false;
+  bool closed_ = false;
+  bool subscribed_cycles_ = false;
+};
+
+void ControlServer::Impl::accept() {
+  acceptor.async_accept([this](const boost::system::error_code& error, Socket socket) {
+    if (error) {
+      if (error == asio::error::operation_aborted) return;  // stopping
+      spdlog::warn("control socket: accept failed: {}", error.message());
+      accept();
+      return;
+    }
+    accepted.fetch_add(1, std::memory_order_relaxed);
+    open.fetch_add(1, std::memory_order_relaxed);
+    const std::optional<PeerCredentials> peer = credentials_of(socket.native_handle());
+    auto connection = std::make_shared<Connection>(*this, std::move(socket));
+    connections.insert(connection);
+    if (!peer || !peer_allowed(*peer, settings, ::geteuid())) {
+      refused.fetch_add(1, std::memory_order_relaxed);
+      const std::string who =
+          peer ? fmt::format("uid {} (gid {}, pid {})", peer->uid, peer->gid, peer->pid)
+               : std::string("a peer without credentials");
+      spdlog::warn("control socket: refused {}: not in daemon.control.allow_uids/allow_gids", who);
+      connection->refuse(error_line(
+          kNotPermitted, fmt::format("{} may not use this socket (daemon.control.allow_uids, "
+                                     "allow_gids)",
+                                     who)));
+    } else if (connections.size() > settings.max_clients) {
+      refused.fetch_add(1, std::memory_order_relaxed);
+      connection->refuse(error_line(
+          kUnavailable,
+          fmt::format("too many clients ({} at once); try again later", settings.max_clients)));
+    } else {
+      connection->start();
+    }
+    accept();
+  });
+}
+
+void ControlServer::Impl::close_all() {
+  boost::system::error_code ignored;
+  acceptor.close(ignored);
+  // close() erases from the set: iterate over a copy.
+  const auto all = connections;
+  for (const auto& connection : all) connection->close();
+}
+
+namespace {
+
+// A socket file nobody listens on is left over from a daemon that died: replace it. A live one,
+// or a file of another kind, is not ours to remove.
+void clear_stale_socket(asio::io_context& io, const std::filesystem::path& path) {
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) != 0) return;
+  if (!S_ISSOCK(info.st_mode)) {
+    throw std::runtime_error(path.string() + " exists and is not a socket; not replacing it");
+  }
+  Socket probe(io);
+  boost::system::error_code error;
+  probe.connect(asio::local::stream_protocol::endpoint(path.string()), error);
+  if (!error) throw std::runtime_error("another process is listening on " + path.string());
+  if (::unlink(path.c_str()) != 0) {
+    throw std::runtime_error("cannot remove the stale socket " + path.string() + ": " +
+                             std::strerror(errno));
+  }
+}
+
+}  // namespace
+
+ControlServer::ControlServer(const ControlSettings& settings, Dispatcher& dispatcher)
+    : impl_(std::make_unique<Impl>(settings, dispatcher)) {
+  const std::filesystem::path& path = settings.socket;
+  if (path.string().size() >= sizeof(sockaddr_un::sun_path)) {
+    throw std::runtime_error(fmt::format("control socket path {} is longer than {} bytes",
+                                         path.string(), sizeof(sockaddr_un::sun_path) - 1));
+  }
+  clear_stale_socket(impl_->io, path);
+  const auto fail = [&path](const std::string& what, const boost::system::error_code& error) {
+    throw std::runtime_error(
+        fmt::format("control socket {}: {}: {}", path.string(), what, error.message()));
+  };
+  boost::system::error_code error;
+  asio::local::stream_protocol::acceptor& acceptor = impl_->acceptor;
+  acceptor.open(asio::local::stream_protocol(), error);
+  if (error) fail("socket", error);
+  acceptor.bind(asio::local::stream_protocol::endpoint(path.string()), error);
+  if (error) fail("bind", error);
+  // Before listen(): nobody can connect while the mode and group are not yet in place.
+  if (::chmod(path.c_str(), 0660) != 0) {
+    fail("chmod 0660", boost::system::error_code(errno, boost::system::system_category()));
+  }
+  if (::chown(path.c_str(), static_cast<uid_t>(-1), settings.group) != 0) {
+    fail(fmt::format("chown to group {}", settings.group),
+         boost::system::error_code(errno, boost::system::system_category()));
+  }
+  acceptor.listen(asio::socket_base::max_listen_connections, error);
+  if (error) fail("listen", error);
+  impl_->listening = true;
+}
+
+ControlServer::~ControlServer() {
+  stop();
+  if (impl_->listening) ::unlink(impl_->settings.socket.c_str());
+}
+
+void ControlServer::start() {
+  impl_->accept();
+  impl_->thread = std::thread([impl = impl_.get()] {
+    for (;;) {
+      try {
+        impl->io.run();
+        return;
+      } catch (const std::exception& e) {
+        // A handler's failure costs that request, not the server.
+        spdlog::error("control socket: {}", e.what());
+      }
+    }
+  });
+}
+
+void ControlServer::stop() {
+  if (!impl_->thread.joinable()) return;
+  asio::post(impl_->io, [impl = impl_.get()] { impl->close_all(); });
+  impl_->thread.join();
+}
+
+void ControlServer::publish(const std::string& stream, const Json& notification) {
+  std::string line = serialize(notification) + "\n";
+  asio::post(impl_->io, [impl = impl_.get(), stream, line = std::move(line)] {
+    for (const auto& connection : impl->connections) {
+      if (connection->subscribed(stream)) connection->send_event(line);
+    }
+  });
+}
+
+Json ControlServer::stats() const {
+  return Json{{"clients", impl_->open.load(std::memory_order_relaxed)},
+              {"connections", impl_->accepted.load(std::memory_order_relaxed)},
+              {"refused", impl_->refused.load(std::memory_order_relaxed)}};
+}
+
+}  // namespace jointd::control

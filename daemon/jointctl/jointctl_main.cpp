@@ -1,0 +1,310 @@
+// jointctl: the operator's command line over jointd's control socket (docs/control-socket.md).
+// Exit codes: 0 done, 1 the daemon refused the request, 2 a usage mistake, 3 daemon unreachable.
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "client.hpp"
+
+namespace {
+
+using Json = nlohmann::json;
+using jointd::jointctl::Client;
+using jointd::jointctl::Unreachable;
+
+enum Exit : int { kOk = 0, kRejected = 1, kUsage = 2, kUnreachable = 3 };
+
+struct Options {
+  std::string socket;
+  bool json = false;
+  double timeout_s = 5;
+};
+
+// A joint selection as the daemon takes it: one name (joint, group or "all") or a list.
+Json selection(const std::vector<std::string>& names) {
+  if (names.empty()) return "all";
+  if (names.size() == 1) return names.front();
+  return names;
+}
+
+std::string number(double value) {
+  return fmt::format("{:g}", value);
+}
+
+void print_joints(const Json& result) {
+  for (const Json& j : result["joints"]) {
+    std::string stack;
+    for (const Json& c : j["stack"]) stack += (stack.empty() ? "" : ", ") + c.get<std::string>();
+    fmt::print("{:<18} {:<9} board {} ch {}  stack [{}]{}\n", j["name"].get<std::string>(),
+               j["actuator"].get<std::string>(), j["board"].get<int>(), j["channel"].get<int>(),
+               stack,
+               j.contains("learning") ? "  learning " + j["learning"].get<std::string>() : "");
+  }
+  for (const auto& [name, members] : result["groups"].items()) {
+    std::string list;
+    for (const Json& m : members) list += (list.empty() ? "" : ", ") + m.get<std::string>();
+    fmt::print("group {}: {}\n", name, list);
+  }
+}
+
+void print_params(const Json& result) {
+  for (const Json& p : result["params"]) {
+    std::string line = fmt::format("{} {}.{} = {}", p["joint"].get<std::string>(),
+                                   p["controller"].get<std::string>(),
+                                   p["param"].get<std::string>(), p["text"].get<std::string>());
+    if (p.contains("unit") && !p["unit"].get<std::string>().empty()) {
+      line += " " + p["unit"].get<std::string>();
+    }
+    if (p["configured"] != p["value"]) line += " (configured " + number(p["configured"]) + ")";
+    if (p.contains("doc")) {
+      line += fmt::format("  [{}, {}]{}{}  {}", number(p["min"]), number(p["max"]),
+                          p["runtime"].get<bool>() ? "" : " fixed",
+                          p["limit"].get<bool>() ? " limit" : "", p["doc"].get<std::string>());
+    }
+    fmt::print("{}\n", line);
+  }
+}
+
+void print_changes(const Json& result) {
+  for (const Json& c : result["changes"]) {
+    fmt::print("{} {}.{} = {} (was {}), in effect from tick {} ({:.3f} s)\n",
+               c["joint"].get<std::string>(), c["controller"].get<std::string>(),
+               c["param"].get<std::string>(), c["text"].get<std::string>(), number(c["previous"]),
+               c["tick"].get<std::uint64_t>(), c["time_s"].get<double>());
+  }
+}
+
+void print_stats(const Json& s) {
+  fmt::print("ticks {}  time {:.1f} s  {}  motion {}\n", s["ticks"].get<std::uint64_t>(),
+             s["time_s"].get<double>(), s["running"].get<bool>() ? "running" : "stopped",
+             s["motion_running"].get<bool>() ? "running" : "held");
+  const Json& l = s["latency_us"];
+  fmt::print(
+      "overruns {}  missed periods {}  wake-up latency p50 {} us, p99 {} us, max {} us "
+      "({} samples)\n",
+      s["overruns"].get<std::uint64_t>(), s["missed_periods"].get<std::uint64_t>(),
+      number(l["p50"]), number(l["p99"]), number(l["max"]), l["samples"].get<std::uint64_t>());
+  const Json& sup = s["supervisor"];
+  fmt::print("supervisor: {} checkpoints, {} roll-backs, {} guard trips\n",
+             sup["checkpoints"].get<std::uint64_t>(), sup["rollbacks"].get<std::uint64_t>(),
+             sup["guard_trips"].get<std::uint64_t>());
+  for (const Json& j : s["joints"]) {
+    fmt::print(
+        "  {:<18} last cycle RMS {:8.4f} deg{}\n", j["name"].get<std::string>(),
+        j["last_cycle_rms_deg"].get<double>(),
+        j.contains("learning")
+            ? fmt::format("  learning {}{}", j["learning"].get<std::string>(),
+                          j["frozen_by_supervisor"].get<bool>() ? " (frozen by supervisor)" : "")
+            : "");
+  }
+  for (const Json& b : s["boards"]) {
+    fmt::print("  board {}: {} {} faults 0x{:x} stale {} ticks, {} frames lost\n",
+               b["board"].get<int>(), b["online"].get<bool>() ? "online" : "OFFLINE",
+               b["armed"].get<bool>() ? "armed" : "disarmed", b["fault_bits"].get<std::uint32_t>(),
+               b["stale_ticks"].get<std::uint64_t>(), b["frames_lost"].get<std::uint64_t>());
+  }
+}
+
+void print_tables(const Json& result) {
+  for (const Json& t : result["tables"]) {
+    fmt::print("{} {}: done at tick {}{}\n", t["joint"].get<std::string>(),
+               t["controller"].get<std::string>(), t["tick"].get<std::uint64_t>(),
+               t.contains("file") ? "  " + t["file"].get<std::string>() : "");
+  }
+}
+
+void print_learning(const Json& result) {
+  for (const Json& j : result["joints"]) {
+    fmt::print("{} learning {}\n", j["joint"].get<std::string>(), j["mode"].get<std::string>());
+  }
+}
+
+void print_motion(const Json& result) {
+  fmt::print("motion {} requested (motion {} now)\n", result["requested"].get<std::string>(),
+             result["motion_running"].get<bool>() ? "running" : "held");
+}
+
+void print_stopping(const Json&) {
+  fmt::print("jointd stops: commands ramp to zero, tables are saved\n");
+}
+
+void print_cycle(const Json& params) {
+  std::string line = fmt::format("cycle {} at {:.2f} s:", params["cycle"].get<std::uint64_t>(),
+                                 params["end_time_s"].get<double>());
+  for (const auto& [joint, rms] : params["rms_deg"].items()) {
+    line += fmt::format(" {} {:.4f}", joint, rms.get<double>());
+  }
+  fmt::print("{} (RMS, deg)\n", line);
+  std::fflush(stdout);
+}
+
+// Runs one request; prints its result with `print` (or as JSON). Returns the exit code.
+int run(const Options& options, const std::string& method, const Json& params,
+        void (*print)(const Json&)) {
+  Client client(options.socket, std::chrono::milliseconds(std::llround(options.timeout_s * 1000)));
+  const Json response = client.call(method, params);
+  if (response.contains("error")) {
+    const Json& e = response["error"];
+    if (options.json) {
+      fmt::print("{}\n", e.dump());
+    } else {
+      fmt::print(stderr, "jointctl: {} (error {})\n", e.value("message", std::string("?")),
+                 e.value("code", 0));
+    }
+    return kRejected;
+  }
+  const Json& result = response["result"];
+  if (options.json || print == nullptr) {
+    fmt::print("{}\n", result.dump(2));
+  } else {
+    print(result);
+  }
+  return kOk;
+}
+
+int watch(const Options& options, std::size_t cycles) {
+  Client client(options.socket, std::chrono::milliseconds(std::llround(options.timeout_s * 1000)));
+  const Json response = client.call("subscribe", Json{{"stream", "cycles"}});
+  if (response.contains("error")) {
+    fmt::print(stderr, "jointctl: {}\n", response["error"].value("message", std::string("?")));
+    return kRejected;
+  }
+  for (std::size_t seen = 0; cycles == 0 || seen < cycles;) {
+    const std::optional<std::string> line = client.read_line(std::nullopt);
+    if (!line) {
+      fmt::print(stderr, "jointctl: jointd closed the connection\n");
+      return kUnreachable;
+    }
+    const Json message = Json::parse(*line, nullptr, false);
+    if (message.value("method", std::string()) != "cycle") continue;
+    if (options.json) {
+      fmt::print("{}\n", message["params"].dump());
+      std::fflush(stdout);
+    } else {
+      print_cycle(message["params"]);
+    }
+    ++seen;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"jointctl: inspect and tune a running jointd over its control socket"};
+  cli.require_subcommand(1);
+  Options options;
+  const char* env_socket = std::getenv("JOINTD_SOCKET");
+  options.socket = env_socket != nullptr ? env_socket : "/run/jointd/control.sock";
+  cli.add_option("-s,--socket", options.socket, "the control socket ($JOINTD_SOCKET)")
+      ->capture_default_str();
+  cli.add_flag("--json", options.json, "print the daemon's JSON result");
+  cli.add_option("--timeout", options.timeout_s, "seconds to wait for an answer")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  std::vector<std::string> joints;
+  std::string joint;
+  std::string param;
+  std::string value;
+  std::string action;
+  std::string mode;
+  std::string method;
+  std::string raw_params;
+  std::size_t cycles = 0;
+
+  auto* joints_cmd = cli.add_subcommand("joints", "list the joints, their stacks and groups");
+  auto* params_cmd = cli.add_subcommand("params", "every parameter of the joints' controllers");
+  params_cmd->add_option("JOINTS", joints, "joints or groups (default: all)");
+  auto* get_cmd = cli.add_subcommand("get", "read a parameter, e.g. get knees fam.alpha");
+  get_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
+  get_cmd->add_option("PARAM", param, "CONTROLLER.PARAM or PARAM")->required();
+  auto* set_cmd = cli.add_subcommand("set", "set a runtime parameter, e.g. set knee fam.alpha 0.1");
+  set_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
+  set_cmd->add_option("PARAM", param, "CONTROLLER.PARAM or PARAM")->required();
+  set_cmd->add_option("VALUE", value, "a number, true/false or a choice name")->required();
+  auto* learning_cmd =
+      cli.add_subcommand("learning", "switch learning: on, frozen (keep the table) or off");
+  learning_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
+  learning_cmd->add_option("MODE", mode, "on, frozen or off")
+      ->required()
+      ->check(CLI::IsMember({"on", "frozen", "off"}));
+  auto* stats_cmd = cli.add_subcommand("stats", "loop, latency, per-joint RMS, learning, boards");
+  const auto add_table_command = [&](const char* name, const char* what) {
+    auto* cmd = cli.add_subcommand(name, what);
+    cmd->add_option("ACTION", action, "save, load or reset")
+        ->required()
+        ->check(CLI::IsMember({"save", "load", "reset"}));
+    cmd->add_option("JOINTS", joints, "joints or groups (default: all)");
+    return cmd;
+  };
+  auto* fam_cmd = add_table_command("fam", "save, load or reset the FAM tables");
+  auto* tables_cmd = add_table_command("tables", "save, load or reset every learner's table");
+  auto* watch_cmd = cli.add_subcommand("watch", "print each motion cycle's RMS per joint");
+  watch_cmd->add_option("--cycles", cycles, "stop after this many cycles (0 = never)");
+  auto* motion_cmd = cli.add_subcommand("motion", "start or stop the cyclic motion");
+  motion_cmd->add_option("ACTION", action, "start or stop")
+      ->required()
+      ->check(CLI::IsMember({"start", "stop"}));
+  auto* stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
+  auto* call_cmd = cli.add_subcommand("call", "send any method, e.g. call methods");
+  call_cmd->add_option("METHOD", method, "the method")->required();
+  call_cmd->add_option("PARAMS", raw_params, "its params as a JSON object");
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? kOk : kUsage;
+  }
+
+  try {
+    if (*joints_cmd) return run(options, "joints.list", nullptr, print_joints);
+    if (*params_cmd)
+      return run(options, "params.list", Json{{"joints", selection(joints)}}, print_params);
+    if (*get_cmd) {
+      return run(options, "params.get", Json{{"joints", joint}, {"param", param}}, print_params);
+    }
+    if (*set_cmd) {
+      return run(options, "params.set", Json{{"joints", joint}, {"param", param}, {"value", value}},
+                 print_changes);
+    }
+    if (*learning_cmd) {
+      return run(options, "learning.set", Json{{"joints", joint}, {"mode", mode}}, print_learning);
+    }
+    if (*stats_cmd) return run(options, "stats", nullptr, print_stats);
+    if (*fam_cmd || *tables_cmd) {
+      Json params{{"joints", selection(joints)}};
+      if (*fam_cmd) params["controller"] = "fam";
+      return run(options, "tables." + action, params, print_tables);
+    }
+    if (*watch_cmd) return watch(options, cycles);
+    if (*motion_cmd) return run(options, "motion." + action, nullptr, print_motion);
+    if (*stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);
+    if (*call_cmd) {
+      Json params;
+      if (!raw_params.empty()) {
+        params = Json::parse(raw_params, nullptr, false);
+        if (params.is_discarded() || !params.is_object()) {
+          fmt::print(stderr,
+                     "jointctl: PARAMS must be a JSON object, e.g. '{{\"joints\": "
+                     "\"knee\"}}'\n");
+          return kUsage;
+        }
+      }
+      return run(options, method, params, nullptr);
+    }
+  } catch (const Unreachable& e) {
+    fmt::print(stderr, "jointctl: {}\n", e.what());
+    return kUnreachable;
+  } catch (const Json::exception& e) {
+    fmt::print(stderr, "jointctl: unexpected answer from jointd: {}\n", e.what());
+    return kUnreachable;
+  }
+  return kUsage;
+}

@@ -1,0 +1,17 @@
+# The control socket: its JSON-RPC layer, its methods in-process on the mock backend, and a
+# running jointd driven over the socket and through jointctl.
+jointd_add_test(json_rpc_test SOURCES json_rpc_test.cpp LIBS jointd_control_server)
+
+add_library(jointd_local_daemon STATIC local_daemon.cpp)
+target_include_directories(jointd_local_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(jointd_local_daemon PUBLIC jointd_core)
+
+jointd_add_test(control_service_test SOURCES control_service_test.cpp LIBS jointd_local_daemon)
+add_dependencies(control_service_test jointd_fam jointd_pi)
+
+jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
+                LIBS jointd_control_client jointd_persist jointd_controller_abi)
+target_compile_definitions(control_socket_test PRIVATE
+  JOINTD_BINARY="$<TARGET_FILE:jointd>"
+  JOINTCTL_BINARY="$<TARGET_FILE:jointctl>")
+add_dependencies(control_socket_test jointd jointctl jointd_fam jointd_pi)

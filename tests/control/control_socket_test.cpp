@@ -1,0 +1,650 @@
+// The control socket of a running jointd (mock backend; real time unless a test says lockstep),
+// from the outside: a parameter set mid-run changes the FAM from the tick it was acknowledged
+// with; eight clients get every one of a thousand answers; malformed input of every kind gets an
+// error or a closed connection and the daemon runs on; a peer that is not allowed is refused;
+// learned tables survive a restart, and a kill -9 during a save never leaves a corrupt table;
+// jointctl speaks the same protocol with its exit codes.
+#include <fcntl.h>
+#include <grp.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <jointd/learned_state.hpp>
+#include <jointd/persist/atomic_file.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "client.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using jointd::jointctl::Client;
+using jointd::jointctl::Unreachable;
+using namespace std::chrono_literals;
+
+const fs::path kBaseConfig =
+    fs::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_mock.yaml";
+
+// Socket paths must stay under 108 bytes: short folder names.
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    path_ = fs::temp_directory_path() /
+            ("jdc-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+    fs::permissions(path_, fs::perms::owner_all | fs::perms::group_exec | fs::perms::others_exec);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+  fs::path socket() const { return path_ / "control.sock"; }
+  fs::path state() const { return path_ / "state"; }
+  fs::path table() const { return state() / "knee.fam.table"; }
+
+  // The test config: the mock joints, this folder's socket and state, and `daemon` and `rest`
+  // YAML added under the daemon section and at the top level.
+  fs::path config(const std::string& daemon = "", const std::string& rest = "") const {
+    const fs::path file = path_ / "jointd.yaml";
+    std::ofstream(file) << "include: " << kBaseConfig.string() << "\n"
+                        << "daemon:\n  state_dir: " << state().string() << "\n  control:\n"
+                        << "    socket: " << socket().string() << "\n"
+                        << daemon << rest;
+    return file;
+  }
+
+ private:
+  fs::path path_;
+};
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;
+};
+
+class Daemon {
+ public:
+  explicit Daemon(const TempDir& dir, const fs::path& config, std::vector<std::string> extra = {})
+      : log_(dir.path() / ("jointd-" + std::to_string(runs_++) + ".log")) {
+    std::vector<std::string> args{JOINTD_BINARY, "--config", config.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    EXPECT_EQ(posix_spawn(&pid_, JOINTD_BINARY, &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Daemon() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  Outcome wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), log()};
+  }
+  std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
+ private:
+  static inline int runs_ = 0;
+  fs::path log_;
+  pid_t pid_ = -1;
+};
+
+// Connects once the daemon listens (it binds before arming; give it a few seconds).
+std::unique_ptr<Client> connect(const fs::path& socket) {
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    try {
+      return std::make_unique<Client>(socket, 5000ms);
+    } catch (const Unreachable&) {
+      std::this_thread::sleep_for(25ms);
+    }
+  }
+  ADD_FAILURE() << "jointd did not listen on " << socket;
+  return nullptr;
+}
+
+const Json& result_of(const Json& response) {
+  EXPECT_TRUE(response.contains("result")) << response;
+  return response.contains("result") ? response["result"] : response;
+}
+
+std::uint64_t ticks(Client& client) {
+  return result_of(client.call("stats"))["ticks"];
+}
+
+// Blocks until the loop has run `time_s` seconds.
+void wait_for_time(Client& client, double time_s) {
+  while (result_of(client.call("stats"))["time_s"].get<double>() < time_s) {
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
+// A raw connection for what a well-behaved client never sends.
+class RawConnection {
+ public:
+  explicit RawConnection(const fs::path& socket) {
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::strncpy(address.sun_path, socket.c_str(), sizeof address.sun_path - 1);
+    EXPECT_EQ(::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+    timeval timeout{5, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  }
+  ~RawConnection() { close(); }
+  void close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  // Sends what it can; false once the daemon stopped taking it (it closed the connection).
+  bool send(std::string_view bytes) {
+    while (!bytes.empty()) {
+      const ssize_t n = ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      bytes.remove_prefix(static_cast<std::size_t>(n));
+    }
+    return true;
+  }
+  // The next line, or "" at end of stream (also after a reset).
+  std::string line() {
+    for (;;) {
+      if (const auto newline = inbox_.find('\n'); newline != std::string::npos) {
+        std::string line = inbox_.substr(0, newline);
+        inbox_.erase(0, newline + 1);
+        return line;
+      }
+      char buffer[4096];
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) return {};
+      inbox_.append(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  bool closed_by_peer() {
+    char byte;
+    return ::recv(fd_, &byte, 1, 0) <= 0;
+  }
+
+ private:
+  int fd_ = -1;
+  std::string inbox_;
+};
+
+int error_code_of(const std::string& line) {
+  const Json message = Json::parse(line, nullptr, false);
+  if (message.is_discarded() || !message.contains("error")) return 0;
+  return message["error"]["code"].get<int>();
+}
+
+struct CsvRow {
+  std::uint64_t tick = 0;
+  double knee_correction = 0;
+};
+
+std::vector<CsvRow> knee_corrections(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // time_s,phase,knee.desired_rad,knee.measured_rad,knee.error_rad,
+                           // knee.correction_rad,...
+  std::vector<CsvRow> rows;
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::string field;
+    std::vector<double> values;
+    while (std::getline(fields, field, ',')) values.push_back(std::stod(field));
+    if (values.size() < 6) continue;
+    rows.push_back({static_cast<std::uint64_t>(std::llround(values[0] / 0.004)), values[5]});
+  }
+  return rows;
+}
+
+TEST(ControlSocket, AlphaSetMidRunChangesTheFamFromTheAcknowledgedTick) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "telemetry.csv";
+  // alpha 0: the table stays exactly zero, and so does the correction, until alpha is set. No
+  // actuator delay, so a learned cell is visited again at once.
+  const fs::path config = dir.config(
+      "", "joints:\n  settings:\n    knee: {fam: {alpha: 0, actuator_delay_ticks: 0}}\n");
+  Daemon daemon(dir, config, {"--telemetry", csv.string()});
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  wait_for_time(*client, 1.2);  // in the first cycle, past the 0.5 s settling
+  const Json set =
+      client->call("params.set", {{"joints", "knee"}, {"param", "fam.alpha"}, {"value", 0.05}});
+  const std::uint64_t acknowledged = result_of(set)["changes"][0]["tick"];
+  wait_for_time(*client, 2.5);
+  EXPECT_EQ(result_of(client->call("daemon.stop"))["stopping"], true);
+  const Outcome out = daemon.wait();
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+
+  const std::vector<CsvRow> rows = knee_corrections(csv);
+  ASSERT_GT(rows.size(), 100u);
+  std::optional<std::uint64_t> first_nonzero;
+  for (const CsvRow& row : rows) {
+    if (row.knee_correction == 0.0) continue;
+    first_nonzero = row.tick;
+    break;
+  }
+  ASSERT_TRUE(first_nonzero) << "the FAM never corrected after tick " << acknowledged;
+  EXPECT_GE(*first_nonzero, acknowledged);
+  EXPECT_LE(*first_nonzero, acknowledged + 25);  // within five 50 Hz ticks of learning
+  std::printf("alpha acknowledged at tick %llu; first FAM correction at tick %llu\n",
+              static_cast<unsigned long long>(acknowledged),
+              static_cast<unsigned long long>(*first_nonzero));
+}
+
+TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
+  TempDir dir;
+  Daemon daemon(dir, dir.config());
+  ASSERT_TRUE(connect(dir.socket()));
+  constexpr int kClients = 8;
+  constexpr int kPerClient = 125;
+  std::atomic<int> answered{0};
+  std::atomic<int> failed{0};
+  std::vector<std::vector<double>> latencies(kClients);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
+      try {
+        if (c == kClients - 1) {
+          // One client sends all its requests before reading any answer.
+          Client client(dir.socket(), 10000ms);
+          for (int i = 0; i < kPerClient; ++i) {
+            client.send_line(Json{{"jsonrpc", "2.0"}, {"id", i}, {"method", "stats"}}.dump());
+          }
+          for (int i = 0; i < kPerClient; ++i) {
+            const Json message = Json::parse(*client.read_line(10000ms));
+            if (message["id"] == i && message.contains("result"))
+              ++answered;
+            else
+              ++failed;
+          }
+          return;
+        }
+        Client client(dir.socket(), 10000ms);
+        for (int i = 0; i < kPerClient; ++i) {
+          Json params;
+          std::string method;
+          switch (i % 5) {
+            case 0:
+              method = "stats";
+              break;
+            case 1:
+              method = "params.get";
+              params = {{"joints", "legs"}, {"param", "pi.kp"}};
+              break;
+            case 2:
+              method = "joints.list";
+              break;
+            case 3:
+              method = "params.set";
+              params = {{"joints", "hip"}, {"param", "pi.ki"}, {"value", 100 + c}};
+              break;
+            default:
+              method = "params.list";
+              params = {{"joints", "knee"}};
+              break;
+          }
+          const auto sent = std::chrono::steady_clock::now();
+          const Json response = client.call(method, params);
+          latencies[c].push_back(
+              std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent)
+                  .count());
+          if (response.contains("result"))
+            ++answered;
+          else
+            ++failed;
+        }
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "client " << c << ": " << e.what();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(answered.load(), kClients * kPerClient);
+  EXPECT_EQ(failed.load(), 0);
+
+  std::vector<double> all;
+  for (const auto& l : latencies) all.insert(all.end(), l.begin(), l.end());
+  std::sort(all.begin(), all.end());
+  ASSERT_FALSE(all.empty());
+  std::printf(
+      "%d requests from %d clients in %.3f s (%.0f/s); sequential round trips: p50 %.0f us, "
+      "p99 %.0f us, max %.0f us (a set waits for the next 4 ms tick)\n",
+      kClients * kPerClient, kClients, wall, kClients * kPerClient / wall, all[all.size() / 2],
+      all[all.size() * 99 / 100], all.back());
+  auto client = connect(dir.socket());
+  const Json stats = result_of(client->call("stats"));
+  EXPECT_EQ(stats["control"]["clients"], 1);
+  EXPECT_TRUE(stats["running"].get<bool>());
+}
+
+TEST(ControlSocket, MalformedInputGetsAnErrorOrAClosedConnectionAndTheDaemonRunsOn) {
+  TempDir dir;
+  Daemon daemon(dir, dir.config("    max_clients: 8\n"));
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  const std::uint64_t ticks_before = ticks(*client);
+
+  {  // Errors on one connection, which stays usable.
+    RawConnection raw(dir.socket());
+    const std::vector<std::pair<std::string, int>> lines{
+        {"this is not JSON", -32700},
+        {std::string("{\"jsonrpc\":\"2.0\",\0\xff\xfe garbage", 32), -32700},
+        {R"({"jsonrpc":"2.0","id":1,"method":"params.set","params":{"joints":5,"param":"kp","value":1}})",
+         -32602},
+        {R"({"jsonrpc":"2.0","id":2,"method":"params.set","params":{"joints":"knee","param":"fam.alpha","value":"x"}})",
+         -32602},
+        {R"({"jsonrpc":"2.0","id":3,"method":"no.such.method"})", -32601},
+        {R"({"jsonrpc":"2.0","id":4,"method":"params.set","params":{"joints":"knee","param":"fam.alpha","value":1e300}})",
+         -32602},
+        {R"({"jsonrpc":"2.0","id":5,"method":"params.set","params":{"joints":"knee","param":"fam.max_correction","value":0.9}})",
+         -32001},
+        {R"({"jsonrpc":"2.0","id":6,"method":"stats","params":[1,2]})", -32602},
+        {std::string(100, '[') + std::string(100, ']'), -32600},
+        {R"({"jsonrpc":"2.0","id":{"a":1},"method":"stats"})", -32600},
+        {"[]", -32600},
+    };
+    for (const auto& [line, code] : lines) {
+      ASSERT_TRUE(raw.send(line + "\n"));
+      EXPECT_EQ(error_code_of(raw.line()), code) << line;
+    }
+    ASSERT_TRUE(raw.send(R"({"jsonrpc":"2.0","id":7,"method":"stats"})"
+                         "\n"));
+    EXPECT_EQ(Json::parse(raw.line())["id"], 7);
+  }
+  {  // A 10 MB line: an error, then the connection is closed.
+    RawConnection raw(dir.socket());
+    const std::string huge(10 << 20, 'x');
+    std::thread writer([&] { raw.send(huge + "\n"); });  // stops once the daemon closes
+    const std::string answer = raw.line();
+    writer.join();
+    EXPECT_EQ(error_code_of(answer), -32600) << answer;
+    EXPECT_NE(answer.find("longer than 65536 bytes"), std::string::npos) << answer;
+    EXPECT_TRUE(raw.closed_by_peer());
+  }
+  for (const std::string& partial :
+       {std::string(R"({"jsonrpc":"2.0","id":1,"meth)"),
+        std::string(R"({"jsonrpc":"2.0","id":1,"method":"tables.reset"})"
+                    "\n"),
+        std::string(70000, '{')}) {
+    RawConnection raw(dir.socket());  // hangs up mid-message, or without reading its answer
+    raw.send(partial);
+  }
+  {  // More connections than max_clients: the extra ones are told and closed.
+    std::vector<std::unique_ptr<RawConnection>> many;
+    for (int i = 0; i < 7; ++i) many.push_back(std::make_unique<RawConnection>(dir.socket()));
+    RawConnection one_too_many(dir.socket());
+    EXPECT_EQ(error_code_of(one_too_many.line()), -32003);
+  }
+
+  // Still running, still serving, parameters as configured.
+  std::this_thread::sleep_for(100ms);
+  EXPECT_GT(ticks(*client), ticks_before);
+  const Json alpha = client->call("params.get", {{"joints", "knee"}, {"param", "fam.alpha"}});
+  EXPECT_EQ(result_of(alpha)["params"][0]["value"], 0.05);
+  EXPECT_EQ(result_of(client->call(
+                "params.get",
+                {{"joints", "knee"}, {"param", "fam.max_correction"}}))["params"][0]["value"],
+            0.2);
+  client->call("daemon.stop");
+  const Outcome out = daemon.wait();
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+}
+
+// Forks a child that becomes nobody (uid and gid 65534), connects and sends `stats`. Its exit
+// code: 0 answered, 1 refused with -32001, 2 anything else.
+int stats_as_nobody(const fs::path& socket) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(3);
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::strncpy(address.sun_path, socket.c_str(), sizeof address.sun_path - 1);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) ::_exit(4);
+    const char request[] = "{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"stats\"}\n";
+    if (::send(fd, request, sizeof request - 1, MSG_NOSIGNAL) < 0) ::_exit(5);
+    char answer[8192];
+    std::size_t got = 0;
+    while (got < sizeof answer - 1) {
+      const ssize_t n = ::recv(fd, answer + got, sizeof answer - 1 - got, 0);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+      if (std::memchr(answer, '\n', got) != nullptr) break;
+    }
+    answer[got] = '\0';
+    if (std::strstr(answer, "\"result\"") != nullptr) ::_exit(0);
+    if (std::strstr(answer, "-32001") != nullptr && std::strstr(answer, "uid 65534") != nullptr) {
+      ::_exit(1);
+    }
+    ::_exit(2);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(ControlSocket, APeerWhoseUidIsNotAllowedIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to become another user";
+  for (const bool allowed : {false, true}) {
+    TempDir dir;
+    // The socket's group lets nobody connect at all; the allow list alone decides.
+    Daemon daemon(dir,
+                  dir.config(std::string("    group: 65534\n    allow_uids: []\n") +
+                             (allowed ? "    allow_gids: [65534]\n" : "    allow_gids: []\n")));
+    auto client = connect(dir.socket());
+    ASSERT_TRUE(client);
+    EXPECT_EQ(stats_as_nobody(dir.socket()), allowed ? 0 : 1) << (allowed ? "allowed" : "refused");
+    EXPECT_EQ(result_of(client->call("stats"))["control"]["refused"], allowed ? 0 : 1);
+    EXPECT_TRUE(fs::status(dir.socket()).permissions() ==
+                (fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                 fs::perms::group_write));
+    client->call("daemon.stop");
+    const Outcome out = daemon.wait();
+    EXPECT_EQ(out.exit_code, 0) << out.output;
+    if (!allowed) {
+      EXPECT_NE(out.output.find("refused uid 65534"), std::string::npos) << out.output;
+    }
+  }
+}
+
+std::vector<double> table_cells(const fs::path& file) {
+  const std::vector<std::byte> blob = jointd::persist::read_file(file);
+  std::vector<double> cells((blob.size() - sizeof(jointd::learned::Header)) / sizeof(double));
+  std::memcpy(cells.data(), blob.data() + sizeof(jointd::learned::Header),
+              cells.size() * sizeof(double));
+  return cells;
+}
+
+TEST(ControlSocket, RestartingTheDaemonRestoresTheLearnedTables) {
+  TempDir dir;
+  const auto run = [&](const std::string& rest, const char* duration) {
+    const fs::path report = dir.path() / "report.json";
+    Daemon daemon(dir, dir.config("", rest),
+                  {"--lockstep", "--duration", duration, "--report", report.string()});
+    const Outcome out = daemon.wait();
+    EXPECT_EQ(out.exit_code, 0) << out.output;
+    return std::make_pair(out.output, Json::parse(std::ifstream(report)));
+  };
+  // A FAM that helps on the mock plant: no actuator delay to compensate, a brisk rate.
+  const auto [first_log, first] =
+      run("joints:\n  settings:\n    knee: {fam: {alpha: 0.2, actuator_delay_ticks: 0}}\n",
+          "20.5");  // learns for ten cycles, saves at the stop
+  ASSERT_TRUE(fs::exists(dir.table())) << first_log;
+  const std::vector<double> learned = table_cells(dir.table());
+
+  // Learning off: what it starts with is what it saves at its stop.
+  const auto [second_log, second] =
+      run("joints:\n  settings:\n    knee: {fam: {alpha: 0, actuator_delay_ticks: 0}}\n", "4.5");
+  EXPECT_NE(second_log.find("learned table loaded (warm start)"), std::string::npos) << second_log;
+  EXPECT_EQ(table_cells(dir.table()), learned);
+  // The restored table tracks from its first whole cycle (cycle 0 holds the settling) as the
+  // learned run did at its end, not as a fresh start.
+  const double fresh = first["joints"][0]["cycle_rms_deg"][1];
+  const double learned_end = first["joints"][0]["cycle_rms_deg"].back();
+  const double restored = second["joints"][0]["cycle_rms_deg"][1];
+  EXPECT_LT(restored, 0.7 * fresh);
+  std::printf(
+      "knee RMS of cycle 1: %.3f deg fresh, %.3f deg restored (%.3f deg after ten cycles "
+      "of learning)\n",
+      fresh, restored, learned_end);
+}
+
+bool temp_file_in(const fs::path& dir) {
+  std::error_code error;
+  for (fs::directory_iterator it(dir, error); !error && it != fs::directory_iterator();
+       it.increment(error)) {
+    if (it->path().filename().string().starts_with(".knee.fam.table.tmp-")) return true;
+  }
+  return false;
+}
+
+TEST(ControlSocket, KillNineDuringASaveNeverLeavesACorruptTable) {
+  TempDir dir;
+  // A 368 kB table saved back to back.
+  const fs::path config =
+      dir.config("  save_period_s: 0.001\n",
+                 "joints:\n  settings:\n    knee: {fam: {phase_sets: 180, error_sets: 256}}\n");
+  const jointd::learned::Shape shape{{180, 256, 0, 0}, {1.0, 0.1, 0, 0}};
+  std::mt19937 random(42);
+  std::uniform_int_distribution<int> delay_ms(0, 100);
+  int kills_mid_save = 0;
+  constexpr int kKills = 12;
+  for (int kill = 0; kill < kKills; ++kill) {
+    Daemon daemon(dir, config);
+    while (!fs::exists(dir.table())) std::this_thread::sleep_for(1ms);
+    if (kill % 2 == 0) {
+      // The moment a save's temporary file appears: between its creation and its rename.
+      const auto give_up = std::chrono::steady_clock::now() + 5s;
+      while (!temp_file_in(dir.state()) && std::chrono::steady_clock::now() < give_up) {
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    }
+    daemon.signal(SIGKILL);
+    EXPECT_EQ(daemon.wait().exit_code, 128 + SIGKILL);
+    kills_mid_save += temp_file_in(dir.state()) ? 1 : 0;
+
+    const std::vector<std::byte> blob = jointd::persist::read_file(dir.table());
+    std::vector<double> cells(shape.cell_count());
+    std::uint64_t updates = 0;
+    std::array<char, 256> why{};
+    EXPECT_TRUE(jointd::learned::read_blob(blob, "fam", "knee", shape, cells, updates, why))
+        << "after kill " << kill << ": " << why.data();
+  }
+  std::printf("%d of %d kills landed in the middle of a save\n", kills_mid_save, kKills);
+  EXPECT_GT(kills_mid_save, 0);
+
+  // The next start clears what the interrupted saves left and loads the table.
+  Daemon daemon(dir, config, {"--lockstep", "--duration", "0.1"});
+  const Outcome out = daemon.wait();
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find("learned table loaded (warm start)"), std::string::npos) << out.output;
+  EXPECT_FALSE(temp_file_in(dir.state()));
+}
+
+TEST(ControlSocket, ASecondDaemonOnTheSameSocketIsRefused) {
+  TempDir dir;
+  Daemon first(dir, dir.config());
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  Daemon second(dir, dir.config(), {"--lockstep", "--duration", "1"});
+  const Outcome out = second.wait();
+  EXPECT_EQ(out.exit_code, 1);
+  EXPECT_NE(out.output.find("another process is listening on " + dir.socket().string()),
+            std::string::npos)
+      << out.output;
+  EXPECT_TRUE(client->call("stats").contains("result"));  // the first one is untouched
+}
+
+Outcome jointctl(const fs::path& socket, const std::string& args) {
+  const std::string command =
+      std::string(JOINTCTL_BINARY) + " --socket " + socket.string() + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = ::pclose(pipe);
+  return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
+  TempDir dir;
+  Daemon daemon(dir, dir.config());
+  ASSERT_TRUE(connect(dir.socket()));
+  const fs::path s = dir.socket();
+  const auto expect = [&](const std::string& args, int code, const std::string& words) {
+    const Outcome out = jointctl(s, args);
+    EXPECT_EQ(out.exit_code, code) << "jointctl " << args << "\n" << out.output;
+    EXPECT_NE(out.output.find(words), std::string::npos) << "jointctl " << args << "\n"
+                                                         << out.output;
+    return out.output;
+  };
+  expect("joints", 0, "knee               dc_motor  board 0 ch 0  stack [fam, pi]  learning on");
+  expect("get knee fam.alpha", 0, "knee fam.alpha = 0.05");
+  expect("set knee fam.alpha 0.1", 0, "knee fam.alpha = 0.1 (was 0.05), in effect from tick");
+  expect("set legs kp 15", 0, "hip pi.kp = 15 (was 20)");
+  expect("set knee fam.alpha 50", 1, "fam.alpha: 50 is outside [0, 10]");
+  expect("set knee fam.update_rule sometimes", 1, "is not one of every_active, weighted, max_only");
+  expect("set knee fam.alpha", 2, "VALUE is required");
+  expect("frobnicate", 2, "subcommand");
+  expect("learning knee frozen", 0, "knee learning frozen");
+  expect("params hip", 0, "hip pi.output_limit = 12 V");
+  expect("stats", 0, "board 1: online armed");
+  expect("fam save", 0, "knee fam: done at tick");
+  EXPECT_TRUE(fs::exists(dir.table()));
+  expect("fam load knee", 0, "knee fam: done at tick");
+  expect("tables reset", 0, "knee fam: done at tick");
+  expect("watch --cycles 1", 0, "(RMS, deg)");
+  expect("motion stop", 0, "motion stop requested");
+  expect("call methods", 0, "\"params.set\"");
+  expect("call stats '{\"x\": 1}'", 1, "unknown parameter \"x\"");
+  expect("call stats 'not json'", 2, "PARAMS must be a JSON object");
+  const Outcome json = jointctl(s, "--json stats");
+  EXPECT_EQ(json.exit_code, 0);
+  EXPECT_TRUE(Json::parse(json.output)["running"].get<bool>()) << json.output;
+  EXPECT_EQ(jointctl(dir.path() / "nowhere.sock", "stats").exit_code, 3);
+  expect("stop", 0, "jointd stops");
+  EXPECT_EQ(daemon.wait().exit_code, 0);
+  expect("stats", 3, "cannot connect");
+}
+
+}  // namespace
