@@ -10,7 +10,7 @@ jointd_add_test(control_service_test SOURCES control_service_test.cpp LIBS joint
 add_dependencies(control_service_test jointd_fam jointd_pi)
 
 jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
-                LIBS jointd_control_client jointd_persist jointd_controller_abi)
+                LIBS jointd_control_client jointd_persist jointd_controller_abi fmt::fmt)
 target_compile_definitions(control_socket_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
   JOINTCTL_BINARY="$<TARGET_FILE:jointctl>")

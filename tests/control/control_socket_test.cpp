@@ -17,6 +17,7 @@
 #include <jointd/learned_state.hpp>
 #include <jointd/persist/atomic_file.hpp>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -275,7 +276,9 @@ TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
   constexpr int kPerClient = 125;
   std::atomic<int> answered{0};
   std::atomic<int> failed{0};
-  std::vector<std::vector<double>> latencies(kClients);
+  // Round-trip times in microseconds: reads, and sets (which wait for the RT thread's tick).
+  std::vector<std::vector<double>> reads(kClients);
+  std::vector<std::vector<double>> sets(kClients);
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
   for (int c = 0; c < kClients; ++c) {
@@ -322,7 +325,7 @@ TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
           }
           const auto sent = std::chrono::steady_clock::now();
           const Json response = client.call(method, params);
-          latencies[c].push_back(
+          (method == "params.set" ? sets : reads)[c].push_back(
               std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent)
                   .count());
           if (response.contains("result"))
@@ -341,15 +344,19 @@ TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
   EXPECT_EQ(answered.load(), kClients * kPerClient);
   EXPECT_EQ(failed.load(), 0);
 
-  std::vector<double> all;
-  for (const auto& l : latencies) all.insert(all.end(), l.begin(), l.end());
-  std::sort(all.begin(), all.end());
-  ASSERT_FALSE(all.empty());
+  const auto summary = [](const std::vector<std::vector<double>>& per_client) {
+    std::vector<double> all;
+    for (const auto& l : per_client) all.insert(all.end(), l.begin(), l.end());
+    std::sort(all.begin(), all.end());
+    if (all.empty()) return std::string("none");
+    return fmt::format("p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({})", all[all.size() / 2],
+                       all[all.size() * 99 / 100], all.back(), all.size());
+  };
   std::printf(
-      "%d requests from %d clients in %.3f s (%.0f/s); sequential round trips: p50 %.0f us, "
-      "p99 %.0f us, max %.0f us (a set waits for the next 4 ms tick)\n",
-      kClients * kPerClient, kClients, wall, kClients * kPerClient / wall, all[all.size() / 2],
-      all[all.size() * 99 / 100], all.back());
+      "%d requests from %d clients in %.3f s (%.0f/s); round trips of reads: %s; of sets "
+      "(answered after the RT tick that took them): %s\n",
+      kClients * kPerClient, kClients, wall, kClients * kPerClient / wall, summary(reads).c_str(),
+      summary(sets).c_str());
   auto client = connect(dir.socket());
   const Json stats = result_of(client->call("stats"));
   EXPECT_EQ(stats["control"]["clients"], 1);
