@@ -80,7 +80,8 @@ ConfigReader ConfigReader::operator[](std::string_view key) const {
   const YAML::Node& node = node_;  // const access: a missing key must not be inserted
   YAML::Node child = node.IsDefined() && node.IsMap() ? node[std::string(key)]
                                                       : YAML::Node(YAML::NodeType::Undefined);
-  return ConfigReader(*source_, child, path_ + "." + std::string(key), *this);
+  return ConfigReader(*source_, child, path_.empty() ? std::string(key) : path_ + "." + std::string(key),
+                      *this);
 }
 
 ConfigReader ConfigReader::operator[](std::size_t index) const {
@@ -173,6 +174,17 @@ bool ConfigReader::boolean_or(bool fallback) const {
 
 std::string ConfigReader::text() const {
   return scalar("a text");
+}
+
+std::string ConfigReader::text_or(std::string fallback) const {
+  return defined() ? text() : std::move(fallback);
+}
+
+std::vector<std::string> ConfigReader::text_list() const {
+  require_sequence();
+  std::vector<std::string> texts;
+  for (std::size_t i = 0; i < node_.size(); ++i) texts.push_back((*this)[i].text());
+  return texts;
 }
 
 std::size_t ConfigReader::choice(std::initializer_list<std::string_view> choices) const {

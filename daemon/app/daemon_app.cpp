@@ -107,21 +107,21 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
 
 Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;
-  a.document.emplace(config::Document::load(options.config));
+  a.document = config::Document::load(options.config);
   const config::Document& document = *a.document;
-  config::Cursor(document, document.root(), "").allow_only(
+  hal::ConfigReader(document.section(""), "").allow_only(
       {"daemon", "hal", "motion", "joints", "supervisor"});
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
-  const config::Cursor hal_section(document, document.root()["hal"], "hal");
+  const hal::ConfigReader hal_section(document.section("hal"), "hal");
   if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
-  const config::Cursor backend_name = hal_section["backend"];
+  const hal::ConfigReader backend_name = hal_section["backend"];
   try {
     a.backend = backends.create(backend_name.text());
   } catch (const hal::ConfigError& e) {
     backend_name.fail(e.what());
   }
-  a.backend->configure(document.hal_source());
+  a.backend->configure(document.section("hal"));
   const std::vector<hal::JointInfo> joints(a.backend->joints().begin(), a.backend->joints().end());
 
   std::vector<std::filesystem::path> dirs = options.plugin_dirs;

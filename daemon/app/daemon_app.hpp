@@ -36,7 +36,7 @@ std::vector<std::filesystem::path> default_plugin_dirs();
 
 // Everything a run is made of, validated and configured, before anything moves.
 struct Assembly {
-  std::optional<config::Document> document;
+  std::unique_ptr<config::Document> document;
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`

@@ -27,7 +27,7 @@ std::string joint_names(std::span<const hal::JointInfo> joints) {
 }
 
 // Per-joint values in degrees from a map {joint: degrees}; joints not named get 0.
-std::vector<double> per_joint_radians(const Cursor& map, std::span<const hal::JointInfo> joints,
+std::vector<double> per_joint_radians(const hal::ConfigReader& map, std::span<const hal::JointInfo> joints,
                                       double limit_deg) {
   std::vector<double> values(joints.size(), 0.0);
   if (!map.defined()) return values;
@@ -39,7 +39,7 @@ std::vector<double> per_joint_radians(const Cursor& map, std::span<const hal::Jo
 
 }  // namespace
 
-std::size_t joint_index(std::span<const hal::JointInfo> joints, const Cursor& where,
+std::size_t joint_index(std::span<const hal::JointInfo> joints, const hal::ConfigReader& where,
                         const std::string& name) {
   const auto found = std::find_if(joints.begin(), joints.end(),
                                   [&](const hal::JointInfo& j) { return j.name == name; });
@@ -63,7 +63,7 @@ std::filesystem::path systemd_directory(const char* variable) {
 
 // A user or group given by number or by name; `lookup` resolves a name, nullopt if unknown.
 template <class Id, class Lookup>
-Id account_id(const Cursor& at, const char* what, Lookup lookup) {
+Id account_id(const hal::ConfigReader& at, const char* what, Lookup lookup) {
   const std::string text = at.text();
   Id id{};
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
@@ -95,14 +95,14 @@ std::optional<gid_t> group_named(const std::string& name) {
 }
 
 template <class Id, class Lookup>
-std::vector<Id> account_ids(const Cursor& list, const char* what, Lookup lookup) {
+std::vector<Id> account_ids(const hal::ConfigReader& list, const char* what, Lookup lookup) {
   if (!list.is_sequence()) list.fail(std::string("expected a list of ") + what + " names or numbers");
   std::vector<Id> ids;
   for (std::size_t i = 0; i < list.size(); ++i) ids.push_back(account_id<Id>(list[i], what, lookup));
   return ids;
 }
 
-control::ControlSettings parse_control(const Cursor& control) {
+control::ControlSettings parse_control(const hal::ConfigReader& control) {
   control::ControlSettings settings;
   const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
   if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
@@ -133,24 +133,24 @@ control::ControlSettings parse_control(const Cursor& control) {
 }  // namespace
 
 DaemonSettings parse_daemon_settings(const Document& document) {
-  const Cursor daemon(document, document.root()["daemon"], "daemon");
+  const hal::ConfigReader daemon(document.section("daemon"), "daemon");
   DaemonSettings settings;
   settings.state_dir = systemd_directory("STATE_DIRECTORY");
   if (!daemon.defined()) {
-    settings.control = parse_control(Cursor(document, YAML::Node(), "daemon.control"));
+    settings.control = parse_control(daemon["control"]);
     return settings;
   }
   daemon.allow_only({"plugin_dirs", "rt_priority", "cpus", "lock_memory", "state_dir",
                      "save_period_s", "telemetry_rate_hz", "control"});
   if (daemon["plugin_dirs"].defined()) {
-    const Cursor dirs = daemon["plugin_dirs"];
+    const hal::ConfigReader dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
       settings.plugin_dirs.push_back(dirs[i].path_value());
     }
   }
   settings.rt_priority = static_cast<int>(daemon["rt_priority"].integer_or(0, 0, 99));
   if (daemon["cpus"].defined()) {
-    const Cursor cpus = daemon["cpus"];
+    const hal::ConfigReader cpus = daemon["cpus"];
     if (!cpus.is_sequence()) cpus.fail("expected a list of CPU numbers");
     for (std::size_t i = 0; i < cpus.size(); ++i) {
       settings.cpus.push_back(static_cast<int>(cpus[i].integer(0, 1023)));
@@ -165,7 +165,7 @@ DaemonSettings parse_daemon_settings(const Document& document) {
 }
 
 core::SupervisorSettings parse_supervisor(const Document& document) {
-  const Cursor section(document, document.root()["supervisor"], "supervisor");
+  const hal::ConfigReader section(document.section("supervisor"), "supervisor");
   core::SupervisorSettings s;
   if (!section.defined()) return s;
   section.allow_only({"enabled", "warmup_cycles", "rise_fraction", "rises_to_roll_back",
@@ -185,17 +185,17 @@ core::SupervisorSettings parse_supervisor(const Document& document) {
 
 std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
                                                  std::span<const hal::JointInfo> joints) {
-  const Cursor motion(document, document.root()["motion"], "motion");
+  const hal::ConfigReader motion(document.section("motion"), "motion");
   if (!motion.defined()) motion.fail("missing: the motion to run (kind: crouch or gait)");
   motion.allow_only({"kind", "period_s", "settle_s", "rest_deg", "crouch", "gait"});
-  const std::string kind = motion["kind"].choice({"crouch", "gait"});
+  const bool crouch_motion = motion["kind"].choice({"crouch", "gait"}) == 0;
   const double period = motion["period_s"].number(0.1, 600);
   const double settle = motion["settle_s"].number_or(2.0, 0.02, 600);
   std::vector<double> rest = per_joint_radians(motion["rest_deg"], joints, 180);
 
   std::unique_ptr<motion::CyclicMotion> cyclic;
-  if (kind == "crouch") {
-    const Cursor crouch = motion["crouch"];
+  if (crouch_motion) {
+    const hal::ConfigReader crouch = motion["crouch"];
     if (!crouch.defined()) crouch.fail("missing: amplitude_deg of the crouch");
     crouch.allow_only({"depth", "amplitude_deg"});
     const double depth = crouch["depth"].number_or(1.0, 0, 2);
@@ -203,13 +203,13 @@ std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
     for (double& a : amplitude) a *= depth;
     cyclic = std::make_unique<motion::Crouch>(std::move(rest), std::move(amplitude), period);
   } else {
-    const Cursor gait = motion["gait"];
+    const hal::ConfigReader gait = motion["gait"];
     if (!gait.defined()) gait.fail("missing: the waves of the gait");
     gait.allow_only({"waves"});
     std::vector<motion::Gait::JointWave> waves(joints.size());
-    const Cursor wave_map = gait["waves"];
+    const hal::ConfigReader wave_map = gait["waves"];
     for (const std::string& name : wave_map.keys()) {
-      const Cursor w = wave_map[name];
+      const hal::ConfigReader w = wave_map[name];
       w.allow_only({"first_deg", "second_deg", "shift"});
       auto& wave = waves[joint_index(joints, w, name)];
       wave.first = w["first_deg"].number_or(0, -90, 90) * kDegree;
@@ -225,13 +225,13 @@ namespace {
 
 // One layer of joint settings (defaults, a group entry or a joint entry) in the order applied.
 struct Layer {
-  Cursor cursor;
+  hal::ConfigReader cursor;
   std::vector<std::size_t> joints;
 };
 
-std::vector<std::size_t> group_members(const Cursor& groups, const std::string& name,
+std::vector<std::size_t> group_members(const hal::ConfigReader& groups, const std::string& name,
                                        std::span<const hal::JointInfo> joints) {
-  const Cursor group = groups[name];
+  const hal::ConfigReader group = groups[name];
   std::vector<std::size_t> members;
   for (std::size_t i = 0; i < group.text_list().size(); ++i) {
     members.push_back(joint_index(joints, group[i], group[i].text()));
@@ -244,7 +244,7 @@ std::vector<std::size_t> group_members(const Cursor& groups, const std::string& 
 std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
     const Document& document, std::span<const hal::JointInfo> joints) {
   std::map<std::string, std::vector<std::size_t>, std::less<>> named;
-  const Cursor groups = Cursor(document, document.root()["joints"], "joints")["groups"];
+  const hal::ConfigReader groups = hal::ConfigReader(document.section("joints"), "joints")["groups"];
   if (!groups.defined()) return named;
   for (const std::string& name : groups.keys()) named[name] = group_members(groups, name, joints);
   return named;
@@ -253,10 +253,10 @@ std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
 std::vector<JointSpec> parse_joints(const Document& document,
                                     std::span<const hal::JointInfo> joints,
                                     const PluginResolver& resolve) {
-  const Cursor section(document, document.root()["joints"], "joints");
+  const hal::ConfigReader section(document.section("joints"), "joints");
   if (!section.defined()) section.fail("missing: the joints' controller stacks");
   section.allow_only({"defaults", "groups", "settings"});
-  const Cursor groups = section["groups"];
+  const hal::ConfigReader groups = section["groups"];
   if (groups.defined()) {
     for (const std::string& name : groups.keys()) {
       if (std::any_of(joints.begin(), joints.end(),
@@ -271,7 +271,7 @@ std::vector<JointSpec> parse_joints(const Document& document,
   for (std::size_t i = 0; i < everyone.size(); ++i) everyone[i] = i;
   std::vector<Layer> layers;
   if (section["defaults"].defined()) layers.push_back({section["defaults"], everyone});
-  const Cursor settings = section["settings"];
+  const hal::ConfigReader settings = section["settings"];
   if (settings.defined()) {
     for (const std::string& name : settings.keys()) {
       const bool is_group = groups.defined() && groups[name].defined();
@@ -282,12 +282,12 @@ std::vector<JointSpec> parse_joints(const Document& document,
   }
 
   // Each layer: keys are `stack`, `position_gain` or a plugin name with its parameters.
-  std::vector<const Cursor*> stack_source(joints.size(), nullptr);
+  std::vector<const hal::ConfigReader*> stack_source(joints.size(), nullptr);
   std::vector<JointSpec> specs(joints.size());
   for (const Layer& layer : layers) {
     layer.cursor.require_map();
     for (const std::string& key : layer.cursor.keys()) {
-      const Cursor value = layer.cursor[key];
+      const hal::ConfigReader value = layer.cursor[key];
       if (key == "stack") {
         value.text_list();
         for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
@@ -308,10 +308,10 @@ std::vector<JointSpec> parse_joints(const Document& document,
   for (std::size_t j = 0; j < joints.size(); ++j) {
     JointSpec& spec = specs[j];
     if (stack_source[j] != nullptr) {
-      const Cursor stack = (*stack_source[j])["stack"];
+      const hal::ConfigReader stack = (*stack_source[j])["stack"];
       bool joint_rate_seen = false;
       for (std::size_t i = 0; i < stack.size(); ++i) {
-        const Cursor stage = stack[i];
+        const hal::ConfigReader stage = stack[i];
         StageSpec s;
         s.plugin = stage.text();
         try {
@@ -340,7 +340,7 @@ std::vector<JointSpec> parse_joints(const Document& document,
     for (const Layer& layer : layers) {
       if (std::find(layer.joints.begin(), layer.joints.end(), j) == layer.joints.end()) continue;
       for (StageSpec& stage : spec.stack) {
-        const Cursor params = layer.cursor[stage.plugin];
+        const hal::ConfigReader params = layer.cursor[stage.plugin];
         if (!params.defined()) continue;
         for (const std::string& name : params.keys()) {
           const std::string problem =

@@ -13,6 +13,7 @@
 
 #include <jointd/controller_abi.h>
 #include <jointd/hal/backend.hpp>
+#include <jointd/hal/config_reader.hpp>
 
 #include <filesystem>
 #include <functional>
@@ -74,7 +75,7 @@ std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
     const Document& document, std::span<const hal::JointInfo> joints);
 
 // Index of `name` in `joints`, or a ConfigError at `where` naming the known joints.
-std::size_t joint_index(std::span<const hal::JointInfo> joints, const Cursor& where,
+std::size_t joint_index(std::span<const hal::JointInfo> joints, const hal::ConfigReader& where,
                         const std::string& name);
 
 }  // namespace jointd::config

@@ -1,12 +1,11 @@
 #include "document.hpp"
 
+#include <jointd/hal/config_reader.hpp>
+
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 
 namespace jointd::config {
 
@@ -43,13 +42,12 @@ std::string describe(const YAML::Node& node) {
 
 }  // namespace
 
-Document Document::load(const std::filesystem::path& file) {
-  Document document;
+std::unique_ptr<Document> Document::load(const std::filesystem::path& file) {
+  std::unique_ptr<Document> document(new Document);
   std::vector<std::filesystem::path> chain;
-  document.root_ = YAML::Node(YAML::NodeType::Map);
-  document.load_layer(file, chain, document.root_);
-  const YAML::Node& root = document.root_;
-  if (const YAML::Node hal = root["hal"]; hal.IsDefined()) document.hal_ = hal;
+  document->root_ = YAML::Node(YAML::NodeType::Map);
+  document->load_layer(file, chain, document->root_);
+  document->index_sections();
   return document;
 }
 
@@ -79,11 +77,10 @@ void Document::load_layer(const std::filesystem::path& file,
                       describe(layer));
   }
   if (const YAML::Node includes = layer["include"]) {
-    Cursor include_cursor(*this, includes, "include");
-    origins_["include"] = Origin{index, includes.Mark().line, includes.Mark().column};
+    const hal::ConfigSource source{includes, file.string()};
+    const hal::ConfigReader include(source, "include");
     const std::vector<std::string> names =
-        includes.IsSequence() ? include_cursor.text_list()
-                              : std::vector<std::string>{include_cursor.text()};
+        includes.IsSequence() ? include.text_list() : std::vector<std::string>{include.text()};
     chain.push_back(canonical);
     for (const std::string& name : names) {
       load_layer(file.parent_path() / name, chain, into);
@@ -152,125 +149,24 @@ std::filesystem::path Document::directory_of(std::string_view key_path) const {
   return files_[origin == nullptr ? 0 : origin->file].parent_path();
 }
 
-hal::ConfigSource Document::hal_source() const {
+void Document::index_sections() {
+  const YAML::Node& root = root_;
+  section_nodes_.emplace("", root_);
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    section_nodes_.emplace(it->first.Scalar(), it->second);
+  }
   const Document* self = this;
-  return hal::ConfigSource{hal_, where("hal"),
-                           [self](std::string_view key_path) { return self->where(key_path); }};
-}
-
-Cursor Cursor::operator[](std::string_view key) const {
-  const YAML::Node& node = node_;
-  YAML::Node child = node.IsMap() ? node[std::string(key)] : YAML::Node(YAML::NodeType::Undefined);
-  return Cursor(*document_, child, join(path_, key));
-}
-
-Cursor Cursor::operator[](std::size_t index) const {
-  const YAML::Node& node = node_;
-  return Cursor(*document_, node[index], indexed(path_, index));
-}
-
-void Cursor::fail(std::string_view what) const {
-  throw ConfigError(where() + ": " + path_ + ": " + std::string(what));
-}
-
-void Cursor::require_map() const {
-  if (!node_.IsMap()) fail("expected a map, found " + describe(node_));
-}
-
-void Cursor::allow_only(std::initializer_list<std::string_view> allowed) const {
-  require_map();
-  for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.Scalar();
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string list;
-    for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    (*this)[key].fail("unknown key (expected one of: " + list + ")");
+  auto locate = [self](std::string_view key_path) { return self->where(key_path); };
+  for (const auto& [name, node] : section_nodes_) {
+    sections_.emplace(name, hal::ConfigSource{node, where(name), locate});
   }
 }
 
-std::vector<std::string> Cursor::keys() const {
-  require_map();
-  std::vector<std::string> result;
-  for (auto it = node_.begin(); it != node_.end(); ++it) result.push_back(it->first.Scalar());
-  return result;
-}
-
-std::string Cursor::scalar(std::string_view expected) const {
-  if (!node_.IsScalar()) fail("expected " + std::string(expected) + ", found " + describe(node_));
-  return node_.Scalar();
-}
-
-double Cursor::number(double min, double max) const {
-  const std::string text = scalar("a number");
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
-      !std::isfinite(value)) {
-    fail("expected a number, found '" + text + "'");
-  }
-  if (value < min || value > max) {
-    fail(fmt::format("{} is outside [{}, {}]", text, min, max));
-  }
-  return value;
-}
-
-double Cursor::number_or(double fallback, double min, double max) const {
-  return defined() ? number(min, max) : fallback;
-}
-
-long Cursor::integer(long min, long max) const {
-  const std::string text = scalar("an integer");
-  errno = 0;
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
-    fail("expected an integer, found '" + text + "'");
-  }
-  if (value < min || value > max) {
-    fail(fmt::format("{} is outside [{}, {}]", text, min, max));
-  }
-  return value;
-}
-
-long Cursor::integer_or(long fallback, long min, long max) const {
-  return defined() ? integer(min, max) : fallback;
-}
-
-bool Cursor::boolean_or(bool fallback) const {
-  if (!defined()) return fallback;
-  const std::string text = scalar("true or false");
-  if (text == "true" || text == "yes" || text == "on" || text == "1") return true;
-  if (text == "false" || text == "no" || text == "off" || text == "0") return false;
-  fail("expected true or false, found '" + text + "'");
-}
-
-std::string Cursor::text() const { return scalar("a text"); }
-
-std::string Cursor::text_or(std::string fallback) const {
-  return defined() ? text() : std::move(fallback);
-}
-
-std::string Cursor::choice(std::initializer_list<std::string_view> choices) const {
-  std::string list;
-  for (std::string_view c : choices) list += (list.empty() ? "" : ", ") + std::string(c);
-  const std::string value = scalar("one of " + list);
-  if (std::find(choices.begin(), choices.end(), value) == choices.end()) {
-    fail("expected one of " + list + ", found '" + value + "'");
-  }
-  return value;
-}
-
-std::vector<std::string> Cursor::text_list() const {
-  if (!node_.IsSequence()) fail("expected a list, found " + describe(node_));
-  std::vector<std::string> result;
-  for (std::size_t i = 0; i < node_.size(); ++i) result.push_back((*this)[i].text());
-  return result;
-}
-
-std::filesystem::path Cursor::path_value() const {
-  const std::filesystem::path value = text();
-  return value.is_absolute() ? value : document_->directory_of(path_) / value;
+const hal::ConfigSource& Document::section(std::string_view name) const {
+  static const YAML::Node missing(YAML::NodeType::Undefined);
+  if (const auto found = sections_.find(name); found != sections_.end()) return found->second;
+  static const hal::ConfigSource none{missing, ""};
+  return none;
 }
 
 }  // namespace jointd::config

@@ -153,7 +153,7 @@ void ControlLoop::update_motion_state(double time) noexcept {
     if (motion_stopping_ && was_cyclic && setpoints_.cycle != cycle_before) {
       motion_stopping_ = false;
       motion_held_ = true;
-      account_cycle(setpoints_, time);  // closes the finished cycle
+      close_ended_cycle(setpoints_, time);
       trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
       std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
       setpoints_.cyclic = false;
@@ -167,6 +167,7 @@ void ControlLoop::update_motion_state(double time) noexcept {
 
 void ControlLoop::trajectory_tick(double time) noexcept {
   update_motion_state(time);
+  close_ended_cycle(setpoints_, time);
   const double period = trajectory_->motion().period();
   const std::uint32_t flags = setpoints_.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u;
   const double tilt =
@@ -205,11 +206,11 @@ void ControlLoop::trajectory_tick(double time) noexcept {
       commands_[j] = commanded;
     }
   }
+  if (setpoints_.cyclic) accumulate_cycle();
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
   for (std::size_t b = 0; b < board_health_.size(); ++b) {
     published_health_[b].store(board_health_[b]);
   }
-  account_cycle(setpoints_, time);
 
   if (options_.telemetry_every != 0 && trajectory_ticks_ % options_.telemetry_every == 0) {
     TelemetryRow row;
@@ -227,7 +228,9 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   ++trajectory_ticks_;
 }
 
-void ControlLoop::account_cycle(const motion::Setpoints& setpoints, double time) noexcept {
+// Runs before the learning stages, so a checkpoint keeps the table that produced the cycle just
+// ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
+void ControlLoop::close_ended_cycle(const motion::Setpoints& setpoints, double time) noexcept {
   if (!setpoints.cyclic) return;
   if (in_cycle_ && setpoints.cycle != current_cycle_ && cycle_samples_ > 0) {
     CycleRecord record = cycle_base_;
@@ -253,6 +256,9 @@ void ControlLoop::account_cycle(const motion::Setpoints& setpoints, double time)
   }
   in_cycle_ = true;
   current_cycle_ = setpoints.cycle;
+}
+
+void ControlLoop::accumulate_cycle() noexcept {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const double error = signals_[j].position_desired - signals_[j].position_measured;
     cycle_sum_sq_[j] += error * error;

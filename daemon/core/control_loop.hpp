@@ -140,7 +140,8 @@ class ControlLoop {
  private:
   void trajectory_tick(double time) noexcept;
   void update_motion_state(double time) noexcept;
-  void account_cycle(const motion::Setpoints& setpoints, double time) noexcept;
+  void close_ended_cycle(const motion::Setpoints& setpoints, double time) noexcept;
+  void accumulate_cycle() noexcept;
   void serve_mailbox() noexcept;
 
   enum MotionRequest : int { kMotionNone, kMotionStart, kMotionStop };

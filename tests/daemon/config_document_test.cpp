@@ -5,6 +5,8 @@
 #include <fstream>
 #include <string>
 
+#include <jointd/hal/config_reader.hpp>
+
 #include "config/document.hpp"
 
 namespace jointd::config {
@@ -41,31 +43,31 @@ TEST_F(ConfigDocument, IncludedMapsMergeAndOverridesWin) {
   const auto main = write("main.yaml",
                           "include: sub/base.yaml\nmotion:\n  period_s: 6\n  rest_deg: {b: 5}\n"
                           "list: [9]\n");
-  const Document doc = Document::load(main);
-  const Cursor motion(doc, doc.root()["motion"], "motion");
+  const auto doc = Document::load(main);
+  const hal::ConfigReader motion(doc->section("motion"), "motion");
   EXPECT_EQ(motion["kind"].text(), "crouch");
   EXPECT_DOUBLE_EQ(motion["period_s"].number(0, 100), 6);
   EXPECT_DOUBLE_EQ(motion["rest_deg"]["a"].number(0, 100), 1);
   EXPECT_DOUBLE_EQ(motion["rest_deg"]["b"].number(0, 100), 5);
-  const Cursor list(doc, doc.root()["list"], "list");
+  const hal::ConfigReader list(doc->section("list"), "list");
   EXPECT_EQ(list.size(), 1u);  // a sequence replaces, it does not merge
 }
 
 TEST_F(ConfigDocument, ErrorsNameTheFileLineColumnAndKeyWhereTheValueWasWritten) {
   const auto base = write("sub/base.yaml", "motion:\n  kind: crouch\n  period_s: fast\n");
   const auto main = write("main.yaml", "include: sub/base.yaml\nmotion:\n  settle_s: -4\n");
-  const Document doc = Document::load(main);
-  const Cursor motion(doc, doc.root()["motion"], "motion");
+  const auto doc = Document::load(main);
+  const hal::ConfigReader motion(doc->section("motion"), "motion");
   EXPECT_EQ(error_of([&] { motion["period_s"].number(0, 100); }),
-            base.string() + ":3:13: motion.period_s: expected a number, found 'fast'");
+            base.string() + ":3:13: motion.period_s: expected a number in [0, 100], found 'fast'");
   EXPECT_EQ(error_of([&] { motion["settle_s"].number(0, 100); }),
-            main.string() + ":3:13: motion.settle_s: -4 is outside [0, 100]");
+            main.string() + ":3:13: motion.settle_s: expected a number in [0, 100], found '-4'");
 }
 
 TEST_F(ConfigDocument, UnknownKeysAndWrongTypesAreNamed) {
   const auto main = write("main.yaml", "daemon:\n  rt_priorty: 80\n  cpus: one\n");
-  const Document doc = Document::load(main);
-  const Cursor daemon(doc, doc.root()["daemon"], "daemon");
+  const auto doc = Document::load(main);
+  const hal::ConfigReader daemon(doc->section("daemon"), "daemon");
   EXPECT_EQ(error_of([&] { daemon.allow_only({"rt_priority", "cpus"}); }),
             main.string() + ":2:15: daemon.rt_priorty: unknown key (expected one of: rt_priority, cpus)");
   EXPECT_EQ(error_of([&] { daemon["cpus"].text_list(); }),
@@ -91,8 +93,8 @@ TEST_F(ConfigDocument, SyntaxErrorsMissingFilesAndCyclesAreRefused) {
 TEST_F(ConfigDocument, RelativePathsResolveAgainstTheFileThatWroteThem) {
   write("sub/base.yaml", "hal:\n  sim:\n    model: ../robot.urdf\n");
   const auto main = write("main.yaml", "include: sub/base.yaml\n");
-  const Document doc = Document::load(main);
-  const Cursor model(doc, doc.root()["hal"]["sim"]["model"], "hal.sim.model");
+  const auto doc = Document::load(main);
+  const hal::ConfigReader model = hal::ConfigReader(doc->section("hal"), "hal")["sim"]["model"];
   EXPECT_EQ(model.path_value(), dir_ / "sub" / "../robot.urdf");
 }
 

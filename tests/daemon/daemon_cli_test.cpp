@@ -118,7 +118,7 @@ INSTANTIATE_TEST_SUITE_P(
         Mistake{"UnknownSection", including("moton: {kind: crouch}\n"), "2:8",
                 "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor)"},
         Mistake{"NotANumber", including("motion:\n  period_s: fast\n"), "3:13",
-                "motion.period_s: expected a number, found 'fast'"},
+                "motion.period_s: expected a number in [0.1, 600], found 'fast'"},
         Mistake{"UnknownMotion", including("motion:\n  kind: jump\n"), "3:9",
                 "motion.kind: expected one of crouch, gait, found 'jump'"},
         Mistake{"UnknownPlugin",
@@ -140,7 +140,7 @@ INSTANTIATE_TEST_SUITE_P(
                 including("joints:\n  settings:\n    elbow: {stack: [pi]}\n"), "",
                 "joint elbow is a position servo"},
         Mistake{"PriorityOutOfRange", including("daemon:\n  rt_priority: 120\n"), "3:16",
-                "daemon.rt_priority: 120 is outside [0, 99]"},
+                "daemon.rt_priority: expected an integer 0..99, found '120'"},
         Mistake{"UnknownBackend", including("hal:\n  backend: warp\n"), "3:12",
                 "unknown HAL backend 'warp'"},
         Mistake{"BadBoard", "hal:\n  backend: mock\n  period_s: 0.004\n  boards: 2\n  joints:\n"

@@ -22,7 +22,7 @@ std::string config_error_message(std::string_view where, std::string_view key_pa
 
 class ConfigReader {
  public:
-  // The section root, named `root_path` in messages ("hal").
+  // The section root, named `root_path` in messages ("hal"; "" for a whole document).
   explicit ConfigReader(const ConfigSource& source, std::string root_path = "hal");
 
   ConfigReader operator[](std::string_view key) const;
@@ -49,6 +49,8 @@ class ConfigReader {
   long integer_or(long fallback, long min, long max) const;
   bool boolean_or(bool fallback) const;
   std::string text() const;
+  std::string text_or(std::string fallback) const;
+  std::vector<std::string> text_list() const;  // a list of texts
   // Index into `choices` of the value.
   std::size_t choice(std::initializer_list<std::string_view> choices) const;
   std::size_t choice_or(std::size_t fallback,
