@@ -4,11 +4,13 @@
 // answered by exactly one well-formed JSON-RPC response (or by nothing, for notifications), and
 // the daemon must keep running with its limits intact; anything else traps. A `daemon.stop` ends
 // that daemon and the next input gets a fresh one.
+#include <dlfcn.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -69,6 +71,15 @@ void check_limits() {
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   spdlog::set_level(spdlog::level::off);
+  // Held open for good: a fresh daemon's loader then maps the very same plugins again, and
+  // libFuzzer's coverage counters in them stay valid when the old daemon unloads its copies.
+  for (const char* plugin : {"jointd_fam.so", "jointd_pi.so"}) {
+    if (::dlopen((std::filesystem::path(JOINTD_FUZZ_PLUGIN_DIR) / plugin).c_str(), RTLD_NOW) ==
+        nullptr) {
+      std::fprintf(stderr, "%s\n", ::dlerror());
+      return 1;
+    }
+  }
   const std::filesystem::path shm("/dev/shm");  // table saves fsync: cheap on tmpfs
   state_dir = (std::filesystem::exists(shm) ? shm : std::filesystem::temp_directory_path()) /
               ("jointd-control-fuzz-" + std::to_string(::getpid()));
