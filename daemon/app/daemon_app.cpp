@@ -1,6 +1,7 @@
 #include "app/daemon_app.hpp"
 
 #include <jointd/rt/loop_clock.hpp>
+#include <jointd/rt/rate_limited_counter.hpp>
 #include <jointd/rt/rt_thread.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -259,6 +260,10 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   const bool save_periodically = tables.kept() && settings.save_period_s > 0;
   const auto save_period = std::chrono::duration<double>(settings.save_period_s);
   auto last_save = std::chrono::steady_clock::now();
+  // The RT thread only counts overruns and dropped telemetry; they are reported from here, at
+  // most every 5 s, so a struggling loop cannot flood the log.
+  rt::RateLimitedCounter overruns(std::chrono::seconds(5), last_save);
+  rt::RateLimitedCounter dropped_rows(std::chrono::seconds(5), last_save);
   while (!loop.finished()) {
     const timespec wait{0, 20'000'000};
     const int signal = sigtimedwait(&signals, nullptr, &wait);
@@ -268,6 +273,17 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
       loop.request_stop();
     }
     drain();
+    const auto now = std::chrono::steady_clock::now();
+    const rt::ClockCounters clock_counts = clock->counters();
+    if (const auto report = overruns.poll(clock_counts.overruns, now)) {
+      spdlog::warn("{} overruns in the last {:.1f} s ({} in all, {} periods skipped)",
+                   report->increase, std::chrono::duration<double>(report->window).count(),
+                   report->total, clock_counts.missed_periods);
+    }
+    if (const auto report = dropped_rows.poll(loop.counters().telemetry_dropped, now)) {
+      spdlog::warn("{} telemetry rows dropped in the last {:.1f} s: the writer falls behind",
+                   report->increase, std::chrono::duration<double>(report->window).count());
+    }
     const std::uint64_t ticks = loop.counters().ticks;
     systemd.keep_alive(ticks != last_ticks);
     last_ticks = ticks;

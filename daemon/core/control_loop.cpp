@@ -97,11 +97,15 @@ void ControlLoop::tick() noexcept {
     if (!joint.velocity_stage) continue;  // servo: commanded at the trajectory tick
     jointd_joint_signals& s = signals_[j];
     const hal::JointState& state = joint_states_[j];
-    if (state.valid) {
-      s.position_measured = state.position;
-      s.velocity_measured = state.velocity;
-      s.motor_current = state.current;
+    if (!state.valid) {
+      // Its board is stale or in its safe state: nothing drives the motor, so the velocity loop
+      // pauses (its integral would wind up against a motor that does not respond).
+      commands_[j] = 0;
+      continue;
     }
+    s.position_measured = state.position;
+    s.velocity_measured = state.velocity;
+    s.motor_current = state.current;
     joint.velocity_stage->update(s, tick_);
     const double limit = joint.info.command_limit;
     commands_[j] = std::isfinite(s.motor_command) ? std::clamp(s.motor_command, -limit, limit) : 0;
