@@ -13,7 +13,8 @@ joints:
         phase_sets: 36          # the paper's
         # Two error sets: the correction is a(phase) + b(phase) * error. With the paper's 64 the
         # table is split by the very error it removes, each cell learns only while the error
-        # passes through it, and after 19 cycles the knee is at 1.6 deg instead of 0.02 deg.
+        # passes through it, and after 19 cycles the knee is at 1.6 deg instead of 0.37 deg
+        # (2-8 sets do equally well).
         error_sets: 2
         error_range: 0.1        # rad: beyond the crouch's largest knee error (4.7 deg, FAM off)
         # Gain per motion cycle, whatever the period: at 0.5 the knee error falls by a third a cycle.
@@ -22,9 +23,12 @@ joints:
         alpha_mode: per_cycle
         update_rule: weighted
         sensor_delay_ticks: 0   # the bus's 8 ms is under one 20 ms trajectory tick
-        actuator_delay_ticks: 12  # the paper's 0.24 s; 6-20 ticks do as well, shorter ones worse
-        leak: 0
-        max_correction: 0.1     # rad: 1.6 times the largest correction learned (knee, 3.7 deg)
+        actuator_delay_ticks: 12  # the paper's 0.24 s; without it the hip's error is 1.7x larger
+        # Forgetting per update, 3-4 % a cycle. Stepping repeats only roughly, and without it the
+        # table wanders: after 35 step cycles the ankle error grows past FAM off's (with 0.0005
+        # and 0.001 too). The price: the crouch's knee settles at 0.37 deg instead of 0.02 deg.
+        leak: 0.002
+        max_correction: 0.1     # rad: 1.8 times the largest correction learned (knee, 3.2 deg)
 
 supervisor:
   enabled: true

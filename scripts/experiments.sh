@@ -22,15 +22,19 @@ if [[ ! -x $JOINTD ]]; then
   exit 1
 fi
 
-# Every run lasts the 2 s settle plus 19 cycles: the report's steady state is the last 3 of them.
-crouch_s=154  # 8 s cycles
-walk_s=116    # 6 s cycles
+# Every run lasts the 2 s settle plus 19 cycles (the report's steady state is the last 3 of them),
+# the two long walks 60.
+crouch_s=154     # 8 s cycles
+walk_s=116       # 6 s cycles
+walk_long_s=362  # 60 step cycles: drift shows late
 
-# name, duration (s), config
-runs=()
+# name, duration (s), config; the long runs first, so that they do not finish last and alone
+runs=("walk-fam-long $walk_long_s $repo/config/experiments/walk-fam.yaml"
+      "walk-fam-long-noleak $walk_long_s $repo/config/experiments/walk-fam-noleak.yaml")
 for name in crouch-off crouch-fam crouch-fam-paper crouch-fam-knee crouch-fam-paper-knee \
             crouch-fam-noqueue crouch-fam-paper-noqueue load-off load-fam crouch-tuned-off \
-            crouch-tuned-fam crouch-fam-fast crouch-fam-fast-noguard; do
+            crouch-tuned-fam crouch-fam-fast crouch-fam-fast-noguard crouch-fam-floor005 \
+            load-fam-floor005 crouch-fam-noleak crouch-fam-noleak-noqueue; do
   runs+=("$name $crouch_s $repo/config/experiments/$name.yaml")
 done
 for name in walk-off walk-fam walk-fam-paper; do
@@ -54,7 +58,9 @@ EOF
     runs+=("$name/$value $crouch_s $dir/config.yaml")
   done
 }
-sweep sweep-delay crouch-fam actuator_delay_ticks $(seq 0 20)
+delays=(0 2 4 6 8 10 12 14 16 18 20)
+sweep sweep-delay crouch-fam actuator_delay_ticks "${delays[@]}"
+sweep sweep-delay-paper crouch-fam-paper-slow actuator_delay_ticks "${delays[@]}"
 sweep sweep-phase-sets crouch-fam phase_sets 9 18 36 72
 sweep sweep-error-sets crouch-fam error_sets 2 4 8 16 32 64 128
 sweep sweep-alpha crouch-fam alpha 0.05 0.1 0.2 0.5 1 2

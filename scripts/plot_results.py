@@ -100,6 +100,8 @@ def fmt(x, digits=3):
 
 def change(new, old):
     percent = 100.0 * (new - old) / old
+    if percent >= 100:
+        return f"x{new / old:.1f}"
     return f"{percent:+.0f} %" if abs(percent) < 99 else f"{percent:+.2f} %"
 
 
@@ -169,8 +171,12 @@ def table_no_queue(r):
     return text + table(STEADY_HEADER, steady_rows(r, [
         ("FAM off", "crouch-off"), ("default FAM, 12-tick queue", "crouch-fam"),
         ("default FAM, no queue", "crouch-fam-noqueue"),
+        ("default FAM without leak, 12-tick queue", "crouch-fam-noleak"),
+        ("default FAM without leak, no queue", "crouch-fam-noleak-noqueue"),
         ("paper's FAM, 12-tick queue", "crouch-fam-paper"),
-        ("paper's FAM, no queue", "crouch-fam-paper-noqueue")]))
+        ("paper's FAM, no queue", "crouch-fam-paper-noqueue"),
+        ("paper's FAM at alpha 0.1, 12-tick queue", "sweep-delay-paper/12"),
+        ("paper's FAM at alpha 0.1, no queue", "sweep-delay-paper/0")]))
 
 
 def table_sweep(r, name, title, parameter):
@@ -216,6 +222,21 @@ def table_walk(r):
         ("FAM off", "walk-off"), ("default FAM", "walk-fam"), ("paper's FAM", "walk-fam-paper")]))
 
 
+def table_walk_long(r):
+    rows = []
+    for label, name in (("default FAM", "walk-fam-long"),
+                        ("default FAM, leak 0", "walk-fam-long-noleak")):
+        run = r[name]
+        row = [label]
+        for j in JOINTS:
+            rms = run.cycles(j)
+            row += [f"{fmt(min(rms))} (cycle {rms.index(min(rms))})", fmt(run.steady(j))]
+        rows.append(row + [status(run)])
+    text = "### Stepping in place for 60 cycles: forgetting (RMS, deg, left leg)\n\n"
+    return text + table(["run", "hip best", "hip last 3", "knee best", "knee last 3", "ankle best",
+                         "ankle last 3", "robot"], rows)
+
+
 def table_pi(r):
     text = "### Poorly vs well-tuned knee PI, steady-state RMS (deg, left leg)\n\n"
     return text + table(STEADY_HEADER, steady_rows(r, [
@@ -224,9 +245,14 @@ def table_pi(r):
 
 
 def table_guard(r):
-    text = "### Divergence guard: alpha 3 per cycle, steady-state RMS (deg, left leg)\n\n"
+    text = "### The supervisor, steady-state RMS (deg, left leg)\n\n"
     return text + table(STEADY_HEADER, steady_rows(r, [
-        ("supervisor on", "crouch-fam-fast"), ("supervisor off", "crouch-fam-fast-noguard")]))
+        ("alpha 3 per cycle, supervisor on", "crouch-fam-fast"),
+        ("alpha 3 per cycle, supervisor off", "crouch-fam-fast-noguard"),
+        ("default FAM (rms_floor_deg 0.5)", "crouch-fam"),
+        ("default FAM, supervisor's own floor 0.05 deg", "crouch-fam-floor005"),
+        ("5 kg load, default FAM (floor 0.5)", "load-fam"),
+        ("5 kg load, floor 0.05 deg", "load-fam-floor005")]))
 
 
 def table_acceptance(r):
@@ -305,11 +331,9 @@ def figure_rms(runs, title, folder, name, xlabel=None, mark_cycle=None):
     save(fig, folder, name)
 
 
-def figure_sweep(r, name, off, parameter, title, folder, log_x=False, ax=None):
+def sweep_panel(ax, r, name, off, parameter, title, log_x=False):
+    """Steady-state RMS of each point of a sweep; dotted: FAM off; x: the robot fell."""
     points = r.sweep(name)
-    own = ax is None
-    if own:
-        fig, ax = plt.subplots(figsize=(7, 4))
     values = [v for v, _ in points]
     for j in JOINTS:
         ax.plot(values, [run.steady(j) for _, run in points], "-o", ms=3, color=COLOURS[j],
@@ -329,8 +353,6 @@ def figure_sweep(r, name, off, parameter, title, folder, log_x=False, ax=None):
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
-    if own:
-        save(fig, folder, os.path.basename(name))
 
 
 def figures(r, folder):
@@ -354,17 +376,24 @@ def figures(r, folder):
                "fig12_walk_off", xlabel="cycle (6 s step cycle)")
     figure_rms([(r["walk-fam"], "")], "Fig. 13: RMS error per cycle, stepping, default FAM",
                folder, "fig13_walk_fam", xlabel="cycle (6 s step cycle)")
-    figure_sweep(r, "sweep-delay", off, "actuator queue length (50 Hz ticks)",
-                 "Actuator-delay sweep, default FAM (dotted: FAM off)", folder)
+    figure_rms([(r["walk-fam-long"], " (default)"), (r["walk-fam-long-noleak"], " (leak 0)")],
+               "Stepping for 60 cycles, default FAM with and without forgetting", folder,
+               "walk_long", xlabel="cycle (6 s step cycle)")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    sweep_panel(axes[0], r, "sweep-delay", off, "actuator queue length (50 Hz ticks)",
+                "default FAM (dotted: FAM off)")
+    sweep_panel(axes[1], r, "sweep-delay-paper", off, "actuator queue length (50 Hz ticks)",
+                "paper's FAM at alpha 0.1 per update")
+    save(fig, folder, "sweep-delay")
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
-    figure_sweep(r, "sweep-phase-sets", off, "phase sets", "phase sets (default FAM)", folder,
-                 True, axes[0][0])
-    figure_sweep(r, "sweep-error-sets", off, "error sets", "error sets (default FAM)", folder,
-                 True, axes[0][1])
-    figure_sweep(r, "sweep-alpha", off, "alpha per cycle", "alpha (default FAM, per cycle)",
-                 folder, True, axes[1][0])
-    figure_sweep(r, "sweep-alpha-paper", off, "alpha per update",
-                 "alpha (paper's FAM, per 50 Hz update)", folder, True, axes[1][1])
+    sweep_panel(axes[0][0], r, "sweep-phase-sets", off, "phase sets", "phase sets (default FAM)",
+                True)
+    sweep_panel(axes[0][1], r, "sweep-error-sets", off, "error sets", "error sets (default FAM)",
+                True)
+    sweep_panel(axes[1][0], r, "sweep-alpha", off, "alpha per cycle",
+                "alpha (default FAM, per cycle)", True)
+    sweep_panel(axes[1][1], r, "sweep-alpha-paper", off, "alpha per update",
+                "alpha (paper's FAM, per 50 Hz update)", True)
     save(fig, folder, "sensitivity")
 
 
@@ -387,7 +416,9 @@ def main():
         "ankle pitch joints.\n",
         table_acceptance(r), table_1(r), table_knee_only(r), table_no_queue(r),
         table_sweep(r, "sweep-delay", "Actuator-delay sweep (default FAM)", "queue (ticks)"),
-        table_load(r), table_walk(r), table_pi(r),
+        table_sweep(r, "sweep-delay-paper", "Actuator-delay sweep (paper's FAM, alpha 0.1)",
+                    "queue (ticks)"),
+        table_load(r), table_walk(r), table_walk_long(r), table_pi(r),
         table_sweep(r, "sweep-phase-sets", "Phase sets (default FAM)", "phase sets"),
         table_sweep(r, "sweep-error-sets", "Error sets (default FAM)", "error sets"),
         table_sweep(r, "sweep-alpha", "Alpha per cycle (default FAM)", "alpha"),

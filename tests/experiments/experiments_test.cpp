@@ -1,7 +1,7 @@
 // The experiments of docs/results.md, shortened to 14 crouch cycles, through the jointd binary:
 // the poorly tuned baseline is in the paper's range, the project's default FAM lowers the knee's
-// and the pitch joints' steady-state error by more than 30 %, the robot stands, the run without
-// the actuator queue ends clearly worse, and a lockstep run repeats exactly.
+// and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
+// without its actuator queue topples the robot, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -81,14 +81,18 @@ TEST(Experiments, DefaultFamLowersKneeAndPitchErrorsAndTheRobotStands) {
   EXPECT_LT(pitch_mean_square(fam()), 0.7 * pitch_mean_square(off()));
 }
 
-TEST(Experiments, WithoutTheActuatorQueueLearningEndsClearlyWorse) {
-  const nlohmann::json no_queue = run("crouch-fam-noqueue");
-  EXPECT_FALSE(no_queue["fell"].get<bool>());
-  // 14 cycles in, the queue-less table leaves 2.4 times the pitch joints' mean square error of
-  // the queued one; at 19 cycles 30 times (docs/results.md).
-  EXPECT_GT(pitch_mean_square(no_queue), 1.8 * pitch_mean_square(fam()))
+TEST(Experiments, WithoutTheActuatorQueueThePapersFamTopplesTheRobot) {
+  // The paper's FAM at alpha 0.1 per update (its 0.2 topples the robot even with the queue).
+  const nlohmann::json queued = run("crouch-fam-paper-slow");
+  const nlohmann::json no_queue = run("crouch-fam-paper-slow-noqueue");
+  EXPECT_FALSE(queued["fell"].get<bool>());
+  EXPECT_LT(steady(queued, "l_knee_pitch"), 0.7 * steady(off(), "l_knee_pitch"));
+  // Without the queue the robot falls in cycle 5 (docs/results.md); a plant on which it merely
+  // tracks worse must at least double the error.
+  EXPECT_TRUE(no_queue["fell"].get<bool>() ||
+              pitch_mean_square(no_queue) > 2 * pitch_mean_square(queued))
       << "no queue " << pitch_mean_square(no_queue) << " deg², 12-tick queue "
-      << pitch_mean_square(fam());
+      << pitch_mean_square(queued);
 }
 
 TEST(Experiments, ALockstepRunRepeatsExactly) {
