@@ -80,6 +80,9 @@ hal:
       velocity_filter: 0.5   # v += 0.5 (count difference / period - v), each period
       current_resolution: 0.01  # A
       servo_resolution: 0.005   # rad, the servo board's potentiometer reading
+      # σ of Gaussian noise on each encoder position reading, on top of the counts (seeded; the
+      # velocity estimate stays the counts'). 0: the readings are the quantised counts exactly.
+      encoder_noise_deg: 0
     can:
       sensor_delay_ticks: 1      # status frames arrive one period late
       command_latency_ticks: 1   # commands act one period after they are written

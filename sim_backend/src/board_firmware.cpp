@@ -22,6 +22,7 @@ BoardFirmware::BoardFirmware(std::span<const hal::JointInfo> joints, std::size_t
       loss_probability_(can.frame_loss_probability),
       stale_limit_(static_cast<std::uint64_t>(can.stale_limit_ticks)),
       random_(seed),
+      encoder_noise_(sensors.encoder_noise),
       written_(joints.size(), 0.0),
       board_written_(boards, 0),
       applied_(joints.size(), 0.0),
@@ -135,6 +136,10 @@ void BoardFirmware::measure(std::span<const double> positions, std::span<const d
     counts_[j] = counts;
     velocity_estimate_[j] += velocity_filter_ * (difference - velocity_estimate_[j]);
     into[j].position = static_cast<double>(counts) * resolution_[j];
+    // No draw at σ = 0, so a noise-free run keeps its frame-loss sequence and readings exactly.
+    if (encoder_noise_ > 0 && joints_[j].actuator == hal::ActuatorKind::kDcMotor) {
+      into[j].position += encoder_noise_ * unit_normal_(random_);
+    }
     into[j].velocity = velocity_estimate_[j];
     into[j].current = std::round(currents[j] / current_resolution_) * current_resolution_;
     into[j].valid = true;

@@ -1,6 +1,8 @@
 // What the motor boards and the CAN bus do between the daemon and the plant, as the GuRoo firmware
-// would: quantised encoder counts (quadrature, through the gearhead), a velocity estimate from the
-// count difference over one period smoothed by a first-order filter, a quantised current reading;
+// would: quantised encoder counts (quadrature, through the gearhead), optionally with seeded
+// Gaussian noise on the position reported (not on the counts: the velocity estimate is the board's
+// own), a velocity estimate from the count difference over one period smoothed by a first-order
+// filter, a quantised current reading;
 // command frames that take effect command_latency_ticks late, status frames that arrive
 // sensor_delay_ticks late, and frames of either direction lost with a seeded probability (a board
 // then holds its last command; the daemon keeps its last reading and the board turns stale).
@@ -55,7 +57,9 @@ class BoardFirmware {
   double period_;
   double loss_probability_;
   std::uint64_t stale_limit_;
-  std::mt19937_64 random_;
+  std::mt19937_64 random_;  // frame loss and encoder noise; drawn from only when they are on
+  double encoder_noise_;    // rad, σ
+  std::normal_distribution<double> unit_normal_;
 
   bool armed_ = false;
   std::vector<double> written_;      // per joint, the last write() of this period

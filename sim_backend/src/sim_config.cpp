@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <numbers>
 
 namespace jointd::sim {
 
@@ -66,12 +67,14 @@ ContactParameters parse_contact(const hal::ConfigReader& node) {
 }
 
 SensorParameters parse_sensors(const hal::ConfigReader& node) {
-  node.allow_only({"encoder_lines", "velocity_filter", "current_resolution", "servo_resolution"});
+  node.allow_only({"encoder_lines", "velocity_filter", "current_resolution", "servo_resolution",
+                   "encoder_noise_deg"});
   SensorParameters s;
   s.encoder_lines = positive(node["encoder_lines"], 1e7);
   s.velocity_filter = positive(node["velocity_filter"], 1);
   s.current_resolution = positive(node["current_resolution"], 100);
   s.servo_resolution = positive(node["servo_resolution"], 1);
+  s.encoder_noise = node["encoder_noise_deg"].number_or(0, 0, 10) * std::numbers::pi / 180;
   return s;
 }
 

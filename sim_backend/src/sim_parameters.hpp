@@ -51,6 +51,7 @@ struct SensorParameters {         // what the board firmware measures
   double velocity_filter = 0;     // weight of the newest count difference in the velocity estimate
   double current_resolution = 0;  // A
   double servo_resolution = 0;    // rad, the servo board's position reading
+  double encoder_noise = 0;       // rad, σ of Gaussian noise on each encoder position reading
 };
 
 struct CanParameters {                // the bus between daemon and boards

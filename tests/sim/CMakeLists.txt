@@ -7,7 +7,7 @@ jointd_add_test(sim_test
 
 # The laws and the firmware on their own, through the backend's internal headers.
 jointd_add_test(sim_parts_test
-  SOURCES firmware_test.cpp actuator_test.cpp
+  SOURCES firmware_test.cpp actuator_test.cpp encoder_noise_test.cpp
   LIBS jointd_sim)
 target_include_directories(sim_parts_test PRIVATE ${PROJECT_SOURCE_DIR}/sim_backend/src)
 
