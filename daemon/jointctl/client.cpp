@@ -87,9 +87,15 @@ nlohmann::json Client::call(const std::string& method, const nlohmann::json& par
   const std::int64_t id = next_id_++;
   nlohmann::json request{{"jsonrpc", "2.0"}, {"id", id}, {"method", method}};
   if (!params.is_null()) request["params"] = params;
-  send_line(request.dump());
+  std::optional<Unreachable> send_failed;
+  try {
+    send_line(request.dump());
+  } catch (const Unreachable& e) {
+    send_failed = e;  // a refused connection is closed at once: its reason may still be there
+  }
   for (;;) {
     const std::optional<std::string> line = read_line(timeout_);
+    if (!line && send_failed) throw *send_failed;
     if (!line) throw Unreachable("jointd closed the connection without answering");
     nlohmann::json message = nlohmann::json::parse(*line, nullptr, false);
     if (message.is_discarded()) throw Unreachable("jointd sent a line that is not JSON: " + *line);

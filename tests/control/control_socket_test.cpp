@@ -448,7 +448,9 @@ int stats_as_nobody(const fs::path& socket) {
     std::strncpy(address.sun_path, socket.c_str(), sizeof address.sun_path - 1);
     if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) ::_exit(4);
     const char request[] = "{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"stats\"}\n";
-    if (::send(fd, request, sizeof request - 1, MSG_NOSIGNAL) < 0) ::_exit(5);
+    // A refused peer may find the connection closed before it sends: the refusal is still there
+    // to read.
+    (void)::send(fd, request, sizeof request - 1, MSG_NOSIGNAL);
     char answer[8192];
     std::size_t got = 0;
     while (got < sizeof answer - 1) {
