@@ -23,11 +23,12 @@ joints:
         alpha_mode: per_cycle
         update_rule: weighted
         sensor_delay_ticks: 0   # the bus's 8 ms is under one 20 ms trajectory tick
-        actuator_delay_ticks: 12  # the paper's 0.24 s; without it the hip's error is 1.7x larger
-        # Forgetting per update, 3-4 % a cycle. Stepping repeats only roughly, and without it the
-        # table wanders: after 35 step cycles the ankle error grows past FAM off's (with 0.0005
-        # and 0.001 too). The price: the crouch's knee settles at 0.37 deg instead of 0.02 deg.
-        leak: 0.002
+        actuator_delay_ticks: 12  # the paper's 0.24 s; the paper's FAM topples the robot without it
+        # Forgetting per update, 5-7 % a cycle. Stepping repeats only roughly, and without it the
+        # table wanders: after 35-50 step cycles the ankle error grows past FAM off's (at 0.002
+        # still on two of four gaits tried over 60 cycles). The price: the crouch's knee settles
+        # at 0.51 deg instead of 0.02 deg.
+        leak: 0.003
         max_correction: 0.1     # rad: 1.8 times the largest correction learned (knee, 3.2 deg)
 
 supervisor:

@@ -222,7 +222,12 @@ def table_walk(r):
         ("FAM off", "walk-off"), ("default FAM", "walk-fam"), ("paper's FAM", "walk-fam-paper")]))
 
 
+def rms_of(values):
+    return math.sqrt(sum(v * v for v in values) / len(values))
+
+
 def table_walk_long(r):
+    """The long walks by thirds of 20 cycles: drift shows as a rising last third."""
     rows = []
     for label, name in (("default FAM", "walk-fam-long"),
                         ("default FAM, leak 0", "walk-fam-long-noleak")):
@@ -230,11 +235,13 @@ def table_walk_long(r):
         row = [label]
         for j in JOINTS:
             rms = run.cycles(j)
-            row += [f"{fmt(min(rms))} (cycle {rms.index(min(rms))})", fmt(run.steady(j))]
+            row.append(" / ".join(fmt(rms_of(rms[k:k + 20])) for k in (0, 20, 40)))
         rows.append(row + [status(run)])
-    text = "### Stepping in place for 60 cycles: forgetting (RMS, deg, left leg)\n\n"
-    return text + table(["run", "hip best", "hip last 3", "knee best", "knee last 3", "ankle best",
-                         "ankle last 3", "robot"], rows)
+    off = r["walk-off"]
+    rows.append(["FAM off (19 cycles)"] + [fmt(rms_of(off.cycles(j))) for j in JOINTS] + [""])
+    text = "### Stepping in place for 60 cycles: RMS over cycles 0-19 / 20-39 / 40-59 " \
+           "(deg, left leg)\n\n"
+    return text + table(["run", "hip", "knee", "ankle", "robot"], rows)
 
 
 def table_pi(r):
