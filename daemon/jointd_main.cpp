@@ -1,9 +1,9 @@
 // jointd: the joint-control daemon. `jointd --config FILE` runs until SIGTERM; with --lockstep
 // and --duration it runs a simulated experiment to completion (CI, docs/reproducing.md).
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdlib>
 

@@ -80,8 +80,8 @@ ConfigReader ConfigReader::operator[](std::string_view key) const {
   const YAML::Node& node = node_;  // const access: a missing key must not be inserted
   YAML::Node child = node.IsDefined() && node.IsMap() ? node[std::string(key)]
                                                       : YAML::Node(YAML::NodeType::Undefined);
-  return ConfigReader(*source_, child, path_.empty() ? std::string(key) : path_ + "." + std::string(key),
-                      *this);
+  return ConfigReader(*source_, child,
+                      path_.empty() ? std::string(key) : path_ + "." + std::string(key), *this);
 }
 
 ConfigReader ConfigReader::operator[](std::size_t index) const {

@@ -1,5 +1,5 @@
-#include <jointd/hal/backend.hpp>
 #include <yaml-cpp/yaml.h>
+#include <jointd/hal/backend.hpp>
 
 namespace jointd::hal {
 

@@ -23,7 +23,8 @@ constexpr double kErrorRange = 0.1;
 
 void fill(Table& table) {
   for (std::uint32_t p = 0; p < kPhaseSets; ++p) {
-    for (std::uint32_t e = 0; e < kErrorSets; ++e) table.cell(p, e) = 0.01 * std::sin(0.3 * p + 0.1 * e);
+    for (std::uint32_t e = 0; e < kErrorSets; ++e)
+      table.cell(p, e) = 0.01 * std::sin(0.3 * p + 0.1 * e);
   }
 }
 

@@ -1,10 +1,10 @@
 #include "app/daemon_app.hpp"
 
+#include <spdlog/spdlog.h>
+#include <unistd.h>
 #include <jointd/rt/loop_clock.hpp>
 #include <jointd/rt/rate_limited_counter.hpp>
 #include <jointd/rt/rt_thread.hpp>
-#include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
@@ -46,8 +46,9 @@ class PluginCache {
   const jointd_controller_descriptor& get(std::string_view name) {
     auto found = plugins_.find(name);
     if (found == plugins_.end()) {
-      found = plugins_.emplace(std::string(name), loader::load_controller_plugin_by_name(name, dirs_))
-                  .first;
+      found =
+          plugins_.emplace(std::string(name), loader::load_controller_plugin_by_name(name, dirs_))
+              .first;
       spdlog::debug("loaded controller plugin {} from {}", name, found->second.path().string());
     }
     return found->second.descriptor();
@@ -90,7 +91,9 @@ sigset_t stop_signals() {
   return set;
 }
 
-double degrees(double radians) { return radians * 180.0 / std::numbers::pi; }
+double degrees(double radians) {
+  return radians * 180.0 / std::numbers::pi;
+}
 
 }  // namespace
 
@@ -99,7 +102,7 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    dirs.push_back(exe.parent_path().parent_path() / "plugins");  // build tree
+    dirs.push_back(exe.parent_path().parent_path() / "plugins");                     // build tree
     dirs.push_back(exe.parent_path().parent_path() / "lib" / "jointd" / "plugins");  // prefix
   }
   dirs.emplace_back(JOINTD_INSTALL_PLUGIN_DIR);
@@ -110,8 +113,8 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;
   a.document = config::Document::load(options.config);
   const config::Document& document = *a.document;
-  hal::ConfigReader(document.section(""), "").allow_only(
-      {"daemon", "hal", "motion", "joints", "supervisor"});
+  hal::ConfigReader(document.section(""), "")
+      .allow_only({"daemon", "hal", "motion", "joints", "supervisor"});
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
   const hal::ConfigReader hal_section(document.section("hal"), "hal");
@@ -324,8 +327,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   std::fputs(report.table().c_str(), stdout);
   spdlog::info("{:.1f} s simulated in {:.1f} s wall ({:.1f}x real time), {} overruns",
                timing.simulated_s, timing.wall_s,
-               timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0,
-               timing.clock.overruns);
+               timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0, timing.clock.overruns);
   return rt_thread.failure().empty() ? kExitOk : kExitRuntimeError;
 }
 

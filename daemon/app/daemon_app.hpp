@@ -19,8 +19,8 @@ namespace jointd::app {
 
 struct RunOptions {
   std::filesystem::path config;
-  bool lockstep = false;       // the sim runs as fast as it can instead of in real time
-  double duration_s = 0;       // 0 = until SIGTERM/SIGINT
+  bool lockstep = false;                // the sim runs as fast as it can instead of in real time
+  double duration_s = 0;                // 0 = until SIGTERM/SIGINT
   std::filesystem::path report;         // JSON report; empty = none
   std::filesystem::path telemetry_csv;  // empty = none
   std::vector<std::filesystem::path> plugin_dirs;

@@ -21,7 +21,9 @@ double rms_of_cycles(const std::vector<double>& cycle_rms, std::size_t first) {
   return std::sqrt(sum_sq / static_cast<double>(cycle_rms.size() - first));
 }
 
-double degrees(double radians) { return radians * kDegreesPerRadian; }
+double degrees(double radians) {
+  return radians * kDegreesPerRadian;
+}
 }  // namespace
 
 RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t steady_cycles)
@@ -29,7 +31,8 @@ RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t st
   for (const auto& joint : joints) {
     JointResult result;
     result.name = joint.info.name;
-    for (const auto& stage : joint.trajectory_stages) result.stack.push_back(stage->descriptor().name);
+    for (const auto& stage : joint.trajectory_stages)
+      result.stack.push_back(stage->descriptor().name);
     if (joint.velocity_stage) result.stack.push_back(joint.velocity_stage->descriptor().name);
     joints_.push_back(std::move(result));
   }

@@ -19,7 +19,9 @@ void SystemdNotifier::status(const std::string& status) const {
   sd_notifyf(0, "STATUS=%s", status.c_str());
 }
 
-void SystemdNotifier::stopping() const { sd_notify(0, "STOPPING=1"); }
+void SystemdNotifier::stopping() const {
+  sd_notify(0, "STOPPING=1");
+}
 
 void SystemdNotifier::keep_alive(bool healthy) {
   if (!watchdog_enabled() || !healthy) return;

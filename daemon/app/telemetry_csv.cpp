@@ -33,6 +33,8 @@ void TelemetryCsv::write(const core::TelemetryRow& row) {
   std::fputc('\n', file_.get());
 }
 
-void TelemetryCsv::flush() { std::fflush(file_.get()); }
+void TelemetryCsv::flush() {
+  std::fflush(file_.get());
+}
 
 }  // namespace jointd::app

@@ -27,12 +27,13 @@ std::string joint_names(std::span<const hal::JointInfo> joints) {
 }
 
 // Per-joint values in degrees from a map {joint: degrees}; joints not named get 0.
-std::vector<double> per_joint_radians(const hal::ConfigReader& map, std::span<const hal::JointInfo> joints,
-                                      double limit_deg) {
+std::vector<double> per_joint_radians(const hal::ConfigReader& map,
+                                      std::span<const hal::JointInfo> joints, double limit_deg) {
   std::vector<double> values(joints.size(), 0.0);
   if (!map.defined()) return values;
   for (const std::string& name : map.keys()) {
-    values[joint_index(joints, map[name], name)] = map[name].number(-limit_deg, limit_deg) * kDegree;
+    values[joint_index(joints, map[name], name)] =
+        map[name].number(-limit_deg, limit_deg) * kDegree;
   }
   return values;
 }
@@ -96,9 +97,11 @@ std::optional<gid_t> group_named(const std::string& name) {
 
 template <class Id, class Lookup>
 std::vector<Id> account_ids(const hal::ConfigReader& list, const char* what, Lookup lookup) {
-  if (!list.is_sequence()) list.fail(std::string("expected a list of ") + what + " names or numbers");
+  if (!list.is_sequence())
+    list.fail(std::string("expected a list of ") + what + " names or numbers");
   std::vector<Id> ids;
-  for (std::size_t i = 0; i < list.size(); ++i) ids.push_back(account_id<Id>(list[i], what, lookup));
+  for (std::size_t i = 0; i < list.size(); ++i)
+    ids.push_back(account_id<Id>(list[i], what, lookup));
   return ids;
 }
 
@@ -117,10 +120,9 @@ control::ControlSettings parse_control(const hal::ConfigReader& control) {
     if (control["allow_uids"].defined()) {
       settings.allow_uids = account_ids<uid_t>(control["allow_uids"], "user", user_named);
     }
-    settings.max_line_bytes = static_cast<std::size_t>(
-        control["max_line_bytes"].integer_or(65536, 1024, 64L << 20));
-    settings.max_clients =
-        static_cast<std::size_t>(control["max_clients"].integer_or(32, 1, 1024));
+    settings.max_line_bytes =
+        static_cast<std::size_t>(control["max_line_bytes"].integer_or(65536, 1024, 64L << 20));
+    settings.max_clients = static_cast<std::size_t>(control["max_clients"].integer_or(32, 1, 1024));
   }
   if (control.defined() && control["allow_gids"].defined()) {
     settings.allow_gids = account_ids<gid_t>(control["allow_gids"], "group", group_named);
@@ -244,7 +246,8 @@ std::vector<std::size_t> group_members(const hal::ConfigReader& groups, const st
 std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
     const Document& document, std::span<const hal::JointInfo> joints) {
   std::map<std::string, std::vector<std::size_t>, std::less<>> named;
-  const hal::ConfigReader groups = hal::ConfigReader(document.section("joints"), "joints")["groups"];
+  const hal::ConfigReader groups =
+      hal::ConfigReader(document.section("joints"), "joints")["groups"];
   if (!groups.defined()) return named;
   for (const std::string& name : groups.keys()) named[name] = group_members(groups, name, joints);
   return named;
@@ -276,8 +279,8 @@ std::vector<JointSpec> parse_joints(const Document& document,
     for (const std::string& name : settings.keys()) {
       const bool is_group = groups.defined() && groups[name].defined();
       layers.push_back({settings[name], is_group ? group_members(groups, name, joints)
-                                                 : std::vector<std::size_t>{joint_index(
-                                                       joints, settings[name], name)}});
+                                                 : std::vector<std::size_t>{
+                                                       joint_index(joints, settings[name], name)}});
     }
   }
 

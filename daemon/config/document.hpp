@@ -7,8 +7,8 @@
 // what it overrides. Include paths are relative to the including file; cycles are refused.
 #pragma once
 
-#include <jointd/hal/backend.hpp>
 #include <yaml-cpp/yaml.h>
+#include <jointd/hal/backend.hpp>
 
 #include <cstddef>
 #include <filesystem>

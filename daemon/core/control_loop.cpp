@@ -130,8 +130,10 @@ void ControlLoop::tick() noexcept {
   ticks_done_.fetch_add(1, std::memory_order_relaxed);
   current_time_.store(static_cast<double>(tick_) * period_, std::memory_order_relaxed);
   if (stopping_) {
-    if (ramp_ticks_left_ == 0) finished_.store(true, std::memory_order_release);
-    else --ramp_ticks_left_;
+    if (ramp_ticks_left_ == 0)
+      finished_.store(true, std::memory_order_release);
+    else
+      --ramp_ticks_left_;
   }
 }
 
@@ -224,8 +226,8 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     row.joint_count = static_cast<std::uint32_t>(joints_.size());
     for (std::size_t j = 0; j < joints_.size(); ++j) {
       const jointd_joint_signals& s = signals_[j];
-      row.joints[j] = JointSample{s.position_desired, s.position_measured, s.position_correction,
-                                  commands_[j]};
+      row.joints[j] =
+          JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
     }
     if (!telemetry_.try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -270,8 +272,8 @@ void ControlLoop::accumulate_cycle() noexcept {
   }
   ++cycle_samples_;
   if (frame_.base.valid) {
-    cycle_base_.max_tilt = std::max(
-        {cycle_base_.max_tilt, std::abs(frame_.base.roll), std::abs(frame_.base.pitch)});
+    cycle_base_.max_tilt =
+        std::max({cycle_base_.max_tilt, std::abs(frame_.base.roll), std::abs(frame_.base.pitch)});
     cycle_base_.min_height = std::min(cycle_base_.min_height, frame_.base.height);
   }
 }
@@ -300,9 +302,9 @@ void ControlLoop::serve_mailbox() noexcept {
       case kImportState:
         if (payload.size() > kErrorTextSize) {
           const std::size_t blob = payload.size() - kErrorTextSize;
-          status = ops->import_state(instance->handle(), payload.data(), blob,
-                                     reinterpret_cast<char*>(payload.data() + blob),
-                                     kErrorTextSize);
+          status =
+              ops->import_state(instance->handle(), payload.data(), blob,
+                                reinterpret_cast<char*>(payload.data() + blob), kErrorTextSize);
         }
         break;
       case kResetState:

@@ -64,8 +64,8 @@ struct CycleRecord {
   std::uint32_t joint_count = 0;
   std::array<double, kMaxJoints> rms{};
   std::array<double, kMaxJoints> max_abs{};
-  double max_tilt = 0;      // rad, largest body roll or pitch in the cycle
-  double min_height = 0;    // m, lowest pelvis height in the cycle
+  double max_tilt = 0;    // rad, largest body roll or pitch in the cycle
+  double min_height = 0;  // m, lowest pelvis height in the cycle
 };
 
 struct LoopCounters {
@@ -171,9 +171,9 @@ class ControlLoop {
   std::uint64_t tick_ = 0;
   std::uint64_t trajectory_ticks_ = 0;
   std::uint64_t last_trajectory_slot_ = ~std::uint64_t{0};
-  double motion_origin_ = 0;   // trajectory time = loop time - origin
+  double motion_origin_ = 0;  // trajectory time = loop time - origin
   bool motion_stopping_ = false;
-  bool motion_held_ = false;   // stopped: holding the rest posture
+  bool motion_held_ = false;  // stopped: holding the rest posture
   bool was_cyclic_ = false;
   std::unique_ptr<LearningSupervisor> supervisor_;
   std::uint64_t ramp_ticks_left_ = 0;

@@ -4,8 +4,9 @@
 //   transition is not the error of the cycle to learn;
 // - per cycle: the best table so far is checkpointed; when a joint's cycle RMS is
 //   `rises_to_roll_back` cycles in a row more than `rise_fraction` (and above `rms_floor`,
-//   where noise dominates) above the best, its table is rolled back to that best — freezing would keep a bad
-//   table. After `rollbacks_to_freeze` roll-backs without a new best the joint is frozen;
+//   where noise dominates) above the best, its table is rolled back to that best — freezing would
+//   keep a bad table. After `rollbacks_to_freeze` roll-backs without a new best the joint is
+//   frozen;
 // - per tick: when a joint's |error| leaves `max_error`, or the body tilts past `max_tilt`, the
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a

@@ -99,8 +99,8 @@ std::string param_problem(const jointd_param_decl& p) {
     return "choices is set, but only an enum has choices";
   }
   if ((p.flags & ~(JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT)) != 0u) {
-    return fmt::format("flags 0x{:x} has bits other than JOINTD_PARAM_RUNTIME and JOINTD_PARAM_LIMIT",
-                       p.flags);
+    return fmt::format(
+        "flags 0x{:x} has bits other than JOINTD_PARAM_RUNTIME and JOINTD_PARAM_LIMIT", p.flags);
   }
   return {};
 }

@@ -41,7 +41,10 @@ void Crouch::sample(double phase, std::span<double> position,
 }
 
 Gait::Gait(std::vector<double> rest, std::vector<JointWave> waves, double period_s)
-    : CyclicMotion(rest.size()), rest_(std::move(rest)), waves_(std::move(waves)), period_(period_s) {
+    : CyclicMotion(rest.size()),
+      rest_(std::move(rest)),
+      waves_(std::move(waves)),
+      period_(period_s) {
   require_sizes(rest_.size(), waves_.size(), "gait waves");
   if (!(period_s > 0)) throw std::invalid_argument("gait period must be positive");
 }

@@ -37,7 +37,8 @@ double Table::evaluate(double phase, double error) const noexcept {
   double sum = 0;
   for (int i = 0; i < 2; ++i) {
     const double* row = &cells_[std::size_t{p.index[i]} * error_sets_];
-    sum += p.membership[i] * (e.membership[0] * row[e.index[0]] + e.membership[1] * row[e.index[1]]);
+    sum +=
+        p.membership[i] * (e.membership[0] * row[e.index[0]] + e.membership[1] * row[e.index[1]]);
   }
   return sum;
 }
@@ -65,7 +66,9 @@ void Table::learn(double phase, double error, double step, UpdateRule rule, doub
   }
 }
 
-void Table::clear() noexcept { std::fill(cells_.begin(), cells_.end(), 0.0); }
+void Table::clear() noexcept {
+  std::fill(cells_.begin(), cells_.end(), 0.0);
+}
 
 Learner::Learner(std::uint32_t phase_sets, std::uint32_t error_sets, double error_range)
     : table_(phase_sets, error_sets, error_range) {}
@@ -80,8 +83,8 @@ double Learner::step_size(double error, double period_ticks) const noexcept {
   // A phase set spans two spacings of the phase axis: every_active touches a cell on
   // 2 * period / sets updates of a cycle; the membership-weighted rules sum to half that.
   const double sets = table_.phase_sets();
-  const double updates_per_cycle = (settings_.rule == UpdateRule::kEveryActive ? 2.0 : 1.0) *
-                                   period_ticks / sets;
+  const double updates_per_cycle =
+      (settings_.rule == UpdateRule::kEveryActive ? 2.0 : 1.0) * period_ticks / sets;
   if (!(updates_per_cycle >= 1.0)) return settings_.alpha * error;
   return settings_.alpha * error / updates_per_cycle;
 }

@@ -21,7 +21,8 @@ struct Activation {
 
 // Phase axis: `sets` centres at k / sets on [0, 1), wrapping (phase 1 is phase 0).
 Activation activate_phase(double phase, std::uint32_t sets) noexcept;
-// Error axis: `sets` centres evenly from -range to +range; beyond the ends it clamps to the end set.
+// Error axis: `sets` centres evenly from -range to +range; beyond the ends it clamps to the end
+// set.
 Activation activate_error(double error, std::uint32_t sets, double range) noexcept;
 
 enum class UpdateRule : std::uint8_t {
@@ -95,8 +96,8 @@ struct Settings {
   UpdateRule rule = UpdateRule::kEveryActive;
   std::uint32_t sensor_delay_ticks = 0;
   std::uint32_t actuator_delay_ticks = 12;
-  double leak = 0;               // fraction a learning cell forgets per update
-  double max_correction = 0.2;   // rad, bound of every cell and of the output
+  double leak = 0;              // fraction a learning cell forgets per update
+  double max_correction = 0.2;  // rad, bound of every cell and of the output
   bool learning = true;
 };
 

@@ -45,8 +45,8 @@ constexpr std::array<jointd_param_decl, kParamCount> kParams{{
     {"alpha", JOINTD_PARAM_DOUBLE, "", 0, 10, 0.2, "learning rate of dx += alpha * eps", nullptr,
      JOINTD_PARAM_RUNTIME},
     {"alpha_mode", JOINTD_PARAM_ENUM, "", 0, 1, 0,
-     "per_update: the paper's alpha at each update; per_cycle: alpha per motion cycle",
-     kAlphaModes, JOINTD_PARAM_RUNTIME},
+     "per_update: the paper's alpha at each update; per_cycle: alpha per motion cycle", kAlphaModes,
+     JOINTD_PARAM_RUNTIME},
     {"update_rule", JOINTD_PARAM_ENUM, "", 0, 2, 0,
      "every_active (paper), weighted by membership, or max_only", kUpdateRules,
      JOINTD_PARAM_RUNTIME},
@@ -99,9 +99,7 @@ class FamController : public learned::TableLearner<FamController> {
   }
   void activate() { learner_->clear_history(); }
   void deactivate() {}
-  void set_params(std::span<const double> values) noexcept {
-    learner_->set(settings_from(values));
-  }
+  void set_params(std::span<const double> values) noexcept { learner_->set(settings_from(values)); }
 
   void update(jointd_joint_signals& io) noexcept {
     const bool moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;

@@ -1,8 +1,8 @@
 // The jointd executable from the outside: config mistakes give their location and exit 2, a bad
 // plugin is refused by name, SIGTERM mid-run still writes a complete report, and a real-time run
 // stops cleanly. Runs on the physics-free mock backend.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -21,7 +21,8 @@ extern char** environ;
 
 namespace {
 
-const std::filesystem::path kConfigs = std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs";
+const std::filesystem::path kConfigs =
+    std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs";
 
 struct Outcome {
   int exit_code = -1;
@@ -62,7 +63,9 @@ class Daemon {
   std::filesystem::path log_;
 };
 
-Outcome run(std::vector<std::string> args) { return Daemon(std::move(args)).wait(); }
+Outcome run(std::vector<std::string> args) {
+  return Daemon(std::move(args)).wait();
+}
 
 class TempDir {
  public:
@@ -90,12 +93,14 @@ std::string including(const std::string& overrides) {
 
 struct Mistake {
   const char* name;
-  std::string config;      // the file's text
-  std::string location;    // "line:column" expected after the file name; "" for another file
-  std::string message;     // expected in the output
+  std::string config;    // the file's text
+  std::string location;  // "line:column" expected after the file name; "" for another file
+  std::string message;   // expected in the output
 };
 
-void PrintTo(const Mistake& m, std::ostream* os) { *os << m.name; }
+void PrintTo(const Mistake& m, std::ostream* os) {
+  *os << m.name;
+}
 
 class ConfigMistakes : public ::testing::TestWithParam<Mistake> {};
 
@@ -121,15 +126,13 @@ INSTANTIATE_TEST_SUITE_P(
                 "motion.period_s: expected a number in [0.1, 600], found 'fast'"},
         Mistake{"UnknownMotion", including("motion:\n  kind: jump\n"), "3:9",
                 "motion.kind: expected one of crouch, gait, found 'jump'"},
-        Mistake{"UnknownPlugin",
-                including("joints:\n  settings:\n    knee: {stack: [famm, pi]}\n"), "4:20",
-                "joints.settings.knee.stack[0]: cannot load controller plugin"},
+        Mistake{"UnknownPlugin", including("joints:\n  settings:\n    knee: {stack: [famm, pi]}\n"),
+                "4:20", "joints.settings.knee.stack[0]: cannot load controller plugin"},
         Mistake{"ParamOutOfRange",
                 including("joints:\n  settings:\n    knee: {fam: {alpha: 50}}\n"), "4:25",
                 "fam.alpha: 50 is outside [0, 10]"},
-        Mistake{"UnknownParam",
-                including("joints:\n  settings:\n    knee: {fam: {alpah: 0.1}}\n"), "4:25",
-                "alpah"},
+        Mistake{"UnknownParam", including("joints:\n  settings:\n    knee: {fam: {alpah: 0.1}}\n"),
+                "4:25", "alpah"},
         Mistake{"UnknownJoint", including("motion:\n  rest_deg: {kneee: 10}\n"), "3:21",
                 "motion.rest_deg.kneee: 'kneee' is not a joint of the HAL config (joints: knee, "
                 "hip, elbow)"},
@@ -143,14 +146,15 @@ INSTANTIATE_TEST_SUITE_P(
                 "daemon.rt_priority: expected an integer 0..99, found '120'"},
         Mistake{"UnknownBackend", including("hal:\n  backend: warp\n"), "3:12",
                 "unknown HAL backend 'warp'"},
-        Mistake{"BadBoard", "hal:\n  backend: mock\n  period_s: 0.004\n  boards: 2\n  joints:\n"
-                            "    - {name: knee, board: 9, channel: 0, actuator: dc_motor, "
-                            "command_limit: 24, range: [-1, 1]}\n",
+        Mistake{"BadBoard",
+                "hal:\n  backend: mock\n  period_s: 0.004\n  boards: 2\n  joints:\n"
+                "    - {name: knee, board: 9, channel: 0, actuator: dc_motor, "
+                "command_limit: 24, range: [-1, 1]}\n",
                 "", "hal.joints[0].board"},
-        Mistake{"GroupOfUnknownJoint",
-                including("joints:\n  groups: {legs: [knee, ankle]}\n"), "3:25",
-                "'ankle' is not a joint"},
-        Mistake{"MissingInclude", "include: nowhere.yaml\n", "", "nowhere.yaml: cannot read the file"},
+        Mistake{"GroupOfUnknownJoint", including("joints:\n  groups: {legs: [knee, ankle]}\n"),
+                "3:25", "'ankle' is not a joint"},
+        Mistake{"MissingInclude", "include: nowhere.yaml\n", "",
+                "nowhere.yaml: cannot read the file"},
         Mistake{"SyntaxError", "motion: {kind: crouch\n", "", "YAML syntax error"}),
     [](const auto& info) { return std::string(info.param.name); });
 
@@ -159,8 +163,8 @@ TEST(Daemon, PluginOfTheWrongAbiVersionIsRefusedByName) {
   // The loader tests' plugin that declares another ABI version, installed under a plugin's name.
   std::filesystem::copy_file(std::filesystem::path(JOINTD_TEST_PLUGIN_DIR) / "wrong_abi.so",
                              dir.path() / "jointd_wrong_abi.so");
-  const auto file =
-      dir.write("abi.yaml", including("joints:\n  settings:\n    knee: {stack: [wrong_abi, pi]}\n"));
+  const auto file = dir.write(
+      "abi.yaml", including("joints:\n  settings:\n    knee: {stack: [wrong_abi, pi]}\n"));
   const Outcome out = run({"--config", file.string(), "--lockstep", "--duration", "1",
                            "--plugin-dir", dir.path().string()});
   EXPECT_EQ(out.exit_code, 2) << out.output;
@@ -172,9 +176,9 @@ TEST(Daemon, LockstepRunWritesAReportWithEveryCycle) {
   TempDir dir;
   const auto report = dir.path() / "report.json";
   const auto csv = dir.path() / "telemetry.csv";
-  const Outcome out = run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--lockstep",
-                           "--duration", "10.5", "--report", report.string(), "--telemetry",
-                           csv.string()});
+  const Outcome out =
+      run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--lockstep", "--duration", "10.5",
+           "--report", report.string(), "--telemetry", csv.string()});
   ASSERT_EQ(out.exit_code, 0) << out.output;
   const auto json = nlohmann::json::parse(std::ifstream(report));
   EXPECT_EQ(json["cycles"], 5);  // 0.5 s settle, then 2 s cycles until 10.5 s
@@ -196,8 +200,8 @@ TEST(Daemon, SigtermMidRunStillWritesACompleteReport) {
   TempDir dir;
   const auto report = dir.path() / "report.json";
   // Real time, no duration: only the signal ends it.
-  Daemon daemon({"--config", (kConfigs / "mock_crouch.yaml").string(), "--report",
-                 report.string()});
+  Daemon daemon(
+      {"--config", (kConfigs / "mock_crouch.yaml").string(), "--report", report.string()});
   std::this_thread::sleep_for(std::chrono::milliseconds(2800));
   daemon.signal(SIGTERM);
   const Outcome out = daemon.wait();
@@ -214,9 +218,10 @@ TEST(Daemon, RealTimeRunOfFiveSecondsStopsByItself) {
   TempDir dir;
   const auto report = dir.path() / "report.json";
   const auto start = std::chrono::steady_clock::now();
-  const Outcome out = run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--duration",
-                           "5", "--report", report.string()});
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Outcome out = run({"--config", (kConfigs / "mock_crouch.yaml").string(), "--duration", "5",
+                           "--report", report.string()});
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(out.exit_code, 0) << out.output;
   const auto json = nlohmann::json::parse(std::ifstream(report));
   EXPECT_FALSE(json["lockstep"].get<bool>());

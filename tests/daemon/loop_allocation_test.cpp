@@ -16,7 +16,8 @@ namespace {
 
 TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   app::RunOptions options;
-  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
+  options.config =
+      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;

@@ -50,9 +50,8 @@ TEST(Gait, StartsAtRestAndVelocityMatches) {
 }
 
 TEST(Trajectory, SettlesFromTheMeasuredPostureThenCycles) {
-  Trajectory trajectory(std::make_unique<Crouch>(std::vector<double>{0.2},
-                                                 std::vector<double>{0.4}, 4.0),
-                        2.0);
+  Trajectory trajectory(
+      std::make_unique<Crouch>(std::vector<double>{0.2}, std::vector<double>{0.4}, 4.0), 2.0);
   trajectory.set_start_posture(std::vector<double>{-0.1});
   std::vector<double> q(1), v(1);
   Setpoints s{q, v};

@@ -40,7 +40,8 @@ const jointd_controller_descriptor kDescriptor{
 
 class Supervisor : public ::testing::Test {
  protected:
-  Supervisor() : instance_(kDescriptor, "knee", 0.02, {}), supervisor_({{&instance_}}, settings()) {}
+  Supervisor()
+      : instance_(kDescriptor, "knee", 0.02, {}), supervisor_({{&instance_}}, settings()) {}
   static SupervisorSettings settings() {
     SupervisorSettings s;
     s.warmup_cycles = 1;
@@ -72,7 +73,7 @@ TEST_F(Supervisor, CheckpointsEveryNewBestAndRollsBackAfterTwoRises) {
   cycle(0.0305);  // within 5 % of the best: not a rise
   cycle(0.034);   // a rise
   EXPECT_EQ(learner().rollbacks, 0);
-  cycle(0.036);   // the second rise in a row: back to the best table
+  cycle(0.036);  // the second rise in a row: back to the best table
   EXPECT_EQ(learner().rollbacks, 1);
   EXPECT_EQ(supervisor_.counters().rollbacks, 1u);
   EXPECT_FALSE(frozen());
@@ -102,14 +103,14 @@ TEST_F(Supervisor, GuardZeroesAndFreezesAtOnceAndReleasesAfterACleanCycle) {
   supervisor_.motion_started();
   cycle(0.05);
   EXPECT_FALSE(supervisor_.guard(0, 0.01, 0.0));
-  EXPECT_TRUE(supervisor_.guard(0, 0.5, 0.0));   // |error| beyond 10 degrees
+  EXPECT_TRUE(supervisor_.guard(0, 0.5, 0.0));  // |error| beyond 10 degrees
   EXPECT_TRUE(frozen());
   EXPECT_TRUE(supervisor_.guard(0, 0.01, 0.0));  // stays off for the rest of the cycle
   cycle(0.2);                                    // the cycle in which it tripped
   EXPECT_TRUE(frozen());
-  cycle(0.03);                                   // a whole clean cycle
+  cycle(0.03);  // a whole clean cycle
   EXPECT_FALSE(frozen());
-  EXPECT_TRUE(supervisor_.guard(0, 0.0, 0.5));   // the body tilts past 15 degrees
+  EXPECT_TRUE(supervisor_.guard(0, 0.0, 0.5));  // the body tilts past 15 degrees
   EXPECT_EQ(supervisor_.counters().guard_trips, 2u);
 }
 

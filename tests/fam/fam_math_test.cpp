@@ -13,7 +13,9 @@ constexpr std::uint32_t kPhaseSets = 36;
 constexpr std::uint32_t kErrorSets = 64;
 constexpr double kRange = 0.1;
 
-double membership_sum(const Activation& a) { return a.membership[0] + a.membership[1]; }
+double membership_sum(const Activation& a) {
+  return a.membership[0] + a.membership[1];
+}
 
 TEST(FamMembership, PhaseMembershipsSumToOneAndStayInUnitRange) {
   for (int i = 0; i <= 10000; ++i) {
@@ -156,7 +158,8 @@ TEST(FamLearning, LeakForgetsAndLimitClampsCells) {
   table.cell(7, 40) = 0.5;
   table.learn(at.phase, at.error, 0.0, UpdateRule::kEveryActive, 0.1, 1.0);
   EXPECT_NEAR(table.cell(7, 40), 0.45, 1e-12);
-  for (int i = 0; i < 100; ++i) table.learn(at.phase, at.error, 0.1, UpdateRule::kEveryActive, 0, 0.3);
+  for (int i = 0; i < 100; ++i)
+    table.learn(at.phase, at.error, 0.1, UpdateRule::kEveryActive, 0, 0.3);
   EXPECT_DOUBLE_EQ(table.cell(8, 41), 0.3);
 }
 
@@ -176,8 +179,7 @@ TEST(FamLearner, NonFiniteInputsNeverReachTheTable) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   learner.step(inputs(0.1, 0.02, 0.0));
-  const std::vector<double> before(learner.table().cells().begin(),
-                                   learner.table().cells().end());
+  const std::vector<double> before(learner.table().cells().begin(), learner.table().cells().end());
   const double held = learner.step(inputs(nan, 0.0, 0.0));
   learner.step(inputs(0.2, inf, 0.0));
   learner.step(inputs(0.2, 0.0, -inf));
@@ -239,7 +241,8 @@ TEST(FamLearner, ActuatorQueueCreditsTheInputsOfOneDelayAgo) {
   const Activation zero_error = activate_error(0.0, kErrorSets, kRange);
   double credited = 0;
   for (int k = 0; k < 2; ++k) {
-    if (cause.membership[k] > 0) credited += learner.table().cell(cause.index[k], zero_error.index[0]);
+    if (cause.membership[k] > 0)
+      credited += learner.table().cell(cause.index[k], zero_error.index[0]);
   }
   EXPECT_GT(credited, 0.0);
   for (std::uint32_t e = 0; e < kErrorSets; ++e) {
@@ -251,7 +254,9 @@ TEST(FamLearner, PerCycleAlphaSumsToAlphaOverOneCycle) {
   // A constant error for one cycle: every_active touches each phase set on 2 * 400 / 36 updates;
   // per-cycle alpha makes the increments of a cell add up to about alpha * eps.
   Learner learner(kPhaseSets, 2, 10.0);
-  learner.set(Settings{.alpha = 0.5, .alpha_mode = AlphaMode::kPerCycle, .actuator_delay_ticks = 0,
+  learner.set(Settings{.alpha = 0.5,
+                       .alpha_mode = AlphaMode::kPerCycle,
+                       .actuator_delay_ticks = 0,
                        .max_correction = 1.0});
   for (int i = 0; i < 400; ++i) learner.step(inputs(i / 400.0, 0.02, 0.0));
   EXPECT_NEAR(learner.table().cell(10, 0), 0.5 * 0.02, 0.5 * 0.02 * 0.1);

@@ -62,9 +62,11 @@ TEST_P(FamOnDelayedPlant, ActuatorQueueMatchingTheDelayLearnsTheLoadAway) {
 
 TEST_P(FamOnDelayedPlant, WithoutActuatorQueueTheSameAlphaEndsMarkedlyWorse) {
   const std::size_t delay = GetParam();
-  const double with_queue = mean_of_last(cycle_rms(delay, static_cast<std::uint32_t>(delay), 40), 3);
+  const double with_queue =
+      mean_of_last(cycle_rms(delay, static_cast<std::uint32_t>(delay), 40), 3);
   const double without = mean_of_last(cycle_rms(delay, 0, 40), 3);
-  EXPECT_GT(without, 2.0 * with_queue) << "with queue " << with_queue << " rad, without " << without;
+  EXPECT_GT(without, 2.0 * with_queue)
+      << "with queue " << with_queue << " rad, without " << without;
 }
 
 INSTANTIATE_TEST_SUITE_P(Delays, FamOnDelayedPlant, ::testing::Values(6, 12),

@@ -2,8 +2,8 @@
 // instance gives the same corrections; truncated, corrupted and mismatching files are refused
 // with their reason and leave the table as it was; checkpoint and roll-back restore a table.
 #include <gtest/gtest.h>
-#include <jointd/persist/atomic_file.hpp>
 #include <unistd.h>
+#include <jointd/persist/atomic_file.hpp>
 
 #include <array>
 #include <cmath>
@@ -127,8 +127,9 @@ TEST(FamTableFile, TruncatedCorruptedAndForeignFilesAreRefusedAndChangeNothing) 
   auto corrupted = blob;
   corrupted[blob.size() - 3] ^= std::byte{0x40};
   EXPECT_NE(target.import(corrupted).find("checksum"), std::string::npos);
-  EXPECT_NE(target.import(std::vector<std::byte>(blob.begin(), blob.begin() + 40)).find("truncated"),
-            std::string::npos);
+  EXPECT_NE(
+      target.import(std::vector<std::byte>(blob.begin(), blob.begin() + 40)).find("truncated"),
+      std::string::npos);
 
   Fam other_joint("r_knee_pitch");
   EXPECT_NE(other_joint.import(blob).find("joint 'l_knee_pitch'"), std::string::npos);

@@ -207,7 +207,9 @@ std::string declared_problem(const std::array<double, kPiParamCount>& values) {
              : "";
 }
 
-TEST(PiParams, DefaultsPassTheirOwnDeclarations) { EXPECT_EQ(declared_problem(default_values()), ""); }
+TEST(PiParams, DefaultsPassTheirOwnDeclarations) {
+  EXPECT_EQ(declared_problem(default_values()), "");
+}
 
 TEST(PiParams, TheFirstRefusedValueIsNamed) {
   const auto values = default_values();

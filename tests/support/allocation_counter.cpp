@@ -32,8 +32,12 @@ void* allocate_aligned(std::size_t size, std::align_val_t align) {
 
 }  // namespace
 
-void* operator new(std::size_t size) { return allocate(size); }
-void* operator new[](std::size_t size) { return allocate(size); }
+void* operator new(std::size_t size) {
+  return allocate(size);
+}
+void* operator new[](std::size_t size) {
+  return allocate(size);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   note_allocation();
   return std::malloc(size == 0 ? 1 : size);
@@ -42,30 +46,54 @@ void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
   note_allocation();
   return std::malloc(size == 0 ? 1 : size);
 }
-void* operator new(std::size_t size, std::align_val_t align) { return allocate_aligned(size, align); }
+void* operator new(std::size_t size, std::align_val_t align) {
+  return allocate_aligned(size, align);
+}
 void* operator new[](std::size_t size, std::align_val_t align) {
   return allocate_aligned(size, align);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 namespace jointd::test {
 
 AllocationScope::AllocationScope() : start_(t_allocations), was_counting_(t_counting) {
   t_counting = true;
 }
-AllocationScope::~AllocationScope() { t_counting = was_counting_; }
-std::size_t AllocationScope::count() const { return t_allocations - start_; }
+AllocationScope::~AllocationScope() {
+  t_counting = was_counting_;
+}
+std::size_t AllocationScope::count() const {
+  return t_allocations - start_;
+}
 
 std::size_t allocations_on_marked_threads() {
   return g_marked_allocations.load(std::memory_order_relaxed);
 }
-void count_allocations_on_this_thread() { t_marked = true; }
+void count_allocations_on_this_thread() {
+  t_marked = true;
+}
 
 }  // namespace jointd::test

@@ -57,8 +57,8 @@ struct BoardHealth {
 // Body attitude where the backend can measure it (the simulator always; the robot with an IMU).
 struct BaseState {
   bool valid = false;
-  double roll = 0;   // rad
-  double pitch = 0;  // rad
+  double roll = 0;    // rad
+  double pitch = 0;   // rad
   double height = 0;  // m, pelvis above ground
 };
 

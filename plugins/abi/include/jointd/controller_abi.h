@@ -51,10 +51,7 @@ typedef struct jointd_param_decl {
 } jointd_param_decl;
 
 /* Which task runs the controller: the 50 Hz trajectory task or the 250 Hz joint loop. */
-typedef enum jointd_rate {
-  JOINTD_RATE_TRAJECTORY = 0,
-  JOINTD_RATE_JOINT = 1
-} jointd_rate;
+typedef enum jointd_rate { JOINTD_RATE_TRAJECTORY = 0, JOINTD_RATE_JOINT = 1 } jointd_rate;
 
 /* Set by the daemon in jointd_joint_signals.flags. */
 #define JOINTD_SIGNAL_LEARNING_FROZEN 1u /* keep the output, do not learn (supervisor, fault) */
@@ -64,7 +61,7 @@ typedef enum jointd_rate {
  * stages wrote. Angles in rad, velocities in rad/s, currents in A, motor command in V. */
 typedef struct jointd_joint_signals {
   /* State, written by the daemon before the stack runs. */
-  double phase;          /* of the cyclic motion, [0, 1) */
+  double phase;           /* of the cyclic motion, [0, 1) */
   double motion_period_s; /* period of the cyclic motion, 0 when none */
   uint64_t motion_cycle;  /* index of the current motion cycle */
   double position_desired;

@@ -119,27 +119,26 @@ struct Adapter {
     }
   }
 
-  static inline const jointd_controller_descriptor descriptor{
-      JOINTD_CONTROLLER_ABI_VERSION,
-      C::kName,
-      C::kSummary,
-      C::kRate,
-      C::params().size(),
-      C::params().data(),
-      &create,
-      &destroy,
-      &configure,
-      &activate,
-      &deactivate,
-      &set_params,
-      &update,
-      learner()};
+  static inline const jointd_controller_descriptor descriptor{JOINTD_CONTROLLER_ABI_VERSION,
+                                                              C::kName,
+                                                              C::kSummary,
+                                                              C::kRate,
+                                                              C::params().size(),
+                                                              C::params().data(),
+                                                              &create,
+                                                              &destroy,
+                                                              &configure,
+                                                              &activate,
+                                                              &deactivate,
+                                                              &set_params,
+                                                              &update,
+                                                              learner()};
 };
 
 }  // namespace jointd::plugin
 
-#define JOINTD_EXPORT_CONTROLLER(Class)                                                   \
+#define JOINTD_EXPORT_CONTROLLER(Class)                                                 \
   extern "C" __attribute__((visibility("default"))) const jointd_controller_descriptor* \
-  jointd_controller_entry(void) {                                                        \
-    return &::jointd::plugin::Adapter<Class>::descriptor;                                \
+  jointd_controller_entry(void) {                                                       \
+    return &::jointd::plugin::Adapter<Class>::descriptor;                               \
   }

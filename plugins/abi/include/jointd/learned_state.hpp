@@ -5,13 +5,13 @@
 // refused with a reason instead of being silently misread. Header-only; no allocation.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <algorithm>
 #include <span>
 #include <string>
 #include <string_view>
