@@ -57,7 +57,8 @@ copy_with_libraries "$build/hal/can_board_sim/can_board_sim" bin/can_board_sim
 # iproute2's, by absolute path: busybox's shell prefers its own applets (and its tc knows no tbf).
 copy_with_libraries "$(command -v ip)" usr/local/sbin/ip
 copy_with_libraries "$(command -v tc)" usr/local/sbin/tc
-# The tests read GuRoo's joint map from the source tree, by the path they were built with.
+# The tests read GuRoo's joint map from the source tree, by the path they were built with (which
+# may lie under /tmp: the initramfs root is writable, so no tmpfs is mounted over /tmp).
 mkdir -p "$root$PWD/config/hal"
 cp config/hal/guroo.yaml "$root$PWD/config/hal/"
 
@@ -68,7 +69,6 @@ export PATH=/sbin:/bin
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev
-mount -t tmpfs tmpfs /tmp
 for module in can can-raw can-dev vcan sch_tbf; do
   insmod /modules/$module.ko || echo "VCAN-TEST: insmod $module failed"
 done
