@@ -27,20 +27,6 @@ const char* actuator_name(hal::ActuatorKind kind) {
   return kind == hal::ActuatorKind::kServo ? "servo" : "dc_motor";
 }
 
-const char* type_name(jointd_param_type type) {
-  switch (type) {
-    case JOINTD_PARAM_INT:
-      return "int";
-    case JOINTD_PARAM_BOOL:
-      return "bool";
-    case JOINTD_PARAM_ENUM:
-      return "enum";
-    case JOINTD_PARAM_DOUBLE:
-      break;
-  }
-  return "double";
-}
-
 void refuse_if_stopped(const core::ControlLoop& loop) {
   if (loop.finished()) {
     throw RpcError(kUnavailable, "the control loop has stopped; the daemon is shutting down");
@@ -184,7 +170,7 @@ Json DaemonService::describe(const ParamRef& ref, bool with_declaration) const {
              {"text", loader::format_param_value(p, value)},
              {"configured", configured(ref.stage)[ref.index]}};
   if (!with_declaration) return entry;
-  entry["type"] = type_name(p.type);
+  entry["type"] = loader::param_type_name(p.type);
   entry["unit"] = p.unit;
   entry["min"] = p.min_value;
   entry["max"] = p.max_value;

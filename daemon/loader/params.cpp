@@ -19,7 +19,9 @@ std::string qualified_name(const jointd_controller_descriptor& d, const jointd_p
   return fmt::format("{}.{}", d.name, p.name);
 }
 
-const char* type_name(jointd_param_type type) {
+}  // namespace
+
+const char* param_type_name(jointd_param_type type) {
   switch (type) {
     case JOINTD_PARAM_DOUBLE:
       return "double";
@@ -32,6 +34,8 @@ const char* type_name(jointd_param_type type) {
   }
   return "unknown";
 }
+
+namespace {
 
 // Validated descriptors have min_value 0 and max_value count − 1 for enums.
 std::size_t choice_count(const jointd_param_decl& p) {
@@ -244,9 +248,10 @@ std::string param_table_markdown(const jointd_controller_descriptor& descriptor)
       "| Parameter | Type | Unit | Range | Default | Runtime | Description |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const jointd_param_decl& p : decls(descriptor)) {
-    table += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", p.name, type_name(p.type),
-                         cell(p.unit), range_cell(p), cell(format_param_value(p, p.default_value)),
-                         (p.flags & JOINTD_PARAM_RUNTIME) != 0u ? "yes" : "no", cell(p.doc));
+    table +=
+        fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", p.name, param_type_name(p.type),
+                    cell(p.unit), range_cell(p), cell(format_param_value(p, p.default_value)),
+                    (p.flags & JOINTD_PARAM_RUNTIME) != 0u ? "yes" : "no", cell(p.doc));
   }
   return table;
 }

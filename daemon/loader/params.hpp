@@ -37,6 +37,9 @@ enum class ParamChange { kAtConfigure, kWhileActive };
                                     std::span<double> values, std::string_view name, double value,
                                     ParamChange when = ParamChange::kAtConfigure);
 
+// "double", "int", "bool" or "enum".
+const char* param_type_name(jointd_param_type type);
+
 // A value as a person writes it: "10", "0.25", "true", "back_calculation".
 std::string format_param_value(const jointd_param_decl& decl, double value);
 
