@@ -220,7 +220,10 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
 
   rt::RtThreadConfig thread_config;
   thread_config.name = "jointd-rt";
-  thread_config.priority = settings.rt_priority;
+  // In lockstep the loop never sleeps: at SCHED_FIFO it would starve the main thread that drains
+  // its rings (on 2 cores, with a compiler beside it). Lockstep needs no deadline, so it runs at
+  // normal priority; real time gets the configured one.
+  thread_config.priority = options.lockstep ? 0 : settings.rt_priority;
   thread_config.cpus = settings.cpus;
   const auto wall_start = std::chrono::steady_clock::now();
   learners.mark_running();
