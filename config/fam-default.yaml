@@ -13,11 +13,12 @@ joints:
         phase_sets: 36          # the paper's
         # Two error sets: the correction is a(phase) + b(phase) * error. With the paper's 64 the
         # table is split by the very error it removes, each cell learns only while the error
-        # passes through it, and after 19 cycles the knee is at 1.6 deg instead of 0.37 deg
-        # (2-8 sets do equally well).
+        # passes through it, and after 19 cycles the knee is at 1.6 deg instead of 0.51 deg
+        # (4 and 8 sets: 0.48 and 0.44 in the crouch; untried in the other motions).
         error_sets: 2
         error_range: 0.1        # rad: beyond the crouch's largest knee error (4.7 deg, FAM off)
-        # Gain per motion cycle, whatever the period: at 0.5 the knee error falls by a third a cycle.
+        # Gain per motion cycle, whatever the period: at 0.5 the knee's error first falls by a third
+        # a cycle.
         # The paper's 0.2 per 50 Hz update is about 4.4 per cycle here and topples the robot.
         alpha: 0.5
         alpha_mode: per_cycle
@@ -29,7 +30,7 @@ joints:
         # still on two of four gaits tried over 60 cycles). The price: the crouch's knee settles
         # at 0.51 deg instead of 0.02 deg.
         leak: 0.003
-        max_correction: 0.1     # rad: 1.8 times the largest correction learned (knee, 3.2 deg)
+        max_correction: 0.1     # rad: 1.9 times the largest correction learned (knee, 3.05 deg)
 
 supervisor:
   enabled: true

@@ -23,14 +23,15 @@ if [[ ! -x $JOINTD ]]; then
 fi
 
 # Every run lasts the 2 s settle plus 19 cycles (the report's steady state is the last 3 of them),
-# the two long walks 60.
+# the three long walks 60.
 crouch_s=154     # 8 s cycles
 walk_s=116       # 6 s cycles
 walk_long_s=362  # 60 step cycles: drift shows late
 
 # name, duration (s), config; the long runs first, so that they do not finish last and alone
 runs=("walk-fam-long $walk_long_s $repo/config/experiments/walk-fam.yaml"
-      "walk-fam-long-noleak $walk_long_s $repo/config/experiments/walk-fam-noleak.yaml")
+      "walk-fam-long-noleak $walk_long_s $repo/config/experiments/walk-fam-noleak.yaml"
+      "walk-off-long $walk_long_s $repo/config/experiments/walk-off.yaml")
 for name in crouch-off crouch-fam crouch-fam-paper crouch-fam-knee crouch-fam-paper-knee \
             crouch-fam-noqueue crouch-fam-paper-noqueue load-off load-fam crouch-tuned-off \
             crouch-tuned-fam crouch-fam-fast crouch-fam-fast-noguard crouch-fam-floor005 \
@@ -69,8 +70,9 @@ sweep sweep-alpha-paper crouch-fam-paper alpha 0.01 0.02 0.05 0.1 0.2 0.5
 run_one() {
   local name=$1 duration=$2 config=$3 dir=$out/$1
   mkdir -p "$dir"
-  if ! "$JOINTD" "${plugin_args[@]}" --config "$config" --lockstep --duration "$duration" --report "$dir/report.json" \
-       --telemetry "$dir/telemetry.csv" --log-level warn >"$dir/table.txt" 2>"$dir/log.txt"; then
+  if ! "$JOINTD" "${plugin_args[@]}" --config "$config" --lockstep --duration "$duration" \
+       --report "$dir/report.json" --telemetry "$dir/telemetry.csv" --log-level warn \
+       >"$dir/table.txt" 2>"$dir/log.txt"; then
     echo "experiments: $name failed; see $dir/log.txt" >&2
     return 1
   fi
@@ -96,6 +98,6 @@ runs_s=$(elapsed)
 echo "experiments: runs took $runs_s s wall"
 ((failed == 0)) || exit 1
 
-# Debian's interpreter, where python3-matplotlib is installed (a python3 earlier in PATH may lack it).
+# Debian's interpreter, where python3-matplotlib is installed (one earlier in PATH may lack it).
 "${PYTHON:-/usr/bin/python3}" scripts/plot_results.py "$out" --runs-wall-s "$runs_s"
 echo "experiments: all done in $(elapsed) s wall; tables: $out/tables.md"

@@ -229,7 +229,7 @@ def rms_of(values):
 def table_walk_long(r):
     """The long walks by thirds of 20 cycles: drift shows as a rising last third."""
     rows = []
-    for label, name in (("default FAM", "walk-fam-long"),
+    for label, name in (("FAM off", "walk-off-long"), ("default FAM", "walk-fam-long"),
                         ("default FAM, leak 0", "walk-fam-long-noleak")):
         run = r[name]
         row = [label]
@@ -237,8 +237,6 @@ def table_walk_long(r):
             rms = run.cycles(j)
             row.append(" / ".join(fmt(rms_of(rms[k:k + 20])) for k in (0, 20, 40)))
         rows.append(row + [status(run)])
-    off = r["walk-off"]
-    rows.append(["FAM off (19 cycles)"] + [fmt(rms_of(off.cycles(j))) for j in JOINTS] + [""])
     text = "### Stepping in place for 60 cycles: RMS over cycles 0-19 / 20-39 / 40-59 " \
            "(deg, left leg)\n\n"
     return text + table(["run", "hip", "knee", "ankle", "robot"], rows)
@@ -334,7 +332,7 @@ def figure_rms(runs, title, folder, name, xlabel=None, mark_cycle=None):
         ax.axvline(mark_cycle - 0.5, color="k", lw=0.8)
         ax.text(mark_cycle - 0.4, ax.get_ylim()[1] * 0.7, "5 kg load", fontsize=8)
     ax.set_title(title)
-    ax.legend(fontsize=7, ncol=len(runs))
+    ax.legend(fontsize=7, ncol=len(runs), loc="best", framealpha=0.6)
     save(fig, folder, name)
 
 
@@ -383,8 +381,9 @@ def figures(r, folder):
                "fig12_walk_off", xlabel="cycle (6 s step cycle)")
     figure_rms([(r["walk-fam"], "")], "Fig. 13: RMS error per cycle, stepping, default FAM",
                folder, "fig13_walk_fam", xlabel="cycle (6 s step cycle)")
-    figure_rms([(r["walk-fam-long"], " (default)"), (r["walk-fam-long-noleak"], " (leak 0)")],
-               "Stepping for 60 cycles, default FAM with and without forgetting", folder,
+    figure_rms([(r["walk-off-long"], " (off)"), (r["walk-fam-long"], " (default)"),
+                (r["walk-fam-long-noleak"], " (leak 0)")],
+               "Stepping for 60 cycles: FAM off, default FAM, default without forgetting", folder,
                "walk_long", xlabel="cycle (6 s step cycle)")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     sweep_panel(axes[0], r, "sweep-delay", off, "actuator queue length (50 Hz ticks)",

@@ -3,4 +3,5 @@
 include: [../guroo-crouch.yaml, lockstep.yaml]
 hal:
   sim:
-    events: [{at: 42.0, type: payload, mass: 5.0, links: [l_forearm, r_forearm], point: [0, 0, -0.2]}]
+    events:
+      - {at: 42.0, type: payload, mass: 5.0, links: [l_forearm, r_forearm], point: [0, 0, -0.2]}
