@@ -1,6 +1,6 @@
 # Experiment 5: 5 kg in both hands (0.2 m down the forearms, arms forward as if carrying) at
 # 42 s, 40 s into the motion: after five cycles. FAM off.
-include: [../guroo-crouch.yaml, lockstep.yaml]
+include: ../guroo-crouch.yaml
 hal:
   sim:
     events:

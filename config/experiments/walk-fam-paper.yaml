@@ -1,2 +1,2 @@
 # Experiment 6: stepping in place with the paper's FAM.
-include: [../guroo-walk.yaml, ../fam-paper.yaml, lockstep.yaml]
+include: [../guroo-walk.yaml, ../fam-paper.yaml]

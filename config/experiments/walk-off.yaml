@@ -1,2 +1,2 @@
 # Experiment 6: stepping in place (../guroo-walk.yaml), FAM off.
-include: [../guroo-walk.yaml, lockstep.yaml]
+include: ../guroo-walk.yaml
