@@ -38,9 +38,8 @@ supervisor:
   rise_fraction: 0.05
   rises_to_roll_back: 2
   rollbacks_to_freeze: 3
-  # Below half a degree a joint's cycle RMS is not acted on: the hip and ankle errors there rise
-  # and fall with the knee's learning and with the load, and rolling them back to their best table
-  # (learned before that change) made them worse. The per-tick guard still covers them.
-  rms_floor_deg: 0.5
+  # A cycle's rise below 0.05 deg is noise. Roll-backs that a change of plant (the load, a coupled
+  # joint's learning) explains are told apart by the trial cycle after each (docs/results.md, 9).
+  rms_floor_deg: 0.05
   max_error_deg: 10
   max_tilt_deg: 15

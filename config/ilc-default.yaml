@@ -24,6 +24,6 @@ supervisor:
   rise_fraction: 0.05
   rises_to_roll_back: 2
   rollbacks_to_freeze: 3
-  rms_floor_deg: 0.5
+  rms_floor_deg: 0.05
   max_error_deg: 10
   max_tilt_deg: 15

@@ -34,8 +34,8 @@ runs=("walk-fam-long $walk_long_s $repo/config/experiments/walk-fam.yaml"
       "walk-off-long $walk_long_s $repo/config/experiments/walk-off.yaml")
 for name in crouch-off crouch-fam crouch-fam-paper crouch-fam-knee crouch-fam-paper-knee \
             crouch-fam-noqueue crouch-fam-paper-noqueue load-off load-fam crouch-tuned-off \
-            crouch-tuned-fam crouch-fam-fast crouch-fam-fast-noguard crouch-fam-floor005 \
-            load-fam-floor005 crouch-fam-noleak crouch-fam-noleak-noqueue; do
+            crouch-tuned-fam crouch-fam-fast crouch-fam-fast-noguard crouch-fam-floor05 \
+            load-fam-floor05 crouch-fam-paper-supervised crouch-fam-noleak crouch-fam-noleak-noqueue; do
   runs+=("$name $crouch_s $repo/config/experiments/$name.yaml")
 done
 for name in walk-off walk-fam walk-fam-paper; do

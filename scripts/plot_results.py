@@ -254,10 +254,12 @@ def table_guard(r):
     return text + table(STEADY_HEADER, steady_rows(r, [
         ("alpha 3 per cycle, supervisor on", "crouch-fam-fast"),
         ("alpha 3 per cycle, supervisor off", "crouch-fam-fast-noguard"),
-        ("default FAM (rms_floor_deg 0.5)", "crouch-fam"),
-        ("default FAM, supervisor's own floor 0.05 deg", "crouch-fam-floor005"),
-        ("5 kg load, default FAM (floor 0.5)", "load-fam"),
-        ("5 kg load, floor 0.05 deg", "load-fam-floor005")]))
+        ("default FAM (rms_floor_deg 0.05)", "crouch-fam"),
+        ("default FAM, floor 0.5 deg", "crouch-fam-floor05"),
+        ("5 kg load, default FAM (floor 0.05)", "load-fam"),
+        ("5 kg load, floor 0.5 deg", "load-fam-floor05"),
+        ("paper's FAM, supervisor off (as the paper)", "crouch-fam-paper"),
+        ("paper's FAM, supervisor on", "crouch-fam-paper-supervised")]))
 
 
 def table_acceptance(r):

@@ -319,9 +319,13 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   timing.clock = clock->counters();
   timing.latency = clock->latency().snapshot().summary();
   timing.loop = loop.counters();
+  SupervisorOutcome supervisor{loop.supervisor().counters(), {}};
+  for (std::size_t j = 0; j < loop.joints().size(); ++j) {
+    if (loop.supervisor().frozen(j)) supervisor.frozen_joints.push_back(loop.joints()[j].info.name);
+  }
   if (!options.report.empty()) {
     std::ofstream out(options.report);
-    out << report.to_json(timing, options.config.string());
+    out << report.to_json(timing, supervisor, options.config.string());
     if (!out) {
       spdlog::error("cannot write the report to {}", options.report.string());
       return kExitRuntimeError;

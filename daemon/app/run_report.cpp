@@ -33,6 +33,7 @@ RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t st
     result.name = joint.info.name;
     for (const auto& stage : joint.trajectory_stages)
       result.stack.push_back(stage->descriptor().name);
+    result.learns = !joint.trajectory_stages.empty();
     if (joint.velocity_stage) result.stack.push_back(joint.velocity_stage->descriptor().name);
     joints_.push_back(std::move(result));
   }
@@ -41,6 +42,9 @@ RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t st
 void RunReport::add(const core::CycleRecord& record) {
   for (std::size_t j = 0; j < joints_.size() && j < record.joint_count; ++j) {
     joints_[j].cycle_rms.push_back(record.rms[j]);
+    if (joints_[j].learns) {
+      joints_[j].cycle_learning_frozen.push_back(((record.learning_frozen >> j) & 1u) != 0);
+    }
     joints_[j].max_abs = std::max(joints_[j].max_abs, record.max_abs[j]);
   }
   cycle_end_times_.push_back(record.end_time);
@@ -62,7 +66,8 @@ bool RunReport::fell() const noexcept {
                      [](double tilt) { return tilt > kFallTilt; });
 }
 
-std::string RunReport::to_json(const Timing& timing, const std::string& config_file) const {
+std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& supervisor,
+                               const std::string& config_file) const {
   nlohmann::json out;
   out["config"] = config_file;
   out["lockstep"] = timing.lockstep;
@@ -89,14 +94,21 @@ std::string RunReport::to_json(const Timing& timing, const std::string& config_f
     const JointResult& r = joints_[j];
     nlohmann::json cycle_rms = nlohmann::json::array();
     for (double v : r.cycle_rms) cycle_rms.push_back(degrees(v));
-    joints.push_back({{"name", r.name},
-                      {"stack", r.stack},
-                      {"rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(overall_rms(j))},
-                      {"steady_rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(steady_rms(j))},
-                      {"max_deg", degrees(r.max_abs)},
-                      {"cycle_rms_deg", cycle_rms}});
+    nlohmann::json joint = {{"name", r.name},
+                            {"stack", r.stack},
+                            {"rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(overall_rms(j))},
+                            {"steady_rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(steady_rms(j))},
+                            {"max_deg", degrees(r.max_abs)},
+                            {"cycle_rms_deg", cycle_rms}};
+    if (r.learns) joint["cycle_learning_frozen"] = r.cycle_learning_frozen;
+    joints.push_back(std::move(joint));
   }
   out["joints"] = joints;
+  out["supervisor"] = {{"checkpoints", supervisor.counters.checkpoints},
+                       {"rollbacks", supervisor.counters.rollbacks},
+                       {"rebaselines", supervisor.counters.rebaselines},
+                       {"guard_trips", supervisor.counters.guard_trips},
+                       {"frozen_joints", supervisor.frozen_joints}};
   nlohmann::json cycle_list = nlohmann::json::array();
   for (std::size_t c = 0; c < cycles(); ++c) {
     cycle_list.push_back({{"cycle", c},

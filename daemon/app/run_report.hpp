@@ -19,7 +19,16 @@ struct JointResult {
   std::string name;
   std::vector<std::string> stack;
   std::vector<double> cycle_rms;  // rad
-  double max_abs = 0;             // rad, over all cycles
+  // Per cycle: its learning was frozen in at least one tick (joints with learning stages only).
+  std::vector<bool> cycle_learning_frozen;
+  double max_abs = 0;   // rad, over all cycles
+  bool learns = false;  // has trajectory-rate (learning) stages
+};
+
+// The learning supervisor at the end of the run.
+struct SupervisorOutcome {
+  core::SupervisorCounters counters;
+  std::vector<std::string> frozen_joints;
 };
 
 class RunReport {
@@ -44,7 +53,8 @@ class RunReport {
     rt::LatencySummary latency;
     core::LoopCounters loop;
   };
-  std::string to_json(const Timing& timing, const std::string& config_file) const;
+  std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
+                      const std::string& config_file) const;
   std::string table() const;  // per joint RMS in degrees, overall and steady
 
  private:

@@ -497,6 +497,7 @@ Json DaemonService::stats() const {
              {"supervisor",
               {{"checkpoints", supervisor.checkpoints},
                {"rollbacks", supervisor.rollbacks},
+               {"rebaselines", supervisor.rebaselines},
                {"guard_trips", supervisor.guard_trips}}},
              {"joints", std::move(joints)},
              {"boards", std::move(boards)}};

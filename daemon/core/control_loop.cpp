@@ -188,6 +188,9 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     s.motion_period_s = setpoints_.cyclic ? period : 0.0;
     s.motion_cycle = setpoints_.cycle;
     s.flags = flags | supervisor_->flags(j) | (state.valid ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+    if (setpoints_.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
+      cycle_base_.learning_frozen |= 1u << j;
+    }
     s.position_desired = desired_position_[j];
     s.velocity_desired = desired_velocity_[j];
     if (state.valid) {

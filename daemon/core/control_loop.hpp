@@ -66,7 +66,11 @@ struct CycleRecord {
   std::array<double, kMaxJoints> max_abs{};
   double max_tilt = 0;    // rad, largest body roll or pitch in the cycle
   double min_height = 0;  // m, lowest pelvis height in the cycle
+  // Bit j: joint j's learning stages ran frozen (supervisor, switched off, invalid sample) in at
+  // least one trajectory tick of the cycle.
+  std::uint32_t learning_frozen = 0;
 };
+static_assert(kMaxJoints <= 32, "CycleRecord::learning_frozen holds a bit per joint");
 
 struct LoopCounters {
   std::uint64_t ticks = 0;  // executed; periods skipped after overruns are the clock's count

@@ -39,7 +39,7 @@ std::uint32_t LearningSupervisor::flags(std::size_t joint) const noexcept {
   const bool warming_up = settings_.enabled && cycles_since_start_ < settings_.warmup_cycles;
   const bool frozen = !enabled_[joint].load(std::memory_order_relaxed) ||
                       bypassed_[joint].load(std::memory_order_relaxed) || warming_up ||
-                      (settings_.enabled && (s.guard_frozen || s.diverged));
+                      (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial));
   return frozen ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u;
 }
 
@@ -56,41 +56,73 @@ bool LearningSupervisor::guard(std::size_t joint, double error, double tilt) noe
   return true;
 }
 
+void LearningSupervisor::new_best(std::size_t joint, double rms) noexcept {
+  JointState& s = joints_[joint];
+  apply(joint, &jointd_learner_ops::checkpoint);
+  checkpoints_.fetch_add(1, std::memory_order_relaxed);
+  s.best_rms = rms;
+  s.have_best = true;
+  s.rises = 0;
+  s.rollbacks_since_best = 0;
+}
+
+void LearningSupervisor::roll_back(std::size_t joint) noexcept {
+  JointState& s = joints_[joint];
+  apply(joint, &jointd_learner_ops::rollback);
+  rollbacks_.fetch_add(1, std::memory_order_relaxed);
+  s.rises = 0;
+  s.on_trial = true;
+  ++s.rollbacks_since_best;
+}
+
+// The restored best table has run a cycle unlearned. Not even half-way back from the first rise
+// to the best: the plant changed under the table, whose level is the new best. Back nearer the
+// best: the learner diverged, and repeated divergence freezes the joint.
+void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
+  JointState& s = joints_[joint];
+  s.on_trial = false;
+  const double halfway_back = 0.5 * (s.best_rms + s.first_rise_rms);
+  if (rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction) &&
+      rms > halfway_back) {
+    rebaselines_.fetch_add(1, std::memory_order_relaxed);
+    new_best(joint, rms);
+  } else if (s.rollbacks_since_best >= settings_.rollbacks_to_freeze) {
+    s.diverged = true;
+  }
+}
+
+void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
+  JointState& s = joints_[joint];
+  if (s.on_trial) {
+    judge_trial(joint, rms);
+  } else if (!s.have_best || rms < s.best_rms) {
+    new_best(joint, rms);
+  } else if (rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction)) {
+    if (s.rises == 0) s.first_rise_rms = rms;
+    if (++s.rises >= settings_.rises_to_roll_back) roll_back(joint);
+  } else {
+    s.rises = 0;
+  }
+}
+
 void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) noexcept {
   ++cycles_since_start_;
   if (!settings_.enabled) return;
   for (std::size_t j = 0; j < joints && j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
+    // A cycle that ran with the correction zeroed by the guard says nothing about the table.
+    const bool guarded = s.guard_frozen || s.tripped_this_cycle;
     // A whole cycle inside the guard's range ends a guard freeze: the transient has passed.
     if (s.guard_frozen && !s.tripped_this_cycle) s.guard_frozen = false;
     s.tripped_this_cycle = false;
-    frozen_[j].store(s.guard_frozen || s.diverged, std::memory_order_relaxed);
     const bool learned_this_cycle = cycles_since_start_ > settings_.warmup_cycles &&
                                     enabled_[j].load(std::memory_order_relaxed) &&
                                     !bypassed_[j].load(std::memory_order_relaxed);
-    if (!learned_this_cycle || s.guard_frozen || s.diverged || !std::isfinite(rms[j])) continue;
-    if (!s.have_best || rms[j] < s.best_rms) {
-      apply(j, &jointd_learner_ops::checkpoint);
-      checkpoints_.fetch_add(1, std::memory_order_relaxed);
-      s.best_rms = rms[j];
-      s.have_best = true;
-      s.rises = 0;
-      s.rollbacks_since_best = 0;
-    } else if (rms[j] > settings_.rms_floor &&
-               rms[j] > s.best_rms * (1.0 + settings_.rise_fraction)) {
-      if (++s.rises >= settings_.rises_to_roll_back) {
-        apply(j, &jointd_learner_ops::rollback);
-        rollbacks_.fetch_add(1, std::memory_order_relaxed);
-        s.rises = 0;
-        if (++s.rollbacks_since_best >= settings_.rollbacks_to_freeze) {
-          s.diverged = true;
-          frozen_[j].store(true, std::memory_order_relaxed);
-        }
-      }
-    } else {
-      s.rises = 0;
+    if (learned_this_cycle && !guarded && !s.diverged && std::isfinite(rms[j])) {
+      judge_cycle(j, rms[j]);
     }
+    frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial, std::memory_order_relaxed);
   }
 }
 
@@ -115,9 +147,9 @@ bool LearningSupervisor::frozen(std::size_t joint) const noexcept {
 }
 
 SupervisorCounters LearningSupervisor::counters() const noexcept {
-  return SupervisorCounters{checkpoints_.load(std::memory_order_relaxed),
-                            rollbacks_.load(std::memory_order_relaxed),
-                            guard_trips_.load(std::memory_order_relaxed)};
+  return SupervisorCounters{
+      checkpoints_.load(std::memory_order_relaxed), rollbacks_.load(std::memory_order_relaxed),
+      guard_trips_.load(std::memory_order_relaxed), rebaselines_.load(std::memory_order_relaxed)};
 }
 
 }  // namespace jointd::core

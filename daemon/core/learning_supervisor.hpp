@@ -5,8 +5,12 @@
 // - per cycle: the best table so far is checkpointed; when a joint's cycle RMS is
 //   `rises_to_roll_back` cycles in a row more than `rise_fraction` (and above `rms_floor`,
 //   where noise dominates) above the best, its table is rolled back to that best — freezing would
-//   keep a bad table. After `rollbacks_to_freeze` roll-backs without a new best the joint is
-//   frozen;
+//   keep a bad table. The cycle after a roll-back is a trial of the restored table, learning
+//   paused: if it does not come at least half-way back from the first rise to the best, the plant
+//   has changed (a load, a coupled joint's new table), not the learner, and its level becomes the
+//   new best to learn down from — so a stale best never locks a joint; otherwise the learner was
+//   at fault, and after `rollbacks_to_freeze` such roll-backs without a new best the joint is
+//   frozen (on its best table);
 // - per tick: when a joint's |error| leaves `max_error`, or the body tilts past `max_tilt`, the
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a
@@ -15,7 +19,7 @@
 //   joint's learned correction taken out of its command altogether (set_bypassed): the joint runs
 //   on its velocity loop alone and, its output unused, does not learn either.
 //
-// All of it is [RT] except construction and set_settings.
+// Everything is [RT] except construction; the calls marked "Any thread" are lock-free.
 #pragma once
 
 #include <atomic>
@@ -42,6 +46,7 @@ struct SupervisorCounters {
   std::uint64_t checkpoints = 0;
   std::uint64_t rollbacks = 0;
   std::uint64_t guard_trips = 0;
+  std::uint64_t rebaselines = 0;  // trials after a roll-back that found the plant changed
 };
 
 class LearningSupervisor {
@@ -71,14 +76,20 @@ class LearningSupervisor {
  private:
   struct JointState {
     double best_rms = 0;
+    double first_rise_rms = 0;  // of the rises that led to the last roll-back
     std::uint32_t rises = 0;
     std::uint32_t rollbacks_since_best = 0;
     bool have_best = false;
+    bool on_trial = false;  // the cycle after a roll-back: the restored table runs, unlearned
     bool tripped_this_cycle = false;
     bool guard_frozen = false;
     bool diverged = false;  // frozen after repeated roll-backs
   };
   void apply(std::size_t joint, void (*jointd_learner_ops::*op)(void*)) noexcept;
+  void new_best(std::size_t joint, double rms) noexcept;
+  void judge_cycle(std::size_t joint, double rms) noexcept;
+  void judge_trial(std::size_t joint, double rms) noexcept;
+  void roll_back(std::size_t joint) noexcept;
 
   std::vector<std::vector<ControllerInstance*>> learners_;
   SupervisorSettings settings_;
@@ -90,6 +101,7 @@ class LearningSupervisor {
   std::atomic<std::uint64_t> checkpoints_{0};
   std::atomic<std::uint64_t> rollbacks_{0};
   std::atomic<std::uint64_t> guard_trips_{0};
+  std::atomic<std::uint64_t> rebaselines_{0};
 };
 
 }  // namespace jointd::core

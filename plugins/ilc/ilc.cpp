@@ -129,12 +129,12 @@ void Learner::learn(std::span<const double> node_errors, double lead_phase) noex
   ++counters_.updates;
 }
 
-void Learner::finish_cycle(std::uint64_t next_cycle) noexcept {
+void Learner::finish_cycle(std::uint64_t next_cycle, bool may_learn) noexcept {
   const bool consecutive = next_cycle == cycle_ + 1;
   const bool full = cycle_period_ticks_ > 0 &&
                     static_cast<double>(cycle_samples_) >= kMinCycleFill * cycle_period_ticks_ &&
                     std::all_of(weights_.begin(), weights_.end(), [](double w) { return w > 0; });
-  if (consecutive && cycle_usable_ && full) {
+  if (may_learn && consecutive && cycle_usable_ && full) {
     for (std::uint32_t n = 0; n < nodes(); ++n) node_errors_[n] = error_sums_[n] / weights_[n];
     learn(node_errors_, settings_.lead_ticks / cycle_period_ticks_);
   } else {
@@ -164,7 +164,8 @@ double Learner::step(const Inputs& in) noexcept {
       in_cycle_ = true;
       cycle_usable_ = false;
     } else if (in.cycle != cycle_) {
-      finish_cycle(in.cycle);
+      // Frozen at the boundary (a supervisor's roll-back, say): the table stays as it is given.
+      finish_cycle(in.cycle, !in.frozen && settings_.learning);
     } else {
       new_cycle = false;
     }

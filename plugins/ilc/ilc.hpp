@@ -90,7 +90,8 @@ class Learner {
     bool frozen = false;           // keep the output, do not learn
   };
   // Returns the position correction to add to the desired position this tick. In the first tick
-  // of a new cycle it first learns from the cycle that just ended, if that cycle is usable.
+  // of a new cycle it first learns from the cycle that just ended, if that cycle is usable and
+  // this tick is not frozen.
   double step(const Inputs& in) noexcept;
 
   void set(const Settings& settings) noexcept { settings_ = settings; }
@@ -116,7 +117,7 @@ class Learner {
   void set_updates(std::uint64_t updates) noexcept { counters_.updates = updates; }
 
  private:
-  void finish_cycle(std::uint64_t next_cycle) noexcept;
+  void finish_cycle(std::uint64_t next_cycle, bool may_learn) noexcept;
   void clear_cycle() noexcept;
 
   struct Sample {

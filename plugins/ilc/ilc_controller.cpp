@@ -29,8 +29,14 @@ enum Param : std::size_t {
 
 constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
 // Above 1 a cycle's update overshoots the error it corrects even on a plant of unit gain and
-// perfect lead; the declared range is the hard limit, checked before every configure.
+// perfect lead; the declared range is the hard limit, checked before every configure. The
+// supervisor's robot test builds a copy of this plugin with the limit lifted, to inject a
+// divergence no configuration can (tests/daemon/CMakeLists.txt).
+#ifndef JOINTD_ILC_TEST_LEARNING_GAIN_LIMIT
 constexpr double kMaxLearningGain = 1.0;
+#else
+constexpr double kMaxLearningGain = JOINTD_ILC_TEST_LEARNING_GAIN_LIMIT;
+#endif
 
 constexpr std::array<jointd_param_decl, kParamCount> kParams{{
     {"nodes", JOINTD_PARAM_INT, "", kMinNodes, 720, 72,
@@ -47,9 +53,9 @@ constexpr std::array<jointd_param_decl, kParamCount> kParams{{
      "delay of the desired position to match the measured one (as FAM's queue 1)", nullptr,
      JOINTD_PARAM_RUNTIME},
     {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
-     "bound of every node and of the output", nullptr, JOINTD_PARAM_RUNTIME},
+     "bound of every node and of the output", nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
     {"rate_limit", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.02, "bound of a node's change per cycle",
-     nullptr, JOINTD_PARAM_RUNTIME},
+     nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
     {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
      JOINTD_PARAM_RUNTIME},
 }};

@@ -11,6 +11,29 @@ if(TARGET jointd_allocation_counter)
   add_dependencies(loop_allocation_test jointd_fam jointd_pi)
 endif()
 jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_core)
+jointd_add_test(loop_supervision_test SOURCES loop_supervision_test.cpp
+                LIBS jointd_core jointd_backends)
+add_dependencies(loop_supervision_test jointd_fam jointd_pi)
 jointd_add_test(sim_crouch_test SOURCES sim_crouch_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(sim_crouch_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
 add_dependencies(sim_crouch_test jointd jointd_fam jointd_pi)
+
+# The ILC plugin with its learning-gain limit lifted to 10 (it is 1), built as jointd_ilc.so in a
+# folder of its own and never installed: supervisor_robot_test injects through it a divergence
+# that no configuration of the real plugin can, searching that folder first (--plugin-dir).
+add_library(jointd_ilc_unlimited MODULE ${PROJECT_SOURCE_DIR}/plugins/ilc/ilc_controller.cpp)
+target_link_libraries(jointd_ilc_unlimited PRIVATE jointd_controller_abi jointd_ilc_core)
+target_compile_definitions(jointd_ilc_unlimited PRIVATE JOINTD_ILC_TEST_LEARNING_GAIN_LIMIT=10.0)
+set_target_properties(jointd_ilc_unlimited PROPERTIES
+  PREFIX ""
+  OUTPUT_NAME jointd_ilc
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/unlimited-plugins)
+
+jointd_add_test(supervisor_robot_test SOURCES supervisor_robot_test.cpp
+                LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(supervisor_robot_test PRIVATE
+  JOINTD_BINARY="$<TARGET_FILE:jointd>"
+  JOINTD_UNLIMITED_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/unlimited-plugins")
+add_dependencies(supervisor_robot_test jointd jointd_ilc jointd_ilc_unlimited jointd_pi)

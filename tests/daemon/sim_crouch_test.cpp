@@ -3,38 +3,25 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "jointd_run.hpp"
 
 namespace {
 
 const std::filesystem::path kSource = JOINTD_SOURCE_DIR;
 
-nlohmann::json run_crouch(const std::filesystem::path& config, const std::string& name) {
-  const auto report = std::filesystem::temp_directory_path() /
-                      ("jointd-sim-" + std::to_string(::getpid()) + "-" + name + ".json");
-  // 2 s settle + 12 cycles of 8 s.
-  const std::string command = std::string(JOINTD_BINARY) + " --config " + config.string() +
-                              " --lockstep --duration 98 --log-level warn --report " +
-                              report.string() + " > /dev/null";
-  EXPECT_EQ(std::system(command.c_str()), 0) << command;
-  nlohmann::json json = nlohmann::json::parse(std::ifstream(report));
-  std::filesystem::remove(report);
-  return json;
+// 2 s settle + 12 cycles of 8 s.
+nlohmann::json run_crouch(const std::filesystem::path& config) {
+  return jointd::test::run_jointd(config, 98);
 }
 
-double steady_rms(const nlohmann::json& report, const std::string& joint) {
-  for (const auto& j : report["joints"]) {
-    if (j["name"] == joint) return j["steady_rms_deg"].get<double>();
-  }
-  ADD_FAILURE() << "no joint " << joint;
-  return 0;
-}
+using jointd::test::steady_rms;
 
 TEST(SimCrouch, FamOnTheKneesLowersTheirSteadyStateErrorBelowPiAlone) {
-  const auto pi = run_crouch(kSource / "config/guroo-crouch.yaml", "pi");
-  const auto fam = run_crouch(kSource / "tests/daemon/configs/guroo_fam_knees.yaml", "fam");
+  const auto pi = run_crouch(kSource / "config/guroo-crouch.yaml");
+  const auto fam = run_crouch(kSource / "tests/daemon/configs/guroo_fam_knees.yaml");
   ASSERT_EQ(pi["cycles"], 12);
   ASSERT_EQ(fam["cycles"], 12);
   EXPECT_FALSE(pi["fell"].get<bool>());

@@ -76,19 +76,47 @@ TEST_F(Supervisor, CheckpointsEveryNewBestAndRollsBackAfterTwoRises) {
   cycle(0.036);  // the second rise in a row: back to the best table
   EXPECT_EQ(learner().rollbacks, 1);
   EXPECT_EQ(supervisor_.counters().rollbacks, 1u);
+  EXPECT_TRUE(frozen()) << "the restored table is tried for a cycle without learning";
+  cycle(0.0301);  // the trial: the best table is as good as before, the learner had diverged
   EXPECT_FALSE(frozen());
+  EXPECT_EQ(supervisor_.counters().rebaselines, 0u);
+  EXPECT_EQ(learner().checkpoints, 2);
 }
 
 TEST_F(Supervisor, FreezesAfterRepeatedRollbacksWithoutANewBest) {
   supervisor_.motion_started();
   cycle(0.05);
   cycle(0.02);
-  for (int i = 0; i < 6; ++i) cycle(0.03);
-  EXPECT_EQ(learner().rollbacks, 3);
+  for (int rollback = 1; rollback <= 3; ++rollback) {
+    cycle(0.03);
+    cycle(0.03);
+    EXPECT_EQ(learner().rollbacks, rollback);
+    cycle(0.0201);  // each trial finds the best table fine: the learner diverges again and again
+  }
   EXPECT_TRUE(frozen());
+  for (int i = 0; i < 4; ++i) cycle(0.03);
+  EXPECT_EQ(learner().rollbacks, 3) << "a diverged joint stays frozen";
   supervisor_.motion_started();  // a new motion unfreezes
   cycle(0.03);
   EXPECT_FALSE(frozen());
+}
+
+TEST_F(Supervisor, ALoadThatTheBestTableCannotUndoBecomesTheNewBest) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  cycle(0.02);
+  cycle(0.02);
+  cycle(0.04);  // a payload: the error jumps
+  cycle(0.039);
+  EXPECT_EQ(learner().rollbacks, 1);
+  cycle(0.041);  // the restored best table does no better: the plant has changed
+  EXPECT_EQ(supervisor_.counters().rebaselines, 1u);
+  EXPECT_FALSE(frozen()) << "learning goes on from the new level";
+  EXPECT_EQ(learner().checkpoints, 2);  // the restored table is the new level's best
+  cycle(0.03);
+  cycle(0.025);
+  EXPECT_EQ(learner().checkpoints, 4);
+  EXPECT_EQ(learner().rollbacks, 1);
 }
 
 TEST_F(Supervisor, RisesBelowTheFloorAreNoise) {
@@ -108,8 +136,9 @@ TEST_F(Supervisor, GuardZeroesAndFreezesAtOnceAndReleasesAfterACleanCycle) {
   EXPECT_TRUE(supervisor_.guard(0, 0.01, 0.0));  // stays off for the rest of the cycle
   cycle(0.2);                                    // the cycle in which it tripped
   EXPECT_TRUE(frozen());
-  cycle(0.03);  // a whole clean cycle
+  cycle(0.3);  // a whole clean cycle, the correction still zeroed
   EXPECT_FALSE(frozen());
+  EXPECT_EQ(learner().rollbacks, 0) << "cycles run without the correction judge no table";
   EXPECT_TRUE(supervisor_.guard(0, 0.0, 0.5));  // the body tilts past 15 degrees
   EXPECT_EQ(supervisor_.counters().guard_trips, 2u);
 }

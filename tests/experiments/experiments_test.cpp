@@ -3,13 +3,12 @@
 // and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
 // without its actuator queue topples the robot, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "jointd_run.hpp"
 
 namespace {
 
@@ -19,26 +18,11 @@ constexpr int kCycles = 14;
 constexpr double kDuration = 2 + kCycles * 8;  // the settle, then 8 s crouch cycles
 
 nlohmann::json run(const std::string& experiment) {
-  static int counter = 0;
-  const auto report =
-      std::filesystem::temp_directory_path() / ("jointd-experiment-" + std::to_string(::getpid()) +
-                                                "-" + std::to_string(counter++) + ".json");
-  const std::string command = std::string(JOINTD_BINARY) + " --config " +
-                              (kExperiments / (experiment + ".yaml")).string() +
-                              " --lockstep --duration " + std::to_string(kDuration) +
-                              " --log-level warn --report " + report.string() + " > /dev/null";
-  EXPECT_EQ(std::system(command.c_str()), 0) << command;
-  nlohmann::json json = nlohmann::json::parse(std::ifstream(report));
-  std::filesystem::remove(report);
-  return json;
+  return jointd::test::run_jointd(kExperiments / (experiment + ".yaml"), kDuration);
 }
 
 double steady(const nlohmann::json& report, const std::string& joint) {
-  for (const auto& j : report["joints"]) {
-    if (j["name"] == joint) return j["steady_rms_deg"].get<double>();
-  }
-  ADD_FAILURE() << "no joint " << joint;
-  return 0;
+  return jointd::test::steady_rms(report, joint);
 }
 
 // Mean of the squared steady-state RMS over the six hip, knee and ankle pitch joints (deg²).
