@@ -4,11 +4,9 @@
 // error or a closed connection and the daemon runs on; a peer that is not allowed is refused;
 // learned tables survive a restart, and a kill -9 during a save never leaves a corrupt table;
 // jointctl speaks the same protocol with its exit codes.
-#include <fcntl.h>
 #include <grp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -33,8 +31,7 @@
 #include <vector>
 
 #include "client.hpp"
-
-extern char** environ;
+#include "daemon_process.hpp"
 
 namespace {
 
@@ -79,51 +76,22 @@ class TempDir {
   fs::path path_;
 };
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
+using jointd::test::Outcome;
 
-class Daemon {
+// jointd on `config` with `extra` arguments, its output in a log in the test's folder.
+class Daemon : public jointd::test::DaemonProcess {
  public:
-  explicit Daemon(const TempDir& dir, const fs::path& config, std::vector<std::string> extra = {})
-      : log_(dir.path() / ("jointd-" + std::to_string(runs_++) + ".log")) {
-    std::vector<std::string> args{JOINTD_BINARY, "--config", config.string()};
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    EXPECT_EQ(posix_spawn(&pid_, JOINTD_BINARY, &actions, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Daemon() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  void signal(int sig) const { ::kill(pid_, sig); }
-  Outcome wait() {
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), log()};
-  }
-  std::string log() const {
-    std::ifstream in(log_);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
+  Daemon(const TempDir& dir, const fs::path& config, std::vector<std::string> extra = {})
+      : DaemonProcess(arguments(config, std::move(extra)),
+                      dir.path() / ("jointd-" + std::to_string(runs_++) + ".log")) {}
 
  private:
+  static std::vector<std::string> arguments(const fs::path& config,
+                                            std::vector<std::string> extra) {
+    extra.insert(extra.begin(), {"--config", config.string()});
+    return extra;
+  }
   static inline int runs_ = 0;
-  fs::path log_;
-  pid_t pid_ = -1;
 };
 
 // Connects once the daemon listens (it binds before arming; give it a few seconds).

@@ -1,11 +1,8 @@
 // The jointd executable from the outside: config mistakes give their location and exit 2, a bad
 // plugin is refused by name, SIGTERM mid-run still writes a complete report, and a real-time run
 // stops cleanly. Runs on the physics-free mock backend.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,50 +14,26 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "daemon_process.hpp"
 
 namespace {
 
 const std::filesystem::path kConfigs =
     std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs";
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using jointd::test::Outcome;
 
-class Daemon {
+// jointd with `args`, its output in a temporary log file that goes once the run is read.
+class Daemon : public jointd::test::DaemonProcess {
  public:
-  // Starts jointd with `args`; output goes to a file read by wait().
-  explicit Daemon(std::vector<std::string> args) {
-    log_ = std::filesystem::temp_directory_path() /
-           ("jointd-cli-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++) + ".log");
-    args.insert(args.begin(), JOINTD_BINARY);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    EXPECT_EQ(posix_spawn(&pid_, JOINTD_BINARY, &actions, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  void signal(int sig) const { ::kill(pid_, sig); }
-  Outcome wait() {
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    std::ifstream in(log_);
-    std::stringstream text;
-    text << in.rdbuf();
-    std::filesystem::remove(log_);
-    return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), text.str()};
-  }
+  explicit Daemon(std::vector<std::string> args)
+      : DaemonProcess(std::move(args), std::filesystem::temp_directory_path() /
+                                           ("jointd-cli-" + std::to_string(::getpid()) + "-" +
+                                            std::to_string(counter_++) + ".log")) {}
+  ~Daemon() { std::filesystem::remove(log_path()); }
 
  private:
   static inline int counter_ = 0;
-  pid_t pid_ = -1;
-  std::filesystem::path log_;
 };
 
 Outcome run(std::vector<std::string> args) {
