@@ -50,7 +50,8 @@ def main():
                   f"{'yes' if report['fell'] else 'no'} | {report['cycles']} |")
     print()
     print("Lead sweep (36 cycles of the 8 s crouch; FAM: `actuator_delay_ticks`, ILC: "
-          "`lead_ticks`): knee / hip / ankle steady RMS (deg), a fall marked.")
+          "`lead_ticks`): knee / hip / ankle steady RMS (deg), then the left knee's RMS in "
+          "cycle 10 (how fast it learns), a fall marked.")
     print()
     print("| lead (ticks) | " + " | ".join(label for learner, label in LEARNERS[1:]) + " |")
     print("|---|" + "---|" * (len(LEARNERS) - 1))
@@ -63,6 +64,7 @@ def main():
                 continue
             cell = " / ".join(f"{joint(report, p):.3f}" for p in ("knee_pitch", "hip_pitch",
                                                                   "ankle_pitch"))
+            cell += f"; c10 {knee_cycles(report)[10]:.3f}"
             cells.append(cell + (" (fell)" if report["fell"] else ""))
         print(f"| {ticks} | " + " | ".join(cells) + " |")
 
