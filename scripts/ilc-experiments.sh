@@ -7,19 +7,18 @@
 #   scripts/ilc-experiments.sh [RESULTS_DIR]      default: results/ilc/
 #
 # Writes RESULTS_DIR/<run>.json (jointd's report), RESULTS_DIR/<run>.log, generated configs in
-# RESULTS_DIR/configs/ and the table RESULTS_DIR/table.md (docs/results.md, "Beyond the paper:
-# ILC"). Environment: JOINTD (default build/lead/daemon/jointd), JOBS (default 2), CYCLES (motion
+# RESULTS_DIR/configs/ and the table RESULTS_DIR/table.md (docs/results.md, section 10, "Beyond the
+# paper"). Environment: JOINTD (default build/release/daemon/jointd), JOBS (default 2), CYCLES (motion
 # cycles a run, default 60; the sweeps run 36).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
 out=$(realpath -m "${1:-results/ilc}")
-JOINTD=$(realpath "${JOINTD:-build/lead/daemon/jointd}")
+JOINTD=$(realpath "${JOINTD:-build/release/daemon/jointd}")
 jobs=${JOBS:-2}
 cycles=${CYCLES:-60}
 if [[ ! -x $JOINTD ]]; then
-  echo "ilc-experiments: no jointd at $JOINTD; build it: cmake --build build/lead --target jointd" \
-       "jointd_ilc jointd_fam jointd_pi" >&2
+  echo "ilc-experiments: no jointd at $JOINTD; build it first: ./scripts/build.sh" >&2
   exit 1
 fi
 mkdir -p "$out/configs"
