@@ -37,9 +37,9 @@ struct SupervisorSettings {
   double rise_fraction = 0.05;
   std::uint32_t rises_to_roll_back = 2;
   std::uint32_t rollbacks_to_freeze = 3;
-  double rms_floor = 0.0009;  // rad (0.05 deg)
-  double max_error = 0.17;    // rad (about 10 deg)
-  double max_tilt = 0.26;     // rad (about 15 deg)
+  double rms_floor = 0.00087266;  // rad (0.05 deg)
+  double max_error = 0.17453293;  // rad (10 deg)
+  double max_tilt = 0.26179939;   // rad (15 deg)
 };
 
 struct SupervisorCounters {
