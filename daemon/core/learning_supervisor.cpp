@@ -88,16 +88,27 @@ void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
     new_best(joint, rms);
   } else if (s.rollbacks_since_best >= settings_.rollbacks_to_freeze) {
     s.diverged = true;
+    s.rises = 0;
   }
 }
 
 void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
-  if (s.on_trial) {
+  const bool rise = rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction);
+  if (s.diverged) {
+    // Frozen on its best table, which no longer holds the error down: the plant has changed (a
+    // load), so the joint learns again from the new level.
+    s.rises = rise ? s.rises + 1 : 0;
+    if (s.rises >= settings_.rises_to_roll_back) {
+      s.diverged = false;
+      rebaselines_.fetch_add(1, std::memory_order_relaxed);
+      new_best(joint, rms);
+    }
+  } else if (s.on_trial) {
     judge_trial(joint, rms);
   } else if (!s.have_best || rms < s.best_rms) {
     new_best(joint, rms);
-  } else if (rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction)) {
+  } else if (rise) {
     if (s.rises == 0) s.first_rise_rms = rms;
     if (++s.rises >= settings_.rises_to_roll_back) roll_back(joint);
   } else {
@@ -119,7 +130,7 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
     const bool learned_this_cycle = cycles_since_start_ > settings_.warmup_cycles &&
                                     enabled_[j].load(std::memory_order_relaxed) &&
                                     !bypassed_[j].load(std::memory_order_relaxed);
-    if (learned_this_cycle && !guarded && !s.diverged && std::isfinite(rms[j])) {
+    if (learned_this_cycle && !guarded && std::isfinite(rms[j])) {
       judge_cycle(j, rms[j]);
     }
     frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial, std::memory_order_relaxed);

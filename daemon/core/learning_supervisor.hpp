@@ -10,7 +10,8 @@
 //   has changed (a load, a coupled joint's new table), not the learner, and its level becomes the
 //   new best to learn down from — so a stale best never locks a joint; otherwise the learner was
 //   at fault, and after `rollbacks_to_freeze` such roll-backs without a new best the joint is
-//   frozen (on its best table);
+//   frozen on its best table — until that table's error rises as a rise would (a load changed
+//   the plant), when it learns again from the new level;
 // - per tick: when a joint's |error| leaves `max_error`, or the body tilts past `max_tilt`, the
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a

@@ -94,11 +94,29 @@ TEST_F(Supervisor, FreezesAfterRepeatedRollbacksWithoutANewBest) {
     cycle(0.0201);  // each trial finds the best table fine: the learner diverges again and again
   }
   EXPECT_TRUE(frozen());
-  for (int i = 0; i < 4; ++i) cycle(0.03);
-  EXPECT_EQ(learner().rollbacks, 3) << "a diverged joint stays frozen";
+  for (int i = 0; i < 4; ++i) cycle(0.0201);
+  EXPECT_TRUE(frozen()) << "a diverged joint stays frozen while its best table holds";
   supervisor_.motion_started();  // a new motion unfreezes
   cycle(0.03);
   EXPECT_FALSE(frozen());
+}
+
+TEST_F(Supervisor, AFrozenJointLearnsAgainWhenALoadRaisesItsError) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  cycle(0.02);
+  for (int rollback = 1; rollback <= 3; ++rollback) {
+    cycle(0.03);
+    cycle(0.03);
+    cycle(0.0201);
+  }
+  ASSERT_TRUE(frozen());
+  cycle(0.04);  // a payload: the frozen best table no longer holds the error
+  EXPECT_TRUE(frozen());
+  cycle(0.041);
+  EXPECT_FALSE(frozen()) << "the plant changed: learning resumes from the new level";
+  EXPECT_EQ(supervisor_.counters().rebaselines, 1u);
+  EXPECT_EQ(learner().rollbacks, 3);
 }
 
 TEST_F(Supervisor, ALoadThatTheBestTableCannotUndoBecomesTheNewBest) {
