@@ -228,7 +228,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   const auto wall_start = std::chrono::steady_clock::now();
   learners.mark_running();
   rt::RtThread rt_thread(thread_config,
-                         [&](std::stop_token stop) { loop.run(*clock, std::move(stop)); });
+                         [&](const std::stop_token& stop) { loop.run(*clock, stop); });
   for (const std::string& warning : rt_thread.report().warnings()) {
     spdlog::warn("{}; running on without it", warning);
   }

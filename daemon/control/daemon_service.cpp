@@ -95,6 +95,7 @@ DaemonService::Selection DaemonService::select(const Json* selector) const {
       });
       if (joint == joints.end()) {
         std::vector<std::string> known;
+        known.reserve(joints.size());
         for (const auto& s : joints) known.push_back(s.info.name);
         std::vector<std::string> group_names;
         for (const auto& [group_name, members] : groups_) group_names.push_back(group_name);
@@ -573,7 +574,7 @@ void DaemonService::add_methods(Dispatcher& dispatcher) {
                  });
   const auto stream = [](const Params& params) {
     params.allow_only({"stream"});
-    const std::string name = params.string("stream");
+    std::string name = params.string("stream");
     if (name != "cycles") {
       throw RpcError(kInvalidParams, fmt::format("no stream \"{}\" (there is: cycles)", name));
     }

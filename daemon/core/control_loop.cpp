@@ -70,7 +70,7 @@ LoopCounters ControlLoop::counters() const noexcept {
                       invalid_samples_.load(std::memory_order_relaxed)};
 }
 
-void ControlLoop::run(rt::LoopClock& clock, std::stop_token stop) noexcept {
+void ControlLoop::run(rt::LoopClock& clock, const std::stop_token& stop) noexcept {
   clock.start();
   while (!finished()) {
     if (stop.stop_requested()) request_stop();

@@ -105,7 +105,7 @@ class ControlLoop {
   // Off-RT: read the posture the robot is in, start the trajectory there, activate controllers.
   void prepare();
   // [RT] Runs ticks until the duration has passed or a stop has ramped down.
-  void run(rt::LoopClock& clock, std::stop_token stop) noexcept;
+  void run(rt::LoopClock& clock, const std::stop_token& stop) noexcept;
   // [RT] One 250 Hz tick; exposed for tests.
   void tick() noexcept;
 

@@ -31,8 +31,8 @@ Spectrum HarmonicBasis::analyse(std::span<const double> table,
   s.cosine[0] = sum / nodes_;
   const double scale = 2.0 / nodes_;
   for (std::uint32_t k = 1; k <= std::min(harmonics, kMaxHarmonics); ++k) {
-    const double* c = &cos_[(k - 1) * nodes_];
-    const double* si = &sin_[(k - 1) * nodes_];
+    const double* c = &cos_[std::size_t{k - 1} * nodes_];
+    const double* si = &sin_[std::size_t{k - 1} * nodes_];
     double a = 0;
     double b = 0;
     for (std::uint32_t n = 0; n < nodes_; ++n) {
@@ -49,8 +49,8 @@ void HarmonicBasis::synthesise(const Spectrum& spectrum, std::uint32_t harmonics
                                std::span<double> table) const noexcept {
   std::fill(table.begin(), table.end(), spectrum.cosine[0]);
   for (std::uint32_t k = 1; k <= std::min(harmonics, kMaxHarmonics); ++k) {
-    const double* c = &cos_[(k - 1) * nodes_];
-    const double* si = &sin_[(k - 1) * nodes_];
+    const double* c = &cos_[std::size_t{k - 1} * nodes_];
+    const double* si = &sin_[std::size_t{k - 1} * nodes_];
     for (std::uint32_t n = 0; n < nodes_; ++n) {
       table[n] += spectrum.cosine[k] * c[n] + spectrum.sine[k] * si[n];
     }

@@ -33,14 +33,14 @@ class SupervisorOnTheRobot : public ::testing::Test {
 
   // The ILC default on the crouch, tables kept in `state`, with `yaml` merged over it.
   fs::path config(const std::string& name, const fs::path& state, const std::string& yaml) {
-    const fs::path file = dir_ / (name + ".yaml");
+    fs::path file = dir_ / (name + ".yaml");
     std::ofstream(file) << "include: " << (kSource / "config/experiments/ilc-crouch.yaml").string()
                         << "\ndaemon: {state_dir: " << state.string() << "}\n"
                         << yaml << "\n";
     return file;
   }
   fs::path copy_of(const fs::path& state, const std::string& name) {
-    const fs::path copy = dir_ / name;
+    fs::path copy = dir_ / name;
     fs::copy(state, copy, fs::copy_options::recursive);
     return copy;
   }

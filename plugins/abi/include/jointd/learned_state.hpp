@@ -90,7 +90,8 @@ inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
                       std::string_view joint, const Shape& expected, std::span<double> cells_out,
                       std::uint64_t& updates_out, std::span<char> err) noexcept {
   auto fail = [&](const char* fmt, auto... args) {
-    if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);
+    // fmt is always one of the literals below.
+    if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);  // NOLINT
     return false;
   };
   if (blob.size() < sizeof(Header)) {
