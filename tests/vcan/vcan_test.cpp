@@ -82,8 +82,10 @@ TEST_F(BoardProcessTest, ForeignIdentifiersAndBusErrorsAreFilteredOut) {
 TEST_F(BoardProcessTest, EnobufsDropsFramesCountsThemAndNeverBlocks) {
   arm();
   tick(5);
-  ASSERT_EQ(tc("qdisc add dev " + bus_.interface + " root tbf rate 8kbit burst 64 limit 64"),
-            0);
+  // 1 kbit/s drains about 8 frames a second: fewer than the host sends even when every tick waits
+  // out its 0.2 s deadline (a command frame per board, 30 a second). At 8 kbit/s the two balanced
+  // on a slow emulator and nothing overflowed.
+  ASSERT_EQ(tc("qdisc add dev " + bus_.interface + " root tbf rate 1kbit burst 64 limit 64"), 0);
   const int dropped = ticks_until([this] { return backend_->counters().sends_dropped > 0; }, 500);
   EXPECT_GT(dropped, 0) << "the full queue refused frames with ENOBUFS";
   const int safe =
