@@ -51,6 +51,19 @@ class Supervisor : public ::testing::Test {
   CountingLearner& learner() { return *static_cast<CountingLearner*>(instance_.handle()); }
   void cycle(double rms) { supervisor_.cycle_finished(&rms, 1); }
   bool frozen() const { return supervisor_.flags(0) == JOINTD_SIGNAL_LEARNING_FROZEN; }
+  // From a start: a best of 0.02, then three divergences, each rolled back, each trial finding the
+  // best table fine — the learner's fault every time.
+  void diverge_three_times() {
+    supervisor_.motion_started();
+    cycle(0.05);
+    cycle(0.02);
+    for (int rollback = 1; rollback <= 3; ++rollback) {
+      cycle(0.03);
+      cycle(0.03);
+      EXPECT_EQ(learner().rollbacks, rollback);
+      cycle(0.0201);
+    }
+  }
 
   ControllerInstance instance_;
   LearningSupervisor supervisor_;
@@ -84,15 +97,7 @@ TEST_F(Supervisor, CheckpointsEveryNewBestAndRollsBackAfterTwoRises) {
 }
 
 TEST_F(Supervisor, FreezesAfterRepeatedRollbacksWithoutANewBest) {
-  supervisor_.motion_started();
-  cycle(0.05);
-  cycle(0.02);
-  for (int rollback = 1; rollback <= 3; ++rollback) {
-    cycle(0.03);
-    cycle(0.03);
-    EXPECT_EQ(learner().rollbacks, rollback);
-    cycle(0.0201);  // each trial finds the best table fine: the learner diverges again and again
-  }
+  diverge_three_times();
   EXPECT_TRUE(frozen());
   for (int i = 0; i < 4; ++i) cycle(0.0201);
   EXPECT_TRUE(frozen()) << "a diverged joint stays frozen while its best table holds";
@@ -102,14 +107,7 @@ TEST_F(Supervisor, FreezesAfterRepeatedRollbacksWithoutANewBest) {
 }
 
 TEST_F(Supervisor, AFrozenJointLearnsAgainWhenALoadRaisesItsError) {
-  supervisor_.motion_started();
-  cycle(0.05);
-  cycle(0.02);
-  for (int rollback = 1; rollback <= 3; ++rollback) {
-    cycle(0.03);
-    cycle(0.03);
-    cycle(0.0201);
-  }
+  diverge_three_times();
   ASSERT_TRUE(frozen());
   cycle(0.04);  // a payload: the frozen best table no longer holds the error
   EXPECT_TRUE(frozen());
