@@ -66,6 +66,15 @@ void LearningSupervisor::new_best(std::size_t joint, double rms) noexcept {
   s.rollbacks_since_best = 0;
 }
 
+void LearningSupervisor::rebaseline(std::size_t joint, double rms) noexcept {
+  rebaselines_.fetch_add(1, std::memory_order_relaxed);
+  new_best(joint, rms);
+}
+
+bool LearningSupervisor::is_rise(const JointState& s, double rms) const noexcept {
+  return rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction);
+}
+
 void LearningSupervisor::roll_back(std::size_t joint) noexcept {
   JointState& s = joints_[joint];
   apply(joint, &jointd_learner_ops::rollback);
@@ -81,11 +90,8 @@ void LearningSupervisor::roll_back(std::size_t joint) noexcept {
 void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
   s.on_trial = false;
-  const double halfway_back = 0.5 * (s.best_rms + s.first_rise_rms);
-  if (rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction) &&
-      rms > halfway_back) {
-    rebaselines_.fetch_add(1, std::memory_order_relaxed);
-    new_best(joint, rms);
+  if (is_rise(s, rms) && rms > 0.5 * (s.best_rms + s.first_rise_rms)) {
+    rebaseline(joint, rms);
   } else if (s.rollbacks_since_best >= settings_.rollbacks_to_freeze) {
     s.diverged = true;
     s.rises = 0;
@@ -94,15 +100,14 @@ void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
 
 void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
-  const bool rise = rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction);
+  const bool rise = is_rise(s, rms);
   if (s.diverged) {
     // Frozen on its best table, which no longer holds the error down: the plant has changed (a
     // load), so the joint learns again from the new level.
     s.rises = rise ? s.rises + 1 : 0;
     if (s.rises >= settings_.rises_to_roll_back) {
       s.diverged = false;
-      rebaselines_.fetch_add(1, std::memory_order_relaxed);
-      new_best(joint, rms);
+      rebaseline(joint, rms);
     }
   } else if (s.on_trial) {
     judge_trial(joint, rms);

@@ -88,6 +88,8 @@ class LearningSupervisor {
   };
   void apply(std::size_t joint, void (*jointd_learner_ops::*op)(void*)) noexcept;
   void new_best(std::size_t joint, double rms) noexcept;
+  void rebaseline(std::size_t joint, double rms) noexcept;  // the plant changed: a new best
+  bool is_rise(const JointState& s, double rms) const noexcept;
   void judge_cycle(std::size_t joint, double rms) noexcept;
   void judge_trial(std::size_t joint, double rms) noexcept;
   void roll_back(std::size_t joint) noexcept;
