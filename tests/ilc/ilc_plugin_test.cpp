@@ -103,6 +103,20 @@ TEST(IlcPlugin, FrozenFlagStopsLearningButKeepsTheOutput) {
   EXPECT_NE(ilc.table(), learned);
 }
 
+TEST(IlcPlugin, AFrozenTickAtACycleBoundaryLearnsNothingFromTheCycleThatEnded) {
+  IlcInstance ilc;
+  ilc.run_cycles(5);
+  const std::vector<double> learned = ilc.table();
+  // The rest of the cycle runs unfrozen, so it would be learned from at the next boundary ...
+  const std::size_t boundary = (ilc.cycle() + 1) * IlcInstance::kTicksPerCycle;
+  while (ilc.ticks_done() < boundary) ilc.tick();
+  // ... but that boundary tick is frozen (a supervisor's roll-back takes effect there).
+  ilc.tick(JOINTD_SIGNAL_MOTION_ACTIVE | JOINTD_SIGNAL_LEARNING_FROZEN);
+  EXPECT_EQ(ilc.table(), learned) << "the restored table must stay as it was given";
+  ilc.run_cycles(2);  // the cycle holding the frozen tick is not learned from; the next one is
+  EXPECT_NE(ilc.table(), learned);
+}
+
 TEST(IlcPlugin, LearningOffKeepsTheTableAndTheOutput) {
   IlcInstance ilc;
   ilc.run_cycles(5);
