@@ -29,6 +29,11 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   setpoints_.position = desired_position_;
   setpoints_.velocity = desired_velocity_;
   signals_.assign(n, jointd_joint_signals{});
+  lost_.assign(n, 0);
+  blend_from_.assign(n, 0.0);
+  blend_left_.assign(n, 0);
+  blend_ticks_ = static_cast<std::uint32_t>(
+      std::llround(options_.recovery_blend_s / (backend.period() * options_.trajectory_divider)));
   cycle_sum_sq_.assign(n, 0.0);
   cycle_max_abs_.assign(n, 0.0);
   ramp_ticks_ = std::max<std::uint64_t>(1, std::llround(options_.stop_ramp_s / period_));
@@ -187,7 +192,16 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     s.phase = setpoints_.phase;
     s.motion_period_s = setpoints_.cyclic ? period : 0.0;
     s.motion_cycle = setpoints_.cycle;
-    s.flags = flags | supervisor_->flags(j) | (state.valid ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+    if (!state.valid) {
+      lost_[j] = 1;
+    } else if (lost_[j] != 0) {
+      lost_[j] = 0;
+      blend_from_[j] = state.position;
+      blend_left_[j] = blend_ticks_;
+    }
+    const bool blending = blend_left_[j] > 0;
+    s.flags = flags | supervisor_->flags(j) |
+              (state.valid && !blending ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
     if (setpoints_.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
       cycle_base_.learning_frozen |= 1u << j;
     }
@@ -206,13 +220,24 @@ void ControlLoop::trajectory_tick(double time) noexcept {
          supervisor_->guard(j, s.position_desired - s.position_measured, tilt))) {
       s.position_correction = 0;
     }
-    const double commanded = std::clamp(s.position_desired + s.position_correction,
-                                        joint.info.position_min, joint.info.position_max);
-    if (joint.velocity_stage) {
-      s.velocity_setpoint =
-          s.velocity_desired + joint.position_gain * (commanded - s.position_measured);
-    } else {
+    double commanded = std::clamp(s.position_desired + s.position_correction,
+                                  joint.info.position_min, joint.info.position_max);
+    double feedforward = s.velocity_desired;
+    if (blending) {
+      const double progress = 1.0 - static_cast<double>(blend_left_[j]) / blend_ticks_;
+      const double w = progress * progress * (3.0 - 2.0 * progress);
+      commanded = blend_from_[j] + w * (commanded - blend_from_[j]);
+      feedforward *= w;
+      --blend_left_[j];
+    }
+    if (!joint.velocity_stage) {
       commands_[j] = commanded;
+    } else if (state.valid) {
+      s.velocity_setpoint = feedforward + joint.position_gain * (commanded - s.position_measured);
+    } else {
+      // Its measurement is stale: the setpoint the loop finds when the joint comes back, before the
+      // next trajectory tick starts the blend, is to hold still.
+      s.velocity_setpoint = 0;
     }
   }
   if (setpoints_.cyclic) accumulate_cycle();

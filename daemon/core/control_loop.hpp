@@ -7,6 +7,10 @@
 //   q_cmd = clamp(q_des + c, joint range)        c = sum of the trajectory-rate controllers (FAM)
 //   v_sp  = v_des + k_pos * (q_cmd - q_meas)     held for the five 250 Hz ticks that follow
 // A position servo gets q_cmd as its command instead.
+//
+// A joint whose samples come back valid after a fault (a stale or safe board, re-armed) does not
+// get the whole position error it gathered meanwhile at once: q_cmd blends from where the joint is
+// into the above over `recovery_blend_s` (smoothstep w, v_des scaled by w), learning frozen.
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -85,6 +89,7 @@ class ControlLoop {
     std::uint32_t trajectory_divider = 5;  // joint-loop ticks per trajectory tick
     double duration_s = 0;                 // stop by itself after this much time; 0 = never
     double stop_ramp_s = 0.2;              // commands ramp to zero over this on a stop
+    double recovery_blend_s = 0.5;         // a joint back from a fault blends into its motion
     std::uint32_t telemetry_every = 1;     // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
   };
@@ -165,6 +170,12 @@ class ControlLoop {
   std::vector<double> desired_velocity_;
   motion::Setpoints setpoints_;
   std::vector<jointd_joint_signals> signals_;
+  // Recovery blends: a joint seen invalid is `lost`; once valid again it blends from the position
+  // it came back at for `blend_ticks_` trajectory ticks.
+  std::vector<char> lost_;
+  std::vector<double> blend_from_;
+  std::vector<std::uint32_t> blend_left_;
+  std::uint32_t blend_ticks_ = 0;
   std::vector<double> cycle_sum_sq_;
   std::vector<double> cycle_max_abs_;
   std::uint32_t cycle_samples_ = 0;

@@ -11,9 +11,9 @@ if(TARGET jointd_allocation_counter)
   add_dependencies(loop_allocation_test jointd_fam jointd_pi)
 endif()
 jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_core)
-jointd_add_test(loop_supervision_test SOURCES loop_supervision_test.cpp
+jointd_add_test(control_loop_test SOURCES control_loop_test.cpp
                 LIBS jointd_core jointd_backends)
-add_dependencies(loop_supervision_test jointd_fam jointd_pi)
+add_dependencies(control_loop_test jointd_fam jointd_pi)
 jointd_add_test(sim_crouch_test SOURCES sim_crouch_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(sim_crouch_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
 add_dependencies(sim_crouch_test jointd jointd_fam jointd_pi)
