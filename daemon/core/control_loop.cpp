@@ -33,7 +33,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   blend_from_.assign(n, 0.0);
   blend_left_.assign(n, 0);
   blend_ticks_ = static_cast<std::uint32_t>(
-      std::llround(options_.recovery_blend_s / (backend.period() * options_.trajectory_divider)));
+      std::llround(options_.recovery_blend_s / (period_ * options_.trajectory_divider)));
   cycle_sum_sq_.assign(n, 0.0);
   cycle_max_abs_.assign(n, 0.0);
   ramp_ticks_ = std::max<std::uint64_t>(1, std::llround(options_.stop_ramp_s / period_));

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "jointd_run.hpp"
 
@@ -65,7 +66,7 @@ TEST_F(SupervisorOnTheRobot, AnInjectedDivergenceIsRolledBackBeforeTheRobotFalls
 
   const std::string injected =
       "joints: {settings: {learning: {ilc: {learning_gain: 4, rate_limit: 0.1}}}}\n";
-  const std::string unlimited_plugin = std::string("--plugin-dir ") + JOINTD_UNLIMITED_PLUGIN_DIR;
+  const std::vector<std::string> unlimited_plugin{"--plugin-dir", JOINTD_UNLIMITED_PLUGIN_DIR};
   const double duration = kSettle + 16 * kPeriod;
   const auto unguarded = jointd::test::run_jointd(
       config("unguarded", copy_of(learned, "unguarded"), injected + "supervisor: {enabled: false}"),

@@ -6,28 +6,34 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "daemon_process.hpp"
 
 namespace jointd::test {
 
-// `extra` goes on the command line as it is (e.g. "--plugin-dir DIR").
+// `extra` goes on the command line after the run's own arguments (e.g. {"--plugin-dir", DIR}).
 inline nlohmann::json run_jointd(const std::filesystem::path& config, double duration_s,
-                                 const std::string& extra = "") {
+                                 std::vector<std::string> extra = {}) {
   static int counter = 0;
-  const auto report =
-      std::filesystem::temp_directory_path() /
-      ("jointd-run-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".json");
-  const std::string command = std::string(JOINTD_BINARY) + " --config " + config.string() +
-                              " --lockstep --duration " + std::to_string(duration_s) + " " + extra +
-                              " --log-level warn --report " + report.string() + " > /dev/null";
-  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  const std::string stem =
+      "jointd-run-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const auto report = std::filesystem::temp_directory_path() / (stem + ".json");
+  std::vector<std::string> args{
+      "--config",    config.string(), "--lockstep", "--duration",   std::to_string(duration_s),
+      "--log-level", "warn",          "--report",   report.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  DaemonProcess jointd(std::move(args), std::filesystem::temp_directory_path() / (stem + ".log"));
+  const Outcome outcome = jointd.wait();
+  std::filesystem::remove(jointd.log_path());
+  EXPECT_EQ(outcome.exit_code, 0) << config.string() << ":\n" << outcome.output;
   std::ifstream in(report);
   if (!in) {
-    ADD_FAILURE() << "no report from " << command;
+    ADD_FAILURE() << "no report from jointd on " << config.string();
     return nlohmann::json::object();
   }
   nlohmann::json json = nlohmann::json::parse(in);
