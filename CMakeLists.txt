@@ -39,6 +39,8 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
+add_subdirectory(rt)
+add_subdirectory(settings)
 add_subdirectory(plugins)
 add_subdirectory(hal)
 add_subdirectory(sim_backend)

@@ -1,38 +1,62 @@
-# daemon
-add_subdirectory(rt)
+# The daemon, one library a room (docs/architecture.md). Headers are included as "room/file.hpp"
+# from this folder; which room may include which is what tests/architecture checks, and each
+# library links only the rooms its table row names.
+set(JOINTD_DAEMON_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_subdirectory(persist)
 add_subdirectory(loader)
 add_subdirectory(control)
 
-# Everything of the daemon but main(): tests run the loop and the whole daemon in-process.
-add_library(jointd_core STATIC
-  config/document.cpp
-  config/daemon_config.cpp
-  motion/motion.cpp
+# The trajectory generators of the 50 Hz task: pure functions of time.
+add_library(jointd_motion STATIC motion/motion.cpp)
+target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
+
+# The real-time loop: the tick, the controller instances, the learning supervisor. It knows the
+# HAL's interface, the RT building blocks and the controller ABI, nothing of files or sockets.
+add_library(jointd_loop STATIC
   core/controller_instance.cpp
   core/control_loop.cpp
-  core/learning_supervisor.cpp
+  core/learning_supervisor.cpp)
+target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
+target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion
+                                  jointd_settings_fields)
+
+# Learned tables between the loop's learners and their files.
+add_library(jointd_tables STATIC tables/learned_tables.cpp)
+target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fmt::fmt spdlog::spdlog)
+
+# The YAML sections of the daemon (`daemon`, `motion`, `joints`), validated into the settings of
+# the rooms that use them.
+add_library(jointd_config STATIC config/daemon_config.cpp)
+target_link_libraries(jointd_config PUBLIC
+  jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server)
+
+# The control socket's methods over a running loop.
+add_library(jointd_service STATIC service/daemon_service.cpp)
+target_link_libraries(jointd_service PUBLIC jointd_loop jointd_tables jointd_control_protocol
+                                     PRIVATE jointd_loader fmt::fmt)
+
+# The process: phases of a run, signals, systemd, telemetry, the report.
+add_library(jointd_app STATIC
   app/run_report.cpp
   app/telemetry_csv.cpp
   app/systemd_notify.cpp
-  app/learned_tables.cpp
-  control/daemon_service.cpp
   app/daemon_app.cpp)
-target_include_directories(jointd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jointd_core PUBLIC
-  jointd_hal jointd_rt jointd_loader jointd_persist jointd_controller_abi jointd_control_server
-  yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
-target_compile_definitions(jointd_core PRIVATE
+target_link_libraries(jointd_app PUBLIC
+  jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server
+  jointd_rt jointd_settings
+  PRIVATE fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
+target_compile_definitions(jointd_app PRIVATE
   JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")
 
-# The HAL backends the daemon knows by name.
+# The HAL backends the daemon knows by name: the one place the backends are wired.
 add_library(jointd_backends STATIC backends.cpp)
-target_include_directories(jointd_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(jointd_backends PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_backends PUBLIC
-  jointd_hal jointd_sim jointd_socketcan jointd_can_board_sim)
+  jointd_hal jointd_hal_mock jointd_sim jointd_socketcan jointd_can_board_sim)
 
 add_executable(jointd jointd_main.cpp)
-target_link_libraries(jointd PRIVATE jointd_core jointd_backends CLI11::CLI11)
+target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11)
 install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_subdirectory(jointctl)

@@ -7,7 +7,7 @@ namespace {
 constexpr double kLargestVoltage = 1000.0;  // V: guards against a unit slip (mV), not a spec
 constexpr double kLargestAngle = 100.0;     // rad
 
-JointInfo parse_joint(const ConfigReader& entry, std::size_t boards) {
+JointInfo parse_joint(const settings::ConfigReader& entry, std::size_t boards) {
   entry.allow_only({"name", "board", "channel", "actuator", "command_limit", "range"});
   JointInfo joint;
   joint.name = entry["name"].text();
@@ -30,8 +30,8 @@ JointInfo parse_joint(const ConfigReader& entry, std::size_t boards) {
 
 }  // namespace
 
-HalConfig parse_hal_config(const ConfigSource& source) {
-  const ConfigReader hal(source);
+HalConfig parse_hal_config(const settings::ConfigSource& source) {
+  const settings::ConfigReader hal(source);
   hal.allow_only(
       {"backend", "period_s", "boards", "joints", "sim", "mock", "socketcan", "can_sim"});
   HalConfig config;
@@ -39,11 +39,11 @@ HalConfig parse_hal_config(const ConfigSource& source) {
   config.period_s = hal["period_s"].number(1e-4, 1.0);
   config.boards = static_cast<std::size_t>(hal["boards"].integer(1, 255));
 
-  const ConfigReader joints = hal["joints"];
+  const settings::ConfigReader joints = hal["joints"];
   joints.require_sequence();
   if (joints.size() == 0) joints.fail("expected at least one joint");
   for (std::size_t i = 0; i < joints.size(); ++i) {
-    const ConfigReader entry = joints[i];
+    const settings::ConfigReader entry = joints[i];
     JointInfo joint = parse_joint(entry, config.boards);
     for (const JointInfo& earlier : config.joints) {
       if (earlier.name == joint.name) entry["name"].fail("joint '" + joint.name + "' listed twice");

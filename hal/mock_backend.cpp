@@ -1,6 +1,6 @@
-#include <jointd/hal/config_reader.hpp>
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/hal/mock_backend.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,9 @@ namespace {
 
 class MockBackend final : public Backend {
  public:
-  void configure(const ConfigSource& source) override {
+  void configure(const settings::ConfigSource& source) override {
     HalConfig config = parse_hal_config(source);
-    const ConfigReader mock = ConfigReader(source)["mock"];
+    const settings::ConfigReader mock = settings::ConfigReader(source)["mock"];
     if (mock.defined()) mock.allow_only({"speed_per_volt", "time_constant_s", "amps_per_volt"});
     speed_per_volt_ = mock["speed_per_volt"].number_or(0.1, 1e-6, 1e3);
     const double time_constant = mock["time_constant_s"].number_or(0.02, 1e-6, 1e3);

@@ -17,7 +17,8 @@ std::unique_ptr<Backend> Registry::create(std::string_view name) const {
     for (const auto& [known_name, factory] : factories_) {
       known += known.empty() ? known_name : ", " + known_name;
     }
-    throw ConfigError("unknown HAL backend '" + std::string(name) + "' (known: " + known + ")");
+    throw settings::ConfigError("unknown HAL backend '" + std::string(name) + "' (known: " + known +
+                                ")");
   }
   return found->second();
 }

@@ -17,5 +17,5 @@ add_library(jointd_sim STATIC
 target_include_directories(jointd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jointd_sim PUBLIC jointd_hal
-                                 PRIVATE jointd_sim_plant SimTKsimbody urdfdom::urdfdom_model
+                                 PRIVATE jointd_hal_joint_map jointd_sim_plant SimTKsimbody urdfdom::urdfdom_model
                                          ${JOINTD_TINYXML_LIBRARY})

@@ -1,5 +1,5 @@
 add_executable(tick_bench tick_bench.cpp)
-target_link_libraries(tick_bench PRIVATE jointd_core jointd_backends benchmark::benchmark)
+target_link_libraries(tick_bench PRIVATE jointd_app jointd_backends benchmark::benchmark)
 target_compile_definitions(tick_bench PRIVATE
   JOINTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" JOINTD_PLUGIN_BUILD_DIR="${JOINTD_PLUGIN_BUILD_DIR}")
 add_dependencies(tick_bench jointd_fam jointd_pi)

@@ -11,8 +11,8 @@
 //   sim_speed [--accuracy] [--seconds S] [config/hal/guroo.yaml]
 #include <mujoco/mujoco.h>
 #include <yaml-cpp/yaml.h>
-#include <jointd/hal/config_reader.hpp>
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/sim/sim_backend.hpp>
 
 #include "actuators.hpp"
@@ -170,9 +170,9 @@ class MujocoRig {
  public:
   MujocoRig(const std::string& file, double step) : step_(step) {
     const YAML::Node root = YAML::LoadFile(file);
-    const hal::ConfigSource source{root["hal"], file};
+    const settings::ConfigSource source{root["hal"], file};
     hal_ = hal::parse_hal_config(source);
-    config_ = sim::parse_sim_config(hal::ConfigReader(source), hal_.joints);
+    config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_.joints);
     model_ = load(config_.robot.file.string());
     for (const hal::JointInfo& joint : hal_.joints) {
       const int id = mj_name2id(model_, mjOBJ_JOINT, joint.name.c_str());

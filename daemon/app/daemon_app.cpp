@@ -5,6 +5,7 @@
 #include <jointd/rt/loop_clock.hpp>
 #include <jointd/rt/rate_limited_counter.hpp>
 #include <jointd/rt/rt_thread.hpp>
+#include <jointd/settings/fields.hpp>
 
 #include <chrono>
 #include <csignal>
@@ -12,20 +13,19 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <numbers>
 #include <optional>
 
-#include "app/learned_tables.hpp"
+#include <jointd/settings/document.hpp>
 #include "app/run_report.hpp"
 #include "app/systemd_notify.hpp"
 #include "app/telemetry_csv.hpp"
 #include "config/daemon_config.hpp"
-#include "config/document.hpp"
-#include "control/daemon_service.hpp"
 #include "control/dispatcher.hpp"
 #include "control/server.hpp"
 #include "core/control_loop.hpp"
 #include "loader/plugin_loader.hpp"
+#include "service/daemon_service.hpp"
+#include "tables/learned_tables.hpp"
 
 #ifndef JOINTD_INSTALL_PLUGIN_DIR
 #define JOINTD_INSTALL_PLUGIN_DIR "/usr/local/lib/jointd/plugins"
@@ -91,10 +91,6 @@ sigset_t stop_signals() {
   return set;
 }
 
-double degrees(double radians) {
-  return radians * 180.0 / std::numbers::pi;
-}
-
 }  // namespace
 
 std::vector<std::filesystem::path> default_plugin_dirs() {
@@ -111,18 +107,18 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
 
 Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;
-  a.document = config::Document::load(options.config);
-  const config::Document& document = *a.document;
-  hal::ConfigReader(document.section(""), "")
+  a.document = settings::Document::load(options.config);
+  const settings::Document& document = *a.document;
+  settings::ConfigReader(document.section(""), "")
       .allow_only({"daemon", "hal", "motion", "joints", "supervisor"});
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
-  const hal::ConfigReader hal_section(document.section("hal"), "hal");
+  const settings::ConfigReader hal_section(document.section("hal"), "hal");
   if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
-  const hal::ConfigReader backend_name = hal_section["backend"];
+  const settings::ConfigReader backend_name = hal_section["backend"];
   try {
     a.backend = backends.create(backend_name.text());
-  } catch (const hal::ConfigError& e) {
+  } catch (const settings::ConfigError& e) {
     backend_name.fail(e.what());
   }
   a.backend->configure(document.section("hal"));
@@ -150,7 +146,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   Assembly assembly;
   try {
     assembly = assemble(options, backends);
-  } catch (const hal::ConfigError& e) {
+  } catch (const settings::ConfigError& e) {
     spdlog::error("{}", e.what());
     return kExitConfigError;
   } catch (const loader::PluginLoadError& e) {
@@ -202,8 +198,8 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   core::ControlLoop loop(*backend, std::move(assembly.stacks), std::move(assembly.trajectory),
                          loop_options);
   loop.prepare();
-  LearnerGateway learners(loop);
-  LearnedTables tables(learners, settings.state_dir);
+  tables::LearnerGateway learners(loop);
+  tables::LearnedTables tables(learners, settings.state_dir);
   tables.warm_start();
 
   const auto period = std::chrono::nanoseconds(std::llround(backend->period() * 1e9));
@@ -233,7 +229,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
     spdlog::warn("{}; running on without it", warning);
   }
 
-  control::DaemonService service(loop, *clock, tables,
+  service::DaemonService service(loop, *clock, tables,
                                  config::parse_joint_groups(*assembly.document, backend->joints()));
   service.add_methods(dispatcher);
   if (server) {
@@ -255,7 +251,8 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
       std::string line;
       for (std::size_t j = 0; j < loop.joints().size(); ++j) {
         if (loop.joints()[j].trajectory_stages.empty()) continue;
-        line += fmt::format(" {} {:.3f}", loop.joints()[j].info.name, degrees(record.rms[j]));
+        line +=
+            fmt::format(" {} {:.3f}", loop.joints()[j].info.name, settings::degrees(record.rms[j]));
       }
       spdlog::info("cycle {} done at {:.1f} s; learning joints' RMS [deg]:{}", record.cycle,
                    record.end_time, line.empty() ? " none" : line);

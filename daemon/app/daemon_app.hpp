@@ -10,8 +10,8 @@
 #include <optional>
 #include <vector>
 
+#include <jointd/settings/document.hpp>
 #include "config/daemon_config.hpp"
-#include "config/document.hpp"
 #include "core/control_loop.hpp"
 #include "motion/motion.hpp"
 
@@ -36,7 +36,7 @@ std::vector<std::filesystem::path> default_plugin_dirs();
 
 // Everything a run is made of, validated and configured, before anything moves.
 struct Assembly {
-  std::unique_ptr<config::Document> document;
+  std::unique_ptr<settings::Document> document;
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
@@ -46,7 +46,7 @@ struct Assembly {
 };
 
 // Loads and validates the config, configures the backend, loads the plugins and configures a
-// controller instance per joint and stage. Throws hal::ConfigError (located) or
+// controller instance per joint and stage. Throws settings::ConfigError (located) or
 // loader::PluginLoadError.
 Assembly assemble(const RunOptions& options, const hal::Registry& backends);
 

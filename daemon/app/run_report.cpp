@@ -1,16 +1,17 @@
 #include "app/run_report.hpp"
 
 #include <fmt/format.h>
+#include <jointd/settings/fields.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <numbers>
+
+#include "control/field_json.hpp"
 
 namespace jointd::app {
 
 namespace {
-constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 // A standing robot tilts a few degrees at most; past this it has fallen over.
 constexpr double kFallTilt = 0.6;  // rad, about 34 degrees
 
@@ -21,9 +22,6 @@ double rms_of_cycles(const std::vector<double>& cycle_rms, std::size_t first) {
   return std::sqrt(sum_sq / static_cast<double>(cycle_rms.size() - first));
 }
 
-double degrees(double radians) {
-  return radians * kDegreesPerRadian;
-}
 }  // namespace
 
 RunReport::RunReport(const std::vector<core::JointStack>& joints, std::size_t steady_cycles)
@@ -74,12 +72,9 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   out["simulated_s"] = timing.simulated_s;
   out["wall_s"] = timing.wall_s;
   out["realtime_factor"] = timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0;
-  out["ticks"] = timing.loop.ticks;
+  control::add_fields(out, timing.loop);
   out["overruns"] = timing.clock.overruns;
   out["missed_periods"] = timing.clock.missed_periods;
-  out["telemetry_dropped"] = timing.loop.telemetry_dropped;
-  out["cycle_records_dropped"] = timing.loop.cycles_dropped;
-  out["ticks_with_invalid_joints"] = timing.loop.invalid_joint_samples;
   auto us = [](std::chrono::nanoseconds ns) { return static_cast<double>(ns.count()) / 1000.0; };
   out["latency_us"] = {{"samples", timing.latency.count},
                        {"p50", us(timing.latency.p50)},
@@ -93,27 +88,25 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const JointResult& r = joints_[j];
     nlohmann::json cycle_rms = nlohmann::json::array();
-    for (double v : r.cycle_rms) cycle_rms.push_back(degrees(v));
-    nlohmann::json joint = {{"name", r.name},
-                            {"stack", r.stack},
-                            {"rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(overall_rms(j))},
-                            {"steady_rms_deg", r.cycle_rms.empty() ? 0.0 : degrees(steady_rms(j))},
-                            {"max_deg", degrees(r.max_abs)},
-                            {"cycle_rms_deg", cycle_rms}};
+    for (double v : r.cycle_rms) cycle_rms.push_back(settings::degrees(v));
+    nlohmann::json joint = {
+        {"name", r.name},
+        {"stack", r.stack},
+        {"rms_deg", r.cycle_rms.empty() ? 0.0 : settings::degrees(overall_rms(j))},
+        {"steady_rms_deg", r.cycle_rms.empty() ? 0.0 : settings::degrees(steady_rms(j))},
+        {"max_deg", settings::degrees(r.max_abs)},
+        {"cycle_rms_deg", cycle_rms}};
     if (r.learns) joint["cycle_learning_frozen"] = r.cycle_learning_frozen;
     joints.push_back(std::move(joint));
   }
   out["joints"] = joints;
-  out["supervisor"] = {{"checkpoints", supervisor.counters.checkpoints},
-                       {"rollbacks", supervisor.counters.rollbacks},
-                       {"rebaselines", supervisor.counters.rebaselines},
-                       {"guard_trips", supervisor.counters.guard_trips},
-                       {"frozen_joints", supervisor.frozen_joints}};
+  out["supervisor"] = control::fields_json(supervisor.counters);
+  out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
   nlohmann::json cycle_list = nlohmann::json::array();
   for (std::size_t c = 0; c < cycles(); ++c) {
     cycle_list.push_back({{"cycle", c},
                           {"end_s", cycle_end_times_[c]},
-                          {"max_tilt_deg", degrees(cycle_max_tilt_[c])},
+                          {"max_tilt_deg", settings::degrees(cycle_max_tilt_[c])},
                           {"min_pelvis_height_m", cycle_min_height_[c]}});
   }
   out["cycle_summary"] = cycle_list;
@@ -129,8 +122,8 @@ std::string RunReport::table() const {
     std::string stack;
     for (const auto& s : r.stack) stack += (stack.empty() ? "" : "+") + s;
     text += fmt::format("{:<18} {:<10} {:>10.3f} {:>12.3f} {:>9.3f}\n", r.name,
-                        stack.empty() ? "-" : stack, degrees(overall_rms(j)),
-                        degrees(steady_rms(j)), degrees(r.max_abs));
+                        stack.empty() ? "-" : stack, settings::degrees(overall_rms(j)),
+                        settings::degrees(steady_rms(j)), settings::degrees(r.max_abs));
   }
   text += fmt::format("{} cycles{}\n", cycles(), fell() ? "; the robot FELL" : "");
   return text;

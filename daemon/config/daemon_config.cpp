@@ -11,6 +11,8 @@
 #include <numbers>
 #include <optional>
 
+#include <jointd/settings/read_fields.hpp>
+
 #include "loader/params.hpp"
 #include "loader/plugin_loader.hpp"
 
@@ -27,7 +29,7 @@ std::string joint_names(std::span<const hal::JointInfo> joints) {
 }
 
 // Per-joint values in degrees from a map {joint: degrees}; joints not named get 0.
-std::vector<double> per_joint_radians(const hal::ConfigReader& map,
+std::vector<double> per_joint_radians(const settings::ConfigReader& map,
                                       std::span<const hal::JointInfo> joints, double limit_deg) {
   std::vector<double> values(joints.size(), 0.0);
   if (!map.defined()) return values;
@@ -40,7 +42,7 @@ std::vector<double> per_joint_radians(const hal::ConfigReader& map,
 
 }  // namespace
 
-std::size_t joint_index(std::span<const hal::JointInfo> joints, const hal::ConfigReader& where,
+std::size_t joint_index(std::span<const hal::JointInfo> joints, const settings::ConfigReader& where,
                         const std::string& name) {
   const auto found = std::find_if(joints.begin(), joints.end(),
                                   [&](const hal::JointInfo& j) { return j.name == name; });
@@ -64,7 +66,7 @@ std::filesystem::path systemd_directory(const char* variable) {
 
 // A user or group given by number or by name; `lookup` resolves a name, nullopt if unknown.
 template <class Id, class Lookup>
-Id account_id(const hal::ConfigReader& at, const char* what, Lookup lookup) {
+Id account_id(const settings::ConfigReader& at, const char* what, Lookup lookup) {
   const std::string text = at.text();
   Id id{};
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
@@ -96,7 +98,7 @@ std::optional<gid_t> group_named(const std::string& name) {
 }
 
 template <class Id, class Lookup>
-std::vector<Id> account_ids(const hal::ConfigReader& list, const char* what, Lookup lookup) {
+std::vector<Id> account_ids(const settings::ConfigReader& list, const char* what, Lookup lookup) {
   if (!list.is_sequence())
     list.fail(std::string("expected a list of ") + what + " names or numbers");
   std::vector<Id> ids;
@@ -105,7 +107,7 @@ std::vector<Id> account_ids(const hal::ConfigReader& list, const char* what, Loo
   return ids;
 }
 
-control::ControlSettings parse_control(const hal::ConfigReader& control) {
+control::ControlSettings parse_control(const settings::ConfigReader& control) {
   control::ControlSettings settings;
   const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
   if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
@@ -134,8 +136,8 @@ control::ControlSettings parse_control(const hal::ConfigReader& control) {
 
 }  // namespace
 
-DaemonSettings parse_daemon_settings(const Document& document) {
-  const hal::ConfigReader daemon(document.section("daemon"), "daemon");
+DaemonSettings parse_daemon_settings(const settings::Document& document) {
+  const settings::ConfigReader daemon(document.section("daemon"), "daemon");
   DaemonSettings settings;
   settings.state_dir = systemd_directory("STATE_DIRECTORY");
   if (!daemon.defined()) {
@@ -145,14 +147,14 @@ DaemonSettings parse_daemon_settings(const Document& document) {
   daemon.allow_only({"plugin_dirs", "rt_priority", "cpus", "lock_memory", "state_dir",
                      "save_period_s", "telemetry_rate_hz", "control"});
   if (daemon["plugin_dirs"].defined()) {
-    const hal::ConfigReader dirs = daemon["plugin_dirs"];
+    const settings::ConfigReader dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
       settings.plugin_dirs.push_back(dirs[i].path_value());
     }
   }
   settings.rt_priority = static_cast<int>(daemon["rt_priority"].integer_or(0, 0, 99));
   if (daemon["cpus"].defined()) {
-    const hal::ConfigReader cpus = daemon["cpus"];
+    const settings::ConfigReader cpus = daemon["cpus"];
     if (!cpus.is_sequence()) cpus.fail("expected a list of CPU numbers");
     for (std::size_t i = 0; i < cpus.size(); ++i) {
       settings.cpus.push_back(static_cast<int>(cpus[i].integer(0, 1023)));
@@ -166,28 +168,15 @@ DaemonSettings parse_daemon_settings(const Document& document) {
   return settings;
 }
 
-core::SupervisorSettings parse_supervisor(const Document& document) {
-  const hal::ConfigReader section(document.section("supervisor"), "supervisor");
+core::SupervisorSettings parse_supervisor(const settings::Document& document) {
   core::SupervisorSettings s;
-  if (!section.defined()) return s;
-  section.allow_only({"enabled", "warmup_cycles", "rise_fraction", "rises_to_roll_back",
-                      "rollbacks_to_freeze", "rms_floor_deg", "max_error_deg", "max_tilt_deg"});
-  s.enabled = section["enabled"].boolean_or(s.enabled);
-  s.warmup_cycles = static_cast<std::uint32_t>(section["warmup_cycles"].integer_or(1, 0, 100));
-  s.rise_fraction = section["rise_fraction"].number_or(s.rise_fraction, 0, 10);
-  s.rises_to_roll_back =
-      static_cast<std::uint32_t>(section["rises_to_roll_back"].integer_or(2, 1, 100));
-  s.rollbacks_to_freeze =
-      static_cast<std::uint32_t>(section["rollbacks_to_freeze"].integer_or(3, 1, 1000));
-  s.rms_floor = section["rms_floor_deg"].number_or(s.rms_floor / kDegree, 0, 90) * kDegree;
-  s.max_error = section["max_error_deg"].number_or(s.max_error / kDegree, 0.01, 180) * kDegree;
-  s.max_tilt = section["max_tilt_deg"].number_or(s.max_tilt / kDegree, 0.01, 90) * kDegree;
+  settings::read_fields(settings::ConfigReader(document.section("supervisor"), "supervisor"), s);
   return s;
 }
 
-std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
+std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
                                                  std::span<const hal::JointInfo> joints) {
-  const hal::ConfigReader motion(document.section("motion"), "motion");
+  const settings::ConfigReader motion(document.section("motion"), "motion");
   if (!motion.defined()) motion.fail("missing: the motion to run (kind: crouch or gait)");
   motion.allow_only({"kind", "period_s", "settle_s", "rest_deg", "crouch", "gait"});
   const bool crouch_motion = motion["kind"].choice({"crouch", "gait"}) == 0;
@@ -197,7 +186,7 @@ std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
 
   std::unique_ptr<motion::CyclicMotion> cyclic;
   if (crouch_motion) {
-    const hal::ConfigReader crouch = motion["crouch"];
+    const settings::ConfigReader crouch = motion["crouch"];
     if (!crouch.defined()) crouch.fail("missing: amplitude_deg of the crouch");
     crouch.allow_only({"depth", "amplitude_deg"});
     const double depth = crouch["depth"].number_or(1.0, 0, 2);
@@ -205,13 +194,13 @@ std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
     for (double& a : amplitude) a *= depth;
     cyclic = std::make_unique<motion::Crouch>(std::move(rest), std::move(amplitude), period);
   } else {
-    const hal::ConfigReader gait = motion["gait"];
+    const settings::ConfigReader gait = motion["gait"];
     if (!gait.defined()) gait.fail("missing: the waves of the gait");
     gait.allow_only({"waves"});
     std::vector<motion::Gait::JointWave> waves(joints.size());
-    const hal::ConfigReader wave_map = gait["waves"];
+    const settings::ConfigReader wave_map = gait["waves"];
     for (const std::string& name : wave_map.keys()) {
-      const hal::ConfigReader w = wave_map[name];
+      const settings::ConfigReader w = wave_map[name];
       w.allow_only({"first_deg", "second_deg", "shift"});
       auto& wave = waves[joint_index(joints, w, name)];
       wave.first = w["first_deg"].number_or(0, -90, 90) * kDegree;
@@ -227,13 +216,14 @@ namespace {
 
 // One layer of joint settings (defaults, a group entry or a joint entry) in the order applied.
 struct Layer {
-  hal::ConfigReader cursor;
+  settings::ConfigReader cursor;
   std::vector<std::size_t> joints;
 };
 
-std::vector<std::size_t> group_members(const hal::ConfigReader& groups, const std::string& name,
+std::vector<std::size_t> group_members(const settings::ConfigReader& groups,
+                                       const std::string& name,
                                        std::span<const hal::JointInfo> joints) {
-  const hal::ConfigReader group = groups[name];
+  const settings::ConfigReader group = groups[name];
   std::vector<std::size_t> members;
   for (std::size_t i = 0; i < group.text_list().size(); ++i) {
     members.push_back(joint_index(joints, group[i], group[i].text()));
@@ -244,22 +234,22 @@ std::vector<std::size_t> group_members(const hal::ConfigReader& groups, const st
 }  // namespace
 
 std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
-    const Document& document, std::span<const hal::JointInfo> joints) {
+    const settings::Document& document, std::span<const hal::JointInfo> joints) {
   std::map<std::string, std::vector<std::size_t>, std::less<>> named;
-  const hal::ConfigReader groups =
-      hal::ConfigReader(document.section("joints"), "joints")["groups"];
+  const settings::ConfigReader groups =
+      settings::ConfigReader(document.section("joints"), "joints")["groups"];
   if (!groups.defined()) return named;
   for (const std::string& name : groups.keys()) named[name] = group_members(groups, name, joints);
   return named;
 }
 
-std::vector<JointSpec> parse_joints(const Document& document,
+std::vector<JointSpec> parse_joints(const settings::Document& document,
                                     std::span<const hal::JointInfo> joints,
                                     const PluginResolver& resolve) {
-  const hal::ConfigReader section(document.section("joints"), "joints");
+  const settings::ConfigReader section(document.section("joints"), "joints");
   if (!section.defined()) section.fail("missing: the joints' controller stacks");
   section.allow_only({"defaults", "groups", "settings"});
-  const hal::ConfigReader groups = section["groups"];
+  const settings::ConfigReader groups = section["groups"];
   if (groups.defined()) {
     for (const std::string& name : groups.keys()) {
       if (std::any_of(joints.begin(), joints.end(),
@@ -274,7 +264,7 @@ std::vector<JointSpec> parse_joints(const Document& document,
   for (std::size_t i = 0; i < everyone.size(); ++i) everyone[i] = i;
   std::vector<Layer> layers;
   if (section["defaults"].defined()) layers.push_back({section["defaults"], everyone});
-  const hal::ConfigReader settings = section["settings"];
+  const settings::ConfigReader settings = section["settings"];
   if (settings.defined()) {
     for (const std::string& name : settings.keys()) {
       const bool is_group = groups.defined() && groups[name].defined();
@@ -285,12 +275,12 @@ std::vector<JointSpec> parse_joints(const Document& document,
   }
 
   // Each layer: keys are `stack`, `position_gain` or a plugin name with its parameters.
-  std::vector<const hal::ConfigReader*> stack_source(joints.size(), nullptr);
+  std::vector<const settings::ConfigReader*> stack_source(joints.size(), nullptr);
   std::vector<JointSpec> specs(joints.size());
   for (const Layer& layer : layers) {
     layer.cursor.require_map();
     for (const std::string& key : layer.cursor.keys()) {
-      const hal::ConfigReader value = layer.cursor[key];
+      const settings::ConfigReader value = layer.cursor[key];
       if (key == "stack") {
         value.text_list();
         for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
@@ -311,10 +301,10 @@ std::vector<JointSpec> parse_joints(const Document& document,
   for (std::size_t j = 0; j < joints.size(); ++j) {
     JointSpec& spec = specs[j];
     if (stack_source[j] != nullptr) {
-      const hal::ConfigReader stack = (*stack_source[j])["stack"];
+      const settings::ConfigReader stack = (*stack_source[j])["stack"];
       bool joint_rate_seen = false;
       for (std::size_t i = 0; i < stack.size(); ++i) {
-        const hal::ConfigReader stage = stack[i];
+        const settings::ConfigReader stage = stack[i];
         StageSpec s;
         s.plugin = stage.text();
         try {
@@ -343,7 +333,7 @@ std::vector<JointSpec> parse_joints(const Document& document,
     for (const Layer& layer : layers) {
       if (std::find(layer.joints.begin(), layer.joints.end(), j) == layer.joints.end()) continue;
       for (StageSpec& stage : spec.stack) {
-        const hal::ConfigReader params = layer.cursor[stage.plugin];
+        const settings::ConfigReader params = layer.cursor[stage.plugin];
         if (!params.defined()) continue;
         for (const std::string& name : params.keys()) {
           const std::string problem =

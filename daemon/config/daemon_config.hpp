@@ -13,7 +13,7 @@
 
 #include <jointd/controller_abi.h>
 #include <jointd/hal/backend.hpp>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <filesystem>
 #include <functional>
@@ -24,7 +24,7 @@
 #include <string_view>
 #include <vector>
 
-#include "config/document.hpp"
+#include <jointd/settings/document.hpp>
 #include "control/control_settings.hpp"
 #include "core/learning_supervisor.hpp"
 #include "motion/motion.hpp"
@@ -43,13 +43,12 @@ struct DaemonSettings {
   control::ControlSettings control;
 };
 
-DaemonSettings parse_daemon_settings(const Document& document);
+DaemonSettings parse_daemon_settings(const settings::Document& document);
 
-//   supervisor: {enabled: true, warmup_cycles: 1, rise_fraction: 0.05, rises_to_roll_back: 2,
-//                rollbacks_to_freeze: 3, rms_floor_deg: 0.05, max_error_deg: 10, max_tilt_deg: 15}
-core::SupervisorSettings parse_supervisor(const Document& document);
+// The `supervisor` section: the keys, ranges and defaults SupervisorSettings declares.
+core::SupervisorSettings parse_supervisor(const settings::Document& document);
 
-std::unique_ptr<motion::Trajectory> parse_motion(const Document& document,
+std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
                                                  std::span<const hal::JointInfo> joints);
 
 struct StageSpec {
@@ -66,16 +65,16 @@ struct JointSpec {
 // Finds a controller plugin by name (loading it on first use); throws loader::PluginLoadError.
 using PluginResolver = std::function<const jointd_controller_descriptor&(std::string_view name)>;
 
-std::vector<JointSpec> parse_joints(const Document& document,
+std::vector<JointSpec> parse_joints(const settings::Document& document,
                                     std::span<const hal::JointInfo> joints,
                                     const PluginResolver& resolve);
 
 // The named groups of `joints.groups`, as joint indices.
 std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
-    const Document& document, std::span<const hal::JointInfo> joints);
+    const settings::Document& document, std::span<const hal::JointInfo> joints);
 
 // Index of `name` in `joints`, or a ConfigError at `where` naming the known joints.
-std::size_t joint_index(std::span<const hal::JointInfo> joints, const hal::ConfigReader& where,
+std::size_t joint_index(std::span<const hal::JointInfo> joints, const settings::ConfigReader& where,
                         const std::string& name);
 
 }  // namespace jointd::config

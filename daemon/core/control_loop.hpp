@@ -22,10 +22,12 @@
 #include <memory>
 #include <stop_token>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <jointd/rt/mailbox.hpp>
 #include <jointd/rt/seqlock.hpp>
+#include <jointd/settings/fields.hpp>
 
 #include "core/controller_instance.hpp"
 #include "core/learning_supervisor.hpp"
@@ -77,10 +79,25 @@ struct CycleRecord {
 static_assert(kMaxJoints <= 32, "CycleRecord::learning_frozen holds a bit per joint");
 
 struct LoopCounters {
-  std::uint64_t ticks = 0;  // executed; periods skipped after overruns are the clock's count
+  std::uint64_t ticks = 0;
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t cycles_dropped = 0;
   std::uint64_t invalid_joint_samples = 0;
+
+  static constexpr auto fields() {
+    using C = LoopCounters;
+    return std::tuple{
+        settings::counter("ticks", &C::ticks,
+                          "joint-loop ticks executed (periods skipped after overruns are the "
+                          "clock's missed_periods)"),
+        settings::counter("telemetry_dropped", &C::telemetry_dropped,
+                          "telemetry rows lost because the ring to the main thread was full"),
+        settings::counter("cycles_dropped", &C::cycles_dropped,
+                          "cycle records lost because the ring to the main thread was full"),
+        settings::counter("invalid_joint_samples", &C::invalid_joint_samples,
+                          "trajectory ticks in which at least one joint's sample was invalid"),
+    };
+  }
 };
 
 class ControlLoop {

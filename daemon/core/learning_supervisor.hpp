@@ -26,7 +26,10 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <tuple>
 #include <vector>
+
+#include <jointd/settings/fields.hpp>
 
 #include "core/controller_instance.hpp"
 
@@ -41,13 +44,48 @@ struct SupervisorSettings {
   double rms_floor = 0.00087266;  // rad (0.05 deg)
   double max_error = 0.17453293;  // rad (10 deg)
   double max_tilt = 0.26179939;   // rad (15 deg)
+
+  static constexpr auto fields() {
+    using S = SupervisorSettings;
+    constexpr double deg = settings::kRadiansPerDegree;
+    return std::tuple{
+        settings::flag("enabled", &S::enabled, "guard every learning stage"),
+        settings::number("warmup_cycles", &S::warmup_cycles, 0, 100, "cycles",
+                         "no learning in these first cycles after the motion (re)starts"),
+        settings::number("rise_fraction", &S::rise_fraction, 0, 10, "",
+                         "a cycle RMS this fraction above the best is a rise"),
+        settings::number("rises_to_roll_back", &S::rises_to_roll_back, 1, 100, "cycles",
+                         "rises in a row that roll the table back to its best"),
+        settings::number("rollbacks_to_freeze", &S::rollbacks_to_freeze, 1, 1000, "",
+                         "roll-backs without a new best that freeze the joint on its best table"),
+        settings::number("rms_floor_deg", &S::rms_floor, 0, 90, "deg",
+                         "below this cycle RMS noise dominates: no rise is judged", deg),
+        settings::number("max_error_deg", &S::max_error, 0.01, 180, "deg",
+                         "a larger |error| zeroes the correction and freezes learning at once",
+                         deg),
+        settings::number("max_tilt_deg", &S::max_tilt, 0.01, 90, "deg",
+                         "a larger body roll or pitch does the same", deg),
+    };
+  }
 };
 
 struct SupervisorCounters {
   std::uint64_t checkpoints = 0;
   std::uint64_t rollbacks = 0;
   std::uint64_t guard_trips = 0;
-  std::uint64_t rebaselines = 0;  // trials after a roll-back that found the plant changed
+  std::uint64_t rebaselines = 0;
+
+  static constexpr auto fields() {
+    using C = SupervisorCounters;
+    return std::tuple{
+        settings::counter("checkpoints", &C::checkpoints, "new best tables kept"),
+        settings::counter("rollbacks", &C::rollbacks, "tables rolled back to their best"),
+        settings::counter("rebaselines", &C::rebaselines,
+                          "trials after a roll-back that found the plant changed, not the learner"),
+        settings::counter("guard_trips", &C::guard_trips,
+                          "ticks a joint's error or the body's tilt left its range"),
+    };
+  }
 };
 
 class LearningSupervisor {

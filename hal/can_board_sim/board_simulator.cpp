@@ -1,14 +1,14 @@
 #include <linux/can/error.h>
 #include <jointd/can_board_sim/board_simulator.hpp>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <algorithm>
 #include <cmath>
 
 namespace jointd::can_board_sim {
 
-BoardSettings parse_board_settings(const hal::ConfigSource& source) {
-  const hal::ConfigReader section = hal::ConfigReader(source)["can_sim"];
+BoardSettings parse_board_settings(const settings::ConfigSource& source) {
+  const settings::ConfigReader section = settings::ConfigReader(source)["can_sim"];
   section.allow_only({"inner", "watchdog_ticks", "freeze_limit", "supply_voltage"});
   BoardSettings s;
   s.inner = section["inner"].text();

@@ -81,11 +81,12 @@ int main(int argc, char** argv) {
 
   try {
     const YAML::Node root = YAML::LoadFile(config_path);
-    const hal::ConfigSource source{root["hal"], config_path};
+    const settings::ConfigSource source{root["hal"], config_path};
     const hal::HalConfig hal = hal::parse_hal_config(source);
     const can_board_sim::BoardSettings settings = can_board_sim::parse_board_settings(source);
     if (settings.inner != "mock") {
-      hal::ConfigReader(source)["can_sim"]["inner"].fail("this process drives the mock plant only");
+      settings::ConfigReader(source)["can_sim"]["inner"].fail(
+          "this process drives the mock plant only");
     }
     const std::unique_ptr<hal::Backend> plant = hal::make_mock_backend();
     plant->configure(source);

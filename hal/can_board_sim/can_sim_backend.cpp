@@ -1,5 +1,5 @@
 #include <jointd/can_board_sim/can_sim_backend.hpp>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
 namespace jointd::can_board_sim {
@@ -21,15 +21,15 @@ class CanSim final : public CanSimBackend {
  public:
   CanSim(const hal::Registry& plants, bool log_events) : plants_(plants), log_events_(log_events) {}
 
-  void configure(const hal::ConfigSource& source) override {
+  void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
     const socketcan::HostSettings host_settings = socketcan::parse_host_settings(source, false);
     const BoardSettings board_settings = parse_board_settings(source);
     std::unique_ptr<hal::Backend> plant;
     try {
       plant = plants_.create(board_settings.inner);
-    } catch (const hal::ConfigError& e) {
-      hal::ConfigReader(source)["can_sim"]["inner"].fail(e.what());
+    } catch (const settings::ConfigError& e) {
+      settings::ConfigReader(source)["can_sim"]["inner"].fail(e.what());
     }
     plant->configure(source);
 

@@ -2,4 +2,5 @@
 # socket or a socketpair for host tests), and the `socketcan` HAL backend.
 add_library(jointd_socketcan STATIC transport.cpp can_host.cpp socketcan_backend.cpp)
 target_include_directories(jointd_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(jointd_socketcan PUBLIC jointd_can_codec jointd_hal jointd_rt Threads::Threads)
+target_link_libraries(jointd_socketcan PUBLIC jointd_can_codec jointd_hal jointd_hal_joint_map jointd_rt
+                                        Threads::Threads)

@@ -1,4 +1,4 @@
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/socketcan/can_host.hpp>
 
 #include <algorithm>
@@ -18,9 +18,9 @@ double seconds_between(const timespec& from, const timespec& to) noexcept {
 
 }  // namespace
 
-HostSettings parse_host_settings(const hal::ConfigSource& source, bool with_interface) {
-  const hal::ConfigReader section = hal::ConfigReader(source)["socketcan"];
-  const double period = hal::ConfigReader(source)["period_s"].number(1e-4, 1.0);
+HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface) {
+  const settings::ConfigReader section = settings::ConfigReader(source)["socketcan"];
+  const double period = settings::ConfigReader(source)["period_s"].number(1e-4, 1.0);
   HostSettings s;
   if (with_interface) {
     section.allow_only({"interface", "reply_timeout_s", "stale_limit_ticks", "velocity_filter",

@@ -32,7 +32,7 @@ class SocketCan final : public SocketCanBackend {
   SocketCan(TransportFactory open_bus, bool log_events)
       : open_bus_(std::move(open_bus)), log_events_(log_events) {}
 
-  void configure(const hal::ConfigSource& source) override {
+  void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
     const HostSettings settings = parse_host_settings(source, true);
     std::unique_ptr<Transport> bus;
@@ -40,7 +40,8 @@ class SocketCan final : public SocketCanBackend {
       bus = open_bus_ ? open_bus_(hal, settings)
                       : open_can_socket(settings.interface, CanHost::receive_ids(hal.boards));
     } catch (const std::system_error& e) {
-      const hal::ConfigReader interface = hal::ConfigReader(source)["socketcan"]["interface"];
+      const settings::ConfigReader interface =
+          settings::ConfigReader(source)["socketcan"]["interface"];
       interface.fail(std::string("cannot open the CAN bus: ") + e.what());
     }
     logger_.reset();

@@ -6,15 +6,6 @@
 
 namespace jointd::fam {
 
-Activation activate_phase(double phase, std::uint32_t sets) noexcept {
-  double position = (phase - std::floor(phase)) * sets;
-  if (position >= sets) position = 0;  // phase a hair below an integer rounds up to 1.0
-  const auto lower = static_cast<std::uint32_t>(position);
-  const double upper_share = position - lower;
-  const std::uint32_t upper = lower + 1 == sets ? 0 : lower + 1;  // no division on the RT path
-  return Activation{{lower, upper}, {1.0 - upper_share, upper_share}};
-}
-
 Activation activate_error(double error, std::uint32_t sets, double range) noexcept {
   const double spacing = 2.0 * range / (sets - 1);
   const double position = std::clamp((error + range) / spacing, 0.0, double(sets - 1));

@@ -10,17 +10,16 @@
 #include <span>
 #include <vector>
 
+#include <jointd/delay_line.hpp>
+#include <jointd/phase_axis.hpp>
+
 namespace jointd::fam {
 
-// The two sets an input activates on an axis of evenly spaced triangles whose width equals their
-// spacing, so adjacent sets overlap and the memberships always sum to 1 (eq. 1).
-struct Activation {
-  std::array<std::uint32_t, 2> index{};
-  std::array<double, 2> membership{};
-};
+using plugin::activate_phase;
+using plugin::Activation;
+using plugin::DelayLine;
+using plugin::kMaxDelayTicks;
 
-// Phase axis: `sets` centres at k / sets on [0, 1), wrapping (phase 1 is phase 0).
-Activation activate_phase(double phase, std::uint32_t sets) noexcept;
 // Error axis: `sets` centres evenly from -range to +range; beyond the ends it clamps to the end
 // set.
 Activation activate_error(double error, std::uint32_t sets, double range) noexcept;
@@ -62,33 +61,6 @@ class Table {
   double error_range_;
   std::vector<double> cells_;
 };
-
-// A fixed-capacity delay line: push one value per tick, read the one pushed `delay` ticks ago.
-template <class T, std::size_t Capacity>
-class DelayLine {
- public:
-  static constexpr std::size_t kCapacity = Capacity;
-
-  void push(const T& value) noexcept {
-    head_ = (head_ + 1) % Capacity;
-    items_[head_] = value;
-    if (filled_ < Capacity) ++filled_;
-  }
-  // The value pushed `delay` pushes ago (0 = the newest); false until that much history exists.
-  bool delayed(std::size_t delay, T& out) const noexcept {
-    if (delay >= filled_) return false;
-    out = items_[(head_ + Capacity - delay) % Capacity];
-    return true;
-  }
-  void clear() noexcept { filled_ = 0; }
-
- private:
-  std::array<T, Capacity> items_{};
-  std::size_t head_ = 0;
-  std::size_t filled_ = 0;
-};
-
-inline constexpr std::size_t kMaxDelayTicks = 63;
 
 struct Settings {
   double alpha = 0.2;

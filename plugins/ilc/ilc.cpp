@@ -96,7 +96,7 @@ void Learner::clear_cycle() noexcept {
 }
 
 double Learner::evaluate(double phase) const noexcept {
-  const fam::Activation a = fam::activate_phase(phase, nodes());
+  const plugin::Activation a = plugin::activate_phase(phase, nodes());
   const double value = a.membership[0] * table_[a.index[0]] + a.membership[1] * table_[a.index[1]];
   return std::clamp(value, -settings_.max_correction, settings_.max_correction);
 }
@@ -178,7 +178,7 @@ double Learner::step(const Inputs& in) noexcept {
     sensor_queue_.push(Sample{in.phase, in.position_desired});
     Sample aligned{};
     if (cycle_usable_ && sensor_queue_.delayed(settings_.sensor_delay_ticks, aligned)) {
-      const fam::Activation a = fam::activate_phase(aligned.phase, nodes());
+      const plugin::Activation a = plugin::activate_phase(aligned.phase, nodes());
       const double error = aligned.desired - in.position_measured;
       for (int i = 0; i < 2; ++i) {
         error_sums_[a.index[i]] += a.membership[i] * error;

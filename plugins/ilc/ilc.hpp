@@ -11,7 +11,8 @@
 #include <span>
 #include <vector>
 
-#include "fam.hpp"
+#include <jointd/delay_line.hpp>
+#include <jointd/phase_axis.hpp>
 
 namespace jointd::ilc {
 
@@ -20,7 +21,7 @@ namespace jointd::ilc {
 inline constexpr std::uint32_t kMaxHarmonics = 8;
 // Harmonics k < nodes / 2 are orthogonal on the nodes; below this a band of kMaxHarmonics is not.
 inline constexpr std::uint32_t kMinNodes = 2 * kMaxHarmonics + 1;
-inline constexpr std::uint32_t kMaxDelayTicks = fam::kMaxDelayTicks;
+inline constexpr std::uint32_t kMaxDelayTicks = plugin::kMaxDelayTicks;
 // A cycle whose usable samples fall short of this share of its ticks (a stop, a start mid-cycle,
 // the sensor queue still filling) says too little about the cycle to learn from.
 inline constexpr double kMinCycleFill = 0.9;
@@ -138,7 +139,7 @@ class Learner {
   std::uint64_t cycle_ = 0;
   bool in_cycle_ = false;      // cycle_ is the index of a cycle being accumulated
   bool cycle_usable_ = false;  // every tick so far could learn, and it is not the first cycle
-  fam::DelayLine<Sample, kMaxDelayTicks + 1> sensor_queue_;
+  plugin::DelayLine<Sample, kMaxDelayTicks + 1> sensor_queue_;
   double last_correction_ = 0;
 };
 

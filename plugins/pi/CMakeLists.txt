@@ -4,4 +4,4 @@ target_include_directories(jointd_pi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(jointd_pi_core PUBLIC jointd_controller_abi)
 set_target_properties(jointd_pi_core PROPERTIES CXX_VISIBILITY_PRESET hidden)
 
-jointd_add_controller_plugin(pi SOURCES pi_controller.cpp LIBS jointd_pi_core fmt::fmt)
+jointd_add_controller_plugin(pi SOURCES pi_controller.cpp LIBS jointd_pi_core)

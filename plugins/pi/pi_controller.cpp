@@ -1,10 +1,10 @@
 // The PI velocity loop as a controller plugin: reads io.velocity_setpoint and
 // io.velocity_measured at the 250 Hz joint rate and writes io.motor_command.
-#include <fmt/format.h>
 #include <jointd/controller_plugin.hpp>
 
 #include <array>
 #include <span>
+#include <sstream>
 #include <string>
 
 #include "pi_loop.hpp"
@@ -25,7 +25,9 @@ class PiController {
 
   std::string configure(std::span<const double> values) {
     if (!(loop_.period_s() > 0.0)) {
-      return fmt::format("pi: the task period must be positive, got {} s", loop_.period_s());
+      std::ostringstream message;
+      message << "pi: the task period must be positive, got " << loop_.period_s() << " s";
+      return message.str();
     }
     loop_.set_settings(pi_settings_from(values));
     return {};

@@ -68,7 +68,7 @@ class Refusal {
     const int line = lines_.line(kind, name);
     if (line > 0) message += ":" + std::to_string(line);
     message += ": " + std::string(kind) + " '" + std::string(name) + "': " + std::string(what);
-    throw hal::ConfigError(message);
+    throw settings::ConfigError(message);
   }
 
  private:
@@ -220,20 +220,20 @@ std::size_t RobotDescription::find_joint(std::string_view joint) const {
 
 RobotDescription load_robot_description(const std::filesystem::path& urdf_file) {
   std::ifstream in(urdf_file);
-  if (!in) throw hal::ConfigError(urdf_file.string() + ": cannot read the robot model");
+  if (!in) throw settings::ConfigError(urdf_file.string() + ": cannot read the robot model");
   std::stringstream text;
   text << in.rdbuf();
 
   TiXmlDocument document;
   document.Parse(text.str().c_str());
   if (document.Error()) {
-    throw hal::ConfigError(urdf_file.string() + ":" + std::to_string(document.ErrorRow()) + ":" +
-                           std::to_string(document.ErrorCol()) +
-                           ": not XML: " + document.ErrorDesc());
+    throw settings::ConfigError(urdf_file.string() + ":" + std::to_string(document.ErrorRow()) +
+                                ":" + std::to_string(document.ErrorCol()) +
+                                ": not XML: " + document.ErrorDesc());
   }
   if (document.RootElement() == nullptr ||
       std::string_view(document.RootElement()->Value()) != "robot") {
-    throw hal::ConfigError(urdf_file.string() + ": not a URDF (no <robot> element)");
+    throw settings::ConfigError(urdf_file.string() + ": not a URDF (no <robot> element)");
   }
   const ElementLines lines(document);
   const Refusal refusal(urdf_file, lines);
@@ -243,8 +243,8 @@ RobotDescription load_robot_description(const std::filesystem::path& urdf_file) 
     CapturedLog log;
     model = urdf::parseURDF(text.str());
     if (!model) {
-      throw hal::ConfigError(urdf_file.string() + ": not a valid URDF: " +
-                             (log.errors().empty() ? "urdfdom refused it" : log.errors()));
+      throw settings::ConfigError(urdf_file.string() + ": not a valid URDF: " +
+                                  (log.errors().empty() ? "urdfdom refused it" : log.errors()));
     }
   }
 

@@ -57,7 +57,7 @@ struct RobotDescription {
   std::size_t find_joint(std::string_view joint) const;
 };
 
-// Throws hal::ConfigError with the file, line and element when the model is unusable.
+// Throws settings::ConfigError with the file, line and element when the model is unusable.
 RobotDescription load_robot_description(const std::filesystem::path& urdf);
 
 }  // namespace jointd::sim

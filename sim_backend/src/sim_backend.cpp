@@ -1,5 +1,5 @@
-#include <jointd/hal/config_reader.hpp>
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/sim/sim_backend.hpp>
 
 #include "board_firmware.hpp"
@@ -27,9 +27,9 @@ std::uint64_t tick_of(double seconds, double period) {
 
 class Simulator final : public SimBackend {
  public:
-  void configure(const hal::ConfigSource& source) override {
+  void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
-    SimConfig config = parse_sim_config(hal::ConfigReader(source), hal.joints);
+    SimConfig config = parse_sim_config(settings::ConfigReader(source), hal.joints);
     auto plant = std::make_unique<Plant>(config);
     plant->place(config.initial_posture);
     auto firmware =

@@ -10,18 +10,18 @@ namespace {
 
 constexpr double kHuge = 1e12;
 
-Vec3 vec3(const hal::ConfigReader& node, double min, double max) {
+Vec3 vec3(const settings::ConfigReader& node, double min, double max) {
   const std::vector<double> v = node.numbers(3, min, max);
   return {v[0], v[1], v[2]};
 }
 
-double positive(const hal::ConfigReader& node, double max) {
+double positive(const settings::ConfigReader& node, double max) {
   const double value = node.number(0, max);
   if (value <= 0) node.fail("expected a value above 0");
   return value;
 }
 
-MotorParameters parse_motor(const hal::ConfigReader& node) {
+MotorParameters parse_motor(const settings::ConfigReader& node) {
   node.allow_only({"supply_voltage", "torque_constant", "resistance", "gear_ratio",
                    "gear_efficiency", "rotor_inertia", "current_limit", "viscous_friction",
                    "coulomb_friction", "coulomb_velocity"});
@@ -39,7 +39,7 @@ MotorParameters parse_motor(const hal::ConfigReader& node) {
   return m;
 }
 
-ServoParameters parse_servo(const hal::ConfigReader& node) {
+ServoParameters parse_servo(const settings::ConfigReader& node) {
   node.allow_only({"stiffness", "damping", "torque_limit", "reflected_inertia", "torque_per_amp"});
   ServoParameters s;
   s.stiffness = positive(node["stiffness"], 1e6);
@@ -50,7 +50,7 @@ ServoParameters parse_servo(const hal::ConfigReader& node) {
   return s;
 }
 
-ContactParameters parse_contact(const hal::ConfigReader& node) {
+ContactParameters parse_contact(const settings::ConfigReader& node) {
   node.allow_only({"floor_height", "stiffness", "dissipation", "static_friction",
                    "dynamic_friction", "transition_velocity"});
   ContactParameters c;
@@ -66,7 +66,7 @@ ContactParameters parse_contact(const hal::ConfigReader& node) {
   return c;
 }
 
-SensorParameters parse_sensors(const hal::ConfigReader& node) {
+SensorParameters parse_sensors(const settings::ConfigReader& node) {
   node.allow_only({"encoder_lines", "velocity_filter", "current_resolution", "servo_resolution",
                    "encoder_noise_deg"});
   SensorParameters s;
@@ -78,7 +78,7 @@ SensorParameters parse_sensors(const hal::ConfigReader& node) {
   return s;
 }
 
-CanParameters parse_can(const hal::ConfigReader& node) {
+CanParameters parse_can(const settings::ConfigReader& node) {
   node.allow_only({"sensor_delay_ticks", "command_latency_ticks", "frame_loss_probability",
                    "stale_limit_ticks"});
   CanParameters c;
@@ -89,7 +89,7 @@ CanParameters parse_can(const hal::ConfigReader& node) {
   return c;
 }
 
-std::size_t link_named(const hal::ConfigReader& node, const RobotDescription& robot) {
+std::size_t link_named(const settings::ConfigReader& node, const RobotDescription& robot) {
   const std::string name = node.text();
   const std::size_t link = robot.find_link(name);
   if (link == robot.links.size()) {
@@ -98,7 +98,7 @@ std::size_t link_named(const hal::ConfigReader& node, const RobotDescription& ro
   return link;
 }
 
-SimEvent parse_event(const hal::ConfigReader& node, const RobotDescription& robot) {
+SimEvent parse_event(const settings::ConfigReader& node, const RobotDescription& robot) {
   node.require_map();
   SimEvent event;
   const std::size_t kind = node["type"].choice({"payload", "push", "friction"});
@@ -108,7 +108,7 @@ SimEvent parse_event(const hal::ConfigReader& node, const RobotDescription& robo
     case EventKind::kPayload: {
       node.allow_only({"type", "at", "mass", "links", "point"});
       event.payload.mass = node["mass"].number(0, 1e4);
-      const hal::ConfigReader links = node["links"];
+      const settings::ConfigReader links = node["links"];
       links.require_sequence();
       if (links.size() == 0) links.fail("expected at least one link");
       for (std::size_t i = 0; i < links.size(); ++i) {
@@ -137,12 +137,13 @@ SimEvent parse_event(const hal::ConfigReader& node, const RobotDescription& robo
 
 // Every joint of the map must move a revolute joint of the model within its limits, and every
 // revolute joint of the model must be driven: a misspelt name would otherwise go limp silently.
-std::vector<JointDrive> match_joints(const hal::ConfigReader& hal, const hal::ConfigReader& model,
+std::vector<JointDrive> match_joints(const settings::ConfigReader& hal,
+                                     const settings::ConfigReader& model,
                                      const RobotDescription& robot,
                                      std::span<const hal::JointInfo> joints) {
   std::vector<JointDrive> drives;
   for (std::size_t j = 0; j < joints.size(); ++j) {
-    const hal::ConfigReader entry = hal["joints"][j];
+    const settings::ConfigReader entry = hal["joints"][j];
     const std::size_t link = robot.find_joint(joints[j].name);
     if (link == robot.links.size() || robot.links[link].joint_type != JointType::kRevolute) {
       entry["name"].fail("no revolute joint '" + joints[j].name + "' in " + robot.file.string());
@@ -165,7 +166,7 @@ std::vector<JointDrive> match_joints(const hal::ConfigReader& hal, const hal::Co
   return drives;
 }
 
-std::vector<double> parse_posture(const hal::ConfigReader& node,
+std::vector<double> parse_posture(const settings::ConfigReader& node,
                                   std::span<const hal::JointInfo> joints) {
   std::vector<double> posture(joints.size(), 0.0);
   for (std::size_t j = 0; j < joints.size(); ++j) {
@@ -184,8 +185,9 @@ std::vector<double> parse_posture(const hal::ConfigReader& node,
 
 }  // namespace
 
-SimConfig parse_sim_config(const hal::ConfigReader& hal, std::span<const hal::JointInfo> joints) {
-  const hal::ConfigReader sim = hal["sim"];
+SimConfig parse_sim_config(const settings::ConfigReader& hal,
+                           std::span<const hal::JointInfo> joints) {
+  const settings::ConfigReader sim = hal["sim"];
   sim.allow_only({"model", "substeps", "gravity", "fixed_base", "base_height", "initial_posture",
                   "motor", "servo", "joint_stop", "contact", "sensors", "can", "events", "seed"});
   SimConfig config;
@@ -202,14 +204,14 @@ SimConfig parse_sim_config(const hal::ConfigReader& hal, std::span<const hal::Jo
   config.initial_posture = parse_posture(sim["initial_posture"], joints);
   config.motor = parse_motor(sim["motor"]);
   config.servo = parse_servo(sim["servo"]);
-  const hal::ConfigReader stop = sim["joint_stop"];
+  const settings::ConfigReader stop = sim["joint_stop"];
   stop.allow_only({"stiffness", "damping"});
   config.joint_stop.stiffness = stop["stiffness"].number(0, kHuge);
   config.joint_stop.damping = stop["damping"].number(0, kHuge);
   config.contact = parse_contact(sim["contact"]);
   config.sensors = parse_sensors(sim["sensors"]);
   config.can = parse_can(sim["can"]);
-  const hal::ConfigReader events = sim["events"];
+  const settings::ConfigReader events = sim["events"];
   if (events.defined()) {
     events.require_sequence();
     for (std::size_t i = 0; i < events.size(); ++i) {

@@ -4,7 +4,7 @@
 #pragma once
 
 #include <jointd/hal/backend.hpp>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include "sim_parameters.hpp"
 
@@ -13,7 +13,8 @@
 namespace jointd::sim {
 
 // Parses `hal.sim`, loads the model it names and checks it against the joint map; throws
-// hal::ConfigError naming file:line:column and key path (or the model file and element).
-SimConfig parse_sim_config(const hal::ConfigReader& hal, std::span<const hal::JointInfo> joints);
+// settings::ConfigError naming file:line:column and key path (or the model file and element).
+SimConfig parse_sim_config(const settings::ConfigReader& hal,
+                           std::span<const hal::JointInfo> joints);
 
 }  // namespace jointd::sim

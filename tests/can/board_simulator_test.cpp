@@ -18,7 +18,7 @@ class BoardSimulatorTest : public ::testing::Test {
  protected:
   void SetUp() override {
     node_ = guroo_hal("can_sim", "{can_sim: {inner: mock, watchdog_ticks: 2, freeze_limit: 3}}");
-    const hal::ConfigSource source{node_, can_test::kGurooFile};
+    const settings::ConfigSource source{node_, can_test::kGurooFile};
     hal_ = hal::parse_hal_config(source);
     plant_->configure(source);
     std::string why;

@@ -278,7 +278,7 @@ class CountingLink final : public socketcan::Transport {
 
 TEST(CanSimBusLoad, TrafficSentOverTenSecondsTakesAtMostHalfTheBus) {
   const YAML::Node node = can_test::guroo_hal("can_sim", "{can_sim: {inner: mock}}");
-  const hal::ConfigSource source{node, can_test::kGurooFile};
+  const settings::ConfigSource source{node, can_test::kGurooFile};
   const hal::HalConfig hal = hal::parse_hal_config(source);
   auto plant = hal::make_mock_backend();
   plant->configure(source);

@@ -4,7 +4,7 @@ jointd_add_test(json_rpc_test SOURCES json_rpc_test.cpp LIBS jointd_control_serv
 
 add_library(jointd_local_daemon STATIC local_daemon.cpp)
 target_include_directories(jointd_local_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jointd_local_daemon PUBLIC jointd_core)
+target_link_libraries(jointd_local_daemon PUBLIC jointd_app jointd_hal_mock jointd_persist)
 
 jointd_add_test(control_service_test SOURCES control_service_test.cpp LIBS jointd_local_daemon)
 add_dependencies(control_service_test jointd_fam jointd_pi)

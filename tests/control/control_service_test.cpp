@@ -71,8 +71,8 @@ class ControlService : public ::testing::Test {
   }
   // The knee's FAM table as its learner exports it.
   std::vector<std::byte> knee_table() {
-    const auto call =
-        daemon_.tables().gateway().start(app::LearnerCall::Kind::kExport, app::LearnerRef{0, 0});
+    const auto call = daemon_.tables().gateway().start(tables::LearnerCall::Kind::kExport,
+                                                       tables::LearnerRef{0, 0});
     while (!call->poll()) daemon_.tick(1);
     EXPECT_TRUE(call->ok()) << call->error();
     return {call->state().begin(), call->state().end()};

@@ -38,11 +38,11 @@ LocalDaemon::LocalDaemon(const std::filesystem::path& config,
   loop_->prepare();
   clock_ = std::make_unique<rt::LockstepClock>(
       std::chrono::nanoseconds(std::llround(loop_->period() * 1e9)), [] {});
-  gateway_ = std::make_unique<app::LearnerGateway>(*loop_);
-  tables_ = std::make_unique<app::LearnedTables>(*gateway_, state_dir);
+  gateway_ = std::make_unique<tables::LearnerGateway>(*loop_);
+  tables_ = std::make_unique<tables::LearnedTables>(*gateway_, state_dir);
   tables_->warm_start();
   gateway_->mark_running();  // tick() serves the mailbox from here on
-  service_ = std::make_unique<control::DaemonService>(
+  service_ = std::make_unique<service::DaemonService>(
       *loop_, *clock_, *tables_,
       config::parse_joint_groups(*assembly_.document, assembly_.backend->joints()));
   service_->add_methods(dispatcher_);

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "app/daemon_app.hpp"
-#include "app/learned_tables.hpp"
-#include "control/daemon_service.hpp"
 #include "control/dispatcher.hpp"
 #include "core/control_loop.hpp"
+#include "service/daemon_service.hpp"
+#include "tables/learned_tables.hpp"
 
 namespace jointd::test {
 
@@ -35,7 +35,7 @@ class LocalDaemon final : public control::Session {
 
   void tick(std::size_t ticks);
   core::ControlLoop& loop() noexcept { return *loop_; }
-  app::LearnedTables& tables() noexcept { return *tables_; }
+  tables::LearnedTables& tables() noexcept { return *tables_; }
   bool subscribed() const noexcept { return subscribed_; }
 
   void subscribe(std::string_view stream, bool on) override { subscribed_ = on && !stream.empty(); }
@@ -44,9 +44,9 @@ class LocalDaemon final : public control::Session {
   app::Assembly assembly_;
   std::unique_ptr<core::ControlLoop> loop_;
   std::unique_ptr<rt::LockstepClock> clock_;
-  std::unique_ptr<app::LearnerGateway> gateway_;
-  std::unique_ptr<app::LearnedTables> tables_;
-  std::unique_ptr<control::DaemonService> service_;
+  std::unique_ptr<tables::LearnerGateway> gateway_;
+  std::unique_ptr<tables::LearnedTables> tables_;
+  std::unique_ptr<service::DaemonService> service_;
   control::Dispatcher dispatcher_;
   std::int64_t next_id_ = 1;
   bool subscribed_ = false;

@@ -1,5 +1,4 @@
-jointd_add_test(config_document_test SOURCES config_document_test.cpp LIBS jointd_core)
-jointd_add_test(motion_test SOURCES motion_test.cpp LIBS jointd_core)
+jointd_add_test(motion_test SOURCES motion_test.cpp LIBS jointd_motion)
 jointd_add_test(daemon_cli_test SOURCES daemon_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_cli_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
@@ -7,12 +6,12 @@ target_compile_definitions(daemon_cli_test PRIVATE
 add_dependencies(daemon_cli_test jointd jointd_fam jointd_pi jointd_test_plugin_wrong_abi)
 if(TARGET jointd_allocation_counter)
   jointd_add_test(loop_allocation_test SOURCES loop_allocation_test.cpp
-                  LIBS jointd_core jointd_backends jointd_allocation_counter)
+                  LIBS jointd_app jointd_backends jointd_allocation_counter)
   add_dependencies(loop_allocation_test jointd_fam jointd_pi)
 endif()
-jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_core)
+jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_loop)
 jointd_add_test(control_loop_test SOURCES control_loop_test.cpp
-                LIBS jointd_core jointd_backends)
+                LIBS jointd_app jointd_backends)
 add_dependencies(control_loop_test jointd_fam jointd_pi)
 jointd_add_test(sim_crouch_test SOURCES sim_crouch_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(sim_crouch_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")

@@ -23,7 +23,7 @@ constexpr int kTicksPerCycle = 500;  // 2 s cycles at 250 Hz
 class FaultyBackend final : public hal::Backend {
  public:
   explicit FaultyBackend(hal::Backend& inner) : inner_(inner) {}
-  void configure(const hal::ConfigSource& config) override { inner_.configure(config); }
+  void configure(const settings::ConfigSource& config) override { inner_.configure(config); }
   std::span<const hal::JointInfo> joints() const override { return inner_.joints(); }
   std::size_t board_count() const override { return inner_.board_count(); }
   hal::ClockKind clock() const override { return inner_.clock(); }

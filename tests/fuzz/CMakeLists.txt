@@ -21,13 +21,13 @@ add_library(fuzz_protocol STATIC
   ${JOINTD_ROOT}/hal/socketcan/transport.cpp
   ${JOINTD_ROOT}/hal/can_board_sim/board_simulator.cpp
   ${JOINTD_ROOT}/hal/registry.cpp
-  ${JOINTD_ROOT}/hal/config_source.cpp
-  ${JOINTD_ROOT}/hal/config_reader.cpp
+  ${JOINTD_ROOT}/settings/config_source.cpp
+  ${JOINTD_ROOT}/settings/config_reader.cpp
   ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp)
 target_include_directories(fuzz_protocol PUBLIC
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/hal/can/include ${JOINTD_ROOT}/hal/socketcan/include
-  ${JOINTD_ROOT}/hal/can_board_sim/include ${JOINTD_ROOT}/daemon/rt/include)
+  ${JOINTD_ROOT}/hal/can_board_sim/include ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include)
 target_link_libraries(fuzz_protocol PUBLIC yaml-cpp Threads::Threads)
 
 foreach(target can_codec_fuzz can_bus_fuzz)

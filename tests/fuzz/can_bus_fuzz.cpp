@@ -52,7 +52,7 @@ can_sim: {inner: mock}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const YAML::Node node = YAML::Load(kRobot);
-  const hal::ConfigSource source{node, "fuzz.yaml"};
+  const settings::ConfigSource source{node, "fuzz.yaml"};
   static const hal::HalConfig hal = hal::parse_hal_config(source);
 
   auto plant = hal::make_mock_backend();

@@ -10,22 +10,25 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 set(daemon ${JOINTD_ROOT}/daemon)
 add_library(fuzz_daemon STATIC
-  ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/config_source.cpp
-  ${JOINTD_ROOT}/hal/config_reader.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
+  ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/settings/config_source.cpp
+  ${JOINTD_ROOT}/settings/config_reader.cpp ${JOINTD_ROOT}/settings/document.cpp
+  ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
-  ${daemon}/rt/latency_histogram.cpp ${daemon}/rt/loop_clock.cpp ${daemon}/rt/rt_thread.cpp
+  ${JOINTD_ROOT}/rt/latency_histogram.cpp ${JOINTD_ROOT}/rt/loop_clock.cpp
+  ${JOINTD_ROOT}/rt/rt_thread.cpp
   ${daemon}/persist/atomic_file.cpp
   ${daemon}/loader/plugin_loader.cpp ${daemon}/loader/params.cpp
-  ${daemon}/config/document.cpp ${daemon}/config/daemon_config.cpp ${daemon}/motion/motion.cpp
+  ${daemon}/config/daemon_config.cpp ${daemon}/motion/motion.cpp
   ${daemon}/core/controller_instance.cpp ${daemon}/core/control_loop.cpp
   ${daemon}/core/learning_supervisor.cpp
   ${daemon}/app/run_report.cpp ${daemon}/app/telemetry_csv.cpp ${daemon}/app/systemd_notify.cpp
-  ${daemon}/app/learned_tables.cpp ${daemon}/app/daemon_app.cpp
+  ${daemon}/tables/learned_tables.cpp ${daemon}/app/daemon_app.cpp
   ${daemon}/control/json_rpc.cpp ${daemon}/control/dispatcher.cpp ${daemon}/control/server.cpp
-  ${daemon}/control/daemon_service.cpp
+  ${daemon}/service/daemon_service.cpp
   ${JOINTD_ROOT}/tests/control/local_daemon.cpp)
 target_include_directories(fuzz_daemon PUBLIC
-  ${daemon} ${daemon}/rt/include ${daemon}/persist/include ${daemon}/loader
+  ${daemon} ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include ${daemon}/persist/include
+  ${daemon}/loader
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/plugins/abi/include ${JOINTD_ROOT}/tests/control)
 target_link_libraries(fuzz_daemon PUBLIC
   yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers PkgConfig::SYSTEMD
@@ -37,7 +40,6 @@ function(fuzz_plugin name)
   add_library(jointd_${name} MODULE ${ARGN})
   target_include_directories(jointd_${name} PRIVATE ${JOINTD_ROOT}/plugins/abi/include
                                                     ${JOINTD_ROOT}/plugins/${name})
-  target_link_libraries(jointd_${name} PRIVATE fmt::fmt)
   # Instrumented by the folder's compile options; linked without libFuzzer's runtime.
   set_property(TARGET jointd_${name} PROPERTY LINK_OPTIONS -fsanitize=address,undefined)
   set_target_properties(jointd_${name} PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden

@@ -40,7 +40,7 @@ std::string error_of(const std::string& joints) {
   const YAML::Node root = YAML::Load(text);
   try {
     parse_hal_config({root["hal"], "map.yaml"});
-  } catch (const ConfigError& e) {
+  } catch (const settings::ConfigError& e) {
     return e.what();
   }
   return "no error";

@@ -1,5 +1,5 @@
 jointd_add_test(ilc_math_test SOURCES ilc_math_test.cpp LIBS jointd_ilc_core)
-jointd_add_test(ilc_plant_test SOURCES ilc_plant_test.cpp LIBS jointd_ilc_core)
+jointd_add_test(ilc_plant_test SOURCES ilc_plant_test.cpp LIBS jointd_ilc_core jointd_fam_core)
 
 # The plugin through the loader, as the daemon drives it; the zero-allocation test only where the
 # counting allocator exists (not under the sanitizers, which own operator new).

@@ -19,7 +19,7 @@ const std::string kUrdf = JOINTD_SOURCE_DIR "/config/guroo.urdf";
 std::string error_of(const std::function<void(YAML::Node& hal)>& edit) {
   try {
     SimRig rig(edit);
-  } catch (const hal::ConfigError& e) {
+  } catch (const settings::ConfigError& e) {
     return e.what();
   }
   return "no error";

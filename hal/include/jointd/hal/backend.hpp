@@ -1,11 +1,11 @@
 // jointd HAL — the one seam between the daemon and joint hardware (real CAN boards, the Simbody
 // GuRoo, a mock). The HAL knows joints, boards, motors and time; it knows nothing of controllers.
 //
-// Non-RT: configure (parses the backend's YAML, throws hal::ConfigError naming file:line:column and
-// key), arm/disarm. [RT] read, write, advance: noexcept, no allocation, no locks, no blocking I/O
-// beyond the backend's own bounded deadline. A lockstep backend advances simulated time by exactly
-// one control period in advance(); a real-time backend's advance() does nothing and the daemon's
-// clock sleeps instead.
+// Non-RT: configure (parses the backend's YAML, throws settings::ConfigError naming
+// file:line:column and key), arm/disarm. [RT] read, write, advance: noexcept, no allocation, no
+// locks, no blocking I/O beyond the backend's own bounded deadline. A lockstep backend advances
+// simulated time by exactly one control period in advance(); a real-time backend's advance() does
+// nothing and the daemon's clock sleeps instead.
 #pragma once
 
 #include <cstddef>
@@ -18,9 +18,7 @@
 #include <string_view>
 #include <vector>
 
-namespace YAML {
-class Node;
-}
+#include <jointd/settings/config_source.hpp>
 
 namespace jointd::hal {
 
@@ -77,28 +75,11 @@ struct CommandFrame {
 
 enum class ClockKind : std::uint8_t { kRealTime, kLockstep };
 
-// A YAML mistake a person can act on: "file:line:column: key.path: what was expected".
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// Where a backend's config came from, for error messages. With includes, one section may be
-// merged from several files; `locate` then gives the true "file:line:column" of a key path.
-struct ConfigSource {
-  const YAML::Node& node;  // the "hal" section
-  std::string file;        // the file of the section itself
-  std::function<std::string(std::string_view key_path)> locate = {};
-
-  // "file:line:column" of the value at `key_path` (e.g. "hal.joints[3].board"), which is `at`.
-  std::string where(std::string_view key_path, const YAML::Node& at) const;
-};
-
 class Backend {
  public:
   virtual ~Backend() = default;
 
-  virtual void configure(const ConfigSource& config) = 0;
+  virtual void configure(const settings::ConfigSource& config) = 0;
   virtual std::span<const JointInfo> joints() const = 0;
   virtual std::size_t board_count() const = 0;
   virtual ClockKind clock() const = 0;
@@ -118,7 +99,8 @@ using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 class Registry {
  public:
   void add(std::string name, BackendFactory factory);
-  std::unique_ptr<Backend> create(std::string_view name) const;  // throws ConfigError if unknown
+  std::unique_ptr<Backend> create(
+      std::string_view name) const;  // throws settings::ConfigError if unknown
   std::vector<std::string> names() const;
 
  private:

@@ -16,7 +16,7 @@
 #pragma once
 
 #include <jointd/hal/backend.hpp>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <cstddef>
 #include <string>
@@ -36,6 +36,6 @@ struct HalConfig {
 
 // Parses and validates the shared keys of the `hal` section. Backend sections (sim, mock,
 // socketcan, can_sim) are left to their backends; any other key is refused.
-HalConfig parse_hal_config(const ConfigSource& source);
+HalConfig parse_hal_config(const settings::ConfigSource& source);
 
 }  // namespace jointd::hal

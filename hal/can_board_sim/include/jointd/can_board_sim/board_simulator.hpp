@@ -35,7 +35,7 @@ struct BoardSettings {
 };
 
 // Reads `hal.can_sim`: {inner: sim, watchdog_ticks: 2, freeze_limit: 3, supply_voltage: 48}.
-BoardSettings parse_board_settings(const hal::ConfigSource& source);
+BoardSettings parse_board_settings(const settings::ConfigSource& source);
 
 enum class FaultKind : std::uint8_t {
   kSilence,         // the board transmits nothing (it still hears commands)

@@ -52,7 +52,7 @@ struct HostSettings {
 };
 
 // Reads `hal.socketcan` (every key optional; `interface` only when `with_interface`).
-HostSettings parse_host_settings(const hal::ConfigSource& source, bool with_interface);
+HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface);
 
 enum class HostMode : std::uint8_t { kDisarmed, kArmed, kSafe, kRecovering };
 

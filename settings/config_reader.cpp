@@ -1,4 +1,4 @@
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
-namespace jointd::hal {
+namespace jointd::settings {
 
 namespace {
 
@@ -17,7 +17,7 @@ std::string describe(const YAML::Node& node) {
   return "'" + node.Scalar() + "'";
 }
 
-std::string join(std::initializer_list<std::string_view> words) {
+std::string join(std::span<const std::string_view> words) {
   std::string list;
   for (std::string_view word : words) {
     if (!list.empty()) list += ", ";
@@ -109,6 +109,10 @@ void ConfigReader::require_sequence() const {
 }
 
 void ConfigReader::allow_only(std::initializer_list<std::string_view> allowed) const {
+  allow_only(std::span<const std::string_view>(allowed.begin(), allowed.size()));
+}
+
+void ConfigReader::allow_only(std::span<const std::string_view> allowed) const {
   require_map();
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
@@ -188,9 +192,10 @@ std::vector<std::string> ConfigReader::text_list() const {
 }
 
 std::size_t ConfigReader::choice(std::initializer_list<std::string_view> choices) const {
-  const std::string value = scalar("one of " + join(choices));
+  const std::span<const std::string_view> names(choices.begin(), choices.size());
+  const std::string value = scalar("one of " + join(names));
   const auto found = std::find(choices.begin(), choices.end(), value);
-  if (found == choices.end()) fail("expected one of " + join(choices) + ", found '" + value + "'");
+  if (found == choices.end()) fail("expected one of " + join(names) + ", found '" + value + "'");
   return static_cast<std::size_t>(found - choices.begin());
 }
 
@@ -214,4 +219,4 @@ std::filesystem::path ConfigReader::path_value() const {
   return file_of(source_->where(path_, node_)).parent_path() / value;
 }
 
-}  // namespace jointd::hal
+}  // namespace jointd::settings

@@ -1,6 +1,6 @@
 // A YAML configuration made of a file and the files it includes, merged, with every value still
 // traceable to the file, line and column it came from — so a mistake anywhere is reported there.
-// Values are read with hal::ConfigReader over section(): one reader for the HAL and the daemon.
+// Values are read with ConfigReader over section(): one reader for the HAL and the daemon.
 //
 // `include: base.yaml` (or a list) at the top of a file merges the included files first, in order,
 // then the file itself on top: maps merge key by key, recursively; a scalar or a sequence replaces
@@ -8,7 +8,7 @@
 #pragma once
 
 #include <yaml-cpp/yaml.h>
-#include <jointd/hal/backend.hpp>
+#include <jointd/settings/config_source.hpp>
 
 #include <cstddef>
 #include <filesystem>
@@ -18,9 +18,7 @@
 #include <string_view>
 #include <vector>
 
-namespace jointd::config {
-
-using ConfigError = hal::ConfigError;
+namespace jointd::settings {
 
 class Document {
  public:
@@ -37,8 +35,8 @@ class Document {
   const std::filesystem::path& main_file() const noexcept { return files_.front(); }
 
   // A top-level section ("hal", "motion", ...; "" for the whole document) to read with
-  // hal::ConfigReader, errors located through this document. Valid while the document lives.
-  const hal::ConfigSource& section(std::string_view name) const;
+  // ConfigReader, errors located through this document. Valid while the document lives.
+  const ConfigSource& section(std::string_view name) const;
 
  private:
   struct Origin {
@@ -59,8 +57,8 @@ class Document {
   std::vector<std::filesystem::path> files_;
   // One node and source per top-level key; sources refer to these nodes.
   std::map<std::string, YAML::Node, std::less<>> section_nodes_;
-  std::map<std::string, hal::ConfigSource, std::less<>> sections_;
+  std::map<std::string, ConfigSource, std::less<>> sections_;
   std::map<std::string, Origin, std::less<>> origins_;
 };
 
-}  // namespace jointd::config
+}  // namespace jointd::settings

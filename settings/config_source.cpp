@@ -1,7 +1,7 @@
 #include <yaml-cpp/yaml.h>
-#include <jointd/hal/backend.hpp>
+#include <jointd/settings/config_source.hpp>
 
-namespace jointd::hal {
+namespace jointd::settings {
 
 std::string ConfigSource::where(std::string_view key_path, const YAML::Node& at) const {
   if (locate) return locate(key_path);
@@ -10,4 +10,4 @@ std::string ConfigSource::where(std::string_view key_path, const YAML::Node& at)
   return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
-}  // namespace jointd::hal
+}  // namespace jointd::settings

@@ -1,20 +1,21 @@
-// Reading a backend's YAML section with validation. Every mistake throws hal::ConfigError
-// "file:line:column: key.path: what was expected, what was found", located through
+// Reading a YAML section (a backend's, the daemon's) with validation. Every mistake throws
+// ConfigError "file:line:column: key.path: what was expected, what was found", located through
 // ConfigSource::where (so values merged from included files point at the file that set them).
 // A missing key is reported at its parent, the closest place that exists in a file.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
-#include <jointd/hal/backend.hpp>
+#include <jointd/settings/config_source.hpp>
 
 #include <cstddef>
 #include <filesystem>
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
-namespace jointd::hal {
+namespace jointd::settings {
 
 // The one message format for YAML mistakes: "<where>: <key path>: <what>".
 std::string config_error_message(std::string_view where, std::string_view key_path,
@@ -41,6 +42,7 @@ class ConfigReader {
   void require_sequence() const;
   // Refuses a key outside `allowed`, naming the ones that are (catches typos).
   void allow_only(std::initializer_list<std::string_view> allowed) const;
+  void allow_only(std::span<const std::string_view> allowed) const;
   std::vector<std::string> keys() const;  // of a map, in file order
 
   double number(double min, double max) const;
@@ -73,4 +75,4 @@ class ConfigReader {
   std::string anchor_path_;
 };
 
-}  // namespace jointd::hal
+}  // namespace jointd::settings

@@ -1,4 +1,4 @@
-#include "app/learned_tables.hpp"
+#include "tables/learned_tables.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
-namespace jointd::app {
+namespace jointd::tables {
 
 namespace {
 
@@ -286,4 +286,4 @@ std::size_t LearnedTables::save_all(std::chrono::milliseconds timeout_per_table)
   return saved;
 }
 
-}  // namespace jointd::app
+}  // namespace jointd::tables

@@ -29,7 +29,7 @@
 
 #include "core/control_loop.hpp"
 
-namespace jointd::app {
+namespace jointd::tables {
 
 // A learning stage: the joint and the index in its trajectory stages.
 struct LearnerRef {
@@ -135,4 +135,4 @@ class LearnedTables {
   std::filesystem::path state_dir_;
 };
 
-}  // namespace jointd::app
+}  // namespace jointd::tables

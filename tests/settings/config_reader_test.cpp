@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <string>
 
-namespace jointd::hal {
+namespace jointd::settings {
 namespace {
 
 // Runs `read` on `hal` parsed from `text` (as file "cfg.yaml") and returns the error it throws.
@@ -98,4 +98,4 @@ TEST(ConfigReader, LocationsComeFromTheSourceWhenItMergesFiles) {
 }
 
 }  // namespace
-}  // namespace jointd::hal
+}  // namespace jointd::settings

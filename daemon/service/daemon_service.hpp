@@ -21,17 +21,22 @@
 #include <string_view>
 #include <vector>
 
-#include "app/learned_tables.hpp"
 #include "control/dispatcher.hpp"
 #include "core/control_loop.hpp"
+#include "tables/learned_tables.hpp"
 
-namespace jointd::control {
+namespace jointd::service {
+
+using control::Dispatcher;
+using control::Json;
+using control::Params;
+using control::Reply;
 
 using JointGroups = std::map<std::string, std::vector<std::size_t>, std::less<>>;
 
 class DaemonService {
  public:
-  DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock, app::LearnedTables& tables,
+  DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock, tables::LearnedTables& tables,
                 JointGroups groups);
 
   void add_methods(Dispatcher& dispatcher);
@@ -55,8 +60,8 @@ class DaemonService {
 
   Selection select(const Json* selector) const;
   std::vector<ParamRef> find_params(const Selection& selection, std::string_view name) const;
-  std::vector<app::LearnerRef> find_learners(const Selection& selection,
-                                             const std::string* controller) const;
+  std::vector<tables::LearnerRef> find_learners(const Selection& selection,
+                                                const std::string* controller) const;
   std::vector<core::ControllerInstance*> stages_of(std::size_t joint) const;
   const std::vector<double>& configured(const core::ControllerInstance* stage) const;
   Json describe(const ParamRef& ref, bool with_declaration) const;
@@ -67,15 +72,15 @@ class DaemonService {
   Json params_get(const Params& params) const;
   Reply params_set(const Params& params);
   Json learning_set(const Params& params);
-  Reply tables(app::LearnerCall::Kind kind, const Params& params);
+  Reply table_job(tables::LearnerCall::Kind kind, const Params& params);
   Json stats() const;
 
   core::ControlLoop& loop_;
   const rt::LoopClock& clock_;
-  app::LearnedTables& tables_;
+  tables::LearnedTables& tables_;
   JointGroups groups_;
   std::map<const core::ControllerInstance*, std::vector<double>> configured_;
   std::function<Json()> server_stats_;
 };
 
-}  // namespace jointd::control
+}  // namespace jointd::service

@@ -1,16 +1,20 @@
-#include "control/daemon_service.hpp"
+#include "service/daemon_service.hpp"
 
 #include <fmt/format.h>
+#include <jointd/settings/fields.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <memory>
-#include <numbers>
 #include <optional>
 
+#include "control/field_json.hpp"
 #include "loader/params.hpp"
 
-namespace jointd::control {
+namespace jointd::service {
+
+// The methods speak the control protocol's vocabulary (Json, RpcError, its error codes).
+using namespace control;  // NOLINT(google-build-using-namespace)
 
 namespace {
 
@@ -18,10 +22,6 @@ namespace {
 // most 20 ms at 50 Hz), a learner operation at the next joint-loop tick; this covers an
 // overrunning loop with a wide margin and still answers a stuck one.
 constexpr std::chrono::seconds kRtTimeout{2};
-
-double degrees(double radians) {
-  return radians * 180.0 / std::numbers::pi;
-}
 
 const char* actuator_name(hal::ActuatorKind kind) {
   return kind == hal::ActuatorKind::kServo ? "servo" : "dc_motor";
@@ -42,7 +42,7 @@ std::string joined(const std::vector<std::string>& names) {
 }  // namespace
 
 DaemonService::DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock,
-                             app::LearnedTables& tables, JointGroups groups)
+                             tables::LearnedTables& tables, JointGroups groups)
     : loop_(loop), clock_(clock), tables_(tables), groups_(std::move(groups)) {
   // What the config gave each controller: the bounds a runtime change may tighten, not loosen.
   for (std::size_t j = 0; j < loop_.joints().size(); ++j) {
@@ -340,11 +340,11 @@ Json DaemonService::learning_set(const Params& params) {
                    fmt::format("\"mode\" must be on, frozen or off, not \"{}\"", mode));
   }
   const Selection selection = select(params.find("joints"));
-  const std::vector<app::LearnerRef> learners = find_learners(selection, nullptr);
+  const std::vector<tables::LearnerRef> learners = find_learners(selection, nullptr);
   core::LearningSupervisor& supervisor = loop_.supervisor();
   Json list = Json::array();
   std::size_t last_joint = loop_.joints().size();
-  for (const app::LearnerRef& learner : learners) {
+  for (const tables::LearnerRef& learner : learners) {
     if (learner.joint == last_joint) continue;  // one switch per joint, whatever its learners
     last_joint = learner.joint;
     supervisor.set_bypassed(learner.joint, mode == "off");
@@ -354,10 +354,10 @@ Json DaemonService::learning_set(const Params& params) {
   return Json{{"joints", std::move(list)}};
 }
 
-std::vector<app::LearnerRef> DaemonService::find_learners(const Selection& selection,
-                                                          const std::string* controller) const {
-  std::vector<app::LearnerRef> found;
-  for (const app::LearnerRef& learner : tables_.gateway().learners()) {
+std::vector<tables::LearnerRef> DaemonService::find_learners(const Selection& selection,
+                                                             const std::string* controller) const {
+  std::vector<tables::LearnerRef> found;
+  for (const tables::LearnerRef& learner : tables_.gateway().learners()) {
     if (std::find(selection.joints.begin(), selection.joints.end(), learner.joint) ==
         selection.joints.end()) {
       continue;
@@ -374,18 +374,18 @@ std::vector<app::LearnerRef> DaemonService::find_learners(const Selection& selec
   return found;
 }
 
-Reply DaemonService::tables(app::LearnerCall::Kind kind, const Params& params) {
-  using Kind = app::LearnerCall::Kind;
+Reply DaemonService::table_job(tables::LearnerCall::Kind kind, const Params& params) {
+  using Kind = tables::LearnerCall::Kind;
   params.allow_only({"joints", "controller"});
   const Json all("all");
   const Json* selector = params.find("joints");
   const std::optional<std::string> controller = params.optional_string("controller");
   const Selection selection = select(selector == nullptr ? &all : selector);
   struct Job {
-    std::vector<app::LearnerRef> learners;
+    std::vector<tables::LearnerRef> learners;
     std::vector<std::vector<std::byte>> blobs;  // the files to import
     std::size_t next = 0;
-    std::unique_ptr<app::LearnerCall> call;
+    std::unique_ptr<tables::LearnerCall> call;
     std::chrono::steady_clock::time_point deadline;
     Json done = Json::array();
   };
@@ -394,12 +394,12 @@ Reply DaemonService::tables(app::LearnerCall::Kind kind, const Params& params) {
   if (kind != Kind::kReset && !tables_.kept()) {
     throw RpcError(kUnavailable, "no state directory: set daemon.state_dir to keep learned tables");
   }
-  const auto name_of = [this](app::LearnerRef learner) {
+  const auto name_of = [this](tables::LearnerRef learner) {
     return fmt::format("{} {}", tables_.gateway().joint_name(learner),
                        tables_.gateway().instance(learner).descriptor().name);
   };
   if (kind == Kind::kImport) {
-    for (const app::LearnerRef& learner : job->learners) {
+    for (const tables::LearnerRef& learner : job->learners) {
       try {
         job->blobs.push_back(tables_.read(learner));
       } catch (const std::exception& e) {
@@ -412,14 +412,14 @@ Reply DaemonService::tables(app::LearnerCall::Kind kind, const Params& params) {
     for (;;) {
       if (!job->call) {
         if (job->next == job->learners.size()) return Json{{"tables", job->done}};
-        const app::LearnerRef learner = job->learners[job->next];
+        const tables::LearnerRef learner = job->learners[job->next];
         job->call = tables_.gateway().start(kind, learner,
                                             kind == Kind::kImport
                                                 ? std::span<const std::byte>(job->blobs[job->next])
                                                 : std::span<const std::byte>());
         job->deadline = std::chrono::steady_clock::now() + kRtTimeout;
       }
-      const app::LearnerRef learner = job->call->learner();
+      const tables::LearnerRef learner = job->call->learner();
       if (!job->call->poll()) {
         if (std::chrono::steady_clock::now() < job->deadline) return std::nullopt;
         throw RpcError(kTimeout,
@@ -462,7 +462,7 @@ Json DaemonService::stats() const {
   const auto& stacks = loop_.joints();
   for (std::size_t j = 0; j < stacks.size(); ++j) {
     Json joint{{"name", stacks[j].info.name},
-               {"last_cycle_rms_deg", degrees(loop_.last_cycle_rms(j))}};
+               {"last_cycle_rms_deg", settings::degrees(loop_.last_cycle_rms(j))}};
     if (std::any_of(stacks[j].trajectory_stages.begin(), stacks[j].trajectory_stages.end(),
                     [](const auto& stage) { return stage->learner() != nullptr; })) {
       joint["learning"] = learning_mode(j);
@@ -480,8 +480,7 @@ Json DaemonService::stats() const {
                           {"stale_ticks", health.stale_ticks},
                           {"frames_lost", health.frames_lost}});
   }
-  Json stats{{"ticks", loop.ticks},
-             {"time_s", loop_.time()},
+  Json stats{{"time_s", loop_.time()},
              {"running", !loop_.finished()},
              {"motion_running", loop_.motion_running()},
              {"overruns", clock.overruns},
@@ -492,16 +491,10 @@ Json DaemonService::stats() const {
                {"p99", micros(latency.p99)},
                {"p999", micros(latency.p999)},
                {"max", micros(latency.max)}}},
-             {"telemetry_dropped", loop.telemetry_dropped},
-             {"cycles_dropped", loop.cycles_dropped},
-             {"invalid_joint_samples", loop.invalid_joint_samples},
-             {"supervisor",
-              {{"checkpoints", supervisor.checkpoints},
-               {"rollbacks", supervisor.rollbacks},
-               {"rebaselines", supervisor.rebaselines},
-               {"guard_trips", supervisor.guard_trips}}},
+             {"supervisor", control::fields_json(supervisor)},
              {"joints", std::move(joints)},
              {"boards", std::move(boards)}};
+  control::add_fields(stats, loop);
   if (server_stats_) stats["control"] = server_stats_();
   return stats;
 }
@@ -511,8 +504,8 @@ Json DaemonService::cycle_notification(const core::CycleRecord& record) const {
   Json largest = Json::object();
   const auto& stacks = loop_.joints();
   for (std::size_t j = 0; j < record.joint_count && j < stacks.size(); ++j) {
-    rms[stacks[j].info.name] = degrees(record.rms[j]);
-    largest[stacks[j].info.name] = degrees(record.max_abs[j]);
+    rms[stacks[j].info.name] = settings::degrees(record.rms[j]);
+    largest[stacks[j].info.name] = settings::degrees(record.max_abs[j]);
   }
   return notification_message("cycle", Json{{"cycle", record.cycle},
                                             {"end_time_s", record.end_time},
@@ -554,16 +547,16 @@ void DaemonService::add_methods(Dispatcher& dispatcher) {
   dispatcher.add(
       {"tables.save", "[joints], [controller]", "save the learned tables into the state directory"},
       [this](const Params& params, Session&) {
-        return tables(app::LearnerCall::Kind::kExport, params);
+        return table_job(tables::LearnerCall::Kind::kExport, params);
       });
   dispatcher.add(
       {"tables.load", "[joints], [controller]", "load the learned tables from the state directory"},
       [this](const Params& params, Session&) {
-        return tables(app::LearnerCall::Kind::kImport, params);
+        return table_job(tables::LearnerCall::Kind::kImport, params);
       });
   dispatcher.add({"tables.reset", "[joints], [controller]", "forget what the learners learned"},
                  [this](const Params& params, Session&) {
-                   return tables(app::LearnerCall::Kind::kReset, params);
+                   return table_job(tables::LearnerCall::Kind::kReset, params);
                  });
   dispatcher.add({"stats", "",
                   "loop ticks, overruns, wake-up latency, per-joint RMS of the last cycle, "
@@ -616,4 +609,4 @@ void DaemonService::add_methods(Dispatcher& dispatcher) {
                  });
 }
 
-}  // namespace jointd::control
+}  // namespace jointd::service

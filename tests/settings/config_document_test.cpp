@@ -5,11 +5,11 @@
 #include <fstream>
 #include <string>
 
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
-#include "config/document.hpp"
+#include <jointd/settings/document.hpp>
 
-namespace jointd::config {
+namespace jointd::settings {
 namespace {
 
 class ConfigDocument : public ::testing::Test {
@@ -44,12 +44,12 @@ TEST_F(ConfigDocument, IncludedMapsMergeAndOverridesWin) {
                           "include: sub/base.yaml\nmotion:\n  period_s: 6\n  rest_deg: {b: 5}\n"
                           "list: [9]\n");
   const auto doc = Document::load(main);
-  const hal::ConfigReader motion(doc->section("motion"), "motion");
+  const ConfigReader motion(doc->section("motion"), "motion");
   EXPECT_EQ(motion["kind"].text(), "crouch");
   EXPECT_DOUBLE_EQ(motion["period_s"].number(0, 100), 6);
   EXPECT_DOUBLE_EQ(motion["rest_deg"]["a"].number(0, 100), 1);
   EXPECT_DOUBLE_EQ(motion["rest_deg"]["b"].number(0, 100), 5);
-  const hal::ConfigReader list(doc->section("list"), "list");
+  const ConfigReader list(doc->section("list"), "list");
   EXPECT_EQ(list.size(), 1u);  // a sequence replaces, it does not merge
 }
 
@@ -57,7 +57,7 @@ TEST_F(ConfigDocument, ErrorsNameTheFileLineColumnAndKeyWhereTheValueWasWritten)
   const auto base = write("sub/base.yaml", "motion:\n  kind: crouch\n  period_s: fast\n");
   const auto main = write("main.yaml", "include: sub/base.yaml\nmotion:\n  settle_s: -4\n");
   const auto doc = Document::load(main);
-  const hal::ConfigReader motion(doc->section("motion"), "motion");
+  const ConfigReader motion(doc->section("motion"), "motion");
   EXPECT_EQ(error_of([&] { motion["period_s"].number(0, 100); }),
             base.string() + ":3:13: motion.period_s: expected a number in [0, 100], found 'fast'");
   EXPECT_EQ(error_of([&] { motion["settle_s"].number(0, 100); }),
@@ -67,7 +67,7 @@ TEST_F(ConfigDocument, ErrorsNameTheFileLineColumnAndKeyWhereTheValueWasWritten)
 TEST_F(ConfigDocument, UnknownKeysAndWrongTypesAreNamed) {
   const auto main = write("main.yaml", "daemon:\n  rt_priorty: 80\n  cpus: one\n");
   const auto doc = Document::load(main);
-  const hal::ConfigReader daemon(doc->section("daemon"), "daemon");
+  const ConfigReader daemon(doc->section("daemon"), "daemon");
   EXPECT_EQ(
       error_of([&] {
         daemon.allow_only({"rt_priority", "cpus"});
@@ -99,9 +99,9 @@ TEST_F(ConfigDocument, RelativePathsResolveAgainstTheFileThatWroteThem) {
   write("sub/base.yaml", "hal:\n  sim:\n    model: ../robot.urdf\n");
   const auto main = write("main.yaml", "include: sub/base.yaml\n");
   const auto doc = Document::load(main);
-  const hal::ConfigReader model = hal::ConfigReader(doc->section("hal"), "hal")["sim"]["model"];
+  const ConfigReader model = ConfigReader(doc->section("hal"), "hal")["sim"]["model"];
   EXPECT_EQ(model.path_value(), dir_ / "sub" / "../robot.urdf");
 }
 
 }  // namespace
-}  // namespace jointd::config
+}  // namespace jointd::settings

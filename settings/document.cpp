@@ -1,13 +1,13 @@
-#include "document.hpp"
+#include <jointd/settings/document.hpp>
 
-#include <jointd/hal/config_reader.hpp>
+#include <jointd/settings/config_reader.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-namespace jointd::config {
+namespace jointd::settings {
 
 namespace {
 
@@ -77,8 +77,8 @@ void Document::load_layer(const std::filesystem::path& file,
                       describe(layer));
   }
   if (const YAML::Node includes = layer["include"]) {
-    const hal::ConfigSource source{includes, file.string()};
-    const hal::ConfigReader include(source, "include");
+    const ConfigSource source{includes, file.string()};
+    const ConfigReader include(source, "include");
     const std::vector<std::string> names =
         includes.IsSequence() ? include.text_list() : std::vector<std::string>{include.text()};
     chain.push_back(canonical);
@@ -158,15 +158,15 @@ void Document::index_sections() {
   const Document* self = this;
   auto locate = [self](std::string_view key_path) { return self->where(key_path); };
   for (const auto& [name, node] : section_nodes_) {
-    sections_.emplace(name, hal::ConfigSource{node, where(name), locate});
+    sections_.emplace(name, ConfigSource{node, where(name), locate});
   }
 }
 
-const hal::ConfigSource& Document::section(std::string_view name) const {
+const ConfigSource& Document::section(std::string_view name) const {
   static const YAML::Node missing(YAML::NodeType::Undefined);
   if (const auto found = sections_.find(name); found != sections_.end()) return found->second;
-  static const hal::ConfigSource none{missing, ""};
+  static const ConfigSource none{missing, ""};
   return none;
 }
 
-}  // namespace jointd::config
+}  // namespace jointd::settings
