@@ -2,4 +2,4 @@
 # the loop clocks, the latency histogram and RT thread set-up. Knows nothing else of jointd.
 add_library(jointd_rt STATIC latency_histogram.cpp loop_clock.cpp rt_thread.cpp)
 target_include_directories(jointd_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(jointd_rt PUBLIC Threads::Threads)
+target_link_libraries(jointd_rt PUBLIC jointd_settings_fields Threads::Threads)

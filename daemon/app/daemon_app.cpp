@@ -35,7 +35,6 @@ namespace jointd::app {
 
 namespace {
 
-constexpr std::uint32_t kTrajectoryDivider = 5;  // 250 Hz joint loop, 50 Hz trajectory task
 // A table export waits for one RT tick; this bounds a save when the loop is stuck.
 constexpr std::chrono::seconds kTableExportTimeout{2};
 
@@ -71,7 +70,7 @@ std::vector<core::JointStack> build_stacks(const std::vector<hal::JointInfo>& jo
       const bool joint_rate = stage.descriptor->rate == JOINTD_RATE_JOINT;
       auto instance = std::make_unique<core::ControllerInstance>(
           *stage.descriptor, joints[j].name,
-          joint_rate ? joint_period : joint_period * kTrajectoryDivider, stage.params);
+          joint_rate ? joint_period : joint_period * core::kTrajectoryDivider, stage.params);
       if (joint_rate) {
         stack.velocity_stage = std::move(instance);
       } else {
@@ -188,7 +187,7 @@ int run_daemon(const RunOptions& options, const hal::Registry& backends) {
   }
 
   core::ControlLoop::Options loop_options;
-  loop_options.trajectory_divider = kTrajectoryDivider;
+  loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options.duration_s;
   loop_options.supervisor = assembly.supervisor;
   loop_options.telemetry_every =

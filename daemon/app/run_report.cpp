@@ -73,14 +73,8 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   out["wall_s"] = timing.wall_s;
   out["realtime_factor"] = timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0;
   control::add_fields(out, timing.loop);
-  out["overruns"] = timing.clock.overruns;
-  out["missed_periods"] = timing.clock.missed_periods;
-  auto us = [](std::chrono::nanoseconds ns) { return static_cast<double>(ns.count()) / 1000.0; };
-  out["latency_us"] = {{"samples", timing.latency.count},
-                       {"p50", us(timing.latency.p50)},
-                       {"p99", us(timing.latency.p99)},
-                       {"p999", us(timing.latency.p999)},
-                       {"max", us(timing.latency.max)}};
+  control::add_fields(out, timing.clock);
+  out["latency_us"] = control::latency_json(timing.latency);
   out["cycles"] = cycles();
   out["steady_cycles"] = std::min(steady_cycles_, cycles());
   out["fell"] = fell();

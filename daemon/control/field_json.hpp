@@ -3,6 +3,7 @@
 // a setting has one name everywhere.
 #pragma once
 
+#include <jointd/rt/latency_histogram.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include <nlohmann/json.hpp>
@@ -22,6 +23,16 @@ nlohmann::json fields_json(const Struct& values) {
   nlohmann::json out = nlohmann::json::object();
   add_fields(out, values);
   return out;
+}
+
+// The wake-up latency summary, in microseconds.
+inline nlohmann::json latency_json(const rt::LatencySummary& latency) {
+  const auto us = [](std::chrono::nanoseconds ns) { return static_cast<double>(ns.count()) / 1e3; };
+  return {{"samples", latency.count},
+          {"p50", us(latency.p50)},
+          {"p99", us(latency.p99)},
+          {"p999", us(latency.p999)},
+          {"max", us(latency.max)}};
 }
 
 }  // namespace jointd::control

@@ -40,6 +40,8 @@ class LoopClock;
 namespace jointd::core {
 
 inline constexpr std::size_t kMaxJoints = 32;
+// Joint-loop ticks per trajectory tick: the 50 Hz task on the 250 Hz loop of GuRoo's boards.
+inline constexpr std::uint32_t kTrajectoryDivider = 5;
 
 struct JointStack {
   hal::JointInfo info;
@@ -103,11 +105,11 @@ struct LoopCounters {
 class ControlLoop {
  public:
   struct Options {
-    std::uint32_t trajectory_divider = 5;  // joint-loop ticks per trajectory tick
-    double duration_s = 0;                 // stop by itself after this much time; 0 = never
-    double stop_ramp_s = 0.2;              // commands ramp to zero over this on a stop
-    double recovery_blend_s = 0.5;         // a joint back from a fault blends into its motion
-    std::uint32_t telemetry_every = 1;     // trajectory ticks per telemetry row; 0 = none
+    std::uint32_t trajectory_divider = kTrajectoryDivider;
+    double duration_s = 0;              // stop by itself after this much time; 0 = never
+    double stop_ramp_s = 0.2;           // commands ramp to zero over this on a stop
+    double recovery_blend_s = 0.5;      // a joint back from a fault blends into its motion
+    std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
   };
 

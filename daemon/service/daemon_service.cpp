@@ -455,9 +455,6 @@ Json DaemonService::stats() const {
   const rt::ClockCounters clock = clock_.counters();
   const rt::LatencySummary latency = clock_.latency().snapshot().summary();
   const core::SupervisorCounters supervisor = loop_.supervisor().counters();
-  const auto micros = [](std::chrono::nanoseconds ns) {
-    return static_cast<double>(ns.count()) / 1e3;
-  };
   Json joints = Json::array();
   const auto& stacks = loop_.joints();
   for (std::size_t j = 0; j < stacks.size(); ++j) {
@@ -483,18 +480,12 @@ Json DaemonService::stats() const {
   Json stats{{"time_s", loop_.time()},
              {"running", !loop_.finished()},
              {"motion_running", loop_.motion_running()},
-             {"overruns", clock.overruns},
-             {"missed_periods", clock.missed_periods},
-             {"latency_us",
-              {{"samples", latency.count},
-               {"p50", micros(latency.p50)},
-               {"p99", micros(latency.p99)},
-               {"p999", micros(latency.p999)},
-               {"max", micros(latency.max)}}},
+             {"latency_us", control::latency_json(latency)},
              {"supervisor", control::fields_json(supervisor)},
              {"joints", std::move(joints)},
              {"boards", std::move(boards)}};
   control::add_fields(stats, loop);
+  control::add_fields(stats, clock);
   if (server_stats_) stats["control"] = server_stats_();
   return stats;
 }

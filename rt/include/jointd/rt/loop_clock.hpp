@@ -25,14 +25,28 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <tuple>
 #include <utility>
+
+#include <jointd/settings/fields.hpp>
 
 namespace jointd::rt {
 
 struct ClockCounters {
-  std::uint64_t ticks = 0;           // returns of wait_next_tick()
-  std::uint64_t overruns = 0;        // ticks whose previous iteration missed a deadline
-  std::uint64_t missed_periods = 0;  // deadlines skipped in all; ticks + missed = periods elapsed
+  std::uint64_t ticks = 0;  // returns of wait_next_tick(); published as the loop's ticks
+  std::uint64_t overruns = 0;
+  std::uint64_t missed_periods = 0;
+
+  // What stats and the run report publish (the clock's ticks equal the loop's).
+  static constexpr auto fields() {
+    using C = ClockCounters;
+    return std::tuple{
+        settings::counter("overruns", &C::overruns,
+                          "ticks whose previous iteration missed its deadline"),
+        settings::counter("missed_periods", &C::missed_periods,
+                          "deadlines skipped in all; ticks + missed_periods = periods elapsed"),
+    };
+  }
 };
 
 class LoopClock {
