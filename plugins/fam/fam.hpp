@@ -62,6 +62,7 @@ class Table {
   std::vector<double> cells_;
 };
 
+// The member initialisers are the paper's values (section 4) and the plugin's declared defaults.
 struct Settings {
   double alpha = 0.2;
   AlphaMode alpha_mode = AlphaMode::kPerUpdate;

@@ -2,6 +2,7 @@
 // correction to the joint's signals. Parameters and their reasons: docs/fam.md.
 #include <jointd/controller_plugin.hpp>
 #include <jointd/learned_state.hpp>
+#include <jointd/param_decls.hpp>
 
 #include <algorithm>
 #include <array>
@@ -17,54 +18,64 @@ namespace {
 constexpr const char* kAlphaModes[] = {"per_update", "per_cycle", nullptr};
 constexpr const char* kUpdateRules[] = {"every_active", "weighted", "max_only", nullptr};
 
-enum Param : std::size_t {
-  kPhaseSets,
-  kErrorSets,
-  kErrorRange,
-  kAlpha,
-  kAlphaMode,
-  kUpdateRule,
-  kSensorDelay,
-  kActuatorDelay,
-  kLeak,
-  kMaxCorrection,
-  kLearning,
-  kParamCount
-};
-
 constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
+// The defaults are the paper's (section 4), the learning ones as Settings' member initialisers;
+// the project's tuned values live in config/.
+constexpr Settings kDefaults{};
 
-// The defaults are the paper's (section 4); the project's tuned values live in config/.
-constexpr std::array<jointd_param_decl, kParamCount> kParams{{
+constexpr auto kParams = plugin::declare_params({
     {"phase_sets", JOINTD_PARAM_INT, "", 2, 720, 36, "triangular sets on the motion phase axis",
      nullptr, 0},
     {"error_sets", JOINTD_PARAM_INT, "", 2, 1024, 64, "triangular sets on the position error axis",
      nullptr, 0},
     {"error_range", JOINTD_PARAM_DOUBLE, "rad", 1e-4, 1.0, 0.1,
      "the error axis spans +-error_range; larger errors clamp to the end sets", nullptr, 0},
-    {"alpha", JOINTD_PARAM_DOUBLE, "", 0, 10, 0.2, "learning rate of dx += alpha * eps", nullptr,
-     JOINTD_PARAM_RUNTIME},
-    {"alpha_mode", JOINTD_PARAM_ENUM, "", 0, 1, 0,
+    {"alpha", JOINTD_PARAM_DOUBLE, "", 0, 10, kDefaults.alpha, "learning rate of dx += alpha * eps",
+     nullptr, JOINTD_PARAM_RUNTIME},
+    {"alpha_mode", JOINTD_PARAM_ENUM, "", 0, plugin::last_choice(kAlphaModes),
+     static_cast<double>(kDefaults.alpha_mode),
      "per_update: the paper's alpha at each update; per_cycle: alpha per motion cycle", kAlphaModes,
      JOINTD_PARAM_RUNTIME},
-    {"update_rule", JOINTD_PARAM_ENUM, "", 0, 2, 0,
+    {"update_rule", JOINTD_PARAM_ENUM, "", 0, plugin::last_choice(kUpdateRules),
+     static_cast<double>(kDefaults.rule),
      "every_active (paper), weighted by membership, or max_only", kUpdateRules,
      JOINTD_PARAM_RUNTIME},
-    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 0,
+    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
+     static_cast<double>(kDefaults.sensor_delay_ticks),
      "activity queue 1: delay of the desired position to match the measured one", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"actuator_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 12,
+    {"actuator_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
+     static_cast<double>(kDefaults.actuator_delay_ticks),
      "activity queues 2 and 3: errors are credited to the inputs this many ticks ago", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, 0,
+    {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, kDefaults.leak,
      "fraction of its value a learning cell forgets per update (0 = none)", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
+    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, kDefaults.max_correction,
      "bound of every table cell and of the output", nullptr,
      JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
-    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
-     JOINTD_PARAM_RUNTIME},
-}};
+    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, kDefaults.learning ? 1.0 : 0.0,
+     "learn (1) or only apply the table (0)", nullptr, JOINTD_PARAM_RUNTIME},
+});
+
+constexpr std::size_t kPhaseSets = plugin::param_index(kParams, "phase_sets");
+constexpr std::size_t kErrorSets = plugin::param_index(kParams, "error_sets");
+constexpr std::size_t kErrorRange = plugin::param_index(kParams, "error_range");
+constexpr std::size_t kAlpha = plugin::param_index(kParams, "alpha");
+constexpr std::size_t kAlphaMode = plugin::param_index(kParams, "alpha_mode");
+constexpr std::size_t kUpdateRule = plugin::param_index(kParams, "update_rule");
+constexpr std::size_t kSensorDelay = plugin::param_index(kParams, "sensor_delay_ticks");
+constexpr std::size_t kActuatorDelay = plugin::param_index(kParams, "actuator_delay_ticks");
+constexpr std::size_t kLeak = plugin::param_index(kParams, "leak");
+constexpr std::size_t kMaxCorrection = plugin::param_index(kParams, "max_correction");
+constexpr std::size_t kLearning = plugin::param_index(kParams, "learning");
+
+// settings_from casts a choice's index to its enumerator.
+static_assert(plugin::choice_is(kAlphaModes, "per_update", AlphaMode::kPerUpdate));
+static_assert(plugin::choice_is(kAlphaModes, "per_cycle", AlphaMode::kPerCycle));
+static_assert(plugin::choice_is(kUpdateRules, "every_active", UpdateRule::kEveryActive));
+static_assert(plugin::choice_is(kUpdateRules, "weighted", UpdateRule::kWeighted));
+static_assert(plugin::choice_is(kUpdateRules, "max_only", UpdateRule::kMaxOnly));
 
 Settings settings_from(std::span<const double> v) noexcept {
   Settings s;

@@ -58,6 +58,7 @@ class HarmonicBasis {
 // This is the exact shift of the band-limited table, with no interpolation loss.
 Spectrum shifted(const Spectrum& spectrum, std::uint32_t harmonics, double shift) noexcept;
 
+// The member initialisers are the plugin's declared defaults (docs/ilc.md gives the reasons).
 struct Settings {
   std::uint32_t harmonics = 2;    // H: Q keeps harmonics 0..H
   double learning_gain = 0.3;     // L

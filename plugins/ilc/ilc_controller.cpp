@@ -3,6 +3,7 @@
 // docs/ilc.md.
 #include <jointd/controller_plugin.hpp>
 #include <jointd/learned_state.hpp>
+#include <jointd/param_decls.hpp>
 
 #include <algorithm>
 #include <array>
@@ -15,18 +16,6 @@
 namespace jointd::ilc {
 namespace {
 
-enum Param : std::size_t {
-  kNodes,
-  kHarmonics,
-  kLearningGain,
-  kLeadTicks,
-  kSensorDelay,
-  kMaxCorrection,
-  kRateLimit,
-  kLearning,
-  kParamCount
-};
-
 constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
 // Above 1 a cycle's update overshoots the error it corrects even on a plant of unit gain and
 // perfect lead; the declared range is the hard limit, checked before every configure. The
@@ -38,27 +27,41 @@ constexpr double kMaxLearningGain = 1.0;
 constexpr double kMaxLearningGain = JOINTD_ILC_TEST_LEARNING_GAIN_LIMIT;
 #endif
 
-constexpr std::array<jointd_param_decl, kParamCount> kParams{{
+// The learning defaults are Settings' member initialisers.
+constexpr Settings kDefaults{};
+
+constexpr auto kParams = plugin::declare_params({
     {"nodes", JOINTD_PARAM_INT, "", kMinNodes, 720, 72,
      "phase nodes of the table (triangular memberships over the wrapping phase)", nullptr, 0},
-    {"harmonics", JOINTD_PARAM_INT, "", 0, kMaxHarmonics, 2,
+    {"harmonics", JOINTD_PARAM_INT, "", 0, kMaxHarmonics, static_cast<double>(kDefaults.harmonics),
      "Q keeps Fourier harmonics 0..harmonics of the table per cycle", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"learning_gain", JOINTD_PARAM_DOUBLE, "", 0, kMaxLearningGain, 0.3,
+    {"learning_gain", JOINTD_PARAM_DOUBLE, "", 0, kMaxLearningGain, kDefaults.learning_gain,
      "L of u += L * e(phase + lead), per cycle", nullptr, JOINTD_PARAM_RUNTIME},
-    {"lead_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 12,
+    {"lead_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
+     static_cast<double>(kDefaults.lead_ticks),
      "the error is read this far ahead of the node it corrects (actuator delay)", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay, 0,
+    {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
+     static_cast<double>(kDefaults.sensor_delay_ticks),
      "delay of the desired position to match the measured one (as FAM's queue 1)", nullptr,
      JOINTD_PARAM_RUNTIME},
-    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.2,
+    {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, kDefaults.max_correction,
      "bound of every node and of the output", nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
-    {"rate_limit", JOINTD_PARAM_DOUBLE, "rad", 0, 1, 0.02, "bound of a node's change per cycle",
-     nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
-    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, 1, "learn (1) or only apply the table (0)", nullptr,
-     JOINTD_PARAM_RUNTIME},
-}};
+    {"rate_limit", JOINTD_PARAM_DOUBLE, "rad", 0, 1, kDefaults.rate_limit,
+     "bound of a node's change per cycle", nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
+    {"learning", JOINTD_PARAM_BOOL, "", 0, 1, kDefaults.learning ? 1.0 : 0.0,
+     "learn (1) or only apply the table (0)", nullptr, JOINTD_PARAM_RUNTIME},
+});
+
+constexpr std::size_t kNodes = plugin::param_index(kParams, "nodes");
+constexpr std::size_t kHarmonics = plugin::param_index(kParams, "harmonics");
+constexpr std::size_t kLearningGain = plugin::param_index(kParams, "learning_gain");
+constexpr std::size_t kLeadTicks = plugin::param_index(kParams, "lead_ticks");
+constexpr std::size_t kSensorDelay = plugin::param_index(kParams, "sensor_delay_ticks");
+constexpr std::size_t kMaxCorrection = plugin::param_index(kParams, "max_correction");
+constexpr std::size_t kRateLimit = plugin::param_index(kParams, "rate_limit");
+constexpr std::size_t kLearning = plugin::param_index(kParams, "learning");
 
 Settings settings_from(std::span<const double> v) noexcept {
   Settings s;

@@ -1,8 +1,8 @@
 // The PI velocity loop as a controller plugin: reads io.velocity_setpoint and
 // io.velocity_measured at the 250 Hz joint rate and writes io.motor_command.
 #include <jointd/controller_plugin.hpp>
+#include <jointd/param_decls.hpp>
 
-#include <array>
 #include <span>
 #include <sstream>
 #include <string>
@@ -19,9 +19,10 @@ class PiController {
   static constexpr const char* kSummary =
       "PI velocity loop with output clamp, anti-windup and bumpless gain changes";
   static constexpr jointd_rate kRate = JOINTD_RATE_JOINT;
-  static std::span<const jointd_param_decl> params() noexcept { return pi_param_decls(); }
+  static std::span<const jointd_param_decl> params() noexcept { return kPiParams; }
 
-  explicit PiController(const jointd_create_info& info) : loop_(info.period_s, defaults()) {}
+  explicit PiController(const jointd_create_info& info)
+      : loop_(info.period_s, pi_settings_from(plugin::default_values(kPiParams))) {}
 
   std::string configure(std::span<const double> values) {
     if (!(loop_.period_s() > 0.0)) {
@@ -47,12 +48,6 @@ class PiController {
   }
 
  private:
-  static PiSettings defaults() noexcept {
-    std::array<double, kPiParamCount> values{};
-    for (std::size_t i = 0; i < values.size(); ++i) values[i] = pi_param_decls()[i].default_value;
-    return pi_settings_from(values);
-  }
-
   PiLoop loop_;
 };
 

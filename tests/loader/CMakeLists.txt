@@ -29,3 +29,25 @@ if(TARGET jointd_fam)
   target_compile_definitions(jointd_loader_test PRIVATE JOINTD_TEST_FAM_PLUGIN)
   add_dependencies(jointd_loader_test jointd_fam)
 endif()
+
+# Parameter declarations that disagree with their lookups must not build (jointd/param_decls.hpp):
+# the file compiles as it is and fails with each planted mistake, the compiler naming it.
+set(param_decls_compile ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only
+  -I${PROJECT_SOURCE_DIR}/plugins/abi/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_plugins/param_decls_mismatch.cpp)
+add_test(NAME param_decls_compile COMMAND ${param_decls_compile})
+foreach(plant IN ITEMS
+    "misspelt_name:parameter_not_declared"
+    "duplicate_name:parameter_declared_twice"
+    "default_outside_range:default_outside_its_range"
+    "enum_range:enum_range_is_not_its_choices"
+    "misspelt_choice:choice_not_declared"
+    "choice_order:static.assert(ion)? failed")
+  string(REPLACE ":" ";" plant "${plant}")
+  list(GET plant 0 mistake)
+  list(GET plant 1 diagnostic)
+  string(TOUPPER "${mistake}" macro)
+  add_test(NAME param_decls_refuse_${mistake} COMMAND ${param_decls_compile} -DPLANT_${macro})
+  set_tests_properties(param_decls_refuse_${mistake} PROPERTIES
+    PASS_REGULAR_EXPRESSION "${diagnostic}")
+endforeach()

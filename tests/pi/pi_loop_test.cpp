@@ -17,14 +17,10 @@ namespace {
 constexpr double kPeriod = 0.004;  // 250 Hz joint loop
 constexpr int kTicksPerSecond = 250;
 
-std::array<double, kPiParamCount> default_values() {
-  std::array<double, kPiParamCount> values{};
-  for (std::size_t i = 0; i < values.size(); ++i) values[i] = pi_param_decls()[i].default_value;
-  return values;
-}
+constexpr auto kDefaultValues = plugin::default_values(kPiParams);
 
 PiSettings default_settings() {
-  return pi_settings_from(default_values());
+  return pi_settings_from(kDefaultValues);
 }
 
 // Runs loop and plant together for `ticks` at a fixed setpoint; returns the largest velocity seen.
@@ -115,7 +111,7 @@ TEST(PiLoop, ConditionalIntegrationFreezesOnlyWhileTheErrorPushesOutward) {
 
 TEST(PiLoop, BackCalculationSettlesWithoutRingingAtTheLargestTrackingGain) {
   PiSettings settings = default_settings();
-  settings.tracking_gain = pi_param_decls()[kTrackingGain].max_value;  // Kt·dt = 4
+  settings.tracking_gain = kPiParams[kTrackingGain].max_value;  // Kt·dt = 4
   PiLoop loop(kPeriod, settings);
   // Held at a constant error of 3 rad/s: Kp·e = 30 V, over the 24 V limit.
   double previous_excess = 0.0;
@@ -199,20 +195,19 @@ TEST(PiLoop, NonFiniteInputHoldsTheOutputAndIsCounted) {
 }
 
 // The plugin adapter checks every configure against the declarations (controller_plugin.hpp).
-std::string declared_problem(const std::array<double, kPiParamCount>& values) {
+std::string declared_problem(const std::array<double, kPiParams.size()>& values) {
   char err[160] = {};
-  return jointd::plugin::declared_param_problem("pi", pi_param_decls(), values.data(), err,
-                                                sizeof err)
+  return jointd::plugin::declared_param_problem("pi", kPiParams, values.data(), err, sizeof err)
              ? err
              : "";
 }
 
 TEST(PiParams, DefaultsPassTheirOwnDeclarations) {
-  EXPECT_EQ(declared_problem(default_values()), "");
+  EXPECT_EQ(declared_problem(kDefaultValues), "");
 }
 
 TEST(PiParams, TheFirstRefusedValueIsNamed) {
-  const auto values = default_values();
+  const auto values = kDefaultValues;
   auto out_of_range = values;
   out_of_range[kKi] = -1.0;
   EXPECT_EQ(declared_problem(out_of_range), "pi.ki: -1 is outside [0, 2000] V/rad");
@@ -224,15 +219,13 @@ TEST(PiParams, TheFirstRefusedValueIsNamed) {
   EXPECT_EQ(declared_problem(fractional_choice), "pi.anti_windup: 0.5 is not a whole number");
 }
 
-TEST(PiParams, AntiWindupChoicesFollowTheEnumOrder) {
-  const char* const* choices = pi_param_decls()[kAntiWindup].choices;
-  EXPECT_STREQ(choices[static_cast<int>(AntiWindup::kBackCalculation)], "back_calculation");
-  EXPECT_STREQ(choices[static_cast<int>(AntiWindup::kConditional)], "conditional");
-  EXPECT_STREQ(choices[static_cast<int>(AntiWindup::kNone)], "none");
-  EXPECT_EQ(choices[3], nullptr);
-  auto values = default_values();
+// That each choice's name matches its enumerator is a static_assert in pi_params.hpp.
+TEST(PiParams, AnAntiWindupChoiceSelectsItsMode) {
+  auto values = kDefaultValues;
   values[kAntiWindup] = 1.0;
   EXPECT_EQ(pi_settings_from(values).anti_windup, AntiWindup::kConditional);
+  values[kAntiWindup] = 2.0;
+  EXPECT_EQ(pi_settings_from(values).anti_windup, AntiWindup::kNone);
 }
 
 }  // namespace

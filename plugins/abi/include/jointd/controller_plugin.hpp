@@ -2,7 +2,8 @@
 // JOINTD_EXPORT_CONTROLLER(Class), and this adapter builds the C descriptor. It turns exceptions
 // from the non-RT calls into error messages, so none crosses the C boundary.
 //
-// The class provides: static kName, kSummary, kRate, params() (span of jointd_param_decl);
+// The class provides: static kName, kSummary, kRate, params() (span of jointd_param_decl, best
+// declared with param_decls.hpp, which also names their positions at compile time);
 // a constructor from jointd_create_info; std::string configure(std::span<const double>) returning
 // "" or a reason; activate(); deactivate(); set_params(span) noexcept; update(signals&) noexcept.
 // A learning controller adds state_size(), export_state(), import_state(), reset(), checkpoint()
