@@ -7,16 +7,20 @@ add_subdirectory(persist)
 add_subdirectory(loader)
 add_subdirectory(control)
 
-# The trajectory generators of the 50 Hz task: pure functions of time.
-add_library(jointd_motion STATIC motion/motion.cpp)
+# The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer.
+add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
 
-# The real-time loop: the tick, the controller instances, the learning supervisor. It knows the
-# HAL's interface, the RT building blocks and the controller ABI, nothing of files or sockets.
+# The real-time loop: the tick, the controller instances, the learning supervisor and the small
+# parts of the trajectory tick (cycle statistics, recovery blend, stop ramp). It knows the HAL's
+# interface, the RT building blocks and the controller ABI, nothing of files or sockets.
 add_library(jointd_loop STATIC
   core/controller_instance.cpp
   core/control_loop.cpp
-  core/learning_supervisor.cpp)
+  core/cycle_statistics.cpp
+  core/learning_supervisor.cpp
+  core/recovery_blend.cpp
+  core/stop_ramp.cpp)
 target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion
                                   jointd_settings_fields)

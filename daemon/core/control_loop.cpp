@@ -2,43 +2,45 @@
 
 #include <jointd/rt/loop_clock.hpp>
 
+#include "core/setpoint_law.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace jointd::core {
 
+namespace {
+const ControlLoop::Options& checked(const ControlLoop::Options& options, std::size_t joints) {
+  if (joints > kMaxJoints) throw std::invalid_argument("jointd supports at most 32 joints");
+  if (options.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
+  return options;
+}
+}  // namespace
+
 ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
                          std::unique_ptr<motion::Trajectory> trajectory, const Options& options)
     : backend_(backend),
       joints_(std::move(joints)),
       trajectory_(std::move(trajectory)),
-      options_(options),
-      period_(backend.period()) {
-  const std::size_t n = joints_.size();
-  if (n > kMaxJoints) throw std::invalid_argument("jointd supports at most 32 joints");
-  if (options_.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
-  joint_states_.resize(n);
-  board_health_.resize(backend.board_count());
-  published_health_ = std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size());
+      options_(checked(options, joints_.size())),
+      period_(backend.period()),
+      joint_states_(joints_.size()),
+      board_health_(backend.board_count()),
+      commands_(joints_.size(), 0.0),
+      signals_(joints_.size(), jointd_joint_signals{}),
+      sequencer_(*trajectory_, joints_.size()),
+      recovery_(joints_.size(),
+                RecoveryBlend::ticks_for(options_.recovery_blend_s, trajectory_period())),
+      statistics_(joints_.size()),
+      stop_ramp_(options_.stop_ramp_s, options_.duration_s, period_),
+      published_health_(std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size())),
+      telemetry_(std::make_unique<rt::SpscRing<TelemetryRow, 1024>>()),
+      cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
-  commands_.assign(n, 0.0);
-  desired_position_.assign(n, 0.0);
-  desired_velocity_.assign(n, 0.0);
-  setpoints_.position = desired_position_;
-  setpoints_.velocity = desired_velocity_;
-  signals_.assign(n, jointd_joint_signals{});
-  lost_.assign(n, 0);
-  blend_from_.assign(n, 0.0);
-  blend_left_.assign(n, 0);
-  blend_ticks_ = static_cast<std::uint32_t>(
-      std::llround(options_.recovery_blend_s / (period_ * options_.trajectory_divider)));
-  cycle_sum_sq_.assign(n, 0.0);
-  cycle_max_abs_.assign(n, 0.0);
-  ramp_ticks_ = std::max<std::uint64_t>(1, std::llround(options_.stop_ramp_s / period_));
-  std::vector<std::vector<ControllerInstance*>> learners(n);
-  for (std::size_t j = 0; j < n; ++j) {
+  std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
     for (auto& stage : joints_[j].trajectory_stages) {
       if (stage->learner() != nullptr) learners[j].push_back(stage.get());
     }
@@ -96,7 +98,25 @@ void ControlLoop::tick() noexcept {
     last_trajectory_slot_ = slot;
     trajectory_tick(time);
   }
+  run_velocity_loops();
+  stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
+  if (stop_ramp_.ramping()) {
+    // Motor commands fall linearly to zero; servos hold their last target.
+    const double scale = stop_ramp_.scale();
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      if (joints_[j].velocity_stage) commands_[j] *= scale;
+    }
+  }
+  backend_.write(hal::CommandFrame{commands_});
+  backend_.advance();
 
+  ++tick_;
+  ticks_done_.fetch_add(1, std::memory_order_relaxed);
+  current_time_.store(static_cast<double>(tick_) * period_, std::memory_order_relaxed);
+  if (stop_ramp_.advance()) finished_.store(true, std::memory_order_release);
+}
+
+void ControlLoop::run_velocity_loops() noexcept {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const JointStack& joint = joints_[j];
     if (!joint.velocity_stage) continue;  // servo: commanded at the trajectory tick
@@ -115,195 +135,108 @@ void ControlLoop::tick() noexcept {
     const double limit = joint.info.command_limit;
     commands_[j] = std::isfinite(s.motor_command) ? std::clamp(s.motor_command, -limit, limit) : 0;
   }
-
-  if (!stopping_ && (stop_requested_.load(std::memory_order_relaxed) ||
-                     (options_.duration_s > 0 && time + 0.5 * period_ >= options_.duration_s))) {
-    stopping_ = true;
-    ramp_ticks_left_ = ramp_ticks_;
-  }
-  if (stopping_) {
-    // Motor commands fall linearly to zero; servos hold their last target.
-    const double scale = static_cast<double>(ramp_ticks_left_) / static_cast<double>(ramp_ticks_);
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      if (joints_[j].velocity_stage) commands_[j] *= scale;
-    }
-  }
-  backend_.write(hal::CommandFrame{commands_});
-  backend_.advance();
-
-  ++tick_;
-  ticks_done_.fetch_add(1, std::memory_order_relaxed);
-  current_time_.store(static_cast<double>(tick_) * period_, std::memory_order_relaxed);
-  if (stopping_) {
-    if (ramp_ticks_left_ == 0)
-      finished_.store(true, std::memory_order_release);
-    else
-      --ramp_ticks_left_;
-  }
 }
 
-void ControlLoop::update_motion_state(double time) noexcept {
-  const int request = motion_request_.exchange(kMotionNone, std::memory_order_relaxed);
-  if (request == kMotionStart && motion_held_) {
-    motion_held_ = false;
-    motion_origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
-    in_cycle_ = false;
-  } else if (request == kMotionStop && !motion_held_) {
-    motion_stopping_ = true;
-  }
-  if (motion_held_) {
-    // Holding the rest posture: the motion at phase 0, standing still.
-    trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
-    std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
-    setpoints_.phase = 0;
-    setpoints_.cyclic = false;
-  } else {
-    const std::uint64_t cycle_before = setpoints_.cycle;
-    const bool was_cyclic = setpoints_.cyclic;
-    trajectory_->sample(time - motion_origin_, setpoints_);
-    if (motion_stopping_ && was_cyclic && setpoints_.cycle != cycle_before) {
-      motion_stopping_ = false;
-      motion_held_ = true;
-      close_ended_cycle(setpoints_, time);
-      trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
-      std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
-      setpoints_.cyclic = false;
-      in_cycle_ = false;
-    }
-  }
-  if (setpoints_.cyclic && !was_cyclic_) supervisor_->motion_started();
-  was_cyclic_ = setpoints_.cyclic;
-  motion_running_.store(setpoints_.cyclic, std::memory_order_relaxed);
-}
-
+// The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
 void ControlLoop::trajectory_tick(double time) noexcept {
-  update_motion_state(time);
-  close_ended_cycle(setpoints_, time);
-  const double period = trajectory_->motion().period();
-  const std::uint32_t flags = setpoints_.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u;
+  const motion::MotionEvents events = sequencer_.advance(
+      time, motion_request_.exchange(motion::MotionRequest::kNone, std::memory_order_relaxed));
+  const motion::Setpoints& setpoints = sequencer_.setpoints();
+  // Closed before the learning stages run, so a checkpoint keeps the table that produced the
+  // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
+  if (events.cycle_ended) close_cycle(time);
+  if (events.cycle_started) statistics_.begin(setpoints.cycle, frame_.base);
+  if (events.motion_started) supervisor_->motion_started();
+  motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
+
   const double tilt =
       frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0;
   bool all_valid = true;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    JointStack& joint = joints_[j];
-    jointd_joint_signals& s = signals_[j];
-    const hal::JointState& state = joint_states_[j];
-    all_valid = all_valid && state.valid;
-    s.phase = setpoints_.phase;
-    s.motion_period_s = setpoints_.cyclic ? period : 0.0;
-    s.motion_cycle = setpoints_.cycle;
-    if (!state.valid) {
-      lost_[j] = 1;
-    } else if (lost_[j] != 0) {
-      lost_[j] = 0;
-      blend_from_[j] = state.position;
-      blend_left_[j] = blend_ticks_;
-    }
-    const bool blending = blend_left_[j] > 0;
-    s.flags = flags | supervisor_->flags(j) |
-              (state.valid && !blending ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
-    if (setpoints_.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
-      cycle_base_.learning_frozen |= 1u << j;
-    }
-    s.position_desired = desired_position_[j];
-    s.velocity_desired = desired_velocity_[j];
-    if (state.valid) {
-      s.position_measured = state.position;
-      s.velocity_measured = state.velocity;
-      s.motor_current = state.current;
-    }
-    s.position_correction = 0;
-    // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
-    for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
-    if (supervisor_->bypassed(j) ||
-        (setpoints_.cyclic &&
-         supervisor_->guard(j, s.position_desired - s.position_measured, tilt))) {
-      s.position_correction = 0;
-    }
-    double commanded = std::clamp(s.position_desired + s.position_correction,
-                                  joint.info.position_min, joint.info.position_max);
-    double feedforward = s.velocity_desired;
-    if (blending) {
-      const double progress = 1.0 - static_cast<double>(blend_left_[j]) / blend_ticks_;
-      const double w = progress * progress * (3.0 - 2.0 * progress);
-      commanded = blend_from_[j] + w * (commanded - blend_from_[j]);
-      feedforward *= w;
-      --blend_left_[j];
-    }
-    if (!joint.velocity_stage) {
-      commands_[j] = commanded;
-    } else if (state.valid) {
-      s.velocity_setpoint = feedforward + joint.position_gain * (commanded - s.position_measured);
-    } else {
-      // Its measurement is stale: the setpoint the loop finds when the joint comes back, before the
-      // next trajectory tick starts the blend, is to hold still.
-      s.velocity_setpoint = 0;
-    }
+    all_valid = all_valid && joint_states_[j].valid;
+    command_joint(j, setpoints, tilt);
   }
-  if (setpoints_.cyclic) accumulate_cycle();
+  if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
-  for (std::size_t b = 0; b < board_health_.size(); ++b) {
-    published_health_[b].store(board_health_[b]);
-  }
-
-  if (options_.telemetry_every != 0 && trajectory_ticks_ % options_.telemetry_every == 0) {
-    TelemetryRow row;
-    row.tick = tick_;
-    row.time = time;
-    row.phase = setpoints_.phase;
-    row.joint_count = static_cast<std::uint32_t>(joints_.size());
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      const jointd_joint_signals& s = signals_[j];
-      row.joints[j] =
-          JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
-    }
-    if (!telemetry_.try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
-  }
+  publish_board_health();
+  push_telemetry(time);
   ++trajectory_ticks_;
 }
 
-// Runs before the learning stages, so a checkpoint keeps the table that produced the cycle just
-// ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
-void ControlLoop::close_ended_cycle(const motion::Setpoints& setpoints, double time) noexcept {
-  if (!setpoints.cyclic) return;
-  if (in_cycle_ && setpoints.cycle != current_cycle_ && cycle_samples_ > 0) {
-    CycleRecord record = cycle_base_;
-    record.cycle = current_cycle_;
-    record.end_time = time;
-    record.joint_count = static_cast<std::uint32_t>(joints_.size());
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      record.rms[j] = std::sqrt(cycle_sum_sq_[j] / cycle_samples_);
-      record.max_abs[j] = cycle_max_abs_[j];
-    }
-    supervisor_->cycle_finished(record.rms.data(), joints_.size());
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
-    }
-    if (!cycles_.try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
-    std::fill(cycle_sum_sq_.begin(), cycle_sum_sq_.end(), 0.0);
-    std::fill(cycle_max_abs_.begin(), cycle_max_abs_.end(), 0.0);
-    cycle_samples_ = 0;
+// One joint's trajectory tick: supervisor flags, trajectory-rate stages, guard, recovery blend,
+// then q_cmd for a servo or v_sp for the velocity loop.
+void ControlLoop::command_joint(std::size_t j, const motion::Setpoints& setpoints,
+                                double tilt) noexcept {
+  JointStack& joint = joints_[j];
+  jointd_joint_signals& s = signals_[j];
+  const hal::JointState& state = joint_states_[j];
+  s.phase = setpoints.phase;
+  s.motion_period_s = setpoints.cyclic ? trajectory_->motion().period() : 0.0;
+  s.motion_cycle = setpoints.cycle;
+  const bool blending = recovery_.observe(j, state.valid, state.position);
+  s.flags = (setpoints.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u) | supervisor_->flags(j) |
+            (state.valid && !blending ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+  if (setpoints.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
+    statistics_.mark_frozen(j);
   }
-  if (!in_cycle_ || setpoints.cycle != current_cycle_) {
-    cycle_base_ = CycleRecord{};
-    cycle_base_.min_height = frame_.base.valid ? frame_.base.height : 0;
+  s.position_desired = setpoints.position[j];
+  s.velocity_desired = setpoints.velocity[j];
+  if (state.valid) {
+    s.position_measured = state.position;
+    s.velocity_measured = state.velocity;
+    s.motor_current = state.current;
   }
-  in_cycle_ = true;
-  current_cycle_ = setpoints.cycle;
+  s.position_correction = 0;
+  // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
+  for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
+  if (supervisor_->bypassed(j) ||
+      (setpoints.cyclic && supervisor_->guard(j, s.position_desired - s.position_measured, tilt))) {
+    s.position_correction = 0;
+  }
+  double commanded = commanded_position(s.position_desired, s.position_correction, joint.info);
+  double feedforward = s.velocity_desired;
+  if (blending) recovery_.apply(j, commanded, feedforward);
+  if (!joint.velocity_stage) {
+    commands_[j] = commanded;
+  } else if (state.valid) {
+    s.velocity_setpoint =
+        velocity_setpoint(feedforward, joint.position_gain, commanded, s.position_measured);
+  } else {
+    // Its measurement is stale: the setpoint the loop finds when the joint comes back, before the
+    // next trajectory tick starts the blend, is to hold still.
+    s.velocity_setpoint = 0;
+  }
 }
 
-void ControlLoop::accumulate_cycle() noexcept {
+void ControlLoop::close_cycle(double time) noexcept {
+  CycleRecord record;
+  if (!statistics_.close(time, record)) return;
+  supervisor_->cycle_finished(record.rms.data(), joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const double error = signals_[j].position_desired - signals_[j].position_measured;
-    cycle_sum_sq_[j] += error * error;
-    cycle_max_abs_[j] = std::max(cycle_max_abs_[j], std::abs(error));
+    last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
   }
-  ++cycle_samples_;
-  if (frame_.base.valid) {
-    cycle_base_.max_tilt =
-        std::max({cycle_base_.max_tilt, std::abs(frame_.base.roll), std::abs(frame_.base.pitch)});
-    cycle_base_.min_height = std::min(cycle_base_.min_height, frame_.base.height);
+  if (!cycles_->try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void ControlLoop::publish_board_health() noexcept {
+  for (std::size_t b = 0; b < board_health_.size(); ++b) {
+    published_health_[b].store(board_health_[b]);
   }
+}
+
+void ControlLoop::push_telemetry(double time) noexcept {
+  if (options_.telemetry_every == 0 || trajectory_ticks_ % options_.telemetry_every != 0) return;
+  TelemetryRow row;
+  row.tick = tick_;
+  row.time = time;
+  row.phase = sequencer_.setpoints().phase;
+  row.joint_count = static_cast<std::uint32_t>(joints_.size());
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const jointd_joint_signals& s = signals_[j];
+    row.joints[j] =
+        JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
+  }
+  if (!telemetry_->try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace jointd::core

@@ -3,14 +3,16 @@
 // prepare() is [RT]: no allocation, no locks, no I/O, no exceptions. What leaves the RT thread
 // (telemetry rows, per-cycle RMS) goes through single-producer single-consumer rings.
 //
-// How the 50 Hz task forms the velocity loop's setpoint (docs/running.md):
+// The trajectory tick is a pipeline of small parts, each in its own file: the motion sequencer
+// (motion/motion_sequencer: start, stop at a cycle's end, hold) gives the setpoints; the
+// supervisor's flags, the trajectory-rate stages and its guard give each joint's correction; the
+// set-point law (core/setpoint_law) forms
 //   q_cmd = clamp(q_des + c, joint range)        c = sum of the trajectory-rate controllers (FAM)
 //   v_sp  = v_des + k_pos * (q_cmd - q_meas)     held for the five 250 Hz ticks that follow
-// A position servo gets q_cmd as its command instead.
-//
-// A joint whose samples come back valid after a fault (a stale or safe board, re-armed) does not
-// get the whole position error it gathered meanwhile at once: q_cmd blends from where the joint is
-// into the above over `recovery_blend_s` (smoothstep w, v_des scaled by w), learning frozen.
+// (a position servo gets q_cmd as its command instead); the cycle statistics
+// (core/cycle_statistics) record each cycle. A joint back from a fault blends into the above
+// (core/recovery_blend) over `recovery_blend_s`, learning frozen. A stop ramps the motor commands
+// down (core/stop_ramp).
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -30,8 +32,12 @@
 #include <jointd/settings/fields.hpp>
 
 #include "core/controller_instance.hpp"
+#include "core/cycle_statistics.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/recovery_blend.hpp"
+#include "core/stop_ramp.hpp"
 #include "motion/motion.hpp"
+#include "motion/motion_sequencer.hpp"
 
 namespace jointd::rt {
 class LoopClock;
@@ -39,7 +45,6 @@ class LoopClock;
 
 namespace jointd::core {
 
-inline constexpr std::size_t kMaxJoints = 32;
 // Joint-loop ticks per trajectory tick: the 50 Hz task on the 250 Hz loop of GuRoo's boards.
 inline constexpr std::uint32_t kTrajectoryDivider = 5;
 
@@ -64,21 +69,6 @@ struct TelemetryRow {
   std::uint32_t joint_count = 0;
   std::array<JointSample, kMaxJoints> joints{};
 };
-
-// RMS and largest tracking error (rad) of each joint over one motion cycle, at 50 Hz.
-struct CycleRecord {
-  std::uint64_t cycle = 0;
-  double end_time = 0;
-  std::uint32_t joint_count = 0;
-  std::array<double, kMaxJoints> rms{};
-  std::array<double, kMaxJoints> max_abs{};
-  double max_tilt = 0;    // rad, largest body roll or pitch in the cycle
-  double min_height = 0;  // m, lowest pelvis height in the cycle
-  // Bit j: joint j's learning stages ran frozen (supervisor, switched off, invalid sample) in at
-  // least one trajectory tick of the cycle.
-  std::uint32_t learning_frozen = 0;
-};
-static_assert(kMaxJoints <= 32, "CycleRecord::learning_frozen holds a bit per joint");
 
 struct LoopCounters {
   std::uint64_t ticks = 0;
@@ -138,7 +128,8 @@ class ControlLoop {
   // Any thread: start the cyclic motion again from its rest posture, or finish the current cycle
   // and hold the rest posture.
   void request_motion(bool run) noexcept {
-    motion_request_.store(run ? kMotionStart : kMotionStop, std::memory_order_relaxed);
+    motion_request_.store(run ? motion::MotionRequest::kStart : motion::MotionRequest::kStop,
+                          std::memory_order_relaxed);
   }
   bool motion_running() const noexcept { return motion_running_.load(std::memory_order_relaxed); }
   rt::Mailbox& mailbox() noexcept { return mailbox_; }
@@ -156,23 +147,25 @@ class ControlLoop {
   // Off-RT, after run() returned: deactivate the controllers.
   void shut_down();
 
-  rt::SpscRing<TelemetryRow, 1024>& telemetry() noexcept { return telemetry_; }
-  rt::SpscRing<CycleRecord, 256>& cycles() noexcept { return cycles_; }
+  rt::SpscRing<TelemetryRow, 1024>& telemetry() noexcept { return *telemetry_; }
+  rt::SpscRing<CycleRecord, 256>& cycles() noexcept { return *cycles_; }
   LoopCounters counters() const noexcept;
   double time() const noexcept { return current_time_.load(std::memory_order_relaxed); }
   double period() const noexcept { return period_; }
+  // The trajectory task's period (s): the joint loop's times the divider.
+  double trajectory_period() const noexcept { return period_ * options_.trajectory_divider; }
   const std::vector<JointStack>& joints() const noexcept { return joints_; }
   std::vector<JointStack>& joints() noexcept { return joints_; }
   const motion::Trajectory& trajectory() const noexcept { return *trajectory_; }
 
  private:
   void trajectory_tick(double time) noexcept;
-  void update_motion_state(double time) noexcept;
-  void close_ended_cycle(const motion::Setpoints& setpoints, double time) noexcept;
-  void accumulate_cycle() noexcept;
+  void command_joint(std::size_t joint, const motion::Setpoints& setpoints, double tilt) noexcept;
+  void close_cycle(double time) noexcept;
+  void run_velocity_loops() noexcept;
+  void publish_board_health() noexcept;
+  void push_telemetry(double time) noexcept;
   void serve_mailbox() noexcept;
-
-  enum MotionRequest : int { kMotionNone, kMotionStart, kMotionStop };
 
   hal::Backend& backend_;
   std::vector<JointStack> joints_;
@@ -185,34 +178,16 @@ class ControlLoop {
   std::vector<hal::BoardHealth> board_health_;
   hal::StateFrame frame_;
   std::vector<double> commands_;
-  std::vector<double> desired_position_;
-  std::vector<double> desired_velocity_;
-  motion::Setpoints setpoints_;
   std::vector<jointd_joint_signals> signals_;
-  // Recovery blends: a joint seen invalid is `lost`; once valid again it blends from the position
-  // it came back at for `blend_ticks_` trajectory ticks.
-  std::vector<char> lost_;
-  std::vector<double> blend_from_;
-  std::vector<std::uint32_t> blend_left_;
-  std::uint32_t blend_ticks_ = 0;
-  std::vector<double> cycle_sum_sq_;
-  std::vector<double> cycle_max_abs_;
-  std::uint32_t cycle_samples_ = 0;
-  CycleRecord cycle_base_{};
-  std::uint64_t current_cycle_ = 0;
-  bool in_cycle_ = false;
+  motion::MotionSequencer sequencer_;
+  RecoveryBlend recovery_;
+  CycleStatistics statistics_;
+  StopRamp stop_ramp_;
+  std::unique_ptr<LearningSupervisor> supervisor_;
 
   std::uint64_t tick_ = 0;
   std::uint64_t trajectory_ticks_ = 0;
   std::uint64_t last_trajectory_slot_ = ~std::uint64_t{0};
-  double motion_origin_ = 0;  // trajectory time = loop time - origin
-  bool motion_stopping_ = false;
-  bool motion_held_ = false;  // stopped: holding the rest posture
-  bool was_cyclic_ = false;
-  std::unique_ptr<LearningSupervisor> supervisor_;
-  std::uint64_t ramp_ticks_left_ = 0;
-  std::uint64_t ramp_ticks_ = 0;
-  bool stopping_ = false;
 
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> finished_{false};
@@ -221,14 +196,15 @@ class ControlLoop {
   std::atomic<std::uint64_t> telemetry_dropped_{0};
   std::atomic<std::uint64_t> cycles_dropped_{0};
   std::atomic<std::uint64_t> invalid_samples_{0};
-  std::atomic<int> motion_request_{kMotionNone};
+  std::atomic<motion::MotionRequest> motion_request_{motion::MotionRequest::kNone};
   std::atomic<bool> motion_running_{false};
   std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
   std::unique_ptr<rt::Seqlock<hal::BoardHealth>[]> published_health_;
   rt::Mailbox mailbox_;
 
-  rt::SpscRing<TelemetryRow, 1024> telemetry_;
-  rt::SpscRing<CycleRecord, 256> cycles_;
+  // On the heap, allocated once: the telemetry ring alone is about 1 MB.
+  std::unique_ptr<rt::SpscRing<TelemetryRow, 1024>> telemetry_;
+  std::unique_ptr<rt::SpscRing<CycleRecord, 256>> cycles_;
 };
 
 }  // namespace jointd::core

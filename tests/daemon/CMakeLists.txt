@@ -1,4 +1,9 @@
 jointd_add_test(motion_test SOURCES motion_test.cpp LIBS jointd_motion)
+jointd_add_test(motion_sequencer_test SOURCES motion_sequencer_test.cpp LIBS jointd_motion)
+jointd_add_test(recovery_blend_test SOURCES recovery_blend_test.cpp LIBS jointd_loop)
+jointd_add_test(cycle_statistics_test SOURCES cycle_statistics_test.cpp LIBS jointd_loop)
+jointd_add_test(stop_ramp_test SOURCES stop_ramp_test.cpp LIBS jointd_loop)
+jointd_add_test(setpoint_law_test SOURCES setpoint_law_test.cpp LIBS jointd_loop)
 jointd_add_test(daemon_cli_test SOURCES daemon_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_cli_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"

@@ -1,7 +1,8 @@
 // The control loop on the mock backend, driven tick by tick: learning is paused for exactly the
 // first cycle of a motion — at the start and again when the trajectory starts anew after a stop —
 // and each cycle's record says so; a joint back from a fault blends into its motion instead of
-// getting the error it gathered meanwhile at once.
+// getting the error it gathered meanwhile at once; a stop ramps the motors' commands to zero and
+// leaves the servo's alone.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,10 +17,12 @@ namespace jointd {
 namespace {
 
 constexpr std::size_t kKnee = 0;  // the one joint with a learning stage (FAM) in mock_crouch.yaml
+constexpr std::size_t kHip = 1;
+constexpr std::size_t kElbow = 2;    // the servo
 constexpr int kTicksPerCycle = 500;  // 2 s cycles at 250 Hz
 
 // The mock backend with a board fault on demand: while `failing`, the knee's samples are invalid
-// and its commands do not reach the motor. Records the knee's last motor command.
+// and its commands do not reach the motor. Records the last commands.
 class FaultyBackend final : public hal::Backend {
  public:
   explicit FaultyBackend(hal::Backend& inner) : inner_(inner) {}
@@ -35,7 +38,8 @@ class FaultyBackend final : public hal::Backend {
     if (failing) out.joints[kKnee].valid = false;
   }
   void write(const hal::CommandFrame& commands) noexcept override {
-    commands_.assign(commands.commands.begin(), commands.commands.end());
+    sent.assign(commands.commands.begin(), commands.commands.end());
+    commands_ = sent;
     if (failing) commands_[kKnee] = 0;  // the silent board drives nothing
     knee_command = commands_[kKnee];
     inner_.write(hal::CommandFrame{commands_});
@@ -44,6 +48,7 @@ class FaultyBackend final : public hal::Backend {
 
   bool failing = false;
   double knee_command = 0;
+  std::vector<double> sent;  // the loop's last commands
 
  private:
   hal::Backend& inner_;
@@ -163,6 +168,31 @@ TEST(ControlLoop, AJointBackFromAFaultBlendsIntoItsMotion) {
       << "rad: back on its trajectory once the blend is done";
   EXPECT_EQ(blended.frozen, (std::vector<bool>{true, true, false, false}))
       << "the cycle of the fault and the blend is not learned from";
+}
+
+TEST(ControlLoop, AStopRampsTheMotorsToZeroAndLeavesTheServoAlone) {
+  LoopRig stopped;
+  LoopRig running;
+  EXPECT_DOUBLE_EQ(stopped.loop.trajectory_period(), 0.02) << "4 ms times the divider of 5";
+  const int before = 125 + kTicksPerCycle / 4;  // a quarter into the first cycle
+  stopped.run(before);
+  running.run(before);
+  stopped.loop.request_stop();
+  const std::size_t ramp_ticks = 50;  // the default 0.2 s at 4 ms
+  for (std::size_t t = 0; t <= ramp_ticks; ++t) {
+    ASSERT_FALSE(stopped.loop.finished()) << t;
+    stopped.loop.tick();
+    running.loop.tick();
+    const double scale = static_cast<double>(ramp_ticks - t) / ramp_ticks;
+    for (const std::size_t motor : {kKnee, kHip}) {
+      EXPECT_LE(std::abs(stopped.backend.sent[motor]), 24 * scale + 1e-12) << t;
+    }
+    EXPECT_EQ(stopped.backend.sent[kElbow], running.backend.sent[kElbow]) << "servo, tick " << t;
+  }
+  EXPECT_TRUE(stopped.loop.finished()) << "on the tick that sent the zero command";
+  EXPECT_EQ(stopped.backend.sent[kKnee], 0.0);
+  EXPECT_EQ(stopped.backend.sent[kHip], 0.0);
+  EXPECT_NE(stopped.backend.sent[kElbow], 0.0);
 }
 
 }  // namespace

@@ -1,0 +1,49 @@
+#include "motion/motion_sequencer.hpp"
+
+#include <algorithm>
+
+namespace jointd::motion {
+
+MotionSequencer::MotionSequencer(const Trajectory& trajectory, std::size_t joints)
+    : trajectory_(&trajectory), position_(joints, 0.0), velocity_(joints, 0.0) {
+  setpoints_.position = position_;
+  setpoints_.velocity = velocity_;
+}
+
+MotionEvents MotionSequencer::advance(double time, MotionRequest request) noexcept {
+  if (request == MotionRequest::kStart && held_) {
+    held_ = false;
+    origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
+  } else if (request == MotionRequest::kStop && !held_) {
+    stopping_ = true;
+  }
+  const bool was_cyclic = setpoints_.cyclic;
+  MotionEvents events;
+  if (held_) {
+    hold_rest_posture();
+    setpoints_.phase = 0;
+  } else {
+    const std::uint64_t cycle_before = setpoints_.cycle;
+    trajectory_->sample(time - origin_, setpoints_);
+    events.cycle_ended = was_cyclic && setpoints_.cycle != cycle_before;
+    if (events.cycle_ended && stopping_) {
+      stopping_ = false;
+      held_ = true;
+      // The phase and the cycle number stay the trajectory's for this tick (what the loop has
+      // always reported at a stop), from the next tick on the phase is 0.
+      hold_rest_posture();
+    }
+  }
+  events.cycle_started = setpoints_.cyclic && (!was_cyclic || events.cycle_ended);
+  events.motion_started = setpoints_.cyclic && !was_cyclic;
+  return events;
+}
+
+// The motion at phase 0, standing still.
+void MotionSequencer::hold_rest_posture() noexcept {
+  trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
+  std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
+  setpoints_.cyclic = false;
+}
+
+}  // namespace jointd::motion

@@ -1,0 +1,77 @@
+// The cycle statistics: RMS and largest error of known errors, the body's tilt and height, the
+// joints whose learning was frozen, one record a closed cycle and none before a cycle had a tick.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/cycle_statistics.hpp"
+
+namespace jointd::core {
+namespace {
+
+std::vector<jointd_joint_signals> errors(double first, double second) {
+  std::vector<jointd_joint_signals> signals(2);
+  signals[0].position_desired = 1.0 + first;
+  signals[0].position_measured = 1.0;
+  signals[1].position_measured = -second;
+  return signals;
+}
+
+hal::BaseState body(double roll, double pitch, double height) {
+  return hal::BaseState{true, roll, pitch, height};
+}
+
+TEST(CycleStatistics, NoRecordBeforeACycleHadATick) {
+  CycleStatistics statistics(2);
+  CycleRecord record;
+  record.cycle = 99;
+  EXPECT_FALSE(statistics.close(1.0, record));
+  statistics.begin(0, body(0, 0, 0.8));
+  EXPECT_FALSE(statistics.close(1.0, record));
+  EXPECT_EQ(record.cycle, 99u) << "untouched";
+}
+
+TEST(CycleStatistics, RmsMaxTiltHeightAndFrozenJointsOfACycle) {
+  CycleStatistics statistics(2);
+  statistics.begin(3, body(0, 0, 0.8));
+  statistics.accumulate(errors(0.1, -0.2), body(0.05, -0.1, 0.7));
+  statistics.mark_frozen(1);
+  statistics.accumulate(errors(-0.3, 0.0), body(0.2, 0.0, 0.75));
+  CycleRecord record;
+  ASSERT_TRUE(statistics.close(12.5, record));
+  EXPECT_EQ(record.cycle, 3u);
+  EXPECT_EQ(record.end_time, 12.5);
+  EXPECT_EQ(record.joint_count, 2u);
+  EXPECT_NEAR(record.rms[0], std::sqrt((0.01 + 0.09) / 2), 1e-12);
+  EXPECT_NEAR(record.rms[1], std::sqrt(0.04 / 2), 1e-12);
+  EXPECT_NEAR(record.max_abs[0], 0.3, 1e-12);
+  EXPECT_NEAR(record.max_abs[1], 0.2, 1e-12);
+  EXPECT_EQ(record.max_tilt, 0.2);
+  EXPECT_EQ(record.min_height, 0.7);
+  EXPECT_EQ(record.learning_frozen, 0b10u);
+}
+
+TEST(CycleStatistics, EachCycleStartsAfresh) {
+  CycleStatistics statistics(2);
+  statistics.begin(0, body(0, 0, 0.8));
+  statistics.mark_frozen(0);
+  statistics.accumulate(errors(0.5, 0.5), body(0.3, 0.3, 0.6));
+  CycleRecord first;
+  ASSERT_TRUE(statistics.close(2.0, first));
+  EXPECT_FALSE(statistics.close(2.0, first)) << "one record a cycle";
+
+  statistics.begin(1, hal::BaseState{});
+  statistics.accumulate(errors(0.1, 0.0), hal::BaseState{});
+  CycleRecord second;
+  ASSERT_TRUE(statistics.close(4.0, second));
+  EXPECT_EQ(second.cycle, 1u);
+  EXPECT_NEAR(second.rms[0], 0.1, 1e-12);
+  EXPECT_EQ(second.max_abs[1], 0.0);
+  EXPECT_EQ(second.learning_frozen, 0u);
+  EXPECT_EQ(second.max_tilt, 0.0) << "no body measured";
+  EXPECT_EQ(second.min_height, 0.0);
+}
+
+}  // namespace
+}  // namespace jointd::core

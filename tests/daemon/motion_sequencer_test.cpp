@@ -1,0 +1,141 @@
+// The motion sequencer at 64 ticks a second (exact in binary) over a 0.5 s settle and 1 s crouch
+// cycles: the events of a run's start and of each cycle's end, a stop that finishes the current
+// cycle and holds the rest posture still, and a start that resumes at phase 0 of a new cycle 0.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "motion/motion_sequencer.hpp"
+
+namespace jointd::motion {
+namespace {
+
+constexpr double kRest = 0.2;
+constexpr double kAmplitude = 0.4;
+constexpr double kStep = 1.0 / 64;  // s
+constexpr int kTicksPerCycle = 64;
+constexpr int kSettleTicks = 32;
+
+class SequencerRig {
+ public:
+  SequencerRig()
+      : trajectory_(std::make_unique<Crouch>(std::vector<double>{kRest},
+                                             std::vector<double>{kAmplitude}, 1.0),
+                    0.5),
+        sequencer(trajectory_, 1) {
+    trajectory_.set_start_posture(std::vector<double>{-0.1});
+  }
+  // The events of trajectory tick `tick`.
+  MotionEvents at(int tick, MotionRequest request = MotionRequest::kNone) {
+    return sequencer.advance(static_cast<double>(tick) * kStep, request);
+  }
+  const Setpoints& setpoints() const { return sequencer.setpoints(); }
+
+ private:
+  Trajectory trajectory_;
+
+ public:
+  MotionSequencer sequencer;
+};
+
+bool none(const MotionEvents& e) {
+  return !e.cycle_ended && !e.cycle_started && !e.motion_started;
+}
+
+TEST(MotionSequencer, SettlesThenStartsTheMotionAndEndsEachCycle) {
+  SequencerRig rig;
+  for (int t = 0; t < kSettleTicks; ++t) {
+    EXPECT_TRUE(none(rig.at(t))) << t;
+    EXPECT_FALSE(rig.setpoints().cyclic);
+  }
+  const MotionEvents start = rig.at(kSettleTicks);
+  EXPECT_TRUE(start.motion_started);
+  EXPECT_TRUE(start.cycle_started);
+  EXPECT_FALSE(start.cycle_ended);
+  EXPECT_TRUE(rig.setpoints().cyclic);
+  EXPECT_EQ(rig.setpoints().cycle, 0u);
+  for (int t = kSettleTicks + 1; t < kSettleTicks + kTicksPerCycle; ++t) {
+    EXPECT_TRUE(none(rig.at(t))) << t;
+  }
+  const MotionEvents next = rig.at(kSettleTicks + kTicksPerCycle);
+  EXPECT_TRUE(next.cycle_ended);
+  EXPECT_TRUE(next.cycle_started);
+  EXPECT_FALSE(next.motion_started);
+  EXPECT_EQ(rig.setpoints().cycle, 1u);
+}
+
+TEST(MotionSequencer, AStopFinishesTheCurrentCycleThenHoldsTheRestPosture) {
+  SequencerRig rig;
+  for (int t = 0; t <= kSettleTicks + 15; ++t) rig.at(t);
+  EXPECT_TRUE(none(rig.at(kSettleTicks + 16, MotionRequest::kStop)));
+  EXPECT_TRUE(rig.setpoints().cyclic) << "the cycle goes on";
+  EXPECT_NEAR(rig.setpoints().position[0], kRest + 0.5 * kAmplitude, 1e-9) << "at phase 0.25";
+  for (int t = kSettleTicks + 17; t < kSettleTicks + kTicksPerCycle; ++t) {
+    EXPECT_TRUE(none(rig.at(t))) << t;
+    EXPECT_TRUE(rig.setpoints().cyclic);
+  }
+  const MotionEvents end = rig.at(kSettleTicks + kTicksPerCycle);
+  EXPECT_TRUE(end.cycle_ended);
+  EXPECT_FALSE(end.cycle_started) << "no new cycle after a stop";
+  EXPECT_FALSE(rig.setpoints().cyclic);
+  EXPECT_TRUE(rig.sequencer.held());
+  for (int t = kSettleTicks + kTicksPerCycle + 1; t < 4 * kTicksPerCycle; ++t) {
+    EXPECT_TRUE(none(rig.at(t, MotionRequest::kStop))) << "a stop while held changes nothing";
+    EXPECT_FALSE(rig.setpoints().cyclic);
+    EXPECT_EQ(rig.setpoints().phase, 0.0);
+    EXPECT_DOUBLE_EQ(rig.setpoints().position[0], kRest);
+    EXPECT_EQ(rig.setpoints().velocity[0], 0.0);
+  }
+}
+
+TEST(MotionSequencer, AStartResumesAtPhaseZeroOfANewCycleZero) {
+  SequencerRig rig;
+  for (int t = 0; t <= kSettleTicks + 10; ++t) rig.at(t);
+  rig.at(kSettleTicks + 11, MotionRequest::kStop);
+  int t = kSettleTicks + 12;
+  for (; !rig.sequencer.held(); ++t) rig.at(t);
+  for (int restart = 0; restart < 2; ++restart) {
+    for (const int stop = t + 7; t < stop; ++t) rig.at(t);
+    const MotionEvents start = rig.at(t++, MotionRequest::kStart);
+    EXPECT_TRUE(start.motion_started);
+    EXPECT_TRUE(start.cycle_started);
+    EXPECT_FALSE(start.cycle_ended);
+    EXPECT_TRUE(rig.setpoints().cyclic);
+    EXPECT_EQ(rig.setpoints().cycle, 0u);
+    EXPECT_NEAR(rig.setpoints().phase, 0.0, 1e-9);
+    EXPECT_NEAR(rig.setpoints().position[0], kRest, 1e-9);
+    EXPECT_TRUE(none(rig.at(t++, MotionRequest::kStart)))
+        << "a start while running changes nothing";
+    for (const int end = t + kTicksPerCycle - 2; t < end; ++t) EXPECT_TRUE(none(rig.at(t)));
+    const MotionEvents next = rig.at(t++);
+    EXPECT_TRUE(next.cycle_ended);
+    EXPECT_TRUE(next.cycle_started);
+    EXPECT_EQ(rig.setpoints().cycle, 1u);
+    EXPECT_TRUE(none(rig.at(t++, MotionRequest::kStop)));
+    for (int ticks = 1; !rig.sequencer.held(); ++t, ++ticks) {
+      rig.at(t);
+      ASSERT_LE(ticks, kTicksPerCycle) << "the stop ends cycle 1";
+    }
+  }
+}
+
+TEST(MotionSequencer, AStopAskedAsACycleEndsHoldsAtOnce) {
+  SequencerRig rig;
+  for (int t = 0; t < kSettleTicks + kTicksPerCycle; ++t) rig.at(t);
+  const MotionEvents end = rig.at(kSettleTicks + kTicksPerCycle, MotionRequest::kStop);
+  EXPECT_TRUE(end.cycle_ended);
+  EXPECT_FALSE(end.cycle_started);
+  EXPECT_TRUE(rig.sequencer.held());
+}
+
+TEST(MotionSequencer, AStopDuringTheSettleEndsTheFirstCycle) {
+  SequencerRig rig;
+  rig.at(0, MotionRequest::kStop);
+  int t = 1;
+  for (; !rig.sequencer.held(); ++t) rig.at(t);
+  EXPECT_EQ(t, kSettleTicks + kTicksPerCycle + 1);
+}
+
+}  // namespace
+}  // namespace jointd::motion
