@@ -1,6 +1,8 @@
-# The daemon side of the board protocol: the host state machine over a frame transport (raw CAN
+# The daemon side of the board protocol: the host (its pure safety state machine, settings, joint
+# tracking and log text, and the I/O shell over them) over a frame transport (raw CAN
 # socket or a socketpair for host tests), and the `socketcan` HAL backend.
-add_library(jointd_socketcan STATIC transport.cpp can_host.cpp socketcan_backend.cpp)
+add_library(jointd_socketcan STATIC transport.cpp host_safety.cpp host_settings.cpp host_events.cpp
+                                   joint_tracker.cpp can_host.cpp socketcan_backend.cpp)
 target_include_directories(jointd_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jointd_socketcan PUBLIC jointd_can_codec jointd_hal jointd_hal_joint_map jointd_rt
                                         Threads::Threads)

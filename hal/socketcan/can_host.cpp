@@ -1,9 +1,11 @@
-#include <jointd/settings/config_reader.hpp>
+#include <jointd/rt/loop_clock.hpp>
 #include <jointd/socketcan/can_host.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
+#include <optional>
 
 namespace jointd::socketcan {
 
@@ -16,83 +18,11 @@ double seconds_between(const timespec& from, const timespec& to) noexcept {
          static_cast<double>(to.tv_nsec - from.tv_nsec) * 1e-9;
 }
 
+bool has(SafetyActions actions, SafetyActions bit) noexcept {
+  return (actions & bit) != 0;
+}
+
 }  // namespace
-
-HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface) {
-  const settings::ConfigReader section = settings::ConfigReader(source)["socketcan"];
-  const double period = settings::ConfigReader(source)["period_s"].number(1e-4, 1.0);
-  HostSettings s;
-  if (with_interface) {
-    section.allow_only({"interface", "reply_timeout_s", "stale_limit_ticks", "velocity_filter",
-                        "diagnostics_every_ticks", "resync_ticks", "auto_rearm", "arm_timeout_s"});
-    s.interface = section["interface"].text();
-    if (s.interface.empty()) section["interface"].fail("expected a CAN interface name, found ''");
-  } else if (section.defined()) {
-    section.allow_only({"reply_timeout_s", "stale_limit_ticks", "velocity_filter",
-                        "diagnostics_every_ticks", "resync_ticks", "auto_rearm", "arm_timeout_s"});
-  }
-  // Beyond the period the loop overruns: only for emulators and slow test machines.
-  s.reply_timeout_s =
-      section["reply_timeout_s"].number_or(std::min(s.reply_timeout_s, period), 1e-5, 1.0);
-  s.stale_limit_ticks =
-      static_cast<std::uint32_t>(section["stale_limit_ticks"].integer_or(1, 1, 1000));
-  s.velocity_filter = section["velocity_filter"].number_or(0.5, 0.0, 1.0);
-  if (s.velocity_filter <= 0) section["velocity_filter"].fail("expected a filter gain above 0");
-  s.diagnostics_every_ticks =
-      static_cast<std::uint32_t>(section["diagnostics_every_ticks"].integer_or(4, 1, 1000));
-  s.resync_ticks = static_cast<std::uint32_t>(section["resync_ticks"].integer_or(3, 1, 1000));
-  s.auto_rearm = section["auto_rearm"].boolean_or(true);
-  s.arm_timeout_s = section["arm_timeout_s"].number_or(0.5, period, 60.0);
-  return s;
-}
-
-std::string describe_fault_bits(std::uint32_t bits) {
-  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {
-      {can::kFaultWatchdog, "watchdog: commands stopped"},
-      {can::kFaultSequenceFrozen, "command sequence frozen"},
-      {can::kFaultOverCurrent, "over-current"},
-      {can::kFaultOverTemperature, "over-temperature"},
-      {can::kFaultUnderVoltage, "supply under-voltage"},
-      {can::kFaultEncoder, "encoder"},
-      {can::kFaultProtocol, "command of another protocol version"},
-      {can::kFaultInternal, "internal"},
-      {kHostLost, "no reply within the deadline"},
-      {kHostBoardFault, "board reports a latched fault"},
-      {kHostProtocolMismatch, "heartbeat of another protocol version or board kind"},
-      {kHostUnexpectedDisarm, "disarmed itself while commanded armed"},
-      {kHostBusOff, "bus-off"},
-      {kHostNetworkDown, "CAN interface down"},
-      {kHostHeldSafe, "held safe for a fault elsewhere"},
-      {kHostErrorPassive, "bus error-passive"},
-  };
-  std::string text;
-  for (const auto& [bit, name] : kNames) {
-    if (!(bits & bit)) continue;
-    if (!text.empty()) text += ", ";
-    text += name;
-  }
-  return text.empty() ? "none" : text;
-}
-
-std::string describe(const HostEvent& event) {
-  const std::string who = event.board < 0 ? "bus" : "board " + std::to_string(event.board);
-  const std::string at = " (exchange " + std::to_string(event.exchange) + ")";
-  switch (event.kind) {
-    case HostEvent::Kind::kSafeState:
-      return "every joint to the safe state: " + who + ": " + describe_fault_bits(event.bits) + at;
-    case HostEvent::Kind::kBoardFaults:
-      return who + " latched faults: " + describe_fault_bits(event.bits) + at;
-    case HostEvent::Kind::kRecovered:
-      return std::string("recovered: positions re-synchronised, ") +
-             (event.bits ? "re-armed" : "staying disarmed until armed") + at;
-    case HostEvent::Kind::kBusWarning:
-      return std::string("bus warning: ") +
-             (event.bits ? "error-passive" : "error counters high or controller overflow") + at;
-    case HostEvent::Kind::kBackToActive:
-      return "bus back to error-active" + at;
-  }
-  return "unknown event" + at;
-}
 
 CanHost::CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transport& transport)
     : joints_(hal.joints),
@@ -100,7 +30,9 @@ CanHost::CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transp
       period_(hal.period_s),
       transport_(transport),
       boards_(hal.boards),
-      joint_state_(hal.joints.size()),
+      tracker_(hal.joints.size(), hal.period_s, settings.velocity_filter,
+               settings.stale_limit_ticks),
+      safety_(SafetyRules{settings.resync_ticks, settings.auto_rearm}),
       epoch_(monotonic_now()),
       events_(std::make_unique<rt::SpscRing<HostEvent, 256>>()) {
   for (Board& board : boards_) board.joint.fill(-1);
@@ -128,24 +60,30 @@ std::vector<canid_t> CanHost::receive_ids(std::size_t boards) {
 }
 
 bool CanHost::arm(std::string& why_not, bool lockstep) {
-  if (mode_ == HostMode::kArmed) return true;
+  if (mode() == HostMode::kArmed) return true;
   const auto attempts = static_cast<std::uint64_t>(
       std::max<double>(settings_.resync_ticks + 1, std::ceil(settings_.arm_timeout_s / period_)));
-  mode_ = HostMode::kRecovering;
-  arming_ = true;
-  clean_exchanges_ = 0;
-  timespec next = monotonic_now();
-  for (std::uint64_t attempt = 0; attempt < attempts && mode_ != HostMode::kArmed; ++attempt) {
-    write(hal::CommandFrame{});
-    if (!lockstep) {
-      next = after(next, period_);
-      ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    }
+  step(SafetyEvent::kArmRequest);
+  std::optional<rt::PeriodicClock> pace;
+  if (!lockstep) {
+    pace.emplace(std::chrono::nanoseconds(std::llround(period_ * 1e9)));
+    pace->start();
   }
-  arming_ = false;
-  if (mode_ == HostMode::kArmed) return true;
+  for (std::uint64_t attempt = 0; attempt < attempts && mode() != HostMode::kArmed; ++attempt) {
+    write(hal::CommandFrame{});
+    if (pace) pace->wait_next_tick();
+  }
+  if (mode() == HostMode::kArmed) return true;
+  why_not = why_arming_failed();
+  step(SafetyEvent::kArmGivenUp);
+  return false;
+}
 
-  why_not.clear();
+std::string CanHost::why_arming_failed() const {
+  std::string why;
+  const auto add = [&why](const std::string& problem) {
+    why += (why.empty() ? "" : "; ") + problem;
+  };
   for (std::size_t b = 0; b < boards_.size(); ++b) {
     const Board& board = boards_[b];
     std::string problem;
@@ -157,26 +95,23 @@ bool CanHost::arm(std::string& why_not, bool lockstep) {
       problem = "no status reply";
     else if (board.reports_fault)
       problem = "fault latched: " + describe_fault_bits(board.fault_bits);
-    if (problem.empty()) continue;
-    why_not += (why_not.empty() ? "" : "; ") + ("board " + std::to_string(b) + ": " + problem);
+    if (!problem.empty()) add("board " + std::to_string(b) + ": " + problem);
   }
-  if (bus_off_) why_not += (why_not.empty() ? "" : "; ") + std::string("bus-off");
-  if (network_down_) why_not += (why_not.empty() ? "" : "; ") + std::string("interface down");
-  if (why_not.empty()) why_not = "the boards did not stay clean for resync_ticks exchanges";
-  mode_ = HostMode::kDisarmed;
-  return false;
+  if (safety_.status().bus_off) add("bus-off");
+  if (safety_.status().network_down) add("interface down");
+  return why.empty() ? "the boards did not stay clean for resync_ticks exchanges" : why;
 }
 
 void CanHost::disarm() noexcept {
-  mode_ = HostMode::kDisarmed;
+  step(SafetyEvent::kDisarmRequest);
   write(hal::CommandFrame{});
 }
 
 void CanHost::read(hal::StateFrame& out) const noexcept {
   out.time = sample_time_;
-  const std::size_t joints = std::min(out.joints.size(), joint_state_.size());
+  const std::size_t joints = std::min(out.joints.size(), tracker_.size());
   for (std::size_t j = 0; j < joints; ++j) {
-    const Joint& joint = joint_state_[j];
+    const TrackedJoint& joint = tracker_[j];
     const Board& board = boards_[joints_[j].board];
     const bool valid =
         joint.sampled && board.stale_ticks == 0 && host_faults(board) == 0 && !board.reports_fault;
@@ -188,8 +123,8 @@ void CanHost::read(hal::StateFrame& out) const noexcept {
   for (std::size_t b = 0; b < boards; ++b) {
     const Board& board = boards_[b];
     std::uint32_t bits = board.fault_bits | host_faults(board);
-    if (bits == 0 && (elsewhere != 0 || mode_ == HostMode::kSafe)) bits |= kHostHeldSafe;
-    if (error_passive_) bits |= kHostErrorPassive;
+    if (bits == 0 && (elsewhere != 0 || mode() == HostMode::kSafe)) bits |= kHostHeldSafe;
+    if (safety_.status().error_passive) bits |= kHostErrorPassive;
     out.boards[b] =
         hal::BoardHealth{board.heartbeat_seen && board.stale_ticks == 0, board.reports_armed, bits,
                          board.stale_ticks, board.frames_lost};
@@ -197,25 +132,15 @@ void CanHost::read(hal::StateFrame& out) const noexcept {
 }
 
 void CanHost::write(const hal::CommandFrame& commands) noexcept {
-  const bool arm = mode_ == HostMode::kArmed;
-  const bool clear_fault =
-      mode_ == HostMode::kRecovering || (mode_ == HostMode::kSafe && !bus_off_ && !network_down_);
-  exchange(commands.commands, arm, clear_fault);
-}
-
-void CanHost::exchange(std::span<const double> commands, bool arm, bool clear_fault) noexcept {
+  step(SafetyEvent::kCommandsDue);
   ++exchange_count_;
   ++counters_.exchanges;
   sequence_ = static_cast<std::uint8_t>(sequence_ + 1);
   drain();  // what came after the last deadline: late replies, heartbeats, error frames
-  if (check_faults() && (mode_ == HostMode::kArmed || mode_ == HostMode::kRecovering)) {
-    enter_safe();  // a fault that arrived between exchanges: this tick's commands go out safe
-    arm = false;
-    clear_fault = !bus_off_ && !network_down_;
-  }
+  step(SafetyEvent::kFramesDrained, findings());
   for (Board& board : boards_) board.fresh_pages = 0;
   schedule_diagnostics();
-  send_commands(commands, arm, clear_fault);
+  send_commands(commands.commands);
   await_replies(after(monotonic_now(), settings_.reply_timeout_s));
   close_exchange();
 }
@@ -230,29 +155,29 @@ std::int16_t CanHost::encode(std::size_t joint, double command) const noexcept {
   return can::encode_volts(std::clamp(command, -info.command_limit, info.command_limit));
 }
 
-void CanHost::send_commands(std::span<const double> commands, bool arm, bool clear_fault) noexcept {
-  sent_arm_ = arm;
+void CanHost::send_commands(std::span<const double> commands) noexcept {
+  sent_arm_ = send_arm_;
   for (std::size_t b = 0; b < boards_.size(); ++b) {
     Board& board = boards_[b];
     for (std::uint8_t page = 0; page < board.pages; ++page) {
       can::Command command;
       command.sequence = sequence_;
-      command.flags = static_cast<std::uint8_t>((arm ? can::kCommandArm : 0) |
-                                                (clear_fault ? can::kCommandClearFault : 0));
+      command.flags = static_cast<std::uint8_t>((send_arm_ ? can::kCommandArm : 0) |
+                                                (send_clear_ ? can::kCommandClearFault : 0));
       if (diagnostics_board_ == static_cast<int>(b) && diagnostics_page_ == page) {
         command.flags |= can::kCommandDiagnosticsRequest;
       }
       for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
         const int joint = board.joint[page * can::kChannelsPerPage + c];
         const bool commanded =
-            arm && joint >= 0 && static_cast<std::size_t>(joint) < commands.size();
+            send_arm_ && joint >= 0 && static_cast<std::size_t>(joint) < commands.size();
         command.raw[c] = commanded ? encode(static_cast<std::size_t>(joint), commands[joint])
                                    : can::kCommandSentinel;
       }
       const can_frame frame = can::encode_command(static_cast<std::uint8_t>(b), page, command);
       switch (transport_.send(frame)) {
         case SendResult::kSent:
-          network_down_ = false;
+          step(SafetyEvent::kNetworkUp);
           break;
         case SendResult::kDropped:
           ++counters_.sends_dropped;
@@ -260,7 +185,7 @@ void CanHost::send_commands(std::span<const double> commands, bool arm, bool cle
           break;
         case SendResult::kNetworkDown:
         case SendResult::kFailed:
-          network_down_ = true;
+          step(SafetyEvent::kNetworkDown);
           ++board.frames_lost;
           break;
       }
@@ -287,7 +212,7 @@ void CanHost::drain() noexcept {
       handle(frame);
       continue;
     }
-    if (got == ReceiveResult::kNetworkDown) network_down_ = true;
+    if (got == ReceiveResult::kNetworkDown) step(SafetyEvent::kNetworkDown);
     break;
   }
   counters_.receive_overflows = transport_.receive_overflows();
@@ -351,19 +276,8 @@ void CanHost::on_status(const can::Address& at, const can::Status& status) noexc
     const int index = board.joint[at.page * can::kChannelsPerPage + c];
     if (index < 0) continue;
     const double position = can::decode_position(status.raw_position[c]);
-    if (std::isnan(position)) continue;
-    Joint& joint = joint_state_[static_cast<std::size_t>(index)];
-    const std::uint64_t gap = exchange_count_ - joint.last_sample;
-    if (joint.resync || gap > settings_.stale_limit_ticks) {
-      joint.velocity = 0;
-    } else {
-      const double rate = (position - joint.position) / (period_ * static_cast<double>(gap));
-      joint.velocity += settings_.velocity_filter * (rate - joint.velocity);
-    }
-    joint.position = position;
-    joint.last_sample = exchange_count_;
-    joint.sampled = true;
-    joint.resync = false;
+    if (!std::isnan(position))
+      tracker_.sample(static_cast<std::size_t>(index), position, exchange_count_);
   }
 }
 
@@ -377,7 +291,7 @@ void CanHost::on_diagnostics(const can::Address& at, const can::Diagnostics& dia
     const int index = board.joint[at.page * can::kChannelsPerPage + c];
     const double current = can::decode_current(diagnostics.raw_current[c]);
     if (index >= 0 && !std::isnan(current))
-      joint_state_[static_cast<std::size_t>(index)].current = current;
+      tracker_.set_current(static_cast<std::size_t>(index), current);
   }
   if (diagnostics.fault_bits != 0 &&
       (!board.fault_bits_known || diagnostics.fault_bits != board.fault_bits)) {
@@ -399,53 +313,42 @@ void CanHost::on_heartbeat(const can::Address& at, const can::Heartbeat& heartbe
 
 void CanHost::on_error(const can::ErrorReport& report) noexcept {
   ++counters_.error_frames;
-  if (report.bus_off) bus_off_ = true;
-  if (report.restarted) bus_off_ = false;
-  if (report.error_passive && !error_passive_) {
-    error_passive_ = true;
-    emit(HostEvent::Kind::kBusWarning, -1, 1);
-  } else if ((report.error_warning || report.controller_overflow) && !error_passive_) {
-    emit(HostEvent::Kind::kBusWarning, -1, 0);
-  }
-  if (report.back_to_active && error_passive_) {
-    error_passive_ = false;
-    emit(HostEvent::Kind::kBackToActive, -1, 0);
-  }
+  if (report.bus_off) step(SafetyEvent::kBusOff);
+  if (report.restarted) step(SafetyEvent::kBusRestarted);
+  if (report.error_passive) step(SafetyEvent::kErrorPassive);
+  if (report.error_warning || report.controller_overflow) step(SafetyEvent::kErrorWarning);
+  if (report.back_to_active) step(SafetyEvent::kBackToActive);
 }
 
-std::uint32_t CanHost::host_faults(const Board& board) const noexcept {
+std::uint32_t CanHost::board_faults(const Board& board) const noexcept {
   std::uint32_t bits = 0;
   if (board.stale_ticks >= settings_.stale_limit_ticks) bits |= kHostLost;
   if (board.reports_fault) bits |= kHostBoardFault;
   if (board.heartbeat_seen && !board.protocol_ok) bits |= kHostProtocolMismatch;
   if (board.unexpected_disarm) bits |= kHostUnexpectedDisarm;
-  if (bus_off_) bits |= kHostBusOff;
-  if (network_down_) bits |= kHostNetworkDown;
   return bits;
 }
 
-bool CanHost::board_clean(const Board& board) const noexcept {
-  return board.heartbeat_seen && board.protocol_ok && board.stale_ticks == 0 &&
-         host_faults(board) == 0;
+std::uint32_t CanHost::host_faults(const Board& board) const noexcept {
+  std::uint32_t bits = board_faults(board);
+  if (safety_.status().bus_off) bits |= kHostBusOff;
+  if (safety_.status().network_down) bits |= kHostNetworkDown;
+  return bits;
 }
 
-bool CanHost::check_faults() noexcept {
-  bool any_fault = false;
-  for (std::size_t b = 0; b < boards_.size(); ++b) {
-    const std::uint32_t faults = host_faults(boards_[b]);
-    if (faults == 0) continue;
-    any_fault = true;
-    // Logged once, on the way into the safe state; arm() reports its own failures.
-    if (!arming_ && (mode_ == HostMode::kArmed || mode_ == HostMode::kRecovering)) {
-      emit(HostEvent::Kind::kSafeState, (faults & kBusWide) ? -1 : static_cast<int>(b), faults);
-    }
+BoardFindings CanHost::findings() const noexcept {
+  BoardFindings found{false, true};
+  for (const Board& board : boards_) {
+    const bool fault = board_faults(board) != 0;
+    found.any_fault = found.any_fault || fault;
+    found.all_clean = found.all_clean && board.heartbeat_seen && board.protocol_ok &&
+                      board.stale_ticks == 0 && !fault;
   }
-  return any_fault;
+  return found;
 }
 
 void CanHost::close_exchange() noexcept {
   sample_time_ = seconds_between(epoch_, monotonic_now());
-  bool all_clean = true;
   for (Board& board : boards_) {
     for (std::uint8_t page = 0; page < board.pages; ++page) {
       if (!(board.fresh_pages & (1u << page))) ++board.frames_lost;
@@ -453,51 +356,38 @@ void CanHost::close_exchange() noexcept {
     board.stale_ticks = board.fresh_pages == (1u << board.pages) - 1 ? 0 : board.stale_ticks + 1;
     if (board.stale_ticks >= settings_.stale_limit_ticks) {
       for (int index : board.joint) {
-        if (index >= 0) joint_state_[static_cast<std::size_t>(index)].resync = true;
+        if (index >= 0) tracker_.resync(static_cast<std::size_t>(index));
       }
     }
-    all_clean = all_clean && board_clean(board);
   }
-  const bool any_fault = check_faults();
-
-  switch (mode_) {
-    case HostMode::kArmed:
-    case HostMode::kRecovering:
-      if (any_fault) {
-        enter_safe();
-        break;
-      }
-      if (mode_ == HostMode::kRecovering) {
-        clean_exchanges_ = all_clean ? clean_exchanges_ + 1 : 0;
-        if (clean_exchanges_ >= settings_.resync_ticks) {
-          finish_recovery(arming_ || settings_.auto_rearm);
-        }
-      }
-      break;
-    case HostMode::kSafe:
-      if (!any_fault) {
-        mode_ = HostMode::kRecovering;
-        clean_exchanges_ = 0;
-      }
-      break;
-    case HostMode::kDisarmed:
-      break;
-  }
+  step(SafetyEvent::kExchangeClosed, findings());
 }
 
-void CanHost::enter_safe() noexcept {
-  if (mode_ != HostMode::kSafe && !arming_) ++counters_.safe_entries;
-  mode_ = HostMode::kSafe;
-  clean_exchanges_ = 0;
-  for (Board& board : boards_) board.unexpected_disarm = false;  // reported; it is disarmed now
+void CanHost::step(SafetyEvent event, const BoardFindings& found) noexcept {
+  const SafetyActions actions = safety_.on(event, found);
+  if (has(actions, kSendArmed | kSendDisarmed)) {
+    send_arm_ = has(actions, kSendArmed);
+    send_clear_ = has(actions, kRequestClear);
+  }
+  if (has(actions, kLogFaults)) log_faults();  // before the disarms it names are forgotten
+  if (has(actions, kForgetDisarms)) {
+    for (Board& board : boards_) board.unexpected_disarm = false;  // reported; it is disarmed now
+  }
+  if (has(actions, kCountSafeEntry)) ++counters_.safe_entries;
+  if (has(actions, kResyncPositions)) tracker_.resync_all();
+  if (has(actions, kCountRecovery)) ++counters_.recoveries;
+  if (has(actions, kLogRecoveredArmed)) emit(HostEvent::Kind::kRecovered, -1, 1);
+  if (has(actions, kLogRecoveredDisarmed)) emit(HostEvent::Kind::kRecovered, -1, 0);
+  if (has(actions, kLogErrorPassive)) emit(HostEvent::Kind::kBusWarning, -1, 1);
+  if (has(actions, kLogBusWarning)) emit(HostEvent::Kind::kBusWarning, -1, 0);
+  if (has(actions, kLogBackToActive)) emit(HostEvent::Kind::kBackToActive, -1, 0);
 }
 
-void CanHost::finish_recovery(bool rearm) noexcept {
-  for (Joint& joint : joint_state_) joint.resync = true;
-  mode_ = rearm ? HostMode::kArmed : HostMode::kDisarmed;
-  if (!arming_) {
-    ++counters_.recoveries;
-    emit(HostEvent::Kind::kRecovered, -1, rearm ? 1 : 0);
+void CanHost::log_faults() noexcept {
+  for (std::size_t b = 0; b < boards_.size(); ++b) {
+    const std::uint32_t faults = host_faults(boards_[b]);
+    if (faults == 0) continue;
+    emit(HostEvent::Kind::kSafeState, (faults & kBusWide) ? -1 : static_cast<int>(b), faults);
   }
 }
 

@@ -1,4 +1,5 @@
 jointd_add_test(can_codec_test SOURCES codec_test.cpp LIBS jointd_can_codec jointd_hal_joint_map)
+jointd_add_test(can_host_test SOURCES host_safety_test.cpp host_settings_test.cpp LIBS jointd_socketcan)
 jointd_add_test(can_board_test SOURCES board_simulator_test.cpp can_sim_test.cpp
                 LIBS jointd_can_board_sim jointd_hal_mock)
 

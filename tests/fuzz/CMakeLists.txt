@@ -18,13 +18,19 @@ add_link_options(-fsanitize=fuzzer,address,undefined)
 add_library(fuzz_protocol STATIC
   ${JOINTD_ROOT}/hal/can/codec.cpp
   ${JOINTD_ROOT}/hal/socketcan/can_host.cpp
+  ${JOINTD_ROOT}/hal/socketcan/host_safety.cpp
+  ${JOINTD_ROOT}/hal/socketcan/host_settings.cpp
+  ${JOINTD_ROOT}/hal/socketcan/host_events.cpp
+  ${JOINTD_ROOT}/hal/socketcan/joint_tracker.cpp
   ${JOINTD_ROOT}/hal/socketcan/transport.cpp
   ${JOINTD_ROOT}/hal/can_board_sim/board_simulator.cpp
   ${JOINTD_ROOT}/hal/registry.cpp
   ${JOINTD_ROOT}/settings/config_source.cpp
   ${JOINTD_ROOT}/settings/config_reader.cpp
   ${JOINTD_ROOT}/hal/joint_map.cpp
-  ${JOINTD_ROOT}/hal/mock_backend.cpp)
+  ${JOINTD_ROOT}/hal/mock_backend.cpp
+  ${JOINTD_ROOT}/rt/latency_histogram.cpp
+  ${JOINTD_ROOT}/rt/loop_clock.cpp)
 target_include_directories(fuzz_protocol PUBLIC
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/hal/can/include ${JOINTD_ROOT}/hal/socketcan/include
   ${JOINTD_ROOT}/hal/can_board_sim/include ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include)

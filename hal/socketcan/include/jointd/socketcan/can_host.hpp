@@ -1,7 +1,9 @@
 // The daemon side of the board protocol over any Transport: each tick encodes the commands
 // (clamped to the joint limits right before encoding), sends one command frame per board page,
-// waits for the status replies until a deadline, and keeps the joint state, each board's health
-// and the robot's safety state. The `socketcan` and `can_sim` backends are thin shells around it.
+// waits for the status replies until a deadline, decodes them into the joint state
+// (joint_tracker.hpp) and each board's health, and feeds the safety state machine
+// (host_safety.hpp), carrying out what it decides. The `socketcan` and `can_sim` backends are thin
+// shells around it.
 //
 // Safety. The host starts disarmed and arms only through arm(). Any fault — a board reporting a
 // latched fault, a board missing `stale_limit_ticks` deadlines in a row, a board of another
@@ -18,72 +20,54 @@
 #include <jointd/hal/backend.hpp>
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/rt/spsc_ring.hpp>
+#include <jointd/settings/fields.hpp>
+#include <jointd/socketcan/host_events.hpp>
+#include <jointd/socketcan/host_safety.hpp>
+#include <jointd/socketcan/host_settings.hpp>
+#include <jointd/socketcan/joint_tracker.hpp>
 #include <jointd/socketcan/transport.hpp>
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace jointd::socketcan {
 
-// BoardHealth::fault_bits: the board's own latched faults (can::kFault*) in the low byte, what
-// the host found above it.
-inline constexpr std::uint32_t kHostLost = 1u << 8;        // missed stale_limit deadlines
-inline constexpr std::uint32_t kHostBoardFault = 1u << 9;  // the board reports a fault latched
-inline constexpr std::uint32_t kHostProtocolMismatch = 1u << 10;  // other version or board kind
-inline constexpr std::uint32_t kHostUnexpectedDisarm = 1u << 11;  // armed commands, disarmed reply
-inline constexpr std::uint32_t kHostBusOff = 1u << 12;            // on every board
-inline constexpr std::uint32_t kHostNetworkDown = 1u << 13;       // on every board
-inline constexpr std::uint32_t kHostHeldSafe = 1u << 14;      // safe because of a fault elsewhere
-inline constexpr std::uint32_t kHostErrorPassive = 1u << 15;  // warning only: the bus is noisy
-
-struct HostSettings {
-  std::string interface;                // socketcan only
-  double reply_timeout_s = 0.0015;      // after the command frames are sent
-  std::uint32_t stale_limit_ticks = 1;  // a missed deadline is a lost board: all go safe
-  double velocity_filter = 0.5;  // v += k (dq/dt - v) per fresh sample, like the board firmware
-  std::uint32_t diagnostics_every_ticks = 4;
-  std::uint32_t resync_ticks = 3;
-  bool auto_rearm = true;
-  double arm_timeout_s = 0.5;
-};
-
-// Reads `hal.socketcan` (every key optional; `interface` only when `with_interface`).
-HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface);
-
-enum class HostMode : std::uint8_t { kDisarmed, kArmed, kSafe, kRecovering };
-
 struct HostCounters {
   std::uint64_t exchanges = 0;
-  std::uint64_t sends_dropped = 0;   // ENOBUFS / EAGAIN
-  std::uint64_t late_replies = 0;    // a status with another exchange's sequence
-  std::uint64_t corrupt_frames = 0;  // refused by the codec
-  std::uint64_t unknown_frames = 0;  // another identifier, or a board this robot does not have
+  std::uint64_t sends_dropped = 0;
+  std::uint64_t late_replies = 0;
+  std::uint64_t corrupt_frames = 0;
+  std::uint64_t unknown_frames = 0;
   std::uint64_t error_frames = 0;
-  std::uint64_t receive_overflows = 0;  // SO_RXQ_OVFL
+  std::uint64_t receive_overflows = 0;
   std::uint64_t safe_entries = 0;
   std::uint64_t recoveries = 0;
-};
 
-// What the log should say, produced on the RT path and drained by another thread.
-struct HostEvent {
-  enum class Kind : std::uint8_t {
-    kSafeState,    // every joint to the safe state; `bits` of `board` say why (-1: the bus)
-    kBoardFaults,  // a board's latched fault bits became known (diagnostics)
-    kRecovered,    // positions re-synchronised; re-armed when `bits` is 1
-    kBusWarning,   // error passive / warning / controller overflow (`bits`: 1 passive)
-    kBackToActive,
-  };
-  std::uint64_t exchange = 0;
-  Kind kind = Kind::kSafeState;
-  int board = -1;
-  std::uint32_t bits = 0;
+  static constexpr auto fields() {
+    using C = HostCounters;
+    return std::tuple{
+        settings::counter("exchanges", &C::exchanges, "command exchanges with the boards"),
+        settings::counter("sends_dropped", &C::sends_dropped,
+                          "command frames dropped with the send queue full (ENOBUFS, EAGAIN)"),
+        settings::counter("late_replies", &C::late_replies,
+                          "statuses with another exchange's sequence, discarded"),
+        settings::counter("corrupt_frames", &C::corrupt_frames, "frames the codec refused"),
+        settings::counter("unknown_frames", &C::unknown_frames,
+                          "frames of another identifier or a board this robot does not have"),
+        settings::counter("error_frames", &C::error_frames, "CAN error frames received"),
+        settings::counter("receive_overflows", &C::receive_overflows,
+                          "frames the kernel dropped from a full receive queue (SO_RXQ_OVFL)"),
+        settings::counter("safe_entries", &C::safe_entries,
+                          "times every joint went to the safe state for a fault"),
+        settings::counter("recoveries", &C::recoveries,
+                          "recoveries from the safe state (positions re-synchronised)"),
+    };
+  }
 };
-std::string describe(const HostEvent& event);
-std::string describe_fault_bits(std::uint32_t bits);
 
 class CanHost {
  public:
@@ -91,7 +75,7 @@ class CanHost {
 
   // Synchronises with every board (disarmed exchanges until each has answered with the right
   // protocol and kind and no fault, resync_ticks in a row), then arms. Paces itself to the period
-  // unless `lockstep`. False with the boards that failed, and why.
+  // on the RT library's clock unless `lockstep`. False with the boards that failed, and why.
   bool arm(std::string& why_not, bool lockstep);
   // Disarms and tells the boards at once (one exchange).
   void disarm() noexcept;
@@ -99,7 +83,7 @@ class CanHost {
   void read(hal::StateFrame& out) const noexcept;
   void write(const hal::CommandFrame& commands) noexcept;
 
-  HostMode mode() const noexcept { return mode_; }
+  HostMode mode() const noexcept { return safety_.mode(); }
   HostCounters counters() const noexcept { return counters_; }
   // Standard identifiers the boards send: for the CAN socket's exact-ID filter.
   static std::vector<canid_t> receive_ids(std::size_t boards);
@@ -125,17 +109,8 @@ class CanHost {
     std::uint64_t stale_ticks = 0;
     std::uint64_t frames_lost = 0;
   };
-  struct Joint {
-    double position = 0;
-    double velocity = 0;
-    double current = 0;
-    bool sampled = false;           // has a position at all
-    std::uint64_t last_sample = 0;  // exchange of the latest position
-    bool resync = true;             // the next sample restarts the velocity estimate
-  };
 
-  void exchange(std::span<const double> commands, bool arm, bool clear_fault) noexcept;
-  void send_commands(std::span<const double> commands, bool arm, bool clear_fault) noexcept;
+  void send_commands(std::span<const double> commands) noexcept;
   void await_replies(const timespec& deadline) noexcept;
   void drain() noexcept;
   void handle(const can_frame& frame) noexcept;
@@ -143,12 +118,14 @@ class CanHost {
   void on_diagnostics(const can::Address& at, const can::Diagnostics& diagnostics) noexcept;
   void on_heartbeat(const can::Address& at, const can::Heartbeat& heartbeat) noexcept;
   void on_error(const can::ErrorReport& report) noexcept;
-  bool check_faults() noexcept;  // any board with a host fault; logs them on the way to safe
   void close_exchange() noexcept;
-  std::uint32_t host_faults(const Board& board) const noexcept;
-  bool board_clean(const Board& board) const noexcept;
-  void enter_safe() noexcept;
-  void finish_recovery(bool rearm) noexcept;
+  // Feeds the state machine and carries out its actions.
+  void step(SafetyEvent event, const BoardFindings& findings = {}) noexcept;
+  void log_faults() noexcept;  // on the way into the safe state; arm() reports its own failures
+  BoardFindings findings() const noexcept;
+  std::uint32_t board_faults(const Board& board) const noexcept;  // what the host found
+  std::uint32_t host_faults(const Board& board) const noexcept;   // ... and the bus's state
+  std::string why_arming_failed() const;
   void schedule_diagnostics() noexcept;
   void emit(HostEvent::Kind kind, int board, std::uint32_t bits) noexcept;
   std::int16_t encode(std::size_t joint, double command) const noexcept;
@@ -158,20 +135,16 @@ class CanHost {
   double period_;
   Transport& transport_;
   std::vector<Board> boards_;
-  std::vector<Joint> joint_state_;
+  JointTracker tracker_;
+  HostSafety safety_;
 
-  HostMode mode_ = HostMode::kDisarmed;
-  bool arming_ = false;  // a recovery started by arm(): it ends armed whatever auto_rearm says
-  std::uint32_t clean_exchanges_ = 0;
   std::uint8_t sequence_ = 0;
-  bool sent_arm_ = false;  // the current exchange's commands were armed
+  bool send_arm_ = false;  // what this exchange's commands carry, as the machine decided
+  bool send_clear_ = false;
+  bool sent_arm_ = false;  // the commands last sent were armed
   std::uint64_t exchange_count_ = 0;
   double sample_time_ = 0;
   timespec epoch_{};
-
-  bool bus_off_ = false;
-  bool network_down_ = false;
-  bool error_passive_ = false;
 
   std::size_t diagnostics_cursor_ = 0;  // round robin over (board, page)
   int diagnostics_board_ = -1;          // this exchange's diagnostics request
