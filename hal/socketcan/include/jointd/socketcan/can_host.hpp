@@ -69,6 +69,9 @@ struct HostCounters {
   }
 };
 
+static_assert(settings::field_count<HostCounters>() * sizeof(std::uint64_t) == sizeof(HostCounters),
+              "every counter declared in fields()");
+
 class CanHost {
  public:
   CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transport& transport);

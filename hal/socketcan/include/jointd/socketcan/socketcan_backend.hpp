@@ -17,8 +17,9 @@
 //       auto_rearm: true          # false: stay disarmed after a fault until arm()
 //       arm_timeout_s: 0.5
 //
-// The safety state machine is CanHost's (can_host.hpp). What it decides is logged from a
-// normal-priority thread ("every joint to the safe state: board 3: ...").
+// The keys are declared once in host_settings.hpp; the safety state machine is host_safety.hpp's,
+// fed by CanHost (can_host.hpp). What it decides is logged from a normal-priority thread
+// ("every joint to the safe state: board 3: ...").
 #pragma once
 
 #include <jointd/hal/backend.hpp>
