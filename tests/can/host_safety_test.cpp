@@ -24,6 +24,39 @@ struct Outcome {
   SafetyActions actions = 0;  // the shell's
 };
 
+// CanHost's bus flags before the table: on_error and the send and receive results.
+SafetyActions reference_bus(SafetyStatus& s, SafetyEvent event) {
+  SafetyActions actions = 0;
+  switch (event) {
+    case SafetyEvent::kBusOff:
+      s.bus_off = true;
+      break;
+    case SafetyEvent::kBusRestarted:
+      s.bus_off = false;
+      break;
+    case SafetyEvent::kNetworkDown:
+      s.network_down = true;
+      break;
+    case SafetyEvent::kNetworkUp:
+      s.network_down = false;
+      break;
+    case SafetyEvent::kErrorPassive:
+      if (!s.error_passive) actions |= kLogErrorPassive;
+      s.error_passive = true;
+      break;
+    case SafetyEvent::kErrorWarning:
+      if (!s.error_passive) actions |= kLogBusWarning;
+      break;
+    case SafetyEvent::kBackToActive:
+      if (s.error_passive) actions |= kLogBackToActive;
+      s.error_passive = false;
+      break;
+    default:
+      break;
+  }
+  return actions;
+}
+
 // CanHost's rules before the table, event by event.
 Outcome reference(const SafetyStatus& status, SafetyEvent event, const BoardFindings& findings,
                   const SafetyRules& rules) {
@@ -89,28 +122,8 @@ Outcome reference(const SafetyStatus& status, SafetyEvent event, const BoardFind
       mode = HostMode::kDisarmed;
       arming = false;
       break;
-    case SafetyEvent::kBusOff:
-      s.bus_off = true;
-      break;
-    case SafetyEvent::kBusRestarted:
-      s.bus_off = false;
-      break;
-    case SafetyEvent::kNetworkDown:
-      s.network_down = true;
-      break;
-    case SafetyEvent::kNetworkUp:
-      s.network_down = false;
-      break;
-    case SafetyEvent::kErrorPassive:
-      if (!s.error_passive) out.actions |= kLogErrorPassive;
-      s.error_passive = true;
-      break;
-    case SafetyEvent::kErrorWarning:
-      if (!s.error_passive) out.actions |= kLogBusWarning;
-      break;
-    case SafetyEvent::kBackToActive:
-      if (s.error_passive) out.actions |= kLogBackToActive;
-      s.error_passive = false;
+    default:
+      out.actions = reference_bus(s, event);
       break;
   }
   if (mode == HostMode::kArmed) arming = false;  // arm() returns as soon as armed
