@@ -101,11 +101,11 @@ void ConfigReader::fail(std::string_view what) const {
 }
 
 void ConfigReader::require_map() const {
-  if (!node_.IsMap()) fail("expected a map, found " + describe(node_));
+  if (!is_map()) fail("expected a map, found " + describe(node_));
 }
 
 void ConfigReader::require_sequence() const {
-  if (!node_.IsSequence()) fail("expected a list, found " + describe(node_));
+  if (!is_sequence()) fail("expected a list, found " + describe(node_));
 }
 
 void ConfigReader::allow_only(std::initializer_list<std::string_view> allowed) const {
@@ -187,7 +187,7 @@ std::string ConfigReader::text_or(std::string fallback) const {
 std::vector<std::string> ConfigReader::text_list() const {
   require_sequence();
   std::vector<std::string> texts;
-  for (std::size_t i = 0; i < node_.size(); ++i) texts.push_back((*this)[i].text());
+  for (std::size_t i = 0; i < size(); ++i) texts.push_back((*this)[i].text());
   return texts;
 }
 
@@ -205,7 +205,7 @@ std::size_t ConfigReader::choice_or(std::size_t fallback,
 }
 
 std::vector<double> ConfigReader::numbers(std::size_t count, double min, double max) const {
-  if (!node_.IsSequence() || node_.size() != count) {
+  if (!is_sequence() || size() != count) {
     fail("expected a list of " + std::to_string(count) + " numbers, found " + describe(node_));
   }
   std::vector<double> values;

@@ -26,6 +26,20 @@ TEST(ConfigReader, WrongTypeNamesFileLineColumnKeyAndValue) {
       "dir/cfg.yaml:4:15: hal.joints[1].board: expected an integer 0..5, found 'x'");
 }
 
+TEST(ConfigReader, AMissingSectionIsAMessageNotAYamlCppError) {
+  // yaml-cpp throws InvalidNode when a missing node is asked whether it is a map or a list.
+  EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n",
+                     [](const ConfigReader& hal) { hal["socketcan"].allow_only({"interface"}); }),
+            "dir/cfg.yaml:2:3: hal.socketcan: expected a map, found nothing");
+  EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n",
+                     [](const ConfigReader& hal) { hal["joints"].text_list(); }),
+            "dir/cfg.yaml:2:3: hal.joints: expected a list, found nothing");
+  EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n", [](const ConfigReader& hal) {
+              if (hal["joints"].is_sequence() || hal["joints"].size() != 0) hal.fail("seen");
+            }),
+            "no error");
+}
+
 TEST(ConfigReader, OutOfRangeNumber) {
   EXPECT_EQ(error_of("hal:\n  period_s: 7\n",
                      [](const ConfigReader& hal) { hal["period_s"].number(0.001, 1); }),

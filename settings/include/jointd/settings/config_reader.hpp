@@ -30,9 +30,10 @@ class ConfigReader {
   ConfigReader operator[](std::size_t index) const;
 
   bool defined() const { return node_.IsDefined() && !node_.IsNull(); }
-  bool is_map() const { return node_.IsMap(); }
-  bool is_sequence() const { return node_.IsSequence(); }
-  std::size_t size() const { return node_.size(); }
+  // A missing key's node is not a map, a list or a size (yaml-cpp would throw on it).
+  bool is_map() const { return node_.IsDefined() && node_.IsMap(); }
+  bool is_sequence() const { return node_.IsDefined() && node_.IsSequence(); }
+  std::size_t size() const { return node_.IsDefined() ? node_.size() : 0; }
   const std::string& path() const noexcept { return path_; }
   const YAML::Node& node() const noexcept { return node_; }
   std::string where() const;
