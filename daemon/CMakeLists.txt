@@ -41,7 +41,9 @@ add_library(jointd_app STATIC
   app/run_report.cpp
   app/telemetry_csv.cpp
   app/systemd_notify.cpp
-  app/daemon_app.cpp)
+  app/config_reference.cpp
+  app/daemon_app.cpp
+  app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server
   jointd_rt jointd_settings
@@ -58,5 +60,14 @@ target_link_libraries(jointd_backends PUBLIC
 add_executable(jointd jointd_main.cpp)
 target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11)
 install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# docs/configuration.md's reference block rewritten from `jointd --describe-config`; the test
+# config_reference_docs fails while the two differ.
+add_custom_target(config-reference
+  COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
+          -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md -DMODE=update
+          -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake
+  DEPENDS jointd
+  COMMENT "Writing the configuration reference into docs/configuration.md")
 
 add_subdirectory(jointctl)

@@ -1,12 +1,15 @@
 // jointd: the joint-control daemon. `jointd --config FILE` runs until SIGTERM; with --lockstep
 // and --duration it runs a simulated experiment to completion (CI, docs/reproducing.md).
+// `jointd --describe-config` prints the configuration reference (docs/configuration.md).
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 
+#include "app/config_reference.hpp"
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
 
@@ -33,9 +36,9 @@ int main(int argc, char** argv) {
   jointd::app::RunOptions options;
   std::string log_level = "info";
   std::vector<std::string> plugin_dirs;
-  cli.add_option("-c,--config", options.config, "YAML configuration file")
-      ->required()
-      ->check(CLI::ExistingFile);
+  bool describe_config = false;
+  CLI::Option* config = cli.add_option("-c,--config", options.config, "YAML configuration file")
+                            ->check(CLI::ExistingFile);
   cli.add_flag("--lockstep", options.lockstep,
                "step the simulation as fast as it runs instead of in real time");
   cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
@@ -47,10 +50,18 @@ int main(int argc, char** argv) {
                  "cycles at the end that count as steady state in the report");
   cli.add_flag("--check", options.check_only, "validate the configuration and plugins, then exit");
   cli.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  cli.add_flag("--describe-config", describe_config,
+               "print the reference of the config sections and counters as Markdown, then exit")
+      ->excludes(config);
   try {
     cli.parse(argc, argv);
+    if (!describe_config && config->count() == 0) throw CLI::RequiredError(config->get_name());
   } catch (const CLI::ParseError& e) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
+  }
+  if (describe_config) {
+    std::fputs(jointd::app::config_reference().c_str(), stdout);
+    return jointd::app::kExitOk;
   }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);
   set_up_logging(log_level);

@@ -1,6 +1,5 @@
 // The daemon from config file to report: validate everything, load plugins, build the joint
-// stacks, start the RT thread, serve the non-RT side (telemetry, reports, systemd, signals) until
-// the run ends, and stop in a controlled way.
+// stacks (assemble, here), then run them: the phases of app::Daemon (daemon.hpp).
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -34,6 +33,11 @@ enum ExitCode : int { kExitOk = 0, kExitRuntimeError = 1, kExitConfigError = 2 }
 // the executable in the build tree, and the install prefix's lib/jointd/plugins.
 std::vector<std::filesystem::path> default_plugin_dirs();
 
+// The trajectory task's period: kTrajectoryDivider joint periods of `backend`.
+inline double trajectory_period_s(const hal::Backend& backend) {
+  return backend.period() * core::kTrajectoryDivider;
+}
+
 // Everything a run is made of, validated and configured, before anything moves.
 struct Assembly {
   std::unique_ptr<settings::Document> document;
@@ -50,6 +54,7 @@ struct Assembly {
 // loader::PluginLoadError.
 Assembly assemble(const RunOptions& options, const hal::Registry& backends);
 
+// A whole run (Daemon::run): the process's exit code.
 int run_daemon(const RunOptions& options, const hal::Registry& backends);
 
 }  // namespace jointd::app

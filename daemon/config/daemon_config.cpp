@@ -8,19 +8,19 @@
 #include <array>
 #include <charconv>
 #include <cstdlib>
-#include <numbers>
 #include <optional>
+#include <sstream>
+#include <tuple>
 
 #include <jointd/settings/read_fields.hpp>
 
+#include "core/control_loop.hpp"
 #include "loader/params.hpp"
 #include "loader/plugin_loader.hpp"
 
 namespace jointd::config {
 
 namespace {
-
-constexpr double kDegree = std::numbers::pi / 180.0;
 
 std::string joint_names(std::span<const hal::JointInfo> joints) {
   std::string names;
@@ -35,7 +35,7 @@ std::vector<double> per_joint_radians(const settings::ConfigReader& map,
   if (!map.defined()) return values;
   for (const std::string& name : map.keys()) {
     values[joint_index(joints, map[name], name)] =
-        map[name].number(-limit_deg, limit_deg) * kDegree;
+        map[name].number(-limit_deg, limit_deg) * settings::kRadiansPerDegree;
   }
   return values;
 }
@@ -107,26 +107,27 @@ std::vector<Id> account_ids(const settings::ConfigReader& list, const char* what
   return ids;
 }
 
+// Reads the declared fields of `Struct` from `section`, allowing `hand_read` beside them.
+template <class Struct, std::size_t N>
+void read_section(const settings::ConfigReader& section, Struct& into,
+                  const std::array<HandReadKey, N>& hand_read) {
+  std::apply([&](const auto&... other) { settings::read_fields(section, into, {other.key...}); },
+             hand_read);
+}
+
 control::ControlSettings parse_control(const settings::ConfigReader& control) {
   control::ControlSettings settings;
   const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
   if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
   settings.group = ::getegid();
-  if (control.defined()) {
-    control.allow_only(
-        {"socket", "group", "allow_uids", "allow_gids", "max_line_bytes", "max_clients"});
-    if (control["socket"].defined()) settings.socket = control["socket"].path_value();
-    if (control["group"].defined()) {
-      settings.group = account_id<gid_t>(control["group"], "group", group_named);
-    }
-    if (control["allow_uids"].defined()) {
-      settings.allow_uids = account_ids<uid_t>(control["allow_uids"], "user", user_named);
-    }
-    settings.max_line_bytes =
-        static_cast<std::size_t>(control["max_line_bytes"].integer_or(65536, 1024, 64L << 20));
-    settings.max_clients = static_cast<std::size_t>(control["max_clients"].integer_or(32, 1, 1024));
+  read_section(control, settings, kControlHandReadKeys);
+  if (control["group"].defined()) {
+    settings.group = account_id<gid_t>(control["group"], "group", group_named);
   }
-  if (control.defined() && control["allow_gids"].defined()) {
+  if (control["allow_uids"].defined()) {
+    settings.allow_uids = account_ids<uid_t>(control["allow_uids"], "user", user_named);
+  }
+  if (control["allow_gids"].defined()) {
     settings.allow_gids = account_ids<gid_t>(control["allow_gids"], "group", group_named);
   } else {
     settings.allow_gids = {settings.group};
@@ -140,19 +141,13 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
   const settings::ConfigReader daemon(document.section("daemon"), "daemon");
   DaemonSettings settings;
   settings.state_dir = systemd_directory("STATE_DIRECTORY");
-  if (!daemon.defined()) {
-    settings.control = parse_control(daemon["control"]);
-    return settings;
-  }
-  daemon.allow_only({"plugin_dirs", "rt_priority", "cpus", "lock_memory", "state_dir",
-                     "save_period_s", "telemetry_rate_hz", "control"});
+  read_section(daemon, settings, kDaemonHandReadKeys);
   if (daemon["plugin_dirs"].defined()) {
     const settings::ConfigReader dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
       settings.plugin_dirs.push_back(dirs[i].path_value());
     }
   }
-  settings.rt_priority = static_cast<int>(daemon["rt_priority"].integer_or(0, 0, 99));
   if (daemon["cpus"].defined()) {
     const settings::ConfigReader cpus = daemon["cpus"];
     if (!cpus.is_sequence()) cpus.fail("expected a list of CPU numbers");
@@ -160,12 +155,34 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
       settings.cpus.push_back(static_cast<int>(cpus[i].integer(0, 1023)));
     }
   }
-  settings.lock_memory = daemon["lock_memory"].boolean_or(true);
-  if (daemon["state_dir"].defined()) settings.state_dir = daemon["state_dir"].path_value();
-  settings.save_period_s = daemon["save_period_s"].number_or(60, 0, 86400);
-  settings.telemetry_rate_hz = daemon["telemetry_rate_hz"].number_or(50, 0, 50);
   settings.control = parse_control(daemon["control"]);
   return settings;
+}
+
+namespace {
+
+double rate_hz(double period_s) {
+  return 1.0 / period_s;
+}
+
+}  // namespace
+
+void check_telemetry_rate(const settings::Document& document, const DaemonSettings& settings,
+                          double trajectory_period_s) {
+  const settings::ConfigReader rate =
+      settings::ConfigReader(document.section("daemon"), "daemon")["telemetry_rate_hz"];
+  if (!rate.defined() || settings.telemetry_rate_hz <= rate_hz(trajectory_period_s)) return;
+  std::ostringstream why;
+  why << settings.telemetry_rate_hz << " Hz is above the trajectory rate, "
+      << rate_hz(trajectory_period_s) << " Hz (a trajectory tick every " << trajectory_period_s
+      << " s, " << core::kTrajectoryDivider << " joint periods): at most one row per tick";
+  rate.fail(why.str());
+}
+
+std::uint32_t telemetry_every(double telemetry_rate_hz, double trajectory_period_s) {
+  if (telemetry_rate_hz <= 0) return 0;
+  return static_cast<std::uint32_t>(
+      std::max(1.0, rate_hz(trajectory_period_s) / telemetry_rate_hz));
 }
 
 core::SupervisorSettings parse_supervisor(const settings::Document& document) {
@@ -203,8 +220,8 @@ std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& docum
       const settings::ConfigReader w = wave_map[name];
       w.allow_only({"first_deg", "second_deg", "shift"});
       auto& wave = waves[joint_index(joints, w, name)];
-      wave.first = w["first_deg"].number_or(0, -90, 90) * kDegree;
-      wave.second = w["second_deg"].number_or(0, -90, 90) * kDegree;
+      wave.first = w["first_deg"].number_or(0, -90, 90) * settings::kRadiansPerDegree;
+      wave.second = w["second_deg"].number_or(0, -90, 90) * settings::kRadiansPerDegree;
       wave.shift = w["shift"].number_or(0, -1, 1);
     }
     cyclic = std::make_unique<motion::Gait>(std::move(rest), std::move(waves), period);

@@ -14,14 +14,19 @@
 #include <jointd/controller_abi.h>
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/fields.hpp>
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <jointd/settings/document.hpp>
@@ -31,19 +36,71 @@
 
 namespace jointd::config {
 
+// A key of a section read by hand (a list, an account, a subsection) rather than declared as a
+// field: allowed beside the declared fields and shown with them in the reference.
+struct HandReadKey {
+  std::string_view key;
+  std::string_view value;     // what it takes
+  std::string_view fallback;  // what it is when absent
+  std::string_view doc;
+};
+
 struct DaemonSettings {
   std::vector<std::filesystem::path> plugin_dirs;  // searched before the built-in folders
-  int rt_priority = 0;                             // SCHED_FIFO priority, 0 = normal scheduling
-  std::vector<int> cpus;                           // affinity of the RT thread
+  int rt_priority = 0;
+  std::vector<int> cpus;  // affinity of the RT thread
   bool lock_memory = true;
-  // Learned tables; defaults to $STATE_DIRECTORY (systemd's StateDirectory=); empty = not kept.
   std::filesystem::path state_dir;
-  double save_period_s = 60;      // learned tables saved this often while running; 0 = at stop only
-  double telemetry_rate_hz = 50;  // CSV rows per second (at most the 50 Hz task's rate)
+  double save_period_s = 60;
+  double telemetry_rate_hz = 50;  // capped by the backend's trajectory rate: check_telemetry_rate
   control::ControlSettings control;
+
+  static constexpr auto fields() {
+    using S = DaemonSettings;
+    return std::tuple{
+        settings::number("rt_priority", &S::rt_priority, 0, 99, "",
+                         "SCHED_FIFO priority of the control thread; 0 = normal scheduling"),
+        settings::flag("lock_memory", &S::lock_memory, "mlockall before the RT thread starts"),
+        settings::text("state_dir", &S::state_dir,
+                       "learned tables are kept here; default $STATE_DIRECTORY (systemd's "
+                       "StateDirectory=), else not kept"),
+        settings::number("save_period_s", &S::save_period_s, 0, 86400, "s",
+                         "learned tables saved this often while running; 0 = at stop only"),
+        settings::number("telemetry_rate_hz", &S::telemetry_rate_hz, 0,
+                         std::numeric_limits<double>::infinity(), "Hz",
+                         "telemetry CSV rows per second, at most the trajectory rate (5 joint "
+                         "periods: 50 Hz on GuRoo); 0 = none"),
+    };
+  }
+};
+
+inline constexpr std::array kDaemonHandReadKeys{
+    HandReadKey{"plugin_dirs", "list of paths", "[]",
+                "controller plugins are searched here before the build tree and the install "
+                "prefix"},
+    HandReadKey{"cpus", "list of CPU numbers 0..1023", "[] (any)",
+                "affinity of the control thread"},
+    HandReadKey{"control", "map", "", "the control socket: `daemon.control` below"},
+};
+
+inline constexpr std::array kControlHandReadKeys{
+    HandReadKey{"group", "group name or number", "the daemon's group",
+                "group of the socket file (mode 0660)"},
+    HandReadKey{"allow_uids", "list of user names or numbers", "[]",
+                "users that may connect besides root and the daemon's own"},
+    HandReadKey{"allow_gids", "list of group names or numbers", "[group]",
+                "a peer with one of these groups (primary or supplementary) may connect"},
 };
 
 DaemonSettings parse_daemon_settings(const settings::Document& document);
+
+// Refuses a `daemon.telemetry_rate_hz` set above the trajectory rate, 1 / `trajectory_period_s`
+// (a row at most every trajectory tick), at the line that set it.
+void check_telemetry_rate(const settings::Document& document, const DaemonSettings& settings,
+                          double trajectory_period_s);
+
+// Trajectory ticks per telemetry row at `telemetry_rate_hz` (at least 1); 0 = no rows.
+std::uint32_t telemetry_every(double telemetry_rate_hz, double trajectory_period_s);
 
 // The `supervisor` section: the keys, ranges and defaults SupervisorSettings declares.
 core::SupervisorSettings parse_supervisor(const settings::Document& document);

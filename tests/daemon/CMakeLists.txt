@@ -36,3 +36,10 @@ target_compile_definitions(supervisor_robot_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
   JOINTD_UNLIMITED_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/unlimited-plugins")
 add_dependencies(supervisor_robot_test jointd jointd_ilc jointd_ilc_unlimited jointd_pi)
+
+# docs/configuration.md holds what `jointd --describe-config` prints from the declarations
+# (rewrite it with `cmake --build build/release --target config-reference`).
+add_test(NAME config_reference_docs
+         COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md -DMODE=check
+                 -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake)

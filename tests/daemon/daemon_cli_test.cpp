@@ -117,6 +117,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "joint elbow is a position servo"},
         Mistake{"PriorityOutOfRange", including("daemon:\n  rt_priority: 120\n"), "3:16",
                 "daemon.rt_priority: expected an integer 0..99, found '120'"},
+        Mistake{"TelemetryAboveTheTrajectoryRate", including("daemon:\n  telemetry_rate_hz: 60\n"),
+                "3:22",
+                "daemon.telemetry_rate_hz: 60 Hz is above the trajectory rate, 50 Hz (a trajectory "
+                "tick every 0.02 s, 5 joint periods)"},
+        Mistake{"ControlClientsOutOfRange", including("daemon:\n  control: {max_clients: 0}\n"),
+                "3:26", "daemon.control.max_clients: expected an integer 1..1024, found '0'"},
         Mistake{"UnknownBackend", including("hal:\n  backend: warp\n"), "3:12",
                 "unknown HAL backend 'warp'"},
         Mistake{"BadBoard",
@@ -130,6 +136,42 @@ INSTANTIATE_TEST_SUITE_P(
                 "nowhere.yaml: cannot read the file"},
         Mistake{"SyntaxError", "motion: {kind: crouch\n", "", "YAML syntax error"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// Seconds between the first two telemetry rows of a lockstep run of `config`.
+double telemetry_row_interval(const std::string& config) {
+  TempDir dir;
+  const auto csv = dir.path() / "telemetry.csv";
+  const Outcome out = run({"--config", dir.write("rate.yaml", config).string(), "--lockstep",
+                           "--duration", "1", "--telemetry", csv.string()});
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+  std::ifstream rows(csv);
+  std::string header, first, second;
+  std::getline(rows, header);
+  std::getline(rows, first);
+  std::getline(rows, second);
+  return std::stod(second) - std::stod(first);  // time is the first column, in ms steps
+}
+
+TEST(Daemon, TelemetryRateIsCountedInTrajectoryTicksOfTheBackendsPeriod) {
+  // GuRoo's 4 ms: a 50 Hz trajectory task, 25 rows a second is every second tick.
+  EXPECT_NEAR(telemetry_row_interval(including("daemon: {telemetry_rate_hz: 25}\n")), 0.04, 1e-6);
+  // A 2 ms loop has a 100 Hz trajectory task: 100 rows a second are allowed, 50 every second tick.
+  const std::string fast = "hal: {period_s: 0.002}\n";
+  EXPECT_NEAR(telemetry_row_interval(including(fast + "daemon: {telemetry_rate_hz: 100}\n")), 0.01,
+              1e-6);
+  EXPECT_NEAR(telemetry_row_interval(including(fast + "daemon: {telemetry_rate_hz: 50}\n")), 0.02,
+              1e-6);
+}
+
+TEST(Daemon, DescribeConfigNeedsNoConfigAndAnyOtherRunDoes) {
+  const Outcome described = run({"--describe-config"});
+  EXPECT_EQ(described.exit_code, 0) << described.output;
+  EXPECT_NE(described.output.find("| `telemetry_rate_hz` |"), std::string::npos);
+  EXPECT_NE(described.output.find("| `supervisor.guard_trips` |"), std::string::npos);
+  const Outcome without = run({"--lockstep"});
+  EXPECT_EQ(without.exit_code, 2) << without.output;
+  EXPECT_NE(without.output.find("--config is required"), std::string::npos) << without.output;
+}
 
 TEST(Daemon, PluginOfTheWrongAbiVersionIsRefusedByName) {
   TempDir dir;

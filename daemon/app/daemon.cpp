@@ -1,0 +1,277 @@
+#include "app/daemon.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <jointd/settings/fields.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <string>
+
+#include "config/daemon_config.hpp"
+#include "loader/plugin_loader.hpp"
+
+namespace jointd::app {
+
+namespace {
+
+// A table export waits for one RT tick; this bounds a save when the loop is stuck.
+constexpr std::chrono::seconds kTableExportTimeout{2};
+// How often the main thread may warn about overruns or dropped telemetry.
+constexpr std::chrono::seconds kWarningInterval{5};
+// How long the main thread waits for a stop signal between two drains.
+constexpr timespec kServeInterval{0, 20'000'000};
+
+sigset_t stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  return set;
+}
+
+}  // namespace
+
+Daemon::Daemon(const RunOptions& options, const hal::Registry& backends)
+    : options_(options), backends_(backends), signals_(stop_signals()) {}
+
+int Daemon::run() {
+  pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+  if (const auto exit = assemble()) return *exit;
+  if (const auto exit = open_control_socket()) return *exit;
+  if (const auto exit = arm()) return *exit;
+  prepare_loop();
+  start_loop();
+  serve();
+  stop();
+  save_tables();
+  disarm();
+  return write_report();
+}
+
+std::optional<int> Daemon::assemble() {
+  try {
+    assembly_ = app::assemble(options_, backends_);
+  } catch (const settings::ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return kExitConfigError;
+  } catch (const loader::PluginLoadError& e) {
+    spdlog::error("{}", e.what());
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", options_.config.string(), e.what());
+    return kExitConfigError;
+  }
+  if (options_.check_only) {
+    spdlog::info("{}: configuration valid ({} joints)", options_.config.string(),
+                 assembly_.stacks.size());
+    return kExitOk;
+  }
+  return std::nullopt;
+}
+
+std::optional<int> Daemon::open_control_socket() {
+  if (daemon_settings().control.socket.empty()) return std::nullopt;
+  try {
+    server_ = std::make_unique<control::ControlServer>(daemon_settings().control, dispatcher_);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitRuntimeError;
+  }
+  std::signal(SIGPIPE, SIG_IGN);  // a client that hung up is an error code, not a signal
+  return std::nullopt;
+}
+
+std::optional<int> Daemon::arm() {
+  if (daemon_settings().lock_memory) {
+    const rt::SetupStep locked = rt::lock_memory();
+    if (locked.refused()) spdlog::warn("{}", locked.warning());
+  }
+  std::string why_not;
+  if (!assembly_.backend->arm(why_not)) {
+    spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
+    return kExitRuntimeError;
+  }
+  return std::nullopt;
+}
+
+void Daemon::prepare_loop() {
+  hal::Backend& backend = *assembly_.backend;
+  core::ControlLoop::Options loop_options;
+  loop_options.trajectory_divider = core::kTrajectoryDivider;
+  loop_options.duration_s = options_.duration_s;
+  loop_options.supervisor = assembly_.supervisor;
+  loop_options.telemetry_every =
+      config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
+  loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
+                loop_options);
+  loop_->prepare();
+  learners_.emplace(*loop_);
+  tables_.emplace(*learners_, daemon_settings().state_dir);
+  tables_->warm_start();
+
+  const auto period = std::chrono::nanoseconds(std::llround(backend.period() * 1e9));
+  if (options_.lockstep) {
+    clock_ = std::make_unique<rt::LockstepClock>(period, [] {});
+  } else {
+    clock_ = std::make_unique<rt::PeriodicClock>(period);
+  }
+  if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints());
+  report_.emplace(loop_->joints(), options_.steady_cycles);
+}
+
+void Daemon::start_loop() {
+  rt::RtThreadConfig thread_config;
+  thread_config.name = "jointd-rt";
+  // In lockstep the loop never sleeps: at SCHED_FIFO it would starve the main thread that drains
+  // its rings (on 2 cores, with a compiler beside it). Lockstep needs no deadline, so it runs at
+  // normal priority; real time gets the configured one.
+  thread_config.priority = options_.lockstep ? 0 : daemon_settings().rt_priority;
+  thread_config.cpus = daemon_settings().cpus;
+  wall_start_ = Clock::now();
+  learners_->mark_running();
+  rt_thread_.emplace(thread_config,
+                     [this](const std::stop_token& stop) { loop_->run(*clock_, stop); });
+  for (const std::string& warning : rt_thread_->report().warnings()) {
+    spdlog::warn("{}; running on without it", warning);
+  }
+
+  service_.emplace(*loop_, *clock_, *tables_,
+                   config::parse_joint_groups(*assembly_.document, assembly_.backend->joints()));
+  service_->add_methods(dispatcher_);
+  if (server_) {
+    service_->set_server_stats([this] { return server_->stats(); });
+    server_->start();
+    spdlog::info("control socket {}", daemon_settings().control.socket.string());
+  }
+
+  systemd_.emplace();
+  systemd_->ready(fmt::format("running {} joints, {}", loop_->joints().size(),
+                              options_.lockstep ? "lockstep" : "real time"));
+}
+
+void Daemon::serve() {
+  std::uint64_t last_ticks = 0;
+  const bool save_periodically = tables_->kept() && daemon_settings().save_period_s > 0;
+  const auto save_period = std::chrono::duration<double>(daemon_settings().save_period_s);
+  auto last_save = Clock::now();
+  // The RT thread only counts overruns and dropped telemetry; they are reported from here, at
+  // most every kWarningInterval, so a struggling loop cannot flood the log.
+  Warnings warnings{rt::RateLimitedCounter(kWarningInterval, last_save),
+                    rt::RateLimitedCounter(kWarningInterval, last_save)};
+  while (!loop_->finished()) {
+    take_stop_signal();
+    drain();
+    warn(warnings, Clock::now());
+    const std::uint64_t ticks = loop_->counters().ticks;
+    systemd_->keep_alive(ticks != last_ticks);
+    last_ticks = ticks;
+    if (save_periodically && Clock::now() - last_save >= save_period) {
+      tables_->save_all(kTableExportTimeout);
+      last_save = Clock::now();
+    }
+  }
+}
+
+void Daemon::take_stop_signal() {
+  const int signal = sigtimedwait(&signals_, nullptr, &kServeInterval);
+  if (signal == SIGTERM || signal == SIGINT) {
+    spdlog::info("signal {}: stopping (commands ramp to zero)", signal);
+    systemd_->stopping();
+    loop_->request_stop();
+  }
+}
+
+void Daemon::drain() {
+  loop_->telemetry().drain([&](const core::TelemetryRow& row) {
+    if (csv_) csv_->write(row);
+  });
+  loop_->cycles().drain([&](const core::CycleRecord& record) {
+    report_->add(record);
+    log_cycle(record);
+    systemd_->status(fmt::format("cycle {} done", record.cycle));
+    if (server_) server_->publish("cycles", service_->cycle_notification(record));
+  });
+}
+
+void Daemon::log_cycle(const core::CycleRecord& record) {
+  std::string line;
+  for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
+    if (loop_->joints()[j].trajectory_stages.empty()) continue;
+    line +=
+        fmt::format(" {} {:.3f}", loop_->joints()[j].info.name, settings::degrees(record.rms[j]));
+  }
+  spdlog::info("cycle {} done at {:.1f} s; learning joints' RMS [deg]:{}", record.cycle,
+               record.end_time, line.empty() ? " none" : line);
+}
+
+void Daemon::warn(Warnings& warnings, Clock::time_point now) const {
+  const rt::ClockCounters clock_counts = clock_->counters();
+  if (const auto report = warnings.overruns.poll(clock_counts.overruns, now)) {
+    spdlog::warn("{} overruns in the last {:.1f} s ({} in all, {} periods skipped)",
+                 report->increase, std::chrono::duration<double>(report->window).count(),
+                 report->total, clock_counts.missed_periods);
+  }
+  if (const auto report = warnings.dropped_rows.poll(loop_->counters().telemetry_dropped, now)) {
+    spdlog::warn("{} telemetry rows dropped in the last {:.1f} s: the writer falls behind",
+                 report->increase, std::chrono::duration<double>(report->window).count());
+  }
+}
+
+void Daemon::stop() {
+  rt_thread_->join();
+  wall_end_ = Clock::now();
+  drain();
+  if (server_) server_->stop();
+}
+
+void Daemon::save_tables() {
+  if (!tables_->kept() || rt_failed()) return;
+  const std::size_t saved = tables_->save_all(kTableExportTimeout);
+  spdlog::info("saved {} of {} learned tables in {}", saved, learners_->learners().size(),
+               tables_->state_dir().string());
+}
+
+void Daemon::disarm() {
+  if (csv_) csv_->flush();
+  loop_->shut_down();
+  assembly_.backend->disarm();
+  if (rt_failed()) spdlog::error("RT thread failed: {}", rt_thread_->failure());
+}
+
+int Daemon::write_report() {
+  RunReport::Timing timing;
+  timing.simulated_s = loop_->time();
+  timing.wall_s = std::chrono::duration<double>(wall_end_ - wall_start_).count();
+  timing.lockstep = options_.lockstep;
+  timing.clock = clock_->counters();
+  timing.latency = clock_->latency().snapshot().summary();
+  timing.loop = loop_->counters();
+  SupervisorOutcome supervisor{loop_->supervisor().counters(), {}};
+  for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
+    if (loop_->supervisor().frozen(j)) {
+      supervisor.frozen_joints.push_back(loop_->joints()[j].info.name);
+    }
+  }
+  if (!options_.report.empty()) {
+    std::ofstream out(options_.report);
+    out << report_->to_json(timing, supervisor, options_.config.string());
+    if (!out) {
+      spdlog::error("cannot write the report to {}", options_.report.string());
+      return kExitRuntimeError;
+    }
+  }
+  std::fputs(report_->table().c_str(), stdout);
+  spdlog::info("{:.1f} s simulated in {:.1f} s wall ({:.1f}x real time), {} overruns",
+               timing.simulated_s, timing.wall_s,
+               timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0, timing.clock.overruns);
+  return rt_failed() ? kExitRuntimeError : kExitOk;
+}
+
+int run_daemon(const RunOptions& options, const hal::Registry& backends) {
+  return Daemon(options, backends).run();
+}
+
+}  // namespace jointd::app

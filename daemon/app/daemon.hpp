@@ -1,0 +1,99 @@
+// One run of the daemon as its phases, in the order run() calls them:
+//
+//   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
+//   open the socket   bound before anything moves, so a mistake in its settings stops the start
+//   arm               lock memory, arm the backend
+//   prepare the loop  the loop, its learned tables warm-started, the clock, CSV and report
+//   start the loop    the RT thread, then the control service and systemd's READY=1
+//   serve             signals, draining the rings into CSV/report/log/subscribers, periodic
+//                     saves, systemd's watchdog, until the loop is finished
+//   stop              join the RT thread (the loop ramped its commands down), last drain
+//   save the tables   when kept and the RT thread did not fail
+//   disarm            flush the CSV, shut the loop down, disarm the backend
+//   write the report  the JSON report, the RMS table, the summary line
+//
+// A phase that fails ends the run with its exit code (ExitCode). Stop signals are taken
+// synchronously by the main thread only; the RT thread never sees them.
+#pragma once
+
+#include <jointd/hal/backend.hpp>
+#include <jointd/rt/loop_clock.hpp>
+#include <jointd/rt/rate_limited_counter.hpp>
+#include <jointd/rt/rt_thread.hpp>
+
+#include <signal.h>
+
+#include <chrono>
+#include <memory>
+#include <optional>
+
+#include "app/daemon_app.hpp"
+#include "app/run_report.hpp"
+#include "app/systemd_notify.hpp"
+#include "app/telemetry_csv.hpp"
+#include "control/dispatcher.hpp"
+#include "control/server.hpp"
+#include "core/control_loop.hpp"
+#include "service/daemon_service.hpp"
+#include "tables/learned_tables.hpp"
+
+namespace jointd::app {
+
+class Daemon {
+ public:
+  Daemon(const RunOptions& options, const hal::Registry& backends);
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // All phases; the process's exit code.
+  int run();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  // The warnings the main thread raises about the RT thread, each at most every few seconds.
+  struct Warnings {
+    rt::RateLimitedCounter overruns;
+    rt::RateLimitedCounter dropped_rows;
+  };
+
+  // Each phase returns the exit code when the run ends there.
+  std::optional<int> assemble();
+  std::optional<int> open_control_socket();
+  std::optional<int> arm();
+  void prepare_loop();
+  void start_loop();
+  void serve();
+  void stop();
+  void save_tables();
+  void disarm();
+  int write_report();
+
+  void take_stop_signal();
+  void drain();
+  void log_cycle(const core::CycleRecord& record);
+  void warn(Warnings& warnings, Clock::time_point now) const;
+  const config::DaemonSettings& daemon_settings() const noexcept { return assembly_.settings; }
+  bool rt_failed() const { return !rt_thread_->failure().empty(); }
+
+  const RunOptions& options_;
+  const hal::Registry& backends_;
+  sigset_t signals_{};
+  // In the order they are made, so they go in reverse: the service before the thread it
+  // reads, the thread before the loop, the loop before the backend in assembly_.
+  Assembly assembly_;
+  control::Dispatcher dispatcher_;
+  std::unique_ptr<control::ControlServer> server_;
+  std::optional<core::ControlLoop> loop_;
+  std::optional<tables::LearnerGateway> learners_;
+  std::optional<tables::LearnedTables> tables_;
+  std::unique_ptr<rt::LoopClock> clock_;
+  std::optional<TelemetryCsv> csv_;
+  std::optional<RunReport> report_;
+  Clock::time_point wall_start_;
+  Clock::time_point wall_end_;
+  std::optional<rt::RtThread> rt_thread_;
+  std::optional<service::DaemonService> service_;
+  std::optional<SystemdNotifier> systemd_;
+};
+
+}  // namespace jointd::app
