@@ -260,6 +260,110 @@ std::map<std::string, std::vector<std::size_t>, std::less<>> parse_joint_groups(
   return named;
 }
 
+namespace {
+
+void check_groups(const settings::ConfigReader& groups, std::span<const hal::JointInfo> joints) {
+  if (!groups.defined()) return;
+  for (const std::string& name : groups.keys()) {
+    if (std::any_of(joints.begin(), joints.end(),
+                    [&](const hal::JointInfo& j) { return j.name == name; })) {
+      groups[name].fail("a group may not be named like a joint");
+    }
+    group_members(groups, name, joints);  // validates the members
+  }
+}
+
+// The defaults, then each entry of `settings` (a group or a joint) in file order.
+std::vector<Layer> joint_layers(const settings::ConfigReader& section,
+                                const settings::ConfigReader& groups,
+                                std::span<const hal::JointInfo> joints) {
+  std::vector<std::size_t> everyone(joints.size());
+  for (std::size_t i = 0; i < everyone.size(); ++i) everyone[i] = i;
+  std::vector<Layer> layers;
+  if (section["defaults"].defined()) layers.push_back({section["defaults"], everyone});
+  const settings::ConfigReader settings = section["settings"];
+  if (!settings.defined()) return layers;
+  for (const std::string& name : settings.keys()) {
+    const bool is_group = groups.defined() && groups[name].defined();
+    layers.push_back({settings[name], is_group ? group_members(groups, name, joints)
+                                               : std::vector<std::size_t>{
+                                                     joint_index(joints, settings[name], name)}});
+  }
+  return layers;
+}
+
+// A layer's keys are `stack`, `position_gain` or a plugin name with its parameters: the last
+// layer naming a joint's stack is where its stack comes from.
+void read_layer(const Layer& layer, const PluginResolver& resolve,
+                std::vector<const settings::ConfigReader*>& stack_source,
+                std::vector<JointSpec>& specs) {
+  layer.cursor.require_map();
+  for (const std::string& key : layer.cursor.keys()) {
+    const settings::ConfigReader value = layer.cursor[key];
+    if (key == "stack") {
+      value.text_list();
+      for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
+    } else if (key == "position_gain") {
+      const double gain = value.number(0, 1000);
+      for (std::size_t j : layer.joints) specs[j].position_gain = gain;
+    } else {
+      try {
+        resolve(key);
+      } catch (const loader::PluginLoadError& e) {
+        value.fail(std::string("no controller plugin of that name: ") + e.what());
+      }
+      value.require_map();
+    }
+  }
+}
+
+// The stages of `joint`'s stack, in order, the velocity loop last where its actuator needs one.
+void read_stack(const settings::ConfigReader& stack, const hal::JointInfo& joint,
+                const PluginResolver& resolve, JointSpec& spec) {
+  bool joint_rate_seen = false;
+  for (std::size_t i = 0; i < stack.size(); ++i) {
+    const settings::ConfigReader stage = stack[i];
+    StageSpec s;
+    s.plugin = stage.text();
+    try {
+      s.descriptor = &resolve(s.plugin);
+    } catch (const loader::PluginLoadError& e) {
+      stage.fail(std::string("cannot load controller plugin: ") + e.what());
+    }
+    if (joint_rate_seen) stage.fail("the 250 Hz velocity-loop controller must come last");
+    joint_rate_seen = s.descriptor->rate == JOINTD_RATE_JOINT;
+    s.params = loader::default_param_values(*s.descriptor);
+    spec.stack.push_back(std::move(s));
+  }
+  const bool motor = joint.actuator == hal::ActuatorKind::kDcMotor;
+  if (motor && !joint_rate_seen) {
+    stack.fail("joint " + joint.name +
+               " drives a DC motor: its stack needs a velocity-loop controller (e.g. pi) last");
+  }
+  if (!motor && joint_rate_seen) {
+    stack.fail("joint " + joint.name +
+               " is a position servo: a velocity-loop controller cannot drive it");
+  }
+}
+
+// Parameters, layer by layer, for the plugins in joint `j`'s stack.
+void read_params(std::span<const Layer> layers, std::size_t j, JointSpec& spec) {
+  for (const Layer& layer : layers) {
+    if (std::find(layer.joints.begin(), layer.joints.end(), j) == layer.joints.end()) continue;
+    for (StageSpec& stage : spec.stack) {
+      const settings::ConfigReader params = layer.cursor[stage.plugin];
+      if (!params.defined()) continue;
+      for (const std::string& name : params.keys()) {
+        const std::string problem =
+            loader::set_param(*stage.descriptor, stage.params, name, params[name].text());
+        if (!problem.empty()) params[name].fail(problem);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<JointSpec> parse_joints(const settings::Document& document,
                                     std::span<const hal::JointInfo> joints,
                                     const PluginResolver& resolve) {
@@ -267,98 +371,19 @@ std::vector<JointSpec> parse_joints(const settings::Document& document,
   if (!section.defined()) section.fail("missing: the joints' controller stacks");
   section.allow_only({"defaults", "groups", "settings"});
   const settings::ConfigReader groups = section["groups"];
-  if (groups.defined()) {
-    for (const std::string& name : groups.keys()) {
-      if (std::any_of(joints.begin(), joints.end(),
-                      [&](const hal::JointInfo& j) { return j.name == name; })) {
-        groups[name].fail("a group may not be named like a joint");
-      }
-      group_members(groups, name, joints);  // validates the members
-    }
-  }
+  check_groups(groups, joints);
+  const std::vector<Layer> layers = joint_layers(section, groups, joints);
 
-  std::vector<std::size_t> everyone(joints.size());
-  for (std::size_t i = 0; i < everyone.size(); ++i) everyone[i] = i;
-  std::vector<Layer> layers;
-  if (section["defaults"].defined()) layers.push_back({section["defaults"], everyone});
-  const settings::ConfigReader settings = section["settings"];
-  if (settings.defined()) {
-    for (const std::string& name : settings.keys()) {
-      const bool is_group = groups.defined() && groups[name].defined();
-      layers.push_back({settings[name], is_group ? group_members(groups, name, joints)
-                                                 : std::vector<std::size_t>{
-                                                       joint_index(joints, settings[name], name)}});
-    }
-  }
-
-  // Each layer: keys are `stack`, `position_gain` or a plugin name with its parameters.
   std::vector<const settings::ConfigReader*> stack_source(joints.size(), nullptr);
   std::vector<JointSpec> specs(joints.size());
-  for (const Layer& layer : layers) {
-    layer.cursor.require_map();
-    for (const std::string& key : layer.cursor.keys()) {
-      const settings::ConfigReader value = layer.cursor[key];
-      if (key == "stack") {
-        value.text_list();
-        for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
-      } else if (key == "position_gain") {
-        const double gain = value.number(0, 1000);
-        for (std::size_t j : layer.joints) specs[j].position_gain = gain;
-      } else {
-        try {
-          resolve(key);
-        } catch (const loader::PluginLoadError& e) {
-          value.fail(std::string("no controller plugin of that name: ") + e.what());
-        }
-        value.require_map();
-      }
-    }
-  }
-
+  for (const Layer& layer : layers) read_layer(layer, resolve, stack_source, specs);
   for (std::size_t j = 0; j < joints.size(); ++j) {
-    JointSpec& spec = specs[j];
     if (stack_source[j] != nullptr) {
-      const settings::ConfigReader stack = (*stack_source[j])["stack"];
-      bool joint_rate_seen = false;
-      for (std::size_t i = 0; i < stack.size(); ++i) {
-        const settings::ConfigReader stage = stack[i];
-        StageSpec s;
-        s.plugin = stage.text();
-        try {
-          s.descriptor = &resolve(s.plugin);
-        } catch (const loader::PluginLoadError& e) {
-          stage.fail(std::string("cannot load controller plugin: ") + e.what());
-        }
-        if (joint_rate_seen) stage.fail("the 250 Hz velocity-loop controller must come last");
-        joint_rate_seen = s.descriptor->rate == JOINTD_RATE_JOINT;
-        s.params = loader::default_param_values(*s.descriptor);
-        spec.stack.push_back(std::move(s));
-      }
-      const bool motor = joints[j].actuator == hal::ActuatorKind::kDcMotor;
-      if (motor && !joint_rate_seen) {
-        stack.fail("joint " + joints[j].name +
-                   " drives a DC motor: its stack needs a velocity-loop controller (e.g. pi) last");
-      }
-      if (!motor && joint_rate_seen) {
-        stack.fail("joint " + joints[j].name +
-                   " is a position servo: a velocity-loop controller cannot drive it");
-      }
+      read_stack((*stack_source[j])["stack"], joints[j], resolve, specs[j]);
     } else if (joints[j].actuator == hal::ActuatorKind::kDcMotor) {
       section.fail("joint " + joints[j].name + " has no stack (set joints.defaults.stack)");
     }
-    // Parameters, layer by layer, for the plugins in this joint's stack.
-    for (const Layer& layer : layers) {
-      if (std::find(layer.joints.begin(), layer.joints.end(), j) == layer.joints.end()) continue;
-      for (StageSpec& stage : spec.stack) {
-        const settings::ConfigReader params = layer.cursor[stage.plugin];
-        if (!params.defined()) continue;
-        for (const std::string& name : params.keys()) {
-          const std::string problem =
-              loader::set_param(*stage.descriptor, stage.params, name, params[name].text());
-          if (!problem.empty()) params[name].fail(problem);
-        }
-      }
-    }
+    read_params(layers, j, specs[j]);
   }
   return specs;
 }
