@@ -58,7 +58,7 @@ target_link_libraries(jointd_backends PUBLIC
   jointd_hal jointd_hal_mock jointd_sim jointd_socketcan jointd_can_board_sim)
 
 add_executable(jointd jointd_main.cpp)
-target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11)
+target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11 spdlog::spdlog)
 install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # docs/configuration.md's reference block rewritten from `jointd --describe-config`; the test

@@ -173,6 +173,18 @@ TEST(Daemon, DescribeConfigNeedsNoConfigAndAnyOtherRunDoes) {
   EXPECT_NE(without.output.find("--config is required"), std::string::npos) << without.output;
 }
 
+// The logger main() sets up is the one the daemon's code logs through: its level and format.
+TEST(Daemon, LogLevelAndFormatApplyToTheWholeDaemon) {
+  const std::string config = (kConfigs / "mock_crouch.yaml").string();
+  const Outcome info = run({"--config", config, "--check"});
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(info.output.rfind("I ", 0), 0u) << info.output;  // "I hh:mm:ss.mmm message"
+  EXPECT_NE(info.output.find("configuration valid"), std::string::npos) << info.output;
+  const Outcome quiet = run({"--config", config, "--check", "--log-level", "warn"});
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("configuration valid"), std::string::npos) << quiet.output;
+}
+
 TEST(Daemon, PluginOfTheWrongAbiVersionIsRefusedByName) {
   TempDir dir;
   // The loader tests' plugin that declares another ABI version, installed under a plugin's name.
