@@ -32,7 +32,12 @@ target_link_libraries(jointd_config PUBLIC
   jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server)
 
 # The control socket's methods over a running loop.
-add_library(jointd_service STATIC service/daemon_service.cpp)
+add_library(jointd_service STATIC
+  service/joint_selector.cpp
+  service/param_service.cpp
+  service/table_service.cpp
+  service/status_service.cpp
+  service/daemon_service.cpp)
 target_link_libraries(jointd_service PUBLIC jointd_loop jointd_tables jointd_control_protocol
                                      PRIVATE jointd_loader fmt::fmt)
 

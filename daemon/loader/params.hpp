@@ -1,8 +1,8 @@
-// Generic handling of a controller's declared parameters: defaults, validated setting by name from
-// YAML/socket text or a number, display, and the Markdown table for the docs. Works for any
-// descriptor, so no controller needs its own validation or documentation code. Errors name the
-// parameter as "<controller>.<param>" and say what would be accepted; the caller adds where the
-// value came from (file:line:column, request id).
+// Generic handling of a controller's declared parameters: defaults, setting by name from YAML text
+// or a number (validated by the one policy, param_policy.hpp), display, and the Markdown table for
+// the docs. Works for any descriptor, so no controller needs its own validation or documentation
+// code. Errors name the parameter as "<controller>.<param>" and say what would be accepted; the
+// caller adds where the value came from (file:line:column, request id).
 #pragma once
 
 #include <jointd/controller_abi.h>
@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "param_policy.hpp"
+
 namespace jointd::loader {
 
 // Declaration order, as configure and set_params expect them.
@@ -22,12 +24,11 @@ std::vector<double> default_param_values(const jointd_controller_descriptor& des
 std::optional<std::size_t> find_param(const jointd_controller_descriptor& descriptor,
                                       std::string_view name);
 
-// kWhileActive refuses parameters without JOINTD_PARAM_RUNTIME.
-enum class ParamChange { kAtConfigure, kWhileActive };
-
 // Stores the value into values[index of name] and returns "", or leaves values alone and returns
 // why, e.g. "pi.kp: 120 is outside [0, 100] V/(rad/s)". Text is a number for double and int, true,
 // false, 1 or 0 for bool, a choice name for enum. values.size() must equal the param_count.
+// kWhileActive refuses parameters without JOINTD_PARAM_RUNTIME (the policy's rules, less the limit:
+// the configured value is the socket's to know).
 [[nodiscard]] std::string set_param(const jointd_controller_descriptor& descriptor,
                                     std::span<double> values, std::string_view name,
                                     std::string_view text,

@@ -1,6 +1,7 @@
 # The control socket: its JSON-RPC layer, its methods in-process on the mock backend, and a
 # running jointd driven over the socket and through jointctl.
 jointd_add_test(json_rpc_test SOURCES json_rpc_test.cpp LIBS jointd_control_server)
+jointd_add_test(joint_selector_test SOURCES joint_selector_test.cpp LIBS jointd_service)
 
 add_library(jointd_local_daemon STATIC local_daemon.cpp)
 target_include_directories(jointd_local_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

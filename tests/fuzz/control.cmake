@@ -17,13 +17,15 @@ add_library(fuzz_daemon STATIC
   ${JOINTD_ROOT}/rt/latency_histogram.cpp ${JOINTD_ROOT}/rt/loop_clock.cpp
   ${JOINTD_ROOT}/rt/rt_thread.cpp
   ${daemon}/persist/atomic_file.cpp
-  ${daemon}/loader/plugin_loader.cpp ${daemon}/loader/params.cpp
+  ${daemon}/loader/plugin_loader.cpp ${daemon}/loader/params.cpp ${daemon}/loader/param_policy.cpp
   ${daemon}/config/daemon_config.cpp ${daemon}/motion/motion.cpp
   ${daemon}/core/controller_instance.cpp ${daemon}/core/control_loop.cpp
   ${daemon}/core/learning_supervisor.cpp
   ${daemon}/app/run_report.cpp ${daemon}/app/telemetry_csv.cpp ${daemon}/app/systemd_notify.cpp
   ${daemon}/tables/learned_tables.cpp ${daemon}/app/daemon_app.cpp
   ${daemon}/control/json_rpc.cpp ${daemon}/control/dispatcher.cpp ${daemon}/control/server.cpp
+  ${daemon}/service/joint_selector.cpp ${daemon}/service/param_service.cpp
+  ${daemon}/service/table_service.cpp ${daemon}/service/status_service.cpp
   ${daemon}/service/daemon_service.cpp
   ${JOINTD_ROOT}/tests/control/local_daemon.cpp)
 target_include_directories(fuzz_daemon PUBLIC

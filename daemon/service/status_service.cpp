@@ -1,0 +1,124 @@
+#include "service/status_service.hpp"
+
+#include <jointd/settings/fields.hpp>
+
+#include <algorithm>
+
+#include "control/field_json.hpp"
+#include "service/service_support.hpp"
+
+namespace jointd::service {
+
+using control::Json;
+
+namespace {
+
+const char* actuator_name(hal::ActuatorKind kind) {
+  return kind == hal::ActuatorKind::kServo ? "servo" : "dc_motor";
+}
+
+}  // namespace
+
+StatusService::StatusService(core::ControlLoop& loop, const rt::LoopClock& clock,
+                             const JointSelector& selector)
+    : loop_(loop), clock_(clock), selector_(selector) {}
+
+std::string StatusService::learning_mode(std::size_t joint) const {
+  core::LearningSupervisor& supervisor = loop_.supervisor();
+  if (supervisor.bypassed(joint)) return "off";
+  return supervisor.enabled(joint) ? "on" : "frozen";
+}
+
+Json StatusService::joints_list() const {
+  Json joints = Json::array();
+  const auto& stacks = loop_.joints();
+  for (std::size_t j = 0; j < stacks.size(); ++j) {
+    const hal::JointInfo& info = stacks[j].info;
+    Json stack = Json::array();
+    bool learns = false;
+    for (const core::ControllerInstance* stage : stages_of(stacks[j])) {
+      stack.push_back(stage->descriptor().name);
+      learns = learns || stage->learner() != nullptr;
+    }
+    Json joint{{"name", info.name},
+               {"actuator", actuator_name(info.actuator)},
+               {"board", info.board},
+               {"channel", info.channel},
+               {"command_limit", info.command_limit},
+               {"range_rad", {info.position_min, info.position_max}},
+               {"stack", std::move(stack)}};
+    if (learns) joint["learning"] = learning_mode(j);
+    joints.push_back(std::move(joint));
+  }
+  Json groups = Json::object();
+  for (const auto& [name, members] : selector_.groups()) {
+    Json list = Json::array();
+    for (std::size_t j : members) list.push_back(stacks[j].info.name);
+    groups[name] = std::move(list);
+  }
+  return Json{{"joints", std::move(joints)}, {"groups", std::move(groups)}};
+}
+
+Json StatusService::joints_stats() const {
+  Json joints = Json::array();
+  const auto& stacks = loop_.joints();
+  for (std::size_t j = 0; j < stacks.size(); ++j) {
+    Json joint{{"name", stacks[j].info.name},
+               {"last_cycle_rms_deg", settings::degrees(loop_.last_cycle_rms(j))}};
+    if (std::any_of(stacks[j].trajectory_stages.begin(), stacks[j].trajectory_stages.end(),
+                    [](const auto& stage) { return stage->learner() != nullptr; })) {
+      joint["learning"] = learning_mode(j);
+      joint["frozen_by_supervisor"] = loop_.supervisor().frozen(j);
+    }
+    joints.push_back(std::move(joint));
+  }
+  return joints;
+}
+
+Json StatusService::boards_stats() const {
+  Json boards = Json::array();
+  for (std::size_t b = 0; b < loop_.board_count(); ++b) {
+    const hal::BoardHealth health = loop_.board_health(b);
+    boards.push_back(Json{{"board", b},
+                          {"online", health.online},
+                          {"armed", health.armed},
+                          {"fault_bits", health.fault_bits},
+                          {"stale_ticks", health.stale_ticks},
+                          {"frames_lost", health.frames_lost}});
+  }
+  return boards;
+}
+
+Json StatusService::stats() const {
+  const core::LoopCounters loop = loop_.counters();
+  const rt::ClockCounters clock = clock_.counters();
+  const rt::LatencySummary latency = clock_.latency().snapshot().summary();
+  const core::SupervisorCounters supervisor = loop_.supervisor().counters();
+  Json stats{{"time_s", loop_.time()},
+             {"running", !loop_.finished()},
+             {"motion_running", loop_.motion_running()},
+             {"latency_us", control::latency_json(latency)},
+             {"supervisor", control::fields_json(supervisor)},
+             {"joints", joints_stats()},
+             {"boards", boards_stats()}};
+  control::add_fields(stats, loop);
+  control::add_fields(stats, clock);
+  if (server_stats_) stats["control"] = server_stats_();
+  return stats;
+}
+
+Json StatusService::cycle_notification(const core::CycleRecord& record) const {
+  Json rms = Json::object();
+  Json largest = Json::object();
+  const auto& stacks = loop_.joints();
+  for (std::size_t j = 0; j < record.joint_count && j < stacks.size(); ++j) {
+    rms[stacks[j].info.name] = settings::degrees(record.rms[j]);
+    largest[stacks[j].info.name] = settings::degrees(record.max_abs[j]);
+  }
+  return control::notification_message("cycle", Json{{"cycle", record.cycle},
+                                                     {"end_time_s", record.end_time},
+                                                     {"rms_deg", std::move(rms)},
+                                                     {"max_deg", std::move(largest)}});
+}
+
+}  // namespace jointd::service

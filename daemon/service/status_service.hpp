@@ -1,0 +1,43 @@
+// What the daemon tells about itself: joints.list (hardware, stacks, learning, groups), stats
+// (the loop's, the clock's and the supervisor's declared counters, per-joint RMS, board health,
+// the server's connections) and the "cycle" notification of the "cycles" stream.
+#pragma once
+
+#include <jointd/rt/loop_clock.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include "control/json_rpc.hpp"
+#include "core/control_loop.hpp"
+#include "service/joint_selector.hpp"
+
+namespace jointd::service {
+
+class StatusService {
+ public:
+  StatusService(core::ControlLoop& loop, const rt::LoopClock& clock, const JointSelector& selector);
+
+  // What `stats` reports under "control" (the server's connection counts).
+  void set_server_stats(std::function<control::Json()> source) {
+    server_stats_ = std::move(source);
+  }
+
+  control::Json joints_list() const;
+  control::Json stats() const;
+  control::Json cycle_notification(const core::CycleRecord& record) const;
+
+ private:
+  // "on", "frozen" or "off".
+  std::string learning_mode(std::size_t joint) const;
+  control::Json joints_stats() const;
+  control::Json boards_stats() const;
+
+  core::ControlLoop& loop_;
+  const rt::LoopClock& clock_;
+  const JointSelector& selector_;
+  std::function<control::Json()> server_stats_;
+};
+
+}  // namespace jointd::service

@@ -1,0 +1,166 @@
+#include "service/table_service.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <optional>
+
+#include "service/service_support.hpp"
+
+namespace jointd::service {
+
+// The methods speak the control protocol's vocabulary (Json, RpcError, its error codes).
+using namespace control;  // NOLINT(google-build-using-namespace)
+
+namespace {
+
+using Kind = tables::LearnerCall::Kind;
+
+// "knee fam", for messages.
+std::string learner_name(tables::LearnedTables& tables, tables::LearnerRef learner) {
+  return fmt::format("{} {}", tables.gateway().joint_name(learner),
+                     tables.gateway().instance(learner).descriptor().name);
+}
+
+// One table operation on a list of learners, one after another: polled by the control server
+// until every learner is done; a failure names the learners already done.
+class TableJob {
+ public:
+  TableJob(tables::LearnedTables& tables, Kind kind, std::vector<tables::LearnerRef> learners,
+           std::vector<std::vector<std::byte>> blobs)
+      : tables_(tables), kind_(kind), learners_(std::move(learners)), blobs_(std::move(blobs)) {}
+
+  std::optional<Json> poll() {
+    for (;;) {
+      if (!call_) {
+        if (next_ == learners_.size()) return Json{{"tables", done_}};
+        start(learners_[next_]);
+      }
+      if (!call_->poll()) {
+        if (std::chrono::steady_clock::now() < deadline_) return std::nullopt;
+        throw RpcError(kTimeout,
+                       fmt::format("{}: the RT thread did not serve the request within {} s",
+                                   name_of(call_->learner()), kRtTimeout.count()),
+                       completed());
+      }
+      if (!call_->ok()) throw RpcError(kRefused, call_->error(), completed());
+      done_.push_back(finished(call_->learner()));
+      call_.reset();
+      ++next_;
+    }
+  }
+
+ private:
+  void start(tables::LearnerRef learner) {
+    call_ =
+        tables_.gateway().start(kind_, learner,
+                                kind_ == Kind::kImport ? std::span<const std::byte>(blobs_[next_])
+                                                       : std::span<const std::byte>());
+    deadline_ = std::chrono::steady_clock::now() + kRtTimeout;
+  }
+
+  // The entry of a learner the RT thread has served; an export is written to its file here.
+  Json finished(tables::LearnerRef learner) {
+    Json entry{{"joint", tables_.gateway().joint_name(learner)},
+               {"controller", tables_.gateway().instance(learner).descriptor().name},
+               {"tick", call_->tick()}};
+    if (kind_ != Kind::kReset) entry["file"] = tables_.file_of(learner).string();
+    if (kind_ == Kind::kExport) {
+      try {
+        tables_.write(learner, call_->state());
+      } catch (const std::exception& e) {
+        throw RpcError(kIoError, fmt::format("{}: {}", name_of(learner), e.what()), completed());
+      }
+      entry["bytes"] = call_->state().size();
+    }
+    return entry;
+  }
+
+  std::string name_of(tables::LearnerRef learner) const { return learner_name(tables_, learner); }
+  Json completed() const { return Json{{"completed", done_}}; }
+
+  tables::LearnedTables& tables_;
+  Kind kind_;
+  std::vector<tables::LearnerRef> learners_;
+  std::vector<std::vector<std::byte>> blobs_;  // the files to import
+  std::size_t next_ = 0;
+  std::unique_ptr<tables::LearnerCall> call_;
+  std::chrono::steady_clock::time_point deadline_;
+  Json done_ = Json::array();
+};
+
+}  // namespace
+
+TableService::TableService(core::ControlLoop& loop, tables::LearnedTables& tables,
+                           const JointSelector& selector)
+    : loop_(loop), tables_(tables), selector_(selector) {}
+
+std::vector<tables::LearnerRef> TableService::learners(const Selection& selection,
+                                                       const std::string* controller) const {
+  std::vector<tables::LearnerRef> found;
+  for (const tables::LearnerRef& learner : tables_.gateway().learners()) {
+    if (std::find(selection.joints.begin(), selection.joints.end(), learner.joint) ==
+        selection.joints.end()) {
+      continue;
+    }
+    const char* name = tables_.gateway().instance(learner).descriptor().name;
+    if (controller == nullptr || *controller == name) found.push_back(learner);
+  }
+  if (found.empty()) {
+    throw RpcError(kInvalidParams,
+                   fmt::format("no learning controller{}{} on the joints selected by \"{}\"",
+                               controller == nullptr ? "" : " named ",
+                               controller == nullptr ? "" : *controller, selection.text));
+  }
+  return found;
+}
+
+Reply TableService::table_job(Kind kind, const Params& params) {
+  params.allow_only({"joints", "controller"});
+  const Json all("all");
+  const Json* selector = params.find("joints");
+  const std::optional<std::string> controller = params.optional_string("controller");
+  const Selection selection = selector_.select(selector == nullptr ? &all : selector);
+  std::vector<tables::LearnerRef> chosen = learners(selection, controller ? &*controller : nullptr);
+  if (kind != Kind::kReset && !tables_.kept()) {
+    throw RpcError(kUnavailable, "no state directory: set daemon.state_dir to keep learned tables");
+  }
+  std::vector<std::vector<std::byte>> blobs;
+  if (kind == Kind::kImport) {
+    for (const tables::LearnerRef& learner : chosen) {
+      try {
+        blobs.push_back(tables_.read(learner));
+      } catch (const std::exception& e) {
+        throw RpcError(kIoError, fmt::format("{}: cannot load its table: {}",
+                                             learner_name(tables_, learner), e.what()));
+      }
+    }
+  }
+  auto job = std::make_shared<TableJob>(tables_, kind, std::move(chosen), std::move(blobs));
+  return Reply::later([job] { return job->poll(); });
+}
+
+Json TableService::learning_set(const Params& params) {
+  params.allow_only({"joints", "mode"});
+  const std::string mode = params.string("mode");
+  if (mode != "on" && mode != "frozen" && mode != "off") {
+    throw RpcError(kInvalidParams,
+                   fmt::format("\"mode\" must be on, frozen or off, not \"{}\"", mode));
+  }
+  const Selection selection = selector_.select(params.find("joints"));
+  core::LearningSupervisor& supervisor = loop_.supervisor();
+  Json list = Json::array();
+  std::size_t last_joint = loop_.joints().size();
+  for (const tables::LearnerRef& learner : learners(selection, nullptr)) {
+    if (learner.joint == last_joint) continue;  // one switch per joint, whatever its learners
+    last_joint = learner.joint;
+    supervisor.set_bypassed(learner.joint, mode == "off");
+    supervisor.set_enabled(learner.joint, mode == "on");
+    list.push_back(Json{{"joint", loop_.joints()[learner.joint].info.name}, {"mode", mode}});
+  }
+  return Json{{"joints", std::move(list)}};
+}
+
+}  // namespace jointd::service
