@@ -77,7 +77,7 @@ ParamPolicy::ParamPolicy(const jointd_controller_descriptor& descriptor, std::si
 ParamVerdict ParamPolicy::admit(std::string_view text, ParamChange when,
                                 std::optional<double> configured) const {
   if (ParamVerdict runtime = check_runtime(when); !runtime.admitted()) return runtime;
-  const ParamVerdict parsed = parse(text);
+  ParamVerdict parsed = parse(text);
   if (!parsed.admitted()) return parsed;
   return check_value(parsed.value, when, configured);
 }

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 
-#include "service/service_support.hpp"
-
 namespace jointd::service {
 
 using control::Json;
@@ -34,6 +32,12 @@ std::vector<std::string> names_in(const Json* selector) {
 }
 
 }  // namespace
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
 
 JointSelector::JointSelector(std::vector<std::string> joints, JointGroups groups)
     : joints_(std::move(joints)), groups_(std::move(groups)) {}

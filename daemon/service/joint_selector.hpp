@@ -44,4 +44,7 @@ class JointSelector {
   JointGroups groups_;
 };
 
+// "a, b, c", for messages.
+std::string joined(const std::vector<std::string>& names);
+
 }  // namespace jointd::service

@@ -1,9 +1,8 @@
 // What the control socket's services share: how long a caller waits for the RT thread, the
-// refusal once the loop has stopped, a joint's stages, and a list of names for messages.
+// refusal once the loop has stopped, and a joint's stages.
 #pragma once
 
 #include <chrono>
-#include <string>
 #include <vector>
 
 #include "control/json_rpc.hpp"
@@ -29,13 +28,6 @@ inline std::vector<core::ControllerInstance*> stages_of(const core::JointStack& 
   for (const auto& stage : stack.trajectory_stages) stages.push_back(stage.get());
   if (stack.velocity_stage) stages.push_back(stack.velocity_stage.get());
   return stages;
-}
-
-// "a, b, c".
-inline std::string joined(const std::vector<std::string>& names) {
-  std::string text;
-  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-  return text;
 }
 
 }  // namespace jointd::service
