@@ -8,7 +8,7 @@ target_include_directories(jointd_local_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(jointd_local_daemon PUBLIC jointd_app jointd_hal_mock jointd_persist)
 
 jointd_add_test(control_service_test SOURCES control_service_test.cpp LIBS jointd_local_daemon)
-add_dependencies(control_service_test jointd_fam jointd_pi)
+add_dependencies(control_service_test jointd_fam jointd_ilc jointd_pi)
 
 jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
                 LIBS jointd_control_client jointd_persist jointd_controller_abi fmt::fmt)

@@ -440,6 +440,21 @@ TEST_F(ControlService, MethodsListsWhatTheDispatcherServes) {
   EXPECT_TRUE(daemon_.subscribed());
 }
 
+TEST(ControlServiceStacks, AParameterTwoControllersDeclareMustBeNamedWithItsController) {
+  TempDir dir;
+  const std::filesystem::path config = dir.path() / "two_learners.yaml";
+  std::ofstream(config) << "include: " << kConfig.string()
+                        << "\njoints:\n  settings:\n    knee: {stack: [fam, ilc, pi]}\n";
+  LocalDaemon daemon(config, JOINTD_PLUGIN_BUILD_DIR, dir.path());
+  const Json ambiguous = daemon.call("params.get", {{"joints", "knee"}, {"param", "learning"}});
+  EXPECT_EQ(error_code(ambiguous), control::kInvalidParams);
+  EXPECT_EQ(error_text(ambiguous),
+            "joint knee: more than one controller declares \"learning\"; name it as "
+            "CONTROLLER.learning (fam, ilc, pi)");
+  const Json named = daemon.call("params.get", {{"joints", "knee"}, {"param", "ilc.learning"}});
+  EXPECT_EQ(result_of(named)["params"][0]["controller"], "ilc");
+}
+
 TEST(ControlServiceWarmStart, ARestartLoadsTheMatchingTableAndSetsAsideOneThatDoesNot) {
   TempDir dir;
   std::vector<std::byte> learned;
