@@ -238,7 +238,10 @@ TEST(Daemon, SigtermMidRunStillWritesACompleteReport) {
   EXPECT_GE(json["cycles"].get<int>(), 1);
   EXPECT_GT(json["simulated_s"].get<double>(), 2.0);
   EXPECT_FALSE(json["lockstep"].get<bool>());
-  EXPECT_GT(json["latency_us"]["samples"].get<double>(), 500);
+  // One wake-up latency per wait for the next tick: every tick but the last one waited. (How
+  // many ticks ran depends on the machine's load; that they are all accounted for does not.)
+  EXPECT_GT(json["ticks"].get<double>(), 1);
+  EXPECT_EQ(json["latency_us"]["samples"].get<double>(), json["ticks"].get<double>() - 1);
 }
 
 TEST(Daemon, RealTimeRunOfFiveSecondsStopsByItself) {
