@@ -2,6 +2,7 @@
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
 #include <jointd/hal/mock_backend.hpp>
+#include <jointd/settings/field_table.hpp>
 #include <jointd/sim/sim_backend.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
@@ -17,6 +18,12 @@ const hal::Registry& backend_registry() {
     return r;
   }();
   return registry;
+}
+
+std::string backend_config_reference() {
+  return settings::section_table<socketcan::HostSettings>(
+      "hal.socketcan",
+      "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).");
 }
 
 }  // namespace jointd::app

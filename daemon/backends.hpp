@@ -3,8 +3,14 @@
 
 #include <jointd/hal/backend.hpp>
 
+#include <string>
+
 namespace jointd::app {
 
 const hal::Registry& backend_registry();
+
+// The reference of the backends' declared config sections (Markdown, settings/field_table.hpp),
+// printed after the daemon's by `jointd --describe-config`.
+std::string backend_config_reference();
 
 }  // namespace jointd::app

@@ -60,7 +60,9 @@ int main(int argc, char** argv) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
   }
   if (describe_config) {
-    std::fputs(jointd::app::config_reference().c_str(), stdout);
+    const std::string reference =
+        jointd::app::config_reference(jointd::app::backend_config_reference());
+    std::fputs(reference.c_str(), stdout);
     return jointd::app::kExitOk;
   }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);

@@ -1,14 +1,7 @@
 #include "app/config_reference.hpp"
 
-#include <fmt/format.h>
 #include <jointd/rt/loop_clock.hpp>
-#include <jointd/settings/fields.hpp>
-
-#include <cmath>
-#include <filesystem>
-#include <span>
-#include <string_view>
-#include <type_traits>
+#include <jointd/settings/field_table.hpp>
 
 #include "config/daemon_config.hpp"
 #include "control/control_settings.hpp"
@@ -17,109 +10,21 @@
 
 namespace jointd::app {
 
-namespace {
-
-constexpr std::string_view kNone = "—";
-
-std::string code(std::string_view text) {
-  return text.empty() ? std::string(kNone) : fmt::format("`{}`", text);
-}
-
-// Text in a table cell: a '|' of its own would end the cell.
-std::string cell(std::string_view text) {
-  std::string escaped;
-  for (const char c : text) {
-    if (c == '|') escaped += '\\';
-    escaped += c;
-  }
-  return escaped;
-}
-
-// Five significant digits: a default kept in radians shows as the degrees it was set in.
-std::string number_text(double value) {
-  return fmt::format("{:.5g}", value);
-}
-
-// A settings field's default as shown (degrees for angles).
-template <class F>
-std::string default_text(const F& field) {
-  using T = typename F::value_type;
-  const typename F::owner_type defaults{};
-  if constexpr (std::is_same_v<T, bool>) {
-    return field.of(defaults) ? "true" : "false";
-  } else if constexpr (std::is_integral_v<T>) {
-    return fmt::format("{}", field.of(defaults));
-  } else if constexpr (std::is_floating_point_v<T>) {
-    return number_text(settings::shown(field, defaults));
-  } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
-    return code(field.of(defaults).string());
-  } else {
-    return code(field.of(defaults));
-  }
-}
-
-template <class F>
-std::string range_text(const F& field) {
-  using T = typename F::value_type;
-  if constexpr (std::is_same_v<T, bool>) {
-    return "true, false";
-  } else if constexpr (std::is_integral_v<T>) {
-    return fmt::format("{} .. {}", static_cast<long long>(field.min),
-                       static_cast<long long>(field.max));
-  } else if constexpr (std::is_floating_point_v<T>) {
-    if (std::isinf(field.max)) return "≥ " + number_text(field.min);
-    return number_text(field.min) + " .. " + number_text(field.max);
-  } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
-    return "path";
-  } else {
-    return "text";
-  }
-}
-
-// One section: its declared fields, then the keys read by hand.
-template <class Settings>
-std::string section_table(std::string_view path, std::string_view about,
-                          std::span<const config::HandReadKey> hand_read) {
-  std::string table = fmt::format("### `{}`\n\n{}\n\n", path, about);
-  table += "| key | default | range | unit | meaning |\n|---|---|---|---|---|\n";
-  settings::for_each_field<Settings>([&](const auto& field) {
-    table += fmt::format("| `{}` | {} | {} | {} | {} |\n", field.key, default_text(field),
-                         range_text(field), field.unit, cell(field.doc));
-  });
-  for (const config::HandReadKey& key : hand_read) {
-    table += fmt::format("| `{}` | {} | {} |  | {} |\n", key.key,
-                         key.fallback.empty() ? kNone : key.fallback, key.value, cell(key.doc));
-  }
-  return table + "\n";
-}
-
-// The rows of one counters struct, its keys under `prefix` in the JSON.
-template <class Counters>
-std::string counter_rows(std::string_view prefix, std::string_view counted_by) {
-  std::string rows;
-  settings::for_each_field<Counters>([&](const auto& field) {
-    rows += fmt::format("| `{}{}` | {} | {} |\n", prefix, field.key, counted_by, cell(field.doc));
-  });
-  return rows;
-}
-
-}  // namespace
-
-std::string config_reference() {
-  std::string text = section_table<config::DaemonSettings>(
-      "daemon", "The process and its real-time thread.", config::kDaemonHandReadKeys);
-  text += section_table<control::ControlSettings>("daemon.control",
-                                                  "The control socket (docs/control-socket.md).",
-                                                  config::kControlHandReadKeys);
-  text += section_table<core::SupervisorSettings>(
-      "supervisor", "The learning supervisor, which guards every learning stage.", {});
+std::string config_reference(std::string_view backend_sections) {
+  std::string text = settings::section_table<config::DaemonSettings>(
+      "daemon", "The process and its real-time thread.", config::kDaemonExtraKeys);
+  text += settings::section_table<control::ControlSettings>(
+      "daemon.control", "The control socket (docs/control-socket.md).", config::kControlExtraKeys);
+  text += settings::section_table<core::SupervisorSettings>(
+      "supervisor", "The learning supervisor, which guards every learning stage.");
+  text += backend_sections;
   text +=
       "### Counters\n\n"
       "Published by `jointctl stats` and written to the run report under these keys.\n\n"
       "| key | counted by | meaning |\n|---|---|---|\n";
-  text += counter_rows<core::LoopCounters>("", "the loop");
-  text += counter_rows<rt::ClockCounters>("", "the clock");
-  text += counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
+  text += settings::counter_rows<core::LoopCounters>("", "the loop");
+  text += settings::counter_rows<rt::ClockCounters>("", "the clock");
+  text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
   return text;
 }
 

@@ -1,13 +1,15 @@
-// The reference of the declared config sections (`daemon`, `daemon.control`, `supervisor`) and of
-// the counters `stats` and the run report publish, as Markdown, from their one declaration
-// (settings/fields.hpp). `jointd --describe-config` prints it; docs/configuration.md holds it
+// The reference of the declared config sections (`daemon`, `daemon.control`, `supervisor`, the
+// backends') and of the counters `stats` and the run report publish, as Markdown, from their one
+// declaration (settings/fields.hpp). `jointd --describe-config` prints it; docs/configuration.md holds it
 // between markers, and the test config_reference_docs keeps the two equal.
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace jointd::app {
 
-std::string config_reference();
+// `backend_sections`: the HAL backends' declared sections, placed before the counters.
+std::string config_reference(std::string_view backend_sections);
 
 }  // namespace jointd::app

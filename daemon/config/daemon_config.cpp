@@ -110,7 +110,7 @@ std::vector<Id> account_ids(const settings::ConfigReader& list, const char* what
 // Reads the declared fields of `Struct` from `section`, allowing `hand_read` beside them.
 template <class Struct, std::size_t N>
 void read_section(const settings::ConfigReader& section, Struct& into,
-                  const std::array<HandReadKey, N>& hand_read) {
+                  const std::array<settings::ExtraKey, N>& hand_read) {
   std::apply([&](const auto&... other) { settings::read_fields(section, into, {other.key...}); },
              hand_read);
 }
@@ -120,7 +120,7 @@ control::ControlSettings parse_control(const settings::ConfigReader& control) {
   const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
   if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
   settings.group = ::getegid();
-  read_section(control, settings, kControlHandReadKeys);
+  read_section(control, settings, kControlExtraKeys);
   if (control["group"].defined()) {
     settings.group = account_id<gid_t>(control["group"], "group", group_named);
   }
@@ -141,7 +141,7 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
   const settings::ConfigReader daemon(document.section("daemon"), "daemon");
   DaemonSettings settings;
   settings.state_dir = systemd_directory("STATE_DIRECTORY");
-  read_section(daemon, settings, kDaemonHandReadKeys);
+  read_section(daemon, settings, kDaemonExtraKeys);
   if (daemon["plugin_dirs"].defined()) {
     const settings::ConfigReader dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {

@@ -38,13 +38,6 @@ namespace jointd::config {
 
 // A key of a section read by hand (a list, an account, a subsection) rather than declared as a
 // field: allowed beside the declared fields and shown with them in the reference.
-struct HandReadKey {
-  std::string_view key;
-  std::string_view value;     // what it takes
-  std::string_view fallback;  // what it is when absent
-  std::string_view doc;
-};
-
 struct DaemonSettings {
   std::vector<std::filesystem::path> plugin_dirs;  // searched before the built-in folders
   int rt_priority = 0;
@@ -74,22 +67,22 @@ struct DaemonSettings {
   }
 };
 
-inline constexpr std::array kDaemonHandReadKeys{
-    HandReadKey{"plugin_dirs", "list of paths", "[]",
-                "controller plugins are searched here before the build tree and the install "
-                "prefix"},
-    HandReadKey{"cpus", "list of CPU numbers 0..1023", "[] (any)",
-                "affinity of the control thread"},
-    HandReadKey{"control", "map", "", "the control socket: `daemon.control` below"},
+inline constexpr std::array kDaemonExtraKeys{
+    settings::ExtraKey{"plugin_dirs", "list of paths", "[]",
+                       "controller plugins are searched here before the build tree and the install "
+                       "prefix"},
+    settings::ExtraKey{"cpus", "list of CPU numbers 0..1023", "[] (any)",
+                       "affinity of the control thread"},
+    settings::ExtraKey{"control", "map", "", "the control socket: `daemon.control` below"},
 };
 
-inline constexpr std::array kControlHandReadKeys{
-    HandReadKey{"group", "group name or number", "the daemon's group",
-                "group of the socket file (mode 0660)"},
-    HandReadKey{"allow_uids", "list of user names or numbers", "[]",
-                "users that may connect besides root and the daemon's own"},
-    HandReadKey{"allow_gids", "list of group names or numbers", "[group]",
-                "a peer with one of these groups (primary or supplementary) may connect"},
+inline constexpr std::array kControlExtraKeys{
+    settings::ExtraKey{"group", "group name or number", "the daemon's group",
+                       "group of the socket file (mode 0660)"},
+    settings::ExtraKey{"allow_uids", "list of user names or numbers", "[]",
+                       "users that may connect besides root and the daemon's own"},
+    settings::ExtraKey{"allow_gids", "list of group names or numbers", "[group]",
+                       "a peer with one of these groups (primary or supplementary) may connect"},
 };
 
 DaemonSettings parse_daemon_settings(const settings::Document& document);

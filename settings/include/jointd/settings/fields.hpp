@@ -78,6 +78,15 @@ constexpr Field<Owner, std::uint64_t> counter(std::string_view key, std::uint64_
   return {key, member, 0, 0, "", doc, 1.0};
 }
 
+// A key its section reads by hand (a list, a map, a name looked up): documented beside the
+// declared fields.
+struct ExtraKey {
+  std::string_view key;
+  std::string_view value;     // what it takes
+  std::string_view fallback;  // what it is when absent
+  std::string_view doc;
+};
+
 template <class Struct>
 using fields_of = decltype(Struct::fields());
 
