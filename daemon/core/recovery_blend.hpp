@@ -24,9 +24,25 @@ class RecoveryBlend {
 
   // [RT] Once per trajectory tick per joint, with its sample: a joint seen invalid is lost, and
   // when it is valid again its blend starts from `position`. True while it blends.
-  bool observe(std::size_t joint, bool valid, double position) noexcept;
+  // Inline, like apply(): both run for every joint, and a call into another unit costs the tick.
+  bool observe(std::size_t joint, bool valid, double position) noexcept {
+    if (!valid) {
+      lost_[joint] = 1;
+    } else if (lost_[joint] != 0) {
+      lost_[joint] = 0;
+      from_[joint] = position;
+      left_[joint] = ticks_;
+    }
+    return left_[joint] > 0;
+  }
   // [RT] A blending joint's q_cmd and v_des moved toward where it came back; uses up one tick.
-  void apply(std::size_t joint, double& commanded, double& feedforward) noexcept;
+  void apply(std::size_t joint, double& commanded, double& feedforward) noexcept {
+    if (left_[joint] == 0) return;
+    const double w = smoothstep(1.0 - static_cast<double>(left_[joint]) / ticks_);
+    commanded = from_[joint] + w * (commanded - from_[joint]);
+    feedforward *= w;
+    --left_[joint];
+  }
 
   std::uint32_t ticks() const noexcept { return ticks_; }
 

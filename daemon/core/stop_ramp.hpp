@@ -14,14 +14,26 @@ class StopRamp {
 
   // [RT] Before the tick's commands go out: starts the ramp when a stop is requested or the
   // tick at `time` s reaches the duration. Once started, it runs to its end.
-  void check(bool stop_requested, double time) noexcept;
+  // Inline, like advance(): every tick calls both.
+  void check(bool stop_requested, double time) noexcept {
+    if (ramping_) return;
+    if (stop_requested || (duration_s_ > 0 && time + 0.5 * period_ >= duration_s_)) {
+      ramping_ = true;
+      ticks_left_ = ticks_;
+    }
+  }
   bool ramping() const noexcept { return ramping_; }
   // The factor of this tick's motor commands: 1 at the start, 0 at the end.
   double scale() const noexcept {
     return static_cast<double>(ticks_left_) / static_cast<double>(ticks_);
   }
   // [RT] After the tick's commands went out: true once the zero command has.
-  bool advance() noexcept;
+  bool advance() noexcept {
+    if (!ramping_) return false;
+    if (ticks_left_ == 0) return true;
+    --ticks_left_;
+    return false;
+  }
 
   std::uint64_t ticks() const noexcept { return ticks_; }
 
