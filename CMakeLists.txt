@@ -47,6 +47,7 @@ add_subdirectory(sim_backend)
 add_subdirectory(daemon)
 add_subdirectory(config)
 add_subdirectory(systemd)
+add_subdirectory(tools/tune)
 
 if(JOINTD_BUILD_TESTS)
   enable_testing()

@@ -56,7 +56,7 @@ target_link_libraries(jointd_backends PUBLIC
   jointd_hal jointd_hal_mock jointd_sim jointd_socketcan jointd_can_board_sim)
 
 add_executable(jointd jointd_main.cpp)
-target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11)
+target_link_libraries(jointd PRIVATE jointd_app jointd_backends jointd_loader CLI11::CLI11)
 install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_subdirectory(jointctl)

@@ -5,10 +5,12 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
+#include "loader/describe.hpp"
 
 namespace {
 
@@ -33,9 +35,12 @@ int main(int argc, char** argv) {
   jointd::app::RunOptions options;
   std::string log_level = "info";
   std::vector<std::string> plugin_dirs;
-  cli.add_option("-c,--config", options.config, "YAML configuration file")
-      ->required()
+  bool describe = false;
+  cli.add_option("-c,--config", options.config,
+                 "YAML configuration file (required unless --describe)")
       ->check(CLI::ExistingFile);
+  cli.add_flag("--describe", describe,
+               "print every loadable plugin's parameter declarations as JSON, then exit");
   cli.add_flag("--lockstep", options.lockstep,
                "step the simulation as fast as it runs instead of in real time");
   cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
@@ -53,6 +58,16 @@ int main(int argc, char** argv) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
   }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);
+  if (describe) {
+    auto dirs = options.plugin_dirs;
+    for (auto& dir : jointd::app::default_plugin_dirs()) dirs.push_back(std::move(dir));
+    std::fputs(jointd::loader::describe_plugins_json(dirs).c_str(), stdout);
+    return jointd::app::kExitOk;
+  }
+  if (options.config.empty()) {
+    std::fputs("--config is required\nRun with --help for more information.\n", stderr);
+    return jointd::app::kExitConfigError;
+  }
   set_up_logging(log_level);
   return jointd::app::run_daemon(options, jointd::app::backend_registry());
 }

@@ -17,6 +17,9 @@ packages=(
   systemd python3 python3-matplotlib socat
   # benchmark peers: cyclictest for the wake-up latency comparison
   rt-tests
+  # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm
+  # for its cluster test (scripts/slurm-test.sh)
+  python3-optuna python3-yaml python3-sklearn slurm-wlm munge
 )
 
 missing=()

@@ -1,0 +1,168 @@
+"""What a study leaves in its folder: trials.csv, best.yaml, plots/, summary.md. All of it is
+read from the storage, so `report` works while workers still run."""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from typing import Any
+
+import optuna
+import yaml
+from optuna.trial import TrialState
+
+from .space import MOTION
+from .spec import Spec
+
+
+def finished(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """Trials with a result (complete or pruned) and parameters."""
+    return [t for t in study.get_trials(deepcopy=False,
+                                        states=(TrialState.COMPLETE, TrialState.PRUNED))
+            if t.params]
+
+
+def feasible(trial: optuna.trial.FrozenTrial) -> bool:
+    return (trial.state == TrialState.COMPLETE and not trial.user_attrs.get("fell", False)
+            and "failed" not in trial.user_attrs and trial.user_attrs.get("constraint", 0.0) <= 0)
+
+
+def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
+    """The lowest score among complete trials that stood, ran and broke no constraint."""
+    candidates = [t for t in finished(study) if feasible(t)]
+    return min(candidates, key=lambda t: t.value) if candidates else None
+
+
+def write_csv(spec: Spec, study: optuna.Study, path: str) -> int:
+    trials = [t for t in study.get_trials(deepcopy=False) if t.params]
+    keys = [p.key for p in spec.params]
+    per_motion = ["score", "fell", "wall_s", "worst_joint", "excess_deg"]
+    header = (["trial", "state", "score", "fell", "failed", "feasible", "wall_s"] + keys
+              + [f"{m}.{f}" for m in spec.motions for f in per_motion])
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(header)
+        for t in trials:
+            attrs = t.user_attrs
+            out.writerow([t.number, t.state.name, "" if t.value is None else t.value,
+                          attrs.get("fell", ""), attrs.get("failed", ""), feasible(t),
+                          attrs.get("wall_s", "")]
+                         + [t.params.get(k, "") for k in keys]
+                         + [attrs.get(f"{m}.{f}", "") for m in spec.motions for f in per_motion])
+    return len(trials)
+
+
+def best_config(spec: Spec, trial: optuna.trial.FrozenTrial) -> dict[str, Any]:
+    doc: dict[str, Any] = {}
+    for p in spec.params:
+        if p.kind == MOTION:
+            continue
+        settings = doc.setdefault("joints", {}).setdefault("settings", {})
+        settings.setdefault(p.group, {}).setdefault(p.controller, {})[p.name] = \
+            p.config_value(trial.params[p.key])
+    return doc
+
+
+def write_best(spec: Spec, trial: optuna.trial.FrozenTrial, path: str) -> None:
+    with open(path, "w") as f:
+        f.write(f"# Best of study {spec.name} (jointd-tune): trial {trial.number}, score "
+                f"{trial.value:.4f}.\n# Include it after the base config: "
+                f"include: [BASE.yaml, {os.path.basename(path)}]\n")
+        yaml.safe_dump(best_config(spec, trial), f, sort_keys=False)
+
+
+def write_plots(study: optuna.Study, folder: str) -> list[str]:
+    """Optimisation history, parameter importance (fANOVA, needs scikit-learn), slices. A plot
+    that cannot be drawn yet (too few trials) is skipped and named."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from optuna.visualization import matplotlib as ov
+
+    os.makedirs(folder, exist_ok=True)
+    skipped = []
+    complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    for name, draw in (("history", ov.plot_optimization_history),
+                       ("importance", ov.plot_param_importances), ("slices", ov.plot_slice)):
+        try:
+            if len(complete) < 2:
+                raise ValueError("fewer than 2 complete trials")
+            result = draw(study)
+            figure = (result.flat[0] if hasattr(result, "flat") else result).figure
+            figure.set_size_inches(max(figure.get_size_inches()[0], 8), 5)
+            figure.savefig(os.path.join(folder, f"{name}.png"), dpi=90, bbox_inches="tight")
+            plt.close("all")
+        except (ValueError, RuntimeError, ImportError, ZeroDivisionError) as e:
+            skipped.append(f"{name} ({e})")
+            plt.close("all")
+    return skipped
+
+
+def importances(study: optuna.Study) -> dict[str, float]:
+    try:
+        return optuna.importance.get_param_importances(study)
+    except (ValueError, RuntimeError, ImportError, ZeroDivisionError):
+        return {}
+
+
+def fmt(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
+    trials = study.get_trials(deepcopy=False)
+    states: dict[str, int] = {}
+    for t in trials:
+        states[t.state.name] = states.get(t.state.name, 0) + 1
+    done = finished(study)
+    fell = sum(1 for t in done if t.user_attrs.get("fell"))
+    failed = sum(1 for t in done if "failed" in t.user_attrs)
+    infeasible = sum(1 for t in done if t.state == TrialState.COMPLETE and not feasible(t)
+                     and not t.user_attrs.get("fell") and "failed" not in t.user_attrs)
+    wall = [t.user_attrs["wall_s"] for t in done if "wall_s" in t.user_attrs]
+    lines = [f"# Study {spec.name}", "",
+             f"Spec `{spec.path}`; sampler {spec.sampler}, seed {spec.seed}; objective: "
+             f"{spec.objective.reduce} of the steady-state RMS of {', '.join(spec.objective.joints)}"
+             f" (last {spec.steady_cycles} cycles) over {', '.join(spec.motions)}"
+             + ("; no joint more than "
+                f"{spec.objective.tolerance_deg}° worse than learning off" if
+                spec.objective.no_worse_than_off else "") + ".", "",
+             "Trials: " + ", ".join(f"{n} {s.lower()}" for s, n in sorted(states.items()))
+             + f"; {fell} fell, {failed} failed, {infeasible} broke the constraint"
+             + (f"; {sum(wall):.0f} s of trial wall time" if wall else "") + ".", ""]
+    best = best_trial(study)
+    if best is None:
+        lines.append("No feasible trial yet.")
+    else:
+        lines += [f"Best: trial {best.number}, score **{best.value:.4f}°**.", "",
+                  "| parameter | value |", "|---|---|"]
+        lines += [f"| {k} | {fmt(v)} |" for k, v in best.params.items()]
+        lines += ["", "| motion | score [deg] | worst joint against learning off | excess [deg] |",
+                  "|---|---|---|---|"]
+        for m in spec.motions:
+            if f"{m}.score" in best.user_attrs:
+                lines.append(f"| {m} | {best.user_attrs[f'{m}.score']:.4f} | "
+                             f"{best.user_attrs.get(f'{m}.worst_joint', '—')} | "
+                             f"{fmt(best.user_attrs.get(f'{m}.excess_deg', '—'))} |")
+    ranked = importances(study) if len(done) >= 4 else {}
+    if ranked:
+        lines += ["", "Parameter importance (fANOVA): " + ", ".join(
+            f"{k} {v:.2f}" for k, v in ranked.items()) + "."]
+    if skipped_plots:
+        lines += ["", "Plots not drawn: " + "; ".join(skipped_plots) + "."]
+    return "\n".join(lines) + "\n"
+
+
+def write_all(spec: Spec, study: optuna.Study, study_dir: str, plots: bool = True) -> str:
+    os.makedirs(study_dir, exist_ok=True)
+    rows = write_csv(spec, study, os.path.join(study_dir, "trials.csv"))
+    best = best_trial(study)
+    if best is not None and any(p.kind != MOTION for p in spec.params):
+        write_best(spec, best, os.path.join(study_dir, "best.yaml"))
+    skipped = write_plots(study, os.path.join(study_dir, "plots")) if plots else []
+    text = summary(spec, study, skipped)
+    with open(os.path.join(study_dir, "summary.md"), "w") as f:
+        f.write(text)
+    return f"{rows} trials in {os.path.join(study_dir, 'trials.csv')}" + (
+        f"; best trial {best.number}: {best.value:.4f}" if best is not None and not math.isnan(
+            best.value) else "")

@@ -1,0 +1,209 @@
+"""The Optuna study behind a spec: its storage, its samplers, the trial function, the workers.
+
+Every worker, a local process or a Slurm array task, runs `worker()` on the same storage; no other
+coordination exists. Grid points are enqueued once (Optuna pops a waiting trial for one worker
+only), so parallel workers never run a point twice.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import time
+import warnings
+from typing import Any
+
+import optuna
+from optuna.trial import TrialState
+
+from . import scoring
+from .runner import MotionResult, run_motion
+from .space import MOTION
+from .spec import Spec
+
+STEPS_PER_MOTION = 1000  # intermediate-value steps: motion index * this + cycle
+warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+
+def storage_url(spec: Spec, study_dir: str, override: str | None = None) -> str:
+    return override or spec.storage or f"journal:{os.path.join(study_dir, 'journal.log')}"
+
+
+def open_storage(url: str):
+    """journal:PATH is Optuna's JournalFileStorage (a shared filesystem, NFS included, with its
+    open(2)-based lock); anything else is an RDB URL (sqlite:///..., postgresql://...)."""
+    if url.startswith("journal:"):
+        path = url[len("journal:"):]
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        lock = optuna.storages.JournalFileOpenLock(path)
+        return optuna.storages.JournalStorage(optuna.storages.JournalFileStorage(path, lock))
+    return url
+
+
+def _constraints(trial: optuna.trial.FrozenTrial) -> list[float]:
+    return [trial.user_attrs.get("constraint", 0.0)]
+
+
+def sampler(spec: Spec, worker_index: int):
+    seed = spec.seed + worker_index  # each worker its own stream, else they propose alike
+    if spec.sampler == "grid":
+        return optuna.samplers.GridSampler(spec.grid(), seed=seed)
+    if spec.sampler == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    constraints = _constraints if spec.objective.no_worse_than_off else None
+    return optuna.samplers.TPESampler(seed=seed, constraints_func=constraints)
+
+
+def pruner(spec: Spec):
+    if spec.pruner_startup_trials is None:
+        return optuna.pruners.NopPruner()
+    # "Clearly bad": worse than three quarters of the trials at the same cycle.
+    return optuna.pruners.PercentilePruner(75.0, n_startup_trials=spec.pruner_startup_trials)
+
+
+def open_study(spec: Spec, url: str, worker_index: int = 0) -> optuna.Study:
+    return optuna.create_study(study_name=spec.name, storage=open_storage(url),
+                               sampler=sampler(spec, worker_index), pruner=pruner(spec),
+                               direction="minimize", load_if_exists=True)
+
+
+def prepare(spec: Spec, study: optuna.Study) -> None:
+    """Once per study, before its workers: the spec's text for the record, the grid's points."""
+    if "spec" not in study.user_attrs:
+        with open(spec.path) as f:
+            study.set_user_attr("spec", f.read())
+        study.set_user_attr("spec_path", spec.path)
+    if spec.sampler == "grid" and not study.trials:
+        keys = list(spec.grid())
+        points = [{}]
+        for key in keys:
+            points = [dict(p, **{key: v}) for p in points for v in spec.grid()[key]]
+        for point in points:
+            study.enqueue_trial(point)
+
+
+_FIELD = re.compile(r"\{([^{}:]+)(?::([^{}]*))?\}")
+
+
+def run_dir_of(template: str, trial_number: int, motion: str, values: dict[str, Any]) -> str:
+    """{trial}, {motion} and {PARAM} (e.g. {fam.alpha}) of the spec's run.dir, with a format."""
+    fields = dict(values, trial=trial_number, motion=motion)
+
+    def field(match):
+        key, fmt = match.group(1), match.group(2) or ""
+        if key not in fields:
+            raise KeyError(f"run.dir: no field {{{key}}} (trial, motion, {', '.join(values)})")
+        return format(fields[key], fmt)
+
+    return _FIELD.sub(field, template)
+
+
+def baseline(spec: Spec, study: optuna.Study, study_dir: str) -> dict[str, dict[str, float]]:
+    """Steady RMS of every joint of each motion with learning off, run once and kept in the
+    study (two workers that start together may both run it: the runs are deterministic)."""
+    if not spec.objective.no_worse_than_off:
+        return {}
+    if "baseline" in study.user_attrs:
+        return study.user_attrs["baseline"]
+    off = {}
+    for motion in spec.motions.values():
+        off_motion = type(motion)(motion.name, motion.off, motion.duration_s)
+        result = run_motion(spec, off_motion, [], os.path.join(study_dir, "baseline", motion.name),
+                            "learning off")
+        if not result.ok or result.fell:
+            raise RuntimeError(f"the learning-off run of {motion.name} "
+                               f"{'fell' if result.ok else 'failed: ' + result.error}")
+        off[motion.name] = result.steady
+    study.set_user_attr("baseline", off)
+    return off
+
+
+def _record(trial: optuna.Trial, result: MotionResult, score: float | None) -> None:
+    trial.set_user_attr(f"{result.motion}.wall_s", round(result.wall_s, 3))
+    trial.set_user_attr(f"{result.motion}.fell", result.fell)
+    if score is not None:
+        trial.set_user_attr(f"{result.motion}.score", score)
+
+
+def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
+    objective = spec.objective
+
+    def run_trial(trial: optuna.Trial) -> float:
+        if spec.sampler == "grid" and "fixed_params" not in trial.study._storage.get_trial_system_attrs(
+                trial._trial_id):
+            raise optuna.TrialPruned("another worker took the last grid point")
+        values = {p.key: p.suggest(trial) for p in spec.params}
+        overrides = [(p, values[p.key]) for p in spec.params if p.kind != MOTION]
+        motions = [values[MOTION]] if spec.tunes_motion else list(spec.motions)
+        start = time.monotonic()
+        weighted, weights, excess = 0.0, 0.0, -math.inf
+        header = ", ".join(f"{k} = {v}" for k, v in values.items())
+        try:
+            for index, name in enumerate(motions):
+                motion = spec.motions[name]
+                result = run_motion(spec, motion, overrides,
+                                    os.path.join(runs_dir, run_dir_of(spec.run_dir, trial.number,
+                                                                      name, values)),
+                                    f"trial {trial.number} of {spec.name}: {header}")
+                if not result.ok or result.fell:
+                    _record(trial, result, None)
+                    trial.set_user_attr("fell", result.fell)
+                    if not result.ok:
+                        trial.set_user_attr("failed", f"{name}: {result.error}")
+                    trial.set_user_attr("constraint", objective.fall_score)
+                    return objective.fall_score
+                score = scoring.motion_score(result, objective)
+                _record(trial, result, score)
+                if name in off:
+                    worse, joint = scoring.worst_excess(result, off[name], objective.tolerance_deg)
+                    trial.set_user_attr(f"{name}.worst_joint", joint)
+                    trial.set_user_attr(f"{name}.excess_deg", worse)
+                    excess = max(excess, worse)
+                for cycle, value in enumerate(scoring.cycle_scores(result, objective)):
+                    trial.report((weighted + motion.weight * value) / (weights + motion.weight),
+                                 index * STEPS_PER_MOTION + cycle)
+                weighted += motion.weight * score
+                weights += motion.weight
+                trial.set_user_attr("constraint", max(excess, 0.0) if off else 0.0)
+                if index + 1 < len(motions) and trial.should_prune():
+                    raise optuna.TrialPruned(f"after {name}")
+            trial.set_user_attr("fell", False)
+            return weighted / weights
+        except (KeyError, OSError, ValueError) as e:  # a spec or report problem: recorded
+            trial.set_user_attr("failed", str(e))
+            trial.set_user_attr("constraint", objective.fall_score)
+            return objective.fall_score
+        finally:
+            trial.set_user_attr("wall_s", round(time.monotonic() - start, 3))
+
+    return run_trial
+
+
+def share(total: int, workers: int, index: int) -> int:
+    return total // workers + (1 if index < total % workers else 0)
+
+
+def worker(spec: Spec, study_dir: str, runs_dir: str, url: str, index: int, workers: int) -> int:
+    """One worker: its share of the trials, or grid points until none waits. Returns the number
+    of trials it ran."""
+    study = open_study(spec, url, index)
+    prepare(spec, study)
+    objective = make_objective(spec, runs_dir, baseline(spec, study, study_dir))
+    if spec.sampler == "grid":
+        ran = 0
+        while study.get_trials(deepcopy=False, states=(TrialState.WAITING,)):
+            study.optimize(objective, n_trials=1)
+            ran += 1
+        return ran
+    count = share(spec.trials, workers, index)
+    study.optimize(objective, n_trials=count)
+    return count
+
+
+def summary_json(study: optuna.Study) -> str:
+    counts: dict[str, int] = {}
+    for t in study.get_trials(deepcopy=False):
+        counts[t.state.name] = counts.get(t.state.name, 0) + 1
+    return json.dumps(counts)
