@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Every test: install dependencies, build the release preset, run the whole ctest suite, the
-# vcan tests in qemu and the bounded fuzz runs.
+# Every test: install dependencies, build the release preset, run the whole ctest suite, a
+# jointd-tune study through a single-node Slurm, the vcan tests in qemu and the bounded fuzz runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh release
 ctest --preset release
+# jointd-tune's cluster backend: munged, slurmctld and slurmd started here, a 2-task array study.
+./scripts/slurm-test.sh build/release
 # Real Linux CAN in a qemu guest (this kernel has no AF_CAN), then the protocol's fuzz targets.
 ./scripts/vcan-test.sh build/release
 FUZZ_SECONDS=30 ./scripts/fuzz.sh

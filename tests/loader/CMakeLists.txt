@@ -13,8 +13,8 @@ foreach(plugin IN LISTS test_plugins)
   list(APPEND test_plugin_targets jointd_test_plugin_${plugin})
 endforeach()
 
-set(loader_test_sources plugin_loader_test.cpp params_test.cpp)
-set(loader_test_libs jointd_loader GTest::gmock)
+set(loader_test_sources plugin_loader_test.cpp params_test.cpp describe_test.cpp)
+set(loader_test_libs jointd_loader GTest::gmock nlohmann_json::nlohmann_json)
 # The counting allocator exists only without sanitizers (they own operator new).
 if(TARGET jointd_allocation_counter)
   list(APPEND loader_test_sources plugin_allocation_test.cpp)

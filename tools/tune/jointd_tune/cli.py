@@ -61,7 +61,9 @@ def cmd_run(args) -> int:
     spec = _spec(args)
     study_dir, runs_dir = _dirs(args, spec)
     url = studies.storage_url(spec, study_dir, args.storage)
-    studies.prepare(spec, studies.open_study(spec, url))
+    study = studies.open_study(spec, url)
+    studies.prepare(spec, study)
+    studies.baseline(spec, study, study_dir)  # once here, not in every worker
     logs = os.path.join(study_dir, "workers")
     os.makedirs(logs, exist_ok=True)
     start = time.monotonic()
@@ -84,7 +86,11 @@ def cmd_run(args) -> int:
     study = studies.open_study(spec, url)
     print(f"jointd-tune run {spec.name}: {args.workers} workers, {wall:.1f} s wall; "
           + outputs.write_all(spec, study, study_dir, plots=not args.no_plots))
-    return 1 if failed else 0
+    broken = [f"trial {t.number}: {t.user_attrs['failed']}" for t in study.get_trials(
+        deepcopy=False) if "failed" in t.user_attrs]
+    if args.strict and broken:
+        print("jointd-tune: failed runs:\n  " + "\n  ".join(broken), file=sys.stderr)
+    return 1 if failed or (args.strict and broken) else 0
 
 
 def cmd_submit(args) -> int:
@@ -153,6 +159,8 @@ def parser() -> argparse.ArgumentParser:
            spec=False).set_defaults(run=cmd_describe)
     run = common(commands.add_parser("run", help="run a study with local worker processes"))
     run.add_argument("--workers", type=int, default=1)
+    run.add_argument("--strict", action="store_true",
+                     help="exit 1 when a run failed (a fall is a result, not a failure)")
     run.set_defaults(run=cmd_run)
     work = common(commands.add_parser("worker", help="one worker (what run and submit start)"))
     work.add_argument("--index", type=int, default=0)

@@ -52,12 +52,17 @@ class Spec:
     telemetry_rate_hz: float | None
     extra_config: dict[str, Any]        # merged into every trial's config
     storage: str | None
+    enqueue: list[dict[str, Any]] = field(default_factory=list)  # points tried first
     slurm: dict[str, Any] = field(default_factory=dict)
     params: list[Param] = field(default_factory=list)
 
     def resolve_params(self, plugins: dict[str, dict]) -> None:
         self.params = [build_param(k, v, self.group, plugins, list(self.motions))
                        for k, v in self.raw_parameters.items()]
+        keys = {p.key for p in self.params}
+        for number, point in enumerate(self.enqueue):
+            if not isinstance(point, dict) or set(point) != keys:
+                raise SpecError(f"enqueue[{number}]: give a value for each of {sorted(keys)}")
 
     @property
     def tunes_motion(self) -> bool:
@@ -179,6 +184,7 @@ def _read(doc: dict, path: str, base: str, jointd, plugin_dirs) -> Spec:
         telemetry_rate_hz=_take(run, "telemetry_rate_hz", float, None, "run."),
         extra_config=_take(run, "config", dict, {}, "run."),
         storage=_take(doc, "storage", str, None, ""),
+        enqueue=_take(doc, "enqueue", list, [], ""),
         slurm=_take(doc, "slurm", dict, {}, ""))
     _no_more(run, "run")
     _no_more(doc, "")

@@ -70,11 +70,14 @@ def open_study(spec: Spec, url: str, worker_index: int = 0) -> optuna.Study:
 
 
 def prepare(spec: Spec, study: optuna.Study) -> None:
-    """Once per study, before its workers: the spec's text for the record, the grid's points."""
+    """Once per study, before its workers: the spec's text for the record, the spec's enqueued
+    points (e.g. the current defaults, to compare against) and the grid's points."""
     if "spec" not in study.user_attrs:
         with open(spec.path) as f:
             study.set_user_attr("spec", f.read())
         study.set_user_attr("spec_path", spec.path)
+        for point in spec.enqueue:
+            study.enqueue_trial(point)
     if spec.sampler == "grid" and not study.trials:
         keys = list(spec.grid())
         points = [{}]

@@ -1,0 +1,36 @@
+# The FAM study of docs/tuning.md (a): the FAM's learning parameters on the six pitch joints,
+# scored on the crouch, the 5 kg load and stepping together, against config/fam-default.yaml
+# (the first trial). Runs are 10 cycles (steady state = the last 3), shorter than the experiments'
+# 19, so that 200 trials fit an afternoon on two cores.
+#
+#   jointd-tune run config/studies/fam.yaml --workers 2        (or: jointd-tune submit ...)
+name: fam
+trials: 200
+seed: 1
+sampler: tpe
+group: learning
+parameters:
+  fam.alpha: {range: [0.01, 3.0], log: true}
+  fam.alpha_mode: {}
+  fam.error_sets: {range: [2, 64], log: true}
+  fam.error_range: {range: [0.01, 0.3], log: true}
+  fam.leak: {range: [0.0, 0.02]}
+  fam.actuator_delay_ticks: {range: [0, 24]}
+  fam.max_correction: {range: [0.02, 0.3], log: true}
+enqueue:  # config/fam-default.yaml
+  - {fam.alpha: 0.5, fam.alpha_mode: per_cycle, fam.error_sets: 2, fam.error_range: 0.1,
+     fam.leak: 0.003, fam.actuator_delay_ticks: 12, fam.max_correction: 0.1}
+motions:
+  crouch: {config: ../experiments/crouch-fam.yaml, learning_off: ../experiments/crouch-off.yaml,
+           duration_s: 82}
+  load: {config: ../experiments/load-fam.yaml, learning_off: ../experiments/load-off.yaml,
+         duration_s: 82}
+  stepping: {config: ../experiments/walk-fam.yaml, learning_off: ../experiments/walk-off.yaml,
+             duration_s: 62}
+objective:
+  joints: [l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pitch, r_ankle_pitch]
+  reduce: rms
+  no_worse_than_off: true
+  tolerance_deg: 0.01
+pruning: {startup_trials: 20}
+slurm: {tasks: 2}
