@@ -103,9 +103,11 @@ def run_dir_of(template: str, trial_number: int, motion: str, values: dict[str, 
     return _FIELD.sub(field, template)
 
 
-def baseline(spec: Spec, study: optuna.Study, study_dir: str) -> dict[str, dict[str, float]]:
+def baseline(spec: Spec, study: optuna.Study, study_dir: str,
+             folder: str = "baseline") -> dict[str, dict[str, float]]:
     """Steady RMS of every joint of each motion with learning off, run once and kept in the
-    study (two workers that start together may both run it: the runs are deterministic)."""
+    study. Workers that start together may each run it, each into its own folder: the runs are
+    deterministic, so whichever stores it first stores the same figures."""
     if not spec.objective.no_worse_than_off:
         return {}
     if "baseline" in study.user_attrs:
@@ -113,7 +115,7 @@ def baseline(spec: Spec, study: optuna.Study, study_dir: str) -> dict[str, dict[
     off = {}
     for motion in spec.motions.values():
         off_motion = type(motion)(motion.name, motion.off, motion.duration_s)
-        result = run_motion(spec, off_motion, [], os.path.join(study_dir, "baseline", motion.name),
+        result = run_motion(spec, off_motion, [], os.path.join(study_dir, folder, motion.name),
                             "learning off")
         if not result.ok or result.fell:
             raise RuntimeError(f"the learning-off run of {motion.name} "
@@ -193,7 +195,8 @@ def worker(spec: Spec, study_dir: str, runs_dir: str, url: str, index: int, work
     of trials it ran."""
     study = open_study(spec, url, index)
     prepare(spec, study)
-    objective = make_objective(spec, runs_dir, baseline(spec, study, study_dir))
+    off = baseline(spec, study, study_dir, os.path.join("baseline", f"worker-{index}"))
+    objective = make_objective(spec, runs_dir, off)
     if spec.sampler == "grid":
         ran = 0
         while study.get_trials(deepcopy=False, states=(TrialState.WAITING,)):
