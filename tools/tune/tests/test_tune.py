@@ -195,7 +195,46 @@ class LocalStudy(StudyFolder):
         self.assertEqual(states[0.7], "COMPLETE")
 
 
+class Repeatable(StudyFolder):
+    def test_one_worker_with_a_seed_repeats_the_study_trial_for_trial(self):
+        spec = self.spec(BASIC.replace("trials: 12", "trials: 6"))
+        params = []
+        for folder in ("first", "second"):
+            done = self.tune("run", spec.path, "--dir", folder, "--no-plots")
+            self.assertEqual(done.returncode, 0, done.stderr)
+            with open(os.path.join(self.dir, folder, "trials.csv")) as f:
+                params.append([(r["fam.alpha"], r["score"]) for r in csv.DictReader(f)])
+        self.assertEqual(len(params[0]), 6)
+        self.assertEqual(params[0], params[1])
+
+
 class Slurm(StudyFolder):
+    def test_submit_writes_the_array_and_hands_it_to_sbatch(self):
+        bin_dir = os.path.join(self.dir, "bin")
+        os.makedirs(bin_dir)
+        with open(os.path.join(bin_dir, "sbatch"), "w") as f:  # records its arguments
+            f.write(f"#!/bin/sh\necho \"$@\" > {self.dir}/sbatch.args\necho 4711\n")
+        os.chmod(os.path.join(bin_dir, "sbatch"), 0o755)
+        spec = self.spec(BASIC)
+        done = subprocess.run([sys.executable, TOOL, "submit", spec.path, "--dir", "s", "--tasks",
+                               "3", "--jointd", FAKE], capture_output=True, text=True,
+                              cwd=self.dir, env=dict(os.environ, PATH=bin_dir + ":" +
+                                                     os.environ["PATH"]))
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("job 4711, 3 array tasks", done.stdout)
+        with open(os.path.join(self.dir, "sbatch.args")) as f:
+            self.assertEqual(f.read().split(), ["--parsable", os.path.join(self.dir, "s", "slurm",
+                                                                           "job.sh")])
+        with open(os.path.join(self.dir, "s", "slurm", "job.sh")) as f:
+            script = f.read()
+        self.assertIn("#SBATCH --array=0-2\n", script)
+        self.assertIn("journal:" + os.path.join(self.dir, "s", "journal.log"), script)
+        with open(os.path.join(self.dir, "s", "slurm", "jobs.txt")) as f:
+            self.assertEqual(f.read(), "4711\n")
+        status = self.tune("status", spec.path, "--dir", "s")
+        self.assertEqual(status.returncode, 0, status.stderr)
+        self.assertIn("no feasible trial", status.stdout)
+
     def test_job_script_is_an_array_of_workers_on_one_storage(self):
         spec = self.spec(BASIC + "slurm: {partition: debug, time: '00:10:00'}\n")
         text = slurm.job_script(spec, ["/usr/bin/python3", "-m", "jointd_tune", "worker", "s y"],
