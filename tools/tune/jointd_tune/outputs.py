@@ -36,7 +36,7 @@ def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
 def write_csv(spec: Spec, study: optuna.Study, path: str) -> int:
     trials = [t for t in study.get_trials(deepcopy=False) if t.params]
     keys = [p.key for p in spec.params]
-    per_motion = ["score", "fell", "wall_s", "worst_joint", "excess_deg"]
+    per_motion = ["score", "fell", "wall_s", "worst_joint", "excess_deg"] + spec.objective.joints
     header = (["trial", "state", "score", "fell", "failed", "feasible", "wall_s"] + keys
               + [f"{m}.{f}" for m in spec.motions for f in per_motion])
     with open(path, "w", newline="") as f:
@@ -105,6 +105,16 @@ def importances(study: optuna.Study) -> dict[str, float]:
         return {}
 
 
+def _excess(spec: Spec, trial: optuna.trial.FrozenTrial) -> str:
+    """Where a trial is worst against learning off: 'stepping r_ankle_roll +0.23°'."""
+    worst = max(((trial.user_attrs.get(f"{m}.excess_deg", -math.inf), m) for m in spec.motions),
+                default=(-math.inf, ""))
+    if worst[0] == -math.inf:
+        return "no excess recorded"
+    joint = trial.user_attrs.get(f"{worst[1]}.worst_joint", "")
+    return f"worst: {worst[1]} {joint} {worst[0] + spec.objective.tolerance_deg:+.3f}° on learning off"
+
+
 def fmt(value: Any) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
@@ -131,6 +141,14 @@ def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
              + f"; {fell} fell, {failed} failed, {infeasible} broke the constraint"
              + (f"; {sum(wall):.0f} s of trial wall time" if wall else "") + ".", ""]
     best = best_trial(study)
+    stood = [t for t in done if t.state == TrialState.COMPLETE and not t.user_attrs.get("fell")
+             and "failed" not in t.user_attrs]
+    if stood and spec.objective.no_worse_than_off:
+        lowest = min(stood, key=lambda t: t.value)
+        nearest = min(stood, key=lambda t: (t.user_attrs.get("constraint", 0.0), t.value))
+        lines += [f"Ignoring the constraint, the lowest score is trial {lowest.number}'s "
+                  f"{lowest.value:.4f}° ({_excess(spec, lowest)}); the trial nearest to keeping it "
+                  f"is {nearest.number} at {nearest.value:.4f}° ({_excess(spec, nearest)}).", ""]
     if best is None:
         lines.append("No feasible trial yet.")
     else:

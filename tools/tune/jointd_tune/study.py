@@ -125,11 +125,14 @@ def baseline(spec: Spec, study: optuna.Study, study_dir: str,
     return off
 
 
-def _record(trial: optuna.Trial, result: MotionResult, score: float | None) -> None:
+def _record(trial: optuna.Trial, result: MotionResult, score: float | None,
+            joints: list[str]) -> None:
     trial.set_user_attr(f"{result.motion}.wall_s", round(result.wall_s, 3))
     trial.set_user_attr(f"{result.motion}.fell", result.fell)
     if score is not None:
         trial.set_user_attr(f"{result.motion}.score", score)
+        for joint in joints:
+            trial.set_user_attr(f"{result.motion}.{joint}", result.steady[joint])
 
 
 def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
@@ -153,14 +156,14 @@ def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
                                                                       name, values)),
                                     f"trial {trial.number} of {spec.name}: {header}")
                 if not result.ok or result.fell:
-                    _record(trial, result, None)
+                    _record(trial, result, None, [])
                     trial.set_user_attr("fell", result.fell)
                     if not result.ok:
                         trial.set_user_attr("failed", f"{name}: {result.error}")
                     trial.set_user_attr("constraint", objective.fall_score)
                     return objective.fall_score
                 score = scoring.motion_score(result, objective)
-                _record(trial, result, score)
+                _record(trial, result, score, objective.joints)
                 if name in off:
                     worse, joint = scoring.worst_excess(result, off[name], objective.tolerance_deg)
                     trial.set_user_attr(f"{name}.worst_joint", joint)
