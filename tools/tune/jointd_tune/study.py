@@ -112,11 +112,14 @@ def baseline(spec: Spec, study: optuna.Study, study_dir: str,
         return {}
     if "baseline" in study.user_attrs:
         return study.user_attrs["baseline"]
-    off = {}
+    off, runs = {}, {}
     for motion in spec.motions.values():
-        off_motion = type(motion)(motion.name, motion.off, motion.duration_s)
-        result = run_motion(spec, off_motion, [], os.path.join(study_dir, folder, motion.name),
-                            "learning off")
+        key = (motion.off, motion.duration_s)  # motions may share one learning-off run
+        if key not in runs:
+            off_motion = type(motion)(motion.name, motion.off, motion.duration_s)
+            runs[key] = run_motion(spec, off_motion, [],
+                                   os.path.join(study_dir, folder, motion.name), "learning off")
+        result = runs[key]
         if not result.ok or result.fell:
             raise RuntimeError(f"the learning-off run of {motion.name} "
                                f"{'fell' if result.ok else 'failed: ' + result.error}")
@@ -139,6 +142,7 @@ def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
     objective = spec.objective
 
     def run_trial(trial: optuna.Trial) -> float:
+        # A grid trial that found no enqueued point left (Trial.system_attrs is deprecated in 3.1).
         if spec.sampler == "grid" and "fixed_params" not in trial.study._storage.get_trial_system_attrs(
                 trial._trial_id):
             raise optuna.TrialPruned("another worker took the last grid point")
