@@ -5,6 +5,9 @@
 # checks its results, and stops the daemons and removes its files whatever happens.
 #
 #   scripts/slurm-test.sh [BUILD_DIR]      default: build/release
+#
+# Environment: STUDY (another spec, e.g. for docs/tuning.md's throughput), TRIALS (the trials it
+# must finish, default 8; each of the 2 tasks runs half), NO_PLOTS=1 (skip the plots).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
@@ -95,33 +98,38 @@ node_idle() { [[ $(sinfo -h -n "$host" -o %t) == idle ]]; }
 wait_for 60 node_idle || fail "node $host not idle: $(sinfo -h -n "$host" -o '%t %E' 2>&1)"
 echo "slurm-test: single-node Slurm up ($host, $cpus CPUs)"
 
+spec=${STUDY:-tests/tune/slurm-study.yaml}
+trials=${TRIALS:-8}
+plots=()
+[[ -n ${NO_PLOTS:-} ]] && plots=(--no-plots)
 study=$tmp/study
-start=$SECONDS
-"$repo/tools/tune/jointd-tune" submit tests/tune/slurm-study.yaml --dir "$study" --wait \
+start=$EPOCHREALTIME
+"$repo/tools/tune/jointd-tune" submit "$spec" --dir "$study" --wait --tasks 2 "${plots[@]}" \
   --jointd "$jointd" --plugin-dir "$build/plugins" || fail "the study's job failed"
-echo "slurm-test: the array ran in $((SECONDS - start)) s"
-"$repo/tools/tune/jointd-tune" status tests/tune/slurm-study.yaml --dir "$study" \
+echo "slurm-test: submit --wait took $(awk -v a="$start" -v b="$EPOCHREALTIME" \
+  'BEGIN { printf "%.1f", b - a }') s"
+"$repo/tools/tune/jointd-tune" status "$spec" --dir "$study" \
   --jointd "$jointd" --plugin-dir "$build/plugins"
 
-# The study's results: 8 trials from both tasks, each a real run, a best config and the plots.
-/usr/bin/python3 - "$study" <<'CHECK' || fail "the study's results are wrong"
+# The study's results: every trial from both tasks, each a real run, a best config and the plots.
+/usr/bin/python3 - "$study" "$trials" "${plots[*]}" <<'CHECK' || fail "the study's results are wrong"
 import csv, glob, os, sys, yaml
-study = sys.argv[1]
+study, trials, no_plots = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 rows = list(csv.DictReader(open(os.path.join(study, "trials.csv"))))
-assert len(rows) == 8, f"{len(rows)} trials, not 8"
+assert len(rows) == trials, f"{len(rows)} trials, not {trials}"
 assert all(r["state"] in ("COMPLETE", "PRUNED") for r in rows), [r["state"] for r in rows]
 assert all(r["failed"] == "" for r in rows), [r["failed"] for r in rows]
 assert all(float(r["crouch.wall_s"]) > 0 for r in rows)
 reports = glob.glob(os.path.join(study, "trials", "*", "crouch", "report.json"))
-assert len(reports) == 8, f"{len(reports)} reports"
+assert len(reports) == trials, f"{len(reports)} reports"
 outs = glob.glob(os.path.join(study, "slurm", "task-*_*.out"))
 ran = [int(open(o).read().split(": ")[-1].split()[0]) for o in outs]
-assert sorted(ran) == [4, 4], f"tasks ran {ran} trials"
+assert sorted(ran) == [trials // 2, trials - trials // 2], f"tasks ran {ran} trials"
 best = yaml.safe_load(open(os.path.join(study, "best.yaml")))
 assert 0.05 <= best["joints"]["settings"]["learning"]["fam"]["alpha"] <= 2.0, best
-for name in ("summary.md", "plots/history.png"):
+for name in ("summary.md",) + (() if no_plots else ("plots/history.png",)):
     assert os.path.exists(os.path.join(study, name)), name
 feasible = [float(r["score"]) for r in rows if r["feasible"] == "True"]
-print(f"slurm-test: 8 trials in 2 tasks, {len(feasible)} feasible, best {min(feasible, default=float('nan')):.3f} deg")
+print(f"slurm-test: {trials} trials in 2 tasks, {len(feasible)} feasible, best {min(feasible, default=float('nan')):.3f} deg")
 CHECK
 echo "slurm-test: ok"

@@ -1,0 +1,1 @@
+include: [../../experiments/crouch-off.yaml, ../../fam-default.yaml]

@@ -1,0 +1,1 @@
+include: [crouch6-off.yaml, ../../fam-tuned.yaml]

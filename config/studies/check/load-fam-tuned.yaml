@@ -1,0 +1,1 @@
+include: [../../experiments/load-off.yaml, ../../fam-tuned.yaml]

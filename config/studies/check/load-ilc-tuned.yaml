@@ -1,0 +1,1 @@
+include: [../../experiments/load-off.yaml, ../../ilc-tuned.yaml]

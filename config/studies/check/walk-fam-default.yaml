@@ -1,0 +1,1 @@
+include: [../../experiments/walk-off.yaml, ../../fam-default.yaml]

@@ -1,0 +1,1 @@
+include: [../../experiments/walk-off.yaml, ../../ilc-tuned.yaml]

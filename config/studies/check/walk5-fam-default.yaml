@@ -1,0 +1,1 @@
+include: [walk5-off.yaml, ../../fam-default.yaml]
