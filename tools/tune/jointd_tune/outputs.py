@@ -88,7 +88,10 @@ def write_plots(study: optuna.Study, folder: str) -> list[str]:
             if len(complete) < 2:
                 raise ValueError("fewer than 2 complete trials")
             result = draw(study)
-            figure = (result.flat[0] if hasattr(result, "flat") else result).figure
+            axes = result.flat[0] if hasattr(result, "flat") else result
+            if name == "history":
+                axes.set_yscale("log")  # a fall's score would flatten every other trial
+            figure = axes.figure
             figure.set_size_inches(max(figure.get_size_inches()[0], 8), 5)
             figure.savefig(os.path.join(folder, f"{name}.png"), dpi=90, bbox_inches="tight")
             plt.close("all")
