@@ -20,13 +20,13 @@ parameters:
 enqueue:  # config/fam-default.yaml
   - {fam.alpha: 0.5, fam.alpha_mode: per_cycle, fam.error_sets: 2, fam.error_range: 0.1,
      fam.leak: 0.003, fam.actuator_delay_ticks: 12, fam.max_correction: 0.1}
-motions:
+motions:  # stepping first: where learning disturbs the joints it does not drive (the roll joints)
+  stepping: {config: ../experiments/walk-fam.yaml, learning_off: ../experiments/walk-off.yaml,
+             duration_s: 62}
   crouch: {config: ../experiments/crouch-fam.yaml, learning_off: ../experiments/crouch-off.yaml,
            duration_s: 82}
   load: {config: ../experiments/load-fam.yaml, learning_off: ../experiments/load-off.yaml,
          duration_s: 82}
-  stepping: {config: ../experiments/walk-fam.yaml, learning_off: ../experiments/walk-off.yaml,
-             duration_s: 62}
 objective:
   joints: [l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pitch, r_ankle_pitch]
   reduce: rms

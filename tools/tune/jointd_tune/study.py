@@ -178,9 +178,13 @@ def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
                                  index * STEPS_PER_MOTION + cycle)
                 weighted += motion.weight * score
                 weights += motion.weight
-                trial.set_user_attr("constraint", max(excess, 0.0) if off else 0.0)
                 if index + 1 < len(motions) and trial.should_prune():
+                    # Its later motions never ran, so it never showed it keeps the constraint:
+                    # counted feasible, it would draw TPE to where pruned trials cluster.
+                    trial.set_user_attr("constraint", max(excess, 0.0) + objective.tolerance_deg
+                                        if off else 0.0)
                     raise optuna.TrialPruned(f"after {name}")
+                trial.set_user_attr("constraint", max(excess, 0.0) if off else 0.0)
             trial.set_user_attr("fell", False)
             return weighted / weights
         except (KeyError, OSError, ValueError) as e:  # a spec or report problem: recorded
