@@ -193,6 +193,9 @@ class LocalStudy(StudyFolder):
         states = {t.params["fam.alpha"]: t.state.name for t in study.get_trials()}
         self.assertEqual(states[1.7], "PRUNED")
         self.assertEqual(states[0.7], "COMPLETE")
+        pruned = [t for t in study.get_trials() if t.params["fam.alpha"] == 1.7][0]
+        self.assertGreater(pruned.user_attrs["constraint"], 0)  # unproven, so not feasible
+        self.assertNotIn("again.score", pruned.user_attrs)
 
 
 class Repeatable(StudyFolder):
