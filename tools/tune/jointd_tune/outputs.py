@@ -71,7 +71,7 @@ def write_best(spec: Spec, trial: optuna.trial.FrozenTrial, path: str) -> None:
         yaml.safe_dump(best_config(spec, trial), f, sort_keys=False)
 
 
-def write_plots(study: optuna.Study, folder: str) -> list[str]:
+def write_plots(study: optuna.Study, folder: str, importance_worthwhile: bool) -> list[str]:
     """Optimisation history, parameter importance (fANOVA, needs scikit-learn), slices. A plot
     that cannot be drawn yet (too few trials) is skipped and named."""
     import matplotlib
@@ -84,6 +84,9 @@ def write_plots(study: optuna.Study, folder: str) -> list[str]:
     complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
     for name, draw in (("history", ov.plot_optimization_history),
                        ("importance", ov.plot_param_importances), ("slices", ov.plot_slice)):
+        if name == "importance" and not importance_worthwhile:
+            skipped.append("importance (fewer than two searched parameters)")
+            continue
         try:
             if len(complete) < 2:
                 raise ValueError("fewer than 2 complete trials")
@@ -165,7 +168,10 @@ def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
                 lines.append(f"| {m} | {best.user_attrs[f'{m}.score']:.4f} | "
                              f"{best.user_attrs.get(f'{m}.worst_joint', '—')} | "
                              f"{fmt(best.user_attrs.get(f'{m}.excess_deg', '—'))} |")
-    ranked = importances(study) if len(done) >= 4 else {}
+    # fANOVA ranks two or more searched parameters; on a grid over many categories (the motion
+    # of the experiments' runs) it tells nothing and takes minutes.
+    searched = [p for p in spec.params if p.values is None]
+    ranked = importances(study) if len(done) >= 4 and len(searched) >= 2 else {}
     if ranked:
         lines += ["", "Parameter importance (fANOVA): " + ", ".join(
             f"{k} {v:.2f}" for k, v in ranked.items()) + "."]
@@ -180,7 +186,9 @@ def write_all(spec: Spec, study: optuna.Study, study_dir: str, plots: bool = Tru
     best = best_trial(study)
     if best is not None and any(p.kind != MOTION for p in spec.params):
         write_best(spec, best, os.path.join(study_dir, "best.yaml"))
-    skipped = write_plots(study, os.path.join(study_dir, "plots")) if plots else []
+    searched = [p for p in spec.params if p.values is None]
+    skipped = write_plots(study, os.path.join(study_dir, "plots"), len(searched) >= 2) \
+        if plots else []
     text = summary(spec, study, skipped)
     with open(os.path.join(study_dir, "summary.md"), "w") as f:
         f.write(text)
