@@ -68,7 +68,7 @@ target_link_libraries(jointd_backends PUBLIC
   PRIVATE jointd_settings fmt::fmt)
 
 add_executable(jointd jointd_main.cpp)
-target_link_libraries(jointd PRIVATE jointd_app jointd_backends CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(jointd PRIVATE jointd_app jointd_backends jointd_loader CLI11::CLI11 spdlog::spdlog)
 install(TARGETS jointd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # docs/configuration.md's reference block rewritten from `jointd --describe-config`; the test

@@ -1,6 +1,7 @@
 // jointd: the joint-control daemon. `jointd --config FILE` runs until SIGTERM; with --lockstep
 // and --duration it runs a simulated experiment to completion (CI, docs/reproducing.md).
-// `jointd --describe-config` prints the configuration reference (docs/configuration.md).
+// `jointd --describe-config` prints the configuration reference (docs/configuration.md),
+// `jointd --describe` every loadable plugin's parameter declarations as JSON (jointd-tune).
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
@@ -12,6 +13,7 @@
 #include "app/config_reference.hpp"
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
+#include "loader/describe.hpp"
 
 namespace {
 
@@ -37,8 +39,13 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   std::vector<std::string> plugin_dirs;
   bool describe_config = false;
-  CLI::Option* config = cli.add_option("-c,--config", options.config, "YAML configuration file")
-                            ->check(CLI::ExistingFile);
+  bool describe = false;
+  CLI::Option* config =
+      cli.add_option("-c,--config", options.config,
+                     "YAML configuration file (required unless --describe or --describe-config)")
+          ->check(CLI::ExistingFile);
+  cli.add_flag("--describe", describe,
+               "print every loadable plugin's parameter declarations as JSON, then exit");
   cli.add_flag("--lockstep", options.lockstep,
                "step the simulation as fast as it runs instead of in real time");
   cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
@@ -55,7 +62,9 @@ int main(int argc, char** argv) {
       ->excludes(config);
   try {
     cli.parse(argc, argv);
-    if (!describe_config && config->count() == 0) throw CLI::RequiredError(config->get_name());
+    if (!describe_config && !describe && config->count() == 0) {
+      throw CLI::RequiredError(config->get_name());
+    }
   } catch (const CLI::ParseError& e) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
   }
@@ -66,6 +75,12 @@ int main(int argc, char** argv) {
     return jointd::app::kExitOk;
   }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);
+  if (describe) {
+    auto dirs = options.plugin_dirs;
+    for (auto& dir : jointd::app::default_plugin_dirs()) dirs.push_back(std::move(dir));
+    std::fputs(jointd::loader::describe_plugins_json(dirs).c_str(), stdout);
+    return jointd::app::kExitOk;
+  }
   set_up_logging(log_level);
   return jointd::app::run_daemon(options, jointd::app::backend_registry());
 }
