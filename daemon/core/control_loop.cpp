@@ -149,12 +149,13 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   if (events.motion_started) supervisor_->motion_started();
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
-  const double tilt =
-      frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0;
+  const TickInputs inputs{
+      setpoints, setpoints.cyclic ? trajectory_->motion().period() : 0.0,
+      frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0};
   bool all_valid = true;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     all_valid = all_valid && joint_states_[j].valid;
-    command_joint(j, setpoints, tilt);
+    command_joint(j, inputs);
   }
   if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
@@ -165,13 +166,13 @@ void ControlLoop::trajectory_tick(double time) noexcept {
 
 // One joint's trajectory tick: supervisor flags, trajectory-rate stages, guard, recovery blend,
 // then q_cmd for a servo or v_sp for the velocity loop.
-void ControlLoop::command_joint(std::size_t j, const motion::Setpoints& setpoints,
-                                double tilt) noexcept {
+void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs) noexcept {
+  const motion::Setpoints& setpoints = inputs.setpoints;
   JointStack& joint = joints_[j];
   jointd_joint_signals& s = signals_[j];
   const hal::JointState& state = joint_states_[j];
   s.phase = setpoints.phase;
-  s.motion_period_s = setpoints.cyclic ? trajectory_->motion().period() : 0.0;
+  s.motion_period_s = inputs.motion_period_s;
   s.motion_cycle = setpoints.cycle;
   const bool blending = recovery_.observe(j, state.valid, state.position);
   s.flags = (setpoints.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u) | supervisor_->flags(j) |
@@ -190,7 +191,8 @@ void ControlLoop::command_joint(std::size_t j, const motion::Setpoints& setpoint
   // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
   for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
   if (supervisor_->bypassed(j) ||
-      (setpoints.cyclic && supervisor_->guard(j, s.position_desired - s.position_measured, tilt))) {
+      (setpoints.cyclic &&
+       supervisor_->guard(j, s.position_desired - s.position_measured, inputs.tilt))) {
     s.position_correction = 0;
   }
   double commanded = commanded_position(s.position_desired, s.position_correction, joint.info);

@@ -160,7 +160,13 @@ class ControlLoop {
 
  private:
   void trajectory_tick(double time) noexcept;
-  void command_joint(std::size_t joint, const motion::Setpoints& setpoints, double tilt) noexcept;
+  // What every joint's command of one trajectory tick shares, worked out once for all of them.
+  struct TickInputs {
+    const motion::Setpoints& setpoints;
+    double motion_period_s;  // 0 while the motion is not cyclic
+    double tilt;             // rad, the body's larger of |roll| and |pitch|; 0 unmeasured
+  };
+  void command_joint(std::size_t joint, const TickInputs& inputs) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops() noexcept;
   void publish_board_health() noexcept;
