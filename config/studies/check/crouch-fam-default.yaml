@@ -1,1 +1,0 @@
-include: [../../experiments/crouch-off.yaml, ../../fam-default.yaml]

@@ -1,1 +1,0 @@
-include: [crouch6-off.yaml, ../../fam-tuned.yaml]

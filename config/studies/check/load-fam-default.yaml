@@ -1,1 +1,0 @@
-include: [../../experiments/load-off.yaml, ../../fam-default.yaml]

@@ -1,1 +1,0 @@
-include: [../../experiments/walk-off.yaml, ../../fam-tuned.yaml]

@@ -1,1 +1,0 @@
-include: [walk5-off.yaml, ../../fam-default.yaml]
