@@ -9,24 +9,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 set(daemon ${JOINTD_ROOT}/daemon)
-add_library(fuzz_daemon STATIC
-  ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/settings/config_source.cpp
-  ${JOINTD_ROOT}/settings/config_reader.cpp ${JOINTD_ROOT}/settings/document.cpp
-  ${JOINTD_ROOT}/hal/joint_map.cpp
+# Every source of the rooms the daemon is made of (docs/architecture.md), found by folder so that a
+# file added to a room is fuzzed without a list here to keep in step.
+file(GLOB fuzz_daemon_sources CONFIGURE_DEPENDS
+  ${JOINTD_ROOT}/rt/*.cpp ${JOINTD_ROOT}/settings/*.cpp
+  ${daemon}/persist/*.cpp ${daemon}/loader/*.cpp ${daemon}/config/*.cpp ${daemon}/motion/*.cpp
+  ${daemon}/core/*.cpp ${daemon}/tables/*.cpp ${daemon}/control/*.cpp ${daemon}/service/*.cpp
+  ${daemon}/app/*.cpp)
+add_library(fuzz_daemon STATIC ${fuzz_daemon_sources}
+  ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
-  ${JOINTD_ROOT}/rt/latency_histogram.cpp ${JOINTD_ROOT}/rt/loop_clock.cpp
-  ${JOINTD_ROOT}/rt/rt_thread.cpp
-  ${daemon}/persist/atomic_file.cpp
-  ${daemon}/loader/plugin_loader.cpp ${daemon}/loader/params.cpp ${daemon}/loader/param_policy.cpp
-  ${daemon}/config/daemon_config.cpp ${daemon}/motion/motion.cpp
-  ${daemon}/core/controller_instance.cpp ${daemon}/core/control_loop.cpp
-  ${daemon}/core/learning_supervisor.cpp
-  ${daemon}/app/run_report.cpp ${daemon}/app/telemetry_csv.cpp ${daemon}/app/systemd_notify.cpp
-  ${daemon}/tables/learned_tables.cpp ${daemon}/app/daemon_app.cpp
-  ${daemon}/control/json_rpc.cpp ${daemon}/control/dispatcher.cpp ${daemon}/control/server.cpp
-  ${daemon}/service/joint_selector.cpp ${daemon}/service/param_service.cpp
-  ${daemon}/service/table_service.cpp ${daemon}/service/status_service.cpp
-  ${daemon}/service/daemon_service.cpp
   ${JOINTD_ROOT}/tests/control/local_daemon.cpp)
 target_include_directories(fuzz_daemon PUBLIC
   ${daemon} ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include ${daemon}/persist/include
