@@ -52,6 +52,13 @@ class MockBackend final : public Backend {
     armed_ = false;
     hold_servos();
   }
+  void request_arm() noexcept override {
+    if (!configured_ || armed_) return;
+    hold_servos();
+    armed_ = true;
+  }
+  void request_disarm() noexcept override { disarm(); }
+  Drives drives() const noexcept override { return armed_ ? Drives::kArmed : Drives::kDisarmed; }
 
   void read(StateFrame& out) noexcept override {
     out.time = static_cast<double>(ticks_) * period_;

@@ -72,6 +72,9 @@ class CanSim final : public CanSimBackend {
     out.base = boards_->plant().base;  // the IMU is not on the bus: the plant's own view
   }
   void write(const hal::CommandFrame& commands) noexcept override { host_->write(commands); }
+  void request_arm() noexcept override { host_->request_arm(); }
+  void request_disarm() noexcept override { host_->request_disarm(); }
+  hal::Drives drives() const noexcept override { return host_->drives(); }
   void advance() noexcept override { boards_->advance(); }
 
   BoardSimulator& boards() override { return *boards_; }

@@ -59,10 +59,40 @@ std::vector<canid_t> CanHost::receive_ids(std::size_t boards) {
   return ids;
 }
 
+std::uint64_t CanHost::arm_attempts() const noexcept {
+  return static_cast<std::uint64_t>(
+      std::max<double>(settings_.resync_ticks + 1, std::ceil(settings_.arm_timeout_s / period_)));
+}
+
+void CanHost::request_arm() noexcept {
+  if (mode() == HostMode::kArmed || arm_attempts_left_ > 0) return;
+  arm_attempts_left_ = arm_attempts();
+  step(SafetyEvent::kArmRequest);
+}
+
+void CanHost::request_disarm() noexcept {
+  arm_attempts_left_ = 0;
+  step(SafetyEvent::kDisarmRequest);
+}
+
+hal::Drives CanHost::drives() const noexcept {
+  switch (mode()) {
+    case HostMode::kDisarmed:
+      return hal::Drives::kDisarmed;
+    case HostMode::kArmed:
+      return hal::Drives::kArmed;
+    case HostMode::kSafe:
+      return arm_attempts_left_ > 0 || settings_.auto_rearm ? hal::Drives::kSafe
+                                                            : hal::Drives::kLatched;
+    case HostMode::kRecovering:
+      return arm_attempts_left_ > 0 ? hal::Drives::kArming : hal::Drives::kSafe;
+  }
+  return hal::Drives::kSafe;
+}
+
 bool CanHost::arm(std::string& why_not, bool lockstep) {
   if (mode() == HostMode::kArmed) return true;
-  const auto attempts = static_cast<std::uint64_t>(
-      std::max<double>(settings_.resync_ticks + 1, std::ceil(settings_.arm_timeout_s / period_)));
+  const std::uint64_t attempts = arm_attempts();
   step(SafetyEvent::kArmRequest);
   std::optional<rt::PeriodicClock> pace;
   if (!lockstep) {
@@ -143,6 +173,14 @@ void CanHost::write(const hal::CommandFrame& commands) noexcept {
   send_commands(commands.commands);
   await_replies(after(monotonic_now(), settings_.reply_timeout_s));
   close_exchange();
+  if (arm_attempts_left_ > 0) {
+    if (mode() == HostMode::kArmed) {
+      arm_attempts_left_ = 0;
+    } else if (--arm_attempts_left_ == 0) {
+      emit(HostEvent::Kind::kArmGivenUp, -1, 0);
+      step(SafetyEvent::kArmGivenUp);
+    }
+  }
 }
 
 std::int16_t CanHost::encode(std::size_t joint, double command) const noexcept {

@@ -49,6 +49,8 @@ std::string describe(const HostEvent& event) {
              (event.bits ? "error-passive" : "error counters high or controller overflow") + at;
     case HostEvent::Kind::kBackToActive:
       return "bus back to error-active" + at;
+    case HostEvent::Kind::kArmGivenUp:
+      return "arming given up: the boards did not stay clean for resync_ticks exchanges" + at;
   }
   return "unknown event" + at;
 }

@@ -57,6 +57,7 @@ class SocketCan final : public SocketCanBackend {
   std::span<const hal::JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
   hal::ClockKind clock() const override { return hal::ClockKind::kRealTime; }
+  bool drives_hardware() const noexcept override { return true; }
   double period() const override { return period_; }
 
   bool arm(std::string& why_not) override {
@@ -75,6 +76,9 @@ class SocketCan final : public SocketCanBackend {
     out.base = hal::BaseState{};  // no IMU on this bus
   }
   void write(const hal::CommandFrame& commands) noexcept override { host_->write(commands); }
+  void request_arm() noexcept override { host_->request_arm(); }
+  void request_disarm() noexcept override { host_->request_disarm(); }
+  hal::Drives drives() const noexcept override { return host_->drives(); }
 
   HostMode mode() const override { return host_->mode(); }
   HostCounters counters() const override { return host_->counters(); }

@@ -78,6 +78,14 @@ class Simulator final : public SimBackend {
   void disarm() override {
     if (firmware_) firmware_->disarm();
   }
+  void request_arm() noexcept override {
+    if (firmware_ && !faulted_ && !firmware_->armed()) firmware_->arm();
+  }
+  void request_disarm() noexcept override { disarm(); }
+  hal::Drives drives() const noexcept override {
+    if (faulted_) return hal::Drives::kLatched;
+    return firmware_ && firmware_->armed() ? hal::Drives::kArmed : hal::Drives::kDisarmed;
+  }
 
   void read(hal::StateFrame& out) noexcept override {
     if (!plant_) return;

@@ -45,6 +45,9 @@ class FaultyBackend final : public hal::Backend {
     inner_.write(hal::CommandFrame{commands_});
   }
   void advance() noexcept override { inner_.advance(); }
+  void request_arm() noexcept override { inner_.request_arm(); }
+  void request_disarm() noexcept override { inner_.request_disarm(); }
+  hal::Drives drives() const noexcept override { return inner_.drives(); }
 
   bool failing = false;
   double knee_command = 0;

@@ -75,6 +75,23 @@ struct CommandFrame {
 
 enum class ClockKind : std::uint8_t { kRealTime, kLockstep };
 
+// Where the drives are, as the backend sees them (Backend::drives).
+enum class Drives : std::uint8_t {
+  kDisarmed,  // not driving; arms only on request
+  kArming,    // a request is being carried out (a real bus synchronises with its boards first)
+  kArmed,     // commands drive the joints
+  kSafe,      // a fault stopped every drive; the backend recovers by itself when it is gone
+  kLatched,   // a fault stopped every drive and the backend gave up recovering: an operator arms
+};
+
+// One of a backend's own counters (the CAN host's lost frames, recoveries, ...), for stats and
+// the run report. key and doc point at static storage.
+struct CounterReading {
+  std::string_view key;
+  std::string_view doc;
+  std::uint64_t value = 0;
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -91,6 +108,26 @@ class Backend {
   virtual void read(StateFrame& out) noexcept = 0;
   virtual void write(const CommandFrame& commands) noexcept = 0;
   virtual void advance() noexcept {}
+
+  // [RT] Arming and disarming from the loop thread while it runs (the operator's drives.arm and
+  // drives.disarm; arm() and disarm() above are for before and after the loop). A request is
+  // carried out over the next write()s; drives() tells how far it got.
+  virtual void request_arm() noexcept = 0;
+  virtual void request_disarm() noexcept = 0;
+  virtual Drives drives() const noexcept = 0;
+
+  // Async-signal-safe, from a fatal-signal handler: stop every drive now with what was prepared
+  // at configure (no allocation, no locks; write(2) and the like only). Nothing else of the
+  // backend runs after it.
+  virtual void emergency_stop() noexcept {}
+  // Whether commands move real hardware: then the daemon waits for an operator to arm by
+  // default and a refused SCHED_FIFO or mlockall is an error.
+  virtual bool drives_hardware() const noexcept { return false; }
+  // [any thread] The backend's own counters: fills `out` (at most its size), returns how many.
+  virtual std::size_t read_counters(std::span<CounterReading> out) const noexcept {
+    (void)out;
+    return 0;
+  }
 };
 
 using BackendFactory = std::function<std::unique_ptr<Backend>()>;

@@ -82,6 +82,11 @@ class CanHost {
   bool arm(std::string& why_not, bool lockstep);
   // Disarms and tells the boards at once (one exchange).
   void disarm() noexcept;
+  // [RT] The same from the loop thread, carried out over the next write()s: arming synchronises
+  // as arm() does and gives up after arm_timeout_s.
+  void request_arm() noexcept;
+  void request_disarm() noexcept;
+  hal::Drives drives() const noexcept;
 
   void read(hal::StateFrame& out) const noexcept;
   void write(const hal::CommandFrame& commands) noexcept;
@@ -129,6 +134,7 @@ class CanHost {
   std::uint32_t board_faults(const Board& board) const noexcept;  // what the host found
   std::uint32_t host_faults(const Board& board) const noexcept;   // ... and the bus's state
   std::string why_arming_failed() const;
+  std::uint64_t arm_attempts() const noexcept;  // exchanges arming may take
   void schedule_diagnostics() noexcept;
   void emit(HostEvent::Kind kind, int board, std::uint32_t bits) noexcept;
   std::int16_t encode(std::size_t joint, double command) const noexcept;
@@ -146,6 +152,7 @@ class CanHost {
   bool send_clear_ = false;
   bool sent_arm_ = false;  // the commands last sent were armed
   std::uint64_t exchange_count_ = 0;
+  std::uint64_t arm_attempts_left_ = 0;  // exchanges a request_arm() may still take
   double sample_time_ = 0;
   timespec epoch_{};
 

@@ -26,6 +26,7 @@ struct HostEvent {
     kRecovered,    // positions re-synchronised; re-armed when `bits` is 1
     kBusWarning,   // error passive / warning / controller overflow (`bits`: 1 passive)
     kBackToActive,
+    kArmGivenUp,  // a request_arm() ran out of time: the boards did not stay clean
   };
   std::uint64_t exchange = 0;
   Kind kind = Kind::kSafeState;
