@@ -24,6 +24,7 @@ class CanSim final : public CanSimBackend {
   void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
     const socketcan::HostSettings host_settings = socketcan::parse_host_settings(source, false);
+    socketcan::check_exchange_fits(source, host_settings, hal);
     const BoardSettings board_settings = parse_board_settings(source);
     std::unique_ptr<hal::Backend> plant;
     try {
@@ -75,6 +76,9 @@ class CanSim final : public CanSimBackend {
   void request_arm() noexcept override { host_->request_arm(); }
   void request_disarm() noexcept override { host_->request_disarm(); }
   hal::Drives drives() const noexcept override { return host_->drives(); }
+  std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept override {
+    return host_ ? host_->read_counters(out) : 0;
+  }
   void advance() noexcept override { boards_->advance(); }
 
   BoardSimulator& boards() override { return *boards_; }

@@ -11,8 +11,6 @@ namespace jointd::socketcan {
 
 namespace {
 
-constexpr std::uint32_t kBusWide = kHostBusOff | kHostNetworkDown;
-
 double seconds_between(const timespec& from, const timespec& to) noexcept {
   return static_cast<double>(to.tv_sec - from.tv_sec) +
          static_cast<double>(to.tv_nsec - from.tv_nsec) * 1e-9;
@@ -28,11 +26,15 @@ CanHost::CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transp
     : joints_(hal.joints),
       settings_(settings),
       period_(hal.period_s),
+      reply_deadline_s_{reply_deadline_s(settings, hal, false),
+                        reply_deadline_s(settings, hal, true)},
       transport_(transport),
       boards_(hal.boards),
-      tracker_(hal.joints.size(), hal.period_s, settings.velocity_filter,
-               settings.stale_limit_ticks),
-      safety_(SafetyRules{settings.resync_ticks, settings.auto_rearm}),
+      tracker_(hal.joints, hal.period_s, settings.velocity_filter, settings.stale_limit_ticks,
+               ReadingLimits{settings.max_joint_speed_rad_s, settings.position_tolerance_rad}),
+      safety_(SafetyRules{
+          settings.resync_ticks, settings.max_rearms,
+          static_cast<std::uint64_t>(std::ceil(settings.rearm_window_s / hal.period_s - 1e-9))}),
       epoch_(monotonic_now()),
       events_(std::make_unique<rt::SpscRing<HostEvent, 256>>()) {
   for (Board& board : boards_) board.joint.fill(-1);
@@ -76,18 +78,30 @@ void CanHost::request_disarm() noexcept {
 }
 
 hal::Drives CanHost::drives() const noexcept {
-  switch (mode()) {
-    case HostMode::kDisarmed:
+  switch (safety_.status().state) {
+    case SafetyState::kDisarmed:
       return hal::Drives::kDisarmed;
-    case HostMode::kArmed:
+    case SafetyState::kArmed:
       return hal::Drives::kArmed;
-    case HostMode::kSafe:
-      return arm_attempts_left_ > 0 || settings_.auto_rearm ? hal::Drives::kSafe
-                                                            : hal::Drives::kLatched;
-    case HostMode::kRecovering:
-      return arm_attempts_left_ > 0 ? hal::Drives::kArming : hal::Drives::kSafe;
+    case SafetyState::kSafe:
+    case SafetyState::kRecovering:
+      return hal::Drives::kSafe;
+    case SafetyState::kArming:
+    case SafetyState::kArmingSafe:
+      return hal::Drives::kArming;
+    case SafetyState::kLatched:
+      return hal::Drives::kLatched;
   }
   return hal::Drives::kSafe;
+}
+
+std::size_t CanHost::read_counters(std::span<hal::CounterReading> out) const noexcept {
+  std::size_t filled = 0;
+  settings::for_each_field<HostCounters>([&](const auto& field) {
+    if (filled < out.size())
+      out[filled++] = hal::CounterReading{field.key, field.doc, counters_.*field.member};
+  });
+  return filled;
 }
 
 bool CanHost::arm(std::string& why_not, bool lockstep) {
@@ -143,8 +157,8 @@ void CanHost::read(hal::StateFrame& out) const noexcept {
   for (std::size_t j = 0; j < joints; ++j) {
     const TrackedJoint& joint = tracker_[j];
     const Board& board = boards_[joints_[j].board];
-    const bool valid =
-        joint.sampled && board.stale_ticks == 0 && host_faults(board) == 0 && !board.reports_fault;
+    const bool valid = joint.sampled && joint.fault == ReadingFault::kNone &&
+                       board.stale_ticks == 0 && host_faults(board) == 0 && !board.reports_fault;
     out.joints[j] = hal::JointState{joint.position, joint.velocity, joint.current, valid};
   }
   const std::size_t boards = std::min(out.boards.size(), boards_.size());
@@ -155,9 +169,10 @@ void CanHost::read(hal::StateFrame& out) const noexcept {
     std::uint32_t bits = board.fault_bits | host_faults(board);
     if (bits == 0 && (elsewhere != 0 || mode() == HostMode::kSafe)) bits |= kHostHeldSafe;
     if (safety_.status().error_passive) bits |= kHostErrorPassive;
-    out.boards[b] =
-        hal::BoardHealth{board.heartbeat_seen && board.stale_ticks == 0, board.reports_armed, bits,
-                         board.stale_ticks, board.frames_lost};
+    const bool heard = board.heartbeat_seen && board.stale_ticks == 0;
+    // A silent board's last word on arming is no news of it: armed only as of this exchange.
+    out.boards[b] = hal::BoardHealth{heard, heard && board.reports_armed, bits, board.stale_ticks,
+                                     board.frames_lost};
   }
 }
 
@@ -166,12 +181,13 @@ void CanHost::write(const hal::CommandFrame& commands) noexcept {
   ++exchange_count_;
   ++counters_.exchanges;
   sequence_ = static_cast<std::uint8_t>(sequence_ + 1);
+  // No page sent yet: whatever is queued now answers no command of this exchange.
+  for (Board& board : boards_) board.sent_pages = board.fresh_pages = 0;
   drain();  // what came after the last deadline: late replies, heartbeats, error frames
   step(SafetyEvent::kFramesDrained, findings());
-  for (Board& board : boards_) board.fresh_pages = 0;
   schedule_diagnostics();
   send_commands(commands.commands);
-  await_replies(after(monotonic_now(), settings_.reply_timeout_s));
+  await_replies(after(monotonic_now(), reply_deadline_s_[diagnostics_board_ >= 0 ? 1 : 0]));
   close_exchange();
   if (arm_attempts_left_ > 0) {
     if (mode() == HostMode::kArmed) {
@@ -207,15 +223,17 @@ void CanHost::send_commands(std::span<const double> commands) noexcept {
       }
       for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
         const int joint = board.joint[page * can::kChannelsPerPage + c];
+        // A joint whose reading was refused is not driven on a guess of where it is.
         const bool commanded =
-            send_arm_ && joint >= 0 && static_cast<std::size_t>(joint) < commands.size();
+            send_arm_ && joint >= 0 && static_cast<std::size_t>(joint) < commands.size() &&
+            tracker_[static_cast<std::size_t>(joint)].fault == ReadingFault::kNone;
         command.raw[c] = commanded ? encode(static_cast<std::size_t>(joint), commands[joint])
                                    : can::kCommandSentinel;
       }
       const can_frame frame = can::encode_command(static_cast<std::uint8_t>(b), page, command);
       switch (transport_.send(frame)) {
-        case SendResult::kSent:
-          step(SafetyEvent::kNetworkUp);
+        case SendResult::kSent:  // not yet evidence that the bus works: a reply is
+          board.sent_pages |= static_cast<std::uint8_t>(1u << page);
           break;
         case SendResult::kDropped:
           ++counters_.sends_dropped;
@@ -298,11 +316,17 @@ void CanHost::on_status(const can::Address& at, const can::Status& status) noexc
     ++counters_.corrupt_frames;
     return;
   }
-  if (status.sequence != sequence_) {
+  const auto page = static_cast<std::uint8_t>(1u << at.page);
+  if (status.sequence != sequence_ || !(board.sent_pages & page)) {
     ++counters_.late_replies;
     return;
   }
-  board.fresh_pages |= static_cast<std::uint8_t>(1u << at.page);
+  if (board.fresh_pages & page) {
+    ++counters_.duplicate_replies;  // the first one counted; a second carries no time
+    return;
+  }
+  board.fresh_pages |= page;
+  if (safety_.bus_down()) step(SafetyEvent::kBusAnswered);
   board.reports_fault = status.fault;
   board.reports_armed = status.armed;
   if (!status.fault) {
@@ -313,10 +337,38 @@ void CanHost::on_status(const can::Address& at, const can::Status& status) noexc
   for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
     const int index = board.joint[at.page * can::kChannelsPerPage + c];
     if (index < 0) continue;
-    const double position = can::decode_position(status.raw_position[c]);
-    if (!std::isnan(position))
-      tracker_.sample(static_cast<std::size_t>(index), position, exchange_count_);
+    take_reading(static_cast<std::size_t>(index), at.board,
+                 static_cast<std::uint8_t>(at.page * can::kChannelsPerPage + c),
+                 can::decode_position(status.raw_position[c]));
   }
+}
+
+void CanHost::take_reading(std::size_t joint, std::uint8_t board, std::uint8_t channel,
+                           double position) noexcept {
+  const ReadingFault before = tracker_[joint].fault;
+  const ReadingFault fault = tracker_.sample(joint, position, exchange_count_);
+  switch (fault) {
+    case ReadingFault::kNone:
+      break;
+    case ReadingFault::kMissing:
+      ++counters_.missing_readings;
+      break;
+    case ReadingFault::kOutOfRange:
+      ++counters_.out_of_range_readings;
+      break;
+    case ReadingFault::kImplausibleStep:
+      ++counters_.implausible_steps;
+      break;
+  }
+  if (fault == before) return;
+  HostEvent event{
+      exchange_count_,
+      fault == ReadingFault::kNone ? HostEvent::Kind::kJointValid : HostEvent::Kind::kJointInvalid,
+      board, static_cast<std::uint32_t>(fault)};
+  event.joint = static_cast<int>(joint);
+  event.channel = channel;
+  event.value = position;
+  events_->try_push(event);
 }
 
 void CanHost::on_diagnostics(const can::Address& at, const can::Diagnostics& diagnostics) noexcept {
@@ -367,11 +419,13 @@ std::uint32_t CanHost::board_faults(const Board& board) const noexcept {
   return bits;
 }
 
+std::uint32_t CanHost::bus_faults() const noexcept {
+  return (safety_.status().bus_off ? kHostBusOff : 0u) |
+         (safety_.status().network_down ? kHostNetworkDown : 0u);
+}
+
 std::uint32_t CanHost::host_faults(const Board& board) const noexcept {
-  std::uint32_t bits = board_faults(board);
-  if (safety_.status().bus_off) bits |= kHostBusOff;
-  if (safety_.status().network_down) bits |= kHostNetworkDown;
-  return bits;
+  return board_faults(board) | bus_faults();
 }
 
 BoardFindings CanHost::findings() const noexcept {
@@ -414,18 +468,23 @@ void CanHost::step(SafetyEvent event, const BoardFindings& found) noexcept {
   if (has(actions, kCountSafeEntry)) ++counters_.safe_entries;
   if (has(actions, kResyncPositions)) tracker_.resync_all();
   if (has(actions, kCountRecovery)) ++counters_.recoveries;
-  if (has(actions, kLogRecoveredArmed)) emit(HostEvent::Kind::kRecovered, -1, 1);
-  if (has(actions, kLogRecoveredDisarmed)) emit(HostEvent::Kind::kRecovered, -1, 0);
+  if (has(actions, kCountLatch)) ++counters_.latches;
+  if (has(actions, kCountArmingFault)) ++counters_.arming_faults;
+  if (has(actions, kLogRecovered))
+    emit(HostEvent::Kind::kRecovered, -1, rearms_in_window(safety_.status(), safety_.rules()));
+  if (has(actions, kLogLatched)) emit(HostEvent::Kind::kLatched, -1, safety_.rules().max_rearms);
   if (has(actions, kLogErrorPassive)) emit(HostEvent::Kind::kBusWarning, -1, 1);
   if (has(actions, kLogBusWarning)) emit(HostEvent::Kind::kBusWarning, -1, 0);
   if (has(actions, kLogBackToActive)) emit(HostEvent::Kind::kBackToActive, -1, 0);
 }
 
 void CanHost::log_faults() noexcept {
+  // One line for the bus, one for each board with a fault of its own.
+  const std::uint32_t bus = bus_faults();
+  if (bus != 0) emit(HostEvent::Kind::kSafeState, -1, bus);
   for (std::size_t b = 0; b < boards_.size(); ++b) {
-    const std::uint32_t faults = host_faults(boards_[b]);
-    if (faults == 0) continue;
-    emit(HostEvent::Kind::kSafeState, (faults & kBusWide) ? -1 : static_cast<int>(b), faults);
+    const std::uint32_t faults = board_faults(boards_[b]);
+    if (faults != 0) emit(HostEvent::Kind::kSafeState, static_cast<int>(b), faults);
   }
 }
 

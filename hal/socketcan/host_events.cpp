@@ -1,6 +1,9 @@
 #include <jointd/can/protocol.hpp>
 #include <jointd/socketcan/host_events.hpp>
+#include <jointd/socketcan/joint_tracker.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace jointd::socketcan {
@@ -33,8 +36,15 @@ std::string describe_fault_bits(std::uint32_t bits) {
   return text.empty() ? "none" : text;
 }
 
-std::string describe(const HostEvent& event) {
+std::string describe(const HostEvent& event, std::span<const hal::JointInfo> joints) {
   const std::string who = event.board < 0 ? "bus" : "board " + std::to_string(event.board);
+  const auto joint = [&] {
+    const auto index = static_cast<std::size_t>(event.joint);
+    std::string text = event.joint >= 0 && index < joints.size()
+                           ? joints[index].name
+                           : "joint " + std::to_string(event.joint);
+    return text + " (" + who + " channel " + std::to_string(event.channel) + ")";
+  };
   const std::string at = " (exchange " + std::to_string(event.exchange) + ")";
   switch (event.kind) {
     case HostEvent::Kind::kSafeState:
@@ -42,8 +52,13 @@ std::string describe(const HostEvent& event) {
     case HostEvent::Kind::kBoardFaults:
       return who + " latched faults: " + describe_fault_bits(event.bits) + at;
     case HostEvent::Kind::kRecovered:
-      return std::string("recovered: positions re-synchronised, ") +
-             (event.bits ? "re-armed" : "staying disarmed until armed") + at;
+      return "recovered: positions re-synchronised, re-armed (automatic re-arm " +
+             std::to_string(event.bits) + " in the window)" + at;
+    case HostEvent::Kind::kLatched:
+      return "latched: " + std::to_string(event.bits) +
+             " automatic re-arms already in rearm_window_s, so every joint stays disarmed "
+             "until an operator arms" +
+             at;
     case HostEvent::Kind::kBusWarning:
       return std::string("bus warning: ") +
              (event.bits ? "error-passive" : "error counters high or controller overflow") + at;
@@ -51,6 +66,17 @@ std::string describe(const HostEvent& event) {
       return "bus back to error-active" + at;
     case HostEvent::Kind::kArmGivenUp:
       return "arming given up: the boards did not stay clean for resync_ticks exchanges" + at;
+    case HostEvent::Kind::kJointInvalid: {
+      char value[32];
+      if (std::isnan(event.value))
+        std::snprintf(value, sizeof value, "no reading");
+      else
+        std::snprintf(value, sizeof value, "%.4f rad", event.value);
+      return joint() + " invalid, not driven until it reads plausibly: read " + value + ", " +
+             std::string(describe(static_cast<ReadingFault>(event.bits))) + at;
+    }
+    case HostEvent::Kind::kJointValid:
+      return joint() + " valid again" + at;
   }
   return "unknown event" + at;
 }

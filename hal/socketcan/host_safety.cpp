@@ -1,5 +1,7 @@
 #include <jointd/socketcan/host_safety.hpp>
 
+#include <algorithm>
+
 namespace jointd::socketcan {
 
 namespace {
@@ -25,6 +27,11 @@ void apply_own(SafetyStatus& status, SafetyActions actions,
   if (has(actions, kResetClean)) status.clean_exchanges = 0;
   if (has(actions, kAdvanceClean))
     status.clean_exchanges = findings.all_clean ? status.clean_exchanges + 1 : 0;
+  if (has(actions, kRecordRearm)) {
+    status.rearm_at[status.rearms % kMaxRearmsLimit] = status.exchange;
+    ++status.rearms;
+  }
+  if (has(actions, kForgetRearms)) status.rearms = 0;
   if (has(actions, kSetBusOff)) status.bus_off = true;
   if (has(actions, kClearBusOff)) status.bus_off = false;
   if (has(actions, kSetNetworkDown)) status.network_down = true;
@@ -34,6 +41,21 @@ void apply_own(SafetyStatus& status, SafetyActions actions,
 }
 
 }  // namespace
+
+std::uint32_t rearms_in_window(const SafetyStatus& status, const SafetyRules& rules) noexcept {
+  const std::uint32_t kept = std::min(status.rearms, kMaxRearmsLimit);
+  std::uint32_t recent = 0;
+  while (recent < kept &&
+         status.exchange - status.rearm_at[(status.rearms - 1 - recent) % kMaxRearmsLimit] <
+             rules.rearm_window_exchanges) {
+    ++recent;
+  }
+  return recent;
+}
+
+bool rearm_left(const SafetyStatus& status, const SafetyRules& rules) noexcept {
+  return rearms_in_window(status, rules) < std::min(rules.max_rearms, kMaxRearmsLimit);
+}
 
 bool guard_holds(Guard guard, const SafetyStatus& status, const BoardFindings& findings,
                  const SafetyRules& rules) noexcept {
@@ -56,10 +78,14 @@ bool guard_holds(Guard guard, const SafetyStatus& status, const BoardFindings& f
       return !fault && !resync_done(status, findings, rules);
     case Guard::kResyncDone:
       return resync_done(status, findings, rules);
-    case Guard::kResyncRearm:
-      return resync_done(status, findings, rules) && rules.auto_rearm;
-    case Guard::kResyncStay:
-      return resync_done(status, findings, rules) && !rules.auto_rearm;
+    case Guard::kRearmLeftBusUp:
+      return fault && !bus_down && rearm_left(status, rules);
+    case Guard::kRearmLeftBusDown:
+      return bus_down && rearm_left(status, rules);
+    case Guard::kRearmLeft:
+      return fault && rearm_left(status, rules);
+    case Guard::kRearmsSpent:
+      return fault && !rearm_left(status, rules);
     case Guard::kPassive:
       return status.error_passive;
     case Guard::kActive:
@@ -71,10 +97,11 @@ bool guard_holds(Guard guard, const SafetyStatus& status, const BoardFindings& f
 SafetyStep safety_step(const SafetyStatus& status, SafetyEvent event, const BoardFindings& findings,
                        const SafetyRules& rules) noexcept {
   SafetyStep step{status, 0, -1};
+  if (event == SafetyEvent::kCommandsDue) ++step.next.exchange;
   for (std::size_t row = 0; row < kSafetyTransitions.size(); ++row) {
     const SafetyTransition& t = kSafetyTransitions[row];
-    if (t.event != event || (t.from & in(status.state)) == 0 ||
-        !guard_holds(t.guard, status, findings, rules)) {
+    if (t.event != event || (t.from & in(step.next.state)) == 0 ||
+        !guard_holds(t.guard, step.next, findings, rules)) {
       continue;
     }
     if (t.to) step.next.state = *t.to;
@@ -98,20 +125,22 @@ HostMode host_mode(SafetyState state) noexcept {
     case SafetyState::kRecovering:
     case SafetyState::kArming:
       return HostMode::kRecovering;
+    case SafetyState::kLatched:
+      return HostMode::kLatched;
   }
   return HostMode::kDisarmed;
 }
 
 std::string_view name(SafetyState state) noexcept {
-  static constexpr std::string_view kNames[] = {"disarmed",   "armed",  "safe",
-                                                "recovering", "arming", "arming-safe"};
+  static constexpr std::string_view kNames[] = {"disarmed", "armed",       "safe",   "recovering",
+                                                "arming",   "arming-safe", "latched"};
   return kNames[static_cast<std::size_t>(state)];
 }
 
 std::string_view name(SafetyEvent event) noexcept {
   static constexpr std::string_view kNames[] = {
       "arm request",     "arm given up",  "disarm request", "commands due", "frames drained",
-      "exchange closed", "bus-off",       "bus restarted",  "network down", "network up",
+      "exchange closed", "bus-off",       "bus restarted",  "network down", "bus answered",
       "error passive",   "error warning", "back to active"};
   return kNames[static_cast<std::size_t>(event)];
 }
@@ -125,8 +154,10 @@ std::string_view name(Guard guard) noexcept {
                                                 "no fault",
                                                 "resync pending",
                                                 "resync done",
-                                                "resync done, auto_rearm",
-                                                "resync done, no auto_rearm",
+                                                "fault, bus up, re-arm left",
+                                                "bus down, re-arm left",
+                                                "fault, re-arm left",
+                                                "fault, re-arms spent",
                                                 "passive",
                                                 "active"};
   return kNames[static_cast<std::size_t>(guard)];
@@ -134,13 +165,13 @@ std::string_view name(Guard guard) noexcept {
 
 std::string_view action_name(std::size_t bit) noexcept {
   static constexpr std::string_view kNames[kSafetyActionCount] = {
-      "send armed",         "send disarmed",         "request clear",
-      "log faults",         "log recovered (armed)", "log recovered (disarmed)",
-      "log error passive",  "log bus warning",       "log back to active",
-      "count safe entry",   "count recovery",        "resync positions",
-      "forget disarms",     "reset clean",           "advance clean",
-      "set bus-off",        "clear bus-off",         "set network down",
-      "clear network down", "set passive",           "clear passive"};
+      "send armed",         "send disarmed",    "request clear",      "log faults",
+      "log recovered",      "log latched",      "log error passive",  "log bus warning",
+      "log back to active", "count safe entry", "count recovery",     "count latch",
+      "count arming fault", "resync positions", "forget disarms",     "reset clean",
+      "advance clean",      "record re-arm",    "forget re-arms",     "set bus-off",
+      "clear bus-off",      "set network down", "clear network down", "set passive",
+      "clear passive"};
   return bit < kSafetyActionCount ? kNames[bit] : std::string_view("?");
 }
 

@@ -9,8 +9,8 @@ namespace jointd::socketcan {
 
 EventLogger::EventLogger(CanHost& host)
     : host_(host), thread_([this](std::stop_token stop) {
-        const auto log = [](const HostEvent& event) {
-          std::fprintf(stderr, "jointd socketcan: %s\n", describe(event).c_str());
+        const auto log = [this](const HostEvent& event) {
+          std::fprintf(stderr, "jointd socketcan: %s\n", describe(event, host_.joints()).c_str());
         };
         std::unique_lock lock(mutex_);
         while (!stop.stop_requested()) {
@@ -35,6 +35,7 @@ class SocketCan final : public SocketCanBackend {
   void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
     const HostSettings settings = parse_host_settings(source, true);
+    check_exchange_fits(source, settings, hal);
     std::unique_ptr<Transport> bus;
     try {
       bus = open_bus_ ? open_bus_(hal, settings)
@@ -79,6 +80,9 @@ class SocketCan final : public SocketCanBackend {
   void request_arm() noexcept override { host_->request_arm(); }
   void request_disarm() noexcept override { host_->request_disarm(); }
   hal::Drives drives() const noexcept override { return host_->drives(); }
+  std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept override {
+    return host_ ? host_->read_counters(out) : 0;
+  }
 
   HostMode mode() const override { return host_->mode(); }
   HostCounters counters() const override { return host_->counters(); }

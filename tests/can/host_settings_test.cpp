@@ -3,6 +3,7 @@
 // period, arm_timeout_s at least the period, a velocity filter above 0.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+#include <jointd/can/codec.hpp>
 #include <jointd/socketcan/host_settings.hpp>
 
 #include <string>
@@ -28,7 +29,9 @@ std::string refusal(const std::string& hal, bool with_interface) {
 TEST(HostSettings, EveryKeyIsReadAndAbsentOnesKeepTheirDefaults) {
   const HostSettings s = parse(
       "{period_s: 0.004, socketcan: {interface: can1, stale_limit_ticks: 2, velocity_filter: 0.25,"
-      " diagnostics_every_ticks: 8, resync_ticks: 5, auto_rearm: false, arm_timeout_s: 2}}",
+      " diagnostics_every_ticks: 8, resync_ticks: 5, max_rearms: 0, rearm_window_s: 10,"
+      " arm_timeout_s: 2, bitrate: 500000, reply_margin_s: 0.001, max_joint_speed_rad_s: 5,"
+      " position_tolerance_rad: 0.02}}",
       true);
   EXPECT_EQ(s.interface, "can1");
   EXPECT_EQ(s.reply_timeout_s, 0.0015);
@@ -36,8 +39,13 @@ TEST(HostSettings, EveryKeyIsReadAndAbsentOnesKeepTheirDefaults) {
   EXPECT_EQ(s.velocity_filter, 0.25);
   EXPECT_EQ(s.diagnostics_every_ticks, 8u);
   EXPECT_EQ(s.resync_ticks, 5u);
-  EXPECT_FALSE(s.auto_rearm);
+  EXPECT_EQ(s.max_rearms, 0u);
+  EXPECT_EQ(s.rearm_window_s, 10.0);
   EXPECT_EQ(s.arm_timeout_s, 2.0);
+  EXPECT_EQ(s.bitrate, 500000u);
+  EXPECT_EQ(s.reply_margin_s, 0.001);
+  EXPECT_EQ(s.max_joint_speed_rad_s, 5.0);
+  EXPECT_EQ(s.position_tolerance_rad, 0.02);
 }
 
 TEST(HostSettings, TheReplyTimeoutDefaultsToThePeriodWhenShorter) {
@@ -58,13 +66,14 @@ TEST(HostSettings, SocketcanNeedsANamedInterface) {
 
 TEST(HostSettings, CanSimRefusesAnInterface) {
   const std::string why = refusal("{period_s: 0.004, socketcan: {interface: can0}}", false);
-  EXPECT_NE(why.find("hal.socketcan.interface: unknown key (expected one of: reply_timeout_s, "
-                     "stale_limit_ticks, velocity_filter, diagnostics_every_ticks, resync_ticks, "
-                     "auto_rearm, arm_timeout_s)"),
+  EXPECT_NE(why.find("hal.socketcan.interface: unknown key (expected one of: bitrate, "
+                     "reply_timeout_s, reply_margin_s, stale_limit_ticks, velocity_filter, "
+                     "diagnostics_every_ticks, resync_ticks, max_rearms, rearm_window_s, "
+                     "arm_timeout_s, max_joint_speed_rad_s, position_tolerance_rad)"),
             std::string::npos)
       << why;
   EXPECT_NE(refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)
-                .find("unknown key (expected one of: interface, reply_timeout_s,"),
+                .find("unknown key (expected one of: interface, bitrate, reply_timeout_s,"),
             std::string::npos);
 }
 
@@ -87,6 +96,55 @@ TEST(HostSettings, TheVelocityFilterIsAboveZero) {
   EXPECT_NE(refusal("{period_s: 0.004, socketcan: {velocity_filter: 1.5}}", false)
                 .find("expected a number in [0, 1], found '1.5'"),
             std::string::npos);
+}
+
+// GuRoo's board map: five DC boards of one page, the servo board of two.
+hal::HalConfig guroo(double period_s = 0.004) {
+  hal::HalConfig hal;
+  hal.period_s = period_s;
+  hal.boards = 6;
+  for (std::uint8_t b = 0; b < 5; ++b)
+    for (std::uint8_t c = 0; c < 3; ++c)
+      hal.joints.push_back({"", hal::ActuatorKind::kDcMotor, b, c});
+  for (std::uint8_t c = 0; c < 6; ++c) hal.joints.push_back({"", hal::ActuatorKind::kServo, 5, c});
+  return hal;
+}
+
+TEST(ReplyDeadline, TheExchangesBusTimeIsItsFramesWorstCaseBitsAtTheBitRate) {
+  // 7 pages: 7 commands and 7 statuses of 135 bits, 6 heartbeats of 95 that may go first,
+  // and a diagnostics reply of 135 when one is asked.
+  EXPECT_EQ(can::worst_case_frame_bits(8), 135u);
+  EXPECT_EQ(can::worst_case_frame_bits(4), 95u);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, false), (14 * 135 + 6 * 95) * 1e-6, 1e-12);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, true), (15 * 135 + 6 * 95) * 1e-6, 1e-12);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 500'000, true), 2 * (15 * 135 + 6 * 95) * 1e-6, 1e-12);
+}
+
+TEST(ReplyDeadline, IsTheBusTimePlusTheMarginWhenLongerThanTheMinimum) {
+  const HostSettings defaults = parse("{period_s: 0.004}", false);
+  // 2.46 ms of bus time + 0.5 ms: longer than the 1.5 ms minimum, and within the 4 ms period.
+  EXPECT_NEAR(reply_deadline_s(defaults, guroo(), false), 2.46e-3 + 0.5e-3, 1e-12);
+  EXPECT_NEAR(reply_deadline_s(defaults, guroo(), true), 2.595e-3 + 0.5e-3, 1e-12);
+  EXPECT_LT(reply_deadline_s(defaults, guroo(), true), 0.004);
+  const HostSettings patient =
+      parse("{period_s: 0.004, socketcan: {reply_timeout_s: 0.0035}}", false);
+  EXPECT_EQ(reply_deadline_s(patient, guroo(), true), 0.0035);
+}
+
+TEST(ReplyDeadline, ABitRateTooSlowForThePeriodIsRefused) {
+  const YAML::Node node = YAML::Load("{period_s: 0.004, socketcan: {bitrate: 500000}}");
+  const settings::ConfigSource source{node, "robot.yaml"};
+  const HostSettings slow = parse_host_settings(source, false);
+  try {
+    check_exchange_fits(source, slow, guroo());
+    FAIL() << "500 kbit/s accepted for GuRoo at 250 Hz";
+  } catch (const settings::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hal.socketcan.bitrate: the worst-case exchange takes "
+                                         "5.190 ms of bus time at 500000 bit/s"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(check_exchange_fits(source, slow, guroo(0.008)));
 }
 
 }  // namespace

@@ -9,9 +9,16 @@
 // latched fault, a board missing `stale_limit_ticks` deadlines in a row, a board of another
 // protocol version or kind, a board that disarmed itself, bus-off, the interface down — puts every
 // board in the safe state: the next command frames go out disarmed (DC drives off, servos holding).
-// Once every cause is gone the host asks the boards to clear their latches, waits for
-// `resync_ticks` clean exchanges, re-synchronises the positions (velocity estimates restart from
-// fresh samples) and re-arms (with auto_rearm; otherwise it stays disarmed until arm()).
+// Once every cause is gone (the bus is back when the kernel says so or when the boards answer)
+// the host asks the boards to clear their latches, waits for `resync_ticks` clean exchanges,
+// re-synchronises the positions (velocity estimates restart from fresh samples) and re-arms — at
+// most `max_rearms` times in `rearm_window_s`; the fault after that latches every board disarmed
+// until an operator arms.
+//
+// A status counts only as the reply to a command page sent in this exchange, once: an early,
+// late or repeated one is discarded and counted. A joint whose reading is refused (no reading,
+// out of range, an implausible step: joint_tracker.hpp) reads invalid and gets no drive (the
+// command sentinel) while its board's other joints run on.
 //
 // Non-RT: construction, arm, disarm. [RT]: read, write, drain_events (any one other thread).
 #pragma once
@@ -44,8 +51,14 @@ struct HostCounters {
   std::uint64_t unknown_frames = 0;
   std::uint64_t error_frames = 0;
   std::uint64_t receive_overflows = 0;
+  std::uint64_t duplicate_replies = 0;
+  std::uint64_t missing_readings = 0;
+  std::uint64_t out_of_range_readings = 0;
+  std::uint64_t implausible_steps = 0;
   std::uint64_t safe_entries = 0;
   std::uint64_t recoveries = 0;
+  std::uint64_t latches = 0;
+  std::uint64_t arming_faults = 0;
 
   static constexpr auto fields() {
     using C = HostCounters;
@@ -54,17 +67,33 @@ struct HostCounters {
         settings::counter("sends_dropped", &C::sends_dropped,
                           "command frames dropped with the send queue full (ENOBUFS, EAGAIN)"),
         settings::counter("late_replies", &C::late_replies,
-                          "statuses with another exchange's sequence, discarded"),
+                          "statuses answering no command of this exchange (another sequence, or "
+                          "before the page's command was sent), discarded"),
         settings::counter("corrupt_frames", &C::corrupt_frames, "frames the codec refused"),
         settings::counter("unknown_frames", &C::unknown_frames,
                           "frames of another identifier or a board this robot does not have"),
         settings::counter("error_frames", &C::error_frames, "CAN error frames received"),
         settings::counter("receive_overflows", &C::receive_overflows,
                           "frames the kernel dropped from a full receive queue (SO_RXQ_OVFL)"),
+        settings::counter("duplicate_replies", &C::duplicate_replies,
+                          "second statuses for one page in one exchange, discarded"),
+        settings::counter("missing_readings", &C::missing_readings,
+                          "positions refused as no reading (the sentinel): that joint invalid"),
+        settings::counter("out_of_range_readings", &C::out_of_range_readings,
+                          "positions refused beyond the joint's range and "
+                          "position_tolerance_rad: that joint invalid"),
+        settings::counter("implausible_steps", &C::implausible_steps,
+                          "positions refused as further from the last than "
+                          "max_joint_speed_rad_s allows: that joint invalid"),
         settings::counter("safe_entries", &C::safe_entries,
                           "times every joint went to the safe state for a fault"),
         settings::counter("recoveries", &C::recoveries,
-                          "recoveries from the safe state (positions re-synchronised)"),
+                          "recoveries from the safe state, re-armed automatically"),
+        settings::counter("latches", &C::latches,
+                          "faults with max_rearms re-arms already in the window: disarmed until "
+                          "an operator arms"),
+        settings::counter("arming_faults", &C::arming_faults,
+                          "faults while arming (the arming starts its clean exchanges again)"),
     };
   }
 };
@@ -93,6 +122,9 @@ class CanHost {
 
   HostMode mode() const noexcept { return safety_.mode(); }
   HostCounters counters() const noexcept { return counters_; }
+  // hal::Backend::read_counters: HostCounters by their fields() keys.
+  std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept;
+  std::span<const hal::JointInfo> joints() const noexcept { return joints_; }
   // Standard identifiers the boards send: for the CAN socket's exact-ID filter.
   static std::vector<canid_t> receive_ids(std::size_t boards);
 
@@ -106,6 +138,7 @@ class CanHost {
     can::BoardKind kind = can::BoardKind::kDcMotor;
     std::uint8_t pages = 1;
     std::array<int, can::kMaxPages * can::kChannelsPerPage> joint{};  // per channel, -1 = none
+    std::uint8_t sent_pages = 0;   // bit per page whose command went out in this exchange
     std::uint8_t fresh_pages = 0;  // bit per page answered in this exchange
     bool heartbeat_seen = false;
     bool protocol_ok = false;
@@ -132,16 +165,20 @@ class CanHost {
   void log_faults() noexcept;  // on the way into the safe state; arm() reports its own failures
   BoardFindings findings() const noexcept;
   std::uint32_t board_faults(const Board& board) const noexcept;  // what the host found
-  std::uint32_t host_faults(const Board& board) const noexcept;   // ... and the bus's state
+  std::uint32_t bus_faults() const noexcept;                      // bus-off, interface down
+  std::uint32_t host_faults(const Board& board) const noexcept;   // the board's and the bus's
   std::string why_arming_failed() const;
   std::uint64_t arm_attempts() const noexcept;  // exchanges arming may take
   void schedule_diagnostics() noexcept;
   void emit(HostEvent::Kind kind, int board, std::uint32_t bits) noexcept;
+  void take_reading(std::size_t joint, std::uint8_t board, std::uint8_t channel,
+                    double position) noexcept;
   std::int16_t encode(std::size_t joint, double command) const noexcept;
 
   std::vector<hal::JointInfo> joints_;
   HostSettings settings_;
   double period_;
+  std::array<double, 2> reply_deadline_s_{};  // without, with a diagnostics reply
   Transport& transport_;
   std::vector<Board> boards_;
   JointTracker tracker_;

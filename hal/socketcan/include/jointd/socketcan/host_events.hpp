@@ -2,7 +2,10 @@
 // the events CanHost produces on the RT path for another thread to describe and write.
 #pragma once
 
+#include <jointd/hal/backend.hpp>
+
 #include <cstdint>
+#include <span>
 #include <string>
 
 namespace jointd::socketcan {
@@ -23,17 +26,24 @@ struct HostEvent {
   enum class Kind : std::uint8_t {
     kSafeState,    // every joint to the safe state; `bits` of `board` say why (-1: the bus)
     kBoardFaults,  // a board's latched fault bits became known (diagnostics)
-    kRecovered,    // positions re-synchronised; re-armed when `bits` is 1
+    kRecovered,    // positions re-synchronised, re-armed (`bits`: re-arms in the window so far)
+    kLatched,      // a fault with the re-arm budget spent: disarmed until an operator arms
     kBusWarning,   // error passive / warning / controller overflow (`bits`: 1 passive)
     kBackToActive,
-    kArmGivenUp,  // a request_arm() ran out of time: the boards did not stay clean
+    kArmGivenUp,    // a request_arm() ran out of time: the boards did not stay clean
+    kJointInvalid,  // `joint` (on `board`, `channel`) read `value`: refused, ReadingFault `bits`
+    kJointValid,    // `joint` reads plausibly again
   };
   std::uint64_t exchange = 0;
   Kind kind = Kind::kSafeState;
   int board = -1;
   std::uint32_t bits = 0;
+  int joint = -1;
+  std::uint8_t channel = 0;
+  double value = 0;  // rad, the refused reading (NaN: none)
 };
-std::string describe(const HostEvent& event);
+// In words; `joints` names the joints of kJointInvalid and kJointValid.
+std::string describe(const HostEvent& event, std::span<const hal::JointInfo> joints = {});
 std::string describe_fault_bits(std::uint32_t bits);
 
 }  // namespace jointd::socketcan

@@ -8,8 +8,13 @@
 // States: the host starts disarmed and arms only on request (arming: disarmed exchanges until
 // every board stayed clean for resync_ticks of them). A fault found when an exchange's late
 // frames are drained or when it closes puts every board in the safe state; once every cause is
-// gone it recovers (CLEAR_FAULT, resync_ticks clean exchanges) and re-arms with auto_rearm.
-// A fault while arming goes to "arming, safe": no log and no count, arm() reports its failure.
+// gone it recovers (CLEAR_FAULT, resync_ticks clean exchanges) and re-arms by itself — at most
+// max_rearms times in a sliding window of rearm_window exchanges. A fault with that budget spent
+// latches: every board stays disarmed until an operator arms (an arm request clears the latch and
+// the budget). A fault while arming goes to "arming, safe": counted, not logged (arm() and the
+// given-up request report it). The bus counts as back when the kernel says the controller
+// restarted or when a board answers a command of this exchange (the evidence that works after
+// `ip link set down/up`, which sends no restart frame).
 #pragma once
 
 #include <array>
@@ -21,7 +26,7 @@
 namespace jointd::socketcan {
 
 // What the host reports (CanHost::mode); the machine's states map onto it.
-enum class HostMode : std::uint8_t { kDisarmed, kArmed, kSafe, kRecovering };
+enum class HostMode : std::uint8_t { kDisarmed, kArmed, kSafe, kRecovering, kLatched };
 
 enum class SafetyState : std::uint8_t {
   kDisarmed,
@@ -30,20 +35,21 @@ enum class SafetyState : std::uint8_t {
   kRecovering,
   kArming,      // arm() synchronising: reported as kRecovering
   kArmingSafe,  // a fault while arming: reported as kSafe
+  kLatched,     // a fault with the re-arm budget spent: disarmed until an operator arms
 };
-inline constexpr std::size_t kSafetyStateCount = 6;
+inline constexpr std::size_t kSafetyStateCount = 7;
 
 enum class SafetyEvent : std::uint8_t {
   kArmRequest,
   kArmGivenUp,  // arm() ran out of attempts
   kDisarmRequest,
-  kCommandsDue,     // an exchange begins: what this tick's commands carry
+  kCommandsDue,     // an exchange begins: what this tick's commands carry (the machine's clock)
   kFramesDrained,   // what came since the last deadline is in: a fault stops this tick's commands
   kExchangeClosed,  // the reply deadline passed (or every reply is in)
   kBusOff,
   kBusRestarted,
   kNetworkDown,  // a send or receive found the interface down
-  kNetworkUp,    // a command frame went out
+  kBusAnswered,  // a board answered a command of this exchange: the bus works both ways
   kErrorPassive,
   kErrorWarning,  // error counters high or controller overflow
   kBackToActive,
@@ -57,6 +63,9 @@ struct BoardFindings {
   bool all_clean = false;  // every board heard (heartbeat, right protocol), answered, no fault
 };
 
+// The most automatic re-arms a window can allow (the range of max_rearms).
+inline constexpr std::uint32_t kMaxRearmsLimit = 16;
+
 // The machine's whole state: the table's state plus its extended variables.
 struct SafetyStatus {
   SafetyState state = SafetyState::kDisarmed;
@@ -64,11 +73,17 @@ struct SafetyStatus {
   bool bus_off = false;
   bool network_down = false;
   bool error_passive = false;
+  std::uint64_t exchange = 0;  // exchanges begun: the machine's clock
+  // The exchanges of the latest automatic re-arms (a ring; `rearms` recorded since the last arm
+  // request).
+  std::array<std::uint64_t, kMaxRearmsLimit> rearm_at{};
+  std::uint32_t rearms = 0;
 };
 
 struct SafetyRules {
   std::uint32_t resync_ticks = 3;
-  bool auto_rearm = true;
+  std::uint32_t max_rearms = 3;  // automatic re-arms in a window; 0: every fault latches
+  std::uint64_t rearm_window_exchanges = 15000;  // 60 s at 250 Hz
 };
 
 enum class Guard : std::uint8_t {
@@ -78,14 +93,16 @@ enum class Guard : std::uint8_t {
   kBusDown,     // bus-off or the interface down (a fault too)
   kBusUp,       // neither
   kNoFault,
-  kResyncPending,  // no fault, and not yet resync_ticks clean exchanges in a row
-  kResyncDone,     // no fault, and this one makes resync_ticks clean exchanges in a row
-  kResyncRearm,    // kResyncDone with auto_rearm
-  kResyncStay,     // kResyncDone without auto_rearm
-  kPassive,        // the bus is error-passive
+  kResyncPending,     // no fault, and not yet resync_ticks clean exchanges in a row
+  kResyncDone,        // no fault, and this one makes resync_ticks clean exchanges in a row
+  kRearmLeftBusUp,    // kFaultBusUp, and the window allows another automatic re-arm
+  kRearmLeftBusDown,  // kBusDown, and the window allows another automatic re-arm
+  kRearmLeft,         // kFault, and the window allows another automatic re-arm
+  kRearmsSpent,       // kFault, and max_rearms re-arms already in the window: latch
+  kPassive,           // the bus is error-passive
   kActive,
 };
-inline constexpr std::size_t kGuardCount = 12;
+inline constexpr std::size_t kGuardCount = 14;
 
 // A transition's actions, a bit each. CanHost carries out the first group; the machine applies
 // the second to its own variables.
@@ -93,25 +110,31 @@ using SafetyActions = std::uint32_t;
 inline constexpr SafetyActions kSendArmed = 1u << 0;     // this tick's commands carry ARM ...
 inline constexpr SafetyActions kSendDisarmed = 1u << 1;  // ... or not (decided by one of them)
 inline constexpr SafetyActions kRequestClear = 1u << 2;  // ... and CLEAR_FAULT
-inline constexpr SafetyActions kLogFaults = 1u << 3;     // "safe state" per board with a fault
-inline constexpr SafetyActions kLogRecoveredArmed = 1u << 4;
-inline constexpr SafetyActions kLogRecoveredDisarmed = 1u << 5;
+inline constexpr SafetyActions kLogFaults = 1u << 3;     // "safe state": the bus, each board
+inline constexpr SafetyActions kLogRecovered = 1u << 4;
+inline constexpr SafetyActions kLogLatched = 1u << 5;
 inline constexpr SafetyActions kLogErrorPassive = 1u << 6;
 inline constexpr SafetyActions kLogBusWarning = 1u << 7;
 inline constexpr SafetyActions kLogBackToActive = 1u << 8;
 inline constexpr SafetyActions kCountSafeEntry = 1u << 9;
 inline constexpr SafetyActions kCountRecovery = 1u << 10;
-inline constexpr SafetyActions kResyncPositions = 1u << 11;  // velocities restart from fresh ones
-inline constexpr SafetyActions kForgetDisarms = 1u << 12;    // unexpected disarms: reported
-inline constexpr SafetyActions kResetClean = 1u << 13;
-inline constexpr SafetyActions kAdvanceClean = 1u << 14;  // +1 if every board was clean, else 0
-inline constexpr SafetyActions kSetBusOff = 1u << 15;
-inline constexpr SafetyActions kClearBusOff = 1u << 16;
-inline constexpr SafetyActions kSetNetworkDown = 1u << 17;
-inline constexpr SafetyActions kClearNetworkDown = 1u << 18;
-inline constexpr SafetyActions kSetPassive = 1u << 19;
-inline constexpr SafetyActions kClearPassive = 1u << 20;
-inline constexpr std::size_t kSafetyActionCount = 21;
+inline constexpr SafetyActions kCountLatch = 1u << 11;
+inline constexpr SafetyActions kCountArmingFault = 1u << 12;
+inline constexpr SafetyActions kResyncPositions = 1u << 13;  // velocities restart from fresh ones
+inline constexpr SafetyActions kForgetDisarms = 1u << 14;    // unexpected disarms: reported
+inline constexpr SafetyActions kResetClean = 1u << 15;
+inline constexpr SafetyActions kAdvanceClean = 1u << 16;  // +1 if every board was clean, else 0
+inline constexpr SafetyActions kRecordRearm = 1u << 17;   // an automatic re-arm, now
+inline constexpr SafetyActions kForgetRearms = 1u << 18;  // an operator armed: a fresh budget
+inline constexpr SafetyActions kSetBusOff = 1u << 19;
+inline constexpr SafetyActions kClearBusOff = 1u << 20;
+inline constexpr SafetyActions kSetNetworkDown = 1u << 21;
+inline constexpr SafetyActions kClearNetworkDown = 1u << 22;
+inline constexpr SafetyActions kSetPassive = 1u << 23;
+inline constexpr SafetyActions kClearPassive = 1u << 24;
+inline constexpr std::size_t kSafetyActionCount = 25;
+// The actions CanHost carries out (the rest are the machine's own).
+inline constexpr SafetyActions kShellActions = (kForgetDisarms << 1) - 1;
 
 // The states a row applies to, a bit per SafetyState.
 using StateSet = std::uint8_t;
@@ -139,7 +162,10 @@ struct SafetyTransition {
 namespace detail {
 inline constexpr SafetyActions kEnterSafe = kForgetDisarms | kResetClean;
 inline constexpr SafetyActions kStopAndLog = kLogFaults | kCountSafeEntry | kEnterSafe;
-inline constexpr SafetyActions kFinishRecovery = kResyncPositions | kCountRecovery;
+inline constexpr SafetyActions kStopAndLatch = kStopAndLog | kLogLatched | kCountLatch;
+inline constexpr SafetyActions kArmingFault = kEnterSafe | kCountArmingFault;
+inline constexpr SafetyActions kFinishRecovery =
+    kResyncPositions | kCountRecovery | kLogRecovered | kRecordRearm;
 
 consteval auto safety_transitions() {
   using enum SafetyState;
@@ -149,41 +175,43 @@ consteval auto safety_transitions() {
   // clang-format off
   return std::array{
     // An exchange begins: what its commands carry.
-    Row{in(kDisarmed), kCommandsDue, kAlways, kStay, kSendDisarmed},
+    Row{in(kDisarmed, kLatched), kCommandsDue, kAlways, kStay, kSendDisarmed},
     Row{in(kArmed), kCommandsDue, kAlways, kStay, kSendArmed},
     Row{in(kSafe, kArmingSafe), kCommandsDue, kBusUp, kStay, kSendDisarmed | kRequestClear},
     Row{in(kSafe, kArmingSafe), kCommandsDue, kBusDown, kStay, kSendDisarmed},
     Row{in(kRecovering, kArming), kCommandsDue, kAlways, kStay, kSendDisarmed | kRequestClear},
     // A fault that came between exchanges: this tick's commands already go out safe.
-    Row{in(kArmed, kRecovering), kFramesDrained, kFaultBusUp, kSafe, kStopAndLog | kSendDisarmed | kRequestClear},
-    Row{in(kArmed, kRecovering), kFramesDrained, kBusDown, kSafe, kStopAndLog | kSendDisarmed},
-    Row{in(kArming), kFramesDrained, kFaultBusUp, kArmingSafe, kEnterSafe | kSendDisarmed | kRequestClear},
-    Row{in(kArming), kFramesDrained, kBusDown, kArmingSafe, kEnterSafe | kSendDisarmed},
+    Row{in(kArmed, kRecovering), kFramesDrained, kRearmLeftBusUp, kSafe, kStopAndLog | kSendDisarmed | kRequestClear},
+    Row{in(kArmed, kRecovering), kFramesDrained, kRearmLeftBusDown, kSafe, kStopAndLog | kSendDisarmed},
+    Row{in(kArmed, kRecovering), kFramesDrained, kRearmsSpent, kLatched, kStopAndLatch | kSendDisarmed},
+    Row{in(kArming), kFramesDrained, kFaultBusUp, kArmingSafe, kArmingFault | kSendDisarmed | kRequestClear},
+    Row{in(kArming), kFramesDrained, kBusDown, kArmingSafe, kArmingFault | kSendDisarmed},
     Row{in(kArmed, kRecovering, kArming), kFramesDrained, kNoFault, kStay, 0},
-    Row{in(kDisarmed, kSafe, kArmingSafe), kFramesDrained, kAlways, kStay, 0},
+    Row{in(kDisarmed, kSafe, kArmingSafe, kLatched), kFramesDrained, kAlways, kStay, 0},
     // The exchange closed: its findings decide.
-    Row{in(kDisarmed), kExchangeClosed, kAlways, kStay, 0},
-    Row{in(kArmed, kRecovering), kExchangeClosed, kFault, kSafe, kStopAndLog},
+    Row{in(kDisarmed, kLatched), kExchangeClosed, kAlways, kStay, 0},
+    Row{in(kArmed, kRecovering), kExchangeClosed, kRearmLeft, kSafe, kStopAndLog},
+    Row{in(kArmed, kRecovering), kExchangeClosed, kRearmsSpent, kLatched, kStopAndLatch},
     Row{in(kArmed), kExchangeClosed, kNoFault, kStay, 0},
     Row{in(kRecovering, kArming), kExchangeClosed, kResyncPending, kStay, kAdvanceClean},
-    Row{in(kRecovering), kExchangeClosed, kResyncRearm, kArmed, kFinishRecovery | kLogRecoveredArmed},
-    Row{in(kRecovering), kExchangeClosed, kResyncStay, kDisarmed, kFinishRecovery | kLogRecoveredDisarmed},
+    Row{in(kRecovering), kExchangeClosed, kResyncDone, kArmed, kFinishRecovery},
     Row{in(kSafe, kArmingSafe), kExchangeClosed, kFault, kStay, 0},
     Row{in(kSafe), kExchangeClosed, kNoFault, kRecovering, kResetClean},
-    Row{in(kArming), kExchangeClosed, kFault, kArmingSafe, kEnterSafe},
+    Row{in(kArming), kExchangeClosed, kFault, kArmingSafe, kArmingFault},
     Row{in(kArming), kExchangeClosed, kResyncDone, kArmed, kResyncPositions},
     Row{in(kArmingSafe), kExchangeClosed, kNoFault, kArming, kResetClean},
-    // Requests.
+    // Requests. Arming clears a latch and the re-arm budget; a disarm keeps a latch.
     Row{in(kArmed), kArmRequest, kAlways, kStay, 0},
-    Row{all_but(in(kArmed)), kArmRequest, kAlways, kArming, kResetClean},
+    Row{all_but(in(kArmed)), kArmRequest, kAlways, kArming, kResetClean | kForgetRearms},
     Row{in(kArming, kArmingSafe), kArmGivenUp, kAlways, kDisarmed, 0},
     Row{all_but(in(kArming, kArmingSafe)), kArmGivenUp, kAlways, kStay, 0},
-    Row{kEveryState, kDisarmRequest, kAlways, kDisarmed, 0},
+    Row{all_but(in(kLatched)), kDisarmRequest, kAlways, kDisarmed, 0},
+    Row{in(kLatched), kDisarmRequest, kAlways, kStay, 0},
     // The bus's condition, in any state.
     Row{kEveryState, kBusOff, kAlways, kStay, kSetBusOff},
     Row{kEveryState, kBusRestarted, kAlways, kStay, kClearBusOff},
     Row{kEveryState, kNetworkDown, kAlways, kStay, kSetNetworkDown},
-    Row{kEveryState, kNetworkUp, kAlways, kStay, kClearNetworkDown},
+    Row{kEveryState, kBusAnswered, kAlways, kStay, kClearBusOff | kClearNetworkDown},
     Row{kEveryState, kErrorPassive, kActive, kStay, kSetPassive | kLogErrorPassive},
     Row{kEveryState, kErrorPassive, kPassive, kStay, 0},
     Row{kEveryState, kErrorWarning, kActive, kStay, kLogBusWarning},
@@ -205,10 +233,15 @@ struct SafetyStep {
   int row = -1;  // of kSafetyTransitions; -1 if none applied (the table is total: never)
 };
 
+// The automatic re-arms within the window, now.
+std::uint32_t rearms_in_window(const SafetyStatus& status, const SafetyRules& rules) noexcept;
+// Whether the window allows another automatic re-arm now.
+bool rearm_left(const SafetyStatus& status, const SafetyRules& rules) noexcept;
 // Whether `guard` holds for `status` and `findings`.
 bool guard_holds(Guard guard, const SafetyStatus& status, const BoardFindings& findings,
                  const SafetyRules& rules) noexcept;
-// The first row for (status.state, event) whose guard holds, applied.
+// The first row for (status.state, event) whose guard holds, applied; kCommandsDue also advances
+// the machine's clock.
 SafetyStep safety_step(const SafetyStatus& status, SafetyEvent event, const BoardFindings& findings,
                        const SafetyRules& rules) noexcept;
 HostMode host_mode(SafetyState state) noexcept;
@@ -231,6 +264,7 @@ class HostSafety {
   }
 
   const SafetyStatus& status() const noexcept { return status_; }
+  const SafetyRules& rules() const noexcept { return rules_; }
   HostMode mode() const noexcept { return host_mode(status_.state); }
   bool bus_down() const noexcept { return status_.bus_off || status_.network_down; }
 

@@ -1,11 +1,14 @@
 // The host's settings, `hal.socketcan` (socketcan_backend.hpp shows the section), declared once:
 // the members' initialisers are the defaults, fields() the keys, ranges, units and docs. Two rules
 // depend on `hal.period_s` and are checked when read: reply_timeout_s defaults to
-// min(0.0015, period_s) and arm_timeout_s is at least period_s.
+// min(0.0015, period_s) and arm_timeout_s is at least period_s; and, checked against the
+// board map (check_exchange_fits), the worst-case reply deadline must fit the period.
 #pragma once
 
+#include <jointd/hal/joint_map.hpp>
 #include <jointd/settings/config_source.hpp>
 #include <jointd/settings/fields.hpp>
+#include <jointd/socketcan/host_safety.hpp>
 
 #include <cstdint>
 #include <string>
@@ -15,22 +18,32 @@ namespace jointd::socketcan {
 
 struct HostSettings {
   std::string interface;  // socketcan only
+  std::uint32_t bitrate = 1'000'000;
   double reply_timeout_s = 0.0015;
+  double reply_margin_s = 0.0005;
   std::uint32_t stale_limit_ticks = 1;
   double velocity_filter = 0.5;
   std::uint32_t diagnostics_every_ticks = 4;
   std::uint32_t resync_ticks = 3;
-  bool auto_rearm = true;
+  std::uint32_t max_rearms = 3;
+  double rearm_window_s = 60;
   double arm_timeout_s = 0.5;
+  double max_joint_speed_rad_s = 20;
+  double position_tolerance_rad = 0.1;
 
   static constexpr auto fields() {
     using S = HostSettings;
     return std::tuple{
         settings::text("interface", &S::interface,
                        "the CAN interface (socketcan: required; can_sim: not allowed)"),
+        settings::number("bitrate", &S::bitrate, 10'000, 1'000'000, "bit/s",
+                         "the bus's bit rate, for the reply deadline (as set with ip link)"),
         settings::number("reply_timeout_s", &S::reply_timeout_s, 1e-5, 1.0, "s",
-                         "wait for the status replies after the command frames "
+                         "shortest wait for the status replies after the command frames "
                          "(default min(0.0015, period_s); beyond the period the loop overruns)"),
+        settings::number("reply_margin_s", &S::reply_margin_s, 0.0, 0.1, "s",
+                         "the deadline is the exchange's worst-case bus time plus this (the "
+                         "boards' turnaround, the host's wake-up), if longer than reply_timeout_s"),
         settings::number("stale_limit_ticks", &S::stale_limit_ticks, 1, 1000, "ticks",
                          "missed deadlines in a row that make a board lost: every joint safe"),
         settings::number("velocity_filter", &S::velocity_filter, 0.0, 1.0, "",
@@ -39,16 +52,39 @@ struct HostSettings {
                          "one board page's currents and fault bits asked this often"),
         settings::number("resync_ticks", &S::resync_ticks, 1, 1000, "ticks",
                          "clean exchanges in a row before arming or re-arming"),
-        settings::flag("auto_rearm", &S::auto_rearm,
-                       "re-arm after a recovery; false: stay disarmed until arm()"),
+        settings::number("max_rearms", &S::max_rearms, 0, kMaxRearmsLimit, "",
+                         "automatic re-arms after faults within rearm_window_s; one more fault "
+                         "latches: disarmed until an operator arms (0: every fault latches)"),
+        settings::number("rearm_window_s", &S::rearm_window_s, 0.0, 86400.0, "s",
+                         "the sliding window max_rearms counts in"),
         settings::number("arm_timeout_s", &S::arm_timeout_s, 1e-4, 60.0, "s",
                          "arm() gives up after this long (at least period_s)"),
+        settings::number("max_joint_speed_rad_s", &S::max_joint_speed_rad_s, 0.1, 1000.0, "rad/s",
+                         "a position further from the last than this speed allows (plus "
+                         "position_tolerance_rad) is implausible: that joint invalid"),
+        settings::number("position_tolerance_rad", &S::position_tolerance_rad, 0.0, 1.0, "rad",
+                         "a position this far outside the joint's range is still accepted"),
     };
   }
 };
 
+// The worst-case bus time (s) of one exchange at `bitrate`: a command and a status frame per
+// board page, a diagnostics reply when one is asked, and a heartbeat per board that may take the
+// bus first (a frame on the wire is never pre-empted) — each at its worst-case bit count with
+// stuff bits (can::worst_case_frame_bits).
+double exchange_bus_time_s(const hal::HalConfig& hal, std::uint32_t bitrate,
+                           bool diagnostics) noexcept;
+// The reply deadline, after the command frames are queued: the longer of reply_timeout_s and the
+// exchange's bus time plus reply_margin_s.
+double reply_deadline_s(const HostSettings& settings, const hal::HalConfig& hal,
+                        bool diagnostics) noexcept;
+
 // Reads `hal.socketcan` (every key optional but `interface`, required `with_interface` and not
 // allowed without).
 HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface);
+// Refuses (settings::ConfigError at `bitrate`) a worst-case reply deadline not shorter than the
+// period: the loop would overrun whenever a board is silent.
+void check_exchange_fits(const settings::ConfigSource& source, const HostSettings& settings,
+                         const hal::HalConfig& hal);
 
 }  // namespace jointd::socketcan

@@ -7,15 +7,20 @@
 //     socketcan:
 //       interface: can0           # the bus; set it up with `ip link set can0 type can
 //                                 # bitrate 1000000 restart-ms 100` so bus-off restarts
-//       reply_timeout_s: 0.0015   # all optional from here
+//       bitrate: 1000000          # all optional from here; the deadline is the longer of
+//       reply_timeout_s: 0.0015   # this and the exchange's worst-case bus time at bitrate
+//       reply_margin_s: 0.0005    # plus this (docs/can-protocol.md, "Reply deadline")
 //       stale_limit_ticks: 1      # missed deadlines in a row before a board counts as lost
 //                                 # (and every joint goes safe); 2 rides through one lost
 //                                 # reply at the cost of a tick more to react
 //       velocity_filter: 0.5      # of the velocity estimated from successive positions
 //       diagnostics_every_ticks: 4  # currents and fault bits, one board page at a time
 //       resync_ticks: 3           # clean exchanges before a recovery re-arms
-//       auto_rearm: true          # false: stay disarmed after a fault until arm()
+//       max_rearms: 3             # automatic re-arms after faults in rearm_window_s; the
+//       rearm_window_s: 60        # next fault latches: disarmed until an operator arms
 //       arm_timeout_s: 0.5
+//       max_joint_speed_rad_s: 20   # a reading further from the last than this allows, or
+//       position_tolerance_rad: 0.1 # beyond the range by more than this: that joint invalid
 //
 // The keys are declared once in host_settings.hpp; the safety state machine is host_safety.hpp's,
 // fed by CanHost (can_host.hpp). What it decides is logged from a normal-priority thread
