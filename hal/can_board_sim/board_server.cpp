@@ -37,24 +37,42 @@ std::optional<Fault> parse_fault(std::string_view line) {
   if (w.empty()) return std::nullopt;
   Fault fault;
   std::uint32_t value = 0;
-  if (w[0] == "bus_off" || w[0] == "error_passive") {
+  static constexpr std::pair<std::string_view, FaultKind> kBusWide[] = {
+      {"bus_off", FaultKind::kBusOff},
+      {"bus_off_quiet", FaultKind::kBusOffQuiet},
+      {"error_passive", FaultKind::kErrorPassive}};
+  for (const auto& [word, bus_kind] : kBusWide) {
+    if (w[0] != word) continue;
     if (w.size() != 2 || !number(w[1], fault.duration_ticks)) return std::nullopt;
-    fault.kind = w[0] == "bus_off" ? FaultKind::kBusOff : FaultKind::kErrorPassive;
+    fault.kind = bus_kind;
     return fault;
   }
   static constexpr std::pair<std::string_view, FaultKind> kKinds[] = {
-      {"silence", FaultKind::kSilence},
-      {"late", FaultKind::kLateReplies},
-      {"corrupt", FaultKind::kCorruptFrames},
-      {"frozen", FaultKind::kFrozenSequence},
-      {"latch", FaultKind::kLatch}};
+      {"silence", FaultKind::kSilence},       {"late", FaultKind::kLateReplies},
+      {"corrupt", FaultKind::kCorruptFrames}, {"frozen", FaultKind::kFrozenSequence},
+      {"latch", FaultKind::kLatch},           {"no_reading", FaultKind::kNoReading},
+      {"reading", FaultKind::kWrongReading},  {"duplicate", FaultKind::kDuplicateStatus},
+      {"early", FaultKind::kEarlyStatus}};
   const auto* kind = std::find_if(std::begin(kKinds), std::end(kKinds),
                                   [&](const auto& k) { return k.first == w[0]; });
-  if (kind == std::end(kKinds) || w.size() < 3 || w.size() > 4) return std::nullopt;
+  if (kind == std::end(kKinds) || w.size() < 3 || w.size() > 5) return std::nullopt;
   fault.kind = kind->second;
   if (!number(w[1], value) || value >= can::kMaxBoards) return std::nullopt;
   fault.board = static_cast<std::uint8_t>(value);
   if (!number(w[2], fault.duration_ticks)) return std::nullopt;
+  if (fault.kind == FaultKind::kNoReading || fault.kind == FaultKind::kWrongReading) {
+    // "<kind> <board> <ticks> <channel>", and for `reading` the position in rad.
+    const std::size_t words_needed = fault.kind == FaultKind::kNoReading ? 4 : 5;
+    if (w.size() != words_needed || !number(w[3], value) || value >= 6) return std::nullopt;
+    fault.channel = static_cast<std::uint8_t>(value);
+    if (fault.kind == FaultKind::kWrongReading) {
+      const auto [end, error] =
+          std::from_chars(w[4].data(), w[4].data() + w[4].size(), fault.position);
+      if (error != std::errc{} || end != w[4].data() + w[4].size()) return std::nullopt;
+    }
+    return fault;
+  }
+  if (w.size() == 5) return std::nullopt;
   if (w.size() == 4) {
     if (!number(w[3], value)) return std::nullopt;
     if (fault.kind == FaultKind::kLateReplies)

@@ -54,7 +54,8 @@ BoardView BoardSimulator::board(std::size_t index) const noexcept {
 }
 
 void BoardSimulator::receive(const can_frame& frame) noexcept {
-  if (bus_off()) return;  // the host's controller is off the bus: nothing it sends arrives
+  if (bus_off() || link_down())
+    return;  // the host's controller is off the bus: nothing it sends arrives
   const can::Address address = can::classify(frame);
   if (address.kind != can::MessageKind::kCommand || address.board >= boards_.size()) return;
   can::Address at;
@@ -102,28 +103,44 @@ void BoardSimulator::on_command(const can::Address& at, const can::Command& comm
     }
   }
 
-  can::Status status;
-  status.sequence = ticks_ < board.frozen_until ? board.frozen_echo : command.sequence;
-  status.armed = board.armed;
-  status.fault = board.latched != 0;
+  const can::Status status =
+      status_of(board, at.page, ticks_ < board.frozen_until ? board.frozen_echo : command.sequence);
   can::Diagnostics diagnostics;
   diagnostics.fault_bits = board.latched;
   diagnostics.raw_supply = can::encode_supply(settings_.supply_voltage);
   for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
     const int joint = board.joint[at.page * can::kChannelsPerPage + c];
-    if (joint < 0) {
-      status.raw_position[c] = can::kPositionSentinel;
-      diagnostics.raw_current[c] = can::kCurrentSentinel;
-      continue;
-    }
-    const hal::JointState& state = joint_states_[static_cast<std::size_t>(joint)];
-    status.raw_position[c] = can::encode_position(state.position);
-    diagnostics.raw_current[c] = can::encode_current(state.current);
+    diagnostics.raw_current[c] =
+        joint < 0 ? can::kCurrentSentinel
+                  : can::encode_current(joint_states_[static_cast<std::size_t>(joint)].current);
   }
   send(at.board, can::encode_status(at.board, at.page, status));
+  if (ticks_ < board.duplicate_until) send(at.board, can::encode_status(at.board, at.page, status));
   if (command.flags & can::kCommandDiagnosticsRequest) {
     send(at.board, can::encode_diagnostics(at.board, at.page, diagnostics));
   }
+}
+
+can::Status BoardSimulator::status_of(const Board& board, std::uint8_t page,
+                                      std::uint8_t sequence) const noexcept {
+  can::Status status;
+  status.sequence = sequence;
+  status.armed = board.armed;
+  status.fault = board.latched != 0;
+  for (std::size_t c = 0; c < can::kChannelsPerPage; ++c) {
+    const std::size_t channel = page * can::kChannelsPerPage + c;
+    const int joint = board.joint[channel];
+    if (joint < 0) {
+      status.raw_position[c] = can::kPositionSentinel;
+    } else if (ticks_ < board.reading_until && channel == board.reading_channel) {
+      status.raw_position[c] =
+          board.reading_missing ? can::kPositionSentinel : can::encode_position(board.reading);
+    } else {
+      status.raw_position[c] =
+          can::encode_position(joint_states_[static_cast<std::size_t>(joint)].position);
+    }
+  }
+  return status;
 }
 
 void BoardSimulator::latch(Board& board, std::uint8_t bits) noexcept {
@@ -157,9 +174,18 @@ void BoardSimulator::advance() noexcept {
   inner_.write(hal::CommandFrame{outputs_});
   inner_.advance();
   inner_.read(plant_);
+  // A status of the sequence the host will send next, there before its command (a misbehaving
+  // node, or one answering a command it expects).
+  for (std::size_t b = 0; b < boards_.size(); ++b) {
+    const Board& board = boards_[b];
+    if (ticks_ >= board.early_until || !board.has_sequence) continue;
+    const auto next = static_cast<std::uint8_t>(board.last_sequence + 1);
+    for (std::uint8_t page = 0; page < board.pages; ++page)
+      send(b, can::encode_status(static_cast<std::uint8_t>(b), page, status_of(board, page, next)));
+  }
   ++ticks_;
 
-  if (ticks_ == bus_off_until_) push_error(CAN_ERR_RESTARTED, 0);
+  if (ticks_ == bus_off_until_ && announce_restart_) push_error(CAN_ERR_RESTARTED, 0);
   if (passive_ && ticks_ >= passive_until_) {
     passive_ = false;
     push_error(CAN_ERR_CRTL, CAN_ERR_CRTL_ACTIVE);
@@ -176,9 +202,14 @@ void BoardSimulator::advance() noexcept {
 
 void BoardSimulator::inject(const Fault& fault) noexcept {
   const std::uint64_t until = ticks_ + fault.duration_ticks;
-  if (fault.kind == FaultKind::kBusOff) {
+  if (fault.kind == FaultKind::kBusOff || fault.kind == FaultKind::kBusOffQuiet) {
     bus_off_until_ = until;
+    announce_restart_ = fault.kind == FaultKind::kBusOff;
     push_error(CAN_ERR_BUSOFF, 0);
+    return;
+  }
+  if (fault.kind == FaultKind::kLinkDown) {
+    link_down_until_ = until;
     return;
   }
   if (fault.kind == FaultKind::kErrorPassive) {
@@ -208,7 +239,22 @@ void BoardSimulator::inject(const Fault& fault) noexcept {
       board.latch_until = until;
       latch(board, fault.bits);
       break;
+    case FaultKind::kNoReading:
+    case FaultKind::kWrongReading:
+      board.reading_until = until;
+      board.reading_missing = fault.kind == FaultKind::kNoReading;
+      board.reading_channel = fault.channel;
+      board.reading = fault.position;
+      break;
+    case FaultKind::kDuplicateStatus:
+      board.duplicate_until = until;
+      break;
+    case FaultKind::kEarlyStatus:
+      board.early_until = until;
+      break;
     case FaultKind::kBusOff:
+    case FaultKind::kBusOffQuiet:
+    case FaultKind::kLinkDown:
     case FaultKind::kErrorPassive:
       break;
   }
@@ -216,7 +262,7 @@ void BoardSimulator::inject(const Fault& fault) noexcept {
 
 void BoardSimulator::send(std::size_t index, can_frame frame) noexcept {
   const Board& board = boards_[index];
-  if (bus_off() || ticks_ < board.silent_until) return;
+  if (bus_off() || link_down() || ticks_ < board.silent_until) return;
   if (ticks_ < board.corrupt_until) frame.len = static_cast<std::uint8_t>(frame.len - 1);
   if (ticks_ < board.late_until) {
     if (delayed_size_ == kQueue) return;  // a board's transmit queue is full: the frame is lost

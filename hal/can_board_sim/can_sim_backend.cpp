@@ -5,6 +5,7 @@
 namespace jointd::can_board_sim {
 
 socketcan::SendResult InProcessLink::send(const can_frame& frame) noexcept {
+  if (boards_.link_down()) return socketcan::SendResult::kNetworkDown;  // ENETDOWN
   if (boards_.bus_off()) return socketcan::SendResult::kDropped;  // the controller holds nothing
   boards_.receive(frame);
   return socketcan::SendResult::kSent;

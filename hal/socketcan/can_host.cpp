@@ -479,11 +479,12 @@ void CanHost::step(SafetyEvent event, const BoardFindings& found) noexcept {
 }
 
 void CanHost::log_faults() noexcept {
-  // One line for the bus, one for each board with a fault of its own.
+  // One line for the bus, one for each board with a fault of its own (with the bus down, a
+  // board unheard is the bus's doing).
   const std::uint32_t bus = bus_faults();
   if (bus != 0) emit(HostEvent::Kind::kSafeState, -1, bus);
   for (std::size_t b = 0; b < boards_.size(); ++b) {
-    const std::uint32_t faults = board_faults(boards_[b]);
+    const std::uint32_t faults = board_faults(boards_[b]) & (bus != 0 ? ~kHostLost : ~0u);
     if (faults != 0) emit(HostEvent::Kind::kSafeState, static_cast<int>(b), faults);
   }
 }

@@ -10,7 +10,9 @@
 //   - a latch clears only on a command with kCommandClearFault, once its cause is gone; that
 //     command leaves the board disarmed, the next armed one arms it.
 // Faults can be injected for tests: silence, late replies, corrupt frames, a frozen sequence echo,
-// a latched board fault, bus-off and error-passive (as the host's controller would report them).
+// a latched board fault, a channel's wrong or missing reading, repeated and early statuses,
+// bus-off (with or without the restart frame) and error-passive (as the host's controller would
+// report them), and the host's interface down.
 //
 // The inner backend must be configured and armed by the owner (arming it powers the drives).
 // Construction is non-RT; receive, transmit, advance and inject are [RT]: no allocation.
@@ -38,13 +40,19 @@ struct BoardSettings {
 BoardSettings parse_board_settings(const settings::ConfigSource& source);
 
 enum class FaultKind : std::uint8_t {
-  kSilence,         // the board transmits nothing (it still hears commands)
-  kLateReplies,     // its replies leave `delay_ticks` periods late
-  kCorruptFrames,   // its replies are malformed (a wrong length)
-  kFrozenSequence,  // its status keeps echoing the sequence of when the fault began
-  kLatch,           // it latches `bits` (e.g. kFaultOverCurrent) for the duration
-  kBusOff,          // bus-wide: error frame; nothing passes; restarted at the end
-  kErrorPassive,    // bus-wide: error-passive error frame; back to active at the end
+  kSilence,          // the board transmits nothing (it still hears commands)
+  kLateReplies,      // its replies leave `delay_ticks` periods late
+  kCorruptFrames,    // its replies are malformed (a wrong length)
+  kFrozenSequence,   // its status keeps echoing the sequence of when the fault began
+  kLatch,            // it latches `bits` (e.g. kFaultOverCurrent) for the duration
+  kNoReading,        // `channel` reports the sentinel (no reading)
+  kWrongReading,     // `channel` reports `position` (rad) whatever the joint does
+  kDuplicateStatus,  // each status goes out twice
+  kEarlyStatus,      // each period it also sends a status of the next sequence, before its command
+  kBusOff,           // bus-wide: error frame; nothing passes; restarted at the end
+  kBusOffQuiet,      // kBusOff ended by `ip link set down/up`: no restart frame
+  kLinkDown,         // bus-wide: the host's interface down (sends fail); back up, unannounced
+  kErrorPassive,     // bus-wide: error-passive error frame; back to active at the end
 };
 
 struct Fault {
@@ -53,6 +61,8 @@ struct Fault {
   std::uint32_t duration_ticks = 1;
   std::uint32_t delay_ticks = 1;               // kLateReplies
   std::uint8_t bits = can::kFaultOverCurrent;  // kLatch
+  std::uint8_t channel = 0;                    // kNoReading, kWrongReading
+  double position = 0;                         // rad, kWrongReading
 };
 
 // The outside view of one board, for tests.
@@ -76,6 +86,7 @@ class BoardSimulator {
   void inject(const Fault& fault) noexcept;
 
   bool bus_off() const noexcept { return ticks_ < bus_off_until_; }
+  bool link_down() const noexcept { return ticks_ < link_down_until_; }
   BoardView board(std::size_t index) const noexcept;
   std::size_t board_count() const noexcept { return boards_.size(); }
   const hal::StateFrame& plant() const noexcept { return plant_; }  // the inner's latest read
@@ -100,7 +111,10 @@ class BoardSimulator {
     std::uint64_t refused = 0;
     // Injected faults, as the tick they end at.
     std::uint64_t silent_until = 0, late_until = 0, corrupt_until = 0, frozen_until = 0,
-                  latch_until = 0;
+                  latch_until = 0, reading_until = 0, duplicate_until = 0, early_until = 0;
+    bool reading_missing = false;
+    std::uint8_t reading_channel = 0;
+    double reading = 0;
     std::uint32_t late_delay = 0;
     std::uint8_t frozen_echo = 0;
   };
@@ -116,6 +130,8 @@ class BoardSimulator {
   void push(const can_frame& frame) noexcept;
   void push_error(canid_t classes, std::uint8_t controller) noexcept;
   void heartbeat(std::size_t board) noexcept;
+  can::Status status_of(const Board& board, std::uint8_t page,
+                        std::uint8_t sequence) const noexcept;
 
   hal::Backend& inner_;
   BoardSettings settings_;
@@ -135,6 +151,8 @@ class BoardSimulator {
 
   std::uint64_t ticks_ = 0;
   std::uint64_t bus_off_until_ = 0;
+  bool announce_restart_ = true;
+  std::uint64_t link_down_until_ = 0;
   std::uint64_t passive_until_ = 0;
   bool passive_ = false;
 };
