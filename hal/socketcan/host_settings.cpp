@@ -63,15 +63,17 @@ HostSettings parse_host_settings(const settings::ConfigSource& source, bool with
 
 void check_exchange_fits(const settings::ConfigSource& source, const HostSettings& settings,
                          const hal::HalConfig& hal) {
-  const double worst = reply_deadline_s(settings, hal, true);
-  if (worst < hal.period_s) return;
+  // reply_timeout_s may be set beyond the period on purpose (its doc says what it costs); the
+  // bus time and margin are what the bit rate makes of the board map.
+  const double bus = exchange_bus_time_s(hal, settings.bitrate, true);
+  if (bus + settings.reply_margin_s < hal.period_s) return;
   const settings::ConfigReader section = settings::ConfigReader(source)["socketcan"];
   char why[200];
   std::snprintf(why, sizeof why,
                 "the worst-case exchange takes %.3f ms of bus time at %u bit/s, %.3f ms with "
                 "reply_margin_s: not less than the period (%.3f ms)",
-                1e3 * exchange_bus_time_s(hal, settings.bitrate, true), settings.bitrate,
-                1e3 * worst, 1e3 * hal.period_s);
+                1e3 * bus, settings.bitrate, 1e3 * (bus + settings.reply_margin_s),
+                1e3 * hal.period_s);
   (section["bitrate"].defined() ? section["bitrate"] : section).fail(why);
 }
 

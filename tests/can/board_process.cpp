@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -207,6 +208,38 @@ TEST_F(BoardProcessTest, BoardFault) {
 }
 TEST_F(BoardProcessTest, BusOffErrorFrame) {
   expect_safe_and_recovered("bus_off 20");
+}
+
+TEST_F(BoardProcessTest, BusOffEndedByDownUp) {
+  expect_safe_and_recovered("bus_off_quiet 20");  // no restart frame: the answers tell
+}
+
+TEST_F(BoardProcessTest, ADuplicatedStatusIsCountedAndTheVelocityStaysFinite) {
+  const std::size_t knee = joint_index(*backend_, "l_knee_pitch");
+  arm();
+  commands_[knee] = 3.0;
+  tick(10);
+  boards_->send("duplicate 1 40");
+  ASSERT_GT(ticks_until([this] { return backend_->counters().duplicate_replies > 0; }, 2000), 0);
+  for (int i = 0; i < 20; ++i) {
+    tick();
+    ASSERT_TRUE(std::isfinite(joints_[knee].velocity));
+  }
+  EXPECT_EQ(backend_->mode(), socketcan::HostMode::kArmed);
+  EXPECT_EQ(backend_->counters().safe_entries, 0u);
+}
+
+TEST_F(BoardProcessTest, ANoReadingMakesThatJointInvalidWhileItsBoardRunsOn) {
+  const std::size_t knee = joint_index(*backend_, "l_knee_pitch");
+  const std::size_t ankle = joint_index(*backend_, "l_ankle_pitch");
+  arm();
+  tick(10);
+  boards_->send("no_reading 1 40 0");
+  ASSERT_GT(ticks_until([&] { return !joints_[knee].valid; }, 2000), 0);
+  EXPECT_TRUE(joints_[ankle].valid);
+  EXPECT_EQ(backend_->mode(), socketcan::HostMode::kArmed);
+  EXPECT_GT(backend_->counters().missing_readings, 0u);
+  EXPECT_GT(ticks_until([&] { return joints_[knee].valid; }, 2000), 0) << "valid again";
 }
 
 TEST_F(BoardProcessTest, AStalledHostTripsTheBoardWatchdogs) {

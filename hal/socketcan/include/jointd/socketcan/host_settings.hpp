@@ -82,8 +82,8 @@ double reply_deadline_s(const HostSettings& settings, const hal::HalConfig& hal,
 // Reads `hal.socketcan` (every key optional but `interface`, required `with_interface` and not
 // allowed without).
 HostSettings parse_host_settings(const settings::ConfigSource& source, bool with_interface);
-// Refuses (settings::ConfigError at `bitrate`) a worst-case reply deadline not shorter than the
-// period: the loop would overrun whenever a board is silent.
+// Refuses (settings::ConfigError at `bitrate`) an exchange whose worst-case bus time plus
+// reply_margin_s is not shorter than the period: the loop would overrun whenever a board is silent.
 void check_exchange_fits(const settings::ConfigSource& source, const HostSettings& settings,
                          const hal::HalConfig& hal);
 
