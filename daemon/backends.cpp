@@ -26,4 +26,9 @@ std::string backend_config_reference() {
       "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).");
 }
 
+std::string backend_counter_reference() {
+  return settings::counter_rows<socketcan::HostCounters>("backend.",
+                                                         "the CAN host (socketcan, can_sim)");
+}
+
 }  // namespace jointd::app

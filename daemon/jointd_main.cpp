@@ -69,8 +69,8 @@ int main(int argc, char** argv) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
   }
   if (describe_config) {
-    const std::string reference =
-        jointd::app::config_reference(jointd::app::backend_config_reference());
+    const std::string reference = jointd::app::config_reference(
+        jointd::app::backend_config_reference(), jointd::app::backend_counter_reference());
     std::fputs(reference.c_str(), stdout);
     return jointd::app::kExitOk;
   }

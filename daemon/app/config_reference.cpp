@@ -10,7 +10,7 @@
 
 namespace jointd::app {
 
-std::string config_reference(std::string_view backend_sections) {
+std::string config_reference(std::string_view backend_sections, std::string_view backend_counters) {
   std::string text = settings::section_table<config::DaemonSettings>(
       "daemon", "The process and its real-time thread.", config::kDaemonExtraKeys);
   text += settings::section_table<control::ControlSettings>(
@@ -25,6 +25,7 @@ std::string config_reference(std::string_view backend_sections) {
   text += settings::counter_rows<core::LoopCounters>("", "the loop");
   text += settings::counter_rows<rt::ClockCounters>("", "the clock");
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
+  text += backend_counters;
   return text;
 }
 

@@ -249,6 +249,7 @@ int Daemon::write_report() {
   timing.clock = clock_->counters();
   timing.latency = clock_->latency().snapshot().summary();
   timing.loop = loop_->counters();
+  timing.backend = service::backend_counters_json(loop_->backend());
   SupervisorOutcome supervisor{loop_->supervisor().counters(), {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
     if (loop_->supervisor().frozen(j)) {

@@ -96,6 +96,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   out["joints"] = joints;
   out["supervisor"] = control::fields_json(supervisor.counters);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
+  out["backend"] = timing.backend;
   nlohmann::json cycle_list = nlohmann::json::array();
   for (std::size_t c = 0; c < cycles(); ++c) {
     cycle_list.push_back({{"cycle", c},

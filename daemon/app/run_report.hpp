@@ -8,6 +8,7 @@
 #include <jointd/rt/loop_clock.hpp>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,7 @@ class RunReport {
     rt::ClockCounters clock;
     rt::LatencySummary latency;
     core::LoopCounters loop;
+    nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
                       const std::string& config_file) const;

@@ -157,6 +157,7 @@ class ControlLoop {
   const std::vector<JointStack>& joints() const noexcept { return joints_; }
   std::vector<JointStack>& joints() noexcept { return joints_; }
   const motion::Trajectory& trajectory() const noexcept { return *trajectory_; }
+  const hal::Backend& backend() const noexcept { return backend_; }
 
  private:
   void trajectory_tick(double time) noexcept;

@@ -3,6 +3,8 @@
 #include <jointd/settings/fields.hpp>
 
 #include <algorithm>
+#include <array>
+#include <string>
 
 #include "control/field_json.hpp"
 #include "service/service_support.hpp"
@@ -18,6 +20,15 @@ const char* actuator_name(hal::ActuatorKind kind) {
 }
 
 }  // namespace
+
+Json backend_counters_json(const hal::Backend& backend) {
+  std::array<hal::CounterReading, 64> readings;
+  const std::size_t count = backend.read_counters(readings);
+  Json counters = Json::object();
+  for (std::size_t i = 0; i < count; ++i)
+    counters[std::string(readings[i].key)] = readings[i].value;
+  return counters;
+}
 
 StatusService::StatusService(core::ControlLoop& loop, const rt::LoopClock& clock,
                              const JointSelector& selector)
@@ -99,6 +110,7 @@ Json StatusService::stats() const {
              {"motion_running", loop_.motion_running()},
              {"latency_us", control::latency_json(latency)},
              {"supervisor", control::fields_json(supervisor)},
+             {"backend", backend_counters_json(loop_.backend())},
              {"joints", joints_stats()},
              {"boards", boards_stats()}};
   control::add_fields(stats, loop);

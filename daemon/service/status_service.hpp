@@ -1,6 +1,7 @@
 // What the daemon tells about itself: joints.list (hardware, stacks, learning, groups), stats
-// (the loop's, the clock's and the supervisor's declared counters, per-joint RMS, board health,
-// the server's connections) and the "cycle" notification of the "cycles" stream.
+// (the loop's, the clock's and the supervisor's declared counters, the backend's own counters,
+// per-joint RMS, board health, the server's connections) and the "cycle" notification of the
+// "cycles" stream.
 #pragma once
 
 #include <jointd/rt/loop_clock.hpp>
@@ -14,6 +15,11 @@
 #include "service/joint_selector.hpp"
 
 namespace jointd::service {
+
+// The backend's own counters (hal::Backend::read_counters: the CAN host's lost, late and
+// duplicated frames, recoveries, latches, ...) as an object of key → value; {} for a backend
+// without any. `stats` and the run report show it as "backend".
+control::Json backend_counters_json(const hal::Backend& backend);
 
 class StatusService {
  public:

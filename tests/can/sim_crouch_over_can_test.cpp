@@ -41,6 +41,13 @@ TEST(SimCrouchOverCan, SameRmsAsTheDirectSimWithinFivePercent) {
   ASSERT_EQ(direct["cycles"], 3);
   ASSERT_EQ(over_can["cycles"], 3);
   EXPECT_FALSE(over_can["fell"].get<bool>());
+  // The host's counters reach the report: every exchange, no fault, no refused reading.
+  EXPECT_EQ(direct["backend"], nlohmann::json::object()) << "the sim has no counters of its own";
+  EXPECT_GE(over_can["backend"]["exchanges"].get<std::uint64_t>(), 26 * 250u);
+  for (const char* key : {"late_replies", "duplicate_replies", "missing_readings",
+                          "out_of_range_readings", "implausible_steps", "safe_entries"}) {
+    EXPECT_EQ(over_can["backend"][key], 0) << key;
+  }
   for (const char* name : {"l_hip_pitch", "l_knee_pitch", "l_ankle_pitch", "r_hip_pitch",
                            "r_knee_pitch", "r_ankle_pitch"}) {
     const double a = joint(direct, name)["rms_deg"].get<double>();

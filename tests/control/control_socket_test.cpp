@@ -332,6 +332,31 @@ TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
   EXPECT_TRUE(stats["running"].get<bool>());
 }
 
+TEST(ControlSocket, StatsAndTheReportShowTheBackendsCounters) {
+  TempDir dir;
+  const fs::path report = dir.path() / "report.json";
+  // The mock joints through the board protocol: the CAN host's counters.
+  Daemon daemon(dir, dir.config("", "hal: {backend: can_sim, can_sim: {inner: mock}}\n"),
+                {"--duration", "1.5", "--report", report.string()});
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  wait_for_time(*client, 0.5);
+  const Json stats = result_of(client->call("stats"));
+  ASSERT_TRUE(stats.contains("backend")) << stats;
+  EXPECT_GT(stats["backend"]["exchanges"].get<std::uint64_t>(), 100u);
+  for (const char* key : {"late_replies", "duplicate_replies", "missing_readings", "safe_entries",
+                          "recoveries", "latches", "arming_faults"}) {
+    EXPECT_EQ(stats["backend"][key], 0) << key;
+  }
+  client.reset();
+  const Outcome out = daemon.wait();
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const Json run = Json::parse(std::ifstream(report));
+  EXPECT_GT(run["backend"]["exchanges"].get<std::uint64_t>(),
+            stats["backend"]["exchanges"].get<std::uint64_t>());
+  EXPECT_EQ(run["backend"]["safe_entries"], 0);
+}
+
 TEST(ControlSocket, MalformedInputGetsAnErrorOrAClosedConnectionAndTheDaemonRunsOn) {
   TempDir dir;
   Daemon daemon(dir, dir.config("    max_clients: 8\n"));
