@@ -3,7 +3,10 @@
 // telemetry rows — runs under the counting allocator for several motion cycles.
 #include <gtest/gtest.h>
 
+#include <jointd/can_board_sim/can_sim_backend.hpp>
+
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "allocation_counter.hpp"
@@ -46,6 +49,53 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   loop.cycles().drain([&](const core::CycleRecord&) { ++cycles; });
   EXPECT_GE(cycles, 3u);
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
+  loop.shut_down();
+}
+
+// The CAN host on the RT path too (the can_sim backend over the mock plant), through the faults
+// it handles on that path: refused readings (logged as events), duplicated and early statuses,
+// a bus-off and its recovery.
+TEST(ControlLoopAllocation, TheCanHostAllocatesNothingThroughItsFaults) {
+  const auto config = std::filesystem::temp_directory_path() /
+                      ("jointd-alloc-can-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(config) << "include: "
+                        << (std::filesystem::path(JOINTD_SOURCE_DIR) /
+                            "tests/daemon/configs/mock_crouch.yaml")
+                               .string()
+                        << "\nhal: {backend: can_sim, can_sim: {inner: mock}}\n";
+  app::RunOptions options;
+  options.config = config;
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  std::filesystem::remove(config);
+  auto& can = dynamic_cast<can_board_sim::CanSimBackend&>(*assembly.backend);
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), core::ControlLoop::Options{});
+  loop.prepare();
+  using can_board_sim::Fault;
+  using can_board_sim::FaultKind;
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&] {
+    test::count_allocations_on_this_thread();
+    for (int tick = 0; tick < 250 * 4; ++tick) {
+      if (tick == 300) can.boards().inject(Fault{FaultKind::kNoReading, 0, 20, 1, 0, 0, 0});
+      if (tick == 400) can.boards().inject(Fault{FaultKind::kWrongReading, 0, 20, 1, 0, 1, 5.0});
+      if (tick == 500) can.boards().inject(Fault{FaultKind::kDuplicateStatus, 1, 20});
+      if (tick == 600) can.boards().inject(Fault{FaultKind::kEarlyStatus, 0, 20});
+      if (tick == 700) can.boards().inject(Fault{FaultKind::kBusOffQuiet, 0, 10});
+      loop.tick();
+    }
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  const socketcan::HostCounters counters = can.counters();
+  EXPECT_GT(counters.missing_readings, 0u);
+  EXPECT_GT(counters.out_of_range_readings, 0u);
+  EXPECT_GT(counters.duplicate_replies, 0u);
+  EXPECT_GT(counters.late_replies, 0u);
+  EXPECT_EQ(counters.recoveries, 1u) << "the bus-off, and back";
   loop.shut_down();
 }
 
