@@ -155,7 +155,7 @@ TEST_P(CanSimFaultTest, EveryJointSafeWithinTwoTicksAndBackAfterRecovery) {
   events();
 
   backend_->boards().inject(c.fault);
-  int safe_after = -1;
+  int safe_after = -1, back_after = -1;
   bool reported = false;
   for (int t = 1; t <= 60; ++t) {
     tick();
@@ -163,7 +163,10 @@ TEST_P(CanSimFaultTest, EveryJointSafeWithinTwoTicksAndBackAfterRecovery) {
     for (const hal::BoardHealth& board : frame_->boards)
       reported |= (board.fault_bits & c.why) != 0;
     if (safe_after < 0 && all_safe()) safe_after = t;
+    if (safe_after > 0 && back_after < 0 && backend_->mode() == HostMode::kArmed) back_after = t;
   }
+  std::printf("%-22s safe after %d ticks, armed again %d ticks after the fault began (%u long)\n",
+              c.name, safe_after, back_after, c.fault.duration_ticks);
   ASSERT_GT(safe_after, 0) << c.name << ": never safe";
   EXPECT_LE(safe_after, 2) << c.name;
   EXPECT_TRUE(reported) << c.name << ": health never named the cause";
