@@ -2,7 +2,6 @@
 #include <jointd/socketcan/host_events.hpp>
 #include <jointd/socketcan/joint_tracker.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <utility>
 
@@ -67,13 +66,12 @@ std::string describe(const HostEvent& event, std::span<const hal::JointInfo> joi
     case HostEvent::Kind::kArmGivenUp:
       return "arming given up: the boards did not stay clean for resync_ticks exchanges" + at;
     case HostEvent::Kind::kJointInvalid: {
-      char value[32];
-      if (std::isnan(event.value))
-        std::snprintf(value, sizeof value, "no reading");
-      else
-        std::snprintf(value, sizeof value, "%.4f rad", event.value);
-      return joint() + " invalid, not driven until it reads plausibly: read " + value + ", " +
-             std::string(describe(static_cast<ReadingFault>(event.bits))) + at;
+      const auto fault = static_cast<ReadingFault>(event.bits);
+      char value[48] = "no reading";
+      if (fault != ReadingFault::kMissing)
+        std::snprintf(value, sizeof value, "read %.4f rad, %s", event.value,
+                      std::string(describe(fault)).c_str());
+      return joint() + " invalid, not driven until it reads plausibly: " + value + at;
     }
     case HostEvent::Kind::kJointValid:
       return joint() + " valid again" + at;
