@@ -26,7 +26,7 @@ target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_
                                   jointd_settings_fields)
 
 # Learned tables between the loop's learners and their files.
-add_library(jointd_tables STATIC tables/learned_tables.cpp)
+add_library(jointd_tables STATIC tables/learned_tables.cpp tables/periodic_saver.cpp)
 target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fmt::fmt spdlog::spdlog)
 
 # The YAML sections of the daemon (`daemon`, `motion`, `joints`), validated into the settings of

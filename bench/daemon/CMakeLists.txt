@@ -3,3 +3,8 @@ target_link_libraries(tick_bench PRIVATE jointd_app jointd_backends benchmark::b
 target_compile_definitions(tick_bench PRIVATE
   JOINTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" JOINTD_PLUGIN_BUILD_DIR="${JOINTD_PLUGIN_BUILD_DIR}")
 add_dependencies(tick_bench jointd_fam jointd_pi)
+
+add_executable(table_bench table_bench.cpp)
+target_link_libraries(table_bench PRIVATE jointd_loader jointd_controller_abi benchmark::benchmark)
+target_compile_definitions(table_bench PRIVATE JOINTD_PLUGIN_BUILD_DIR="${JOINTD_PLUGIN_BUILD_DIR}")
+add_dependencies(table_bench jointd_fam jointd_ilc)

@@ -42,7 +42,7 @@ int Daemon::run() {
   if (const auto exit = assemble()) return *exit;
   if (const auto exit = open_control_socket()) return *exit;
   if (const auto exit = arm()) return *exit;
-  prepare_loop();
+  if (const auto exit = prepare_loop()) return *exit;
   start_loop();
   serve();
   stop();
@@ -97,7 +97,7 @@ std::optional<int> Daemon::arm() {
   return std::nullopt;
 }
 
-void Daemon::prepare_loop() {
+std::optional<int> Daemon::prepare_loop() {
   hal::Backend& backend = *assembly_.backend;
   core::ControlLoop::Options loop_options;
   loop_options.trajectory_divider = core::kTrajectoryDivider;
@@ -110,7 +110,14 @@ void Daemon::prepare_loop() {
   loop_->prepare();
   learners_.emplace(*loop_);
   tables_.emplace(*learners_, daemon_settings().state_dir);
-  tables_->warm_start();
+  try {
+    tables_->warm_start();
+  } catch (const tables::TableFileError& e) {
+    spdlog::error("{}", e.what());
+    loop_->shut_down();
+    assembly_.backend->disarm();
+    return kExitRuntimeError;
+  }
 
   const auto period = std::chrono::nanoseconds(std::llround(backend.period() * 1e9));
   if (options_.lockstep) {
@@ -120,6 +127,7 @@ void Daemon::prepare_loop() {
   }
   if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints());
   report_.emplace(loop_->joints(), options_.steady_cycles);
+  return std::nullopt;
 }
 
 void Daemon::start_loop() {
@@ -150,28 +158,26 @@ void Daemon::start_loop() {
   systemd_.emplace();
   systemd_->ready(fmt::format("running {} joints, {}", loop_->joints().size(),
                               options_.lockstep ? "lockstep" : "real time"));
+  if (systemd_->watchdog_enabled()) {
+    watchdog_.emplace(systemd_->watchdog_interval(), [this] { return loop_->counters().ticks; });
+  }
+  if (tables_->kept() && daemon_settings().save_period_s > 0) {
+    saver_.emplace(*tables_, std::chrono::duration<double>(daemon_settings().save_period_s),
+                   kTableExportTimeout);
+  }
 }
 
 void Daemon::serve() {
-  std::uint64_t last_ticks = 0;
-  const bool save_periodically = tables_->kept() && daemon_settings().save_period_s > 0;
-  const auto save_period = std::chrono::duration<double>(daemon_settings().save_period_s);
-  auto last_save = Clock::now();
   // The RT thread only counts overruns and dropped telemetry; they are reported from here, at
-  // most every kWarningInterval, so a struggling loop cannot flood the log.
-  Warnings warnings{rt::RateLimitedCounter(kWarningInterval, last_save),
-                    rt::RateLimitedCounter(kWarningInterval, last_save)};
+  // most every kWarningInterval, so a struggling loop cannot flood the log. Saves and the
+  // watchdog's pings have threads of their own (start_loop).
+  const auto start = Clock::now();
+  Warnings warnings{rt::RateLimitedCounter(kWarningInterval, start),
+                    rt::RateLimitedCounter(kWarningInterval, start)};
   while (!loop_->finished()) {
     take_stop_signal();
     drain();
     warn(warnings, Clock::now());
-    const std::uint64_t ticks = loop_->counters().ticks;
-    systemd_->keep_alive(ticks != last_ticks);
-    last_ticks = ticks;
-    if (save_periodically && Clock::now() - last_save >= save_period) {
-      tables_->save_all(kTableExportTimeout);
-      last_save = Clock::now();
-    }
   }
 }
 
@@ -222,6 +228,10 @@ void Daemon::warn(Warnings& warnings, Clock::time_point now) const {
 
 void Daemon::stop() {
   rt_thread_->join();
+  // The loop no longer ticks: systemd's watchdog stops applying before the last save.
+  systemd_->stopping();
+  watchdog_.reset();
+  saver_.reset();  // a periodic save in progress finishes first
   wall_end_ = Clock::now();
   drain();
   if (server_) server_->stop();

@@ -3,11 +3,14 @@
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
 //   arm               lock memory, arm the backend
-//   prepare the loop  the loop, its learned tables warm-started, the clock, CSV and report
+//   prepare the loop  the loop, its learned tables warm-started (a table there but unreadable
+//                     ends the run: disarm, exit 1), the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
-//   serve             signals, draining the rings into CSV/report/log/subscribers, periodic
-//                     saves, systemd's watchdog, until the loop is finished
-//   stop              join the RT thread (the loop ramped its commands down), last drain
+//   serve             signals, draining the rings into CSV/report/log/subscribers, until the
+//                     loop is finished; periodic saves and systemd's watchdog pings run on
+//                     threads of their own (tables/periodic_saver.hpp, app/systemd_notify.hpp)
+//   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end
+//                     the pings and the periodic saves, last drain
 //   save the tables   when kept and the RT thread did not fail
 //   disarm            flush the CSV, shut the loop down, disarm the backend
 //   write the report  the JSON report, the RMS table, the summary line
@@ -36,6 +39,7 @@
 #include "core/control_loop.hpp"
 #include "service/daemon_service.hpp"
 #include "tables/learned_tables.hpp"
+#include "tables/periodic_saver.hpp"
 
 namespace jointd::app {
 
@@ -60,7 +64,7 @@ class Daemon {
   std::optional<int> assemble();
   std::optional<int> open_control_socket();
   std::optional<int> arm();
-  void prepare_loop();
+  std::optional<int> prepare_loop();
   void start_loop();
   void serve();
   void stop();
@@ -94,6 +98,8 @@ class Daemon {
   std::optional<rt::RtThread> rt_thread_;
   std::optional<service::DaemonService> service_;
   std::optional<SystemdNotifier> systemd_;
+  std::optional<WatchdogPinger> watchdog_;
+  std::optional<tables::PeriodicSaver> saver_;
 };
 
 }  // namespace jointd::app

@@ -331,6 +331,13 @@ void read_stack(const settings::ConfigReader& stack, const hal::JointInfo& joint
       stage.fail(std::string("cannot load controller plugin: ") + e.what());
     }
     if (joint_rate_seen) stage.fail("the 250 Hz velocity-loop controller must come last");
+    // Parameters and table files are keyed by the controller's name: two stages would share them.
+    if (std::any_of(spec.stack.begin(), spec.stack.end(),
+                    [&](const StageSpec& earlier) { return earlier.plugin == s.plugin; })) {
+      stage.fail(s.plugin + " is in joint " + joint.name +
+                 "'s stack twice: its stages would share one set of parameters and one table "
+                 "file; a controller may appear once per stack");
+    }
     joint_rate_seen = s.descriptor->rate == JOINTD_RATE_JOINT;
     s.params = loader::default_param_values(*s.descriptor);
     spec.stack.push_back(std::move(s));

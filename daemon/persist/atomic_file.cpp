@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <cstdio>
 #include <cstdlib>
 #include <utility>
 
@@ -42,6 +44,55 @@ void fsync_directory(const fs::path& directory) {
   const FileDescriptor fd(::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (fd.get() < 0) throw FileError("open", directory, errno);
   if (::fsync(fd.get()) != 0) throw FileError("fsync", directory, errno);
+}
+
+// One past the highest n of the files `<name of base>.<tag>.<n>` beside `base`; 1 if none.
+unsigned next_generation(const fs::path& base, std::string_view tag) {
+  std::string prefix = base.filename().string();
+  prefix += '.';
+  prefix += tag;
+  prefix += '.';
+  unsigned highest = 0;
+  std::error_code error;
+  for (fs::directory_iterator it(directory_of(base), error);
+       !error && it != fs::directory_iterator(); it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    unsigned n = 0;
+    const char* first = name.data() + prefix.size();
+    const char* last = name.data() + name.size();
+    const auto [end, result] = std::from_chars(first, last, n);
+    if (result == std::errc() && end == last && first != last && n > highest) highest = n;
+  }
+  if (error) throw FileError("list", directory_of(base), error.value());
+  return highest + 1;
+}
+
+// Renames `from` to `to` unless `to` exists (EEXIST then). renameat2's RENAME_NOREPLACE where the
+// file system has it, else link and unlink, which refuse an existing name as well.
+int rename_no_replace(const fs::path& from, const fs::path& to) {
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return 0;
+  if (errno != EINVAL && errno != ENOSYS) return errno;
+  if (::link(from.c_str(), to.c_str()) != 0) return errno;
+  return ::unlink(from.c_str()) == 0 ? 0 : errno;
+}
+
+// Renames `from` to the next free `<base>.<tag>.<n>`; the directory is fsynced.
+fs::path rename_to_new_generation(const fs::path& from, const fs::path& base,
+                                  std::string_view tag) {
+  for (unsigned n = next_generation(base, tag);; ++n) {
+    // Appended piecewise: GCC 12 misreports `"." + std::string` under -O2 (-Wrestrict, PR 105329).
+    fs::path to = base;
+    to += ".";
+    to += tag;
+    to += ".";
+    to += std::to_string(n);
+    const int error = rename_no_replace(from, to);
+    if (error == EEXIST) continue;  // taken since it was listed
+    if (error != 0) throw FileError("rename " + from.string() + " ->", to, error);
+    fsync_directory(directory_of(base));
+    return to;
+  }
 }
 
 }  // namespace
@@ -86,7 +137,7 @@ void AtomicFileWriter::write(std::span<const std::byte> bytes) {
   }
 }
 
-void AtomicFileWriter::commit() {
+void AtomicFileWriter::sync_and_close() {
   if (fd_ < 0) throw FileError("commit a committed", temp_path_, EBADF);
   if (::fsync(fd_) != 0) throw FileError("fsync", temp_path_, errno);
   // close() can report a deferred write error (NFS); the fd is gone either way.
@@ -96,6 +147,20 @@ void AtomicFileWriter::commit() {
     ::unlink(temp_path_.c_str());
     throw FileError("close", temp_path_, error);
   }
+}
+
+fs::path AtomicFileWriter::commit_new_generation(std::string_view tag) {
+  sync_and_close();
+  try {
+    return rename_to_new_generation(temp_path_, target_, tag);
+  } catch (...) {
+    ::unlink(temp_path_.c_str());
+    throw;
+  }
+}
+
+void AtomicFileWriter::commit() {
+  sync_and_close();
   if (::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     const int error = errno;
     ::unlink(temp_path_.c_str());
@@ -108,6 +173,17 @@ void write_file_atomically(const fs::path& target, std::span<const std::byte> by
   AtomicFileWriter writer(target, mode);
   writer.write(bytes);
   writer.commit();
+}
+
+fs::path write_new_generation(const fs::path& target, std::string_view tag,
+                              std::span<const std::byte> bytes, mode_t mode) {
+  AtomicFileWriter writer(target, mode);
+  writer.write(bytes);
+  return writer.commit_new_generation(tag);
+}
+
+fs::path move_aside(const fs::path& file, std::string_view tag) {
+  return rename_to_new_generation(file, file, tag);
 }
 
 std::vector<std::byte> read_file(const fs::path& path) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -46,19 +47,40 @@ class TableJob {
                        completed());
       }
       if (!call_->ok()) throw RpcError(kRefused, call_->error(), completed());
+      if (call_->kind() != kind_) {  // the export before a reset
+        keep_before_reset(call_->learner());
+        call_.reset();
+        continue;
+      }
       done_.push_back(finished(call_->learner()));
       call_.reset();
+      kept_.clear();
       ++next_;
     }
   }
 
  private:
   void start(tables::LearnerRef learner) {
+    // A reset first exports the table it replaces, to keep it as <table>.before-reset.<n>.
+    const bool keep_first = kind_ == Kind::kReset && kept_.empty() && tables_.kept() &&
+                            !tables_.file_of(learner).empty();
     call_ =
-        tables_.gateway().start(kind_, learner,
+        tables_.gateway().start(keep_first ? Kind::kExport : kind_, learner,
                                 kind_ == Kind::kImport ? std::span<const std::byte>(blobs_[next_])
                                                        : std::span<const std::byte>());
     deadline_ = std::chrono::steady_clock::now() + kRtTimeout;
+  }
+
+  // A reset goes ahead only once the table it replaces is on disk.
+  void keep_before_reset(tables::LearnerRef learner) {
+    try {
+      kept_ = tables_.keep_before_reset(learner, call_->state());
+    } catch (const std::exception& e) {
+      throw RpcError(kIoError,
+                     fmt::format("{}: not reset: cannot keep the table it would replace: {}",
+                                 name_of(learner), e.what()),
+                     completed());
+    }
   }
 
   // The entry of a learner the RT thread has served; an export is written to its file here.
@@ -67,6 +89,7 @@ class TableJob {
                {"controller", tables_.gateway().instance(learner).descriptor().name},
                {"tick", call_->tick()}};
     if (kind_ != Kind::kReset) entry["file"] = tables_.file_of(learner).string();
+    if (!kept_.empty()) entry["previous"] = kept_.string();
     if (kind_ == Kind::kExport) {
       try {
         tables_.write(learner, call_->state());
@@ -87,6 +110,7 @@ class TableJob {
   std::vector<std::vector<std::byte>> blobs_;  // the files to import
   std::size_t next_ = 0;
   std::unique_ptr<tables::LearnerCall> call_;
+  std::filesystem::path kept_;  // where a reset kept the table it replaced
   std::chrono::steady_clock::time_point deadline_;
   Json done_ = Json::array();
 };

@@ -2,9 +2,14 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <jointd/learned_state.hpp>
 #include <jointd/persist/atomic_file.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <array>
+#include <cerrno>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -50,10 +55,19 @@ std::span<const std::byte> LearnerCall::state() const {
   return *payload_;
 }
 
+void LearnerCall::refuse(std::string_view reason) {
+  done_ = true;
+  ok_ = false;
+  error_ = fmt::format("{} {}: table refused: {}", gateway_.joint_name(learner_),
+                       gateway_.instance(learner_).descriptor().name, reason);
+}
+
 void LearnerCall::finish(std::int32_t status, std::uint64_t tick) {
   done_ = true;
   tick_ = tick;
-  ok_ = status == 0;
+  // The RT thread only copied the table; its checksum is computed here, off the RT thread.
+  const bool unsealable = status == 0 && kind_ == Kind::kExport && !learned::seal(*payload_);
+  ok_ = status == 0 && !unsealable;
   if (ok_) return;
   const std::string& joint = gateway_.joint_name(learner_);
   const char* controller = gateway_.instance(learner_).descriptor().name;
@@ -61,12 +75,16 @@ void LearnerCall::finish(std::int32_t status, std::uint64_t tick) {
     case Kind::kImport: {
       const char* reason =
           reinterpret_cast<const char*>(payload_->data() + payload_->size() - kErrorTextSize);
-      error_ = fmt::format("{} {}: table refused: {}", joint, controller,
-                           std::string(reason, strnlen(reason, kErrorTextSize)));
+      refuse(std::string_view(reason, strnlen(reason, kErrorTextSize)));
       break;
     }
     case Kind::kExport:
-      error_ = fmt::format("{} {}: the controller could not export its table", joint, controller);
+      error_ = unsealable ? fmt::format(
+                                "{} {}: the exported table is not a jointd learned-state "
+                                "blob (learned_state.hpp)",
+                                joint, controller)
+                          : fmt::format("{} {}: the controller could not export its table", joint,
+                                        controller);
       break;
     case Kind::kReset:
       error_ = fmt::format("{} {}: not a learning stage", joint, controller);
@@ -145,7 +163,15 @@ std::unique_ptr<LearnerCall> LearnerGateway::start(LearnerCall::Kind kind, Learn
     case LearnerCall::Kind::kReset:
       break;
   }
-  return std::unique_ptr<LearnerCall>(new LearnerCall(*this, kind, learner, std::move(payload)));
+  auto call =
+      std::unique_ptr<LearnerCall>(new LearnerCall(*this, kind, learner, std::move(payload)));
+  // The checksum and the cells are verified here, so the RT thread's import is a bounded copy;
+  // a blob that fails never reaches it.
+  std::array<char, kErrorTextSize> why{};
+  if (kind == LearnerCall::Kind::kImport && !learned::check_sealed(blob, why)) {
+    call->refuse(why.data());
+  }
+  return call;
 }
 
 bool LearnerGateway::wait(LearnerCall& call, std::chrono::milliseconds timeout) {
@@ -224,6 +250,11 @@ std::vector<std::byte> LearnedTables::read(LearnerRef learner) const {
   return persist::read_file(checked_file_of(learner));
 }
 
+std::filesystem::path LearnedTables::keep_before_reset(LearnerRef learner,
+                                                       std::span<const std::byte> blob) const {
+  return persist::write_new_generation(checked_file_of(learner), "before-reset", blob, 0640);
+}
+
 void LearnedTables::warm_start() {
   if (!kept()) return;
   std::error_code error;
@@ -240,27 +271,45 @@ void LearnedTables::warm_start() {
                    gateway_.joint_name(learner));
       continue;
     }
-    try {
-      if (const std::size_t stale = persist::remove_stale_temp_files(file); stale > 0) {
-        spdlog::info("{}: removed {} temporary file(s) of an interrupted save", file.string(),
-                     stale);
-      }
-      if (!std::filesystem::exists(file)) continue;
-      const std::vector<std::byte> blob = persist::read_file(file);
-      const auto call = gateway_.start(LearnerCall::Kind::kImport, learner, blob);
-      call->poll();  // before the RT thread: runs at once
-      if (call->ok()) {
-        spdlog::info("{}: learned table loaded (warm start)", file.string());
-        continue;
-      }
-      std::filesystem::path rejected = file;
-      rejected += ".rejected";
-      std::filesystem::rename(file, rejected);
-      spdlog::warn("{}: {}; kept as {}, the learner starts empty", file.string(), call->error(),
-                   rejected.filename().string());
-    } catch (const std::exception& e) {
-      spdlog::warn("{}: {}; the learner starts empty", file.string(), e.what());
+    warm_start(learner, file);
+  }
+}
+
+void LearnedTables::warm_start(LearnerRef learner, const std::filesystem::path& file) {
+  // A table that is there but cannot be read, or a refused one that cannot be set aside, would
+  // be overwritten by the first save: the start is refused instead, the file left as it is.
+  const auto refuse_start = [&file](const persist::FileError& e) {
+    throw TableFileError(fmt::format(
+        "{}: {} (errno {}); the learned table is left untouched and jointd does not start, so "
+        "that no save can overwrite it: make it readable, or move it away to start afresh",
+        file.string(), e.what(), e.code().value()));
+  };
+  std::vector<std::byte> blob;
+  try {
+    if (const std::size_t stale = persist::remove_stale_temp_files(file); stale > 0) {
+      spdlog::info("{}: removed {} temporary file(s) of an interrupted save", file.string(), stale);
     }
+    struct stat info {};
+    if (::stat(file.c_str(), &info) != 0) {
+      if (errno == ENOENT) return;  // no table yet: the learner starts empty
+      throw persist::FileError("stat", file, errno);
+    }
+    blob = persist::read_file(file);
+  } catch (const persist::FileError& e) {
+    refuse_start(e);
+  }
+  const auto call = gateway_.start(LearnerCall::Kind::kImport, learner, blob);
+  call->poll();  // before the RT thread: runs at once
+  if (call->ok()) {
+    spdlog::info("{}: learned table loaded (warm start)", file.string());
+    return;
+  }
+  try {
+    const std::filesystem::path rejected = persist::move_aside(file, "rejected");
+    spdlog::warn("{}: {}; kept as {}, the learner starts empty", file.string(), call->error(),
+                 rejected.filename().string());
+  } catch (const persist::FileError& e) {
+    refuse_start(e);
   }
 }
 

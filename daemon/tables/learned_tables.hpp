@@ -10,8 +10,10 @@
 // Files: <state_dir>/<joint>.<controller>.table, the learner's self-describing blob
 // (plugins/abi/include/jointd/learned_state.hpp), replaced atomically (daemon/persist), so a
 // kill -9 during a save leaves the previous table. At start each table found is imported if it
-// matches (controller, joint, shape, checksum); one that does not is renamed *.rejected and the
-// learner starts empty.
+// matches (controller, joint, shape, checksum); one that does not is renamed
+// <table>.rejected.<n> (every generation kept) and the learner starts empty. A table that is there
+// but cannot be read (permissions, I/O error) stops the start (TableFileError): the first save
+// would overwrite it. A reset first keeps the table it replaces as <table>.before-reset.<n>.
 #pragma once
 
 #include <atomic>
@@ -23,7 +25,9 @@
 #include <mutex>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -39,6 +43,12 @@ struct LearnerRef {
 
 class LearnerGateway;
 
+// A table file jointd must not overwrite and cannot use: the start is refused with this reason.
+class TableFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // One learner operation in flight. poll() until it returns true, then read the outcome.
 class LearnerCall {
  public:
@@ -52,15 +62,17 @@ class LearnerCall {
   bool poll();
   bool ok() const noexcept { return ok_; }
   const std::string& error() const noexcept { return error_; }  // why it failed
-  std::span<const std::byte> state() const;                     // the export's blob
+  std::span<const std::byte> state() const;                     // the export's blob, sealed
   std::uint64_t tick() const noexcept { return tick_; }         // the loop tick it ran at
   LearnerRef learner() const noexcept { return learner_; }
+  Kind kind() const noexcept { return kind_; }
 
  private:
   friend class LearnerGateway;
   LearnerCall(LearnerGateway& gateway, Kind kind, LearnerRef learner,
               std::shared_ptr<std::vector<std::byte>> payload);
   void finish(std::int32_t status, std::uint64_t tick);
+  void refuse(std::string_view reason);  // done, refused before it reached the learner
 
   LearnerGateway& gateway_;
   Kind kind_;
@@ -115,7 +127,8 @@ class LearnedTables {
   std::filesystem::path file_of(LearnerRef learner) const;
 
   // Start-up, before the RT thread: clears temporary files of crashed saves, imports every table
-  // that matches, renames those that do not. Logs each outcome.
+  // that matches, sets aside those that do not. Logs each outcome; throws TableFileError for a
+  // table that is there but cannot be read or set aside.
   void warm_start();
   // Saves every learner's table, waiting for each export (the main thread: periodically and at
   // the stop). Logs failures; returns how many were saved.
@@ -125,11 +138,16 @@ class LearnedTables {
   // std::runtime_error (no state directory, unusable joint name).
   void write(LearnerRef learner, std::span<const std::byte> blob) const;
   std::vector<std::byte> read(LearnerRef learner) const;
+  // Keeps the exported table a reset is about to replace as the next <table>.before-reset.<n>;
+  // returns its path. Throws as write().
+  std::filesystem::path keep_before_reset(LearnerRef learner,
+                                          std::span<const std::byte> blob) const;
 
   LearnerGateway& gateway() noexcept { return gateway_; }
 
  private:
   std::filesystem::path checked_file_of(LearnerRef learner) const;
+  void warm_start(LearnerRef learner, const std::filesystem::path& file);
 
   LearnerGateway& gateway_;
   std::filesystem::path state_dir_;

@@ -24,9 +24,9 @@ constexpr double kMaxDelay = static_cast<double>(kMaxDelayTicks);
 constexpr Settings kDefaults{};
 
 constexpr auto kParams = plugin::declare_params({
-    {"phase_sets", JOINTD_PARAM_INT, "", 2, 720, 36, "triangular sets on the motion phase axis",
+    {"phase_sets", JOINTD_PARAM_INT, "", 2, 360, 36, "triangular sets on the motion phase axis",
      nullptr, 0},
-    {"error_sets", JOINTD_PARAM_INT, "", 2, 1024, 64, "triangular sets on the position error axis",
+    {"error_sets", JOINTD_PARAM_INT, "", 2, 128, 64, "triangular sets on the position error axis",
      nullptr, 0},
     {"error_range", JOINTD_PARAM_DOUBLE, "rad", 1e-4, 1.0, 0.1,
      "the error axis spans +-error_range; larger errors clamp to the end sets", nullptr, 0},
@@ -69,6 +69,12 @@ constexpr std::size_t kActuatorDelay = plugin::param_index(kParams, "actuator_de
 constexpr std::size_t kLeak = plugin::param_index(kParams, "leak");
 constexpr std::size_t kMaxCorrection = plugin::param_index(kParams, "max_correction");
 constexpr std::size_t kLearning = plugin::param_index(kParams, "learning");
+
+// The largest table the declared ranges allow is copied on the RT thread within its budget.
+static_assert(static_cast<std::size_t>(kParams[kPhaseSets].max_value) *
+                      static_cast<std::size_t>(kParams[kErrorSets].max_value) * sizeof(double) <=
+                  learned::kMaxRtTableBytes,
+              "phase_sets x error_sets at their maxima exceed the RT copy budget");
 
 // settings_from casts a choice's index to its enumerator.
 static_assert(plugin::choice_is(kAlphaModes, "per_update", AlphaMode::kPerUpdate));

@@ -63,6 +63,11 @@ constexpr std::size_t kMaxCorrection = plugin::param_index(kParams, "max_correct
 constexpr std::size_t kRateLimit = plugin::param_index(kParams, "rate_limit");
 constexpr std::size_t kLearning = plugin::param_index(kParams, "learning");
 
+// The largest table the declared range allows is copied on the RT thread within its budget.
+static_assert(static_cast<std::size_t>(kParams[kNodes].max_value) * sizeof(double) <=
+                  learned::kMaxRtTableBytes,
+              "nodes at its maximum exceeds the RT copy budget");
+
 Settings settings_from(std::span<const double> v) noexcept {
   Settings s;
   s.harmonics = static_cast<std::uint32_t>(v[kHarmonics]);

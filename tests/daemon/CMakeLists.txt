@@ -48,3 +48,17 @@ add_test(NAME config_reference_docs
          COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md -DMODE=check
                  -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake)
+
+jointd_add_test(learned_tables_test SOURCES learned_tables_test.cpp LIBS jointd_local_daemon)
+target_compile_definitions(learned_tables_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
+add_dependencies(learned_tables_test jointd jointd_fam jointd_pi)
+
+# systemd's watchdog against a stalled state directory and a frozen loop, made so by an
+# LD_PRELOAD shim (slow_io_shim.cpp) that a test signals with files.
+add_library(jointd_slow_io_shim SHARED slow_io_shim.cpp)
+target_link_libraries(jointd_slow_io_shim PRIVATE ${CMAKE_DL_LIBS})
+jointd_add_test(watchdog_test SOURCES watchdog_test.cpp)
+target_compile_definitions(watchdog_test PRIVATE
+  JOINTD_BINARY="$<TARGET_FILE:jointd>"
+  JOINTD_SLOW_IO_SHIM="$<TARGET_FILE:jointd_slow_io_shim>")
+add_dependencies(watchdog_test jointd jointd_fam jointd_pi jointd_slow_io_shim)

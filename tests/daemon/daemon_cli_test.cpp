@@ -112,6 +112,10 @@ INSTANTIATE_TEST_SUITE_P(
         Mistake{"VelocityLoopNotLast",
                 including("joints:\n  settings:\n    knee: {stack: [pi, fam]}\n"), "4:24",
                 "the 250 Hz velocity-loop controller must come last"},
+        Mistake{"ControllerTwiceInAStack",
+                including("joints:\n  settings:\n    knee: {stack: [fam, fam, pi]}\n"), "4:25",
+                "fam is in joint knee's stack twice: its stages would share one set of "
+                "parameters and one table file"},
         Mistake{"ServoWithVelocityLoop",
                 including("joints:\n  settings:\n    elbow: {stack: [pi]}\n"), "",
                 "joint elbow is a position servo"},

@@ -1,13 +1,18 @@
 // FAM table files through the plugin ABI: a learned table saved atomically and loaded into a fresh
 // instance gives the same corrections; truncated, corrupted and mismatching files are refused
-// with their reason and leave the table as it was; checkpoint and roll-back restore a table.
+// with their reason and leave the table as it was; checkpoint and roll-back restore a table. The
+// learner ops (the RT thread's side) only copy: the checksum is the daemon's (learned::seal,
+// learned::check_sealed), off the RT thread.
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <jointd/learned_state.hpp>
 #include <jointd/persist/atomic_file.hpp>
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -73,16 +78,29 @@ class Fam {
     tick_ = saved;
     return out;
   }
-  std::vector<std::byte> exported() const {
+  // The table as the RT thread exports it (unsealed).
+  std::vector<std::byte> exported_unsealed() const {
     std::vector<std::byte> blob(ops().state_size(self_));
     EXPECT_EQ(ops().export_state(self_, blob.data(), blob.size()), 0);
     return blob;
   }
-  // "" on success, else the refusal's reason.
-  std::string import(const std::vector<std::byte>& blob) {
+  // The table as the daemon writes it: exported, then sealed off the RT thread.
+  std::vector<std::byte> exported() const {
+    std::vector<std::byte> blob = exported_unsealed();
+    EXPECT_TRUE(learned::seal(blob));
+    return blob;
+  }
+  // The RT thread's import alone: "" on success, else the refusal's reason.
+  std::string rt_import(const std::vector<std::byte>& blob) {
     std::array<char, 256> err{};
     const int result = ops().import_state(self_, blob.data(), blob.size(), err.data(), err.size());
     return result == 0 ? "" : std::string(err.data());
+  }
+  // An import as the daemon makes it: the seal checked off the RT thread, then the RT import.
+  std::string import(const std::vector<std::byte>& blob) {
+    std::array<char, 256> err{};
+    if (!learned::check_sealed(blob, err)) return err.data();
+    return rt_import(blob);
   }
   void* self() const { return self_; }
 
@@ -138,7 +156,33 @@ TEST(FamTableFile, TruncatedCorruptedAndForeignFilesAreRefusedAndChangeNothing) 
   Fam other_range("l_knee_pitch", {{"error_range", 0.2}});
   EXPECT_NE(other_range.import(blob).find("range"), std::string::npos);
 
+  auto not_finite = blob;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(not_finite.data() + sizeof(learned::Header) + 5 * sizeof(double), &nan, sizeof nan);
+  learned::seal(not_finite);
+  EXPECT_NE(target.import(not_finite).find("cell 5 is not finite"), std::string::npos);
+
   EXPECT_EQ(target.corrections(), before);
+}
+
+// The RT side of export and import is a bounded copy: the export leaves the checksum to the daemon
+// (0, unsealed) and the import checks only what is O(1) — identity, shape, size — so a payload
+// whose checksum no longer matches is copied in as it is. The daemon never hands it such a blob:
+// check_sealed() refuses it first (above).
+TEST(FamTableFile, TheRtSideCopiesAndLeavesTheChecksumToTheDaemon) {
+  Fam source;
+  for (int i = 0; i < 500; ++i) source.tick();
+  const std::vector<std::byte> unsealed = source.exported_unsealed();
+  learned::Header header;
+  std::memcpy(&header, unsealed.data(), sizeof header);
+  EXPECT_EQ(header.payload_crc32, 0u) << "the RT export computed a checksum";
+  const std::vector<std::byte> sealed = source.exported();
+  std::memcpy(&header, sealed.data(), sizeof header);
+  EXPECT_EQ(header.payload_crc32, learned::crc32(std::span(sealed).subspan(sizeof header)));
+
+  Fam target;
+  EXPECT_EQ(target.rt_import(unsealed), "") << "the RT import checked the checksum";
+  EXPECT_EQ(target.corrections(), source.corrections());
 }
 
 TEST(FamTableFile, RollbackReturnsToTheCheckpointedTable) {

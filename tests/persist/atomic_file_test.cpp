@@ -136,6 +136,37 @@ TEST_F(AtomicFile, RemovesOnlyItsOwnStaleTempFiles) {
   EXPECT_EQ(remove_stale_temp_files(directory_ / "missing-dir" / "knee.fam"), 0u);
 }
 
+TEST_F(AtomicFile, MovedAsideFilesKeepEveryGeneration) {
+  write_file_atomically(directory_ / "knee.fam.rejected", bytes_of("from an older jointd"));
+  write_file_atomically(directory_ / "knee.fam.rejected.x", bytes_of("not a generation"));
+  for (const char* version : {"first", "second", "third"}) {
+    write_file_atomically(target_, bytes_of(version));
+    move_aside(target_, "rejected");
+  }
+  EXPECT_FALSE(fs::exists(target_));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.rejected.1"), bytes_of("first"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.rejected.2"), bytes_of("second"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.rejected.3"), bytes_of("third"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.rejected"), bytes_of("from an older jointd"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.rejected.x"), bytes_of("not a generation"));
+}
+
+TEST_F(AtomicFile, ANewGenerationGoesAfterTheNewestAndReplacesNothing) {
+  write_file_atomically(directory_ / "knee.fam.before-reset.7", bytes_of("seventh"));
+  EXPECT_EQ(write_new_generation(target_, "before-reset", bytes_of("eighth"), 0640),
+            directory_ / "knee.fam.before-reset.8");
+  EXPECT_EQ(write_new_generation(target_, "before-reset", bytes_of("ninth")),
+            directory_ / "knee.fam.before-reset.9");
+  EXPECT_EQ(read_file(directory_ / "knee.fam.before-reset.7"), bytes_of("seventh"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.before-reset.8"), bytes_of("eighth"));
+  EXPECT_EQ(read_file(directory_ / "knee.fam.before-reset.9"), bytes_of("ninth"));
+  EXPECT_EQ(fs::status(directory_ / "knee.fam.before-reset.8").permissions(),
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  EXPECT_EQ(names_in(directory_),
+            (std::vector<std::string>{"knee.fam.before-reset.7", "knee.fam.before-reset.8",
+                                      "knee.fam.before-reset.9"}));  // no temporary file left
+}
+
 // kill -9 while a save is in the middle of writing: the previous table survives whole, no partial
 // target appears, and the leftover temp file is recognisable and removed at the next start.
 TEST_F(AtomicFile, KillDuringASaveLeavesThePreviousTableIntact) {

@@ -85,9 +85,11 @@ typedef struct jointd_create_info {
 typedef struct jointd_learner_ops {
   /* Size in bytes of the exported state; fixed after configure. */
   size_t (*state_size)(const void* self);
-  /* [RT] Copy the learned state into buf (state_size bytes, self-describing). 0 on success. */
+  /* [RT] Copy the learned state into buf (state_size bytes, self-describing). 0 on success.
+   * A bounded copy: the daemon checksums the blob off the RT thread (learned_state.hpp). */
   int (*export_state)(const void* self, void* buf, size_t len);
-  /* [RT] Replace the learned state; rejects a mismatching or corrupt blob with a reason. */
+  /* [RT] Replace the learned state; rejects a blob of another controller, joint or shape with a
+   * reason. A bounded copy: the daemon has verified the blob's checksum and cells beforehand. */
   int (*import_state)(void* self, const void* buf, size_t len, char* err, size_t err_len);
   void (*reset)(void* self);      /* [RT] forget everything learned */
   void (*checkpoint)(void* self); /* [RT] remember the current state as the one to roll back to */

@@ -3,6 +3,13 @@
 // shape and input ranges, CRC-32 of the payload) followed by the cells as doubles. Import checks
 // every field, so a table of another joint, shape or range, a truncated or corrupted file is
 // refused with a reason instead of being silently misread. Header-only; no allocation.
+//
+// The work is split by thread. On the RT thread (the learner ops) a blob is only a bounded copy:
+// write_blob fills the header's O(1) fields and memcpys the cells, leaving the checksum 0
+// ("unsealed"); read_blob checks the header against the table and memcpys the cells back. The
+// O(table) checks run on the daemon's side, off the RT thread: seal() computes the CRC-32 of an
+// exported blob before it leaves the process, check_sealed() verifies the checksum, the size and
+// that every cell is finite before a blob is handed to an import.
 #pragma once
 
 #include <algorithm>
@@ -47,6 +54,13 @@ struct Header {
 };
 static_assert(sizeof(Header) == 144, "the table file header is part of the on-disk format");
 
+// The largest table a learner may declare: its export, import, checkpoint and roll-back copy it on
+// the RT thread, and the budget for one such copy is 100 us of the 4 ms period. 512 KiB copies in
+// 100 us at 5 GB/s, a slow embedded PC's memory bus (bench/daemon/table_bench,
+// docs/performance.md).
+inline constexpr std::size_t kMaxRtTableBytes = 512 * 1024;
+
+// Bitwise CRC-32 (IEEE 802.3). Off the RT thread only: about 16 ns a byte.
 inline std::uint32_t crc32(std::span<const std::byte> data) noexcept {
   std::uint32_t crc = 0xFFFFFFFFu;
   for (std::byte b : data) {
@@ -66,7 +80,8 @@ void copy_name(std::array<char, N>& out, std::string_view name) noexcept {
   std::memcpy(out.data(), name.data(), name.size() < N - 1 ? name.size() : N - 1);
 }
 
-// Writes header and cells into `out` (blob_size(shape) bytes). False if `out` is too small.
+// [RT] Writes the header and the cells into `out` (blob_size(shape) bytes), unsealed: a bounded
+// copy. False if `out` is too small.
 inline bool write_blob(std::span<std::byte> out, std::string_view kind, std::string_view joint,
                        const Shape& shape, std::span<const double> cells,
                        std::uint64_t updates) noexcept {
@@ -78,22 +93,28 @@ inline bool write_blob(std::span<std::byte> out, std::string_view kind, std::str
   header.cell_count = cells.size();
   header.updates = updates;
   const auto payload = std::as_bytes(cells);
-  header.payload_crc32 = crc32(payload);
   std::memcpy(out.data(), &header, sizeof header);
   std::memcpy(out.data() + sizeof header, payload.data(), payload.size());
   return true;
 }
 
-// Checks `blob` against what this controller expects and copies the cells into `cells_out`.
-// On refusal writes the reason into `err` and leaves `cells_out` untouched.
+namespace detail {
+// Writes the reason into `err` and returns false; `fmt` is always one of this file's literals.
+template <class... Args>
+bool refuse(std::span<char> err, const char* fmt, Args... args) noexcept {
+  if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);  // NOLINT
+  return false;
+}
+}  // namespace detail
+
+// [RT] Checks `blob`'s header against what this controller expects and copies the cells into
+// `cells_out`: a bounded copy. The checksum and the cells' values are check_sealed()'s, done
+// before the blob reaches the RT thread. On refusal writes the reason into `err` and leaves
+// `cells_out` untouched.
 inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
                       std::string_view joint, const Shape& expected, std::span<double> cells_out,
                       std::uint64_t& updates_out, std::span<char> err) noexcept {
-  auto fail = [&](const char* fmt, auto... args) {
-    // fmt is always one of the literals below.
-    if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);  // NOLINT
-    return false;
-  };
+  auto fail = [&](const char* fmt, auto... args) { return detail::refuse(err, fmt, args...); };
   if (blob.size() < sizeof(Header)) {
     return fail("truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
   }
@@ -134,14 +155,53 @@ inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
                 blob_size(expected));
   }
   const auto payload = blob.subspan(sizeof(Header));
-  if (crc32(payload) != header.payload_crc32) return fail("payload checksum mismatch (corrupt)");
-  double scratch = 0;
-  for (std::size_t i = 0; i < cells; ++i) {
-    std::memcpy(&scratch, payload.data() + i * sizeof(double), sizeof(double));
-    if (!std::isfinite(scratch)) return fail("cell %zu is not finite", i);
-  }
   std::memcpy(cells_out.data(), payload.data(), payload.size());
   updates_out = header.updates;
+  return true;
+}
+
+// Off the RT thread: the size the header of `blob` announces, or 0 if it has no header.
+inline std::size_t announced_size(std::span<const std::byte> blob) noexcept {
+  if (blob.size() < sizeof(Header)) return 0;
+  Header header;
+  std::memcpy(&header, blob.data(), sizeof header);
+  if (header.cell_count > (SIZE_MAX - sizeof(Header)) / sizeof(double)) return 0;
+  return sizeof(Header) + header.cell_count * sizeof(double);
+}
+
+// Off the RT thread: stores the CRC-32 of the payload of an exported blob in its header. False if
+// `blob` is not a whole blob.
+inline bool seal(std::span<std::byte> blob) noexcept {
+  if (blob.size() < sizeof(Header) || announced_size(blob) != blob.size()) return false;
+  const std::uint32_t crc = crc32(blob.subspan(sizeof(Header)));
+  std::memcpy(blob.data() + offsetof(Header, payload_crc32), &crc, sizeof crc);
+  return true;
+}
+
+// Off the RT thread: true if `blob` is whole (its size is what its header announces), its
+// checksum matches and every cell is finite; else the reason in `err`. What read_blob leaves out.
+inline bool check_sealed(std::span<const std::byte> blob, std::span<char> err) noexcept {
+  auto fail = [&](const char* fmt, auto... args) { return detail::refuse(err, fmt, args...); };
+  if (blob.size() < sizeof(Header)) {
+    return fail("truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
+  }
+  Header header;
+  std::memcpy(&header, blob.data(), sizeof header);
+  if (header.magic != kMagic) return fail("not a jointd learned-state file (bad magic)");
+  if (header.format_version != kFormatVersion) {
+    return fail("format version %u, expected %u", header.format_version, kFormatVersion);
+  }
+  if (announced_size(blob) != blob.size()) {
+    return fail("size %zu bytes, its header announces %llu cells (truncated or padded)",
+                blob.size(), static_cast<unsigned long long>(header.cell_count));
+  }
+  const auto payload = blob.subspan(sizeof(Header));
+  if (crc32(payload) != header.payload_crc32) return fail("payload checksum mismatch (corrupt)");
+  double cell = 0;
+  for (std::size_t i = 0; i < header.cell_count; ++i) {
+    std::memcpy(&cell, payload.data() + i * sizeof(double), sizeof(double));
+    if (!std::isfinite(cell)) return fail("cell %zu is not finite", i);
+  }
   return true;
 }
 

@@ -7,6 +7,10 @@
 // `.<target name>.tmp-XXXXXX` (a dot file, six random characters), never the target's name, so it
 // is never loaded by mistake; remove_stale_temp_files() clears them at start-up.
 //
+// Files set aside are never replaced either: move_aside() and write_new_generation() name them
+// `<target name>.<tag>.<n>`, n one past the highest already there (1 for the first), so every
+// generation is kept and the highest n is the newest.
+//
 // Errors throw FileError: what() names the operation, the path and strerror, e.g.
 // "rename /var/lib/jointd/.knee.fam.tmp-a1B2c3 -> /var/lib/jointd/knee.fam: No space left on
 // device".
@@ -18,6 +22,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -45,11 +50,14 @@ class AtomicFileWriter {
   void write(std::span<const std::byte> bytes);
   // fsync, rename over the target, fsync the directory. The writer is finished afterwards.
   void commit();
+  // As commit(), but to the next free `<target>.<tag>.<n>`, replacing nothing; returns its path.
+  std::filesystem::path commit_new_generation(std::string_view tag);
 
   const std::filesystem::path& temp_path() const noexcept { return temp_path_; }
 
  private:
   void discard() noexcept;
+  void sync_and_close();
 
   std::filesystem::path target_;
   std::filesystem::path temp_path_;
@@ -60,6 +68,16 @@ void write_file_atomically(const std::filesystem::path& target, std::span<const 
                            mode_t mode = 0644);
 
 std::vector<std::byte> read_file(const std::filesystem::path& path);
+
+// Renames `file` to the next free `<file>.<tag>.<n>` (never replacing one) and fsyncs the
+// directory; returns the new path.
+std::filesystem::path move_aside(const std::filesystem::path& file, std::string_view tag);
+
+// Writes `bytes` as the next free `<target>.<tag>.<n>`, atomically (as write_file_atomically) and
+// never replacing one; returns its path.
+std::filesystem::path write_new_generation(const std::filesystem::path& target,
+                                           std::string_view tag, std::span<const std::byte> bytes,
+                                           mode_t mode = 0644);
 
 // The prefix of the temporary files of `target`: ".<filename>.tmp-".
 std::string temp_file_prefix(const std::filesystem::path& target);
