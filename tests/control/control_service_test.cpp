@@ -360,6 +360,7 @@ TEST_F(ControlService, ATableOfAnotherShapeIsRefusedWithTheReason) {
   std::vector<double> cells(other.cell_count(), 0.01);
   std::vector<std::byte> blob(learned::blob_size(other));
   ASSERT_TRUE(learned::write_blob(blob, "fam", "knee", other, cells, 7));
+  ASSERT_TRUE(learned::seal(blob));
   persist::write_file_atomically(dir_.path() / "knee.fam.table", blob);
   const std::vector<std::byte> before = knee_table();
 
@@ -475,7 +476,7 @@ TEST(ControlServiceWarmStart, ARestartLoadsTheMatchingTableAndSetsAsideOneThatDo
                        << "\njoints:\n  settings:\n    knee: {fam: {phase_sets: 18}}\n";
   LocalDaemon third(other, JOINTD_PLUGIN_BUILD_DIR, dir.path());
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "knee.fam.table"));
-  EXPECT_EQ(persist::read_file(dir.path() / "knee.fam.table.rejected"), learned);
+  EXPECT_EQ(persist::read_file(dir.path() / "knee.fam.table.rejected.1"), learned);
 }
 
 }  // namespace

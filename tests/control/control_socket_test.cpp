@@ -520,8 +520,8 @@ TEST(ControlSocket, KillNineDuringASaveNeverLeavesACorruptTable) {
   // A 368 kB table saved back to back.
   const fs::path config =
       dir.config("  save_period_s: 0.001\n",
-                 "joints:\n  settings:\n    knee: {fam: {phase_sets: 180, error_sets: 256}}\n");
-  const jointd::learned::Shape shape{{180, 256, 0, 0}, {1.0, 0.1, 0, 0}};
+                 "joints:\n  settings:\n    knee: {fam: {phase_sets: 360, error_sets: 128}}\n");
+  const jointd::learned::Shape shape{{360, 128, 0, 0}, {1.0, 0.1, 0, 0}};
   std::mt19937 random(42);
   std::uniform_int_distribution<int> delay_ms(0, 100);
   int kills_mid_save = 0;
@@ -545,7 +545,8 @@ TEST(ControlSocket, KillNineDuringASaveNeverLeavesACorruptTable) {
     std::vector<double> cells(shape.cell_count());
     std::uint64_t updates = 0;
     std::array<char, 256> why{};
-    EXPECT_TRUE(jointd::learned::read_blob(blob, "fam", "knee", shape, cells, updates, why))
+    EXPECT_TRUE(jointd::learned::check_sealed(blob, why) &&
+                jointd::learned::read_blob(blob, "fam", "knee", shape, cells, updates, why))
         << "after kill " << kill << ": " << why.data();
   }
   std::printf("%d of %d kills landed in the middle of a save\n", kills_mid_save, kKills);
