@@ -144,7 +144,11 @@ BENCHMARK(BM_IlcRtImport);
 class RecordingReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs) ns_per_op[run.benchmark_name()] = run.GetAdjustedCPUTime();
+    // One figure a benchmark: its run, or with --benchmark_repetitions the median.
+    for (const Run& run : runs) {
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
+      ns_per_op[run.run_name.function_name] = run.GetAdjustedCPUTime();
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   std::map<std::string, double> ns_per_op;

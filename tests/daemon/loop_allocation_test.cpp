@@ -1,10 +1,13 @@
 // After activation the RT thread allocates nothing: the whole 250 Hz tick — HAL read and write,
 // trajectory, FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and
-// telemetry rows — runs under the counting allocator for several motion cycles.
+// telemetry rows, a learned table's export and import through the mailbox — runs under the
+// counting allocator for several motion cycles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
 #include "allocation_counter.hpp"
 #include "app/daemon_app.hpp"
@@ -33,12 +36,31 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
 
   // Published before the RT thread starts, so its first tick takes the new values for sure.
   fam.publish_params(tweaked);
+  const auto run_ticks = [&loop](int ticks) {
+    std::thread rt([&loop, ticks] {
+      test::count_allocations_on_this_thread();
+      for (int tick = 0; tick < ticks; ++tick) loop.tick();
+    });
+    rt.join();
+  };
+  // The table's export and then its import, served by the RT thread from the mailbox, into and
+  // from buffers the requester allocated.
+  std::vector<std::byte> blob(fam.learner()->state_size(fam.handle()));
+  std::vector<std::byte> import(blob.size() + core::ControlLoop::kErrorTextSize);
   const std::size_t before = test::allocations_on_marked_threads();
-  std::thread rt([&] {
-    test::count_allocations_on_this_thread();
-    for (int tick = 0; tick < 250 * 9; ++tick) loop.tick();  // settle + 4 cycles of 2 s
-  });
-  rt.join();
+  const auto exported = loop.mailbox().try_post({core::ControlLoop::kExportState, 0, blob});
+  ASSERT_TRUE(exported);
+  run_ticks(250 * 5);  // settle + 2 cycles of 2 s
+  const auto export_done = loop.mailbox().try_collect(*exported);
+  ASSERT_TRUE(export_done);
+  EXPECT_EQ(export_done->status, 0);
+  std::copy(blob.begin(), blob.end(), import.begin());
+  const auto imported = loop.mailbox().try_post({core::ControlLoop::kImportState, 0, import});
+  ASSERT_TRUE(imported);
+  run_ticks(250 * 4);  // 2 more cycles
+  const auto import_done = loop.mailbox().try_collect(*imported);
+  ASSERT_TRUE(import_done);
+  EXPECT_EQ(import_done->status, 0);
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
 
   // The run did what it should: cycles were recorded and the parameter change was applied.

@@ -60,7 +60,7 @@ static_assert(sizeof(Header) == 144, "the table file header is part of the on-di
 // docs/performance.md).
 inline constexpr std::size_t kMaxRtTableBytes = 512 * 1024;
 
-// Bitwise CRC-32 (IEEE 802.3). Off the RT thread only: about 16 ns a byte.
+// Bitwise CRC-32 (IEEE 802.3). Off the RT thread only: about 10 ns a byte.
 inline std::uint32_t crc32(std::span<const std::byte> data) noexcept {
   std::uint32_t crc = 0xFFFFFFFFu;
   for (std::byte b : data) {
