@@ -186,6 +186,13 @@ fs::path move_aside(const fs::path& file, std::string_view tag) {
   return rename_to_new_generation(file, file, tag);
 }
 
+bool present(const fs::path& path) {
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) == 0) return true;
+  if (errno == ENOENT) return false;
+  throw FileError("stat", path, errno);
+}
+
 std::vector<std::byte> read_file(const fs::path& path) {
   const FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) throw FileError("open", path, errno);

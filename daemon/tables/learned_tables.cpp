@@ -5,11 +5,8 @@
 #include <jointd/learned_state.hpp>
 #include <jointd/persist/atomic_file.hpp>
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -289,11 +286,7 @@ void LearnedTables::warm_start(LearnerRef learner, const std::filesystem::path& 
     if (const std::size_t stale = persist::remove_stale_temp_files(file); stale > 0) {
       spdlog::info("{}: removed {} temporary file(s) of an interrupted save", file.string(), stale);
     }
-    struct stat info {};
-    if (::stat(file.c_str(), &info) != 0) {
-      if (errno == ENOENT) return;  // no table yet: the learner starts empty
-      throw persist::FileError("stat", file, errno);
-    }
+    if (!persist::present(file)) return;  // no table yet: the learner starts empty
     blob = persist::read_file(file);
   } catch (const persist::FileError& e) {
     refuse_start(e);

@@ -136,6 +136,15 @@ TEST_F(AtomicFile, RemovesOnlyItsOwnStaleTempFiles) {
   EXPECT_EQ(remove_stale_temp_files(directory_ / "missing-dir" / "knee.fam"), 0u);
 }
 
+TEST_F(AtomicFile, PresentTellsNothingFromSomethingUnreadable) {
+  EXPECT_FALSE(present(target_));
+  write_file_atomically(target_, bytes_of("table"));
+  EXPECT_TRUE(present(target_));
+  fs::create_symlink(directory_ / "unmounted" / "knee.fam", directory_ / "hip.fam");
+  EXPECT_TRUE(present(directory_ / "hip.fam")) << "a link to nothing is something that is missing";
+  EXPECT_THROW(present(target_ / "below-a-file"), FileError);  // ENOTDIR: cannot tell
+}
+
 TEST_F(AtomicFile, MovedAsideFilesKeepEveryGeneration) {
   write_file_atomically(directory_ / "knee.fam.rejected", bytes_of("from an older jointd"));
   write_file_atomically(directory_ / "knee.fam.rejected.x", bytes_of("not a generation"));

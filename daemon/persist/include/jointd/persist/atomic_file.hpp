@@ -69,6 +69,11 @@ void write_file_atomically(const std::filesystem::path& target, std::span<const 
 
 std::vector<std::byte> read_file(const std::filesystem::path& path);
 
+// True if something is at `path` (a symbolic link to nothing counts: its target is missing, not
+// the file), false if nothing is; throws FileError when it cannot tell (no permission to search
+// the folder, an I/O error).
+bool present(const std::filesystem::path& path);
+
 // Renames `file` to the next free `<file>.<tag>.<n>` (never replacing one) and fsyncs the
 // directory; returns the new path.
 std::filesystem::path move_aside(const std::filesystem::path& file, std::string_view tag);
