@@ -231,13 +231,15 @@ void Daemon::stop() {
   // The loop no longer ticks: systemd's watchdog stops applying before the last save.
   systemd_->stopping();
   watchdog_.reset();
-  saver_.reset();  // a periodic save in progress finishes first
+  // Not joined here: a save stuck on a slow disk must not hold up what the stop does next.
+  if (saver_) saver_->request_stop();
   wall_end_ = Clock::now();
   drain();
   if (server_) server_->stop();
 }
 
 void Daemon::save_tables() {
+  saver_.reset();  // a periodic save in progress finishes first
   if (!tables_->kept() || rt_failed()) return;
   const std::size_t saved = tables_->save_all(kTableExportTimeout);
   spdlog::info("saved {} of {} learned tables in {}", saved, learners_->learners().size(),

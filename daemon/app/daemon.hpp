@@ -10,8 +10,10 @@
 //                     loop is finished; periodic saves and systemd's watchdog pings run on
 //                     threads of their own (tables/periodic_saver.hpp, app/systemd_notify.hpp)
 //   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end
-//                     the pings and the periodic saves, last drain
-//   save the tables   when kept and the RT thread did not fail
+//                     the pings, no more periodic saves (one in progress is not waited for),
+//                     last drain
+//   save the tables   wait for a periodic save in progress; save when kept and the RT thread
+//                     did not fail
 //   disarm            flush the CSV, shut the loop down, disarm the backend
 //   write the report  the JSON report, the RMS table, the summary line
 //

@@ -19,6 +19,8 @@ class PeriodicSaver {
   // Saves every `period` from now on, each export waiting at most `export_timeout`.
   PeriodicSaver(LearnedTables& tables, std::chrono::duration<double> period,
                 std::chrono::milliseconds export_timeout);
+  // No save starts from now on; one in progress goes on. Does not wait.
+  void request_stop() noexcept { thread_.request_stop(); }
   // Waits for a save in progress to finish, then ends the thread.
   ~PeriodicSaver();
   PeriodicSaver(const PeriodicSaver&) = delete;
