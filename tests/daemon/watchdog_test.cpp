@@ -28,8 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-// systemd's WatchdogSec for the run: jointd pings every half of it while the loop ticks.
-constexpr auto kWatchdog = 400ms;
+// systemd's WatchdogSec for the run: jointd pings every half of it while the loop ticks, and
+// systemd would kill the unit after a gap this long.
+constexpr auto kWatchdog = 1000ms;
 // Generous bounds for what must happen, so a loaded machine does not fail the test.
 constexpr auto kPatience = 20s;
 
@@ -157,9 +158,10 @@ TEST(Watchdog, KeepsPingingWhileATableSaveIsStuckInFsync) {
                              {"JOINTD_SHIM_RELEASE", release}});
   ASSERT_TRUE(jointd.notify().wait_for("READY=1", kPatience)) << jointd.log();
   ASSERT_TRUE(appears(stalled, kPatience)) << "no save reached fsync\n" << jointd.log();
-  // The save stays stuck until `release` exists: every ping below comes while it is.
+  // The save stays stuck until `release` exists: every ping below comes while it is, each within
+  // WatchdogSec of the one before, so systemd would not have killed the daemon.
   int pings = 0;
-  while (pings < 5 && jointd.notify().wait_for("WATCHDOG=1", 4 * kWatchdog)) ++pings;
+  while (pings < 5 && jointd.notify().wait_for("WATCHDOG=1", kWatchdog)) ++pings;
   EXPECT_EQ(pings, 5) << "the pings stopped while a save was stuck\n" << jointd.log();
   EXPECT_FALSE(fs::exists(release));
 
