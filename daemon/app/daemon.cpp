@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "app/real_time_policy.hpp"
 #include "config/daemon_config.hpp"
 #include "loader/plugin_loader.hpp"
 
@@ -40,6 +41,7 @@ Daemon::Daemon(const RunOptions& options, const hal::Registry& backends)
 int Daemon::run() {
   pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
   if (const auto exit = assemble()) return *exit;
+  fatal_signals_.emplace(*assembly_.backend);
   if (const auto exit = open_control_socket()) return *exit;
   if (const auto exit = arm()) return *exit;
   prepare_loop();
@@ -85,9 +87,12 @@ std::optional<int> Daemon::open_control_socket() {
 }
 
 std::optional<int> Daemon::arm() {
-  if (daemon_settings().lock_memory) {
-    const rt::SetupStep locked = rt::lock_memory();
-    if (locked.refused()) spdlog::warn("{}", locked.warning());
+  const bool hardware = assembly_.backend->drives_hardware();
+  if (daemon_settings().lock_memory && !accept_setup(rt::lock_memory(), hardware)) {
+    return kExitRuntimeError;
+  }
+  if (hardware && !options_.lockstep && !accept_setup(probe_scheduler(rt_thread_config()), true)) {
+    return kExitRuntimeError;
   }
   std::string why_not;
   if (!assembly_.backend->arm(why_not)) {
@@ -122,7 +127,7 @@ void Daemon::prepare_loop() {
   report_.emplace(loop_->joints(), options_.steady_cycles);
 }
 
-void Daemon::start_loop() {
+rt::RtThreadConfig Daemon::rt_thread_config() const {
   rt::RtThreadConfig thread_config;
   thread_config.name = "jointd-rt";
   // In lockstep the loop never sleeps: at SCHED_FIFO it would starve the main thread that drains
@@ -130,9 +135,13 @@ void Daemon::start_loop() {
   // normal priority; real time gets the configured one.
   thread_config.priority = options_.lockstep ? 0 : daemon_settings().rt_priority;
   thread_config.cpus = daemon_settings().cpus;
+  return thread_config;
+}
+
+void Daemon::start_loop() {
   wall_start_ = Clock::now();
   learners_->mark_running();
-  rt_thread_.emplace(thread_config,
+  rt_thread_.emplace(rt_thread_config(),
                      [this](const std::stop_token& stop) { loop_->run(*clock_, stop); });
   for (const std::string& warning : rt_thread_->report().warnings()) {
     spdlog::warn("{}; running on without it", warning);

@@ -2,7 +2,8 @@
 //
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
-//   arm               lock memory, arm the backend
+//   arm               lock memory and check SCHED_FIFO (refused: an error when the backend
+//                     drives hardware, a warning in simulation), arm the backend
 //   prepare the loop  the loop, its learned tables warm-started, the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
 //   serve             signals, draining the rings into CSV/report/log/subscribers, periodic
@@ -28,6 +29,7 @@
 #include <optional>
 
 #include "app/daemon_app.hpp"
+#include "app/fatal_signals.hpp"
 #include "app/run_report.hpp"
 #include "app/systemd_notify.hpp"
 #include "app/telemetry_csv.hpp"
@@ -68,6 +70,7 @@ class Daemon {
   void disarm();
   int write_report();
 
+  rt::RtThreadConfig rt_thread_config() const;
   void take_stop_signal();
   void drain();
   void log_cycle(const core::CycleRecord& record);
@@ -81,6 +84,8 @@ class Daemon {
   // In the order they are made, so they go in reverse: the service before the thread it
   // reads, the thread before the loop, the loop before the backend in assembly_.
   Assembly assembly_;
+  // From assembly to the end: a fatal signal or an uncaught exception stops the drives.
+  std::optional<FatalSignalGuard> fatal_signals_;
   control::Dispatcher dispatcher_;
   std::unique_ptr<control::ControlServer> server_;
   std::optional<core::ControlLoop> loop_;

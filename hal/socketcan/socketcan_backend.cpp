@@ -1,6 +1,8 @@
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/socketcan/disarm.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <system_error>
@@ -49,6 +51,7 @@ class SocketCan final : public SocketCanBackend {
     bus_ = std::move(bus);
     host_ = std::make_unique<CanHost>(hal, settings, *bus_);
     if (log_events_) logger_ = std::make_unique<EventLogger>(*host_);
+    stop_frames_ = disarm_frames(hal);
     joints_ = std::move(hal.joints);
     boards_ = hal.boards;
     period_ = hal.period_s;
@@ -75,10 +78,18 @@ class SocketCan final : public SocketCanBackend {
     host_->read(out);
     out.base = hal::BaseState{};  // no IMU on this bus
   }
-  void write(const hal::CommandFrame& commands) noexcept override { host_->write(commands); }
+  void write(const hal::CommandFrame& commands) noexcept override {
+    if (!stopped_.load(std::memory_order_relaxed)) host_->write(commands);
+  }
   void request_arm() noexcept override { host_->request_arm(); }
   void request_disarm() noexcept override { host_->request_disarm(); }
   hal::Drives drives() const noexcept override { return host_->drives(); }
+  // The disarm frames made at configure, on the open socket; the loop's write() sends nothing
+  // after this (an exchange already under way may still finish: the boards' watchdogs cover it).
+  void emergency_stop() noexcept override {
+    stopped_.store(true, std::memory_order_relaxed);
+    if (bus_) send_now(*bus_, stop_frames_);
+  }
 
   HostMode mode() const override { return host_->mode(); }
   HostCounters counters() const override { return host_->counters(); }
@@ -93,6 +104,8 @@ class SocketCan final : public SocketCanBackend {
   std::unique_ptr<Transport> bus_;
   std::unique_ptr<CanHost> host_;
   std::unique_ptr<EventLogger> logger_;
+  std::vector<can_frame> stop_frames_;
+  std::atomic<bool> stopped_{false};
   std::vector<hal::JointInfo> joints_;
   std::size_t boards_ = 0;
   double period_ = 0;

@@ -139,6 +139,20 @@ std::pair<int, int> make_frame_socketpair() {
   return {ends[0], ends[1]};
 }
 
+std::size_t send_now(Transport& bus, std::span<const can_frame> frames, int attempts) noexcept {
+  constexpr timespec kQueueDrains{0, 1'000'000};
+  std::size_t sent = 0;
+  for (const can_frame& frame : frames) {
+    for (int attempt = 1; attempt <= attempts; ++attempt) {
+      const SendResult result = bus.send(frame);
+      if (result == SendResult::kSent) ++sent;
+      if (result != SendResult::kDropped) break;
+      ::nanosleep(&kQueueDrains, nullptr);
+    }
+  }
+  return sent;
+}
+
 timespec monotonic_now() noexcept {
   timespec now{};
   ::clock_gettime(CLOCK_MONOTONIC, &now);

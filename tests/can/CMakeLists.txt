@@ -19,3 +19,6 @@ jointd_add_test(can_sim_crouch_test SOURCES sim_crouch_over_can_test.cpp
                 LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(can_sim_crouch_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
 add_dependencies(can_sim_crouch_test jointd jointd_pi jointd_fam)
+
+jointd_add_test(can_disarm_test SOURCES disarm_test.cpp LIBS jointd_socketcan jointd_can_board_sim
+                jointd_hal_mock)

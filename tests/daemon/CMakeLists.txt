@@ -48,3 +48,6 @@ add_test(NAME config_reference_docs
          COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md -DMODE=check
                  -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake)
+
+jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp LIBS jointd_app jointd_socketcan)
+jointd_add_test(real_time_policy_test SOURCES real_time_policy_test.cpp LIBS jointd_app)

@@ -38,6 +38,11 @@ class Transport {
   virtual std::uint64_t receive_overflows() const noexcept { return 0; }
 };
 
+// Sends `frames` in order now, for a stop that must get out: a frame refused with a full queue
+// (kDropped) is tried again after 1 ms, at most `attempts` times in all. The number sent. Async-
+// signal-safe over a frame socket (send(2) and nanosleep(2) only): a fatal-signal handler calls it.
+std::size_t send_now(Transport& bus, std::span<const can_frame> frames, int attempts = 5) noexcept;
+
 // A non-blocking raw CAN socket on `interface` that receives exactly the standard identifiers
 // `ids` (CAN_RAW_FILTER) and the error classes the host acts on (CAN_RAW_ERR_FILTER: bus-off,
 // restart, controller and transceiver state, TX timeout; bus errors and missing ACKs flood and are
