@@ -1,3 +1,7 @@
 add_test(NAME systemd_unit_verify
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${PROJECT_BINARY_DIR}/systemd/jointd.service
-                 $<TARGET_FILE:jointd>)
+                 $<TARGET_FILE:jointd> $<TARGET_FILE:jointd-disarm>)
+add_test(NAME systemd_generator
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/generator_test.sh
+                 ${PROJECT_BINARY_DIR}/systemd/jointd-generator $<TARGET_FILE:jointd-disarm>
+                 ${PROJECT_SOURCE_DIR}/config)
