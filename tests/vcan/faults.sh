@@ -1,0 +1,175 @@
+#!/bin/sh
+# Fault scenarios of the real jointd on vcan0, run in the qemu guest by scripts/vcan-test.sh: the
+# daemon (socketcan backend, the crouch) against the can_board_sim process, with candump -L
+# recording the bus to $RESULTS/<scenario>.log. The host judges the logs (judge_candump.py): what
+# the boards were commanded and when, from the bus, not from jointd's own view.
+#
+# A scenario is a function scenario_<name>: start_run, then the fault, marked on the bus with
+# `mark` (a frame of identifier 0x7F0, which no node of the protocol uses and jointd's filter
+# drops), then end_run. Its judge is the function of the same name in judge_candump.py.
+#   faults.sh RESULTS_DIR [scenario...]        (default: every scenario)
+set -u
+RESULTS=$1
+shift
+ROOT=${JOINTD_ROOT:-/jointd}
+CONFIG=$ROOT/tests/vcan/jointd-vcan.yaml
+BOARDS_CONFIG=$ROOT/boards.yaml
+IF=vcan0
+CANDUMP=
+BOARDS=
+JOINTD=
+NAME=
+
+# Marker codes the judge knows: 01 the fault begins, 02 it ends, 03 jointd-disarm ran.
+mark() { cansend $IF "7F0#$1"; }
+
+log_of() { echo "$RESULTS/$NAME.$1"; }
+
+# candump -L appending to the scenario's log (-D: on through the interface going down; -d: a
+# line for frames it had to drop); a moment to open its socket before frames matter.
+record_bus() {
+  candump -L -D -d $IF >>"$RESULTS/$NAME.log" 2>/dev/null &
+  CANDUMP=$!
+  sleep 0.3
+}
+
+# Until the file holds an armed command frame of board 0 (flags nibble with ARM): the crouch runs.
+wait_armed() {
+  for _ in $(seq 1 600); do
+    grep -qE ' 100#[0-9A-F]{14}1[1357]$' "$RESULTS/$NAME.log" && return 0
+    kill -0 "$JOINTD" 2>/dev/null || break
+    sleep 0.1
+  done
+  echo "VCAN-FAULT: $NAME: jointd never armed"; tail -5 "$(log_of jointd)"
+  return 1
+}
+
+start_run() {
+  NAME=$1
+  : >"$RESULTS/$NAME.log"
+  record_bus
+  rm -f "/tmp/$NAME.ctl" && mkfifo "/tmp/$NAME.ctl"
+  # The boards are hardware of their own on the robot: here they answer at a real-time priority
+  # above jointd's, so the emulated machine's one CPU does not make them late.
+  chrt -f 90 "$ROOT/bin/can_board_sim" --config "$BOARDS_CONFIG" --interface $IF \
+    --idle-period 0.005 <"/tmp/$NAME.ctl" >"$(log_of boards)" 2>&1 &
+  BOARDS=$!
+  exec 3>"/tmp/$NAME.ctl"  # the boards' control line stays open until end_run
+  for _ in $(seq 1 300); do grep -q ready "$(log_of boards)" && break; sleep 0.1; done
+  "$ROOT/bin/jointd" --config "$CONFIG" >"$(log_of jointd)" 2>&1 &
+  JOINTD=$!
+  wait_armed
+}
+
+# The way the unit's ExecStopPost runs it once jointd is gone.
+exec_stop_post() {
+  "$ROOT/bin/jointd-disarm" --config "$CONFIG" >>"$(log_of disarm)" 2>&1
+  mark 03
+}
+
+# jointd's end: its exit status as the shell gives it (128 + signal when killed).
+reap_jointd() {
+  wait "$JOINTD"
+  echo "jointd exit $?" >>"$(log_of exit)"
+  JOINTD=
+}
+
+end_run() {
+  if [ -n "$JOINTD" ]; then kill -TERM "$JOINTD" 2>/dev/null; reap_jointd; fi
+  echo quit >&3
+  exec 3>&-
+  wait "$BOARDS"
+  sleep 0.2
+  kill "$CANDUMP" 2>/dev/null
+  wait "$CANDUMP" 2>/dev/null
+  echo "VCAN-FAULT: $NAME: $(wc -l <"$RESULTS/$NAME.log") frames recorded"
+}
+
+scenario_kill9() {
+  start_run kill9 || return
+  sleep 3
+  mark 01
+  kill -KILL "$JOINTD"
+  reap_jointd
+  exec_stop_post
+  sleep 0.5
+  end_run
+}
+
+# The boards' own watchdogs, with nothing else: no ExecStopPost.
+scenario_kill9_watchdog() {
+  start_run kill9_watchdog || return
+  sleep 3
+  mark 01
+  kill -KILL "$JOINTD"
+  reap_jointd
+  sleep 0.5
+  end_run
+}
+
+# A fatal signal: jointd's own handler sends the disarm frames; no ExecStopPost.
+fatal_signal() {
+  start_run "$1" || return
+  sleep 3
+  mark 01
+  kill "-$2" "$JOINTD"
+  reap_jointd
+  sleep 0.5
+  end_run
+}
+scenario_sigsegv() { fatal_signal sigsegv SEGV; }
+scenario_sigabrt() { fatal_signal sigabrt ABRT; }
+
+# Every board falls silent (its process stopped), then comes back.
+scenario_board_silence() {
+  start_run board_silence || return
+  sleep 3
+  mark 01
+  kill -STOP "$BOARDS"
+  sleep 1
+  kill -CONT "$BOARDS"
+  mark 02
+  sleep 4
+  end_run
+}
+
+# A foreign node floods the bus: identifiers around the protocol's (below, between and above its
+# ranges, boards this robot does not have), extended frames with random identifiers, random
+# lengths and data. Not the boards' own identifiers: a node that forges those is a fault of its
+# own (duplicated statuses, judged elsewhere).
+scenario_foreign_flood() {
+  start_run foreign_flood || return
+  sleep 2
+  mark 01
+  flood=
+  for id in 000 0FF 120 186 1A0 27F 2A0 6FF 70F 7EF; do
+    cangen $IF -g 20 -I $id -L r -D r -i & flood="$flood $!"
+  done
+  cangen $IF -g 10 -e -I r -L r -D r -i & flood="$flood $!"
+  sleep 3
+  kill $flood
+  wait $flood 2>/dev/null
+  mark 02
+  sleep 1
+  end_run
+}
+
+# The interface goes down for a second and comes back.
+scenario_bus_down_up() {
+  start_run bus_down_up || return
+  sleep 3
+  mark 01
+  ip link set $IF down
+  sleep 1
+  ip link set $IF up
+  sleep 0.3
+  mark 02
+  sleep 4
+  end_run
+}
+
+all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up"
+for scenario in ${*:-$all}; do
+  echo "VCAN-FAULT: $scenario, $(cut -d' ' -f1 /proc/uptime) s after boot"
+  "scenario_$scenario"
+done

@@ -1,0 +1,399 @@
+#!/usr/bin/env python3
+"""Judges the fault scenarios of tests/vcan/faults.sh from their candump -L logs: what the boards
+were commanded and when, read from the bus (docs/can-protocol.md), not from jointd's own view.
+
+A judge is a function of the scenario's name, registered with @scenario: it gets the Run (the
+parsed log, the exit status jointd died with, the settings of the config) and returns one line for
+the report, "what the robot did | time to drives off", or raises Failed.
+
+    judge_candump.py RESULTS_DIR CONFIG.yaml [SCENARIO...]
+        judge each scenario (default: every one) from its log there; exit 1 on a failure
+"""
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import re
+import sys
+
+import yaml
+
+COMMAND_BASE, STATUS_BASE, HEARTBEAT_BASE, PAGE_STRIDE = 0x100, 0x180, 0x700, 0x10
+MARKER_ID = 0x7F0
+ARM, DIAGNOSTICS, CLEAR_FAULT = 1, 2, 4
+SENTINEL = -32768
+BOARD_ARMED, BOARD_FAULTED = 2, 3
+FAULT_WATCHDOG = 1
+MARKS = {"fault": 0x01, "end": 0x02, "stop_post": 0x03}
+
+
+class Failed(Exception):
+    pass
+
+
+@dataclasses.dataclass
+class Frame:
+    time: float
+    can_id: int
+    extended: bool
+    data: bytes
+
+
+@dataclasses.dataclass
+class Command:
+    time: float
+    board: int
+    page: int
+    raw: tuple[int, int, int]
+    sequence: int
+    flags: int
+
+    @property
+    def armed(self) -> bool:
+        return bool(self.flags & ARM)
+
+
+@dataclasses.dataclass
+class Exchange:
+    """One sequence number's command frames, as jointd sends them: every page of every board."""
+    time: float
+    sequence: int
+    pages: dict[tuple[int, int], Command]
+
+    @property
+    def armed(self) -> bool:
+        return any(c.armed for c in self.pages.values())
+
+
+LINE = re.compile(r"^\((\d+\.\d+)\)\s+\S+\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$")
+
+
+DROPS = re.compile(r"^DROPCOUNT: dropped (\d+)")
+
+
+def dropped(text: str) -> int:
+    """Frames candump -d says it could not record."""
+    return sum(int(m.group(1)) for m in map(DROPS.match, text.splitlines()) if m)
+
+
+def parse(text: str) -> list[Frame]:
+    frames = []
+    for line in text.splitlines():
+        match = LINE.match(line)
+        if not match:
+            continue
+        ident = match.group(2)
+        frames.append(Frame(float(match.group(1)), int(ident, 16), len(ident) == 8,
+                            bytes.fromhex(match.group(3))))
+    return frames
+
+
+def command(frame: Frame) -> Command | None:
+    if frame.extended or len(frame.data) != 8:
+        return None
+    offset = frame.can_id - COMMAND_BASE
+    if not 0 <= offset < 2 * PAGE_STRIDE or frame.data[7] >> 4 != 1:
+        return None
+    raw = tuple(int.from_bytes(frame.data[i:i + 2], "little", signed=True) for i in (0, 2, 4))
+    return Command(frame.time, offset & 0xF, offset >> 4, raw, frame.data[6], frame.data[7] & 7)
+
+
+@dataclasses.dataclass
+class Run:
+    name: str
+    frames: list[Frame]
+    exit_status: int | None  # as the guest's shell gave it: 128 + signal when killed
+    pages: set[tuple[int, int]]  # every (board, page) the robot has
+    stale_limit_ticks: int
+    period_s: float
+    dropped: int = 0  # frames candump could not record
+
+    @property
+    def commands(self) -> list[Command]:
+        return [c for c in map(command, self.frames) if c]
+
+    def exchanges(self) -> list[Exchange]:
+        """Command frames grouped by sequence in the order sent; a new group starts at page 0 of
+        board 0 or at a sequence change."""
+        out: list[Exchange] = []
+        for c in self.commands:
+            if not out or c.sequence != out[-1].sequence or (c.board, c.page) in out[-1].pages:
+                out.append(Exchange(c.time, c.sequence, {}))
+            out[-1].pages[(c.board, c.page)] = c
+        return out
+
+    def mark(self, what: str) -> float:
+        for f in self.frames:
+            if f.can_id == MARKER_ID and not f.extended and f.data[:1] == bytes([MARKS[what]]):
+                return f.time
+        raise Failed(f"{self.name}: no '{what}' marker on the bus")
+
+    def statuses(self) -> list[Frame]:
+        return [f for f in self.frames if not f.extended and len(f.data) == 8
+                and 0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE]
+
+    def heartbeats(self, after: float) -> dict[int, list[Frame]]:
+        beats: dict[int, list[Frame]] = {}
+        for f in self.frames:
+            if (f.time > after and not f.extended and len(f.data) == 4
+                    and 0 <= f.can_id - HEARTBEAT_BASE < 16):
+                beats.setdefault(f.can_id - HEARTBEAT_BASE, []).append(f)
+        return beats
+
+
+def ms(seconds: float) -> str:
+    return f"{seconds * 1e3:.1f} ms"
+
+
+def longest_gap(run: Run, times: list[float], after: float) -> tuple[float, float]:
+    """The longest pause in `times` that begins from `after` on: (its start, its end)."""
+    times = [t for t in times if t > after - 1]
+    gaps = [(b - a, a, b) for a, b in zip(times, times[1:]) if a >= after - 0.1]
+    if not gaps:
+        raise Failed(f"{run.name}: no frames around the fault")
+    length, start, end = max(gaps)
+    if length < 0.5:
+        raise Failed(f"{run.name}: no pause of the frames after the fault (longest {ms(length)})")
+    return start, end
+
+
+def last_armed_before(run: Run, t: float) -> Command:
+    armed = [c for c in run.commands if c.armed and c.time <= t]
+    if not armed:
+        raise Failed(f"{run.name}: no armed command before the fault: the crouch never ran")
+    return armed[-1]
+
+
+def disarmed_after(run: Run, t: float, only=lambda c: True) -> float:
+    """When every page has had a disarmed command after `t` and no armed one followed: the time of
+    the last page's. Fails naming the pages that stayed armed."""
+    later = [c for c in run.commands if c.time > t and only(c)]
+    first_disarm: dict[tuple[int, int], float] = {}
+    for c in later:
+        if not c.armed:
+            first_disarm.setdefault((c.board, c.page), c.time)
+    missing = sorted(run.pages - first_disarm.keys())
+    if missing:
+        raise Failed(f"{run.name}: pages (board, page) {missing} got no disarm after the fault "
+                     f"(or an armed command after it)")
+    rearmed = [c for c in later if c.armed and c.time > first_disarm[(c.board, c.page)]]
+    if rearmed:
+        raise Failed(f"{run.name}: board {rearmed[0].board} armed again after its disarm")
+    return max(first_disarm.values())
+
+
+SCENARIOS = {}
+
+
+def scenario(judge):
+    SCENARIOS[judge.__name__] = judge
+    return judge
+
+
+def expect_killed_by(run: Run, signal: int) -> None:
+    if run.exit_status != 128 + signal:
+        raise Failed(f"{run.name}: jointd exit status {run.exit_status}, expected {128 + signal}")
+
+
+@scenario
+def kill9(run: Run) -> str:
+    expect_killed_by(run, 9)
+    killed = run.mark("fault")
+    stop_post = run.mark("stop_post")
+    jointd_disarm = lambda c: c.time > killed and c.flags == 0 and c.sequence < 3
+    last = last_command(run, jointd_disarm)
+    off = disarmed_after(run, killed, only=jointd_disarm)
+    if off > stop_post:
+        raise Failed(f"{run.name}: the disarm frames came after jointd-disarm said it was done")
+    return (f"the last armed command, then jointd-disarm's disarm frames for all "
+            f"{len(run.pages)} pages | {ms(off - last.time)} after the last armed command "
+            f"(ExecStopPost as run by the harness)")
+
+
+def last_command(run: Run, stop_frame=lambda c: False) -> Command:
+    """jointd's last command frame of a run it died in, the frames of whatever stopped the drives
+    left out: armed, or there was nothing to stop."""
+    commands = [c for c in run.commands if not stop_frame(c)]
+    if not commands or not commands[-1].armed:
+        raise Failed(f"{run.name}: jointd was not driving when it died: nothing to stop")
+    return commands[-1]
+
+
+@scenario
+def kill9_watchdog(run: Run) -> str:
+    expect_killed_by(run, 9)
+    last = last_command(run)
+    beats = run.heartbeats(last.time)
+    boards = {b for b, _ in run.pages}
+    worst = 0.0
+    for board in sorted(boards):
+        faulted = [f for f in beats.get(board, [])
+                   if f.data[2] == BOARD_FAULTED and f.data[3] & FAULT_WATCHDOG]
+        if not faulted:
+            raise Failed(f"{run.name}: board {board} never reported its watchdog latched")
+        if any(f.data[2] == BOARD_ARMED and f.time > faulted[0].time for f in beats[board]):
+            raise Failed(f"{run.name}: board {board} reported armed after its watchdog latched")
+        worst = max(worst, faulted[0].time - last.time)
+    return (f"every board latches its watchdog (heartbeat: faulted, bit 0): drives off | seen "
+            f"in the heartbeats {ms(worst)} after the last command (heartbeats every 100 ms; the "
+            f"watchdog: 2 periods on the robot, 10 idle periods of 5 ms in the guest)")
+
+
+def fatal_signal(run: Run, signal: int) -> str:
+    expect_killed_by(run, signal)
+    sent = run.mark("fault")
+    handler = lambda c: c.time > sent and c.flags == 0 and c.sequence == 0
+    last = last_command(run, handler)
+    off = disarmed_after(run, sent, only=handler)
+    return (f"jointd's handler sends the disarm frames for all {len(run.pages)} pages, then dies "
+            f"of the signal | {ms(off - last.time)} after the last armed command, "
+            f"{ms(off - sent)} after the signal")
+
+
+@scenario
+def sigsegv(run: Run) -> str:
+    return fatal_signal(run, 11)
+
+
+@scenario
+def sigabrt(run: Run) -> str:
+    return fatal_signal(run, 6)
+
+
+@scenario
+def board_silence(run: Run) -> str:
+    # The silence is the longest pause of the replies from the fault on (once the boards run again
+    # they answer the commands queued meanwhile).
+    last_reply, resumed = longest_gap(run, [f.time for f in run.statuses()], run.mark("fault"))
+    exchanges = run.exchanges()
+    silent = [e for e in exchanges if last_reply < e.time <= resumed]
+    armed = 0
+    for e in silent:
+        if not e.armed:
+            break
+        armed += 1
+    else:
+        raise Failed(f"{run.name}: commands stayed armed through the silence")
+    if armed > run.stale_limit_ticks + 1:
+        raise Failed(f"{run.name}: {armed} armed exchanges after the last reply, more than "
+                     f"stale_limit_ticks + 1 = {run.stale_limit_ticks + 1}")
+    off = silent[armed].time
+    back = [e for e in exchanges if e.time > resumed and e.armed]
+    recovery = (f"re-armed {back[0].time - resumed:.2f} s after the boards came back" if back
+                else "not re-armed after the boards came back")
+    return (f"commands go disarmed after {armed} armed exchanges without replies "
+            f"(stale_limit_ticks {run.stale_limit_ticks}); {recovery} | "
+            f"{ms(off - last_reply)} after the last reply")
+
+
+@scenario
+def foreign_flood(run: Run) -> str:
+    start, end = run.mark("fault"), run.mark("end")
+    ours = {COMMAND_BASE + PAGE_STRIDE * p + b for b, p in run.pages}
+    foreign = [f for f in run.frames if start < f.time < end and f.can_id != MARKER_ID
+               and (f.extended or f.can_id not in ours and not
+                    0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE)]
+    if len(foreign) < 100:
+        raise Failed(f"{run.name}: only {len(foreign)} foreign frames: no flood")
+    during = [e for e in run.exchanges() if start < e.time < end]
+    if not during:
+        raise Failed(f"{run.name}: no commands during the flood")
+    # The emulated bus is one send queue shared with the flood: a command frame may be refused
+    # (ENOBUFS) and its board misses an exchange. It must not miss stale_limit_ticks in a row,
+    # nor ever be commanded disarmed.
+    missed = {page: 0 for page in run.pages}
+    partial = 0
+    for e in during:
+        disarmed = [p for p, c in e.pages.items() if not c.armed]
+        if disarmed:
+            raise Failed(f"{run.name}: exchange {e.sequence} at {e.time - start:.3f} s into the "
+                         f"flood disarmed {sorted(disarmed)}")
+        partial += set(e.pages) != run.pages
+        for page in run.pages:
+            missed[page] = 0 if page in e.pages else missed[page] + 1
+            if missed[page] >= run.stale_limit_ticks:
+                raise Failed(f"{run.name}: board page {page} got no command for {missed[page]} "
+                             f"exchanges in a row during the flood")
+    return (f"armed commands to every board through {len(foreign)} foreign frames in "
+            f"{end - start:.1f} s ({len(during)} exchanges, {partial} with a frame lost to the "
+            f"send queue the emulated bus shares with the flood) | no stop")
+
+
+@scenario
+def bus_down_up(run: Run) -> str:
+    start = run.mark("fault")
+    last = last_armed_before(run, start)
+    down, up = longest_gap(run, [f.time for f in run.frames], start)
+    after = [e for e in run.exchanges() if e.time >= up]
+    if not after:
+        raise Failed(f"{run.name}: no commands after the interface came back")
+    if after[0].armed:
+        raise Failed(f"{run.name}: the first commands after the interface came back were armed: "
+                     f"jointd did not go safe")
+    armed = [e for e in after if e.armed]
+    recovery = (f"re-armed {armed[0].time - up:.2f} s after the interface came back" if armed
+                else "stays disarmed after the interface came back")
+    return (f"nothing leaves while it is down ({down - start:.2f} s after the fault, for "
+            f"{up - down:.2f} s); disarmed commands once it is up, {recovery} | last armed command "
+            f"{ms(start - last.time)} before the interface went down")
+
+
+def load_run(results: pathlib.Path, name: str, config: dict) -> Run:
+    text = (results / f"{name}.log").read_text()
+    frames = parse(text)
+    exit_file = results / f"{name}.exit"
+    status = None
+    if exit_file.exists():
+        found = re.findall(r"jointd exit (\d+)", exit_file.read_text())
+        status = int(found[-1]) if found else None
+    hal = config["hal"]
+    pages = {(b, 0) for b in range(hal["boards"])}
+    for joint in hal["joints"]:
+        if joint["actuator"] == "servo":
+            pages.add((joint["board"], 1))
+    return Run(name, frames, status, pages, hal["socketcan"].get("stale_limit_ticks", 1),
+               hal["period_s"], dropped(text))
+
+
+def load_config(path: pathlib.Path) -> dict:
+    """The config with its includes merged (a map merges key by key; the including file wins)."""
+    def merge(into: dict, layer: dict) -> None:
+        for key, value in layer.items():
+            if isinstance(value, dict) and isinstance(into.get(key), dict):
+                merge(into[key], value)
+            else:
+                into[key] = value
+    text = yaml.safe_load(path.read_text()) or {}
+    includes = text.pop("include", [])
+    merged: dict = {}
+    for include in [includes] if isinstance(includes, str) else includes:
+        merge(merged, load_config(path.parent / include))
+    merge(merged, text)
+    return merged
+
+
+def main(argv: list[str]) -> int:
+    results, config = pathlib.Path(argv[1]), load_config(pathlib.Path(argv[2]))
+    names = argv[3:] or list(SCENARIOS)
+    unknown = [n for n in names if n not in SCENARIOS]
+    if unknown:
+        print(f"judge_candump: no judge for {unknown}")
+        return 2
+    passed = 0
+    for name in names:
+        judge = SCENARIOS[name]
+        try:
+            if not (results / f"{name}.log").exists():
+                raise Failed(f"{name}: no log")
+            run = load_run(results, name, config)
+            note = f" (candump dropped {run.dropped} frames)" if run.dropped else ""
+            print(f"{name} | {judge(run)}{note}")
+            passed += 1
+        except Failed as e:
+            print(f"FAILED {e}")
+    print(f"judge_candump: {passed} of {len(names)} scenarios passed")
+    return 0 if passed == len(names) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
