@@ -13,6 +13,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev
   # the CAN tests: a qemu guest with Debian's kernel (vcan) and busybox; clang's libFuzzer
   qemu-system-x86 linux-image-amd64 busybox-static cpio iproute2 libclang-rt-14-dev
+  # the guest's bus tools (candump, cansend, cangen) and chrt for the boards' priority there
+  can-utils util-linux
   # the daemon's unit check, plots; socat for the control socket's examples (docs/control-socket.md)
   systemd python3 python3-matplotlib socat
   # benchmark peers: cyclictest for the wake-up latency comparison

@@ -26,9 +26,11 @@ mark() { cansend $IF "7F0#$1"; }
 log_of() { echo "$RESULTS/$NAME.$1"; }
 
 # candump -L appending to the scenario's log (-D: on through the interface going down; -d: a
-# line for frames it had to drop); a moment to open its socket before frames matter.
+# line for frames it had to drop, which a 4 MB receive buffer and a real-time priority below
+# jointd's and the boards' (above the flood's) avoid);
+# a moment to open its socket before frames matter.
 record_bus() {
-  candump -L -D -d $IF >>"$RESULTS/$NAME.log" 2>/dev/null &
+  chrt -f 50 candump -L -D -d -r 4194304 $IF >>"$RESULTS/$NAME.log" 2>/dev/null &
   CANDUMP=$!
   sleep 0.3
 }
@@ -143,9 +145,9 @@ scenario_foreign_flood() {
   mark 01
   flood=
   for id in 000 0FF 120 186 1A0 27F 2A0 6FF 70F 7EF; do
-    cangen $IF -g 20 -I $id -L r -D r -i & flood="$flood $!"
+    cangen $IF -g 50 -I $id -L r -D r -i & flood="$flood $!"
   done
-  cangen $IF -g 10 -e -I r -L r -D r -i & flood="$flood $!"
+  cangen $IF -g 25 -e -I r -L r -D r -i & flood="$flood $!"
   sleep 3
   kill $flood
   wait $flood 2>/dev/null

@@ -165,12 +165,12 @@ def last_armed_before(run: Run, t: float) -> Command:
 
 
 def disarmed_after(run: Run, t: float, only=lambda c: True) -> float:
-    """When every page has had a disarmed command after `t` and no armed one followed: the time of
-    the last page's. Fails naming the pages that stayed armed."""
-    later = [c for c in run.commands if c.time > t and only(c)]
+    """When every page has had a disarmed command (of those `only` picks) after `t` and no armed
+    command followed it: the time of the last page's. Fails naming the pages left out."""
+    later = [c for c in run.commands if c.time > t]
     first_disarm: dict[tuple[int, int], float] = {}
     for c in later:
-        if not c.armed:
+        if not c.armed and only(c):
             first_disarm.setdefault((c.board, c.page), c.time)
     missing = sorted(run.pages - first_disarm.keys())
     if missing:
@@ -315,8 +315,8 @@ def foreign_flood(run: Run) -> str:
                 raise Failed(f"{run.name}: board page {page} got no command for {missed[page]} "
                              f"exchanges in a row during the flood")
     return (f"armed commands to every board through {len(foreign)} foreign frames in "
-            f"{end - start:.1f} s ({len(during)} exchanges, {partial} with a frame lost to the "
-            f"send queue the emulated bus shares with the flood) | no stop")
+            f"{end - start:.1f} s ({len(during)} exchanges, {partial} with a command frame "
+            f"missing from the log) | no stop")
 
 
 @scenario
