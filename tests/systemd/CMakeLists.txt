@@ -5,3 +5,6 @@ add_test(NAME systemd_generator
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/generator_test.sh
                  ${PROJECT_BINARY_DIR}/systemd/jointd-generator $<TARGET_FILE:jointd-disarm>
                  ${PROJECT_SOURCE_DIR}/config)
+add_test(NAME systemd_disarm_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disarm_cli_test.sh $<TARGET_FILE:jointd-disarm>
+                 ${PROJECT_SOURCE_DIR}/config)
