@@ -62,3 +62,5 @@ target_compile_definitions(watchdog_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
   JOINTD_SLOW_IO_SHIM="$<TARGET_FILE:jointd_slow_io_shim>")
 add_dependencies(watchdog_test jointd jointd_fam jointd_pi jointd_slow_io_shim)
+jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp LIBS jointd_app jointd_socketcan)
+jointd_add_test(real_time_policy_test SOURCES real_time_policy_test.cpp LIBS jointd_app)
