@@ -1,6 +1,7 @@
 #include <jointd/settings/document.hpp>
 
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/yaml_file.hpp>
 
 #include <fmt/format.h>
 
@@ -59,16 +60,8 @@ void Document::load_layer(const std::filesystem::path& file,
     throw ConfigError(chain.back().string() + ": include cycle: " + file.string() +
                       " includes itself");
   }
-  YAML::Node layer;
-  try {
-    layer = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file.string() + ": cannot read the file" +
-                      (chain.empty() ? "" : " (included from " + chain.back().string() + ")"));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
+  YAML::Node layer =
+      load_yaml_file(file, chain.empty() ? "" : " (included from " + chain.back().string() + ")");
   const std::size_t index = files_.size();
   files_.push_back(file);
   if (layer.IsNull()) return;  // an empty file adds nothing

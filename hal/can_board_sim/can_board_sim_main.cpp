@@ -10,6 +10,7 @@
 #include <jointd/can_board_sim/board_server.hpp>
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/hal/mock_backend.hpp>
+#include <jointd/settings/yaml_file.hpp>
 #include <jointd/socketcan/transport.hpp>
 
 #include <fcntl.h>
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   try {
-    const YAML::Node root = YAML::LoadFile(config_path);
+    const YAML::Node root = settings::load_yaml_file(config_path);
     const settings::ConfigSource source{root["hal"], config_path};
     const hal::HalConfig hal = hal::parse_hal_config(source);
     const can_board_sim::BoardSettings settings = can_board_sim::parse_board_settings(source);

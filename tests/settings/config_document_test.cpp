@@ -95,6 +95,44 @@ TEST_F(ConfigDocument, SyntaxErrorsMissingFilesAndCyclesAreRefused) {
   EXPECT_NE(error_of([&] { Document::load(b); }).find("include cycle"), std::string::npos);
 }
 
+TEST_F(ConfigDocument, ADuplicateKeyIsRefusedWhereItIsWrittenTheSecondTime) {
+  // Flow style, as the issue found it: yaml-cpp alone keeps one of the two silently.
+  const auto flow = write("flow.yaml", "daemon: {rt_priority: 80, rt_priority: 0}\n");
+  EXPECT_EQ(error_of([&] { Document::load(flow); }),
+            flow.string() +
+                ":1:27: daemon.rt_priority: duplicate key 'rt_priority' (first at line 1, column "
+                "10)");
+  // Block style, nested in a list and a map.
+  const auto block = write("block.yaml",
+                           "hal:\n  joints:\n    - name: knee\n      board: 0\n"
+                           "    - name: hip\n      limits: {min: 1,\n        min: 2}\n");
+  EXPECT_EQ(error_of([&] { Document::load(block); }),
+            block.string() +
+                ":7:9: hal.joints[1].limits.min: duplicate key 'min' (first at line 6, column 16)");
+  // A top-level section twice.
+  const auto sections = write("sections.yaml", "motion:\n  kind: crouch\nmotion:\n  kind: walk\n");
+  EXPECT_EQ(error_of([&] { Document::load(sections); }),
+            sections.string() + ":3:1: motion: duplicate key 'motion' (first at line 1, column 1)");
+  // In an included file: named there, not in the file that includes it.
+  const auto base = write("sub/base.yaml",
+                          "joints:\n  stacks:\n    knee: [fam, pi]\n"
+                          "    hip: [pi]\n    knee: [pi]\n");
+  const auto main = write("main.yaml", "include: sub/base.yaml\n");
+  EXPECT_EQ(
+      error_of([&] { Document::load(main); }),
+      base.string() + ":5:5: joints.stacks.knee: duplicate key 'knee' (first at line 3, column 5)");
+}
+
+TEST_F(ConfigDocument, TheSameKeyInDifferentMapsOrOverriddenByAnIncludeIsNoDuplicate) {
+  write("sub/base.yaml", "daemon: {rt_priority: 80}\n");
+  const auto main = write("main.yaml",
+                          "include: sub/base.yaml\ndaemon:\n  rt_priority: 70\n"
+                          "a: {min: 1, b: {min: 2}}\nlist: [{min: 1}, {min: 2}]\n");
+  const auto doc = Document::load(main);
+  const ConfigReader daemon(doc->section("daemon"), "daemon");
+  EXPECT_EQ(daemon["rt_priority"].integer(0, 99), 70);
+}
+
 TEST_F(ConfigDocument, RelativePathsResolveAgainstTheFileThatWroteThem) {
   write("sub/base.yaml", "hal:\n  sim:\n    model: ../robot.urdf\n");
   const auto main = write("main.yaml", "include: sub/base.yaml\n");
