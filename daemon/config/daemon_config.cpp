@@ -132,6 +132,14 @@ control::ControlSettings parse_control(const settings::ConfigReader& control) {
   } else {
     settings.allow_gids = {settings.group};
   }
+  if (control["operator_group"].defined()) {
+    settings.operator_group = account_id<gid_t>(control["operator_group"], "group", group_named);
+  }
+  if (settings.operator_slots >= settings.max_clients) {
+    control["operator_slots"].fail(std::to_string(settings.operator_slots) +
+                                   " slots kept for operators leave none of max_clients (" +
+                                   std::to_string(settings.max_clients) + ") for read-only peers");
+  }
   return settings;
 }
 

@@ -83,6 +83,9 @@ inline constexpr std::array kControlExtraKeys{
                        "users that may connect besides root and the daemon's own"},
     settings::ExtraKey{"allow_gids", "list of group names or numbers", "[group]",
                        "a peer with one of these groups (primary or supplementary) may connect"},
+    settings::ExtraKey{"operator_group", "group name or number", "none",
+                       "its members (primary or supplementary) are operators, like root and "
+                       "jointd's own user: they may change things; other peers may only read"},
 };
 
 DaemonSettings parse_daemon_settings(const settings::Document& document);

@@ -4,7 +4,7 @@
 add_library(jointd_control_protocol STATIC json_rpc.cpp dispatcher.cpp)
 target_include_directories(jointd_control_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(jointd_control_protocol PUBLIC nlohmann_json::nlohmann_json jointd_settings_fields
-                                               PRIVATE fmt::fmt)
+                                               PRIVATE fmt::fmt spdlog::spdlog)
 
 find_package(Boost 1.74 REQUIRED CONFIG)  # asio, header-only
 add_library(jointd_control_server STATIC server.cpp)

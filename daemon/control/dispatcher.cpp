@@ -1,8 +1,10 @@
 #include "control/dispatcher.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <exception>
+#include <stdexcept>
 
 namespace jointd::control {
 
@@ -28,9 +30,15 @@ bool is_error(const Json& message) {
 
 }  // namespace
 
+const char* access_name(Access access) noexcept {
+  return access == Access::kOperator ? "operator" : "read-only";
+}
+
 void Dispatcher::add(MethodInfo info, Handler handler) {
-  handlers_[info.name] = std::move(handler);
-  infos_.push_back(std::move(info));
+  const auto [slot, added] = methods_.try_emplace(info.name);
+  if (!added) throw std::logic_error("control method registered twice: " + info.name);
+  slot->second = Method{std::move(info), std::move(handler)};
+  order_.push_back(&slot->second.info);
 }
 
 Exchange Dispatcher::handle(std::string_view line, Session& session) {
@@ -48,32 +56,72 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
     return exchange;
   }
   exchange.batch_ = parsed.batch;
+  const Peer& peer = session.peer();
   for (Envelope& request : parsed.requests) {
     requests_.fetch_add(1, std::memory_order_relaxed);
     Exchange::Call call;
     call.id = request.id;
-    call.notification = request.notification && !request.error;
+    call.notification = request.notification;
+    const auto found = methods_.find(request.method);
     if (request.error) {
       call.message = error_message(request.id, *request.error);
-    } else if (const auto found = handlers_.find(request.method); found == handlers_.end()) {
+    } else if (found == methods_.end()) {
       call.message = error_message(
           request.id, RpcError(kMethodNotFound, fmt::format("no method \"{}\" (\"methods\" lists "
                                                             "them)",
                                                             request.method)));
+    } else if (found->second.info.access == Access::kOperator && peer.access != Access::kOperator) {
+      spdlog::warn("control: uid {} pid {} refused {}: read-only peer", peer.uid, peer.pid,
+                   request.method);
+      call.message = error_message(
+          request.id, RpcError(kNotPermitted,
+                               fmt::format("{} is for operators ({}); uid {} may only read",
+                                           request.method, operators_, peer.uid),
+                               Json{{"needs", access_name(Access::kOperator)}}));
     } else {
-      const Handler& handler = found->second;
+      const Method& method = found->second;
+      if (method.info.access == Access::kOperator) {
+        call.method = &method.info;
+        call.peer = peer;
+        call.params = request.params;
+      }
       call.message = answer_of(request.id, [&]() -> std::optional<Json> {
         const Params params(request.params);
-        Reply reply = handler(params, session);
+        Reply reply = method.handler(params, session);
         if (reply.result_) return std::move(reply.result_);
         call.pending = std::move(reply.poll_);
         return std::nullopt;
       });
     }
-    if (call.message && is_error(*call.message)) errors_.fetch_add(1, std::memory_order_relaxed);
+    if (call.message) {
+      if (is_error(*call.message)) errors_.fetch_add(1, std::memory_order_relaxed);
+      Exchange::audit(call);
+    }
     exchange.calls_.push_back(std::move(call));
   }
   return exchange;
+}
+
+void Exchange::audit(const Call& call) {
+  if (call.method == nullptr) return;
+  const MethodInfo& method = *call.method;
+  const Json& message = *call.message;
+  if (is_error(message)) {
+    spdlog::info("control: uid {} pid {} {} not done ({}): {}", call.peer.uid, call.peer.pid,
+                 method.name, message["error"]["code"].get<int>(),
+                 message["error"]["message"].get<std::string>());
+    return;
+  }
+  const Json& result = message["result"];
+  std::string what;
+  try {
+    what = method.audit
+               ? method.audit(call.params, result)
+               : fmt::format("params {}, result {}", serialize(call.params), serialize(result));
+  } catch (const std::exception& e) {
+    what = fmt::format("result {} ({})", serialize(result), e.what());  // a formatter's bug
+  }
+  spdlog::info("control: uid {} pid {} {}: {}", call.peer.uid, call.peer.pid, method.name, what);
 }
 
 bool Exchange::poll() {
@@ -89,6 +137,7 @@ bool Exchange::poll() {
     if (is_error(*call.message) && errors_ != nullptr) {
       errors_->fetch_add(1, std::memory_order_relaxed);
     }
+    audit(call);
   }
   return done;
 }

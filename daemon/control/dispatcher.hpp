@@ -3,16 +3,22 @@
 // through the mailbox), returns work that the server polls until it finishes: the thread serving
 // the socket never waits for the RT thread, and the RT thread never waits for anyone.
 //
-// Pure and single-threaded: the server's thread (or a test, or the fuzzer) calls handle() and
+// Who may call what is part of each method's registration: a method is for operators unless it is
+// registered read-only, so a method added later that changes something is refused to read-only
+// peers without anyone remembering to. Every answered call of an operator method is logged (spdlog
+// info) with the peer's uid and pid and what it changed; a refused one is logged as a warning.
+//
+// Single-threaded: the server's thread (or a test, or the fuzzer) calls handle() and
 // Exchange::poll(); nothing here blocks.
 #pragma once
+
+#include <sys/types.h>
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
-#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,10 +27,22 @@
 
 namespace jointd::control {
 
-// The connection a request came on: what a handler may change about it.
+// What a peer may do: read (stats, lists, the cycle stream) or also change things (parameters,
+// learning, tables, motion, drives, stopping the daemon).
+enum class Access { kReadOnly, kOperator };
+
+// Who is on the other end of a connection, as the server found from its credentials.
+struct Peer {
+  pid_t pid = 0;
+  uid_t uid = 0;
+  Access access = Access::kReadOnly;
+};
+
+// The connection a request came on: who sent it, and what a handler may change about it.
 class Session {
  public:
   virtual ~Session() = default;
+  virtual const Peer& peer() const = 0;
   // Start or stop sending the notifications of `stream` to this connection.
   virtual void subscribe(std::string_view stream, bool on) = 0;
 };
@@ -51,11 +69,19 @@ class Reply {
 
 using Handler = std::function<Reply(const Params& params, Session& session)>;
 
+// The audit log's account of an answered operator call, from its params and result: what changed,
+// e.g. "knee fam.alpha 0.05 -> 0.1 from tick 755".
+using Audit = std::function<std::string(const Json& params, const Json& result)>;
+
 struct MethodInfo {
-  std::string name;     // "params.set"
-  std::string params;   // "joints, param, value"
-  std::string summary;  // one line
+  std::string name;                   // "params.set"
+  std::string params;                 // "joints, param, value"
+  std::string summary;                // one line
+  Access access = Access::kOperator;  // read-only methods say so
+  Audit audit = {};                   // none: the params and the result as JSON
 };
+
+const char* access_name(Access access) noexcept;  // "read-only", "operator"
 
 struct DispatchCounters {
   std::uint64_t requests = 0;  // requests and notifications dispatched or refused
@@ -76,9 +102,14 @@ class Exchange {
   struct Call {
     Json id;
     bool notification = false;
+    const MethodInfo* method = nullptr;  // an operator method: audited when answered
+    Peer peer;
+    Json params;
     Reply::Poll pending;          // set while waiting
     std::optional<Json> message;  // the answer (result or error message)
   };
+  static void audit(const Call& call);
+
   bool batch_ = false;
   std::vector<Call> calls_;
   std::atomic<std::uint64_t>* errors_ = nullptr;
@@ -91,8 +122,13 @@ class Dispatcher {
   Dispatcher(const Dispatcher&) = delete;
   Dispatcher& operator=(const Dispatcher&) = delete;
 
+  // Throws std::logic_error for a name registered before.
   void add(MethodInfo info, Handler handler);
-  std::span<const MethodInfo> methods() const noexcept { return infos_; }
+  // In the order added.
+  const std::vector<const MethodInfo*>& methods() const noexcept { return order_; }
+  // Who the operators are, for the message refusing a read-only peer ("root, jointd's own user
+  // and group robot (daemon.control.operator_group)").
+  void set_operators(std::string who) { operators_ = std::move(who); }
 
   // Parses `line` and starts its calls. Never throws: every failure is an answer.
   Exchange handle(std::string_view line, Session& session);
@@ -102,9 +138,15 @@ class Dispatcher {
   }
 
  private:
+  struct Method {
+    MethodInfo info;
+    Handler handler;
+  };
+
   ParseLimits limits_;
-  std::vector<MethodInfo> infos_;
-  std::map<std::string, Handler, std::less<>> handlers_;
+  std::map<std::string, Method, std::less<>> methods_;  // nodes stay put: calls point at them
+  std::vector<const MethodInfo*> order_;
+  std::string operators_ = "root and jointd's own user";
   std::atomic<std::uint64_t> requests_{0};
   std::atomic<std::uint64_t> errors_{0};
 };

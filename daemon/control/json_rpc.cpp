@@ -72,6 +72,8 @@ Envelope envelope_of(const Json& message) {
   if (method == message.end() || !method->is_string()) {
     return invalid(id, "\"method\" must be a string");
   }
+  // From here on a message without an id is a notification: whatever is wrong with its params,
+  // it gets no answer (JSON-RPC 2.0, section 4.1).
   Envelope e;
   e.id = id;
   e.notification = !has_id;
@@ -80,9 +82,12 @@ Envelope envelope_of(const Json& message) {
     if (params->is_array()) {
       e.error.emplace(kInvalidParams, "params must be an object of named parameters");
     } else if (!params->is_object()) {
-      return invalid(id, fmt::format("params must be an object, not {}", type_of(*params)));
+      e.error.emplace(
+          kInvalidRequest,
+          fmt::format("invalid request: params must be an object, not {}", type_of(*params)));
+    } else {
+      e.params = *params;
     }
-    e.params = *params;
   }
   return e;
 }
@@ -99,7 +104,7 @@ ParsedLine parse_line(std::string_view line, const ParseLimits& limits) {
   Json message;
   try {
     message = Json::parse(line);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // also a number beyond a double's range (1e400)
     Envelope error;
     error.error.emplace(kParseError, fmt::format("parse error: {}", e.what()));
     parsed.requests.push_back(std::move(error));

@@ -20,15 +20,15 @@ using Json = nlohmann::json;
 
 enum ErrorCode : int {
   // JSON-RPC 2.0's own.
-  kParseError = -32700,      // the line is not JSON
+  kParseError = -32700,      // the line is not JSON (or holds a number beyond a double's range)
   kInvalidRequest = -32600,  // JSON, but not a request (also: too long, too deep, batch too big)
   kMethodNotFound = -32601,
   kInvalidParams = -32602,  // a missing or mistyped field, an unknown joint or parameter, a value
                             // outside its declared range
   kInternalError = -32603,
   // jointd's (the range JSON-RPC leaves to servers).
-  kNotPermitted = -32001,  // the peer is not allowed; a limit would be loosened; not a runtime
-                           // parameter
+  kNotPermitted = -32001,  // the peer is not allowed, or may only read; a limit would be
+                           // loosened; not a runtime parameter
   kTimeout = -32002,       // the RT thread did not acknowledge in time
   kUnavailable = -32003,   // the control loop has stopped; no state directory; too many clients
   kRefused = -32004,       // a controller refused it (e.g. a table of another shape)
@@ -55,7 +55,7 @@ struct ParseLimits {
 // One request of a line, ready to dispatch, or the error it already earned.
 struct Envelope {
   Json id;                    // null when absent (a notification) or unusable
-  bool notification = false;  // no id: never answered, errors included
+  bool notification = false;  // a request without an id: never answered, errors included
   std::string method;
   Json params;                    // an object or null
   std::optional<RpcError> error;  // set: answer with it, do not dispatch

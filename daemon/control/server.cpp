@@ -4,6 +4,8 @@
 #include "control/server.hpp"
 
 #include <fmt/format.h>
+#include <grp.h>
+#include <pwd.h>
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -39,6 +41,29 @@ constexpr auto kPollInterval = std::chrono::milliseconds(1);
 // notifications beyond the second bound; answers are never dropped.
 constexpr std::size_t kReadPauseBytes = 256 * 1024;
 constexpr std::size_t kEventDropBytes = 1024 * 1024;
+// An idle connection told it is closed gets this long to take the message.
+constexpr auto kIdleGrace = std::chrono::seconds(1);
+
+// The groups of `uid`'s account (its primary `gid` among them), for a kernel without
+// SO_PEERGROUPS; empty when the account is unknown.
+std::vector<gid_t> account_groups(uid_t uid, gid_t gid) {
+  struct passwd entry {};
+  struct passwd* found = nullptr;
+  std::array<char, 4096> buffer{};
+  if (::getpwuid_r(uid, &entry, buffer.data(), buffer.size(), &found) != 0 || found == nullptr) {
+    return {};
+  }
+  std::vector<gid_t> groups(64);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    int count = static_cast<int>(groups.size());
+    if (::getgrouplist(found->pw_name, gid, groups.data(), &count) >= 0) {
+      groups.resize(static_cast<std::size_t>(count));
+      return groups;
+    }
+    groups.resize(static_cast<std::size_t>(count));
+  }
+  return {};
+}
 
 std::optional<PeerCredentials> credentials_of(int fd) {
   ucred cred{};
@@ -53,7 +78,11 @@ std::optional<PeerCredentials> credentials_of(int fd) {
       peer.groups = std::move(groups);
       break;
     }
-    if (errno != ERANGE) break;  // an old kernel: the primary group alone decides
+    if (errno != ERANGE) {
+      // A kernel before 4.13: the account's groups instead of the process's.
+      peer.groups = account_groups(cred.uid, cred.gid);
+      break;
+    }
     groups.resize(bytes / sizeof(gid_t) + 1);
   }
   return peer;
@@ -75,6 +104,30 @@ bool peer_allowed(const PeerCredentials& peer, const ControlSettings& settings, 
                      [&](gid_t g) { return listed(settings.allow_gids, g); });
 }
 
+Access access_of(const PeerCredentials& peer, const ControlSettings& settings, uid_t own_uid) {
+  if (peer.uid == 0 || peer.uid == own_uid) return Access::kOperator;
+  if (!settings.operator_group) return Access::kReadOnly;
+  const gid_t group = *settings.operator_group;
+  const bool member = peer.gid == group ||
+                      std::find(peer.groups.begin(), peer.groups.end(), group) != peer.groups.end();
+  return member ? Access::kOperator : Access::kReadOnly;
+}
+
+std::string operators_description(const ControlSettings& settings, uid_t own_uid) {
+  const std::string users = fmt::format("root, jointd's own user (uid {})", own_uid);
+  if (!settings.operator_group) {
+    return users + " only: daemon.control.operator_group is not set";
+  }
+  struct group entry {};
+  struct group* found = nullptr;
+  std::array<char, 4096> buffer{};
+  const gid_t gid = *settings.operator_group;
+  const bool named =
+      ::getgrgid_r(gid, &entry, buffer.data(), buffer.size(), &found) == 0 && found != nullptr;
+  return fmt::format("{} and the members of group {}(gid {}, daemon.control.operator_group)", users,
+                     named ? std::string(found->gr_name) + " " : std::string(), gid);
+}
+
 class Connection;
 
 struct ControlServer::Impl {
@@ -88,6 +141,7 @@ struct ControlServer::Impl {
   asio::io_context io;
   asio::local::stream_protocol::acceptor acceptor{io};
   std::set<std::shared_ptr<Connection>> connections;  // server thread only
+  std::size_t serving = 0;                            // of them, admitted (not being refused)
   std::thread thread;
   bool listening = false;
   std::atomic<std::uint64_t> accepted{0};
@@ -97,10 +151,22 @@ struct ControlServer::Impl {
 
 class Connection final : public Session, public std::enable_shared_from_this<Connection> {
  public:
-  Connection(ControlServer::Impl& server, Socket socket)
-      : server_(server), socket_(std::move(socket)), poll_timer_(server.io) {}
+  Connection(ControlServer::Impl& server, Socket socket, Peer peer)
+      : server_(server),
+        socket_(std::move(socket)),
+        poll_timer_(server.io),
+        idle_timer_(server.io),
+        peer_(peer) {}
 
-  void start() { read_more(); }
+  void start() {
+    serving_ = true;
+    ++server_.serving;
+    active();
+    watch_idle();
+    read_more();
+  }
+
+  const Peer& peer() const override { return peer_; }
 
   // Sends one error line and closes: the peer was not allowed in.
   void refuse(const std::string& line) {
@@ -121,6 +187,8 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
     if (closed_) return;
     closed_ = true;
     poll_timer_.cancel();
+    idle_timer_.cancel();
+    if (serving_) --server_.serving;
     boost::system::error_code ignored;
     socket_.shutdown(Socket::shutdown_both, ignored);
     socket_.close(ignored);
@@ -183,6 +251,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
       scanned_ = 0;
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.find_first_not_of(" \t") == std::string::npos) continue;
+      active();
       Exchange exchange = server_.dispatcher.handle(line, *this);
       if (exchange.poll()) {
         respond(exchange);
@@ -244,12 +313,47 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
             self->close();
             return;
           }
+          self->active();
           if (!self->outbox_.empty()) {
             self->write_next();
             return;
           }
           self->read_more();
           self->finish_if_done();
+        });
+  }
+
+  void active() { last_active_ = std::chrono::steady_clock::now(); }
+
+  // Closes the connection once nothing came from it and nothing could be written to it for
+  // idle_timeout_s: idle connections must not keep others (the operator) out. A subscriber that
+  // reads its notifications stays; one waiting for the RT thread is not idle.
+  void watch_idle() {
+    const double timeout_s = server_.settings.idle_timeout_s;
+    if (timeout_s <= 0) return;
+    const auto timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(timeout_s));
+    idle_timer_.expires_at(closing_idle_ ? std::chrono::steady_clock::now() + kIdleGrace
+                                         : last_active_ + timeout);
+    idle_timer_.async_wait(
+        [self = shared_from_this(), timeout, timeout_s](const boost::system::error_code& error) {
+          if (error || self->closed_) return;
+          if (self->closing_idle_) {
+            self->close();  // it did not take the message in time either
+            return;
+          }
+          if (self->pending_ || std::chrono::steady_clock::now() < self->last_active_ + timeout) {
+            if (self->pending_) self->active();
+            self->watch_idle();
+            return;
+          }
+          spdlog::info("control socket: closing the connection of uid {} pid {}: idle for {} s",
+                       self->peer_.uid, self->peer_.pid, timeout_s);
+          self->closing_idle_ = true;
+          self->refuse(error_line(
+              kUnavailable,
+              fmt::format("idle for {} s (daemon.control.idle_timeout_s); closing", timeout_s)));
+          self->watch_idle();
         });
   }
 
@@ -266,6 +370,9 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
   ControlServer::Impl& server_;
   Socket socket_;
   asio::steady_timer poll_timer_;
+  asio::steady_timer idle_timer_;
+  Peer peer_;
+  std::chrono::steady_clock::time_point last_active_;
   std::array<char, 16384> read_buffer_{};
   std::string inbox_;
   std::size_t scanned_ = 0;  // inbox_ holds no '\n' before this
@@ -277,6 +384,8 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
   bool end_of_input_ = false;
   bool close_when_flushed_ = false;
   bool closed_ = false;
+  bool serving_ = false;  // admitted: counted in server_.serving
+  bool closing_idle_ = false;
   bool subscribed_cycles_ = false;
 };
 
@@ -291,9 +400,17 @@ void ControlServer::Impl::accept() {
     accepted.fetch_add(1, std::memory_order_relaxed);
     open.fetch_add(1, std::memory_order_relaxed);
     const std::optional<PeerCredentials> peer = credentials_of(socket.native_handle());
-    auto connection = std::make_shared<Connection>(*this, std::move(socket));
+    const uid_t own_uid = ::geteuid();
+    const Access access = peer ? access_of(*peer, settings, own_uid) : Access::kReadOnly;
+    auto connection = std::make_shared<Connection>(
+        *this, std::move(socket),
+        Peer{peer ? peer->pid : 0, peer ? peer->uid : static_cast<uid_t>(-1), access});
     connections.insert(connection);
-    if (!peer || !peer_allowed(*peer, settings, ::geteuid())) {
+    // A read-only peer may not take the slots kept for operators.
+    const std::size_t slots = access == Access::kOperator
+                                  ? settings.max_clients
+                                  : settings.max_clients - settings.operator_slots;
+    if (!peer || !peer_allowed(*peer, settings, own_uid)) {
       refused.fetch_add(1, std::memory_order_relaxed);
       const std::string who =
           peer ? fmt::format("uid {} (gid {}, pid {})", peer->uid, peer->gid, peer->pid)
@@ -303,11 +420,12 @@ void ControlServer::Impl::accept() {
           kNotPermitted, fmt::format("{} may not use this socket (daemon.control.allow_uids, "
                                      "allow_gids)",
                                      who)));
-    } else if (connections.size() > settings.max_clients) {
+    } else if (serving >= slots) {
       refused.fetch_add(1, std::memory_order_relaxed);
       connection->refuse(error_line(
-          kUnavailable,
-          fmt::format("too many clients ({} at once); try again later", settings.max_clients)));
+          kUnavailable, fmt::format("too many clients ({} at once, {} of them kept for operators); "
+                                    "try again later",
+                                    settings.max_clients, settings.operator_slots)));
     } else {
       connection->start();
     }
@@ -347,6 +465,7 @@ void clear_stale_socket(asio::io_context& io, const std::filesystem::path& path)
 
 ControlServer::ControlServer(const ControlSettings& settings, Dispatcher& dispatcher)
     : impl_(std::make_unique<Impl>(settings, dispatcher)) {
+  dispatcher.set_operators(operators_description(settings, ::geteuid()));
   const std::filesystem::path& path = settings.socket;
   if (path.string().size() >= sizeof(sockaddr_un::sun_path)) {
     throw std::runtime_error(fmt::format("control socket path {} is longer than {} bytes",

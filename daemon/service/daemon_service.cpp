@@ -21,6 +21,21 @@ std::vector<std::string> joint_names(const core::ControlLoop& loop) {
   return names;
 }
 
+constexpr Access kReadOnly = Access::kReadOnly;
+
+// The audit of a table job: "reset knee fam (tick 768), hip fam (tick 768)".
+Audit table_audit(const char* verb) {
+  return [verb](const Json&, const Json& result) {
+    std::string tables;
+    for (const Json& t : result.at("tables")) {
+      tables += fmt::format("{}{} {} (tick {})", tables.empty() ? "" : ", ",
+                            t.at("joint").get<std::string>(), t.at("controller").get<std::string>(),
+                            t.at("tick").get<std::uint64_t>());
+    }
+    return fmt::format("{} {}", verb, tables);
+  };
+}
+
 // A method that takes no params.
 template <typename Body>
 Handler without_params(Body body) {
@@ -43,45 +58,57 @@ DaemonService::DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock
 void DaemonService::add_methods(Dispatcher& dispatcher) {
   using Kind = tables::LearnerCall::Kind;
   dispatcher.add(
-      {"methods", "", "every method with its parameters and a summary"},
+      {"methods", "", "every method with its parameters, a summary and who may call it", kReadOnly},
       without_params([&dispatcher] {
         Json list = Json::array();
-        for (const MethodInfo& m : dispatcher.methods()) {
-          list.push_back(Json{{"method", m.name}, {"params", m.params}, {"summary", m.summary}});
+        for (const MethodInfo* m : dispatcher.methods()) {
+          list.push_back(Json{{"method", m->name},
+                              {"params", m->params},
+                              {"summary", m->summary},
+                              {"access", access_name(m->access)}});
         }
         return Json{{"methods", std::move(list)}};
       }));
-  dispatcher.add({"joints.list", "", "the joints, their hardware, controller stacks and groups"},
-                 without_params([this] { return status_.joints_list(); }));
+  dispatcher.add(
+      {"joints.list", "", "the joints, their hardware, controller stacks and groups", kReadOnly},
+      without_params([this] { return status_.joints_list(); }));
   dispatcher.add({"params.list", "joints",
                   "every declared parameter of the selected joints' controllers, with its value, "
-                  "range, unit and configured value"},
+                  "range, unit and configured value",
+                  kReadOnly},
                  [this](const Params& params, Session&) -> Reply { return params_.list(params); });
-  dispatcher.add({"params.get", "joints, param", "one parameter's value on the selected joints"},
-                 [this](const Params& params, Session&) -> Reply { return params_.get(params); });
+  dispatcher.add(
+      {"params.get", "joints, param", "one parameter's value on the selected joints", kReadOnly},
+      [this](const Params& params, Session&) -> Reply { return params_.get(params); });
   dispatcher.add({"params.set", "joints, param, value",
                   "set a runtime parameter on the selected joints; answered with the tick from "
-                  "which it took effect"},
+                  "which it took effect",
+                  Access::kOperator, &ParamService::audit},
                  [this](const Params& params, Session&) { return params_.set(params); });
   dispatcher.add(
       {"learning.set", "joints, mode",
        "learning per joint: on, frozen (the table is applied, not changed) or off (no "
-       "correction, no learning)"},
+       "correction, no learning)",
+       Access::kOperator, &TableService::learning_audit},
       [this](const Params& params, Session&) -> Reply { return tables_.learning_set(params); });
   const auto table_job = [this](Kind kind) {
     return [this, kind](const Params& params, Session&) { return tables_.table_job(kind, params); };
   };
   dispatcher.add(
-      {"tables.save", "[joints], [controller]", "save the learned tables into the state directory"},
+      {"tables.save", "[joints], [controller]", "save the learned tables into the state directory",
+       Access::kOperator, table_audit("saved")},
       table_job(Kind::kExport));
   dispatcher.add(
-      {"tables.load", "[joints], [controller]", "load the learned tables from the state directory"},
+      {"tables.load", "[joints], [controller]", "load the learned tables from the state directory",
+       Access::kOperator, table_audit("loaded")},
       table_job(Kind::kImport));
-  dispatcher.add({"tables.reset", "[joints], [controller]", "forget what the learners learned"},
+  dispatcher.add({"tables.reset", "[joints], [controller]", "forget what the learners learned",
+                  Access::kOperator, table_audit("reset")},
                  table_job(Kind::kReset));
   dispatcher.add({"stats", "",
                   "loop ticks, overruns, wake-up latency, per-joint RMS of the last cycle, "
-                  "learning, board health"},
+                  "learning, board health",
+                  kReadOnly},
                  without_params([this] { return status_.stats(); }));
   add_stream_methods(dispatcher);
   add_run_methods(dispatcher);
@@ -98,13 +125,14 @@ void DaemonService::add_stream_methods(Dispatcher& dispatcher) {
   };
   dispatcher.add({"subscribe", "stream",
                   "receive a \"cycle\" notification with every joint's RMS after each motion "
-                  "cycle"},
+                  "cycle",
+                  kReadOnly},
                  [stream](const Params& params, Session& session) -> Reply {
                    const std::string name = stream(params);
                    session.subscribe(name, true);
                    return Json{{"subscribed", name}};
                  });
-  dispatcher.add({"unsubscribe", "stream", "stop the notifications of a stream"},
+  dispatcher.add({"unsubscribe", "stream", "stop the notifications of a stream", kReadOnly},
                  [stream](const Params& params, Session& session) -> Reply {
                    const std::string name = stream(params);
                    session.subscribe(name, false);
@@ -121,16 +149,25 @@ void DaemonService::add_run_methods(Dispatcher& dispatcher) {
                   {"motion_running", loop_.motion_running()}};
     });
   };
-  dispatcher.add({"motion.start", "", "start the cyclic motion again from its rest posture"},
+  const Audit motion_audit = [](const Json&, const Json& result) {
+    return fmt::format("motion {} requested (it was {})", result.at("requested").get<std::string>(),
+                       result.at("motion_running").get<bool>() ? "running" : "stopped");
+  };
+  dispatcher.add({"motion.start", "", "start the cyclic motion again from its rest posture",
+                  Access::kOperator, motion_audit},
                  motion(true));
-  dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture"},
+  dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture",
+                  Access::kOperator, motion_audit},
                  motion(false));
-  dispatcher.add({"daemon.stop", "",
-                  "controlled stop: commands ramp to zero, learned tables are saved, jointd exits"},
-                 without_params([this] {
-                   loop_.request_stop();
-                   return Json{{"stopping", true}};
-                 }));
+  dispatcher.add(
+      {"daemon.stop", "",
+       "controlled stop: commands ramp to zero, learned tables are saved, jointd exits",
+       Access::kOperator,
+       [](const Json&, const Json&) { return std::string("controlled stop requested"); }},
+      without_params([this] {
+        loop_.request_stop();
+        return Json{{"stopping", true}};
+      }));
 }
 
 }  // namespace jointd::service

@@ -16,7 +16,8 @@ using namespace control;  // NOLINT(google-build-using-namespace)
 
 namespace {
 
-// The socket's value for the policy: a string as text, a bool as 0 or 1, a number as it is.
+// The socket's value for the policy: a string as text, a bool (of a bool parameter) as 0 or 1, a
+// number as it is.
 loader::ParamVerdict admit(const loader::ParamPolicy& policy, const Json& value,
                            double configured) {
   constexpr loader::ParamChange kRunning = loader::ParamChange::kWhileActive;
@@ -150,6 +151,15 @@ Reply ParamService::set(const Params& params) {
 }
 
 ParamService::Change ParamService::checked_change(const ParamRef& ref, const Json& value) const {
+  const jointd_param_decl& decl = ref.stage->descriptor().params[ref.index];
+  if (value.is_boolean() && decl.type != JOINTD_PARAM_BOOL) {
+    // JSON true is no number: taking it as 1 would let a mistyped request set a gain.
+    throw RpcError(
+        kInvalidParams,
+        fmt::format("joint {}: {}.{}: {} is a bool; this parameter is {} (give a number)",
+                    loop_.joints()[ref.joint].info.name, ref.stage->descriptor().name, decl.name,
+                    value.dump(), loader::param_type_name(decl.type)));
+  }
   const loader::ParamPolicy policy(ref.stage->descriptor(), ref.index);
   loader::ParamVerdict verdict = admit(policy, value, configured_.at(ref.stage)[ref.index]);
   if (!verdict.admitted()) {
@@ -162,6 +172,18 @@ ParamService::Change ParamService::checked_change(const ParamRef& ref, const Jso
                 ref.stage->params()[ref.index]};
   change.values[ref.index] = verdict.value;
   return change;
+}
+
+std::string ParamService::audit(const Json&, const Json& result) {
+  std::string text;
+  for (const Json& change : result.at("changes")) {
+    text += fmt::format("{}{} {}.{} {} -> {} from tick {}", text.empty() ? "" : "; ",
+                        change.at("joint").get<std::string>(),
+                        change.at("controller").get<std::string>(),
+                        change.at("param").get<std::string>(), change.at("previous").dump(),
+                        change.at("value").dump(), change.at("tick").get<std::uint64_t>());
+  }
+  return text;
 }
 
 Reply ParamService::publish(std::vector<Change> changes) {

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <map>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -26,6 +27,8 @@ class ParamService {
   control::Json list(const control::Params& params) const;
   control::Json get(const control::Params& params) const;
   control::Reply set(const control::Params& params);
+  // The audit of an answered set: "knee fam.alpha 0.05 -> 0.1 from tick 755".
+  static std::string audit(const control::Json& params, const control::Json& result);
 
  private:
   struct ParamRef {

@@ -22,6 +22,12 @@ inline void refuse_if_stopped(const core::ControlLoop& loop) {
   }
 }
 
+// A joint's learning as the socket names it: "on", "frozen" or "off".
+inline const char* learning_mode(const core::LearningSupervisor& supervisor, std::size_t joint) {
+  if (supervisor.bypassed(joint)) return "off";
+  return supervisor.enabled(joint) ? "on" : "frozen";
+}
+
 // A joint's controllers in stack order: its trajectory stages, then its velocity stage.
 inline std::vector<core::ControllerInstance*> stages_of(const core::JointStack& stack) {
   std::vector<core::ControllerInstance*> stages;

@@ -23,12 +23,6 @@ StatusService::StatusService(core::ControlLoop& loop, const rt::LoopClock& clock
                              const JointSelector& selector)
     : loop_(loop), clock_(clock), selector_(selector) {}
 
-std::string StatusService::learning_mode(std::size_t joint) const {
-  core::LearningSupervisor& supervisor = loop_.supervisor();
-  if (supervisor.bypassed(joint)) return "off";
-  return supervisor.enabled(joint) ? "on" : "frozen";
-}
-
 Json StatusService::joints_list() const {
   Json joints = Json::array();
   const auto& stacks = loop_.joints();
@@ -47,7 +41,7 @@ Json StatusService::joints_list() const {
                {"command_limit", info.command_limit},
                {"range_rad", {info.position_min, info.position_max}},
                {"stack", std::move(stack)}};
-    if (learns) joint["learning"] = learning_mode(j);
+    if (learns) joint["learning"] = learning_mode(loop_.supervisor(), j);
     joints.push_back(std::move(joint));
   }
   Json groups = Json::object();
@@ -67,7 +61,7 @@ Json StatusService::joints_stats() const {
                {"last_cycle_rms_deg", settings::degrees(loop_.last_cycle_rms(j))}};
     if (std::any_of(stacks[j].trajectory_stages.begin(), stacks[j].trajectory_stages.end(),
                     [](const auto& stage) { return stage->learner() != nullptr; })) {
-      joint["learning"] = learning_mode(j);
+      joint["learning"] = learning_mode(loop_.supervisor(), j);
       joint["frozen_by_supervisor"] = loop_.supervisor().frozen(j);
     }
     joints.push_back(std::move(joint));

@@ -29,8 +29,6 @@ class StatusService {
   control::Json cycle_notification(const core::CycleRecord& record) const;
 
  private:
-  // "on", "frozen" or "off".
-  std::string learning_mode(std::size_t joint) const;
   control::Json joints_stats() const;
   control::Json boards_stats() const;
 

@@ -156,11 +156,24 @@ Json TableService::learning_set(const Params& params) {
   for (const tables::LearnerRef& learner : learners(selection, nullptr)) {
     if (learner.joint == last_joint) continue;  // one switch per joint, whatever its learners
     last_joint = learner.joint;
+    const char* previous = learning_mode(supervisor, learner.joint);
     supervisor.set_bypassed(learner.joint, mode == "off");
     supervisor.set_enabled(learner.joint, mode == "on");
-    list.push_back(Json{{"joint", loop_.joints()[learner.joint].info.name}, {"mode", mode}});
+    list.push_back(Json{{"joint", loop_.joints()[learner.joint].info.name},
+                        {"mode", mode},
+                        {"previous", previous}});
   }
   return Json{{"joints", std::move(list)}};
+}
+
+std::string TableService::learning_audit(const Json&, const Json& result) {
+  std::string text;
+  for (const Json& joint : result.at("joints")) {
+    text += fmt::format(
+        "{}{} learning {} -> {}", text.empty() ? "" : "; ", joint.at("joint").get<std::string>(),
+        joint.at("previous").get<std::string>(), joint.at("mode").get<std::string>());
+  }
+  return text;
 }
 
 }  // namespace jointd::service

@@ -21,6 +21,8 @@ class TableService {
   // tables.save (kExport), tables.load (kImport), tables.reset (kReset).
   control::Reply table_job(tables::LearnerCall::Kind kind, const control::Params& params);
   control::Json learning_set(const control::Params& params);
+  // The audit of an answered learning.set: "knee learning on -> frozen".
+  static std::string learning_audit(const control::Json& params, const control::Json& result);
 
  private:
   // The learners of the selected joints, of `controller` only when given; none is an error.

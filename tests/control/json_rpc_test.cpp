@@ -14,7 +14,12 @@ namespace {
 
 class NoSession : public Session {
  public:
+  explicit NoSession(Access access = Access::kOperator) : peer_{4242, 1234, access} {}
+  const Peer& peer() const override { return peer_; }
   void subscribe(std::string_view, bool) override {}
+
+ private:
+  Peer peer_;
 };
 
 Json answer(Dispatcher& dispatcher, std::string_view line) {

@@ -2,6 +2,8 @@
 
 #include <jointd/hal/mock_backend.hpp>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <stdexcept>
 
@@ -24,7 +26,8 @@ const hal::Registry& mock_only() {
 
 LocalDaemon::LocalDaemon(const std::filesystem::path& config,
                          const std::filesystem::path& plugin_dir,
-                         const std::filesystem::path& state_dir) {
+                         const std::filesystem::path& state_dir)
+    : peer_{::getpid(), ::geteuid(), control::Access::kOperator} {
   app::RunOptions options;
   options.config = config;
   options.plugin_dirs = {plugin_dir};

@@ -39,6 +39,9 @@ class LocalDaemon final : public control::Session {
   bool subscribed() const noexcept { return subscribed_; }
 
   void subscribe(std::string_view stream, bool on) override { subscribed_ = on && !stream.empty(); }
+  // The caller is this process, an operator unless a test makes it read-only.
+  const control::Peer& peer() const override { return peer_; }
+  void set_access(control::Access access) { peer_.access = access; }
 
  private:
   app::Assembly assembly_;
@@ -50,6 +53,7 @@ class LocalDaemon final : public control::Session {
   control::Dispatcher dispatcher_;
   std::int64_t next_id_ = 1;
   bool subscribed_ = false;
+  control::Peer peer_;
 };
 
 }  // namespace jointd::test
