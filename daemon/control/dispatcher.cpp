@@ -63,7 +63,8 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
     call.id = request.id;
     call.notification = request.notification;
     const auto found = methods_.find(request.method);
-    if (request.error) {
+    // Not a request at all; else the method, who may call it, then its params.
+    if (request.error && request.error->code() != kInvalidParams) {
       call.message = error_message(request.id, *request.error);
     } else if (found == methods_.end()) {
       call.message = error_message(
@@ -78,6 +79,8 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
                                fmt::format("{} is for operators ({}); uid {} may only read",
                                            request.method, operators_, peer.uid),
                                Json{{"needs", access_name(Access::kOperator)}}));
+    } else if (request.error) {
+      call.message = error_message(request.id, *request.error);
     } else {
       const Method& method = found->second;
       if (method.info.access == Access::kOperator) {

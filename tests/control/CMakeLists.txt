@@ -1,13 +1,15 @@
 # The control socket: its JSON-RPC layer, its methods in-process on the mock backend, and a
 # running jointd driven over the socket and through jointctl.
-jointd_add_test(json_rpc_test SOURCES json_rpc_test.cpp LIBS jointd_control_server)
+jointd_add_test(json_rpc_test SOURCES json_rpc_test.cpp
+                LIBS jointd_control_server spdlog::spdlog fmt::fmt)
 jointd_add_test(joint_selector_test SOURCES joint_selector_test.cpp LIBS jointd_service)
 
 add_library(jointd_local_daemon STATIC local_daemon.cpp)
 target_include_directories(jointd_local_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(jointd_local_daemon PUBLIC jointd_app jointd_hal_mock jointd_persist)
 
-jointd_add_test(control_service_test SOURCES control_service_test.cpp LIBS jointd_local_daemon)
+jointd_add_test(control_service_test SOURCES control_service_test.cpp
+                LIBS jointd_local_daemon spdlog::spdlog fmt::fmt)
 add_dependencies(control_service_test jointd_fam jointd_ilc jointd_pi)
 
 jointd_add_test(control_socket_test SOURCES control_socket_test.cpp

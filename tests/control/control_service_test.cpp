@@ -1,8 +1,12 @@
 // The control socket's methods against the real control loop (mock backend, FAM and PI plugins),
 // in-process and ticked by the test, so every acknowledgement tick is exact: parameters are
 // validated completely before anything is published and take effect at the tick they report;
-// limits only tighten; learning switches; tables round-trip through their files.
+// limits only tighten; learning switches; tables round-trip through their files; a read-only peer
+// changes nothing; every change is logged with the peer and the old and new values.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <jointd/learned_state.hpp>
@@ -12,6 +16,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -200,6 +206,93 @@ TEST_F(ControlService, ValuesAreTakenAsNumbersBoolsOrTheirNames) {
   EXPECT_EQ(value("knee", "fam.alpha"), 0.07);
   const Json text = daemon_.call("params.get", {{"joints", "knee"}, {"param", "fam.update_rule"}});
   EXPECT_EQ(result_of(text)["params"][0]["text"], "every_active");
+}
+
+TEST_F(ControlService, JsonTrueIsNoNumberForANumericParameter) {
+  for (const Json& value : {Json(true), Json(false)}) {
+    const Json set =
+        daemon_.call("params.set", {{"joints", "knee"}, {"param", "fam.alpha"}, {"value", value}});
+    EXPECT_EQ(error_code(set), -32602) << set;
+    EXPECT_NE(error_text(set).find("joint knee: fam.alpha: " + value.dump() +
+                                   " is a bool; this parameter is double (give a number)"),
+              std::string::npos)
+        << set;
+  }
+  const Json kp =
+      daemon_.call("params.set", {{"joints", "hip"}, {"param", "pi.kp"}, {"value", true}});
+  EXPECT_EQ(error_code(kp), -32602) << kp;
+  EXPECT_EQ(value("knee", "fam.alpha"), 0.05);
+  EXPECT_EQ(value("hip", "pi.kp"), 20);
+  // A bool parameter takes a bool.
+  EXPECT_TRUE(
+      daemon_.call("params.set", {{"joints", "knee"}, {"param", "fam.learning"}, {"value", false}})
+          .contains("result"));
+}
+
+// What a read-only peer may call: everything else is for operators.
+const std::vector<std::string> kReadOnlyMethods{
+    "methods", "joints.list", "params.list", "params.get", "stats", "subscribe", "unsubscribe"};
+
+TEST_F(ControlService, AReadOnlyPeerReadsButEveryOtherMethodIsRefusedAndChangesNothing) {
+  daemon_.tick(kSettleTicks);
+  const Json methods = result_of(daemon_.call("methods"))["methods"];
+  daemon_.set_access(control::Access::kReadOnly);
+  EXPECT_TRUE(daemon_.call("stats").contains("result"));
+  EXPECT_TRUE(daemon_.call("joints.list").contains("result"));
+  EXPECT_TRUE(daemon_.call("params.list", {{"joints", "knee"}}).contains("result"));
+  EXPECT_EQ(value("knee", "fam.alpha"), 0.05);
+  EXPECT_TRUE(daemon_.call("subscribe", {{"stream", "cycles"}}).contains("result"));
+  // Every method the dispatcher serves, those other parts of jointd add included.
+  std::size_t refused = 0;
+  for (const Json& m : methods) {
+    const std::string name = m["method"];
+    const bool reads =
+        std::find(kReadOnlyMethods.begin(), kReadOnlyMethods.end(), name) != kReadOnlyMethods.end();
+    EXPECT_EQ(m["access"], reads ? "read-only" : "operator") << name;
+    if (reads) continue;
+    const Json answer = daemon_.call(
+        name, {{"joints", "knee"}, {"param", "fam.alpha"}, {"value", 1}, {"mode", "off"}});
+    EXPECT_EQ(error_code(answer), -32001) << name << ": " << answer;
+    EXPECT_NE(error_text(answer).find(name + " is for operators (root and jointd's own user); "
+                                             "uid "),
+              std::string::npos)
+        << answer;
+    ++refused;
+  }
+  EXPECT_GE(refused, 8u);  // params.set, learning.set, tables.*, motion.*, daemon.stop
+  EXPECT_EQ(value("knee", "fam.alpha"), 0.05);
+  EXPECT_EQ(result_of(daemon_.call("stats"))["joints"][0]["learning"], "on");
+  EXPECT_FALSE(daemon_.loop().finished());
+  daemon_.tick(1);
+  EXPECT_TRUE(daemon_.loop().motion_running());
+}
+
+TEST_F(ControlService, EveryAcceptedChangeIsLoggedWithThePeerTheJointAndOldAndNew) {
+  std::ostringstream text;
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
+      "test", std::make_shared<spdlog::sinks::ostream_sink_mt>(text)));
+  daemon_.tick(kSettleTicks);
+  const Json set =
+      daemon_.call("params.set", {{"joints", "knee"}, {"param", "fam.alpha"}, {"value", 0.1}});
+  const std::uint64_t tick = result_of(set)["changes"][0]["tick"];
+  daemon_.call("learning.set", {{"joints", "knee"}, {"mode", "frozen"}});
+  daemon_.call("tables.reset", {{"joints", "knee"}});
+  daemon_.call("motion.stop");
+  daemon_.call("stats");
+  daemon_.call("daemon.stop");
+  spdlog::set_default_logger(previous);
+  const std::string log = text.str();
+  const std::string peer = fmt::format("control: uid {} pid {} ", ::geteuid(), ::getpid());
+  for (const std::string& line :
+       {fmt::format("params.set: knee fam.alpha 0.05 -> 0.1 from tick {}", tick),
+        std::string("learning.set: knee learning on -> frozen"),
+        std::string("tables.reset: reset knee fam (tick "),
+        std::string("motion.stop: motion stop requested (it was running)"),
+        std::string("daemon.stop: controlled stop requested")}) {
+    EXPECT_NE(log.find("[info] " + peer + line), std::string::npos) << line << "\n" << log;
+  }
+  EXPECT_EQ(log.find("stats"), std::string::npos) << log;  // reads are not changes
 }
 
 struct BadRequest {

@@ -1,8 +1,14 @@
 // The control socket's JSON-RPC 2.0 layer on its own: every kind of malformed line gets the error
-// the spec prescribes, notifications are never answered, batches come back as arrays, a handler
-// may answer later, and the peer policy admits exactly who it should.
+// the spec prescribes (its own examples too), notifications are never answered, batches come back
+// as arrays, a handler may answer later, the peer policy admits exactly who it should, a
+// read-only peer is refused what only operators may do, and every operator call is logged.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
+#include <memory>
+#include <sstream>
 #include <string>
 
 #include "control/dispatcher.hpp"
@@ -200,6 +206,255 @@ TEST(JsonRpc, BytesThatAreNotUtf8AreReplacedInTheAnswer) {
   const Json a = Json::parse(response, nullptr, false);
   ASSERT_FALSE(a.is_discarded()) << response;
   EXPECT_TRUE(a.contains("error"));
+}
+
+TEST(JsonRpc, ANumberBeyondADoubleIsAParseErrorNotAnInternalError) {
+  Dispatcher d;
+  add_test_methods(d);
+  for (const char* line : {R"({"jsonrpc":"2.0","id":1,"method":"echo","params":{"text":1e400}})",
+                           R"({"jsonrpc":"2.0","id":-1e400,"method":"echo"})",
+                           R"([{"jsonrpc":"2.0","id":1,"method":"echo","params":{"text":"a"}},
+                               {"jsonrpc":"2.0","id":2,"method":"echo","params":{"x":1e999}}])"}) {
+    const Json a = answer(d, line);
+    ASSERT_TRUE(a.is_object()) << a;
+    EXPECT_EQ(error_code(a), kParseError) << line;
+    EXPECT_NE(a["error"]["message"].get<std::string>().find("number overflow"), std::string::npos)
+        << a;
+    EXPECT_TRUE(a["id"].is_null());
+  }
+}
+
+TEST(JsonRpc, NotificationsAreNeverAnsweredWhateverTheirParams) {
+  Dispatcher d;
+  add_test_methods(d);
+  NoSession session;
+  for (const char* line : {R"({"jsonrpc":"2.0","method":"echo","params":["x"]})",
+                           R"({"jsonrpc":"2.0","method":"echo","params":"x"})",
+                           R"({"jsonrpc":"2.0","method":"echo","params":3})",
+                           R"({"jsonrpc":"2.0","method":"echo","params":null})",
+                           R"({"jsonrpc":"2.0","method":"echo","params":{"text":7}})",
+                           R"([{"jsonrpc":"2.0","method":"echo","params":[1,2]},
+                               {"jsonrpc":"2.0","method":"nope","params":"x"}])"}) {
+    Exchange exchange = d.handle(line, session);
+    EXPECT_TRUE(exchange.poll());
+    EXPECT_EQ(exchange.response(), "") << line;
+  }
+  // With an id, the same mistakes are answered.
+  EXPECT_EQ(error_code(answer(d, R"({"jsonrpc":"2.0","id":1,"method":"echo","params":[1]})")),
+            kInvalidParams);
+  EXPECT_EQ(error_code(answer(d, R"({"jsonrpc":"2.0","id":1,"method":"echo","params":"x"})")),
+            kInvalidRequest);
+}
+
+// The examples of the JSON-RPC 2.0 specification (section 7), with "subtract" taking named
+// params: jointd takes no positional ones, so those examples get -32602 instead of a result.
+TEST(JsonRpc, TheSpecificationsExamplesGetItsAnswers) {
+  Dispatcher d;
+  int updates = 0;
+  d.add({"subtract", "minuend, subtrahend", "minuend - subtrahend"},
+        [](const Params& params, Session&) -> Reply {
+          params.allow_only({"minuend", "subtrahend"});
+          return Json(params.required("minuend").get<int>() -
+                      params.required("subtrahend").get<int>());
+        });
+  d.add({"update", "", "counts"}, [&](const Params&, Session&) -> Reply {
+    ++updates;
+    return Json(nullptr);
+  });
+  d.add({"get_data", "", "data"}, [](const Params&, Session&) -> Reply {
+    return Json::array({"hello", 5});
+  });
+  const auto check = [&](const char* line, const char* expected) {
+    NoSession session;
+    Exchange exchange = d.handle(line, session);
+    ASSERT_TRUE(exchange.poll());
+    if (expected == nullptr) {
+      EXPECT_EQ(exchange.response(), "") << line;
+      return;
+    }
+    Json got = Json::parse(exchange.response());
+    // Our messages say more than the spec's; the codes, ids and results must match.
+    const auto strip = [](Json& m) {
+      if (m.contains("error")) m["error"].erase("message");
+    };
+    if (got.is_array()) {
+      for (Json& m : got) strip(m);
+    } else {
+      strip(got);
+    }
+    EXPECT_EQ(got, Json::parse(expected)) << line;
+  };
+  check(
+      R"({"jsonrpc": "2.0", "method": "subtract", "params": {"subtrahend": 23, "minuend": 42}, "id": 3})",
+      R"({"jsonrpc": "2.0", "result": 19, "id": 3})");
+  check(R"({"jsonrpc": "2.0", "method": "subtract", "params": [42, 23], "id": 1})",
+        R"({"jsonrpc": "2.0", "error": {"code": -32602}, "id": 1})");
+  check(R"({"jsonrpc": "2.0", "method": "update", "params": [1,2,3,4,5]})", nullptr);
+  check(R"({"jsonrpc": "2.0", "method": "foobar"})", nullptr);
+  check(R"({"jsonrpc": "2.0", "method": "foobar", "id": "1"})",
+        R"({"jsonrpc": "2.0", "error": {"code": -32601}, "id": "1"})");
+  check(R"({"jsonrpc": "2.0", "method": "foobar, "params": "bar", "baz])",
+        R"({"jsonrpc": "2.0", "error": {"code": -32700}, "id": null})");
+  check(R"({"jsonrpc": "2.0", "method": 1, "params": "bar"})",
+        R"({"jsonrpc": "2.0", "error": {"code": -32600}, "id": null})");
+  check(R"([
+  {"jsonrpc": "2.0", "method": "sum", "params": [1,2,4], "id": "1"},
+  {"jsonrpc": "2.0", "method"
+])",
+        R"({"jsonrpc": "2.0", "error": {"code": -32700}, "id": null})");
+  check("[]", R"({"jsonrpc": "2.0", "error": {"code": -32600}, "id": null})");
+  check("[1]", R"([{"jsonrpc": "2.0", "error": {"code": -32600}, "id": null}])");
+  check("[1,2,3]", R"([{"jsonrpc": "2.0", "error": {"code": -32600}, "id": null},
+                       {"jsonrpc": "2.0", "error": {"code": -32600}, "id": null},
+                       {"jsonrpc": "2.0", "error": {"code": -32600}, "id": null}])");
+  check(R"([
+        {"jsonrpc": "2.0", "method": "sum", "params": [1,2,4], "id": "1"},
+        {"jsonrpc": "2.0", "method": "notify_hello", "params": [7]},
+        {"jsonrpc": "2.0", "method": "subtract", "params": [42,23], "id": "2"},
+        {"foo": "boo"},
+        {"jsonrpc": "2.0", "method": "foo.get", "params": {"name": "myself"}, "id": "5"},
+        {"jsonrpc": "2.0", "method": "get_data", "id": "9"}
+    ])",
+        R"([
+        {"jsonrpc": "2.0", "error": {"code": -32601}, "id": "1"},
+        {"jsonrpc": "2.0", "error": {"code": -32602}, "id": "2"},
+        {"jsonrpc": "2.0", "error": {"code": -32600}, "id": null},
+        {"jsonrpc": "2.0", "error": {"code": -32601}, "id": "5"},
+        {"jsonrpc": "2.0", "result": ["hello", 5], "id": "9"}
+    ])");
+  check(R"([
+        {"jsonrpc": "2.0", "method": "notify_sum", "params": [1,2,4]},
+        {"jsonrpc": "2.0", "method": "update", "params": [7]}
+    ])",
+        nullptr);
+  EXPECT_EQ(updates, 0);  // positional params are refused, even silently
+}
+
+// A dispatcher with a read-only "get", an operator "set" with its own audit, a "reset" registered
+// without an access level, and a "slow_set" that answers after a poll.
+class OperatorAccess : public ::testing::Test {
+ protected:
+  OperatorAccess() {
+    d_.set_operators("root and group robot");
+    d_.add({"get", "", "reads", control::Access::kReadOnly},
+           [this](const Params&, Session&) -> Reply { return Json(value_); });
+    d_.add({"set", "value", "writes", control::Access::kOperator,
+            [](const Json& params, const Json& result) {
+              return fmt::format("x {} -> {}", result.at("previous").dump(),
+                                 params.at("value").dump());
+            }},
+           [this](const Params& params, Session&) -> Reply {
+             const int previous = value_;
+             value_ = params.required("value").get<int>();
+             return Json{{"previous", previous}};
+           });
+    d_.add({"reset", "", "added by someone who did not think of access"},
+           [this](const Params&, Session&) -> Reply {
+             value_ = 0;
+             return Json{{"reset", true}};
+           });
+    d_.add({"slow_set", "", "answers on the second poll", control::Access::kOperator},
+           [](const Params&, Session&) -> Reply {
+             auto polls = std::make_shared<int>(0);
+             return Reply::later([polls]() -> std::optional<Json> {
+               if (++*polls < 2) return std::nullopt;
+               return Json{{"done", true}};
+             });
+           });
+    log_ = std::make_shared<spdlog::sinks::ostream_sink_mt>(text_);
+    previous_ = spdlog::default_logger();
+    spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", log_));
+  }
+  ~OperatorAccess() override { spdlog::set_default_logger(previous_); }
+
+  Json call(control::Access as, const std::string& line) {
+    NoSession session(as);
+    Exchange exchange = d_.handle(line, session);
+    while (!exchange.poll()) {
+    }
+    const std::string response = exchange.response();
+    return response.empty() ? Json() : Json::parse(response);
+  }
+  std::string log() const { return text_.str(); }
+
+  Dispatcher d_;
+  int value_ = 5;
+  std::ostringstream text_;
+  std::shared_ptr<spdlog::sinks::ostream_sink_mt> log_;
+  std::shared_ptr<spdlog::logger> previous_;
+};
+
+TEST_F(OperatorAccess, AReadOnlyPeerMayReadButIsRefusedEveryOperatorMethodNamingWhoMay) {
+  constexpr auto kReadOnly = control::Access::kReadOnly;
+  EXPECT_EQ(call(kReadOnly, R"({"jsonrpc":"2.0","id":1,"method":"get"})")["result"], 5);
+  for (const char* line : {R"({"jsonrpc":"2.0","id":2,"method":"set","params":{"value":9}})",
+                           R"({"jsonrpc":"2.0","id":3,"method":"reset"})",
+                           R"({"jsonrpc":"2.0","id":4,"method":"slow_set"})"}) {
+    const Json refused = call(kReadOnly, line);
+    EXPECT_EQ(error_code(refused), kNotPermitted) << refused;
+    EXPECT_EQ(refused["error"]["message"].get<std::string>().find("is for operators (root and "
+                                                                  "group robot); uid 1234 may "
+                                                                  "only read") == std::string::npos,
+              false)
+        << refused;
+    EXPECT_EQ(refused["error"]["data"]["needs"], "operator");
+  }
+  EXPECT_EQ(value_, 5);  // no handler ran
+  EXPECT_NE(log().find("[warning] control: uid 1234 pid 4242 refused set: read-only peer"),
+            std::string::npos)
+      << log();
+  // An operator may do both.
+  EXPECT_EQ(
+      call(control::Access::kOperator,
+           R"({"jsonrpc":"2.0","id":5,"method":"set","params":{"value":9}})")["result"]["previous"],
+      5);
+  EXPECT_EQ(
+      call(control::Access::kOperator, R"({"jsonrpc":"2.0","id":6,"method":"get"})")["result"], 9);
+}
+
+TEST_F(OperatorAccess, EveryAnsweredOperatorCallIsLoggedWithThePeerAndWhatChanged) {
+  constexpr auto kOperator = control::Access::kOperator;
+  call(kOperator, R"({"jsonrpc":"2.0","id":1,"method":"set","params":{"value":7}})");
+  EXPECT_NE(log().find("[info] control: uid 1234 pid 4242 set: x 5 -> 7\n"), std::string::npos)
+      << log();
+  // Without an audit of its own: the params and the result; a notification is logged too.
+  call(kOperator, R"({"jsonrpc":"2.0","method":"reset"})");
+  EXPECT_EQ(value_, 0);
+  EXPECT_NE(log().find("control: uid 1234 pid 4242 reset: params null, result {\"reset\":true}"),
+            std::string::npos)
+      << log();
+  // A later answer is logged when it comes; a failed call says why; reads are not logged.
+  call(kOperator, R"({"jsonrpc":"2.0","id":2,"method":"slow_set"})");
+  EXPECT_NE(log().find("slow_set: params null, result {\"done\":true}"), std::string::npos)
+      << log();
+  call(kOperator, R"({"jsonrpc":"2.0","id":3,"method":"set","params":{"valeu":1}})");
+  EXPECT_NE(log().find("uid 1234 pid 4242 set not done (-32602): missing parameter \"value\""),
+            std::string::npos)
+      << log();
+  call(kOperator, R"({"jsonrpc":"2.0","id":4,"method":"get"})");
+  EXPECT_EQ(log().find(" get"), std::string::npos) << log();
+}
+
+TEST(JsonRpc, AMethodRegisteredTwiceIsABug) {
+  Dispatcher d;
+  add_test_methods(d);
+  EXPECT_THROW(d.add({"echo", "", "again"}, [](const Params&, Session&) -> Reply { return {1}; }),
+               std::logic_error);
+}
+
+TEST(PeerPolicy, OperatorsAreRootJointdItselfAndMembersOfTheOperatorGroup) {
+  ControlSettings settings;
+  const uid_t daemon_uid = 998;
+  EXPECT_EQ(access_of({1, 0, 0, {}}, settings, daemon_uid), control::Access::kOperator);
+  EXPECT_EQ(access_of({1, 998, 998, {}}, settings, daemon_uid), control::Access::kOperator);
+  EXPECT_EQ(access_of({1, 1000, 60, {60}}, settings, daemon_uid), control::Access::kReadOnly);
+  settings.operator_group = 60;
+  EXPECT_EQ(access_of({1, 1000, 60, {}}, settings, daemon_uid), control::Access::kOperator);
+  EXPECT_EQ(access_of({1, 1000, 1000, {27, 60}}, settings, daemon_uid), control::Access::kOperator);
+  EXPECT_EQ(access_of({1, 1000, 1000, {27}}, settings, daemon_uid), control::Access::kReadOnly);
+  EXPECT_NE(
+      operators_description(settings, daemon_uid).find("gid 60, daemon.control.operator_group"),
+      std::string::npos);
 }
 
 TEST(PeerPolicy, AdmitsRootItselfListedUsersAndMembersOfListedGroups) {
