@@ -142,6 +142,7 @@ struct ControlServer::Impl {
   asio::local::stream_protocol::acceptor acceptor{io};
   std::set<std::shared_ptr<Connection>> connections;  // server thread only
   std::size_t serving = 0;                            // of them, admitted (not being refused)
+  std::size_t serving_read_only = 0;                  // of those, read-only
   std::thread thread;
   bool listening = false;
   std::atomic<std::uint64_t> accepted{0};
@@ -161,6 +162,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
   void start() {
     serving_ = true;
     ++server_.serving;
+    if (peer_.access == Access::kReadOnly) ++server_.serving_read_only;
     active();
     watch_idle();
     read_more();
@@ -188,7 +190,10 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
     closed_ = true;
     poll_timer_.cancel();
     idle_timer_.cancel();
-    if (serving_) --server_.serving;
+    if (serving_) {
+      --server_.serving;
+      if (peer_.access == Access::kReadOnly) --server_.serving_read_only;
+    }
     boost::system::error_code ignored;
     socket_.shutdown(Socket::shutdown_both, ignored);
     socket_.close(ignored);
@@ -406,10 +411,10 @@ void ControlServer::Impl::accept() {
         *this, std::move(socket),
         Peer{peer ? peer->pid : 0, peer ? peer->uid : static_cast<uid_t>(-1), access});
     connections.insert(connection);
-    // A read-only peer may not take the slots kept for operators.
-    const std::size_t slots = access == Access::kOperator
-                                  ? settings.max_clients
-                                  : settings.max_clients - settings.operator_slots;
+    // Read-only peers together may not take the slots kept for operators.
+    const bool full = serving >= settings.max_clients ||
+                      (access == Access::kReadOnly &&
+                       serving_read_only >= settings.max_clients - settings.operator_slots);
     if (!peer || !peer_allowed(*peer, settings, own_uid)) {
       refused.fetch_add(1, std::memory_order_relaxed);
       const std::string who =
@@ -420,7 +425,7 @@ void ControlServer::Impl::accept() {
           kNotPermitted, fmt::format("{} may not use this socket (daemon.control.allow_uids, "
                                      "allow_gids)",
                                      who)));
-    } else if (serving >= slots) {
+    } else if (full) {
       refused.fetch_add(1, std::memory_order_relaxed);
       connection->refuse(error_line(
           kUnavailable, fmt::format("too many clients ({} at once, {} of them kept for operators); "
