@@ -47,8 +47,8 @@ struct ControlSettings {
         settings::number("max_clients", &S::max_clients, 1, 1024, "",
                          "connections at once; one more is answered with an error and closed"),
         settings::number("operator_slots", &S::operator_slots, 0, 1023, "",
-                         "of max_clients, kept for operators: a read-only peer is refused when "
-                         "no more than these are free (less than max_clients)"),
+                         "of max_clients, kept for operators: read-only peers together hold at "
+                         "most max_clients - operator_slots (less than max_clients)"),
         settings::number("idle_timeout_s", &S::idle_timeout_s, 0, 86400, "s",
                          "a connection that sends no request and takes no answer or "
                          "notification for this long is told and closed; 0 = never"),

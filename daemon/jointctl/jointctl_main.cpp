@@ -182,6 +182,10 @@ int watch(const Options& options, std::size_t cycles) {
       return kUnreachable;
     }
     const Json message = Json::parse(*line, nullptr, false);
+    if (message.contains("error") && message["error"].is_object()) {  // e.g. closed when idle
+      fmt::print(stderr, "jointctl: {}\n", message["error"].value("message", std::string("?")));
+      return kUnreachable;
+    }
     if (message.value("method", std::string()) != "cycle") continue;
     if (options.json) {
       fmt::print("{}\n", message["params"].dump());
