@@ -2,7 +2,8 @@
 // every daemon method) against the real control loop on the mock backend, ticked in-process
 // while an answer waits for the RT side. Each input is one or more lines. Every line must be
 // answered by exactly one well-formed JSON-RPC response (or by nothing, for notifications), and
-// the daemon must keep running with its limits intact; anything else traps. A `daemon.stop` ends
+// the daemon must keep running with its limits intact; anything else traps. The fuzzer is an
+// operator (LocalDaemon's default), so every method is reached. A `daemon.stop` ends
 // that daemon and the next input gets a fresh one.
 #include <dlfcn.h>
 #include <spdlog/spdlog.h>
@@ -60,6 +61,13 @@ bool well_formed_response(const std::string& line) {
   return true;
 }
 
+// A notification (JSON-RPC 2.0, section 4.1): an object with the version and a method, no id.
+bool notification(std::string_view line) {
+  const Json message = Json::parse(line, nullptr, false);
+  return message.is_object() && !message.contains("id") && message.value("jsonrpc", "") == "2.0" &&
+         message.contains("method") && message["method"].is_string();
+}
+
 // The config's limits, which no request may loosen.
 void check_limits() {
   const auto& joints = local_daemon->loop().joints();
@@ -98,6 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (line.empty()) continue;
     const std::string response = local_daemon->request(line);
     if (!response.empty() && !well_formed_response(response)) __builtin_trap();
+    if (!response.empty() && notification(line)) __builtin_trap();  // answered, whatever its params
     check_limits();
   }
   if (local_daemon->loop().finished()) start_daemon();
