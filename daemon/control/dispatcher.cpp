@@ -145,6 +145,15 @@ bool Exchange::poll() {
   return done;
 }
 
+void Exchange::abandon() {
+  for (Call& call : calls_) {
+    if (call.message || call.method == nullptr) continue;
+    spdlog::info("control: uid {} pid {} {}: params {}; the connection closed before its answer",
+                 call.peer.uid, call.peer.pid, call.method->name, serialize(call.params));
+  }
+  calls_.clear();
+}
+
 std::string Exchange::response() const {
   Json answers = Json::array();
   for (const Call& call : calls_) {

@@ -96,6 +96,10 @@ class Exchange {
   // The line to send back (without '\n'), valid once poll() returned true; empty when the line
   // held only notifications.
   std::string response() const;
+  // The connection closed before every answer came: an operator call still waiting may have
+  // changed something already (a parameter is published before its acknowledgement), so it is
+  // logged as accepted, its outcome unknown.
+  void abandon();
 
  private:
   friend class Dispatcher;

@@ -190,6 +190,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
     closed_ = true;
     poll_timer_.cancel();
     idle_timer_.cancel();
+    if (pending_) pending_->abandon();
     if (serving_) {
       --server_.serving;
       if (peer_.access == Access::kReadOnly) --server_.serving_read_only;
@@ -412,9 +413,11 @@ void ControlServer::Impl::accept() {
         Peer{peer ? peer->pid : 0, peer ? peer->uid : static_cast<uid_t>(-1), access});
     connections.insert(connection);
     // Read-only peers together may not take the slots kept for operators.
-    const bool full = serving >= settings.max_clients ||
-                      (access == Access::kReadOnly &&
-                       serving_read_only >= settings.max_clients - settings.operator_slots);
+    const bool full =
+        serving >= settings.max_clients ||
+        (access == Access::kReadOnly &&
+         serving_read_only + std::min(settings.operator_slots, settings.max_clients) >=
+             settings.max_clients);
     if (!peer || !peer_allowed(*peer, settings, own_uid)) {
       refused.fetch_add(1, std::memory_order_relaxed);
       const std::string who =

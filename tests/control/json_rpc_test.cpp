@@ -433,6 +433,15 @@ TEST_F(OperatorAccess, EveryAnsweredOperatorCallIsLoggedWithThePeerAndWhatChange
       << log();
   call(kOperator, R"({"jsonrpc":"2.0","id":4,"method":"get"})");
   EXPECT_EQ(log().find(" get"), std::string::npos) << log();
+  // A call whose connection closed before its answer may have changed something: logged too.
+  NoSession session(kOperator);
+  Exchange exchange = d_.handle(R"({"jsonrpc":"2.0","id":5,"method":"slow_set"})", session);
+  ASSERT_FALSE(exchange.poll());
+  exchange.abandon();
+  EXPECT_NE(log().find("uid 1234 pid 4242 slow_set: params null; the connection closed before its "
+                       "answer"),
+            std::string::npos)
+      << log();
 }
 
 TEST(JsonRpc, AMethodRegisteredTwiceIsABug) {
