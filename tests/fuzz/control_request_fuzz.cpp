@@ -64,8 +64,8 @@ bool well_formed_response(const std::string& line) {
 // A notification (JSON-RPC 2.0, section 4.1): an object with the version and a method, no id.
 bool notification(std::string_view line) {
   const Json message = Json::parse(line, nullptr, false);
-  return message.is_object() && !message.contains("id") && message.value("jsonrpc", "") == "2.0" &&
-         message.contains("method") && message["method"].is_string();
+  return message.is_object() && !message.contains("id") && message.contains("jsonrpc") &&
+         message["jsonrpc"] == "2.0" && message.contains("method") && message["method"].is_string();
 }
 
 // The config's limits, which no request may loosen.
