@@ -18,6 +18,7 @@ add_library(jointd_loop STATIC
   core/controller_instance.cpp
   core/control_loop.cpp
   core/cycle_statistics.cpp
+  core/joint_faults.cpp
   core/learning_supervisor.cpp
   core/recovery_blend.cpp
   core/stop_ramp.cpp)
@@ -41,6 +42,7 @@ add_library(jointd_service STATIC
   service/param_service.cpp
   service/table_service.cpp
   service/status_service.cpp
+  service/drives_service.cpp
   service/daemon_service.cpp)
 target_link_libraries(jointd_service PUBLIC jointd_loop jointd_tables jointd_control_protocol
                                      PRIVATE jointd_loader fmt::fmt)
@@ -56,7 +58,7 @@ add_library(jointd_app STATIC
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server
   jointd_rt jointd_settings
-  PRIVATE fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
+  PRIVATE jointd_persist fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(jointd_app PRIVATE
   JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")
 

@@ -15,6 +15,8 @@ std::string config_reference(std::string_view backend_sections) {
       "daemon", "The process and its real-time thread.", config::kDaemonExtraKeys);
   text += settings::section_table<control::ControlSettings>(
       "daemon.control", "The control socket (docs/control-socket.md).", config::kControlExtraKeys);
+  text += settings::section_table<config::MotionSettings>(
+      "motion", "The motion the run drives (docs/running.md).", config::kMotionExtraKeys);
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
   text += backend_sections;

@@ -4,11 +4,16 @@
 #include <spdlog/spdlog.h>
 #include <jointd/settings/fields.hpp>
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <span>
 #include <string>
+
+#include <jointd/persist/atomic_file.hpp>
 
 #include "config/daemon_config.hpp"
 #include "loader/plugin_loader.hpp"
@@ -23,6 +28,9 @@ constexpr std::chrono::seconds kTableExportTimeout{2};
 constexpr std::chrono::seconds kWarningInterval{5};
 // How long the main thread waits for a stop signal between two drains.
 constexpr timespec kServeInterval{0, 20'000'000};
+// In the state directory while jointd runs: found at a start, the last run did not stop in order.
+constexpr const char* kRunningMarker = "jointd.running";
+constexpr const char* kHowToStart = "`jointctl arm`, then `jointctl motion start`";
 
 sigset_t stop_signals() {
   sigset_t set;
@@ -46,8 +54,9 @@ int Daemon::run() {
   start_loop();
   serve();
   stop();
-  save_tables();
   disarm();
+  save_tables();
+  shut_down();
   return write_report();
 }
 
@@ -89,12 +98,46 @@ std::optional<int> Daemon::arm() {
     const rt::SetupStep locked = rt::lock_memory();
     if (locked.refused()) spdlog::warn("{}", locked.warning());
   }
-  std::string why_not;
-  if (!assembly_.backend->arm(why_not)) {
-    spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
-    return kExitRuntimeError;
+  const std::filesystem::path marker = running_marker();
+  std::error_code error;
+  const bool unclean = !marker.empty() && std::filesystem::exists(marker, error);
+  waits_for_operator_ = unclean || assembly_.motion_start == config::MotionStart::kOnRequest;
+  if (unclean) {
+    spdlog::warn(
+        "{} exists: the last run did not stop in order (a crash, a kill, a power cut), so the "
+        "drives stay disarmed and the motion waits for an operator: {}",
+        marker.string(), kHowToStart);
+  } else if (waits_for_operator_) {
+    spdlog::info("motion.start on_request: the drives stay disarmed, the motion waits: {}",
+                 kHowToStart);
   }
+  if (!waits_for_operator_) {
+    std::string why_not;
+    if (!assembly_.backend->arm(why_not)) {
+      spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
+      return kExitRuntimeError;
+    }
+  }
+  write_running_marker();
   return std::nullopt;
+}
+
+std::filesystem::path Daemon::running_marker() const {
+  const std::filesystem::path& dir = daemon_settings().state_dir;
+  return dir.empty() ? dir : dir / kRunningMarker;
+}
+
+void Daemon::write_running_marker() const {
+  const std::filesystem::path marker = running_marker();
+  if (marker.empty()) return;
+  try {
+    std::filesystem::create_directories(marker.parent_path());
+    const std::string text = fmt::format("{}\n", ::getpid());
+    persist::write_file_atomically(marker, std::as_bytes(std::span(text)));
+  } catch (const std::exception& e) {
+    spdlog::warn("cannot write {}: {}; a start after a crash will not know it", marker.string(),
+                 e.what());
+  }
 }
 
 void Daemon::prepare_loop() {
@@ -103,6 +146,7 @@ void Daemon::prepare_loop() {
   loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
+  loop_options.motion_on_request = waits_for_operator_;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
@@ -185,6 +229,8 @@ void Daemon::take_stop_signal() {
 }
 
 void Daemon::drain() {
+  loop_->joint_fault_events().drain(
+      [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
   });
@@ -207,6 +253,18 @@ void Daemon::log_cycle(const core::CycleRecord& record) {
                record.end_time, line.empty() ? " none" : line);
 }
 
+void Daemon::log_joint_fault(const core::JointFaultEvent& event) const {
+  const core::JointStack& joint = loop_->joints()[event.joint];
+  if (event.cause == core::NonFinite::kNone) {
+    spdlog::info("joint {}: every value finite again at {:.3f} s; it blends back into its motion",
+                 joint.info.name, event.time);
+    return;
+  }
+  spdlog::error("joint {}: its {} is not a number at {:.3f} s: {}, learning frozen until it is",
+                joint.info.name, core::describe(event.cause), event.time,
+                joint.velocity_stage ? "0 V to its motor" : "its servo holds its last target");
+}
+
 void Daemon::warn(Warnings& warnings, Clock::time_point now) const {
   const rt::ClockCounters clock_counts = clock_->counters();
   if (const auto report = warnings.overruns.poll(clock_counts.overruns, now)) {
@@ -227,6 +285,11 @@ void Daemon::stop() {
   if (server_) server_->stop();
 }
 
+void Daemon::disarm() {
+  assembly_.backend->disarm();
+  spdlog::info("drives disarmed");
+}
+
 void Daemon::save_tables() {
   if (!tables_->kept() || rt_failed()) return;
   const std::size_t saved = tables_->save_all(kTableExportTimeout);
@@ -234,11 +297,17 @@ void Daemon::save_tables() {
                tables_->state_dir().string());
 }
 
-void Daemon::disarm() {
+void Daemon::shut_down() {
   if (csv_) csv_->flush();
   loop_->shut_down();
-  assembly_.backend->disarm();
-  if (rt_failed()) spdlog::error("RT thread failed: {}", rt_thread_->failure());
+  if (rt_failed()) {
+    spdlog::error("RT thread failed: {}", rt_thread_->failure());
+    return;  // the marker stays: the next start waits for an operator
+  }
+  std::error_code error;
+  if (const std::filesystem::path marker = running_marker(); !marker.empty()) {
+    std::filesystem::remove(marker, error);
+  }
 }
 
 int Daemon::write_report() {

@@ -2,14 +2,17 @@
 //
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
-//   arm               lock memory, arm the backend
+//   arm               lock memory; arm the backend, unless the run waits for an operator
+//                     (motion.start on_request, or the running marker of an unclean stop found
+//                     in the state directory); write the marker
 //   prepare the loop  the loop, its learned tables warm-started, the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
 //   serve             signals, draining the rings into CSV/report/log/subscribers, periodic
 //                     saves, systemd's watchdog, until the loop is finished
 //   stop              join the RT thread (the loop ramped its commands down), last drain
+//   disarm            every board, before anything slow
 //   save the tables   when kept and the RT thread did not fail
-//   disarm            flush the CSV, shut the loop down, disarm the backend
+//   shut down         flush the CSV, deactivate the controllers; the marker removed
 //   write the report  the JSON report, the RMS table, the summary line
 //
 // A phase that fails ends the run with its exit code (ExitCode). Stop signals are taken
@@ -24,6 +27,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -64,13 +68,18 @@ class Daemon {
   void start_loop();
   void serve();
   void stop();
-  void save_tables();
   void disarm();
+  void save_tables();
+  void shut_down();
   int write_report();
 
   void take_stop_signal();
   void drain();
   void log_cycle(const core::CycleRecord& record);
+  void log_joint_fault(const core::JointFaultEvent& event) const;
+  // The state directory's marker of a running daemon; empty without a state directory.
+  std::filesystem::path running_marker() const;
+  void write_running_marker() const;
   void warn(Warnings& warnings, Clock::time_point now) const;
   const config::DaemonSettings& daemon_settings() const noexcept { return assembly_.settings; }
   bool rt_failed() const { return !rt_thread_->failure().empty(); }
@@ -78,6 +87,7 @@ class Daemon {
   const RunOptions& options_;
   const hal::Registry& backends_;
   sigset_t signals_{};
+  bool waits_for_operator_ = false;  // the drives and the motion wait for jointctl
   // In the order they are made, so they go in reverse: the service before the thread it
   // reads, the thread before the loop, the loop before the backend in assembly_.
   Assembly assembly_;

@@ -43,6 +43,7 @@ struct Assembly {
   std::unique_ptr<settings::Document> document;
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
+  config::MotionStart motion_start = config::MotionStart::kAuto;  // motion.start, for the backend
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<motion::Trajectory> trajectory;

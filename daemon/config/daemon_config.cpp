@@ -191,11 +191,21 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document) {
   return s;
 }
 
+MotionSettings parse_motion_settings(const settings::Document& document) {
+  const settings::ConfigReader motion(document.section("motion"), "motion");
+  MotionSettings s;
+  read_section(motion, s, kMotionExtraKeys);
+  if (motion["start"].defined()) motion["start"].choice({"auto", "on_request"});
+  return s;
+}
+
 std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
                                                  std::span<const hal::JointInfo> joints) {
   const settings::ConfigReader motion(document.section("motion"), "motion");
   if (!motion.defined()) motion.fail("missing: the motion to run (kind: crouch or gait)");
-  motion.allow_only({"kind", "period_s", "settle_s", "rest_deg", "crouch", "gait"});
+  std::vector<std::string_view> keys = settings::declared_keys<MotionSettings>({});
+  for (const settings::ExtraKey& key : kMotionExtraKeys) keys.push_back(key.key);
+  motion.allow_only(keys);
   const bool crouch_motion = motion["kind"].choice({"crouch", "gait"}) == 0;
   const double period = motion["period_s"].number(0.1, 600);
   const double settle = motion["settle_s"].number_or(2.0, 0.02, 600);

@@ -85,6 +85,46 @@ inline constexpr std::array kControlExtraKeys{
                        "a peer with one of these groups (primary or supplementary) may connect"},
 };
 
+// How a run's motion starts (`motion.start`).
+enum class MotionStart : std::uint8_t {
+  kAuto,       // the drives arm and the motion starts with the run
+  kOnRequest,  // the drives come up disarmed; an operator arms them, then starts the motion
+};
+
+// The `motion` section's declared settings; the motion itself is read by hand (parse_motion).
+struct MotionSettings {
+  std::string start;  // "auto" or "on_request"; empty: by the backend (start_for)
+
+  static constexpr auto fields() {
+    using S = MotionSettings;
+    return std::tuple{settings::text(
+        "start", &S::start,
+        "`auto`: the drives arm and the motion starts with the run; `on_request`: jointd comes "
+        "up with the drives disarmed and waits for `jointctl arm`, then `jointctl motion "
+        "start`. Unset: on_request on a backend that drives hardware (socketcan), auto in "
+        "simulation. After an unclean stop every start waits")};
+  }
+
+  // What `start` means on a backend that does or does not drive real hardware.
+  MotionStart start_for(bool drives_hardware) const noexcept {
+    if (start.empty()) return drives_hardware ? MotionStart::kOnRequest : MotionStart::kAuto;
+    return start == "auto" ? MotionStart::kAuto : MotionStart::kOnRequest;
+  }
+};
+
+inline constexpr std::array kMotionExtraKeys{
+    settings::ExtraKey{"kind", "crouch, gait", "", "the cyclic motion (docs/running.md)"},
+    settings::ExtraKey{"period_s", "0.1 .. 600", "", "the period of one motion cycle (s)"},
+    settings::ExtraKey{"settle_s", "0.02 .. 600", "2",
+                       "the blend from the posture the motion starts at to its rest posture (s)"},
+    settings::ExtraKey{"rest_deg", "map joint: deg", "0", "the rest posture"},
+    settings::ExtraKey{"crouch", "map", "", "`depth`, `amplitude_deg` per joint"},
+    settings::ExtraKey{"gait", "map", "", "`waves` per joint: `first_deg`, `second_deg`, `shift`"},
+};
+
+// The `motion` section's declared settings, `start` one of its choices (file:line otherwise).
+MotionSettings parse_motion_settings(const settings::Document& document);
+
 DaemonSettings parse_daemon_settings(const settings::Document& document);
 
 // Refuses a `daemon.telemetry_rate_hz` set above the trajectory rate, 1 / `trajectory_period_s`

@@ -34,6 +34,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
                 RecoveryBlend::ticks_for(options_.recovery_blend_s, trajectory_period())),
       statistics_(joints_.size()),
       stop_ramp_(options_.stop_ramp_s, options_.duration_s, period_),
+      faults_(joints_.size()),
       published_health_(std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size())),
       telemetry_(std::make_unique<rt::SpscRing<TelemetryRow, 1024>>()),
       cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
@@ -52,9 +53,16 @@ ControlLoop::~ControlLoop() = default;
 
 void ControlLoop::prepare() {
   backend_.read(frame_);
+  drives_ = backend_.drives();
+  drives_published_.store(drives_, std::memory_order_relaxed);
   std::vector<double> start(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) start[j] = joint_states_[j].position;
   trajectory_->set_start_posture(start);
+  if (options_.motion_on_request) {
+    sequencer_.wait();
+    for (std::size_t j = 0; j < joints_.size(); ++j) sequencer_.follow(j, start[j]);
+    motion_waiting_.store(true, std::memory_order_relaxed);
+  }
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     // A servo holds where it is until the first trajectory tick commands it.
     commands_[j] = joints_[j].info.actuator == hal::ActuatorKind::kServo ? start[j] : 0.0;
@@ -74,7 +82,7 @@ LoopCounters ControlLoop::counters() const noexcept {
   return LoopCounters{ticks_done_.load(std::memory_order_relaxed),
                       telemetry_dropped_.load(std::memory_order_relaxed),
                       cycles_dropped_.load(std::memory_order_relaxed),
-                      invalid_samples_.load(std::memory_order_relaxed)};
+                      invalid_samples_.load(std::memory_order_relaxed), faults_.onsets()};
 }
 
 void ControlLoop::run(rt::LoopClock& clock, const std::stop_token& stop) noexcept {
@@ -93,12 +101,13 @@ void ControlLoop::tick() noexcept {
   const double time = static_cast<double>(tick_) * period_;
   backend_.read(frame_);
   serve_mailbox();
+  serve_drives_request();
   const std::uint64_t slot = tick_ / options_.trajectory_divider;
   if (slot != last_trajectory_slot_) {
     last_trajectory_slot_ = slot;
     trajectory_tick(time);
   }
-  run_velocity_loops();
+  run_velocity_loops(time);
   stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
   if (stop_ramp_.ramping()) {
     // Motor commands fall linearly to zero; servos hold their last target.
@@ -116,16 +125,42 @@ void ControlLoop::tick() noexcept {
   if (stop_ramp_.advance()) finished_.store(true, std::memory_order_release);
 }
 
-void ControlLoop::run_velocity_loops() noexcept {
+void ControlLoop::serve_drives_request() noexcept {
+  switch (drives_request_.exchange(DrivesRequest::kNone, std::memory_order_relaxed)) {
+    case DrivesRequest::kArm:
+      if (!stop_ramp_.ramping()) backend_.request_arm();  // a stopping run stays as it is
+      break;
+    case DrivesRequest::kDisarm:
+      backend_.request_disarm();
+      break;
+    case DrivesRequest::kNone:
+      break;
+  }
+  drives_ = backend_.drives();
+  drives_published_.store(drives_, std::memory_order_relaxed);
+}
+
+namespace {
+bool finite_state(const hal::JointState& state) noexcept {
+  return all_finite(state.position, state.velocity) && std::isfinite(state.current);
+}
+}  // namespace
+
+void ControlLoop::run_velocity_loops(double time) noexcept {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const JointStack& joint = joints_[j];
     if (!joint.velocity_stage) continue;  // servo: commanded at the trajectory tick
     jointd_joint_signals& s = signals_[j];
     const hal::JointState& state = joint_states_[j];
-    if (!state.valid) {
-      // Its board is stale or in its safe state: nothing drives the motor, so the velocity loop
-      // pauses (its integral would wind up against a motor that does not respond).
+    const bool finite = finite_state(state);
+    if (!state.valid || !finite || drives_ != hal::Drives::kArmed ||
+        faults_.trajectory_invalid(j)) {
+      // Nothing drives the motor (its board is stale or safe, the drives are off, a value of its
+      // loop is not a number), so the velocity loop pauses: its integral would wind up against a
+      // motor that does not respond.
       commands_[j] = 0;
+      faults_.set_joint_loop(j, state.valid && !finite ? NonFinite::kMeasurement : NonFinite::kNone,
+                             time);
       continue;
     }
     s.position_measured = state.position;
@@ -133,14 +168,26 @@ void ControlLoop::run_velocity_loops() noexcept {
     s.motor_current = state.current;
     joint.velocity_stage->update(s, tick_);
     const double limit = joint.info.command_limit;
-    commands_[j] = std::isfinite(s.motor_command) ? std::clamp(s.motor_command, -limit, limit) : 0;
+    const bool output_finite = std::isfinite(s.motor_command);
+    commands_[j] = output_finite ? std::clamp(s.motor_command, -limit, limit) : 0;
+    faults_.set_joint_loop(j, output_finite ? NonFinite::kNone : NonFinite::kMotorCommand, time);
   }
 }
 
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
 void ControlLoop::trajectory_tick(double time) noexcept {
-  const motion::MotionEvents events = sequencer_.advance(
-      time, motion_request_.exchange(motion::MotionRequest::kNone, std::memory_order_relaxed));
+  const bool armed = drives_ == hal::Drives::kArmed;
+  if ((drives_ == hal::Drives::kDisarmed || drives_ == hal::Drives::kLatched) &&
+      !sequencer_.waiting()) {
+    // Only an operator arms again: the motion waits with them, the joints where they will be.
+    if (sequencer_.setpoints().cyclic) statistics_.discard();
+    sequencer_.wait();
+  }
+  motion::MotionRequest request =
+      motion_request_.exchange(motion::MotionRequest::kNone, std::memory_order_relaxed);
+  if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;  // never unarmed
+  const motion::MotionEvents events = sequencer_.advance(time, request);
+  motion_waiting_.store(sequencer_.waiting(), std::memory_order_relaxed);
   const motion::Setpoints& setpoints = sequencer_.setpoints();
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
@@ -155,7 +202,7 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   bool all_valid = true;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     all_valid = all_valid && joint_states_[j].valid;
-    command_joint(j, inputs);
+    command_joint(j, inputs, time);
   }
   if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
@@ -165,24 +212,35 @@ void ControlLoop::trajectory_tick(double time) noexcept {
 }
 
 // One joint's trajectory tick: supervisor flags, trajectory-rate stages, guard, recovery blend,
-// then q_cmd for a servo or v_sp for the velocity loop.
-void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs) noexcept {
+// then q_cmd for a servo or v_sp for the velocity loop — when the joint is driven.
+void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double time) noexcept {
   const motion::Setpoints& setpoints = inputs.setpoints;
   JointStack& joint = joints_[j];
   jointd_joint_signals& s = signals_[j];
   const hal::JointState& state = joint_states_[j];
+  const bool armed = drives_ == hal::Drives::kArmed;
+  const bool measured = state.valid && finite_state(state);
+  // With the drives off the motion's held posture is where the joint is: arming holds it there.
+  if (measured && !armed) sequencer_.follow(j, state.position);
+  const bool desired = all_finite(setpoints.position[j], setpoints.velocity[j]);
+  NonFinite found = state.valid && !measured ? NonFinite::kMeasurement
+                    : desired                ? NonFinite::kNone
+                                             : NonFinite::kDesired;
+  const bool driven = measured && armed && desired && !faults_.joint_loop_invalid(j);
   s.phase = setpoints.phase;
   s.motion_period_s = inputs.motion_period_s;
   s.motion_cycle = setpoints.cycle;
-  const bool blending = recovery_.observe(j, state.valid, state.position);
+  const bool blending = recovery_.observe(j, driven, state.position);
   s.flags = (setpoints.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u) | supervisor_->flags(j) |
-            (state.valid && !blending ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+            (driven && !blending && !faults_.invalid(j) ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
   if (setpoints.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
     statistics_.mark_frozen(j);
   }
-  s.position_desired = setpoints.position[j];
-  s.velocity_desired = setpoints.velocity[j];
-  if (state.valid) {
+  if (desired) {
+    s.position_desired = setpoints.position[j];
+    s.velocity_desired = setpoints.velocity[j];
+  }
+  if (measured) {
     s.position_measured = state.position;
     s.velocity_measured = state.velocity;
     s.motor_current = state.current;
@@ -190,6 +248,13 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs) noexcep
   s.position_correction = 0;
   // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
   for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
+  if (!std::isfinite(s.position_correction)) {
+    if (found == NonFinite::kNone) found = NonFinite::kCorrection;
+    s.position_correction = 0;
+  }
+  faults_.set_trajectory(j, found, time);
+  const bool valid = driven && found == NonFinite::kNone;
+  if (!valid) recovery_.lose(j);  // when it is driven again, it blends in from where it is
   if (supervisor_->bypassed(j) ||
       (setpoints.cyclic &&
        supervisor_->guard(j, s.position_desired - s.position_measured, inputs.tilt))) {
@@ -199,13 +264,18 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs) noexcep
   double feedforward = s.velocity_desired;
   if (blending) recovery_.apply(j, commanded, feedforward);
   if (!joint.velocity_stage) {
-    commands_[j] = commanded;
-  } else if (state.valid) {
+    // A servo holds its last valid target; with the drives off, where it is, so arming holds it.
+    if (valid) {
+      commands_[j] = commanded;
+    } else if (measured && !armed) {
+      commands_[j] = state.position;
+    }
+  } else if (valid) {
     s.velocity_setpoint =
         velocity_setpoint(feedforward, joint.position_gain, commanded, s.position_measured);
   } else {
-    // Its measurement is stale: the setpoint the loop finds when the joint comes back, before the
-    // next trajectory tick starts the blend, is to hold still.
+    // The set-point the loop finds when the joint is driven again, before the next trajectory
+    // tick starts the blend, is to hold still.
     s.velocity_setpoint = 0;
   }
 }

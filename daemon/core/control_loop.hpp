@@ -13,6 +13,15 @@
 // (core/cycle_statistics) record each cycle. A joint back from a fault blends into the above
 // (core/recovery_blend) over `recovery_blend_s`, learning frozen. A stop ramps the motor commands
 // down (core/stop_ramp).
+//
+// A joint is driven only while its sample is valid, every value of its loop is finite
+// (core/joint_faults) and the drives are armed; otherwise its command is zero (a servo holds its
+// last valid target) and its learning is frozen, and when it is driven again — the drives armed
+// by an operator too — its set-point starts where it is measured and blends into the motion.
+// The operator's arming and disarming (request_drives) reach the HAL's request_arm() and
+// request_disarm() through an atomic the tick reads. While the drives wait for an operator
+// (disarmed, or latched by a fault) the motion waits too, each joint holding where it is, until
+// request_motion(true) with the drives armed.
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -33,6 +42,7 @@
 
 #include "core/controller_instance.hpp"
 #include "core/cycle_statistics.hpp"
+#include "core/joint_faults.hpp"
 #include "core/learning_supervisor.hpp"
 #include "core/recovery_blend.hpp"
 #include "core/stop_ramp.hpp"
@@ -75,6 +85,7 @@ struct LoopCounters {
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t cycles_dropped = 0;
   std::uint64_t invalid_joint_samples = 0;
+  std::uint64_t non_finite_faults = 0;
 
   static constexpr auto fields() {
     using C = LoopCounters;
@@ -88,6 +99,10 @@ struct LoopCounters {
                           "cycle records lost because the ring to the main thread was full"),
         settings::counter("invalid_joint_samples", &C::invalid_joint_samples,
                           "trajectory ticks in which at least one joint's sample was invalid"),
+        settings::counter("non_finite_faults", &C::non_finite_faults,
+                          "times a joint's loop met a value that is not a number (measurement, "
+                          "set-point, correction, controller output): its command went to zero "
+                          "(a servo held), its learning froze until every value was finite"),
     };
   }
 };
@@ -100,6 +115,9 @@ class ControlLoop {
     double stop_ramp_s = 0.2;           // commands ramp to zero over this on a stop
     double recovery_blend_s = 0.5;      // a joint back from a fault blends into its motion
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
+    // The motion waits for request_motion(true) with the drives armed instead of starting with
+    // the run (motion.start: on_request, or a start after an unclean stop).
+    bool motion_on_request = false;
     SupervisorSettings supervisor;
   };
 
@@ -132,6 +150,17 @@ class ControlLoop {
                           std::memory_order_relaxed);
   }
   bool motion_running() const noexcept { return motion_running_.load(std::memory_order_relaxed); }
+  // Any thread: whether the motion waits for a start (and the drives, maybe, for an operator).
+  bool motion_waiting() const noexcept { return motion_waiting_.load(std::memory_order_relaxed); }
+  // Any thread: arm or disarm the drives; the next tick asks the HAL (request_arm/request_disarm).
+  void request_drives(bool arm) noexcept {
+    drives_request_.store(arm ? DrivesRequest::kArm : DrivesRequest::kDisarm,
+                          std::memory_order_relaxed);
+  }
+  // Any thread: the drives as the HAL told the last tick.
+  hal::Drives drives() const noexcept { return drives_published_.load(std::memory_order_relaxed); }
+  // The main thread: each joint's onsets of a non-finite value and its returns.
+  rt::SpscRing<JointFaultEvent, 256>& joint_fault_events() noexcept { return faults_.events(); }
   rt::Mailbox& mailbox() noexcept { return mailbox_; }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
   // Any thread: the per-joint RMS (rad) of the last completed cycle.
@@ -159,6 +188,9 @@ class ControlLoop {
   const motion::Trajectory& trajectory() const noexcept { return *trajectory_; }
 
  private:
+  enum class DrivesRequest : int { kNone, kArm, kDisarm };
+
+  void serve_drives_request() noexcept;
   void trajectory_tick(double time) noexcept;
   // What every joint's command of one trajectory tick shares, worked out once for all of them.
   struct TickInputs {
@@ -166,9 +198,9 @@ class ControlLoop {
     double motion_period_s;  // 0 while the motion is not cyclic
     double tilt;             // rad, the body's larger of |roll| and |pitch|; 0 unmeasured
   };
-  void command_joint(std::size_t joint, const TickInputs& inputs) noexcept;
+  void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
   void close_cycle(double time) noexcept;
-  void run_velocity_loops() noexcept;
+  void run_velocity_loops(double time) noexcept;
   void publish_board_health() noexcept;
   void push_telemetry(double time) noexcept;
   void serve_mailbox() noexcept;
@@ -189,7 +221,9 @@ class ControlLoop {
   RecoveryBlend recovery_;
   CycleStatistics statistics_;
   StopRamp stop_ramp_;
+  JointFaults faults_;
   std::unique_ptr<LearningSupervisor> supervisor_;
+  hal::Drives drives_ = hal::Drives::kDisarmed;  // as the HAL told this tick
 
   std::uint64_t tick_ = 0;
   std::uint64_t trajectory_ticks_ = 0;
@@ -204,6 +238,9 @@ class ControlLoop {
   std::atomic<std::uint64_t> invalid_samples_{0};
   std::atomic<motion::MotionRequest> motion_request_{motion::MotionRequest::kNone};
   std::atomic<bool> motion_running_{false};
+  std::atomic<bool> motion_waiting_{false};
+  std::atomic<DrivesRequest> drives_request_{DrivesRequest::kNone};
+  std::atomic<hal::Drives> drives_published_{hal::Drives::kDisarmed};
   std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
   std::unique_ptr<rt::Seqlock<hal::BoardHealth>[]> published_health_;
   rt::Mailbox mailbox_;

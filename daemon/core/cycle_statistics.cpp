@@ -37,10 +37,14 @@ bool CycleStatistics::close(double end_time, CycleRecord& out) noexcept {
     out.rms[j] = std::sqrt(sum_sq_[j] / samples_);
     out.max_abs[j] = max_abs_[j];
   }
+  discard();
+  return true;
+}
+
+void CycleStatistics::discard() noexcept {
   std::fill(sum_sq_.begin(), sum_sq_.end(), 0.0);
   std::fill(max_abs_.begin(), max_abs_.end(), 0.0);
   samples_ = 0;
-  return true;
 }
 
 }  // namespace jointd::core

@@ -43,6 +43,8 @@ class CycleStatistics {
   // [RT] One trajectory tick: each joint's error q_des - q_meas, and the body.
   void accumulate(std::span<const jointd_joint_signals> signals,
                   const hal::BaseState& base) noexcept;
+  // [RT] The cycle was cut short (the drives went off): its samples are dropped.
+  void discard() noexcept;
   // [RT] The cycle is over at `end_time`: its record into `out`, and the sums start again. False,
   // `out` untouched, when no tick was accumulated since the last close.
   bool close(double end_time, CycleRecord& out) noexcept;

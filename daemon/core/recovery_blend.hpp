@@ -35,6 +35,8 @@ class RecoveryBlend {
     }
     return left_[joint] > 0;
   }
+  // [RT] The joint was not driven after all this tick (a value of its loop was not a number).
+  void lose(std::size_t joint) noexcept { lost_[joint] = 1; }
   // [RT] A blending joint's q_cmd and v_des moved toward where it came back; uses up one tick.
   void apply(std::size_t joint, double& commanded, double& feedforward) noexcept {
     if (left_[joint] == 0) return;

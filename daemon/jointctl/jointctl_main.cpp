@@ -80,10 +80,20 @@ void print_changes(const Json& result) {
   }
 }
 
+// "running", "held" (stopped at its rest posture) or "waiting" (for drives.arm, motion.start).
+std::string motion_state(const Json& result) {
+  if (result.value("motion_waiting", false)) return "waiting";
+  return result["motion_running"].get<bool>() ? "running" : "held";
+}
+
 void print_stats(const Json& s) {
-  fmt::print("ticks {}  time {:.1f} s  {}  motion {}\n", s["ticks"].get<std::uint64_t>(),
+  fmt::print("ticks {}  time {:.1f} s  {}  drives {}  motion {}\n", s["ticks"].get<std::uint64_t>(),
              s["time_s"].get<double>(), s["running"].get<bool>() ? "running" : "stopped",
-             s["motion_running"].get<bool>() ? "running" : "held");
+             s["drives"].get<std::string>(), motion_state(s));
+  if (s["non_finite_faults"].get<std::uint64_t>() > 0) {
+    fmt::print("non-finite faults {} (joints commanded zero for a value that was not a number)\n",
+               s["non_finite_faults"].get<std::uint64_t>());
+  }
   const Json& l = s["latency_us"];
   fmt::print(
       "overruns {}  missed periods {}  wake-up latency p50 {} us, p99 {} us, max {} us "
@@ -127,7 +137,13 @@ void print_learning(const Json& result) {
 
 void print_motion(const Json& result) {
   fmt::print("motion {} requested (motion {} now)\n", result["requested"].get<std::string>(),
-             result["motion_running"].get<bool>() ? "running" : "held");
+             motion_state(result));
+}
+
+void print_drives(const Json& result) {
+  fmt::print("drives {}{}\n", result["drives"].get<std::string>(),
+             result["motion_waiting"].get<bool>() ? "; the motion waits for `jointctl motion start`"
+                                                  : "");
 }
 
 void print_stopping(const Json&) {
@@ -252,6 +268,8 @@ int main(int argc, char** argv) {
   motion_cmd->add_option("ACTION", action, "start or stop")
       ->required()
       ->check(CLI::IsMember({"start", "stop"}));
+  auto* arm_cmd = cli.add_subcommand("arm", "arm the drives; the joints hold where they are");
+  auto* disarm_cmd = cli.add_subcommand("disarm", "disarm the drives at once; the motion waits");
   auto* stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
   auto* call_cmd = cli.add_subcommand("call", "send any method, e.g. call methods");
   call_cmd->add_option("METHOD", method, "the method")->required();
@@ -285,6 +303,8 @@ int main(int argc, char** argv) {
     }
     if (*watch_cmd) return watch(options, cycles);
     if (*motion_cmd) return run(options, "motion." + action, nullptr, print_motion);
+    if (*arm_cmd) return run(options, "drives.arm", nullptr, print_drives);
+    if (*disarm_cmd) return run(options, "drives.disarm", nullptr, print_drives);
     if (*stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);
     if (*call_cmd) {
       Json params;

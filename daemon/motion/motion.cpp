@@ -69,7 +69,7 @@ Trajectory::Trajectory(std::unique_ptr<CyclicMotion> motion, double settle_s)
 
 void Trajectory::set_start_posture(std::span<const double> measured) {
   require_sizes(measured.size(), rest_.size(), "start posture");
-  start_.assign(measured.begin(), measured.end());
+  restart_from(measured);
 }
 
 void Trajectory::sample(double time, Setpoints& out) const noexcept {

@@ -6,6 +6,7 @@
 // motion's rest posture (no phase, nothing learns), then the cyclic motion, cycle after cycle.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -85,6 +86,11 @@ class Trajectory {
 
   // Off-RT, before the loop: where the robot is when the daemon takes over.
   void set_start_posture(std::span<const double> measured);
+  // [RT] The same while the loop runs, for a motion started later (`posture` has a value per
+  // joint, as set_start_posture checked).
+  void restart_from(std::span<const double> posture) noexcept {
+    std::copy(posture.begin(), posture.end(), start_.begin());
+  }
   // [RT] Desired state at `time` s since the loop started.
   void sample(double time, Setpoints& out) const noexcept;
 

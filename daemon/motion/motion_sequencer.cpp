@@ -4,14 +4,19 @@
 
 namespace jointd::motion {
 
-MotionSequencer::MotionSequencer(const Trajectory& trajectory, std::size_t joints)
+MotionSequencer::MotionSequencer(Trajectory& trajectory, std::size_t joints)
     : trajectory_(&trajectory), position_(joints, 0.0), velocity_(joints, 0.0) {
   setpoints_.position = position_;
   setpoints_.velocity = velocity_;
 }
 
 MotionEvents MotionSequencer::advance(double time, MotionRequest request) noexcept {
-  if (request == MotionRequest::kStart && held_) {
+  if (waiting_) {
+    if (request != MotionRequest::kStart) return MotionEvents{};
+    waiting_ = false;
+    trajectory_->restart_from(position_);
+    origin_ = time;  // the whole trajectory: settle from the held posture, then cycle 0
+  } else if (request == MotionRequest::kStart && held_) {
     held_ = false;
     origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
   } else if (request == MotionRequest::kStop && !held_) {
@@ -37,6 +42,15 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request) noexce
   events.cycle_started = setpoints_.cyclic && (!was_cyclic || events.cycle_ended);
   events.motion_started = setpoints_.cyclic && !was_cyclic;
   return events;
+}
+
+void MotionSequencer::wait() noexcept {
+  waiting_ = true;
+  held_ = false;
+  stopping_ = false;
+  std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
+  setpoints_.phase = 0;
+  setpoints_.cyclic = false;
 }
 
 // The motion at phase 0, standing still.

@@ -1,8 +1,11 @@
 // The motion's state machine of the 50 Hz task: the run's trajectory until a stop is asked for,
 // then the end of the current cycle, then the rest posture held still until a start asks for the
-// motion again from phase 0 of a new cycle 0. Pure: time and a request in, setpoints and the
-// events the loop acts on (a cycle ended, one began, the cyclic motion started) out. Built off
-// the RT path; advance() is [RT]: no allocation, no exception.
+// motion again from phase 0 of a new cycle 0. While it waits (wait(): the drives wait for an
+// operator) it holds a posture the loop keeps where the joints are (follow()), and a start then
+// runs the whole trajectory from that posture: the settle to the rest posture, then the cycles.
+// Pure: time and a request in, setpoints and the events the loop acts on (a cycle ended, one
+// began, the cyclic motion started) out. Built off the RT path; the rest is [RT]: no allocation,
+// no exception.
 #pragma once
 
 #include <cstddef>
@@ -24,24 +27,32 @@ struct MotionEvents {
 class MotionSequencer {
  public:
   // `trajectory` must outlive the sequencer; `joints` is its joint count.
-  MotionSequencer(const Trajectory& trajectory, std::size_t joints);
+  MotionSequencer(Trajectory& trajectory, std::size_t joints);
 
   // [RT] The setpoints at `time` s of the loop, after `request`.
   MotionEvents advance(double time, MotionRequest request) noexcept;
+  // [RT] Stop where the setpoints are, standing still, until a start; a stop request is void.
+  void wait() noexcept;
+  // [RT] While waiting: the joint's held position is `position` (where it is measured).
+  void follow(std::size_t joint, double position) noexcept {
+    if (waiting_) position_[joint] = position;
+  }
 
   const Setpoints& setpoints() const noexcept { return setpoints_; }
   bool held() const noexcept { return held_; }
+  bool waiting() const noexcept { return waiting_; }
 
  private:
   void hold_rest_posture() noexcept;
 
-  const Trajectory* trajectory_;
+  Trajectory* trajectory_;
   std::vector<double> position_;
   std::vector<double> velocity_;
   Setpoints setpoints_;
   double origin_ = 0;      // trajectory time = loop time - origin
   bool stopping_ = false;  // a stop waits for the end of the current cycle
   bool held_ = false;      // stopped: holding the rest posture
+  bool waiting_ = false;   // holding a posture the loop gives until a start
 };
 
 }  // namespace jointd::motion

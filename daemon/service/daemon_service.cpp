@@ -38,7 +38,8 @@ DaemonService::DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock
       selector_(joint_names(loop), std::move(groups)),
       params_(loop, selector_),
       tables_(loop, tables, selector_),
-      status_(loop, clock, selector_) {}
+      status_(loop, clock, selector_),
+      drives_(loop) {}
 
 void DaemonService::add_methods(Dispatcher& dispatcher) {
   using Kind = tables::LearnerCall::Kind;
@@ -113,18 +114,7 @@ void DaemonService::add_stream_methods(Dispatcher& dispatcher) {
 }
 
 void DaemonService::add_run_methods(Dispatcher& dispatcher) {
-  const auto motion = [this](bool run) {
-    return without_params([this, run] {
-      refuse_if_stopped(loop_);
-      loop_.request_motion(run);
-      return Json{{"requested", run ? "start" : "stop"},
-                  {"motion_running", loop_.motion_running()}};
-    });
-  };
-  dispatcher.add({"motion.start", "", "start the cyclic motion again from its rest posture"},
-                 motion(true));
-  dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture"},
-                 motion(false));
+  drives_.add_methods(dispatcher);
   dispatcher.add({"daemon.stop", "",
                   "controlled stop: commands ramp to zero, learned tables are saved, jointd exits"},
                  without_params([this] {

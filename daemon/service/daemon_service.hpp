@@ -1,8 +1,9 @@
 // The control socket's methods over a running daemon (docs/control-socket.md), registered with the
 // dispatcher: joints.list and stats (StatusService), params.list/get/set (ParamService, every rule
 // of a value in loader/param_policy.hpp), learning.set and tables.save/load/reset
-// (TableService), all selecting joints through one JointSelector; the motion, a controlled stop
-// and the per-cycle RMS stream are simple enough to live here.
+// (TableService), all selecting joints through one JointSelector; drives.arm/disarm and
+// motion.start/stop (DrivesService); a controlled stop and the per-cycle RMS stream are simple
+// enough to live here.
 //
 // One thread calls the methods (the control server's): it is the single writer of every
 // controller's parameter triple buffer.
@@ -14,6 +15,7 @@
 
 #include "control/dispatcher.hpp"
 #include "core/control_loop.hpp"
+#include "service/drives_service.hpp"
 #include "service/joint_selector.hpp"
 #include "service/param_service.hpp"
 #include "service/status_service.hpp"
@@ -47,6 +49,7 @@ class DaemonService {
   ParamService params_;
   TableService tables_;
   StatusService status_;
+  DrivesService drives_;
 };
 
 }  // namespace jointd::service

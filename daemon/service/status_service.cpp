@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "control/field_json.hpp"
+#include "service/drives_service.hpp"
 #include "service/service_support.hpp"
 
 namespace jointd::service {
@@ -97,6 +98,8 @@ Json StatusService::stats() const {
   Json stats{{"time_s", loop_.time()},
              {"running", !loop_.finished()},
              {"motion_running", loop_.motion_running()},
+             {"motion_waiting", loop_.motion_waiting()},
+             {"drives", drives_name(loop_.drives())},
              {"latency_us", control::latency_json(latency)},
              {"supervisor", control::fields_json(supervisor)},
              {"joints", joints_stats()},

@@ -37,6 +37,8 @@ void PiLoop::reset() noexcept {
 double PiLoop::update(double setpoint, double measured) noexcept {
   if (!std::isfinite(setpoint) || !std::isfinite(measured)) {
     ++non_finite_inputs_;
+    output_ = 0.0;
+    saturated_ = false;
     return output_;
   }
   const double error = setpoint - measured;

@@ -35,7 +35,8 @@ class PiLoop {
   void reset() noexcept;
 
   // [RT] One tick: returns the clamped motor command in V. A non-finite setpoint or measurement
-  // holds the previous output, leaves the integral alone and is counted.
+  // gives 0 V for the tick (never a held voltage: that drives a motor blind), leaves the integral
+  // alone and is counted; the next finite one carries on.
   double update(double setpoint, double measured) noexcept;
 
   double period_s() const noexcept { return period_s_; }

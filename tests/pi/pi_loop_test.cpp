@@ -175,23 +175,28 @@ TEST(PiLoop, ResetClearsIntegralAndHeldOutput) {
   EXPECT_DOUBLE_EQ(loop.update(1.0, 0.5), default_settings().kp * 0.5);
 }
 
-TEST(PiLoop, NonFiniteInputHoldsTheOutputAndIsCounted) {
+// A non-finite input must not leave the motor on the last voltage (issue 12: a knee held -2.2 V
+// for 7.8 s while its velocity estimate was NaN): the output is 0 V until inputs are finite.
+TEST(PiLoop, NonFiniteInputGivesZeroVoltsAndIsCounted) {
   PiLoop loop(kPeriod, default_settings());
   PiLoop twin(kPeriod, default_settings());  // sees the same finite inputs only
   for (int i = 0; i < 20; ++i) {
     loop.update(1.0, 0.2);
     twin.update(1.0, 0.2);
   }
-  const double held = loop.output();
+  ASSERT_NE(loop.output(), 0.0);
   const double integral = loop.integral();
-  EXPECT_EQ(loop.update(std::numeric_limits<double>::quiet_NaN(), 0.2), held);
-  EXPECT_EQ(loop.update(1.0, std::numeric_limits<double>::infinity()), held);
-  EXPECT_EQ(loop.update(-std::numeric_limits<double>::infinity(), 0.2), held);
+  EXPECT_EQ(loop.update(std::numeric_limits<double>::quiet_NaN(), 0.2), 0.0);
+  EXPECT_EQ(loop.output(), 0.0);
+  EXPECT_EQ(loop.update(1.0, std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(loop.update(-std::numeric_limits<double>::infinity(), 0.2), 0.0);
+  EXPECT_FALSE(loop.saturated());
   EXPECT_EQ(loop.integral(), integral);
   EXPECT_EQ(loop.non_finite_inputs(), 3u);
   EXPECT_EQ(twin.non_finite_inputs(), 0u);
   // Once inputs are finite again the loop carries on as if the bad ticks never happened.
   EXPECT_EQ(loop.update(1.0, 0.3), twin.update(1.0, 0.3));
+  EXPECT_NE(loop.output(), 0.0);
 }
 
 // The plugin adapter checks every configure against the declarations (controller_plugin.hpp).

@@ -1,0 +1,97 @@
+#include "service/drives_service.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <string>
+
+#include "service/service_support.hpp"
+
+namespace jointd::service {
+
+using namespace control;  // NOLINT(google-build-using-namespace)
+
+std::string_view drives_name(hal::Drives drives) noexcept {
+  switch (drives) {
+    case hal::Drives::kDisarmed:
+      return "disarmed";
+    case hal::Drives::kArming:
+      return "arming";
+    case hal::Drives::kArmed:
+      return "armed";
+    case hal::Drives::kSafe:
+      return "safe";
+    case hal::Drives::kLatched:
+      return "latched";
+  }
+  return "unknown";
+}
+
+void DrivesService::add_methods(Dispatcher& dispatcher) {
+  const auto without_params = [](auto body) {
+    return [body](const Params& params, Session&) -> Reply {
+      params.allow_only({});
+      return body();
+    };
+  };
+  dispatcher.add({"drives.arm", "",
+                  "arm the drives; the joints hold where they are (the motion waits for "
+                  "motion.start if it was waiting)"},
+                 without_params([this] { return drives_request(true); }));
+  dispatcher.add({"drives.disarm", "",
+                  "disarm the drives at once (motors off, servos limp); the motion waits for "
+                  "drives.arm and motion.start"},
+                 without_params([this] { return drives_request(false); }));
+  dispatcher.add({"motion.start", "",
+                  "start the motion: a waiting one from where the joints are (settle, then cycle), "
+                  "a stopped one from its rest posture; the drives must be armed"},
+                 without_params([this] { return Reply(motion_request(true)); }));
+  dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture"},
+                 without_params([this] { return Reply(motion_request(false)); }));
+}
+
+Reply DrivesService::drives_request(bool arm) {
+  refuse_if_stopped(loop_);
+  const std::uint64_t asked_at = loop_.counters().ticks;
+  loop_.request_drives(arm);
+  const auto deadline = std::chrono::steady_clock::now() + kRtTimeout;
+  return Reply::later([this, arm, asked_at, deadline]() -> std::optional<Json> {
+    // The tick that took the request may have read the drives before it; the next one has not.
+    const bool served = loop_.counters().ticks > asked_at + 1;
+    const hal::Drives drives = loop_.drives();
+    const auto answer = [&] {
+      return Json{{"requested", arm ? "arm" : "disarm"},
+                  {"drives", drives_name(drives)},
+                  {"motion_waiting", loop_.motion_waiting()}};
+    };
+    const bool moving = drives == hal::Drives::kArmed || drives == hal::Drives::kArming;
+    if (served && (arm ? drives == hal::Drives::kArmed : !moving)) return answer();
+    if (served && arm && drives != hal::Drives::kArming) {
+      throw RpcError(kRefused, fmt::format("the drives did not arm: they are {} (the backend's "
+                                           "log says why)",
+                                           drives_name(drives)));
+    }
+    if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
+    if (std::chrono::steady_clock::now() >= deadline) {
+      throw RpcError(kTimeout, fmt::format("the drives are still {} after {} s; stats tells when "
+                                           "they are armed",
+                                           drives_name(drives), kRtTimeout.count()));
+    }
+    return std::nullopt;
+  });
+}
+
+Json DrivesService::motion_request(bool run) {
+  refuse_if_stopped(loop_);
+  if (run && loop_.drives() != hal::Drives::kArmed) {
+    throw RpcError(kRefused, fmt::format("the drives are {}: arm them first (drives.arm, "
+                                         "jointctl arm)",
+                                         drives_name(loop_.drives())));
+  }
+  loop_.request_motion(run);
+  return Json{{"requested", run ? "start" : "stop"},
+              {"motion_running", loop_.motion_running()},
+              {"motion_waiting", loop_.motion_waiting()}};
+}
+
+}  // namespace jointd::service
