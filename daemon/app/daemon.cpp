@@ -101,17 +101,18 @@ std::optional<int> Daemon::arm() {
   const std::filesystem::path marker = running_marker();
   std::error_code error;
   const bool unclean = !marker.empty() && std::filesystem::exists(marker, error);
-  waits_for_operator_ = unclean || assembly_.motion_start == config::MotionStart::kOnRequest;
+  const bool waits_for_operator =
+      unclean || assembly_.motion_start == config::MotionStart::kOnRequest;
   if (unclean) {
     spdlog::warn(
         "{} exists: the last run did not stop in order (a crash, a kill, a power cut), so the "
         "drives stay disarmed and the motion waits for an operator: {}",
         marker.string(), kHowToStart);
-  } else if (waits_for_operator_) {
+  } else if (waits_for_operator) {
     spdlog::info("motion.start on_request: the drives stay disarmed, the motion waits: {}",
                  kHowToStart);
   }
-  if (!waits_for_operator_) {
+  if (!waits_for_operator) {
     std::string why_not;
     if (!assembly_.backend->arm(why_not)) {
       spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
@@ -146,7 +147,6 @@ void Daemon::prepare_loop() {
   loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
-  loop_options.motion_on_request = waits_for_operator_;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),

@@ -87,7 +87,6 @@ class Daemon {
   const RunOptions& options_;
   const hal::Registry& backends_;
   sigset_t signals_{};
-  bool waits_for_operator_ = false;  // the drives and the motion wait for jointctl
   // In the order they are made, so they go in reverse: the service before the thread it
   // reads, the thread before the loop, the loop before the backend in assembly_.
   Assembly assembly_;

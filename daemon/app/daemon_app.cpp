@@ -108,8 +108,7 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
         return plugins->get(name);
       });
   a.trajectory = config::parse_motion(document, joints);
-  a.motion_start =
-      config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
+  a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
   a.stacks =
       build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));
   return a;

@@ -58,11 +58,6 @@ void ControlLoop::prepare() {
   std::vector<double> start(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) start[j] = joint_states_[j].position;
   trajectory_->set_start_posture(start);
-  if (options_.motion_on_request) {
-    sequencer_.wait();
-    for (std::size_t j = 0; j < joints_.size(); ++j) sequencer_.follow(j, start[j]);
-    motion_waiting_.store(true, std::memory_order_relaxed);
-  }
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     // A servo holds where it is until the first trajectory tick commands it.
     commands_[j] = joints_[j].info.actuator == hal::ActuatorKind::kServo ? start[j] : 0.0;

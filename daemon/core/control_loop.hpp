@@ -20,8 +20,9 @@
 // by an operator too — its set-point starts where it is measured and blends into the motion.
 // The operator's arming and disarming (request_drives) reach the HAL's request_arm() and
 // request_disarm() through an atomic the tick reads. While the drives wait for an operator
-// (disarmed, or latched by a fault) the motion waits too, each joint holding where it is, until
-// request_motion(true) with the drives armed.
+// (disarmed — also a run started without arming them, motion.start on_request — or latched by a
+// fault) the motion waits too, each joint holding where it is, until request_motion(true) with
+// the drives armed.
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -115,9 +116,6 @@ class ControlLoop {
     double stop_ramp_s = 0.2;           // commands ramp to zero over this on a stop
     double recovery_blend_s = 0.5;      // a joint back from a fault blends into its motion
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
-    // The motion waits for request_motion(true) with the drives armed instead of starting with
-    // the run (motion.start: on_request, or a start after an unclean stop).
-    bool motion_on_request = false;
     SupervisorSettings supervisor;
   };
 

@@ -19,11 +19,11 @@
 namespace jointd::core {
 
 enum class NonFinite : std::uint8_t {
-  kNone,           // every value finite
-  kMeasurement,    // position, velocity or current from the HAL
-  kDesired,        // the motion's position or velocity
-  kCorrection,     // the trajectory-rate stages' learned correction
-  kMotorCommand,   // the velocity loop's output
+  kNone,          // every value finite
+  kMeasurement,   // position, velocity or current from the HAL
+  kDesired,       // the motion's position or velocity
+  kCorrection,    // the trajectory-rate stages' learned correction
+  kMotorCommand,  // the velocity loop's output
 };
 
 // "measured state", "desired state", ... for log lines.

@@ -141,9 +141,9 @@ void print_motion(const Json& result) {
 }
 
 void print_drives(const Json& result) {
-  fmt::print("drives {}{}\n", result["drives"].get<std::string>(),
-             result["motion_waiting"].get<bool>() ? "; the motion waits for `jointctl motion start`"
-                                                  : "");
+  fmt::print(
+      "drives {}{}\n", result["drives"].get<std::string>(),
+      result["motion_waiting"].get<bool>() ? "; the motion waits for `jointctl motion start`" : "");
 }
 
 void print_stopping(const Json&) {

@@ -2,16 +2,22 @@
 // first cycle of a motion — at the start and again when the trajectory starts anew after a stop —
 // and each cycle's record says so; a joint back from a fault blends into its motion instead of
 // getting the error it gathered meanwhile at once; a stop ramps the motors' commands to zero and
-// leaves the servo's alone.
+// leaves the servo's alone; a run that waits for an operator drives nothing until armed, then
+// holds where the joints are until the motion is started; disarming stops the motors and the
+// motion; a value that is not a number anywhere in a joint's loop zeroes that joint's motor (a
+// servo holds), is counted and reported once, while the other joints run on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <span>
 #include <vector>
 
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
+#include "faulty_backend.hpp"
 
 namespace jointd {
 namespace {
@@ -21,52 +27,70 @@ constexpr std::size_t kHip = 1;
 constexpr std::size_t kElbow = 2;    // the servo
 constexpr int kTicksPerCycle = 500;  // 2 s cycles at 250 Hz
 
-// The mock backend with a board fault on demand: while `failing`, the knee's samples are invalid
-// and its commands do not reach the motor. Records the last commands.
-class FaultyBackend final : public hal::Backend {
- public:
-  explicit FaultyBackend(hal::Backend& inner) : inner_(inner) {}
-  void configure(const settings::ConfigSource& config) override { inner_.configure(config); }
-  std::span<const hal::JointInfo> joints() const override { return inner_.joints(); }
-  std::size_t board_count() const override { return inner_.board_count(); }
-  hal::ClockKind clock() const override { return inner_.clock(); }
-  double period() const override { return inner_.period(); }
-  bool arm(std::string& why_not) override { return inner_.arm(why_not); }
-  void disarm() override { inner_.disarm(); }
-  void read(hal::StateFrame& out) noexcept override {
-    inner_.read(out);
-    if (failing) out.joints[kKnee].valid = false;
-  }
-  void write(const hal::CommandFrame& commands) noexcept override {
-    sent.assign(commands.commands.begin(), commands.commands.end());
-    commands_ = sent;
-    if (failing) commands_[kKnee] = 0;  // the silent board drives nothing
-    knee_command = commands_[kKnee];
-    inner_.write(hal::CommandFrame{commands_});
-  }
-  void advance() noexcept override { inner_.advance(); }
-  void request_arm() noexcept override { inner_.request_arm(); }
-  void request_disarm() noexcept override { inner_.request_disarm(); }
-  hal::Drives drives() const noexcept override { return inner_.drives(); }
-
-  bool failing = false;
-  double knee_command = 0;
-  std::vector<double> sent;  // the loop's last commands
-
- private:
-  hal::Backend& inner_;
-  std::vector<double> commands_;
+// A stage that can be made to give NaN: as the knee's trajectory stage its correction, as the
+// hip's velocity stage its motor command (otherwise half its velocity set-point, in V).
+struct Poison {
+  static inline bool correction = false;
+  static inline bool output = false;
 };
+
+const jointd_controller_descriptor& poison_stage(jointd_rate rate) {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  static int self = 0;
+  const auto create = [](const jointd_create_info*) -> void* { return &self; };
+  const auto nothing = [](void*) {};
+  const auto configure = [](void*, const double*, char*, std::size_t) { return 0; };
+  const auto set_params = [](void*, const double*) {};
+  static const jointd_controller_descriptor trajectory{JOINTD_CONTROLLER_ABI_VERSION,
+                                                       "poison",
+                                                       "NaN on demand",
+                                                       JOINTD_RATE_TRAJECTORY,
+                                                       0,
+                                                       nullptr,
+                                                       create,
+                                                       nothing,
+                                                       configure,
+                                                       nothing,
+                                                       nothing,
+                                                       set_params,
+                                                       [](void*, jointd_joint_signals* io) {
+                                                         io->position_correction =
+                                                             Poison::correction ? kNaN : 0;
+                                                       },
+                                                       nullptr};
+  static const jointd_controller_descriptor joint{
+      JOINTD_CONTROLLER_ABI_VERSION,
+      "poison",
+      "NaN on demand",
+      JOINTD_RATE_JOINT,
+      0,
+      nullptr,
+      create,
+      nothing,
+      configure,
+      nothing,
+      nothing,
+      set_params,
+      [](void*, jointd_joint_signals* io) {
+        io->motor_command = Poison::output ? kNaN : 0.5 * io->velocity_setpoint;
+      },
+      nullptr};
+  return rate == JOINTD_RATE_TRAJECTORY ? trajectory : joint;
+}
 
 // The mock crouch of tests/daemon/configs/mock_crouch.yaml in a loop driven tick by tick.
 class LoopRig {
  public:
-  explicit LoopRig(const core::ControlLoop::Options& options = {})
-      : assembly_(app::assemble(run_options(), app::backend_registry())),
-        backend(*assembly_.backend),
+  // The backend armed before the loop starts, as a run with motion.start auto does, or not.
+  explicit LoopRig(const core::ControlLoop::Options& options = {}, bool armed = true,
+                   std::size_t faulty = kKnee, bool poisoned = false)
+      : assembly_(assembled(poisoned)),
+        backend(*assembly_.backend, faulty),
         loop(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory), options) {
     std::string why;
-    EXPECT_TRUE(backend.arm(why)) << why;
+    if (armed) {
+      EXPECT_TRUE(backend.arm(why)) << why;
+    }
     loop.prepare();
   }
   ~LoopRig() { loop.shut_down(); }
@@ -81,7 +105,7 @@ class LoopRig {
     double largest = 0;
     for (int t = 0; t < ticks; ++t) {
       loop.tick();
-      largest = std::max(largest, std::abs(backend.knee_command));
+      largest = std::max(largest, std::abs(backend.faulty_command));
     }
     return largest;
   }
@@ -109,10 +133,25 @@ class LoopRig {
     o.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
     return o;
   }
+  // Poisoned: the knee's FAM and the hip's PI are Poison stages.
+  static app::Assembly assembled(bool poisoned) {
+    app::Assembly a = app::assemble(run_options(), app::backend_registry());
+    if (poisoned) {
+      const double period = a.backend->period();
+      auto& knee = a.stacks[kKnee].trajectory_stages;
+      knee.clear();
+      knee.push_back(std::make_unique<core::ControllerInstance>(
+          poison_stage(JOINTD_RATE_TRAJECTORY), "knee", period * core::kTrajectoryDivider,
+          std::span<const double>{}));
+      a.stacks[kHip].velocity_stage = std::make_unique<core::ControllerInstance>(
+          poison_stage(JOINTD_RATE_JOINT), "hip", period, std::span<const double>{});
+    }
+    return a;
+  }
   app::Assembly assembly_;
 
  public:
-  FaultyBackend backend;
+  test::FaultyBackend backend;
   core::ControlLoop loop;
 };
 
@@ -196,6 +235,172 @@ TEST(ControlLoop, AStopRampsTheMotorsToZeroAndLeavesTheServoAlone) {
   EXPECT_EQ(stopped.backend.sent[kKnee], 0.0);
   EXPECT_EQ(stopped.backend.sent[kHip], 0.0);
   EXPECT_NE(stopped.backend.sent[kElbow], 0.0);
+}
+
+// The knee's |desired - measured| and desired position in the newest telemetry row (rad).
+struct KneeRow {
+  double desired = 0;
+  double measured = 0;
+};
+KneeRow newest_knee_row(core::ControlLoop& loop) {
+  KneeRow knee;
+  loop.telemetry().drain([&](const core::TelemetryRow& row) {
+    knee = KneeRow{row.joints[kKnee].desired, row.joints[kKnee].measured};
+  });
+  return knee;
+}
+
+// motion.start on_request (and every start after an unclean stop): the loop runs with the drives
+// not armed, and nothing is commanded until an operator arms; then every joint holds where it is —
+// also where someone moved it meanwhile — and the motion starts only when asked, from there.
+TEST(ControlLoop, AWaitingRunDrivesNothingUntilArmedThenHoldsWhereTheJointsAre) {
+  LoopRig rig({}, /*armed=*/false);
+  rig.run(250);
+  EXPECT_EQ(rig.loop.drives(), hal::Drives::kDisarmed);
+  EXPECT_TRUE(rig.loop.motion_waiting());
+  EXPECT_FALSE(rig.loop.motion_running());
+  EXPECT_EQ(rig.backend.sent[kKnee], 0.0);
+  EXPECT_EQ(rig.backend.sent[kHip], 0.0);
+  rig.loop.request_motion(true);  // the drives are off: ignored, never kept for later
+  rig.run(250);
+  EXPECT_TRUE(rig.loop.motion_waiting());
+
+  rig.backend.pushed = 0.3;  // the knee was moved by hand while the drives were off
+  rig.run(10);
+  rig.loop.request_drives(true);
+  rig.run(1);
+  EXPECT_EQ(rig.loop.drives(), hal::Drives::kArmed);
+  const double holding = rig.run_and_watch_knee(250);
+  const KneeRow held = newest_knee_row(rig.loop);
+  EXPECT_TRUE(rig.loop.motion_waiting());
+  EXPECT_NEAR(held.desired, held.measured, 0.01) << "it holds where it was found";
+  EXPECT_NEAR(held.desired, 0.3, 0.01);
+  // Measured 0 V; 24 V (the limit) when it holds the posture it had at the start instead.
+  EXPECT_LT(holding, 1.0) << "V: arming holds, it does not move the joint";
+
+  rig.loop.request_motion(true);
+  rig.run(5);
+  EXPECT_NEAR(newest_knee_row(rig.loop).desired, 0.3, 0.01) << "the settle starts where it holds";
+  rig.run(125 + kTicksPerCycle + 10);
+  EXPECT_FALSE(rig.loop.motion_waiting());
+  EXPECT_TRUE(rig.loop.motion_running());
+  EXPECT_EQ(rig.knee_frozen_per_cycle(), (std::vector<bool>{true}));
+}
+
+TEST(ControlLoop, DisarmingMidMotionStopsTheMotorsAndTheMotionWaitsForAStart) {
+  LoopRig rig;
+  rig.run(125 + kTicksPerCycle / 2);
+  ASSERT_TRUE(rig.loop.motion_running());
+  ASSERT_NE(rig.backend.sent[kKnee], 0.0);
+  rig.loop.request_drives(false);
+  double largest = 0;
+  for (int t = 0; t < 250; ++t) {
+    rig.loop.tick();
+    largest =
+        std::max({largest, std::abs(rig.backend.sent[kKnee]), std::abs(rig.backend.sent[kHip])});
+  }
+  EXPECT_EQ(largest, 0.0) << "V, from the tick that took the request";
+  EXPECT_EQ(rig.loop.drives(), hal::Drives::kDisarmed);
+  EXPECT_TRUE(rig.loop.motion_waiting());
+  EXPECT_FALSE(rig.loop.motion_running());
+  EXPECT_TRUE(rig.knee_frozen_per_cycle().empty()) << "the cycle cut short is not recorded";
+
+  rig.loop.request_drives(true);
+  rig.run(50);
+  EXPECT_TRUE(rig.loop.motion_waiting()) << "arming again does not restart the motion";
+  rig.loop.request_motion(true);
+  rig.run(125 + kTicksPerCycle + 10);
+  EXPECT_TRUE(rig.loop.motion_running());
+  EXPECT_EQ(rig.knee_frozen_per_cycle(), (std::vector<bool>{true}));
+}
+
+std::vector<core::JointFaultEvent> fault_events(core::ControlLoop& loop) {
+  std::vector<core::JointFaultEvent> events;
+  loop.joint_fault_events().drain([&](const core::JointFaultEvent& e) { events.push_back(e); });
+  return events;
+}
+
+// Issue 12: a duplicated status gave the knee a NaN velocity and its PI held -2.2 V for 7.8 s.
+TEST(ControlLoop, ANonFiniteMeasurementZeroesThatMotorOnlyIsCountedOnceAndRecovers) {
+  LoopRig rig;
+  const int onset = 125 + kTicksPerCycle + 200;  // phase 0.4 of cycle 1, as recover() above
+  rig.run(onset);
+  ASSERT_NE(rig.backend.sent[kKnee], 0.0);
+  rig.backend.not_a_number = true;
+  double knee = 0;
+  double hip = 0;
+  for (int t = 0; t < 50; ++t) {
+    rig.loop.tick();
+    knee = std::max(knee, std::abs(rig.backend.sent[kKnee]));
+    hip = std::max(hip, std::abs(rig.backend.sent[kHip]));
+  }
+  EXPECT_EQ(knee, 0.0) << "V: no held voltage";
+  EXPECT_GT(hip, 0.1) << "V: the hip runs on";
+  EXPECT_EQ(rig.loop.counters().non_finite_faults, 1u) << "one onset";
+  rig.backend.not_a_number = false;
+  rig.run(50);
+  EXPECT_NE(rig.backend.sent[kKnee], 0.0);
+  EXPECT_EQ(rig.loop.counters().non_finite_faults, 1u);
+  const std::vector<core::JointFaultEvent> events = fault_events(rig.loop);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].joint, kKnee);
+  EXPECT_EQ(events[0].cause, core::NonFinite::kMeasurement);
+  EXPECT_NEAR(events[0].time, onset * 0.004, 1e-9);
+  EXPECT_EQ(events[1].cause, core::NonFinite::kNone) << "valid again";
+  EXPECT_NEAR(events[1].time, events[0].time + 0.2, 0.021) << "by the next trajectory tick";
+  rig.run(125 + 4 * kTicksPerCycle + 10 - (onset + 100));
+  EXPECT_EQ(rig.knee_frozen_per_cycle(), (std::vector<bool>{true, true, false, false}))
+      << "the cycle of the fault is not learned from";
+}
+
+TEST(ControlLoop, AServoWithANonFiniteOrInvalidSampleHoldsItsLastTarget) {
+  LoopRig rig({}, true, kElbow);
+  rig.run(125 + kTicksPerCycle / 4);
+  for (const bool not_a_number : {true, false}) {
+    rig.backend.not_a_number = not_a_number;
+    rig.backend.failing = !not_a_number;
+    rig.run(5);
+    const double target = rig.backend.sent[kElbow];
+    for (int t = 0; t < 100; ++t) {
+      rig.loop.tick();
+      ASSERT_EQ(rig.backend.sent[kElbow], target) << t;
+    }
+    rig.backend.not_a_number = false;
+    rig.backend.failing = false;
+    rig.run(50);
+    EXPECT_NE(rig.backend.sent[kElbow], target) << "it follows its motion again";
+  }
+  EXPECT_EQ(rig.loop.counters().non_finite_faults, 1u) << "an invalid sample is not a NaN";
+}
+
+TEST(ControlLoop, ANonFiniteCorrectionOrControllerOutputZeroesThatJointsMotor) {
+  LoopRig rig({}, true, kKnee, /*poisoned=*/true);
+  rig.run(125 + kTicksPerCycle / 4);
+  ASSERT_NE(rig.backend.sent[kKnee], 0.0);
+  ASSERT_NE(rig.backend.sent[kHip], 0.0);
+  Poison::correction = true;
+  Poison::output = true;
+  double knee = 0;
+  double hip = 0;
+  for (int t = 0; t < 50; ++t) {
+    rig.loop.tick();
+    if (t >= 4) knee = std::max(knee, std::abs(rig.backend.sent[kKnee]));
+    hip = std::max(hip, std::abs(rig.backend.sent[kHip]));
+  }
+  Poison::correction = false;
+  Poison::output = false;
+  EXPECT_EQ(knee, 0.0) << "V, from the trajectory tick that found the NaN correction";
+  EXPECT_EQ(hip, 0.0) << "V, from the tick its velocity loop gave NaN";
+  rig.run(50);
+  EXPECT_NE(rig.backend.sent[kKnee], 0.0);
+  EXPECT_NE(rig.backend.sent[kHip], 0.0);
+  EXPECT_EQ(rig.loop.counters().non_finite_faults, 2u);
+  std::vector<core::NonFinite> onsets;
+  for (const core::JointFaultEvent& e : fault_events(rig.loop)) {
+    if (e.cause != core::NonFinite::kNone) onsets.push_back(e.cause);
+  }
+  // The knee's at the trajectory tick, the hip's in the velocity loop that follows it.
+  EXPECT_EQ(onsets, (std::vector{core::NonFinite::kCorrection, core::NonFinite::kMotorCommand}));
 }
 
 }  // namespace

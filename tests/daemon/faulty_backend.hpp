@@ -1,0 +1,61 @@
+// The mock backend with faults on demand, for tests that drive the control loop tick by tick:
+// while `failing`, the `faulty` joint's samples are invalid and its commands do not reach the
+// motor (a silent board); while `not_a_number`, its sample is valid but its velocity is NaN (a
+// duplicated status gives Δt = 0); `pushed` moves its reading by that much (rad: someone moved the
+// joint while the drives were off). Records the loop's last commands.
+#pragma once
+
+#include <jointd/hal/backend.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace jointd::test {
+
+class FaultyBackend final : public hal::Backend {
+ public:
+  // `inner` configured already: the command buffers are sized here, off the RT thread.
+  FaultyBackend(hal::Backend& inner, std::size_t faulty)
+      : sent(inner.joints().size(), 0.0), inner_(inner), faulty_(faulty), commands_(sent) {}
+  void configure(const settings::ConfigSource& config) override { inner_.configure(config); }
+  std::span<const hal::JointInfo> joints() const override { return inner_.joints(); }
+  std::size_t board_count() const override { return inner_.board_count(); }
+  hal::ClockKind clock() const override { return inner_.clock(); }
+  double period() const override { return inner_.period(); }
+  bool arm(std::string& why_not) override { return inner_.arm(why_not); }
+  void disarm() override { inner_.disarm(); }
+  void read(hal::StateFrame& out) noexcept override {
+    inner_.read(out);
+    hal::JointState& joint = out.joints[faulty_];
+    if (failing) joint.valid = false;
+    if (not_a_number) joint.velocity = std::numeric_limits<double>::quiet_NaN();
+    joint.position += pushed;
+  }
+  void write(const hal::CommandFrame& commands) noexcept override {
+    std::copy(commands.commands.begin(), commands.commands.end(), sent.begin());
+    std::copy(sent.begin(), sent.end(), commands_.begin());
+    if (failing) commands_[faulty_] = 0;  // the silent board drives nothing
+    faulty_command = commands_[faulty_];
+    inner_.write(hal::CommandFrame{commands_});
+  }
+  void advance() noexcept override { inner_.advance(); }
+  void request_arm() noexcept override { inner_.request_arm(); }
+  void request_disarm() noexcept override { inner_.request_disarm(); }
+  hal::Drives drives() const noexcept override { return inner_.drives(); }
+
+  bool failing = false;
+  bool not_a_number = false;
+  double pushed = 0;
+  double faulty_command = 0;
+  std::vector<double> sent;  // the loop's last commands
+
+ private:
+  hal::Backend& inner_;
+  std::size_t faulty_;
+  std::vector<double> commands_;
+};
+
+}  // namespace jointd::test
