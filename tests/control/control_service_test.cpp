@@ -1,7 +1,8 @@
 // The control socket's methods against the real control loop (mock backend, FAM and PI plugins),
 // in-process and ticked by the test, so every acknowledgement tick is exact: parameters are
 // validated completely before anything is published and take effect at the tick they report;
-// limits only tighten; learning switches; tables round-trip through their files.
+// limits only tighten; learning switches; tables round-trip through their files; the drives arm
+// and disarm, and the motion starts only with them armed.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -403,11 +404,35 @@ TEST_F(ControlService, StatsReportTheLoopTheJointsAndTheBoards) {
   EXPECT_FALSE(stats["joints"][1].contains("learning"));
   ASSERT_EQ(stats["boards"].size(), 2u);
   EXPECT_TRUE(stats["boards"][0]["online"].get<bool>());
-  for (const char* key : {"overruns", "missed_periods", "telemetry_dropped", "cycles_dropped"}) {
+  EXPECT_EQ(stats["drives"], "armed");
+  EXPECT_FALSE(stats["motion_waiting"].get<bool>());
+  for (const char* key :
+       {"overruns", "missed_periods", "telemetry_dropped", "cycles_dropped", "non_finite_faults"}) {
     EXPECT_TRUE(stats.contains(key)) << key;
   }
   EXPECT_TRUE(stats["latency_us"].contains("p99"));
   EXPECT_TRUE(stats["supervisor"].contains("rollbacks"));
+}
+
+TEST_F(ControlService, DrivesArmAndDisarmAndTheMotionStartsOnlyWithThemArmed) {
+  daemon_.tick(kSettleTicks + kTicksPerCycle / 2);
+  const Json disarmed = result_of(daemon_.call("drives.disarm"));
+  EXPECT_EQ(disarmed["drives"], "disarmed");
+  EXPECT_EQ(disarmed["requested"], "disarm");
+  daemon_.tick(5);  // the next trajectory tick makes the motion wait
+  EXPECT_TRUE(daemon_.loop().motion_waiting());
+  const Json refused = daemon_.call("motion.start");
+  EXPECT_EQ(error_code(refused), control::kRefused);
+  EXPECT_EQ(error_text(refused),
+            "the drives are disarmed: arm them first (drives.arm, jointctl arm)");
+  const Json armed = result_of(daemon_.call("drives.arm"));
+  EXPECT_EQ(armed["drives"], "armed");
+  EXPECT_TRUE(armed["motion_waiting"].get<bool>());
+  const Json started = result_of(daemon_.call("motion.start"));
+  EXPECT_EQ(started["requested"], "start");
+  daemon_.tick(kSettleTicks + 10);
+  EXPECT_TRUE(daemon_.loop().motion_running());
+  EXPECT_EQ(error_code(daemon_.call("drives.arm", {{"now", true}})), control::kInvalidParams);
 }
 
 TEST_F(ControlService, JointsListShowsStacksHardwareAndGroups) {
@@ -433,7 +458,7 @@ TEST_F(ControlService, MethodsListsWhatTheDispatcherServes) {
   for (const char* expected :
        {"joints.list", "params.list", "params.get", "params.set", "learning.set", "tables.save",
         "tables.load", "tables.reset", "stats", "subscribe", "unsubscribe", "motion.start",
-        "motion.stop", "daemon.stop"}) {
+        "motion.stop", "drives.arm", "drives.disarm", "daemon.stop"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
   EXPECT_TRUE(result_of(daemon_.call("subscribe", {{"stream", "cycles"}})).contains("subscribed"));

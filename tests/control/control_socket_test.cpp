@@ -3,7 +3,8 @@
 // with; eight clients get every one of a thousand answers; malformed input of every kind gets an
 // error or a closed connection and the daemon runs on; a peer that is not allowed is refused;
 // learned tables survive a restart, and a kill -9 during a save never leaves a corrupt table;
-// jointctl speaks the same protocol with its exit codes.
+// jointctl speaks the same protocol with its exit codes; after a kill -9 the next start waits,
+// disarmed, until `jointctl arm` and `jointctl motion start`.
 #include <grp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -623,6 +624,62 @@ TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
   expect("stop", 0, "jointd stops");
   EXPECT_EQ(daemon.wait().exit_code, 0);
   expect("stats", 3, "cannot connect");
+}
+
+// Blocks until `stats` satisfies `done` (the daemon runs in real time), at most 10 s.
+template <class Done>
+Json stats_when(Client& client, Done done) {
+  const auto give_up = std::chrono::steady_clock::now() + 10s;
+  Json stats = result_of(client.call("stats"));
+  while (!done(stats) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(20ms);
+    stats = result_of(client.call("stats"));
+  }
+  return stats;
+}
+
+TEST(ControlSocket, AfterAKillNineTheNextStartWaitsForJointctlArmAndMotionStart) {
+  TempDir dir;
+  const fs::path marker = dir.state() / "jointd.running";
+  {
+    Daemon crashed(dir, dir.config());
+    auto client = connect(dir.socket());
+    ASSERT_TRUE(client);
+    EXPECT_TRUE(fs::exists(marker)) << "written at start";
+    EXPECT_EQ(result_of(client->call("stats"))["drives"], "armed") << "motion.start auto";
+    crashed.signal(SIGKILL);
+    EXPECT_EQ(crashed.wait().exit_code, 128 + SIGKILL);
+  }
+  EXPECT_TRUE(fs::exists(marker)) << "nothing removed it";
+
+  Daemon daemon(dir, dir.config());
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  const fs::path s = dir.socket();
+  const auto expect = [&](const std::string& args, int code, const std::string& words) {
+    const Outcome out = jointctl(s, args);
+    EXPECT_EQ(out.exit_code, code) << "jointctl " << args << "\n" << out.output;
+    EXPECT_NE(out.output.find(words), std::string::npos) << "jointctl " << args << "\n"
+                                                         << out.output;
+  };
+  wait_for_time(*client, 1.0);  // longer than the motion's 0.5 s settle
+  Json stats = result_of(client->call("stats"));
+  EXPECT_EQ(stats["drives"], "disarmed");
+  EXPECT_TRUE(stats["motion_waiting"].get<bool>());
+  EXPECT_FALSE(stats["motion_running"].get<bool>());
+  expect("stats", 0, "drives disarmed  motion waiting");
+  expect("motion start", 1, "the drives are disarmed: arm them first");
+  expect("arm", 0, "drives armed; the motion waits for `jointctl motion start`");
+  expect("motion start", 0, "motion start requested");
+  stats = stats_when(*client, [](const Json& st) { return st["motion_running"].get<bool>(); });
+  EXPECT_TRUE(stats["motion_running"].get<bool>()) << stats;
+  expect("disarm", 0, "drives disarmed; the motion waits");
+  stats = result_of(client->call("stats"));
+  EXPECT_EQ(stats["drives"], "disarmed");
+  EXPECT_TRUE(stats["motion_waiting"].get<bool>());
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait().exit_code, 0);
+  EXPECT_FALSE(fs::exists(marker)) << "an orderly stop removes it";
 }
 
 }  // namespace

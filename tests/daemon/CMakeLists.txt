@@ -18,6 +18,8 @@ jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_loop)
 jointd_add_test(control_loop_test SOURCES control_loop_test.cpp
                 LIBS jointd_app jointd_backends)
 add_dependencies(control_loop_test jointd_fam jointd_pi)
+jointd_add_test(motion_start_test SOURCES motion_start_test.cpp LIBS jointd_app jointd_hal_mock)
+add_dependencies(motion_start_test jointd_fam jointd_pi)
 jointd_add_test(sim_crouch_test SOURCES sim_crouch_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(sim_crouch_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
 add_dependencies(sim_crouch_test jointd jointd_fam jointd_pi)

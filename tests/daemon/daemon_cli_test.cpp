@@ -1,11 +1,15 @@
 // The jointd executable from the outside: config mistakes give their location and exit 2, a bad
 // plugin is refused by name, SIGTERM mid-run still writes a complete report, and a real-time run
-// stops cleanly. Runs on the physics-free mock backend.
+// stops cleanly; a start after an unclean stop, or with motion.start on_request, leaves the drives
+// disarmed and the motion waiting; an orderly stop disarms before it saves. Runs on the
+// physics-free mock backend.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -99,6 +103,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "motion.period_s: expected a number in [0.1, 600], found 'fast'"},
         Mistake{"UnknownMotion", including("motion:\n  kind: jump\n"), "3:9",
                 "motion.kind: expected one of crouch, gait, found 'jump'"},
+        Mistake{"UnknownMotionStart", including("motion:\n  start: later\n"), "3:10",
+                "motion.start: expected one of auto, on_request, found 'later'"},
         Mistake{"UnknownPlugin", including("joints:\n  settings:\n    knee: {stack: [famm, pi]}\n"),
                 "4:20", "joints.settings.knee.stack[0]: cannot load controller plugin"},
         Mistake{"ParamOutOfRange",
@@ -261,6 +267,80 @@ TEST(Daemon, RealTimeRunOfFiveSecondsStopsByItself) {
   EXPECT_NEAR(json["simulated_s"].get<double>(),
               0.004 * (json["ticks"].get<double>() + json["missed_periods"].get<double>()), 1e-6);
   EXPECT_GE(wall, 5.0);  // it really ran at the robot's pace, not as fast as it could
+}
+
+// A lockstep run of the mock crouch keeping its tables in the test's state folder, with
+// `overrides`: its report and its output.
+struct StatefulRun {
+  nlohmann::json report;
+  std::string output;
+  double largest_motor_command = 0;  // V, of the knee and the hip over the whole run
+};
+StatefulRun stateful_run(const TempDir& dir, const std::string& overrides = "") {
+  const auto report = dir.path() / "report.json";
+  const auto csv = dir.path() / "telemetry.csv";
+  const auto config = dir.write(
+      "stateful.yaml",
+      including("daemon: {state_dir: " + (dir.path() / "state").string() + "}\n" + overrides));
+  const Outcome out = run({"--config", config.string(), "--lockstep", "--duration", "3", "--report",
+                           report.string(), "--telemetry", csv.string()});
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+  StatefulRun result{nlohmann::json::parse(std::ifstream(report)), out.output};
+  // time, phase, then five columns a joint: desired, measured, error, correction, command.
+  std::ifstream rows(csv);
+  std::string line;
+  std::getline(rows, line);
+  while (std::getline(rows, line)) {
+    std::vector<double> cells;
+    std::stringstream cells_text(line);
+    for (std::string cell; std::getline(cells_text, cell, ',');) cells.push_back(std::stod(cell));
+    for (const std::size_t motor : {0u, 1u}) {
+      result.largest_motor_command =
+          std::max(result.largest_motor_command, std::abs(cells.at(2 + 5 * motor + 4)));
+    }
+  }
+  return result;
+}
+
+TEST(Daemon, AStartAfterAnUncleanStopLeavesTheDrivesDisarmedAndTheMotionWaiting) {
+  TempDir dir;
+  const auto marker = dir.path() / "state" / "jointd.running";
+  const StatefulRun clean = stateful_run(dir);
+  EXPECT_EQ(clean.report["cycles"], 1) << "0.5 s settle, one 2 s cycle";
+  EXPECT_FALSE(std::filesystem::exists(marker)) << "an orderly stop removes it";
+
+  std::ofstream(marker) << "4242\n";  // what a crashed or killed run leaves
+  const StatefulRun after_crash = stateful_run(dir);
+  EXPECT_EQ(after_crash.report["cycles"], 0) << after_crash.output;
+  EXPECT_GT(clean.largest_motor_command, 1.0);
+  EXPECT_EQ(after_crash.largest_motor_command, 0.0) << "V: nothing was driven";
+  EXPECT_NE(after_crash.output.find("the last run did not stop in order"), std::string::npos)
+      << after_crash.output;
+  EXPECT_NE(after_crash.output.find("`jointctl arm`, then `jointctl motion start`"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(marker)) << "that run stopped in order";
+  EXPECT_EQ(stateful_run(dir).report["cycles"], 1) << "and the next starts by itself again";
+}
+
+TEST(Daemon, MotionStartOnRequestLeavesTheDrivesDisarmedAndTheMotionWaiting) {
+  TempDir dir;
+  const StatefulRun waiting = stateful_run(dir, "motion: {start: on_request}\n");
+  EXPECT_EQ(waiting.report["cycles"], 0) << waiting.output;
+  EXPECT_EQ(waiting.largest_motor_command, 0.0);
+  EXPECT_NE(waiting.output.find("motion.start on_request: the drives stay disarmed"),
+            std::string::npos)
+      << waiting.output;
+  EXPECT_EQ(stateful_run(dir, "motion: {start: auto}\n").report["cycles"], 1);
+}
+
+TEST(Daemon, AnOrderlyStopDisarmsTheDrivesBeforeItSavesTheTables) {
+  TempDir dir;
+  const std::string output = stateful_run(dir).output;
+  const std::size_t disarmed = output.find("drives disarmed");
+  const std::size_t saved = output.find("saved 1 of 1 learned tables");
+  ASSERT_NE(disarmed, std::string::npos) << output;
+  ASSERT_NE(saved, std::string::npos) << output;
+  EXPECT_LT(disarmed, saved) << output;
 }
 
 }  // namespace
