@@ -180,7 +180,8 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   }
   motion::MotionRequest request =
       motion_request_.exchange(motion::MotionRequest::kNone, std::memory_order_relaxed);
-  if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;  // never unarmed
+  // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
+  if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
   const motion::MotionEvents events = sequencer_.advance(time, request);
   motion_waiting_.store(sequencer_.waiting(), std::memory_order_relaxed);
   const motion::Setpoints& setpoints = sequencer_.setpoints();

@@ -65,7 +65,10 @@ Reply DrivesService::drives_request(bool arm) {
                   {"motion_waiting", loop_.motion_waiting()}};
     };
     const bool moving = drives == hal::Drives::kArmed || drives == hal::Drives::kArming;
-    if (served && (arm ? drives == hal::Drives::kArmed : !moving)) return answer();
+    // Disarmed, the motion waits from the next trajectory tick on: the answer says both.
+    if (served && (arm ? drives == hal::Drives::kArmed : !moving && loop_.motion_waiting())) {
+      return answer();
+    }
     if (served && arm && drives != hal::Drives::kArming) {
       throw RpcError(kRefused, fmt::format("the drives did not arm: they are {} (the backend's "
                                            "log says why)",

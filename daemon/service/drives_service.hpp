@@ -21,8 +21,8 @@ class DrivesService {
   void add_methods(control::Dispatcher& dispatcher);
 
  private:
-  // Answered once the tick after the request has told how the drives are: armed (or disarmed),
-  // or still arming until kRtTimeout; an error when arming gave up.
+  // Answered once the ticks after the request have told how the drives are: armed, or disarmed
+  // with the motion waiting; an error when arming gave up or is still under way after kRtTimeout.
   control::Reply drives_request(bool arm);
   control::Json motion_request(bool run);
 

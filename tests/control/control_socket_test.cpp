@@ -645,8 +645,9 @@ TEST(ControlSocket, AfterAKillNineTheNextStartWaitsForJointctlArmAndMotionStart)
     Daemon crashed(dir, dir.config());
     auto client = connect(dir.socket());
     ASSERT_TRUE(client);
-    EXPECT_TRUE(fs::exists(marker)) << "written at start";
+    // Answered once the loop runs (the socket listens earlier, before the drives arm).
     EXPECT_EQ(result_of(client->call("stats"))["drives"], "armed") << "motion.start auto";
+    EXPECT_TRUE(fs::exists(marker)) << "written at start";
     crashed.signal(SIGKILL);
     EXPECT_EQ(crashed.wait().exit_code, 128 + SIGKILL);
   }
