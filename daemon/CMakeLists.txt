@@ -12,8 +12,9 @@ add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
 
 # The real-time loop: the tick, the controller instances, the learning supervisor and the small
-# parts of the trajectory tick (cycle statistics, recovery blend, stop ramp). It knows the HAL's
-# interface, the RT building blocks and the controller ABI, nothing of files or sockets.
+# parts of the trajectory tick (cycle statistics, recovery blend, joint faults, stop ramp). It
+# knows the HAL's interface, the RT building blocks and the controller ABI, nothing of files or
+# sockets.
 add_library(jointd_loop STATIC
   core/controller_instance.cpp
   core/control_loop.cpp

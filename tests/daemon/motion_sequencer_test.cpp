@@ -1,6 +1,8 @@
 // The motion sequencer at 64 ticks a second (exact in binary) over a 0.5 s settle and 1 s crouch
 // cycles: the events of a run's start and of each cycle's end, a stop that finishes the current
-// cycle and holds the rest posture still, and a start that resumes at phase 0 of a new cycle 0.
+// cycle and holds the rest posture still, and a start that resumes at phase 0 of a new cycle 0;
+// while it waits it holds the posture it is given, still, and a start runs the whole trajectory
+// from there.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -135,6 +137,34 @@ TEST(MotionSequencer, AStopDuringTheSettleEndsTheFirstCycle) {
   int t = 1;
   for (; !rig.sequencer.held(); ++t) rig.at(t);
   EXPECT_EQ(t, kSettleTicks + kTicksPerCycle + 1);
+}
+
+TEST(MotionSequencer, WaitingHoldsTheFollowedPostureAndAStartRunsTheWholeTrajectoryFromIt) {
+  SequencerRig rig;
+  for (int t = 0; t <= kSettleTicks + 10; ++t) rig.at(t);
+  ASSERT_TRUE(rig.setpoints().cyclic);
+  rig.sequencer.wait();
+  EXPECT_TRUE(rig.sequencer.waiting());
+  EXPECT_FALSE(rig.setpoints().cyclic);
+  int t = kSettleTicks + 11;
+  for (const double where : {0.31, 0.35}) {
+    rig.sequencer.follow(0, where);
+    EXPECT_TRUE(none(rig.at(t++, MotionRequest::kStop))) << "a stop while waiting changes nothing";
+    EXPECT_EQ(rig.setpoints().position[0], where);
+    EXPECT_EQ(rig.setpoints().velocity[0], 0.0);
+    EXPECT_EQ(rig.setpoints().phase, 0.0);
+  }
+  const MotionEvents start = rig.at(t++, MotionRequest::kStart);
+  EXPECT_FALSE(rig.sequencer.waiting());
+  EXPECT_TRUE(none(start)) << "the settle comes first";
+  EXPECT_NEAR(rig.setpoints().position[0], 0.35, 1e-9) << "from where it held";
+  rig.sequencer.follow(0, 1.0);
+  EXPECT_NEAR(rig.setpoints().position[0], 0.35, 1e-9) << "followed only while waiting";
+  for (int settle = 1; settle < kSettleTicks; ++settle) EXPECT_TRUE(none(rig.at(t++)));
+  const MotionEvents cycle = rig.at(t++);
+  EXPECT_TRUE(cycle.motion_started);
+  EXPECT_EQ(rig.setpoints().cycle, 0u);
+  EXPECT_NEAR(rig.setpoints().position[0], kRest, 1e-9);
 }
 
 }  // namespace
