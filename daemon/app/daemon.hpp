@@ -3,7 +3,9 @@
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
 //   arm               lock memory and check SCHED_FIFO (refused: an error when the backend
-//                     drives hardware, a warning in simulation), arm the backend
+//                     drives hardware, a warning in simulation); arm the backend, unless the
+//                     run waits for an operator (motion.start on_request, or the running marker
+//                     of an unclean stop found in the state directory); write the marker
 //   prepare the loop  the loop, its learned tables warm-started (a table there but unreadable
 //                     ends the run: disarm, exit 1), the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
@@ -13,9 +15,10 @@
 //   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end
 //                     the pings, no more periodic saves (one in progress is not waited for),
 //                     last drain
+//   disarm            every board, before anything slow
 //   save the tables   wait for a periodic save in progress; save when kept and the RT thread
 //                     did not fail
-//   disarm            flush the CSV, shut the loop down, disarm the backend
+//   shut down         flush the CSV, deactivate the controllers; the marker removed
 //   write the report  the JSON report, the RMS table, the summary line
 //
 // A phase that fails ends the run with its exit code (ExitCode). Stop signals are taken
@@ -30,6 +33,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -72,14 +76,20 @@ class Daemon {
   void start_loop();
   void serve();
   void stop();
-  void save_tables();
   void disarm();
+  void save_tables();
+  void shut_down();
   int write_report();
 
   rt::RtThreadConfig rt_thread_config() const;
   void take_stop_signal();
   void drain();
   void log_cycle(const core::CycleRecord& record);
+  void log_joint_fault(const core::JointFaultEvent& event) const;
+  // The state directory's marker of a running daemon; empty without a state directory.
+  std::filesystem::path running_marker() const;
+  void write_running_marker() const;
+  void remove_running_marker() const;
   void warn(Warnings& warnings, Clock::time_point now) const;
   const config::DaemonSettings& daemon_settings() const noexcept { return assembly_.settings; }
   bool rt_failed() const { return !rt_thread_->failure().empty(); }

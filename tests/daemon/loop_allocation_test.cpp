@@ -1,7 +1,8 @@
 // After activation the RT thread allocates nothing: the whole 250 Hz tick — HAL read and write,
 // trajectory, FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and
-// telemetry rows, a learned table's export and import through the mailbox — runs under the
-// counting allocator for several motion cycles.
+// telemetry rows, a learned table's export and import through the mailbox, a NaN reading and its
+// fault report, disarming, arming and starting the waiting motion — runs under the counting
+// allocator for several motion cycles.
 #include <gtest/gtest.h>
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
@@ -15,6 +16,7 @@
 #include "allocation_counter.hpp"
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
+#include "faulty_backend.hpp"
 #include "loader/params.hpp"
 
 namespace jointd {
@@ -28,8 +30,9 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;
   ASSERT_TRUE(assembly.backend->arm(why)) << why;
-  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
-                         std::move(assembly.trajectory), core::ControlLoop::Options{});
+  test::FaultyBackend backend(*assembly.backend, 0);
+  core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
+                         core::ControlLoop::Options{});
   loop.prepare();
 
   // A runtime parameter change while the loop runs: its hand-off must not allocate either.
@@ -39,10 +42,19 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
 
   // Published before the RT thread starts, so its first tick takes the new values for sure.
   fam.publish_params(tweaked);
-  const auto run_ticks = [&loop](int ticks) {
-    std::thread rt([&loop, ticks] {
+  // Ticks first .. first + count of the run, with a NaN reading, a disarm, an arm and a motion
+  // start on the way.
+  const auto run_ticks = [&loop, &backend](int first, int count) {
+    std::thread rt([&loop, &backend, first, count] {
       test::count_allocations_on_this_thread();
-      for (int tick = 0; tick < ticks; ++tick) loop.tick();
+      for (int tick = first; tick < first + count; ++tick) {
+        if (tick == 250 * 3) backend.not_a_number = true;
+        if (tick == 250 * 3 + 50) backend.not_a_number = false;
+        if (tick == 250 * 5) loop.request_drives(false);
+        if (tick == 250 * 5 + 50) loop.request_drives(true);
+        if (tick == 250 * 5 + 100) loop.request_motion(true);
+        loop.tick();
+      }
     });
     rt.join();
   };
@@ -53,14 +65,14 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   const std::size_t before = test::allocations_on_marked_threads();
   const auto exported = loop.mailbox().try_post({core::ControlLoop::kExportState, 0, blob});
   ASSERT_TRUE(exported);
-  run_ticks(250 * 5);  // settle + 2 cycles of 2 s
+  run_ticks(0, 250 * 5);  // settle + 2 cycles of 2 s
   const auto export_done = loop.mailbox().try_collect(*exported);
   ASSERT_TRUE(export_done);
   EXPECT_EQ(export_done->status, 0);
   std::copy(blob.begin(), blob.end(), import.begin());
   const auto imported = loop.mailbox().try_post({core::ControlLoop::kImportState, 0, import});
   ASSERT_TRUE(imported);
-  run_ticks(250 * 4);  // 2 more cycles
+  run_ticks(250 * 5, 250 * 4);  // 2 more cycles, or what the disarm leaves of them
   const auto import_done = loop.mailbox().try_collect(*imported);
   ASSERT_TRUE(import_done);
   EXPECT_EQ(import_done->status, 0);
@@ -70,6 +82,9 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   std::size_t cycles = 0;
   loop.cycles().drain([&](const core::CycleRecord&) { ++cycles; });
   EXPECT_GE(cycles, 3u);
+  EXPECT_EQ(loop.counters().non_finite_faults, 1u);
+  EXPECT_EQ(loop.drives(), hal::Drives::kArmed);
+  EXPECT_TRUE(loop.motion_running()) << "started again after the disarm";
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
   loop.shut_down();
 }
