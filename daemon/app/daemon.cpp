@@ -13,8 +13,8 @@
 #include <span>
 #include <string>
 
-#include "app/real_time_policy.hpp"
 #include <jointd/persist/atomic_file.hpp>
+#include "app/real_time_policy.hpp"
 
 #include "config/daemon_config.hpp"
 #include "loader/plugin_loader.hpp"

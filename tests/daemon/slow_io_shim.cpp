@@ -1,7 +1,8 @@
 // LD_PRELOAD shim for watchdog_test: makes jointd's state directory stall and its loop freeze, on
 // the test's signal, with files as the signals (no FUSE or device-mapper needed).
 //
-//   JOINTD_SHIM_STALL_DIR  fsync of a file under this folder (a table save) blocks until the file
+//   JOINTD_SHIM_STALL_DIR  fsync of a learned table's file under this folder (a table save; not
+//                          the running marker written at start) blocks until the file
 //                          JOINTD_SHIM_RELEASE exists; JOINTD_SHIM_STALLED is created as it blocks
 //   JOINTD_SHIM_FREEZE     while this file exists, clock_nanosleep on the thread named jointd-rt
 //                          (the loop's sleep to its next period) does not return;
@@ -42,14 +43,15 @@ void pause_a_little() {
   real_clock_nanosleep()(CLOCK_MONOTONIC, 0, &step, nullptr);
 }
 
-bool under_stall_dir(int fd) {
+bool a_table_under_stall_dir(int fd) {
   const char* dir = std::getenv("JOINTD_SHIM_STALL_DIR");
   if (dir == nullptr) return false;
   char path[PATH_MAX];
   const std::string link = "/proc/self/fd/" + std::to_string(fd);
   const ssize_t length = ::readlink(link.c_str(), path, sizeof path - 1);
   if (length < 0) return false;
-  return std::strncmp(path, dir, std::strlen(dir)) == 0;
+  path[length] = '\0';
+  return std::strncmp(path, dir, std::strlen(dir)) == 0 && std::strstr(path, ".table") != nullptr;
 }
 
 bool on_the_rt_thread() {
@@ -62,7 +64,7 @@ bool on_the_rt_thread() {
 
 extern "C" int fsync(int fd) {
   static const auto real = reinterpret_cast<Fsync>(dlsym(RTLD_NEXT, "fsync"));
-  if (under_stall_dir(fd)) {
+  if (a_table_under_stall_dir(fd)) {
     touch(std::getenv("JOINTD_SHIM_STALLED"));
     while (!exists(std::getenv("JOINTD_SHIM_RELEASE"))) pause_a_little();
   }

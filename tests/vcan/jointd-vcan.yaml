@@ -15,3 +15,8 @@ hal:
     # and a lost board after three missed deadlines in a row, not one.
     reply_timeout_s: 0.004
     stale_limit_ticks: 3
+
+# The scenarios judge faults of a running crouch: it starts at once here (the robot's default on
+# this backend is on_request, waiting for `jointctl arm` and `jointctl motion start`).
+motion:
+  start: auto
