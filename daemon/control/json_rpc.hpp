@@ -31,7 +31,7 @@ enum ErrorCode : int {
                            // loosened; not a runtime parameter
   kTimeout = -32002,       // the RT thread did not acknowledge in time
   kUnavailable = -32003,   // the control loop has stopped; no state directory; too many clients
-  kRefused = -32004,       // a controller refused it (e.g. a table of another shape)
+  kRefused = -32004,       // refused: a controller (a table of another shape), the drives
   kIoError = -32005,       // a table file could not be read or written
 };
 

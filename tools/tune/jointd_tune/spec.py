@@ -107,10 +107,25 @@ def default_jointd() -> str:
     return os.path.normpath(os.path.join(here, "../../../build/release/daemon/jointd"))
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key given twice in one mapping (it keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (first at line {seen[key] + 1})",
+                    key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep)
+
+
 def load(path: str, jointd: str | None = None, plugin_dirs: list[str] | None = None) -> Spec:
     with open(path) as f:
         try:
-            doc = yaml.safe_load(f) or {}
+            doc = yaml.load(f, Loader=_UniqueKeyLoader) or {}
         except yaml.YAMLError as e:
             raise SpecError(f"{path}: {e}") from None
     if not isinstance(doc, dict):

@@ -13,7 +13,7 @@ DESCRIBE = {"plugins": [
      "params": [
          {"name": "alpha", "type": "double", "unit": "", "min": 0, "max": 10, "default": 0.2,
           "doc": "", "runtime": True, "limit": False},
-         {"name": "error_sets", "type": "int", "unit": "", "min": 2, "max": 1024, "default": 64,
+         {"name": "error_sets", "type": "int", "unit": "", "min": 2, "max": 128, "default": 64,
           "doc": "", "runtime": False, "limit": False},
          {"name": "alpha_mode", "type": "enum", "unit": "", "min": 0, "max": 1, "default": 0,
           "doc": "", "runtime": True, "limit": False, "choices": ["per_update", "per_cycle"]},

@@ -102,6 +102,13 @@ class Specs(StudyFolder):
         with self.assertRaisesRegex(SpecError, "motions.walk.config: no file"):
             self.spec(BASIC.replace("crouch: {config: crouch-fam.yaml", "walk: {config: x.yaml"))
 
+    def test_a_key_given_twice_is_refused_with_its_line(self):
+        twice = r"(?s)duplicate key 'seed' \(first at line 2\).*line 3"
+        with self.assertRaisesRegex(SpecError, twice):
+            self.spec(BASIC.replace("seed: 3\n", "seed: 3\nseed: 4\n"))
+        with self.assertRaisesRegex(SpecError, "duplicate key 'log'"):
+            self.spec(BASIC.replace("log: true}", "log: true, log: false}"))
+
     def test_constraint_needs_an_off_config(self):
         with self.assertRaisesRegex(SpecError, "have no learning_off: config"):
             self.spec(BASIC.replace(" learning_off: crouch-off.yaml,", ""))
