@@ -105,6 +105,20 @@ bool refuse(std::span<char> err, const char* fmt, Args... args) noexcept {
   if (!err.empty()) std::snprintf(err.data(), err.size(), fmt, args...);  // NOLINT
   return false;
 }
+
+// A header of this format, whatever its controller, joint and shape.
+inline bool read_header(std::span<const std::byte> blob, Header& header,
+                        std::span<char> err) noexcept {
+  if (blob.size() < sizeof(Header)) {
+    return refuse(err, "truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
+  }
+  std::memcpy(&header, blob.data(), sizeof header);
+  if (header.magic != kMagic) return refuse(err, "not a jointd learned-state file (bad magic)");
+  if (header.format_version != kFormatVersion) {
+    return refuse(err, "format version %u, expected %u", header.format_version, kFormatVersion);
+  }
+  return true;
+}
 }  // namespace detail
 
 // [RT] Checks `blob`'s header against what this controller expects and copies the cells into
@@ -115,15 +129,8 @@ inline bool read_blob(std::span<const std::byte> blob, std::string_view kind,
                       std::string_view joint, const Shape& expected, std::span<double> cells_out,
                       std::uint64_t& updates_out, std::span<char> err) noexcept {
   auto fail = [&](const char* fmt, auto... args) { return detail::refuse(err, fmt, args...); };
-  if (blob.size() < sizeof(Header)) {
-    return fail("truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
-  }
   Header header;
-  std::memcpy(&header, blob.data(), sizeof header);
-  if (header.magic != kMagic) return fail("not a jointd learned-state file (bad magic)");
-  if (header.format_version != kFormatVersion) {
-    return fail("format version %u, expected %u", header.format_version, kFormatVersion);
-  }
+  if (!detail::read_header(blob, header, err)) return false;
   Header wanted;
   copy_name(wanted.kind, kind);
   copy_name(wanted.joint, joint);
@@ -182,15 +189,8 @@ inline bool seal(std::span<std::byte> blob) noexcept {
 // checksum matches and every cell is finite; else the reason in `err`. What read_blob leaves out.
 inline bool check_sealed(std::span<const std::byte> blob, std::span<char> err) noexcept {
   auto fail = [&](const char* fmt, auto... args) { return detail::refuse(err, fmt, args...); };
-  if (blob.size() < sizeof(Header)) {
-    return fail("truncated: %zu bytes, a header alone is %zu", blob.size(), sizeof(Header));
-  }
   Header header;
-  std::memcpy(&header, blob.data(), sizeof header);
-  if (header.magic != kMagic) return fail("not a jointd learned-state file (bad magic)");
-  if (header.format_version != kFormatVersion) {
-    return fail("format version %u, expected %u", header.format_version, kFormatVersion);
-  }
+  if (!detail::read_header(blob, header, err)) return false;
   if (announced_size(blob) != blob.size()) {
     return fail("size %zu bytes, its header announces %llu cells (truncated or padded)",
                 blob.size(), static_cast<unsigned long long>(header.cell_count));
