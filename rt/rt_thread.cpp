@@ -2,6 +2,7 @@
 
 #include <alloca.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -124,6 +125,7 @@ RtThread::RtThread(const RtThreadConfig& config, Body body)
     report_.scheduler.request = "SCHED_FIFO priority " + std::to_string(config_.priority);
   }
   if (!config_.cpus.empty()) report_.affinity.request = describe_cpus(config_.cpus);
+  signal_stack_.resize(config_.signal_stack);
 
   pthread_attr_t attributes;
   pthread_attr_init(&attributes);
@@ -156,6 +158,12 @@ void* RtThread::trampoline(void* self) noexcept {
 }
 
 void RtThread::set_up_and_run() noexcept {
+  if (!signal_stack_.empty()) {
+    stack_t alternate{};
+    alternate.ss_sp = signal_stack_.data();
+    alternate.ss_size = signal_stack_.size();
+    ::sigaltstack(&alternate, nullptr);
+  }
   if (!config_.cpus.empty()) {
     settle(report_.affinity, apply_affinity(config_.cpus),
            "a CPU outside this process's cpuset; systemd: AllowedCPUs=");
@@ -180,6 +188,11 @@ void RtThread::set_up_and_run() noexcept {
     std::snprintf(failure_.data(), failure_.size(), "%s", e.what());
   } catch (...) {
     std::snprintf(failure_.data(), failure_.size(), "%s", "unknown exception");
+  }
+  if (!signal_stack_.empty()) {
+    stack_t disabled{};
+    disabled.ss_flags = SS_DISABLE;
+    ::sigaltstack(&disabled, nullptr);
   }
 }
 

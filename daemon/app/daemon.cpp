@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <jointd/persist/atomic_file.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include <unistd.h>
@@ -13,7 +14,6 @@
 #include <span>
 #include <string>
 
-#include <jointd/persist/atomic_file.hpp>
 #include "app/real_time_policy.hpp"
 
 #include "config/daemon_config.hpp"
@@ -188,6 +188,7 @@ rt::RtThreadConfig Daemon::rt_thread_config() const {
   // normal priority; real time gets the configured one.
   thread_config.priority = options_.lockstep ? 0 : daemon_settings().rt_priority;
   thread_config.cpus = daemon_settings().cpus;
+  thread_config.signal_stack = signal_stack_bytes();  // a stack overflow still disarms
   return thread_config;
 }
 

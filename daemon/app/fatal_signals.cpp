@@ -59,8 +59,12 @@ void on_fatal_signal(int signal) noexcept {
 
 }  // namespace
 
+std::size_t signal_stack_bytes() noexcept {
+  return std::max<std::size_t>(SIGSTKSZ, 64 * 1024);
+}
+
 FatalSignalGuard::FatalSignalGuard(hal::Backend& backend) {
-  g_alternate_stack.resize(std::max<std::size_t>(SIGSTKSZ, 64 * 1024));
+  g_alternate_stack.resize(signal_stack_bytes());
   stack_t alternate{};
   alternate.ss_sp = g_alternate_stack.data();
   alternate.ss_size = g_alternate_stack.size();

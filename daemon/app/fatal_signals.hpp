@@ -6,14 +6,19 @@
 // the boards' watchdogs stop them anyway, and the unit's ExecStopPost runs jointd-disarm.
 //
 // The handler is async-signal-safe: an atomic pointer, the backend's emergency_stop, write(2).
-// Handlers are the process's: one guard at a time.
+// Handlers are the process's: one guard at a time. They run on an alternate stack, so a stack
+// overflow still reaches them: the guard gives the constructing thread one; other threads that
+// may overflow take one of signal_stack_bytes() (rt::RtThreadConfig::signal_stack).
 #pragma once
 
 #include <jointd/hal/backend.hpp>
 
+#include <cstddef>
 #include <exception>
 
 namespace jointd::app {
+
+std::size_t signal_stack_bytes() noexcept;
 
 class FatalSignalGuard {
  public:

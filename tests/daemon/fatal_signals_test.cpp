@@ -1,5 +1,5 @@
-// The daemon's fatal-signal guard (app/fatal_signals.hpp), in a child process each: a fault, an
-// abort and an uncaught exception send the socketcan backend's disarm frames on its open bus (one
+// The daemon's fatal-signal guard (app/fatal_signals.hpp), in a child process each: a fault, a
+// stack overflow on an RT thread, an abort and an uncaught exception send the socketcan backend's disarm frames on its open bus (one
 // end of a socketpair here) and the process still dies of the signal; without a guard, or after
 // it is gone, nothing is sent.
 #include <gtest/gtest.h>
@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <jointd/rt/rt_thread.hpp>
 
 #include "app/fatal_signals.hpp"
 
@@ -100,6 +102,28 @@ TEST(FatalSignals, ASegfaultSendsTheDisarmFramesAndStillKillsTheProcess) {
   const Death death = run_child([](hal::Backend& backend) {
     FatalSignalGuard guard(backend);
     segfault();
+  });
+  EXPECT_EQ(death.signal, SIGSEGV);
+  expect_disarm_frames(death);
+}
+
+// Deeper than any stack here (4 KiB a frame): it overflows long before it returns.
+[[gnu::noinline]] int overflow(int depth) {
+  volatile char frame[4096] = {};
+  frame[0] = static_cast<char>(depth);
+  if (depth > (1 << 30)) return frame[0];
+  return overflow(depth + 1) + frame[0];  // not a tail call: every frame stays
+}
+
+TEST(FatalSignals, AStackOverflowOnTheRtThreadSendsTheDisarmFrames) {
+  const Death death = run_child([](hal::Backend& backend) {
+    FatalSignalGuard guard(backend);
+    rt::RtThreadConfig config;
+    config.stack_size = 256 << 10;
+    config.prefault_stack = 64 << 10;
+    config.signal_stack = signal_stack_bytes();
+    rt::RtThread thread(config, [](const std::stop_token&) { overflow(0); });
+    thread.join();
   });
   EXPECT_EQ(death.signal, SIGSEGV);
   expect_disarm_frames(death);

@@ -40,6 +40,9 @@ struct RtThreadConfig {
   std::vector<int> cpus;                   // CPU affinity; empty keeps the inherited mask
   std::size_t stack_size = 1 << 20;        // bytes
   std::size_t prefault_stack = 256 << 10;  // bytes touched before the body runs
+  // An alternate stack of this many bytes for signal handlers that ask for one (SA_ONSTACK), so
+  // a stack overflow in the body still runs them; 0: none.
+  std::size_t signal_stack = 0;
 };
 
 struct RtThreadReport {
@@ -83,6 +86,7 @@ class RtThread {
   RtThreadReport report_;
   std::atomic<bool> set_up_{false};
   std::array<char, 256> failure_{};  // fixed, so recording a failure cannot fail
+  std::vector<char> signal_stack_;   // config_.signal_stack bytes, made before the thread starts
   pthread_t thread_{};
   bool joinable_ = false;
 };
