@@ -32,7 +32,8 @@ for tool in candump cansend cangen; do
 done
 python3 -c 'import yaml' 2>/dev/null || fail "python3 with yaml missing (package python3-yaml)"
 for binary in "$build/tests/vcan/vcan_test" "$build/hal/can_board_sim/can_board_sim" \
-  "$build/daemon/jointd" "$build/hal/socketcan/jointd-disarm" "$build/plugins/jointd_pi.so" \
+  "$build/daemon/jointd" "$build/hal/socketcan/jointd-disarm" "$build/daemon/jointctl/jointctl" \
+  "$build/plugins/jointd_pi.so" \
   "$build/plugins/jointd_fam.so"; do
   [[ -e $binary ]] || fail "$binary not built (scripts/build.sh first)"
 done
@@ -80,12 +81,13 @@ copy_with_libraries "$(command -v chrt)" bin/chrt  # util-linux's: busybox has n
 mkdir -p "$root/jointd/bin" "$root/jointd/plugins" "$root/jointd/tests/vcan"
 copy_with_libraries "$build/daemon/jointd" jointd/bin/jointd
 copy_with_libraries "$build/hal/socketcan/jointd-disarm" jointd/bin/jointd-disarm
+copy_with_libraries "$build/daemon/jointctl/jointctl" jointd/bin/jointctl
 copy_with_libraries "$build/hal/can_board_sim/can_board_sim" jointd/bin/can_board_sim
 for plugin in "$build"/plugins/jointd_*.so; do
   copy_with_libraries "$plugin" "jointd/plugins/$(basename "$plugin")"
 done
 cp -r config "$root/jointd/config"
-cp tests/vcan/jointd-vcan.yaml tests/vcan/faults.sh "$root/jointd/tests/vcan/"
+cp tests/vcan/jointd-vcan*.yaml tests/vcan/faults.sh "$root/jointd/tests/vcan/"
 # The boards' process reads one file (no includes): GuRoo's joint map with the boards' section.
 python3 - config/hal/guroo.yaml >"$root/jointd/boards.yaml" <<'PY'
 import sys, yaml

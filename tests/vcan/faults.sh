@@ -13,6 +13,12 @@ RESULTS=$1
 shift
 ROOT=${JOINTD_ROOT:-/jointd}
 CONFIG=$ROOT/tests/vcan/jointd-vcan.yaml
+# The robot's default start (motion.start on_request), and a state directory (kill -9 leaves its
+# running marker); both with the control socket at $SOCKET.
+OPERATOR_CONFIG=$ROOT/tests/vcan/jointd-vcan-operator.yaml
+STATE_CONFIG=$ROOT/tests/vcan/jointd-vcan-state.yaml
+SOCKET=/tmp/jointd-vcan.sock
+STATE_DIR=/tmp/jointd-vcan-state
 BOARDS_CONFIG=$ROOT/boards.yaml
 IF=vcan0
 CANDUMP=
@@ -20,7 +26,8 @@ BOARDS=
 JOINTD=
 NAME=
 
-# Marker codes the judge knows: 01 the fault begins, 02 it ends, 03 jointd-disarm ran.
+# Marker codes the judge knows: 01 the fault begins, 02 it ends, 03 jointd-disarm ran, 04 the
+# operator arms, 05 the operator starts the motion, 06 jointd starts (again).
 mark() { cansend $IF "7F0#$1"; }
 
 log_of() { echo "$RESULTS/$NAME.$1"; }
@@ -46,7 +53,8 @@ wait_armed() {
   return 1
 }
 
-start_run() {
+# The bus recorded and the boards up, jointd not yet.
+start_boards() {
   NAME=$1
   : >"$RESULTS/$NAME.log"
   record_bus
@@ -58,8 +66,16 @@ start_run() {
   BOARDS=$!
   exec 3>"/tmp/$NAME.ctl"  # the boards' control line stays open until end_run
   for _ in $(seq 1 300); do grep -q ready "$(log_of boards)" && break; sleep 0.1; done
-  "$ROOT/bin/jointd" --config "$CONFIG" >"$(log_of jointd)" 2>&1 &
+}
+
+start_jointd() {
+  "$ROOT/bin/jointd" --config "${1:-$CONFIG}" >>"$(log_of jointd)" 2>&1 &
   JOINTD=$!
+}
+
+start_run() {
+  start_boards "$1"
+  start_jointd
   wait_armed
 }
 
@@ -170,7 +186,88 @@ scenario_bus_down_up() {
   end_run
 }
 
-all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up"
+# The boards' process answers for one channel with something no joint can read: from the first
+# such status, that joint goes undriven (the sentinel) while everything else runs on.
+bad_reading() {
+  start_run "$1" || return
+  sleep 2
+  mark 01
+  echo "$2" >&3
+  sleep 1.5
+  mark 02
+  sleep 1.5
+  end_run
+}
+# The left knee (config/hal/guroo.yaml: board 1 channel 0) reads the "no reading" sentinel for
+# 250 exchanges; the left ankle pitch (board 1 channel 1) -2.2 rad, outside its [-0.8, 0.9].
+scenario_no_reading() { bad_reading no_reading "no_reading 1 250 0"; }
+scenario_out_of_range() { bad_reading out_of_range "reading 1 250 1 -2.2"; }
+
+# Board 1 (the left knee and ankle) answers every command twice, or sends a status of the next
+# sequence before its command, for 250 exchanges: the old duplicate froze a motor's voltage.
+extra_statuses() {
+  start_run "$1" || return
+  sleep 2
+  mark 01
+  echo "$2 1 250" >&3
+  sleep 1.5
+  mark 02
+  sleep 0.5
+  end_run
+}
+scenario_duplicate() { extra_statuses duplicate duplicate; }
+scenario_early() { extra_statuses early early; }
+
+# Until jointd's control socket answers.
+wait_socket() {
+  for _ in $(seq 1 300); do
+    "$ROOT/bin/jointctl" -s $SOCKET stats >/dev/null 2>&1 && return 0
+    kill -0 "$JOINTD" 2>/dev/null || break
+    sleep 0.1
+  done
+  echo "VCAN-FAULT: $NAME: jointd's control socket never answered"; tail -5 "$(log_of jointd)"
+  return 1
+}
+
+# jointd up and waiting (disarmed) for 1.5 s, then the operator: arm, hold 1 s, start the motion.
+operator_starts() {
+  wait_socket || return
+  sleep 1.5
+  mark 04
+  "$ROOT/bin/jointctl" -s $SOCKET arm >>"$(log_of jointctl)" 2>&1
+  sleep 1
+  mark 05
+  "$ROOT/bin/jointctl" -s $SOCKET motion start >>"$(log_of jointctl)" 2>&1
+  sleep 2
+}
+
+# The robot's default: motion.start on_request.
+scenario_waits_for_operator() {
+  start_boards waits_for_operator
+  mark 06
+  start_jointd "$OPERATOR_CONFIG"
+  operator_starts
+  end_run
+}
+
+# motion.start auto, but the last run was killed: its running marker is in the state directory.
+scenario_unclean_restart() {
+  rm -rf $STATE_DIR && mkdir -p $STATE_DIR
+  start_boards unclean_restart
+  start_jointd "$STATE_CONFIG"
+  wait_armed || return
+  sleep 1
+  kill -KILL "$JOINTD"
+  reap_jointd
+  exec_stop_post
+  mark 06
+  start_jointd "$STATE_CONFIG"
+  operator_starts
+  end_run
+}
+
+all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up no_reading
+  out_of_range duplicate early waits_for_operator unclean_restart"
 for scenario in ${*:-$all}; do
   echo "VCAN-FAULT: $scenario, $(cut -d' ' -f1 /proc/uptime) s after boot"
   "scenario_$scenario"

@@ -24,7 +24,12 @@ ARM, DIAGNOSTICS, CLEAR_FAULT = 1, 2, 4
 SENTINEL = -32768
 BOARD_ARMED, BOARD_FAULTED = 2, 3
 FAULT_WATCHDOG = 1
-MARKS = {"fault": 0x01, "end": 0x02, "stop_post": 0x03}
+MARKS = {"fault": 0x01, "end": 0x02, "stop_post": 0x03, "arm": 0x04, "motion": 0x05,
+         "start": 0x06}
+POSITION_SENTINEL = -131072  # a status channel's "no reading"
+POSITION_RAD = 20e-6  # per status count
+VOLTS = 0.002  # per DC command count
+CHANNELS_PER_PAGE = 3
 
 
 class Failed(Exception):
@@ -88,6 +93,33 @@ def parse(text: str) -> list[Frame]:
     return frames
 
 
+@dataclasses.dataclass
+class Joint:
+    board: int
+    channel: int
+    dc_motor: bool
+    range: tuple[float, float]
+
+    @property
+    def page(self) -> tuple[int, int]:
+        return (self.board, self.channel // CHANNELS_PER_PAGE)
+
+    @property
+    def slot(self) -> int:
+        return self.channel % CHANNELS_PER_PAGE
+
+
+def status_positions(frame: Frame) -> tuple[int, int, int, tuple[int, int, int]]:
+    """A status frame's (board, page, sequence, three raw positions)."""
+    word = int.from_bytes(frame.data, "little")
+    raw = []
+    for slot in range(CHANNELS_PER_PAGE):
+        value = (word >> (18 * slot)) & 0x3FFFF
+        raw.append(value - (1 << 18) if value & (1 << 17) else value)
+    offset = frame.can_id - STATUS_BASE
+    return offset & 0xF, offset >> 4, (word >> 54) & 0xFF, tuple(raw)
+
+
 def command(frame: Frame) -> Command | None:
     if frame.extended or len(frame.data) != 8:
         return None
@@ -107,6 +139,7 @@ class Run:
     stale_limit_ticks: int
     period_s: float
     dropped: int = 0  # frames candump could not record
+    joints: dict[str, "Joint"] = dataclasses.field(default_factory=dict)
 
     @property
     def commands(self) -> list[Command]:
@@ -338,6 +371,218 @@ def bus_down_up(run: Run) -> str:
             f"{ms(start - last.time)} before the interface went down")
 
 
+def channel_commands(run: Run, joint: Joint, exchanges: list[Exchange]) -> list[Command | None]:
+    """The joint's page's command in each exchange (None where the log misses it)."""
+    return [e.pages.get(joint.page) for e in exchanges]
+
+
+def others_driven(run: Run, joint: Joint, exchanges: list[Exchange]) -> None:
+    """Every page armed and every channel but the joint's a drive command (not the sentinel)."""
+    for e in exchanges:
+        for page, c in e.pages.items():
+            slots = [s for s in range(CHANNELS_PER_PAGE)
+                     if page != joint.page or s != joint.slot]
+            if not c.armed or any(c.raw[s] == SENTINEL for s in slots):
+                raise Failed(f"{run.name}: board {page[0]} page {page[1]} commanded "
+                             f"{'armed' if c.armed else 'disarmed'} {list(c.raw)} in exchange "
+                             f"{e.sequence}: only the faulty joint may stop")
+
+
+def refused_reading(run: Run, name: str, refused, what: str) -> str:
+    """The joint's statuses that `refused` picks (its raw position) make its commands the sentinel
+    within 2 exchanges, for as long as they come, and its own commands only: the board's other
+    channels and every other board stay armed and driven; driven again once they end."""
+    joint = run.joints[name]
+    bad = [f for f in run.statuses()
+           if status_positions(f)[:2] == joint.page and refused(status_positions(f)[3][joint.slot])]
+    if not bad:
+        raise Failed(f"{run.name}: no status of board {joint.board} carried {what} on channel "
+                     f"{joint.channel}: no fault")
+    first, last = bad[0].time, bad[-1].time
+    exchanges = run.exchanges()
+    after = [e for e in exchanges if e.time > first]
+    commands = channel_commands(run, joint, after)
+    undriven = next((i for i, c in enumerate(commands) if c and c.raw[joint.slot] == SENTINEL),
+                    None)
+    if undriven is None or undriven >= 2:
+        raise Failed(f"{run.name}: {name}'s commands were not the sentinel within 2 exchanges of "
+                     f"the first status with {what} (exchange {undriven})")
+    # Undriven through the fault: the exchanges up to the last bad status's answer.
+    held = [c for e, c in zip(after, commands) if c and e.time <= last]
+    driven = [c for c in held[undriven:] if c.raw[joint.slot] != SENTINEL]
+    if driven:
+        raise Failed(f"{run.name}: {name} driven ({driven[0].raw[joint.slot]}) at "
+                     f"{driven[0].time - first:.3f} s into the fault")
+    back = next((c for e, c in zip(after, commands)
+                 if c and e.time > last and c.armed and c.raw[joint.slot] != SENTINEL), None)
+    if back is None:
+        raise Failed(f"{run.name}: {name} never driven again after its readings came back")
+    others_driven(run, joint, [e for e in exchanges if first - 1 < e.time < back.time + 1])
+    return (f"{name} (board {joint.board} channel {joint.channel}) commanded the sentinel (drive "
+            f"off) {undriven + 1} exchange(s) after the first status with {what}, through "
+            f"{last - first:.2f} s of them; its board's other channels and the other boards "
+            f"armed and driven throughout; driven again {ms(back.time - last)} after the last | "
+            f"{ms(after[undriven].time - first)} after the first status")
+
+
+@scenario
+def no_reading(run: Run) -> str:
+    return refused_reading(run, "l_knee_pitch", lambda raw: raw == POSITION_SENTINEL,
+                           "the no-reading sentinel")
+
+
+@scenario
+def out_of_range(run: Run) -> str:
+    low, high = run.joints["l_ankle_pitch"].range
+    return refused_reading(run, "l_ankle_pitch",
+                           lambda raw: not low - 0.1 <= raw * POSITION_RAD <= high + 0.1,
+                           "a position outside the joint's range")
+
+
+# The longest run of one DC command in a row that a channel moving with the crouch may show: in the
+# guest's clean crouches the longest is MOVING_RUN_MEASURED exchanges; the old duplicate bug held a
+# voltage for 7.8 s (about 1900 exchanges).
+MOVING_RUN_MEASURED = 4
+MAX_HELD_EXCHANGES = 25
+
+
+def longest_hold(values: list[int]) -> int:
+    longest = run = 0
+    for i, v in enumerate(values):
+        run = run + 1 if i and v == values[i - 1] else 1
+        longest = max(longest, run)
+    return longest
+
+
+def extra_statuses(run: Run, board: int, counted, what: str) -> str:
+    """Board `board` sent `what` (counted by `counted` over the fault's frames) between the
+    markers: every page stays armed and each of its DC channels that moved before the fault keeps
+    changing, never the same command more than MAX_HELD_EXCHANGES exchanges in a row."""
+    start, end = run.mark("fault"), run.mark("end")
+    extra = counted([f for f in run.frames if start < f.time < end], board)
+    if extra < 50:
+        raise Failed(f"{run.name}: only {extra} {what} from board {board}: no fault")
+    exchanges = run.exchanges()
+    clean = [e for e in exchanges if start - 1.5 < e.time < start]
+    during = [e for e in exchanges if start < e.time < end]
+    for e in during:
+        disarmed = [p for p, c in e.pages.items() if not c.armed]
+        if disarmed:
+            raise Failed(f"{run.name}: exchange {e.sequence} disarmed {sorted(disarmed)}")
+    held = {}
+    for name, joint in sorted(run.joints.items()):
+        if joint.board != board or not joint.dc_motor:
+            continue
+        series = lambda window: [c.raw[joint.slot] for c in channel_commands(run, joint, window)
+                                 if c]
+        if longest_hold(series(clean)) > MAX_HELD_EXCHANGES:
+            continue  # not moving with the crouch before the fault: nothing to judge
+        held[name] = (longest_hold(series(clean)), longest_hold(series(during)))
+        if held[name][1] > MAX_HELD_EXCHANGES:
+            raise Failed(f"{run.name}: {name}'s command held for {held[name][1]} exchanges in a "
+                         f"row during the fault (at most {MAX_HELD_EXCHANGES})")
+    if not held:
+        raise Failed(f"{run.name}: no DC channel of board {board} moved before the fault")
+    figures = ", ".join(f"{n} {a}/{b}" for n, (a, b) in held.items())
+    return (f"{extra} {what} from board {board} in {end - start:.1f} s: every page armed, its "
+            f"moving channels never held (longest run of one command before/during: {figures}; "
+            f"at most {MAX_HELD_EXCHANGES}) | no stop, no frozen voltage")
+
+
+def duplicated(frames: list[Frame], board: int) -> int:
+    seen, twice = set(), 0
+    for f in frames:
+        if f.extended or len(f.data) != 8 or not 0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE:
+            continue
+        key = status_positions(f)[:3]
+        if key[0] == board:
+            twice += key in seen
+            seen.add(key)
+    return twice
+
+
+def ahead_of_sequence(frames: list[Frame], board: int) -> int:
+    """Statuses of the sequence after the board's last command, before that sequence's command."""
+    last, ahead = None, 0
+    for f in frames:
+        c = command(f)
+        if c and c.board == board:
+            last = c.sequence
+        elif (last is not None and not f.extended and len(f.data) == 8
+              and 0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE):
+            b, _, sequence, _ = status_positions(f)
+            ahead += b == board and sequence == (last + 1) & 0xFF
+    return ahead
+
+
+@scenario
+def duplicate(run: Run) -> str:
+    return extra_statuses(run, 1, duplicated, "duplicated statuses")
+
+
+@scenario
+def early(run: Run) -> str:
+    return extra_statuses(run, 1, ahead_of_sequence, "early statuses")
+
+
+def dc_volts(exchanges: list[Exchange], dc_pages: set) -> list[float]:
+    return [abs(r) * VOLTS for e in exchanges for p, c in e.pages.items() if p in dc_pages
+            for r in c.raw if r != SENTINEL]
+
+
+# The first armed DC commands hold each joint where it is: at most this many volts (a clean run's
+# first armed commands are below 0.1 V: the PI acts on the position error since arming alone;
+# a step to the crouch's posture would be volts).
+HOLD_VOLTS = 0.5
+FIRST_ARMED = 25  # exchanges: 0.1 s
+
+
+def operator_start(run: Run) -> str:
+    """From the start marker until the operator arms only disarmed commands; then armed ones,
+    the first small (the joints held where they are); the crouch only after the motion start."""
+    started, arm, motion = run.mark("start"), run.mark("arm"), run.mark("motion")
+    exchanges = run.exchanges()
+    waiting = [e for e in exchanges if started < e.time < arm]
+    if not waiting or waiting[-1].time - waiting[0].time < 1.0:
+        raise Failed(f"{run.name}: jointd did not run disarmed exchanges for 1 s before the arm")
+    if any(e.armed for e in waiting):
+        armed = next(e for e in waiting if e.armed)
+        raise Failed(f"{run.name}: armed commands {armed.time - started:.2f} s after the start, "
+                     f"before the operator armed")
+    armed = [e for e in exchanges if e.time > arm and e.armed]
+    if not armed or armed[0].time > motion:
+        raise Failed(f"{run.name}: no armed commands after the operator armed")
+    holding = [e for e in exchanges if armed[0].time <= e.time < motion]
+    if not all(e.armed for e in holding):
+        raise Failed(f"{run.name}: disarmed again before the motion start")
+    dc_pages = {j.page for j in run.joints.values() if j.dc_motor}
+    first = max(dc_volts(holding[:FIRST_ARMED], dc_pages), default=0.0)
+    if first > HOLD_VOLTS:
+        raise Failed(f"{run.name}: the first armed commands reach {first:.2f} V: a step, not a "
+                     f"hold (at most {HOLD_VOLTS} V)")
+    hold = max(dc_volts(holding, dc_pages), default=0.0)
+    moving = max(dc_volts([e for e in exchanges if e.time > motion], dc_pages), default=0.0)
+    if moving <= 2 * max(hold, first, 0.05):
+        raise Failed(f"{run.name}: the crouch did not run after the motion start (at most "
+                     f"{moving:.2f} V against {hold:.2f} V holding)")
+    return (f"only disarmed commands for {waiting[-1].time - waiting[0].time:.2f} s until the "
+            f"operator armed; armed {ms(armed[0].time - arm)} after `jointctl arm`, the first "
+            f"{FIRST_ARMED} armed DC commands at most {first:.3f} V (holding: {hold:.2f} V); the "
+            f"crouch after `jointctl motion start` (up to {moving:.1f} V) | no motion before the "
+            f"operator's")
+
+
+@scenario
+def waits_for_operator(run: Run) -> str:
+    return operator_start(run)
+
+
+@scenario
+def unclean_restart(run: Run) -> str:
+    last_armed_before(run, run.mark("stop_post"))  # the killed run drove, started by itself
+    return f"after kill -9 with motion.start auto: {operator_start(run)}"
+
+
 def load_run(results: pathlib.Path, name: str, config: dict) -> Run:
     text = (results / f"{name}.log").read_text()
     frames = parse(text)
@@ -351,8 +596,10 @@ def load_run(results: pathlib.Path, name: str, config: dict) -> Run:
     for joint in hal["joints"]:
         if joint["actuator"] == "servo":
             pages.add((joint["board"], 1))
+    joints = {j["name"]: Joint(j["board"], j["channel"], j["actuator"] == "dc_motor",
+                               tuple(j["range"])) for j in hal["joints"]}
     return Run(name, frames, status, pages, hal["socketcan"].get("stale_limit_ticks", 1),
-               hal["period_s"], dropped(text))
+               hal["period_s"], dropped(text), joints)
 
 
 def load_config(path: pathlib.Path) -> dict:
