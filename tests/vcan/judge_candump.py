@@ -579,7 +579,7 @@ def waits_for_operator(run: Run) -> str:
 
 @scenario
 def unclean_restart(run: Run) -> str:
-    last_armed_before(run, run.mark("stop_post"))  # the killed run drove, started by itself
+    last_armed_before(run, run.mark("start"))  # the killed run drove, started by itself
     return f"after kill -9 with motion.start auto: {operator_start(run)}"
 
 

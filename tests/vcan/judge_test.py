@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """judge_candump.py on made-up candump logs: each judge passes the bus a correct run leaves and
 fails the one a broken run would (no disarm frames, a page left armed, a late stop, a disarm in
-the flood)."""
+the flood, a refused reading still driven or stopping its neighbours, a frozen voltage, an
+armed start before the operator's arm, a step at arming)."""
 import pathlib
 import sys
 import unittest
@@ -10,6 +11,11 @@ sys.path.insert(0, str(pathlib.Path(__file__).parent))
 import judge_candump as judge  # noqa: E402
 
 PAGES = {(0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (5, 0), (5, 1)}
+JOINTS = {"l_hip_pitch": judge.Joint(0, 2, True, (-0.6, 1.6)),
+          "l_knee_pitch": judge.Joint(1, 0, True, (0.0, 2.2)),
+          "l_ankle_pitch": judge.Joint(1, 1, True, (-0.8, 0.9)),
+          "l_ankle_roll": judge.Joint(1, 2, True, (-0.5, 0.5)),
+          "l_elbow_pitch": judge.Joint(5, 2, False, (0.0, 2.2))}
 
 
 class Bus:
@@ -24,17 +30,27 @@ class Bus:
         self.lines.append(f"({self.t:.6f}) vcan0 {can_id:03X}#{data.hex().upper()}")
 
     def command(self, board, page, sequence, flags, volts_raw=1000):
-        raw = -32768 if not flags & judge.ARM else volts_raw
-        data = b"".join(raw.to_bytes(2, "little", signed=True) for _ in range(3))
-        self.frame(0x100 + 0x10 * page + board, data + bytes([sequence, 0x10 | flags]))
+        raws = volts_raw if isinstance(volts_raw, tuple) else (volts_raw,) * 3
+        raws = raws if flags & judge.ARM else (-32768,) * 3
+        data = b"".join(raw.to_bytes(2, "little", signed=True) for raw in raws)
+        self.frame(0x100 + 0x10 * page + board, data + bytes([sequence & 0xFF, 0x10 | flags]))
 
-    def exchange(self, sequence, flags=judge.ARM, pages=PAGES, replies=True):
+    def status(self, board, page, sequence, armed=True, positions=(0, 0, 0)):
+        word = ((sequence & 0xFF) << 54) | ((1 << 62) if armed else 0)
+        for slot, raw in enumerate(positions):
+            word |= (raw & 0x3FFFF) << (18 * slot)
+        self.frame(0x180 + 0x10 * page + board, word.to_bytes(8, "little"))
+
+    def exchange(self, sequence, flags=judge.ARM, pages=PAGES, replies=True,
+                 raws=lambda page: 1000, positions=lambda page: (0, 0, 0), twice=()):
+        """One exchange; raws and positions per (board, page); the boards in `twice` answer
+        twice."""
         self.t += 0.004
         for board, page in sorted(pages, key=lambda p: (p[1], p[0])):
-            self.command(board, page, sequence, flags)
-            if replies:
-                word = (sequence << 54) | ((1 << 62) if flags & judge.ARM else 0)
-                self.frame(0x180 + 0x10 * page + board, word.to_bytes(8, "little"))
+            self.command(board, page, sequence, flags, raws((board, page)))
+            for _ in range(2 if board in twice else 1 if replies else 0):
+                self.status(board, page, sequence, bool(flags & judge.ARM),
+                            positions((board, page)))
 
     def heartbeat(self, board, state, faults=0):
         self.frame(0x700 + board, bytes([1, board == 5, state, faults]))
@@ -47,7 +63,8 @@ class Bus:
             self.command(board, page, sequence, 0)
 
     def run(self, name, exit_status=None):
-        return judge.Run(name, judge.parse("\n".join(self.lines)), exit_status, PAGES, 3, 0.004)
+        return judge.Run(name, judge.parse("\n".join(self.lines)), exit_status, PAGES, 3, 0.004,
+                         joints=JOINTS)
 
 
 def driving(bus, exchanges=10):
@@ -163,6 +180,139 @@ class ForeignFlood(unittest.TestCase):
     def test_a_disarm_in_the_flood_fails(self):
         with self.assertRaisesRegex(judge.Failed, "disarmed"):
             judge.foreign_flood(self.flood(disarm_at=50))
+
+
+def moving(sequence):
+    """Commands that change every exchange, as the crouch's do."""
+    return lambda page: (1000 + 7 * sequence, 2000 - 5 * sequence, 300 + 3 * sequence)
+
+
+class RefusedReading(unittest.TestCase):
+    def refused(self, delay=1, neighbour_stops=False, back=True, reading=judge.POSITION_SENTINEL,
+                joint="l_knee_pitch"):
+        """20 exchanges whose statuses carry `reading` for the joint's channel; its commands the
+        sentinel from `delay` exchanges after the first."""
+        slot = JOINTS[joint].slot
+        bus = Bus()
+        for sequence in range(10):
+            bus.exchange(sequence, raws=moving(sequence))
+        bus.mark("fault")
+        for sequence in range(10, 50):
+            faulty = sequence < 30
+            undriven = 10 + delay <= sequence < 31 or not back and sequence >= 10 + delay
+
+            def raws(page, sequence=sequence, undriven=undriven):
+                values = list(moving(sequence)(page))
+                if page == (1, 0) and undriven:
+                    values[slot] = judge.SENTINEL
+                    if neighbour_stops:
+                        values[2 - slot] = judge.SENTINEL
+                return tuple(values)
+
+            def positions(page, faulty=faulty):
+                values = [10000, 10000, 0]
+                if page == (1, 0) and faulty:
+                    values[slot] = reading
+                return tuple(values)
+
+            bus.exchange(sequence, raws=raws, positions=positions)
+        bus.mark("end")
+        return bus.run("no_reading")
+
+    def test_the_sentinel_within_two_exchanges_passes(self):
+        self.assertIn("1 exchange(s) after", judge.no_reading(self.refused(delay=1)))
+
+    def test_a_later_stop_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "within 2 exchanges"):
+            judge.no_reading(self.refused(delay=3))
+
+    def test_the_boards_other_channel_stopping_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "only the faulty joint"):
+            judge.no_reading(self.refused(neighbour_stops=True))
+
+    def test_never_driven_again_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "never driven again"):
+            judge.no_reading(self.refused(back=False))
+
+    def test_out_of_range_reading(self):
+        outside = round(-2.2 / judge.POSITION_RAD)
+        run = self.refused(reading=outside, joint="l_ankle_pitch")
+        self.assertIn("outside the joint's range", judge.out_of_range(run))
+        inside = self.refused(reading=round(-0.75 / judge.POSITION_RAD), joint="l_ankle_pitch")
+        with self.assertRaisesRegex(judge.Failed, "no fault"):
+            judge.out_of_range(inside)
+
+
+class ExtraStatuses(unittest.TestCase):
+    def faulty(self, early=False, frozen=False):
+        bus = Bus()
+        for sequence in range(100):
+            bus.exchange(sequence, raws=moving(sequence))
+        bus.mark("fault")
+        for sequence in range(100, 200):
+            if early:
+                bus.status(1, 0, sequence)
+            held = lambda page, s=sequence: (1234, 1234, 1234) if page == (1, 0) else moving(s)(page)
+            bus.exchange(sequence, raws=held if frozen else moving(sequence),
+                         twice=() if early else (1,))
+        bus.mark("end")
+        return bus.run("early" if early else "duplicate")
+
+    def test_moving_commands_pass(self):
+        self.assertIn("100 duplicated statuses", judge.duplicate(self.faulty()))
+        self.assertRegex(judge.early(self.faulty(early=True)), r"\d+ early statuses")
+
+    def test_a_frozen_voltage_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "held for 100 exchanges"):
+            judge.duplicate(self.faulty(frozen=True))
+        with self.assertRaisesRegex(judge.Failed, "held for 100 exchanges"):
+            judge.early(self.faulty(early=True, frozen=True))
+
+    def test_no_extra_statuses_is_no_fault(self):
+        bus = Bus()
+        driving(bus, 20)
+        bus.mark("fault")
+        driving(bus, 100)
+        bus.mark("end")
+        with self.assertRaisesRegex(judge.Failed, "no fault"):
+            judge.duplicate(bus.run("duplicate"))
+
+
+class OperatorStart(unittest.TestCase):
+    def start(self, armed_early=False, first_raw=20, bus=None):
+        bus = bus or Bus()
+        bus.mark("start")
+        for sequence in range(300):
+            bus.exchange(sequence, judge.ARM if armed_early and sequence > 200 else judge.CLEAR_FAULT)
+        bus.mark("arm")
+        for sequence in range(300, 550):
+            bus.exchange(sequence, raws=lambda page: first_raw)
+        bus.mark("motion")
+        for sequence in range(550, 700):
+            bus.exchange(sequence, raws=moving(sequence))
+        return bus
+
+    def test_disarmed_until_the_arm_then_a_hold_then_the_crouch_passes(self):
+        self.assertIn("only disarmed commands", judge.waits_for_operator(
+            self.start().run("waits_for_operator")))
+
+    def test_armed_before_the_operator_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "before the operator armed"):
+            judge.waits_for_operator(self.start(armed_early=True).run("waits_for_operator"))
+
+    def test_a_step_at_arming_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "a step"):
+            judge.waits_for_operator(self.start(first_raw=1000).run("waits_for_operator"))
+
+    def test_an_unclean_restart_must_follow_a_run_that_drove(self):
+        bus = Bus()
+        driving(bus)
+        bus.stop_frames(0)
+        bus.mark("stop_post")
+        self.start(bus=bus)
+        self.assertIn("after kill -9", judge.unclean_restart(bus.run("unclean_restart")))
+        with self.assertRaisesRegex(judge.Failed, "no armed command"):
+            judge.unclean_restart(self.start().run("unclean_restart"))
 
 
 class Parsing(unittest.TestCase):
