@@ -439,10 +439,11 @@ def out_of_range(run: Run) -> str:
                            "a position outside the joint's range")
 
 
-# The longest run of one DC command in a row that a channel moving with the crouch may show: in the
-# guest's clean crouches the longest is MOVING_RUN_MEASURED exchanges; the old duplicate bug held a
-# voltage for 7.8 s (about 1900 exchanges).
-MOVING_RUN_MEASURED = 4
+# The longest run of one DC command in a row that a channel moving with the crouch may show
+# (0.1 s): in the guest's clean crouches (the 1.5 s before each fault) the left knee's and ankle's
+# longest runs are 1-3 exchanges, 5 while the duplicates come (the judge prints both); the old
+# duplicate bug held a voltage for 7.8 s, about 1900 exchanges. A channel whose command stays
+# longer than this before the fault (not moving with the crouch: the ankle roll) is not judged.
 MAX_HELD_EXCHANGES = 25
 
 
@@ -530,9 +531,10 @@ def dc_volts(exchanges: list[Exchange], dc_pages: set) -> list[float]:
             for r in c.raw if r != SENTINEL]
 
 
-# The first armed DC commands hold each joint where it is: at most this many volts (a clean run's
-# first armed commands are below 0.1 V: the PI acts on the position error since arming alone;
-# a step to the crouch's posture would be volts).
+# The first armed DC commands hold each joint where it is: at most this many volts. The set-point
+# is where the joint was measured, so a controller acts on the error since arming alone: 0.000 V
+# in the guest's clean runs (the boards' mock plant stands still); the crouch's own commands reach
+# 0.8-3.3 V in its first 2 s, a step to its posture would be volts at once.
 HOLD_VOLTS = 0.5
 FIRST_ARMED = 25  # exchanges: 0.1 s
 
