@@ -4,8 +4,9 @@
 # recording the bus to $RESULTS/<scenario>.log. The host judges the logs (judge_candump.py): what
 # the boards were commanded and when, from the bus, not from jointd's own view.
 #
-# A scenario is a function scenario_<name>: start_run, then the fault, marked on the bus with
-# `mark` (a frame of identifier 0x7F0, which no node of the protocol uses and jointd's filter
+# A scenario is a function scenario_<name>: start_run (or start_boards and start_jointd, for a
+# jointd that does not arm by itself), then the fault or the operator's action, marked on the bus
+# with `mark` (a frame of identifier 0x7F0, which no node of the protocol uses and jointd's filter
 # drops), then end_run. Its judge is the function of the same name in judge_candump.py.
 #   faults.sh RESULTS_DIR [scenario...]        (default: every scenario)
 set -u

@@ -17,6 +17,7 @@ hal:
     stale_limit_ticks: 3
 
 # The scenarios judge faults of a running crouch: it starts at once here (the robot's default on
-# this backend is on_request, waiting for `jointctl arm` and `jointctl motion start`).
+# this backend is on_request, waiting for `jointctl arm` and `jointctl motion start`: the
+# waits_for_operator scenario's jointd-vcan-operator.yaml).
 motion:
   start: auto

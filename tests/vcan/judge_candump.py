@@ -440,8 +440,8 @@ def out_of_range(run: Run) -> str:
 
 
 # The longest run of one DC command in a row that a channel moving with the crouch may show
-# (0.1 s): in the guest's clean crouches (the 1.5 s before each fault) the left knee's and ankle's
-# longest runs are 1-3 exchanges, 5 while the duplicates come (the judge prints both); the old
+# (0.1 s): in the guest's crouches the left knee's and ankle's longest runs are 1-5 exchanges, in
+# the 1.5 s before the fault and while the extra statuses come alike (the judge prints both); the old
 # duplicate bug held a voltage for 7.8 s, about 1900 exchanges. A channel whose command stays
 # longer than this before the fault (not moving with the crouch: the ankle roll) is not judged.
 MAX_HELD_EXCHANGES = 25
@@ -491,14 +491,19 @@ def extra_statuses(run: Run, board: int, counted, what: str) -> str:
 
 
 def duplicated(frames: list[Frame], board: int) -> int:
-    seen, twice = set(), 0
+    """Second statuses for one page and sequence since that page's last command."""
+    answered: dict[int, set[int]] = {}
+    twice = 0
     for f in frames:
-        if f.extended or len(f.data) != 8 or not 0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE:
-            continue
-        key = status_positions(f)[:3]
-        if key[0] == board:
-            twice += key in seen
-            seen.add(key)
+        c = command(f)
+        if c and c.board == board:
+            answered[c.page] = set()
+        elif (not f.extended and len(f.data) == 8
+              and 0 <= f.can_id - STATUS_BASE < 2 * PAGE_STRIDE):
+            b, page, sequence, _ = status_positions(f)
+            if b == board and page in answered:
+                twice += sequence in answered[page]
+                answered[page].add(sequence)
     return twice
 
 
