@@ -33,12 +33,12 @@ mark() { cansend $IF "7F0#$1"; }
 
 log_of() { echo "$RESULTS/$NAME.$1"; }
 
-# candump -L appending to the scenario's log (-D: on through the interface going down; -d: a
-# line for frames it had to drop, which a 4 MB receive buffer and a real-time priority below
+# candump -L appending to the scenario's log (every data frame and, #FFFFFFFF, every error frame;
+# -D: on through the interface going down; -d: a line for frames it had to drop, which a 4 MB receive buffer and a real-time priority below
 # jointd's and the boards' (above the flood's) avoid);
 # a moment to open its socket before frames matter.
 record_bus() {
-  chrt -f 50 candump -L -D -d -r 4194304 $IF >>"$RESULTS/$NAME.log" 2>/dev/null &
+  chrt -f 50 candump -L -D -d -r 4194304 "$IF,0:0,#FFFFFFFF" >>"$RESULTS/$NAME.log" 2>/dev/null &
   CANDUMP=$!
   sleep 0.3
 }
@@ -187,6 +187,18 @@ scenario_bus_down_up() {
   end_run
 }
 
+# The CAN controller reports bus-off (an error frame, here a foreign node's: vcan has no controller
+# of its own) and no restart frame follows: every joint safe at once, then back on the boards'
+# answers (before, only CAN_ERR_RESTARTED ended it: safe until jointd restarted).
+scenario_bus_off() {
+  start_run bus_off || return
+  sleep 3
+  mark 01
+  cansend $IF 20000040#0000000000000000
+  sleep 3
+  end_run
+}
+
 # The boards' process answers for one channel with something no joint can read: from the first
 # such status, that joint goes undriven (the sentinel) while everything else runs on.
 bad_reading() {
@@ -267,7 +279,7 @@ scenario_unclean_restart() {
   end_run
 }
 
-all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up no_reading
+all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up bus_off no_reading
   out_of_range duplicate early waits_for_operator unclean_restart"
 for scenario in ${*:-$all}; do
   echo "VCAN-FAULT: $scenario, $(cut -d' ' -f1 /proc/uptime) s after boot"

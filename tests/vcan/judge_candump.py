@@ -371,6 +371,33 @@ def bus_down_up(run: Run) -> str:
             f"{ms(start - last.time)} before the interface went down")
 
 
+ERROR_FLAG = 0x20000000
+ERROR_BUS_OFF = 0x40
+
+
+@scenario
+def bus_off(run: Run) -> str:
+    errors = [f for f in run.frames if f.extended and f.can_id & ERROR_FLAG
+              and f.can_id & ERROR_BUS_OFF and f.time > run.mark("fault")]
+    if not errors:
+        raise Failed(f"{run.name}: no bus-off error frame on the bus")
+    error = errors[0].time
+    after = [e for e in run.exchanges() if e.time > error]
+    armed = next((i for i, e in enumerate(after) if not e.armed), None)
+    if armed is None:
+        raise Failed(f"{run.name}: commands stayed armed after the bus-off")
+    if armed > 2:
+        raise Failed(f"{run.name}: {armed} armed exchanges after the bus-off, more than 2")
+    off = after[armed].time
+    back = next((e for e in after[armed:] if e.armed), None)
+    if back is None:
+        raise Failed(f"{run.name}: never armed again: stuck in the safe state after a bus-off "
+                     f"without a restart frame")
+    return (f"disarmed commands from exchange {armed + 1} after the error frame; re-armed "
+            f"{back.time - off:.2f} s later on the boards' answers (no restart frame) | "
+            f"{ms(off - error)} after the error frame")
+
+
 def channel_commands(run: Run, joint: Joint, exchanges: list[Exchange]) -> list[Command | None]:
     """The joint's page's command in each exchange (None where the log misses it)."""
     return [e.pages.get(joint.page) for e in exchanges]

@@ -162,6 +162,37 @@ class BoardSilence(unittest.TestCase):
             judge.board_silence(self.silent(5))
 
 
+class BusOff(unittest.TestCase):
+    def bus_off(self, armed_after=1, recovers=True):
+        bus = Bus()
+        driving(bus)
+        bus.mark("fault")
+        bus.lines.append(f"({bus.t + 0.001:.6f}) vcan0 20000040#0000000000000000")
+        bus.t += 0.001
+        sequence = 30
+        for _ in range(armed_after):
+            bus.exchange(sequence)
+            sequence += 1
+        for _ in range(20):
+            bus.exchange(sequence, judge.CLEAR_FAULT)
+            sequence += 1
+        for _ in range(5 if recovers else 0):
+            bus.exchange(sequence)
+            sequence += 1
+        return bus.run("bus_off")
+
+    def test_safe_at_once_and_back_on_the_answers_passes(self):
+        self.assertIn("re-armed", judge.bus_off(self.bus_off()))
+
+    def test_armed_too_long_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "more than 2"):
+            judge.bus_off(self.bus_off(armed_after=4))
+
+    def test_stuck_in_the_safe_state_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "stuck in the safe state"):
+            judge.bus_off(self.bus_off(recovers=False))
+
+
 class ForeignFlood(unittest.TestCase):
     def flood(self, disarm_at=None):
         bus = Bus()
