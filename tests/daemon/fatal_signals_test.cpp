@@ -1,7 +1,7 @@
 // The daemon's fatal-signal guard (app/fatal_signals.hpp), in a child process each: a fault, a
-// stack overflow on an RT thread, an abort and an uncaught exception send the socketcan backend's disarm frames on its open bus (one
-// end of a socketpair here) and the process still dies of the signal; without a guard, or after
-// it is gone, nothing is sent.
+// stack overflow on an RT thread, an abort and an uncaught exception send the socketcan backend's
+// disarm frames on its open bus (one end of a socketpair here) and the process still dies of the
+// signal; without a guard, or after it is gone, nothing is sent.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 #include <jointd/socketcan/disarm.hpp>
