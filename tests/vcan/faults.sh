@@ -43,16 +43,23 @@ record_bus() {
   sleep 0.3
 }
 
-# Until the file holds an armed command frame of board 0 (flags nibble with ARM): the crouch runs.
-wait_armed() {
-  for _ in $(seq 1 600); do
-    grep -qE ' 100#[0-9A-F]{14}1[1357]$' "$RESULTS/$NAME.log" && return 0
+# Until the command after TRIES and WHY succeeds (tried every 0.1 s, at most TRIES times) while
+# jointd lives; else says WHY with the end of jointd's log.
+wait_for() {
+  tries=$1 why=$2
+  shift 2
+  for _ in $(seq 1 "$tries"); do
+    "$@" && return 0
     kill -0 "$JOINTD" 2>/dev/null || break
     sleep 0.1
   done
-  echo "VCAN-FAULT: $NAME: jointd never armed"; tail -5 "$(log_of jointd)"
+  echo "VCAN-FAULT: $NAME: $why"; tail -5 "$(log_of jointd)"
   return 1
 }
+
+# An armed command frame of board 0 (flags nibble with ARM) in the log: the crouch runs.
+armed_on_the_bus() { grep -qE ' 100#[0-9A-F]{14}1[1357]$' "$RESULTS/$NAME.log"; }
+wait_armed() { wait_for 600 "jointd never armed" armed_on_the_bus; }
 
 # The bus recorded and the boards up, jointd not yet.
 start_boards() {
@@ -231,16 +238,8 @@ extra_statuses() {
 scenario_duplicate() { extra_statuses duplicate duplicate; }
 scenario_early() { extra_statuses early early; }
 
-# Until jointd's control socket answers.
-wait_socket() {
-  for _ in $(seq 1 300); do
-    "$ROOT/bin/jointctl" -s $SOCKET stats >/dev/null 2>&1 && return 0
-    kill -0 "$JOINTD" 2>/dev/null || break
-    sleep 0.1
-  done
-  echo "VCAN-FAULT: $NAME: jointd's control socket never answered"; tail -5 "$(log_of jointd)"
-  return 1
-}
+socket_answers() { "$ROOT/bin/jointctl" -s $SOCKET stats >/dev/null 2>&1; }
+wait_socket() { wait_for 300 "jointd's control socket never answered" socket_answers; }
 
 # jointd up and waiting (disarmed) for 1.5 s, then the operator: arm, hold 1 s, start the motion.
 operator_starts() {
