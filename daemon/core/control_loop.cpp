@@ -216,8 +216,9 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   const hal::JointState& state = joint_states_[j];
   const bool armed = drives_ == hal::Drives::kArmed;
   const bool measured = state.valid && finite_state(state);
-  // With the drives off the motion's held posture is where the joint is: arming holds it there.
-  if (measured && !armed) sequencer_.follow(j, state.position);
+  // With the drives off the motion's held posture is where the joint is: arming holds it there,
+  // also for a joint first seen valid in the tick the drives armed (a board latched till then).
+  if (measured && (!armed || recovery_.lost(j))) sequencer_.follow(j, state.position);
   const bool desired = all_finite(setpoints.position[j], setpoints.velocity[j]);
   NonFinite found = state.valid && !measured ? NonFinite::kMeasurement
                     : desired                ? NonFinite::kNone

@@ -37,6 +37,8 @@ class RecoveryBlend {
   }
   // [RT] The joint was not driven after all this tick (a value of its loop was not a number).
   void lose(std::size_t joint) noexcept { lost_[joint] = 1; }
+  // [RT] Not driven at its last observe(): before this tick's, not driven in the previous tick.
+  bool lost(std::size_t joint) const noexcept { return lost_[joint] != 0; }
   // [RT] A blending joint's q_cmd and v_des moved toward where it came back; uses up one tick.
   void apply(std::size_t joint, double& commanded, double& feedforward) noexcept {
     if (left_[joint] == 0) return;

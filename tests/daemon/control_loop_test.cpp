@@ -287,6 +287,27 @@ TEST(ControlLoop, AWaitingRunDrivesNothingUntilArmedThenHoldsWhereTheJointsAre) 
   EXPECT_EQ(rig.knee_frozen_per_cycle(), (std::vector<bool>{true}));
 }
 
+// After a crash the boards answer with their watchdog latched, so every sample is invalid until
+// arming clears it: the first valid sample may come with the drives already armed. The held
+// posture is still where the joint is then, not a posture from before (seen in the vcan guest:
+// the joints blended to the rest posture on `jointctl arm`).
+TEST(ControlLoop, AJointFirstValidAsTheDrivesArmIsHeldWhereItIs) {
+  LoopRig rig({}, /*armed=*/false);
+  rig.backend.failing = true;  // the knee's board latched: no valid sample while disarmed
+  rig.backend.pushed = 0.3;    // and the knee is not where the motion would put it
+  rig.run(250);
+  ASSERT_TRUE(rig.loop.motion_waiting());
+  rig.loop.request_drives(true);
+  rig.backend.failing = false;  // valid from the tick the drives arm
+  rig.run(1);
+  ASSERT_EQ(rig.loop.drives(), hal::Drives::kArmed);
+  const double holding = rig.run_and_watch_knee(250);
+  const KneeRow held = newest_knee_row(rig.loop);
+  EXPECT_NEAR(held.desired, 0.3, 0.01) << "it holds where it was first seen";
+  EXPECT_NEAR(held.measured, 0.3, 0.01);
+  EXPECT_LT(holding, 1.0) << "V: arming holds, it does not move the joint";
+}
+
 TEST(ControlLoop, DisarmingMidMotionStopsTheMotorsAndTheMotionWaitsForAStart) {
   LoopRig rig;
   rig.run(125 + kTicksPerCycle / 2);
