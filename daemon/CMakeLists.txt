@@ -7,6 +7,11 @@ add_subdirectory(persist)
 add_subdirectory(loader)
 add_subdirectory(control)
 
+# The live view's MCAP recorder: the run's channels as a file Foxglove opens.
+add_library(jointd_live_mcap STATIC live/mcap_writer.cpp)
+target_include_directories(jointd_live_mcap PUBLIC ${JOINTD_DAEMON_DIR})
+target_link_libraries(jointd_live_mcap PRIVATE fmt::fmt)
+
 # The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer.
 add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})

@@ -22,6 +22,9 @@ packages=(
   # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm
   # for its cluster test (scripts/slurm-test.sh)
   python3-optuna python3-yaml python3-sklearn slurm-wlm munge
+  # Node for the tests with the format's and protocol's own clients (scripts/install-node-deps.sh;
+  # Debian's nodejs needs Debian's npm beside it, a NodeSource nodejs brings its own)
+  nodejs
 )
 
 missing=()

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Every test: install dependencies, build the release preset, run the whole ctest suite, a
-# jointd-tune study through a single-node Slurm, the vcan tests in qemu and the bounded fuzz runs.
+# Every test: install dependencies (Debian's and the tests' npm packages), build the release
+# preset, run the whole ctest suite, a jointd-tune study through a single-node Slurm, the vcan
+# tests in qemu and the bounded fuzz runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh release
+./scripts/install-node-deps.sh
 ctest --preset release
 # jointd-tune's cluster backend: munged, slurmctld and slurmd started here, a 2-task array study.
 ./scripts/slurm-test.sh build/release

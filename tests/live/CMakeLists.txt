@@ -1,0 +1,12 @@
+jointd_add_test(live_mcap_writer_test SOURCES mcap_writer_test.cpp LIBS jointd_live_mcap)
+
+# A recording read back by the format authors' readers (npm @mcap/core, installed into
+# mcap-reader/node_modules by scripts/install-node-deps.sh).
+add_executable(write_sample_mcap write_sample_mcap.cpp)
+target_link_libraries(write_sample_mcap PRIVATE jointd_live_mcap fmt::fmt
+                                                nlohmann_json::nlohmann_json)
+add_test(NAME live_mcap_read_by_mcap_core
+         COMMAND ${CMAKE_COMMAND} -DWRITER=$<TARGET_FILE:write_sample_mcap>
+                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/mcap-reader/check_recording.js
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sample
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/mcap_read_by_mcap_core.cmake)

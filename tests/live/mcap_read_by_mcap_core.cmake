@@ -1,0 +1,13 @@
+# Writes a sample recording and has @mcap/core's readers check it (see check_recording.js).
+get_filename_component(reader_dir ${CHECK} DIRECTORY)
+if(NOT EXISTS ${reader_dir}/node_modules/@mcap/core)
+  message(FATAL_ERROR "${reader_dir}/node_modules has no @mcap/core: run scripts/install-node-deps.sh")
+endif()
+execute_process(COMMAND ${WRITER} ${OUT}.mcap ${OUT}.json RESULT_VARIABLE written)
+if(NOT written EQUAL 0)
+  message(FATAL_ERROR "write_sample_mcap failed: ${written}")
+endif()
+execute_process(COMMAND node ${CHECK} ${OUT}.mcap ${OUT}.json RESULT_VARIABLE checked)
+if(NOT checked EQUAL 0)
+  message(FATAL_ERROR "@mcap/core's readers rejected ${OUT}.mcap")
+endif()
