@@ -22,8 +22,7 @@ packages=(
   # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm
   # for its cluster test (scripts/slurm-test.sh)
   python3-optuna python3-yaml python3-sklearn slurm-wlm munge
-  # Node for the tests with the format's and protocol's own clients (scripts/install-node-deps.sh;
-  # Debian's nodejs needs Debian's npm beside it, a NodeSource nodejs brings its own)
+  # Node for the tests with the format's and protocol's own clients (scripts/install-node-deps.sh)
   nodejs
 )
 
@@ -33,6 +32,9 @@ for pkg in "${packages[@]}"; do
     missing+=("$pkg")
   fi
 done
+# Debian's nodejs needs Debian's npm beside it; a NodeSource nodejs brings its own (and Debian's
+# npm would not install beside it), so npm is asked for only where none is on the PATH.
+command -v npm >/dev/null || missing+=(npm)
 if ((${#missing[@]} == 0)); then
   echo "install-deps: all ${#packages[@]} packages present"
   exit 0
