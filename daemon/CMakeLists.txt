@@ -27,6 +27,8 @@ target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion
                                   jointd_settings_fields)
 
+add_subdirectory(live)
+
 # Learned tables between the loop's learners and their files.
 add_library(jointd_tables STATIC tables/learned_tables.cpp tables/periodic_saver.cpp)
 target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fmt::fmt spdlog::spdlog)
@@ -35,7 +37,8 @@ target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fm
 # the rooms that use them.
 add_library(jointd_config STATIC config/daemon_config.cpp)
 target_link_libraries(jointd_config PUBLIC
-  jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server)
+  jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server
+  jointd_live)
 
 # The control socket's methods over a running loop.
 add_library(jointd_service STATIC
@@ -60,7 +63,7 @@ add_library(jointd_app STATIC
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server
-  jointd_rt jointd_settings
+  jointd_live jointd_rt jointd_settings
   PRIVATE jointd_persist fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(jointd_app PRIVATE
   JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")

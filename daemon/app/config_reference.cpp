@@ -7,6 +7,7 @@
 #include "control/control_settings.hpp"
 #include "core/control_loop.hpp"
 #include "core/learning_supervisor.hpp"
+#include "live/live_settings.hpp"
 
 namespace jointd::app {
 
@@ -15,6 +16,8 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "daemon", "The process and its real-time thread.", config::kDaemonExtraKeys);
   text += settings::section_table<control::ControlSettings>(
       "daemon.control", "The control socket (docs/control-socket.md).", config::kControlExtraKeys);
+  text += settings::section_table<live::FoxgloveSettings>(
+      "daemon.foxglove", "The live view, a Foxglove WebSocket server (docs/live-view.md).");
   text += settings::section_table<config::MotionSettings>(
       "motion", "The motion the run drives (docs/running.md).", config::kMotionExtraKeys);
   text += settings::section_table<core::SupervisorSettings>(

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -17,6 +18,8 @@
 #include "app/real_time_policy.hpp"
 
 #include "config/daemon_config.hpp"
+#include "live/channels.hpp"
+#include "live/log_sink.hpp"
 #include "loader/plugin_loader.hpp"
 
 namespace jointd::app {
@@ -31,6 +34,8 @@ constexpr std::chrono::seconds kWarningInterval{5};
 constexpr timespec kServeInterval{0, 20'000'000};
 // In the state directory while jointd runs: found at a start, the last run did not stop in order.
 constexpr const char* kRunningMarker = "jointd.running";
+// How often /jointd/health is published while a client subscribes to it.
+constexpr std::chrono::seconds kHealthInterval{1};
 constexpr const char* kHowToStart = "`jointctl arm`, then `jointctl motion start`";
 
 sigset_t stop_signals() {
@@ -51,6 +56,7 @@ int Daemon::run() {
   if (const auto exit = assemble()) return *exit;
   fatal_signals_.emplace(*assembly_.backend);
   if (const auto exit = open_control_socket()) return *exit;
+  if (const auto exit = open_live_view()) return *exit;
   if (const auto exit = arm()) return *exit;
   if (const auto exit = prepare_loop()) return *exit;
   start_loop();
@@ -92,6 +98,21 @@ std::optional<int> Daemon::open_control_socket() {
     return kExitRuntimeError;
   }
   std::signal(SIGPIPE, SIG_IGN);  // a client that hung up is an error code, not a signal
+  return std::nullopt;
+}
+
+std::optional<int> Daemon::open_live_view() {
+  if (daemon_settings().foxglove.listen.empty()) return std::nullopt;
+  try {
+    live_ = std::make_unique<live::FoxgloveServer>(daemon_settings().foxglove, live::channels());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitRuntimeError;
+  }
+  // Added while only this thread logs; taken out in shut_down(), before live_ goes.
+  live_log_sink_ = std::make_shared<live::LogSink>(*live_);
+  spdlog::default_logger()->sinks().push_back(live_log_sink_);
+  std::signal(SIGPIPE, SIG_IGN);
   return std::nullopt;
 }
 
@@ -177,6 +198,7 @@ std::optional<int> Daemon::prepare_loop() {
   }
   if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints());
   report_.emplace(loop_->joints(), options_.steady_cycles);
+  for (const core::JointStack& joint : loop_->joints()) joint_names_.push_back(joint.info.name);
   return std::nullopt;
 }
 
@@ -205,9 +227,15 @@ void Daemon::start_loop() {
                    config::parse_joint_groups(*assembly_.document, assembly_.backend->joints()));
   service_->add_methods(dispatcher_);
   if (server_) {
-    service_->set_server_stats([this] { return server_->stats(); });
+    service_->add_stats_section("control", [this] { return server_->stats(); });
     server_->start();
     spdlog::info("control socket {}", daemon_settings().control.socket.string());
+  }
+
+  if (live_) {
+    service_->add_stats_section("foxglove", [this] { return live_->stats(); });
+    live_->start();
+    spdlog::info("Foxglove live view on ws://{}", daemon_settings().foxglove.listen);
   }
 
   systemd_.emplace();
@@ -233,6 +261,7 @@ void Daemon::serve() {
     take_stop_signal();
     drain();
     warn(warnings, Clock::now());
+    publish_health(Clock::now());
   }
 }
 
@@ -248,15 +277,28 @@ void Daemon::take_stop_signal() {
 void Daemon::drain() {
   loop_->joint_fault_events().drain(
       [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
+  const bool live_joints = live_ && live_->subscribed(live::kJoints);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
+    if (live_joints) {
+      live_->publish(live::kJoints, live::unix_now_ns(), live::joints_message(row, joint_names_));
+    }
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {
     report_->add(record);
     log_cycle(record);
     systemd_->status(fmt::format("cycle {} done", record.cycle));
     if (server_) server_->publish("cycles", service_->cycle_notification(record));
+    if (live_ && live_->subscribed(live::kCycles)) {
+      live_->publish(live::kCycles, live::unix_now_ns(), live::cycle_message(record, joint_names_));
+    }
   });
+}
+
+void Daemon::publish_health(Clock::time_point now) {
+  if (!live_ || now < next_health_ || !live_->subscribed(live::kHealth)) return;
+  next_health_ = now + kHealthInterval;
+  live_->publish(live::kHealth, live::unix_now_ns(), live::health_message(service_->stats()));
 }
 
 void Daemon::log_cycle(const core::CycleRecord& record) {
@@ -305,6 +347,7 @@ void Daemon::stop() {
   wall_end_ = Clock::now();
   drain();
   if (server_) server_->stop();
+  if (live_) live_->stop();
 }
 
 void Daemon::disarm() {
@@ -321,6 +364,11 @@ void Daemon::save_tables() {
 }
 
 void Daemon::shut_down() {
+  if (live_log_sink_) {
+    auto& sinks = spdlog::default_logger()->sinks();
+    sinks.erase(std::remove(sinks.begin(), sinks.end(), live_log_sink_), sinks.end());
+    live_log_sink_.reset();
+  }
   if (csv_) csv_->flush();
   loop_->shut_down();
   if (rt_failed()) {
@@ -346,6 +394,7 @@ int Daemon::write_report() {
   timing.latency = clock_->latency().snapshot().summary();
   timing.loop = loop_->counters();
   timing.backend = service::backend_counters_json(loop_->backend());
+  if (live_) timing.foxglove = live_->stats();
   SupervisorOutcome supervisor{loop_->supervisor().counters(), {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
     if (loop_->supervisor().frozen(j)) {

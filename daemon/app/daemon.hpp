@@ -2,6 +2,7 @@
 //
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
+//   open the live view  the Foxglove server bound (daemon.foxglove.listen), its log sink added
 //   arm               lock memory and check SCHED_FIFO (refused: an error when the backend
 //                     drives hardware, a warning in simulation); arm the backend, unless the
 //                     run waits for an operator (motion.start on_request, or the running marker
@@ -9,16 +10,17 @@
 //   prepare the loop  the loop, its learned tables warm-started (a table there but unreadable
 //                     ends the run: disarm, exit 1), the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
-//   serve             signals, draining the rings into CSV/report/log/subscribers, until the
+//   serve             signals, draining the rings into CSV/report/log/subscribers/live view, until the
 //                     loop is finished; periodic saves and systemd's watchdog pings run on
 //                     threads of their own (tables/periodic_saver.hpp, app/systemd_notify.hpp)
 //   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end
 //                     the pings, no more periodic saves (one in progress is not waited for),
-//                     last drain
+//                     last drain, the live view closed
 //   disarm            every board, before anything slow
 //   save the tables   wait for a periodic save in progress; save when kept and the RT thread
 //                     did not fail
-//   shut down         flush the CSV, deactivate the controllers; the marker removed
+//   shut down         flush the CSV, deactivate the controllers; the marker removed; the live
+//                     view's log sink out of the logger
 //   write the report  the JSON report, the RMS table, the summary line
 //
 // A phase that fails ends the run with its exit code (ExitCode). Stop signals are taken
@@ -36,6 +38,10 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include <spdlog/sinks/sink.h>
 
 #include "app/daemon_app.hpp"
 #include "app/fatal_signals.hpp"
@@ -45,6 +51,7 @@
 #include "control/dispatcher.hpp"
 #include "control/server.hpp"
 #include "core/control_loop.hpp"
+#include "live/foxglove_server.hpp"
 #include "service/daemon_service.hpp"
 #include "tables/learned_tables.hpp"
 #include "tables/periodic_saver.hpp"
@@ -71,6 +78,7 @@ class Daemon {
   // Each phase returns the exit code when the run ends there.
   std::optional<int> assemble();
   std::optional<int> open_control_socket();
+  std::optional<int> open_live_view();
   std::optional<int> arm();
   std::optional<int> prepare_loop();
   void start_loop();
@@ -84,6 +92,7 @@ class Daemon {
   rt::RtThreadConfig rt_thread_config() const;
   void take_stop_signal();
   void drain();
+  void publish_health(Clock::time_point now);
   void log_cycle(const core::CycleRecord& record);
   void log_joint_fault(const core::JointFaultEvent& event) const;
   // The state directory's marker of a running daemon; empty without a state directory.
@@ -104,6 +113,10 @@ class Daemon {
   std::optional<FatalSignalGuard> fatal_signals_;
   control::Dispatcher dispatcher_;
   std::unique_ptr<control::ControlServer> server_;
+  std::unique_ptr<live::FoxgloveServer> live_;
+  std::shared_ptr<spdlog::sinks::sink> live_log_sink_;  // in the default logger while live_ runs
+  Clock::time_point next_health_;
+  std::vector<std::string> joint_names_;  // for the live view's messages
   std::optional<core::ControlLoop> loop_;
   std::optional<tables::LearnerGateway> learners_;
   std::optional<tables::LearnedTables> tables_;

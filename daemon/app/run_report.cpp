@@ -97,6 +97,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   out["supervisor"] = control::fields_json(supervisor.counters);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
   out["backend"] = timing.backend;
+  if (!timing.foxglove.is_null()) out["foxglove"] = timing.foxglove;
   nlohmann::json cycle_list = nlohmann::json::array();
   for (std::size_t c = 0; c < cycles(); ++c) {
     cycle_list.push_back({{"cycle", c},

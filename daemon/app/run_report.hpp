@@ -54,6 +54,7 @@ class RunReport {
     rt::LatencySummary latency;
     core::LoopCounters loop;
     nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
+    nlohmann::json foxglove;  // the live view's counters, when it ran
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
                       const std::string& config_file) const;

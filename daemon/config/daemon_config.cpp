@@ -164,6 +164,12 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
     }
   }
   settings.control = parse_control(daemon["control"]);
+  const settings::ConfigReader foxglove = daemon["foxglove"];
+  settings::read_fields(foxglove, settings.foxglove);
+  if (!settings.foxglove.listen.empty() && !live::parse_endpoint(settings.foxglove.listen)) {
+    foxglove["listen"].fail("'" + settings.foxglove.listen +
+                            "' is not address:port (e.g. 127.0.0.1:8765, [::1]:8765)");
+  }
   return settings;
 }
 

@@ -32,6 +32,7 @@
 #include <jointd/settings/document.hpp>
 #include "control/control_settings.hpp"
 #include "core/learning_supervisor.hpp"
+#include "live/live_settings.hpp"
 #include "motion/motion.hpp"
 
 namespace jointd::config {
@@ -47,6 +48,7 @@ struct DaemonSettings {
   double save_period_s = 60;
   double telemetry_rate_hz = 50;  // capped by the backend's trajectory rate: check_telemetry_rate
   control::ControlSettings control;
+  live::FoxgloveSettings foxglove;
 
   static constexpr auto fields() {
     using S = DaemonSettings;
@@ -74,6 +76,7 @@ inline constexpr std::array kDaemonExtraKeys{
     settings::ExtraKey{"cpus", "list of CPU numbers 0..1023", "[] (any)",
                        "affinity of the control thread"},
     settings::ExtraKey{"control", "map", "", "the control socket: `daemon.control` below"},
+    settings::ExtraKey{"foxglove", "map", "", "the live view: `daemon.foxglove` below"},
 };
 
 inline constexpr std::array kControlExtraKeys{

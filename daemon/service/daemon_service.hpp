@@ -30,10 +30,11 @@ class DaemonService {
                 JointGroups groups);
 
   void add_methods(control::Dispatcher& dispatcher);
-  // What `stats` reports under "control" (the server's connection counts).
-  void set_server_stats(std::function<control::Json()> source) {
-    status_.set_server_stats(std::move(source));
+  // What `stats` reports under `key` (the servers' connection counts: "control", "foxglove").
+  void add_stats_section(std::string key, std::function<control::Json()> source) {
+    status_.add_stats_section(std::move(key), std::move(source));
   }
+  control::Json stats() const { return status_.stats(); }
 
   // The "cycle" notification of the "cycles" stream.
   control::Json cycle_notification(const core::CycleRecord& record) const {

@@ -112,7 +112,7 @@ Json StatusService::stats() const {
              {"boards", boards_stats()}};
   control::add_fields(stats, loop);
   control::add_fields(stats, clock);
-  if (server_stats_) stats["control"] = server_stats_();
+  for (const auto& [key, source] : stats_sections_) stats[key] = source();
   return stats;
 }
 

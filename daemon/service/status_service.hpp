@@ -1,6 +1,6 @@
 // What the daemon tells about itself: joints.list (hardware, stacks, learning, groups), stats
 // (the loop's, the clock's and the supervisor's declared counters, the backend's own counters,
-// per-joint RMS, board health, the server's connections) and the "cycle" notification of the
+// per-joint RMS, board health, the servers' connections) and the "cycle" notification of the
 // "cycles" stream.
 #pragma once
 
@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "control/json_rpc.hpp"
 #include "core/control_loop.hpp"
@@ -25,9 +27,9 @@ class StatusService {
  public:
   StatusService(core::ControlLoop& loop, const rt::LoopClock& clock, const JointSelector& selector);
 
-  // What `stats` reports under "control" (the server's connection counts).
-  void set_server_stats(std::function<control::Json()> source) {
-    server_stats_ = std::move(source);
+  // What `stats` reports under `key` (the servers' connection counts: "control", "foxglove").
+  void add_stats_section(std::string key, std::function<control::Json()> source) {
+    stats_sections_.emplace_back(std::move(key), std::move(source));
   }
 
   control::Json joints_list() const;
@@ -41,7 +43,7 @@ class StatusService {
   core::ControlLoop& loop_;
   const rt::LoopClock& clock_;
   const JointSelector& selector_;
-  std::function<control::Json()> server_stats_;
+  std::vector<std::pair<std::string, std::function<control::Json()>>> stats_sections_;
 };
 
 }  // namespace jointd::service

@@ -1,0 +1,8 @@
+# The live view: Foxglove's WebSocket server on a thread of its own, the channels it advertises
+# (the one list, for a recorder too) and the spdlog sink that publishes log lines.
+find_package(Boost 1.74 REQUIRED CONFIG)  # asio and beast, header-only
+add_library(jointd_live STATIC channels.cpp foxglove_server.cpp log_sink.cpp)
+target_include_directories(jointd_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(jointd_live
+  PUBLIC jointd_loop jointd_settings_fields nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE Boost::headers fmt::fmt Threads::Threads)
