@@ -5,6 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh release
+./scripts/install-node-deps.sh  # the live view's Foxglove client (tests/live)
 ctest --preset release
 # jointd-tune's cluster backend: munged, slurmctld and slurmd started here, a 2-task array study.
 ./scripts/slurm-test.sh build/release

@@ -10,7 +10,8 @@
 //   prepare the loop  the loop, its learned tables warm-started (a table there but unreadable
 //                     ends the run: disarm, exit 1), the clock, CSV and report
 //   start the loop    the RT thread, then the control service and systemd's READY=1
-//   serve             signals, draining the rings into CSV/report/log/subscribers/live view, until the
+//   serve             signals, draining the rings into CSV/report/log/subscribers/live view, until
+//   the
 //                     loop is finished; periodic saves and systemd's watchdog pings run on
 //                     threads of their own (tables/periodic_saver.hpp, app/systemd_notify.hpp)
 //   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end

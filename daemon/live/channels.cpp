@@ -48,9 +48,9 @@ Json cycles_schema() {
                  {"max_tilt_deg", number()},
                  {"min_height_m", number()},
                  {"joints", array_of(object({{"name", string()},
-                                              {"rms_deg", number()},
-                                              {"max_deg", number()},
-                                              {"learning_frozen", Json{{"type", "boolean"}}}}))}});
+                                             {"rms_deg", number()},
+                                             {"max_deg", number()},
+                                             {"learning_frozen", Json{{"type", "boolean"}}}}))}});
 }
 
 // Foxglove's well-known foxglove.Log (its JSON Schema, trimmed of descriptions).
@@ -142,9 +142,9 @@ std::string log_message(const LogLine& line) {
 
 std::string health_message(const nlohmann::json& stats) {
   Json health = Json::object();
-  for (const char* key : {"time_s", "drives", "ticks", "overruns", "missed_periods",
-                          "telemetry_dropped", "invalid_joint_samples", "non_finite_faults",
-                          "backend", "boards"}) {
+  for (const char* key :
+       {"time_s", "drives", "ticks", "overruns", "missed_periods", "telemetry_dropped",
+        "invalid_joint_samples", "non_finite_faults", "backend", "boards"}) {
     if (stats.contains(key)) health[key] = stats[key];
   }
   return health.dump();

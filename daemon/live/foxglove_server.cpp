@@ -91,8 +91,8 @@ struct FoxgloveServer::Impl {
       : settings(s), channels(std::move(c)), acceptor(io), subscribers(channels.size()) {
     const std::optional<Endpoint> endpoint = parse_endpoint(settings.listen);
     if (!endpoint) {
-      throw std::runtime_error(fmt::format("daemon.foxglove.listen '{}' is not address:port",
-                                           settings.listen));
+      throw std::runtime_error(
+          fmt::format("daemon.foxglove.listen '{}' is not address:port", settings.listen));
     }
     try {
       const tcp::endpoint at(asio::ip::make_address(endpoint->address), endpoint->port);
@@ -116,7 +116,7 @@ struct FoxgloveServer::Impl {
   asio::io_context io;
   tcp::acceptor acceptor;
   std::thread thread;
-  std::set<std::shared_ptr<Session>> sessions;  // the server's thread only
+  std::set<std::shared_ptr<Session>> sessions;          // the server's thread only
   std::vector<std::atomic<std::uint32_t>> subscribers;  // per channel, over every client
 
   std::mutex pending_mutex;
@@ -143,7 +143,9 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     };
   }
 
-  void start() { http::async_read(ws_.next_layer(), buffer_, request_, bind(&Session::on_request)); }
+  void start() {
+    http::async_read(ws_.next_layer(), buffer_, request_, bind(&Session::on_request));
+  }
 
   // The payload on `channel` for each of this client's subscriptions to it, unless its queue is
   // full (then dropped and counted).
@@ -170,7 +172,7 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
  private:
   struct Outgoing {
     bool binary;
-    std::string head;                           // the whole text, or the binary header
+    std::string head;                            // the whole text, or the binary header
     std::shared_ptr<const std::string> payload;  // binary only
   };
 
@@ -182,9 +184,8 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
       if (subprotocol) r.set(http::field::sec_websocket_protocol, kSubprotocol);
     }));
     ws_.read_message_max(kMaxClientMessageBytes);
-    ws_.async_accept(request_, [self = shared_from_this()](beast::error_code e) {
-      self->on_accept(e);
-    });
+    ws_.async_accept(request_,
+                     [self = shared_from_this()](beast::error_code e) { self->on_accept(e); });
   }
 
   void on_accept(beast::error_code error) {
@@ -193,8 +194,8 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
       server_.clients_refused.fetch_add(1, std::memory_order_relaxed);
       spdlog::warn("foxglove: client {} refused: {} clients at most (daemon.foxglove.max_clients)",
                    endpoint(), server_.settings.max_clients);
-      const std::string reason = fmt::format("jointd serves at most {} Foxglove clients",
-                                             server_.settings.max_clients);
+      const std::string reason =
+          fmt::format("jointd serves at most {} Foxglove clients", server_.settings.max_clients);
       ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, reason),
                       [self = shared_from_this()](beast::error_code) { self->end({}); });
       return;
@@ -208,9 +209,7 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     read_next();
   }
 
-  void read_next() {
-    ws_.async_read(incoming_, bind(&Session::on_read));
-  }
+  void read_next() { ws_.async_read(incoming_, bind(&Session::on_read)); }
 
   void on_read(beast::error_code error, std::size_t /*bytes*/) {
     if (error) return end(error == websocket::error::closed ? "closed" : error.message());

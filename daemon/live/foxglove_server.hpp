@@ -21,9 +21,9 @@ namespace jointd::live {
 
 struct ServerCounters {
   std::uint64_t clients_accepted = 0;
-  std::uint64_t clients_refused = 0;  // over max_clients
+  std::uint64_t clients_refused = 0;   // over max_clients
   std::uint64_t messages_dropped = 0;  // a client's queue was full
-  std::uint64_t clients = 0;          // connected now
+  std::uint64_t clients = 0;           // connected now
 };
 
 class FoxgloveServer {

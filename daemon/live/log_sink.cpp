@@ -12,12 +12,18 @@ namespace {
 LogLevel foxglove_level(spdlog::level::level_enum level) {
   switch (level) {
     case spdlog::level::trace:
-    case spdlog::level::debug: return LogLevel::kDebug;
-    case spdlog::level::info: return LogLevel::kInfo;
-    case spdlog::level::warn: return LogLevel::kWarning;
-    case spdlog::level::err: return LogLevel::kError;
-    case spdlog::level::critical: return LogLevel::kFatal;
-    default: return LogLevel::kUnknown;
+    case spdlog::level::debug:
+      return LogLevel::kDebug;
+    case spdlog::level::info:
+      return LogLevel::kInfo;
+    case spdlog::level::warn:
+      return LogLevel::kWarning;
+    case spdlog::level::err:
+      return LogLevel::kError;
+    case spdlog::level::critical:
+      return LogLevel::kFatal;
+    default:
+      return LogLevel::kUnknown;
   }
 }
 
@@ -26,9 +32,8 @@ LogLevel foxglove_level(spdlog::level::level_enum level) {
 void LogSink::sink_it_(const spdlog::details::log_msg& message) {
   if (!server_.subscribed(kLog)) return;
   LogLine line;
-  line.unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                     message.time.time_since_epoch())
-                     .count();
+  line.unix_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(message.time.time_since_epoch()).count();
   line.level = foxglove_level(message.level);
   line.message.assign(message.payload.data(), message.payload.size());
   line.name.assign(message.logger_name.data(), message.logger_name.size());

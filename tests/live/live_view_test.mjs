@@ -1,0 +1,230 @@
+// jointd's live view against Foxglove's own client (@foxglove/ws-protocol over `ws`): a jointd on
+// the mock backend in lockstep, waiting for its motion, with daemon.foxglove.listen on a free
+// loopback port. A fast client checks serverInfo and the advertised channels and subscribes to
+// every channel; a slow one subscribes and never reads; a third is one over max_clients. Then the
+// drives are armed and the motion started over the control socket; once the fast client has seen
+// cycles and the daemon counts messages dropped for the slow one, jointd is stopped and what the
+// fast client decoded is compared with the run's report.
+//
+//   node live_view_test.mjs JOINTD_BINARY MOCK_CONFIG WORK_DIR
+import foxglove from "@foxglove/ws-protocol";
+import assert from "node:assert/strict";
+import { spawn } from "node:child_process";
+import fs from "node:fs";
+import net from "node:net";
+import path from "node:path";
+import WebSocket from "ws";
+
+const { FoxgloveClient } = foxglove;
+const [jointd, mockConfig, workDir] = process.argv.slice(2);
+const kCyclesWanted = 3;
+const kMaxClients = 2;
+const kOverallTimeoutMs = 120_000;
+
+setTimeout(() => {
+  console.error("FAIL: timed out");
+  process.exit(1);
+}, kOverallTimeoutMs).unref();
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const server = net.createServer();
+    server.once("error", reject);
+    server.listen(0, "127.0.0.1", () => {
+      const { port } = server.address();
+      server.close(() => resolve(port));
+    });
+  });
+}
+
+const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+async function until(what, condition) {
+  while (!(await condition())) {
+    if (exited) throw new Error(`jointd exited while waiting for ${what}`);
+    await sleep(50);
+  }
+}
+
+// One JSON-RPC request over the control socket, its answer's result.
+function rpc(socketPath, method, params = {}) {
+  return new Promise((resolve, reject) => {
+    const socket = net.createConnection(socketPath);
+    let text = "";
+    socket.on("error", reject);
+    socket.on("connect", () =>
+      socket.write(JSON.stringify({ jsonrpc: "2.0", id: 1, method, params }) + "\n"),
+    );
+    socket.on("data", (chunk) => {
+      text += chunk;
+      const newline = text.indexOf("\n");
+      if (newline < 0) return;
+      socket.destroy();
+      const answer = JSON.parse(text.slice(0, newline));
+      if (answer.error) reject(new Error(`${method}: ${JSON.stringify(answer.error)}`));
+      else resolve(answer.result);
+    });
+  });
+}
+
+function connect(url) {
+  const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const client = new FoxgloveClient({ ws });
+  const state = { ws, client, serverInfo: null, channels: [], closed: null };
+  client.on("serverInfo", (info) => (state.serverInfo = info));
+  client.on("advertise", (channels) => state.channels.push(...channels));
+  client.on("close", (event) => (state.closed = event));
+  client.on("error", () => {});
+  return state;
+}
+
+const port = await freePort();
+fs.mkdirSync(workDir, { recursive: true });
+const socketPath = path.join(workDir, "control.sock");
+const reportPath = path.join(workDir, "report.json");
+const configPath = path.join(workDir, "live.yaml");
+fs.rmSync(socketPath, { force: true });
+fs.writeFileSync(
+  configPath,
+  `include: ${path.resolve(mockConfig)}
+daemon:
+  lock_memory: false
+  telemetry_rate_hz: 50
+  control: {socket: ${socketPath}}
+  foxglove: {listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64}
+motion: {start: on_request}
+`,
+);
+
+const daemon = spawn(jointd, ["--lockstep", "-c", configPath, "--report", reportPath], {
+  stdio: ["ignore", "inherit", "inherit"],
+});
+let exited = null;
+const exit = new Promise((resolve) =>
+  daemon.on("exit", (code, signal) => {
+    exited = { code, signal };
+    resolve(exited);
+  }),
+);
+
+try {
+  await until("the control socket", () => fs.existsSync(socketPath));
+  const url = `ws://127.0.0.1:${port}`;
+
+  // The fast client: serverInfo, the channels, every channel subscribed and decoded.
+  const fast = connect(url);
+  await until("the fast client's advertise", () => fast.serverInfo && fast.channels.length > 0);
+  assert.equal(fast.serverInfo.name, "jointd");
+  assert.deepEqual(fast.serverInfo.capabilities, []);
+  assert.deepEqual(fast.serverInfo.supportedEncodings, ["json"]);
+  const byTopic = Object.fromEntries(fast.channels.map((c) => [c.topic, c]));
+  assert.deepEqual(Object.keys(byTopic).sort(), [
+    "/jointd/cycles",
+    "/jointd/health",
+    "/jointd/joints",
+    "/jointd/log",
+  ]);
+  for (const channel of fast.channels) {
+    assert.equal(channel.encoding, "json");
+    assert.equal(channel.schemaEncoding, "jsonschema");
+    assert.equal(JSON.parse(channel.schema).type, "object", channel.topic);
+  }
+  assert.equal(byTopic["/jointd/log"].schemaName, "foxglove.Log");
+  const received = { "/jointd/joints": [], "/jointd/cycles": [], "/jointd/log": [], "/jointd/health": [] };
+  const topicOf = new Map();
+  for (const channel of fast.channels) topicOf.set(fast.client.subscribe(channel.id), channel.topic);
+  const decoder = new TextDecoder();
+  fast.client.on("message", ({ subscriptionId, timestamp, data }) => {
+    assert.equal(typeof timestamp, "bigint");
+    received[topicOf.get(subscriptionId)].push(JSON.parse(decoder.decode(data)));
+  });
+
+  // The slow client: subscribes to the joints, then never reads again.
+  const slow = connect(url);
+  await until("the slow client's advertise", () => slow.channels.length > 0);
+  slow.client.subscribe(slow.channels.find((c) => c.topic === "/jointd/joints").id);
+  await sleep(100);  // the subscription on its way before the socket stops reading
+  slow.ws._socket.pause();
+
+  // One over max_clients: closed with a reason.
+  const extra = connect(url);
+  await until("the extra client's close", () => extra.closed);
+  assert.equal(extra.closed.code, 1013, `close code ${extra.closed.code}`);
+  assert.match(extra.closed.reason, /at most 2/);
+
+  await rpc(socketPath, "drives.arm");
+  await rpc(socketPath, "motion.start");
+  let stats = null;
+  await until("cycles on the fast client and drops for the slow one", async () => {
+    stats = await rpc(socketPath, "stats");
+    return (
+      received["/jointd/cycles"].length >= kCyclesWanted &&
+      received["/jointd/health"].length > 0 &&
+      stats.foxglove.messages_dropped > 0
+    );
+  });
+  const jointsBeforeStop = received["/jointd/joints"].length;
+  assert.equal(stats.foxglove.clients, kMaxClients);
+  assert.equal(stats.foxglove.clients_refused, 1);
+  daemon.kill("SIGTERM");
+  const { code } = await exit;
+  assert.equal(code, 0, "jointd's exit code");
+  fast.client.close();
+  slow.ws.terminate();
+
+  const report = JSON.parse(fs.readFileSync(reportPath, "utf8"));
+  assert.equal(report.overruns, 0);
+  assert.equal(report.missed_periods, 0);
+  assert.ok(report.foxglove.messages_dropped > 0, "messages dropped for the slow client");
+  assert.equal(report.foxglove.clients_refused, 1);
+
+  // Every cycle the fast client saw is the report's cycle ending at the same time, with its RMS.
+  for (const cycle of received["/jointd/cycles"]) {
+    const index = report.cycle_summary.findIndex((c) => c.end_s === cycle.end_time_s);
+    assert.ok(index >= 0, `cycle ending at ${cycle.end_time_s} in the report`);
+    for (const joint of cycle.joints) {
+      const reported = report.joints.find((j) => j.name === joint.name);
+      assert.ok(
+        Math.abs(reported.cycle_rms_deg[index] - joint.rms_deg) <= 1e-9,
+        `${joint.name} cycle ${index}: ${joint.rms_deg} live, ${reported.cycle_rms_deg[index]} in the report`,
+      );
+    }
+  }
+
+  // The joints' state: every joint by name, error = q_des - q, q_cmd = q_des + correction.
+  assert.ok(jointsBeforeStop > 0, "joint states on the fast client");
+  const names = report.joints.map((j) => j.name).sort();
+  for (const row of received["/jointd/joints"]) {
+    assert.deepEqual(row.joints.map((j) => j.name).sort(), names);
+    for (const j of row.joints) {
+      assert.ok(Math.abs(j.error - (j.q_des - j.q)) <= 1e-12);
+      assert.ok(Math.abs(j.q_cmd - (j.q_des + j.correction)) <= 1e-12);
+    }
+  }
+  const moving = received["/jointd/joints"].some((row) => row.joints.some((j) => j.q_des !== 0));
+  assert.ok(moving, "the motion's set-points move");
+
+  // Log lines as foxglove.Log: the daemon's own "cycle N done" at level INFO (2).
+  const cycleLine = received["/jointd/log"].find((l) => /^cycle \d+ done/.test(l.message));
+  assert.ok(cycleLine, "a cycle's log line");
+  assert.equal(cycleLine.level, 2);
+  assert.equal(cycleLine.name, "jointd");
+  assert.ok(Number.isInteger(cycleLine.timestamp.sec) && cycleLine.timestamp.sec > 0);
+
+  // Health: the drives armed, the loop's counters.
+  const health = received["/jointd/health"].at(-1);
+  assert.ok(["armed", "arming"].includes(health.drives), `drives ${health.drives}`);
+  assert.ok(health.ticks > 0);
+  assert.equal(health.overruns, 0);
+
+  console.log(
+    `PASS: ${received["/jointd/cycles"].length} cycles, ${received["/jointd/joints"].length} joint ` +
+      `states, ${received["/jointd/log"].length} log lines, ${received["/jointd/health"].length} ` +
+      `health; ${report.foxglove.messages_dropped} messages dropped for the slow client`,
+  );
+  process.exit(0);
+} catch (error) {
+  console.error("FAIL:", error);
+  daemon.kill("SIGKILL");
+  process.exit(1);
+}
