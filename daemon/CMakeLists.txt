@@ -86,3 +86,12 @@ add_custom_target(config-reference
   COMMENT "Writing the configuration reference into docs/configuration.md")
 
 add_subdirectory(jointctl)
+
+# The robot's link poses for the live view: the URDF's tree in orocos-kdl (Debian's
+# liborocos-kdl-dev; ROS's kdl_parser would bring roscpp along, so the urdfdom model is mapped here).
+find_package(orocos_kdl REQUIRED CONFIG)
+add_library(jointd_kinematics STATIC kinematics/robot_model.cpp)
+target_include_directories(jointd_kinematics PUBLIC ${JOINTD_DAEMON_DIR})
+target_include_directories(jointd_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(jointd_kinematics PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model
+                                                fmt::fmt)

@@ -9,6 +9,8 @@ packages=(
   # libraries of the design card and their peers
   libsimbody-dev liburdfdom-dev liburdfdom-tools libtinyxml-dev libyaml-cpp-dev libboost-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
+  # the live view's link poses (daemon/kinematics/); it brings libeigen3-dev
+  liborocos-kdl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev
   # the CAN tests: a qemu guest with Debian's kernel (vcan) and busybox; clang's libFuzzer

@@ -37,6 +37,7 @@ PACKAGES = {
     "simbody": ("Simbody.h", "SimTK", "simbody/"),
     "urdfdom": ("urdf_parser/", "urdf_model/", "urdf_world/", "console_bridge/"),
     "tinyxml": ("tinyxml.h",),
+    "orocos-kdl": ("kdl/",),
     "linux-can": ("linux/can.h", "linux/can/"),
     "googletest": ("gtest/", "gmock/"),
     "benchmark": ("benchmark/",),

@@ -1,0 +1,192 @@
+#include "kinematics/robot_model.hpp"
+
+#include <fmt/format.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+#include <kdl/frames.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/segment.hpp>
+#include <kdl/tree.hpp>
+#include <kdl/treefksolverpos_recursive.hpp>
+
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+namespace jointd::kinematics {
+namespace {
+
+KDL::Vector to_kdl(const urdf::Vector3& v) {
+  return {v.x, v.y, v.z};
+}
+
+KDL::Frame to_kdl(const urdf::Pose& pose) {
+  const auto& r = pose.rotation;
+  return {KDL::Rotation::Quaternion(r.x, r.y, r.z, r.w), to_kdl(pose.position)};
+}
+
+// urdfdom's joint as KDL's, the way ROS's kdl_parser maps it: the joint sits at the child link's
+// origin, its axis expressed in the parent link's frame.
+KDL::Joint to_kdl(const urdf::Joint& joint, const std::string& source) {
+  const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
+  const KDL::Vector axis = origin.M * to_kdl(joint.axis);
+  switch (joint.type) {
+    case urdf::Joint::FIXED:
+      return KDL::Joint(joint.name, KDL::Joint::Fixed);
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS:
+      return KDL::Joint(joint.name, origin.p, axis, KDL::Joint::RotAxis);
+    case urdf::Joint::PRISMATIC:
+      return KDL::Joint(joint.name, origin.p, axis, KDL::Joint::TransAxis);
+    default:
+      throw ModelError(fmt::format(
+          "{}: joint '{}' is floating or planar below the base; only the base's joint may be "
+          "floating, every other joint must be revolute, continuous, prismatic or fixed",
+          source, joint.name));
+  }
+}
+
+void fill(FrameTransform& out, const KDL::Frame& frame) {
+  out.translation = {frame.p.x(), frame.p.y(), frame.p.z()};
+  frame.M.GetQuaternion(out.rotation.x, out.rotation.y, out.rotation.z, out.rotation.w);
+}
+
+}  // namespace
+
+struct RobotModel::Kdl {
+  struct Link {
+    std::string parent;
+    KDL::Segment segment;
+    int joint = -1;  // model index of its movable joint, -1 for a fixed one
+  };
+  KDL::Tree tree;
+  std::vector<Link> links;  // depth-first below the base
+};
+
+RobotModel RobotModel::from_file(const std::filesystem::path& path) {
+  std::ifstream file(path);
+  if (!file) throw ModelError(fmt::format("{}: cannot open the URDF", path.string()));
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (!file) throw ModelError(fmt::format("{}: cannot read the URDF", path.string()));
+  return from_text(std::move(text).str(), path.string());
+}
+
+RobotModel RobotModel::from_text(std::string urdf, const std::string& source) {
+  return RobotModel(std::move(urdf), source);
+}
+
+RobotModel::RobotModel(std::string urdf, const std::string& source)
+    : urdf_(std::move(urdf)), kdl_(std::make_unique<Kdl>()) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_);
+  if (!model) throw ModelError(fmt::format("{}: not a URDF that urdfdom can parse", source));
+  urdf::LinkConstSharedPtr base = model->getRoot();
+  world_frame_ = "world";
+  if (base->child_joints.size() == 1 && base->child_joints[0]->type == urdf::Joint::FLOATING) {
+    world_frame_ = base->name;
+    base = base->child_links[0];
+  }
+  base_frame_ = base->name;
+  kdl_->tree = KDL::Tree(base_frame_);
+
+  std::vector<urdf::LinkConstSharedPtr> pending(base->child_links.rbegin(),
+                                                base->child_links.rend());
+  while (!pending.empty()) {
+    const urdf::LinkConstSharedPtr link = pending.back();
+    pending.pop_back();
+    const urdf::Joint& joint = *link->parent_joint;
+    const KDL::Segment segment(link->name, to_kdl(joint, source),
+                               to_kdl(joint.parent_to_joint_origin_transform));
+    if (!kdl_->tree.addSegment(segment, joint.parent_link_name))
+      throw ModelError(fmt::format("{}: link '{}' cannot join the tree at '{}'", source, link->name,
+                                   joint.parent_link_name));
+    int index = -1;
+    if (segment.getJoint().getType() != KDL::Joint::Fixed) {
+      index = static_cast<int>(kdl_->tree.getSegment(link->name)->second.q_nr);
+      if (joint_names_.size() <= static_cast<std::size_t>(index)) joint_names_.resize(index + 1);
+      joint_names_[index] = joint.name;
+    }
+    kdl_->links.push_back({joint.parent_link_name, segment, index});
+    pending.insert(pending.end(), link->child_links.rbegin(), link->child_links.rend());
+  }
+}
+
+RobotModel::RobotModel(RobotModel&&) noexcept = default;
+RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
+RobotModel::~RobotModel() = default;
+
+JointOrder RobotModel::order(std::span<const std::string> names) const {
+  JointOrder order;
+  order.model_to_outside_.assign(joint_names_.size(), -1);
+  for (std::size_t outside = 0; outside < names.size(); ++outside) {
+    int found = -1;
+    for (std::size_t model = 0; model < joint_names_.size(); ++model)
+      if (joint_names_[model] == names[outside]) found = static_cast<int>(model);
+    if (found < 0) {
+      order.unmatched_.push_back(names[outside]);
+    } else {
+      order.model_to_outside_[found] = static_cast<int>(outside);
+    }
+  }
+  for (std::size_t model = 0; model < joint_names_.size(); ++model)
+    if (order.model_to_outside_[model] < 0) order.unreached_.push_back(joint_names_[model]);
+  order.size_ = names.size();
+  return order;
+}
+
+std::vector<FrameTransform> RobotModel::frame_transforms() const {
+  std::vector<FrameTransform> out;
+  out.reserve(kdl_->links.size() + 1);
+  out.push_back({world_frame_, base_frame_, {}, {}});
+  for (const Kdl::Link& link : kdl_->links)
+    out.push_back({link.parent, link.segment.getName(), {}, {}});
+  return out;
+}
+
+void RobotModel::update(const JointOrder& order, std::span<const double> positions,
+                        const BasePose& base, std::span<FrameTransform> out) const {
+  fill(out[0], KDL::Frame(KDL::Rotation::RPY(base.roll, base.pitch, base.yaw),
+                          {base.position.x, base.position.y, base.position.z}));
+  for (std::size_t i = 0; i < kdl_->links.size(); ++i) {
+    const Kdl::Link& link = kdl_->links[i];
+    const int outside = link.joint < 0 ? -1 : order.model_to_outside_[link.joint];
+    fill(out[i + 1], link.segment.pose(outside < 0 ? 0.0 : positions[outside]));
+  }
+}
+
+std::vector<double> RobotModel::model_angles(const std::map<std::string, double>& positions) const {
+  std::vector<double> angles(joint_names_.size(), 0.0);
+  for (const auto& [name, angle] : positions) {
+    std::size_t model = 0;
+    while (model < joint_names_.size() && joint_names_[model] != name) ++model;
+    if (model == joint_names_.size())
+      throw std::invalid_argument(fmt::format("the model has no joint '{}'", name));
+    angles[model] = angle;
+  }
+  return angles;
+}
+
+std::vector<FrameTransform> RobotModel::transforms(const std::map<std::string, double>& positions,
+                                                   const BasePose& base) const {
+  const std::vector<double> angles = model_angles(positions);
+  const JointOrder identity = order(joint_names_);
+  std::vector<FrameTransform> out = frame_transforms();
+  update(identity, angles, base, out);
+  return out;
+}
+
+FrameTransform RobotModel::pose_in_base(const std::string& link,
+                                        const std::map<std::string, double>& positions) const {
+  const std::vector<double> angles = model_angles(positions);
+  KDL::JntArray q(static_cast<unsigned>(angles.size()));
+  for (std::size_t i = 0; i < angles.size(); ++i) q(static_cast<unsigned>(i)) = angles[i];
+  KDL::Frame frame;
+  KDL::TreeFkSolverPos_recursive solver(kdl_->tree);
+  if (solver.JntToCart(q, frame, link) < 0)
+    throw std::invalid_argument(fmt::format("the model has no link '{}'", link));
+  FrameTransform out{base_frame_, link, {}, {}};
+  fill(out, frame);
+  return out;
+}
+
+}  // namespace jointd::kinematics
