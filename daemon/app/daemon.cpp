@@ -102,9 +102,25 @@ std::optional<int> Daemon::open_control_socket() {
 }
 
 std::optional<int> Daemon::open_live_view() {
-  if (daemon_settings().foxglove.listen.empty()) return std::nullopt;
+  const live::FoxgloveSettings& settings = daemon_settings().foxglove;
+  if (settings.listen.empty()) return std::nullopt;
   try {
-    live_ = std::make_unique<live::FoxgloveServer>(daemon_settings().foxglove, live::channels());
+    if (!settings.urdf.empty()) {
+      std::vector<std::string> hal_order;  // the telemetry rows' joint order
+      for (const hal::JointInfo& joint : assembly_.backend->joints())
+        hal_order.push_back(joint.name);
+      robot_poses_.emplace(kinematics::RobotModel::from_file(settings.urdf), hal_order);
+      for (const std::string& name : robot_poses_->order().unmatched()) {
+        spdlog::warn("joint {} is not in {}: left out of /jointd/transforms", name,
+                     settings.urdf.string());
+      }
+    }
+    live_ = std::make_unique<live::FoxgloveServer>(settings,
+                                                   live::channels_for(robot_poses_.has_value()));
+    if (robot_poses_) {
+      live_->latch(live::kRobotDescription,
+                   live::robot_description_message(robot_poses_->model().urdf()));
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitRuntimeError;
@@ -233,6 +249,7 @@ void Daemon::start_loop() {
   }
 
   if (live_) {
+    live_start_ns_ = live::unix_now_ns();
     service_->add_stats_section("foxglove", [this] { return live_->stats(); });
     live_->start();
     spdlog::info("Foxglove live view on ws://{}", daemon_settings().foxglove.listen);
@@ -278,10 +295,16 @@ void Daemon::drain() {
   loop_->joint_fault_events().drain(
       [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
   const bool live_joints = live_ && live_->subscribed(live::kJoints);
+  const bool live_transforms = robot_poses_ && live_->subscribed(live::kTransforms);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
     if (live_joints) {
       live_->publish(live::kJoints, live::unix_now_ns(), live::joints_message(row, joint_names_));
+    }
+    if (live_transforms) {
+      // The row's time on the Unix clock (lockstep's simulated time may run ahead of it).
+      const auto stamp = live_start_ns_ + static_cast<std::uint64_t>(row.time * 1e9);
+      live_->publish(live::kTransforms, stamp, robot_poses_->message(row, stamp));
     }
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {

@@ -117,7 +117,9 @@ class Daemon {
   std::unique_ptr<live::FoxgloveServer> live_;
   std::shared_ptr<spdlog::sinks::sink> live_log_sink_;  // in the default logger while live_ runs
   Clock::time_point next_health_;
-  std::vector<std::string> joint_names_;  // for the live view's messages
+  std::vector<std::string> joint_names_;         // for the live view's messages
+  std::optional<live::RobotPoses> robot_poses_;  // with daemon.foxglove.urdf
+  std::uint64_t live_start_ns_ = 0;              // the loop's time 0 on the Unix clock
   std::optional<core::ControlLoop> loop_;
   std::optional<tables::LearnerGateway> learners_;
   std::optional<tables::LearnedTables> tables_;

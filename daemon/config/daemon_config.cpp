@@ -8,6 +8,7 @@
 #include <array>
 #include <charconv>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -169,6 +170,9 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
   if (!settings.foxglove.listen.empty() && !live::parse_endpoint(settings.foxglove.listen)) {
     foxglove["listen"].fail("'" + settings.foxglove.listen +
                             "' is not address:port (e.g. 127.0.0.1:8765, [::1]:8765)");
+  }
+  if (!settings.foxglove.urdf.empty() && !std::ifstream(settings.foxglove.urdf)) {
+    foxglove["urdf"].fail("cannot read " + settings.foxglove.urdf.string());
   }
   return settings;
 }

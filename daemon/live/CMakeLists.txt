@@ -4,7 +4,7 @@ find_package(Boost 1.74 REQUIRED CONFIG)  # asio and beast, header-only
 add_library(jointd_live STATIC channels.cpp foxglove_server.cpp log_sink.cpp)
 target_include_directories(jointd_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(jointd_live
-  PUBLIC jointd_loop jointd_settings_fields nlohmann_json::nlohmann_json spdlog::spdlog
+  PUBLIC jointd_loop jointd_kinematics jointd_settings_fields nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE Boost::headers fmt::fmt Threads::Threads)
 
 # The MCAP writer (the recorder's file format), on its own: the standard library and fmt.

@@ -84,6 +84,43 @@ Json health_schema() {
                                              {"frames_lost", integer()}}))}});
 }
 
+Json time_schema() {
+  return Json{{"title", "time"},
+              {"type", "object"},
+              {"properties",
+               {{"sec", Json{{"type", "integer"}, {"minimum", 0}}},
+                {"nsec", Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}}};
+}
+
+// Foxglove's well-known foxglove.FrameTransforms (its JSON Schema, trimmed of descriptions).
+Json frame_transforms_schema() {
+  Json vector3 = object({{"x", number()}, {"y", number()}, {"z", number()}});
+  vector3["title"] = "foxglove.Vector3";
+  Json quaternion = object({{"x", number()}, {"y", number()}, {"z", number()}, {"w", number()}});
+  quaternion["title"] = "foxglove.Quaternion";
+  Json transform = object({{"timestamp", time_schema()},
+                           {"parent_frame_id", string()},
+                           {"child_frame_id", string()},
+                           {"translation", std::move(vector3)},
+                           {"rotation", std::move(quaternion)}});
+  transform["title"] = "foxglove.FrameTransform";
+  Json schema = object({{"transforms", array_of(std::move(transform))}});
+  schema["title"] = "foxglove.FrameTransforms";
+  return schema;
+}
+
+Json robot_description_schema() {
+  Json schema = object({{"data", string()}});
+  schema["description"] = "the robot's URDF, for Foxglove's 3D panel";
+  return schema;
+}
+
+constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
+
+Json timestamp(std::int64_t unix_ns) {
+  return Json{{"sec", unix_ns / kNanosPerSecond}, {"nsec", unix_ns % kNanosPerSecond}};
+}
+
 }  // namespace
 
 const std::vector<ChannelDescriptor>& channels() {
@@ -92,8 +129,15 @@ const std::vector<ChannelDescriptor>& channels() {
       {"/jointd/cycles", "jointd.Cycle", cycles_schema().dump()},
       {"/jointd/log", "foxglove.Log", log_schema().dump()},
       {"/jointd/health", "jointd.Health", health_schema().dump()},
+      {"/jointd/transforms", "foxglove.FrameTransforms", frame_transforms_schema().dump()},
+      {"/robot_description", "std_msgs/String", robot_description_schema().dump()},
   };
   return list;
+}
+
+std::vector<ChannelDescriptor> channels_for(bool robot_model) {
+  const std::vector<ChannelDescriptor>& all = channels();
+  return {all.begin(), robot_model ? all.end() : all.begin() + kTransforms};
 }
 
 std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names) {
@@ -129,9 +173,7 @@ std::string cycle_message(const core::CycleRecord& record, std::span<const std::
 }
 
 std::string log_message(const LogLine& line) {
-  constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
-  return Json{{"timestamp",
-               {{"sec", line.unix_ns / kNanosPerSecond}, {"nsec", line.unix_ns % kNanosPerSecond}}},
+  return Json{{"timestamp", timestamp(line.unix_ns)},
               {"level", static_cast<int>(line.level)},
               {"message", line.message},
               {"name", line.name},
@@ -148,6 +190,40 @@ std::string health_message(const nlohmann::json& stats) {
     if (stats.contains(key)) health[key] = stats[key];
   }
   return health.dump();
+}
+
+std::string transforms_message(std::span<const kinematics::FrameTransform> transforms,
+                               std::uint64_t unix_ns) {
+  const Json stamp = timestamp(static_cast<std::int64_t>(unix_ns));
+  Json list = Json::array();
+  for (const kinematics::FrameTransform& t : transforms) {
+    list.push_back(Json{
+        {"timestamp", stamp},
+        {"parent_frame_id", t.parent_frame_id},
+        {"child_frame_id", t.child_frame_id},
+        {"translation", {{"x", t.translation.x}, {"y", t.translation.y}, {"z", t.translation.z}}},
+        {"rotation",
+         {{"x", t.rotation.x}, {"y", t.rotation.y}, {"z", t.rotation.z}, {"w", t.rotation.w}}}});
+  }
+  return Json{{"transforms", std::move(list)}}.dump();
+}
+
+std::string robot_description_message(const std::string& urdf) {
+  return Json{{"data", urdf}}.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+RobotPoses::RobotPoses(kinematics::RobotModel model, std::span<const std::string> joint_names)
+    : model_(std::move(model)),
+      order_(model_.order(joint_names)),
+      positions_(order_.size(), 0.0),
+      transforms_(model_.frame_transforms()) {}
+
+std::string RobotPoses::message(const core::TelemetryRow& row, std::uint64_t unix_ns) {
+  for (std::size_t j = 0; j < positions_.size() && j < row.joint_count; ++j) {
+    positions_[j] = row.joints[j].measured;
+  }
+  model_.update(order_, positions_, kinematics::BasePose{}, transforms_);
+  return transforms_message(transforms_, unix_ns);
 }
 
 }  // namespace jointd::live

@@ -13,11 +13,21 @@
 
 #include "core/control_loop.hpp"
 #include "core/cycle_statistics.hpp"
+#include "kinematics/robot_model.hpp"
 
 namespace jointd::live {
 
-// Indices into channels(); a channel's id on the wire is its index.
-enum Channel : std::uint32_t { kJoints, kCycles, kLog, kHealth, kChannelCount };
+// Indices into channels(); a channel's id on the wire is its index. The robot's channels come
+// last, so the list without a URDF (channels_for(false)) is a prefix of the whole one.
+enum Channel : std::uint32_t {
+  kJoints,
+  kCycles,
+  kLog,
+  kHealth,
+  kTransforms,        // foxglove.FrameTransforms, the links' poses (needs a URDF)
+  kRobotDescription,  // {"data": URDF text}, what Foxglove's 3D panel draws (needs a URDF)
+  kChannelCount
+};
 
 struct ChannelDescriptor {
   std::string topic;
@@ -26,6 +36,8 @@ struct ChannelDescriptor {
 };
 
 const std::vector<ChannelDescriptor>& channels();
+// The channels to advertise: every one with a robot model, without one those before kTransforms.
+std::vector<ChannelDescriptor> channels_for(bool robot_model);
 
 // foxglove.Log's levels.
 enum class LogLevel : std::uint8_t { kUnknown, kDebug, kInfo, kWarning, kError, kFatal };
@@ -48,5 +60,32 @@ std::string log_message(const LogLine& line);
 // /jointd/health: the drives, the loop's and clock's counters and the boards, picked from the
 // control socket's `stats` answer.
 std::string health_message(const nlohmann::json& stats);
+// /jointd/transforms: foxglove.FrameTransforms, each transform stamped `unix_ns`.
+std::string transforms_message(std::span<const kinematics::FrameTransform> transforms,
+                               std::uint64_t unix_ns);
+// /robot_description: the URDF text as {"data": ...}, the string message Foxglove's 3D panel
+// reads from a topic of that name.
+std::string robot_description_message(const std::string& urdf);
+
+// The measured joint angles of telemetry rows through the robot model, into transforms messages:
+// the buffers are made once, so a row costs only its JSON.
+class RobotPoses {
+ public:
+  // `joint_names` in the telemetry rows' order; names the model lacks are left out (listed in
+  // order().unmatched()).
+  RobotPoses(kinematics::RobotModel model, std::span<const std::string> joint_names);
+
+  const kinematics::RobotModel& model() const noexcept { return model_; }
+  const kinematics::JointOrder& order() const noexcept { return order_; }
+  // The row's measured angles, the base at identity in the world frame (the telemetry row carries
+  // no base pose), stamped `unix_ns`.
+  std::string message(const core::TelemetryRow& row, std::uint64_t unix_ns);
+
+ private:
+  kinematics::RobotModel model_;
+  kinematics::JointOrder order_;
+  std::vector<double> positions_;
+  std::vector<kinematics::FrameTransform> transforms_;
+};
 
 }  // namespace jointd::live

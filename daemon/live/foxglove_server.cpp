@@ -88,7 +88,11 @@ struct FoxgloveServer::Impl {
   };
 
   Impl(const FoxgloveSettings& s, std::vector<ChannelDescriptor> c)
-      : settings(s), channels(std::move(c)), acceptor(io), subscribers(channels.size()) {
+      : settings(s),
+        channels(std::move(c)),
+        acceptor(io),
+        subscribers(channels.size()),
+        latched(channels.size()) {
     const std::optional<Endpoint> endpoint = parse_endpoint(settings.listen);
     if (!endpoint) {
       throw std::runtime_error(
@@ -116,8 +120,9 @@ struct FoxgloveServer::Impl {
   asio::io_context io;
   tcp::acceptor acceptor;
   std::thread thread;
-  std::set<std::shared_ptr<Session>> sessions;          // the server's thread only
-  std::vector<std::atomic<std::uint32_t>> subscribers;  // per channel, over every client
+  std::set<std::shared_ptr<Session>> sessions;              // the server's thread only
+  std::vector<std::atomic<std::uint32_t>> subscribers;      // per channel, over every client
+  std::vector<std::shared_ptr<const std::string>> latched;  // per channel; set before start()
 
   std::mutex pending_mutex;
   std::deque<Pending> pending;
@@ -246,6 +251,10 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
       return status(2, fmt::format("subscription {} exists already", id));
     }
     server_.subscribers[channel].fetch_add(1, std::memory_order_relaxed);
+    if (server_.latched[channel]) {
+      queue_.push_back({true, message_data_header(id, unix_now_ns()), server_.latched[channel]});
+      write_next();
+    }
   }
 
   void unsubscribe(std::uint32_t id) {
@@ -410,6 +419,10 @@ void FoxgloveServer::publish(std::uint32_t channel, std::uint64_t timestamp_ns,
     impl_->flush_posted = true;
     asio::post(impl_->io, [impl = impl_.get()] { impl->flush(); });
   }
+}
+
+void FoxgloveServer::latch(std::uint32_t channel, std::string payload) {
+  impl_->latched.at(channel) = std::make_shared<const std::string>(std::move(payload));
 }
 
 bool FoxgloveServer::subscribed(std::uint32_t channel) const noexcept {

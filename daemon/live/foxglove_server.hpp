@@ -41,6 +41,9 @@ class FoxgloveServer {
   // Any thread but the RT one: `payload` on `channel` to the clients subscribed to it, stamped
   // `timestamp_ns` (ns since the Unix epoch).
   void publish(std::uint32_t channel, std::uint64_t timestamp_ns, std::string payload);
+  // Before start(): `payload` goes to every new subscription to `channel` as it is made (a latched
+  // message, e.g. /robot_description, that a client needs once, whenever it comes).
+  void latch(std::uint32_t channel, std::string payload);
   // Whether a client is subscribed to `channel` (so the publisher may skip encoding).
   bool subscribed(std::uint32_t channel) const noexcept;
 

@@ -1,13 +1,14 @@
 // Settings of the live view, Foxglove's WebSocket server (docs/live-view.md), from the config's
 //
 //   daemon:
-//     foxglove: {listen: 127.0.0.1:8765, max_clients: 4, queue_messages: 256}
+//     foxglove: {listen: 127.0.0.1:8765, max_clients: 4, queue_messages: 256, urdf: guroo.urdf}
 //
 // Off unless `listen` is set.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,6 +22,7 @@ struct FoxgloveSettings {
   std::string listen;  // host:port; empty = no server
   std::size_t max_clients = 4;
   std::size_t queue_messages = 256;
+  std::filesystem::path urdf;  // empty = no robot channels
 
   static constexpr auto fields() {
     using S = FoxgloveSettings;
@@ -33,6 +35,10 @@ struct FoxgloveSettings {
         settings::number("queue_messages", &S::queue_messages, 1, 65536, "messages",
                          "messages waiting for one client; a client that falls further behind "
                          "loses the newest (counted: foxglove.messages_dropped)"),
+        settings::text("urdf", &S::urdf,
+                       "the robot's URDF (relative to the file that sets it): its link poses on "
+                       "/jointd/transforms from the measured joint angles, its text on "
+                       "/robot_description for Foxglove's 3D panel; empty = neither channel"),
     };
   }
 };
