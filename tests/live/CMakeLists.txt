@@ -4,7 +4,7 @@ find_program(NODE_EXECUTABLE node REQUIRED)
 add_test(NAME live_view_foxglove_client
          COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.mjs
                  $<TARGET_FILE:jointd> ${PROJECT_SOURCE_DIR}/tests/daemon/configs/mock_crouch.yaml
-                 ${CMAKE_CURRENT_BINARY_DIR}/run)
+                 ${CMAKE_CURRENT_BINARY_DIR}/run ${PROJECT_SOURCE_DIR}/config/guroo.urdf)
 set_tests_properties(live_view_foxglove_client PROPERTIES TIMEOUT 180)
 
 jointd_add_test(live_mcap_writer_test SOURCES mcap_writer_test.cpp LIBS jointd_live_mcap)

@@ -6,7 +6,10 @@
 // cycles and the daemon counts messages dropped for the slow one, jointd is stopped and what the
 // fast client decoded is compared with the run's report.
 //
-//   node live_view_test.mjs JOINTD_BINARY MOCK_CONFIG WORK_DIR
+// With daemon.foxglove.urdf set, /jointd/transforms must carry every URDF link and
+// /robot_description the URDF's text.
+//
+//   node live_view_test.mjs JOINTD_BINARY MOCK_CONFIG WORK_DIR URDF
 import foxglove from "@foxglove/ws-protocol";
 import assert from "node:assert/strict";
 import { spawn } from "node:child_process";
@@ -16,7 +19,9 @@ import path from "node:path";
 import WebSocket from "ws";
 
 const { FoxgloveClient } = foxglove;
-const [jointd, mockConfig, workDir] = process.argv.slice(2);
+const [jointd, mockConfig, workDir, urdfPath] = process.argv.slice(2);
+const urdfText = fs.readFileSync(urdfPath, "utf8");
+const urdfLinks = [...urdfText.matchAll(/<link\s+name="([^"]+)"/g)].map((m) => m[1]);
 const kCyclesWanted = 3;
 const kMaxClients = 2;
 const kOverallTimeoutMs = 120_000;
@@ -91,7 +96,8 @@ daemon:
   lock_memory: false
   telemetry_rate_hz: 50
   control: {socket: ${socketPath}}
-  foxglove: {listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64}
+  foxglove: {listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64,
+             urdf: ${path.resolve(urdfPath)}}
 motion: {start: on_request}
 `,
 );
@@ -123,6 +129,8 @@ try {
     "/jointd/health",
     "/jointd/joints",
     "/jointd/log",
+    "/jointd/transforms",
+    "/robot_description",
   ]);
   for (const channel of fast.channels) {
     assert.equal(channel.encoding, "json");
@@ -130,7 +138,8 @@ try {
     assert.equal(JSON.parse(channel.schema).type, "object", channel.topic);
   }
   assert.equal(byTopic["/jointd/log"].schemaName, "foxglove.Log");
-  const received = { "/jointd/joints": [], "/jointd/cycles": [], "/jointd/log": [], "/jointd/health": [] };
+  assert.equal(byTopic["/jointd/transforms"].schemaName, "foxglove.FrameTransforms");
+  const received = Object.fromEntries(fast.channels.map((c) => [c.topic, []]));
   const topicOf = new Map();
   for (const channel of fast.channels) topicOf.set(fast.client.subscribe(channel.id), channel.topic);
   const decoder = new TextDecoder();
@@ -164,6 +173,7 @@ try {
     );
   });
   const jointsBeforeStop = received["/jointd/joints"].length;
+  const healthBeforeStop = received["/jointd/health"].length;
   assert.equal(stats.foxglove.clients, kMaxClients);
   assert.equal(stats.foxglove.clients_refused, 1);
   daemon.kill("SIGTERM");
@@ -211,8 +221,30 @@ try {
   assert.equal(cycleLine.name, "jointd");
   assert.ok(Number.isInteger(cycleLine.timestamp.sec) && cycleLine.timestamp.sec > 0);
 
+  // /robot_description: once, on subscribing, the URDF file's text.
+  assert.equal(received["/robot_description"].length, 1);
+  assert.equal(received["/robot_description"][0].data, urdfText);
+
+  // /jointd/transforms: world -> pelvis first, then every other URDF link as a child frame, each
+  // rotation a unit quaternion, stamped. (The mock's joints are not GuRoo's, so the poses stay at
+  // zero angles here; tests/kinematics checks the angles' effect.)
+  const transforms = received["/jointd/transforms"];
+  assert.ok(transforms.length > 0, "transforms on the fast client");
+  for (const message of transforms) {
+    const first = message.transforms[0];
+    assert.equal(first.parent_frame_id, "world");
+    assert.equal(first.child_frame_id, "pelvis");
+    const children = message.transforms.map((t) => t.child_frame_id);
+    assert.deepEqual([...children].sort(), urdfLinks.filter((l) => l !== "world").sort());
+    for (const t of message.transforms) {
+      const { x, y, z, w } = t.rotation;
+      assert.ok(Math.abs(Math.hypot(x, y, z, w) - 1) <= 1e-9, `${t.child_frame_id} rotation`);
+      assert.ok(Number.isInteger(t.timestamp.sec) && t.timestamp.sec > 0);
+    }
+  }
+
   // Health: the drives armed, the loop's counters.
-  const health = received["/jointd/health"].at(-1);
+  const health = received["/jointd/health"][healthBeforeStop - 1];  // the stop disarms
   assert.ok(["armed", "arming"].includes(health.drives), `drives ${health.drives}`);
   assert.ok(health.ticks > 0);
   assert.equal(health.overruns, 0);
@@ -220,7 +252,7 @@ try {
   console.log(
     `PASS: ${received["/jointd/cycles"].length} cycles, ${received["/jointd/joints"].length} joint ` +
       `states, ${received["/jointd/log"].length} log lines, ${received["/jointd/health"].length} ` +
-      `health; ${report.foxglove.messages_dropped} messages dropped for the slow client`,
+      `health, ${transforms.length} transforms; ${report.foxglove.messages_dropped} messages dropped for the slow client`,
   );
   process.exit(0);
 } catch (error) {
