@@ -26,8 +26,9 @@ const kCyclesWanted = 3;
 const kMaxClients = 2;
 const kOverallTimeoutMs = 120_000;
 
+let waitingFor = "the start";
 setTimeout(() => {
-  console.error("FAIL: timed out");
+  console.error(`FAIL: timed out waiting for ${waitingFor}`);
   process.exit(1);
 }, kOverallTimeoutMs).unref();
 
@@ -45,6 +46,7 @@ function freePort() {
 const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
 async function until(what, condition) {
+  waitingFor = what;
   while (!(await condition())) {
     if (exited) throw new Error(`jointd exited while waiting for ${what}`);
     await sleep(50);
@@ -164,16 +166,17 @@ try {
   await rpc(socketPath, "drives.arm");
   await rpc(socketPath, "motion.start");
   let stats = null;
-  await until("cycles on the fast client and drops for the slow one", async () => {
+  // Health comes once a second of wall time: the first may predate the arm.
+  const armedHealth = () => received["/jointd/health"].find((h) => h.drives === "armed");
+  await until("cycles on the fast client, drops for the slow one, armed health", async () => {
     stats = await rpc(socketPath, "stats");
     return (
       received["/jointd/cycles"].length >= kCyclesWanted &&
-      received["/jointd/health"].length > 0 &&
+      armedHealth() !== undefined &&
       stats.foxglove.messages_dropped > 0
     );
   });
   const jointsBeforeStop = received["/jointd/joints"].length;
-  const healthBeforeStop = received["/jointd/health"].length;
   assert.equal(stats.foxglove.clients, kMaxClients);
   assert.equal(stats.foxglove.clients_refused, 1);
   daemon.kill("SIGTERM");
@@ -244,8 +247,7 @@ try {
   }
 
   // Health: the drives armed, the loop's counters.
-  const health = received["/jointd/health"][healthBeforeStop - 1];  // the stop disarms
-  assert.ok(["armed", "arming"].includes(health.drives), `drives ${health.drives}`);
+  const health = armedHealth();  // the stop disarms: the last ones may say so
   assert.ok(health.ticks > 0);
   assert.equal(health.overruns, 0);
 
