@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--report", options.report, "write the run's report as JSON to this file");
   cli.add_option("--telemetry", options.telemetry_csv, "write telemetry as CSV to this file");
+  cli.add_option("--record", options.record,
+                 "record the live view's channels to this MCAP file (opens in Foxglove)");
   cli.add_option("--plugin-dir", plugin_dirs, "search controller plugins here first");
   cli.add_option("--steady-cycles", options.steady_cycles,
                  "cycles at the end that count as steady state in the report");

@@ -57,6 +57,7 @@ int Daemon::run() {
   fatal_signals_.emplace(*assembly_.backend);
   if (const auto exit = open_control_socket()) return *exit;
   if (const auto exit = open_live_view()) return *exit;
+  if (const auto exit = open_recording()) return *exit;
   if (const auto exit = arm()) return *exit;
   if (const auto exit = prepare_loop()) return *exit;
   start_loop();
@@ -113,6 +114,17 @@ std::optional<int> Daemon::open_live_view() {
   live_log_sink_ = std::make_shared<live::LogSink>(*live_);
   spdlog::default_logger()->sinks().push_back(live_log_sink_);
   std::signal(SIGPIPE, SIG_IGN);
+  return std::nullopt;
+}
+
+std::optional<int> Daemon::open_recording() {
+  if (options_.record.empty()) return std::nullopt;
+  try {
+    recorder_.emplace(options_.record, live::channels());
+  } catch (const live::McapWriteError& e) {
+    spdlog::error("cannot record: {}", e.what());
+    return kExitRuntimeError;
+  }
   return std::nullopt;
 }
 
@@ -277,28 +289,58 @@ void Daemon::take_stop_signal() {
 void Daemon::drain() {
   loop_->joint_fault_events().drain(
       [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
-  const bool live_joints = live_ && live_->subscribed(live::kJoints);
+  const bool joints_wanted = wanted(live::kJoints);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
-    if (live_joints) {
-      live_->publish(live::kJoints, live::unix_now_ns(), live::joints_message(row, joint_names_));
-    }
+    if (joints_wanted) publish(live::kJoints, row.time, live::joints_message(row, joint_names_));
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {
     report_->add(record);
     log_cycle(record);
     systemd_->status(fmt::format("cycle {} done", record.cycle));
     if (server_) server_->publish("cycles", service_->cycle_notification(record));
-    if (live_ && live_->subscribed(live::kCycles)) {
-      live_->publish(live::kCycles, live::unix_now_ns(), live::cycle_message(record, joint_names_));
+    if (wanted(live::kCycles)) {
+      publish(live::kCycles, record.end_time, live::cycle_message(record, joint_names_));
     }
   });
 }
 
 void Daemon::publish_health(Clock::time_point now) {
-  if (!live_ || now < next_health_ || !live_->subscribed(live::kHealth)) return;
+  if (now < next_health_ || !wanted(live::kHealth)) return;
   next_health_ = now + kHealthInterval;
-  live_->publish(live::kHealth, live::unix_now_ns(), live::health_message(service_->stats()));
+  publish(live::kHealth, loop_->time(), live::health_message(service_->stats()));
+}
+
+bool Daemon::wanted(live::Channel channel) const noexcept {
+  return recorder_ || (live_ && live_->subscribed(channel));
+}
+
+void Daemon::publish(live::Channel channel, double loop_time_s, std::string payload) {
+  if (recorder_) {
+    try {
+      recorder_->record(channel, loop_time_s, payload);
+    } catch (const live::McapWriteError& e) {
+      // The run goes on (the robot is mid-motion); the recording ends here and the exit says so.
+      spdlog::error("recording stopped: {}", e.what());
+      recorder_.reset();
+      recording_failed_ = true;
+    }
+  }
+  if (live_ && live_->subscribed(channel)) {
+    live_->publish(channel, live::unix_now_ns(), std::move(payload));
+  }
+}
+
+void Daemon::close_recording() {
+  if (!recorder_) return;
+  try {
+    recorder_->close();
+    spdlog::info("recorded the live view's channels in {}", recorder_->path().string());
+  } catch (const live::McapWriteError& e) {
+    spdlog::error("recording not finished: {}", e.what());
+    recording_failed_ = true;
+  }
+  recorder_.reset();
 }
 
 void Daemon::log_cycle(const core::CycleRecord& record) {
@@ -346,8 +388,12 @@ void Daemon::stop() {
   if (saver_) saver_->request_stop();
   wall_end_ = Clock::now();
   drain();
+  // The run's last counters, also in a run too short for the serve loop's health messages.
+  next_health_ = {};
+  publish_health(Clock::now());
   if (server_) server_->stop();
   if (live_) live_->stop();
+  close_recording();
 }
 
 void Daemon::disarm() {
@@ -413,7 +459,7 @@ int Daemon::write_report() {
   spdlog::info("{:.1f} s simulated in {:.1f} s wall ({:.1f}x real time), {} overruns",
                timing.simulated_s, timing.wall_s,
                timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0, timing.clock.overruns);
-  return rt_failed() ? kExitRuntimeError : kExitOk;
+  return rt_failed() || recording_failed_ ? kExitRuntimeError : kExitOk;
 }
 
 int run_daemon(const RunOptions& options, const hal::Registry& backends) {

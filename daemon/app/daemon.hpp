@@ -2,7 +2,8 @@
 //
 //   assemble          config, plugins, backend, joint stacks (exit 2 on a mistake; --check ends)
 //   open the socket   bound before anything moves, so a mistake in its settings stops the start
-//   open the live view  the Foxglove server bound (daemon.foxglove.listen), its log sink added
+//   open the live view  the Foxglove server bound (daemon.foxglove.listen), its log sink added;
+//                     the --record file created with every channel (an error: exit 1)
 //   arm               lock memory and check SCHED_FIFO (refused: an error when the backend
 //                     drives hardware, a warning in simulation); arm the backend, unless the
 //                     run waits for an operator (motion.start on_request, or the running marker
@@ -16,7 +17,7 @@
 //                     threads of their own (tables/periodic_saver.hpp, app/systemd_notify.hpp)
 //   stop              join the RT thread (the loop ramped its commands down), STOPPING=1, end
 //                     the pings, no more periodic saves (one in progress is not waited for),
-//                     last drain, the live view closed
+//                     last drain, the live view closed, the recording closed (an error: exit 1)
 //   disarm            every board, before anything slow
 //   save the tables   wait for a periodic save in progress; save when kept and the RT thread
 //                     did not fail
@@ -53,6 +54,7 @@
 #include "control/server.hpp"
 #include "core/control_loop.hpp"
 #include "live/foxglove_server.hpp"
+#include "live/recorder.hpp"
 #include "service/daemon_service.hpp"
 #include "tables/learned_tables.hpp"
 #include "tables/periodic_saver.hpp"
@@ -80,6 +82,7 @@ class Daemon {
   std::optional<int> assemble();
   std::optional<int> open_control_socket();
   std::optional<int> open_live_view();
+  std::optional<int> open_recording();
   std::optional<int> arm();
   std::optional<int> prepare_loop();
   void start_loop();
@@ -94,6 +97,13 @@ class Daemon {
   void take_stop_signal();
   void drain();
   void publish_health(Clock::time_point now);
+  // Whether a message on `channel` goes anywhere (a subscribed client or the recording), so the
+  // drain encodes only then.
+  bool wanted(live::Channel channel) const noexcept;
+  // One encoded message to the live view's subscribers and the recording, stamped with the
+  // loop's time of the sample.
+  void publish(live::Channel channel, double loop_time_s, std::string payload);
+  void close_recording();
   void log_cycle(const core::CycleRecord& record);
   void log_joint_fault(const core::JointFaultEvent& event) const;
   // The state directory's marker of a running daemon; empty without a state directory.
@@ -116,6 +126,8 @@ class Daemon {
   std::unique_ptr<control::ControlServer> server_;
   std::unique_ptr<live::FoxgloveServer> live_;
   std::shared_ptr<spdlog::sinks::sink> live_log_sink_;  // in the default logger while live_ runs
+  std::optional<live::Recorder> recorder_;  // --record, until the recording fails or closes
+  bool recording_failed_ = false;           // an error exit at the end
   Clock::time_point next_health_;
   std::vector<std::string> joint_names_;  // for the live view's messages
   std::optional<core::ControlLoop> loop_;

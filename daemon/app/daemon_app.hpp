@@ -22,6 +22,7 @@ struct RunOptions {
   double duration_s = 0;                // 0 = until SIGTERM/SIGINT
   std::filesystem::path report;         // JSON report; empty = none
   std::filesystem::path telemetry_csv;  // empty = none
+  std::filesystem::path record;         // MCAP recording of the live view's channels; empty = none
   std::vector<std::filesystem::path> plugin_dirs;
   bool check_only = false;  // validate the config and plugins, then exit
   std::size_t steady_cycles = 3;

@@ -19,3 +19,12 @@ add_test(NAME live_mcap_read_by_mcap_core
                  -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/mcap-reader/check_recording.js
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sample
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/mcap_read_by_mcap_core.cmake)
+
+# A real jointd's --record read back by @mcap/core and compared with the run's report.
+add_test(NAME live_record_read_by_mcap_core
+         COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
+                 -DCONFIG=${PROJECT_SOURCE_DIR}/tests/daemon/configs/mock_crouch.yaml
+                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/mcap-reader/check_jointd_recording.js
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/recorded
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/jointd_record_read_by_mcap_core.cmake)
+set_tests_properties(live_record_read_by_mcap_core PROPERTIES TIMEOUT 180)
