@@ -241,10 +241,11 @@ void McapWriter::flush_chunk() {
     chunk.bytes(chunk_.records);
   }
   entry.length = out.size();
-  for (const auto& [channel_id, entries] : chunk_.index) {
+  for (const auto& [channel_id, channel_entries] : chunk_.index) {
     entry.message_index_offsets[channel_id] = entry.offset + out.size();
     Record index(out, kMessageIndex);
     index.u16(channel_id);
+    const auto& entries = channel_entries;  // clang 14 captures no structured binding
     index.prefixed([&] {
       for (const auto& [log_time, offset] : entries) {
         index.u64(log_time);

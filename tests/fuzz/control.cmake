@@ -5,6 +5,8 @@ find_package(fmt REQUIRED CONFIG)
 find_package(spdlog REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED CONFIG)
+find_package(urdfdom REQUIRED CONFIG)
+find_package(orocos_kdl REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
@@ -15,7 +17,7 @@ file(GLOB fuzz_daemon_sources CONFIGURE_DEPENDS
   ${JOINTD_ROOT}/rt/*.cpp ${JOINTD_ROOT}/settings/*.cpp
   ${daemon}/persist/*.cpp ${daemon}/loader/*.cpp ${daemon}/config/*.cpp ${daemon}/motion/*.cpp
   ${daemon}/core/*.cpp ${daemon}/tables/*.cpp ${daemon}/control/*.cpp ${daemon}/service/*.cpp
-  ${daemon}/app/*.cpp)
+  ${daemon}/live/*.cpp ${daemon}/kinematics/*.cpp ${daemon}/app/*.cpp)
 add_library(fuzz_daemon STATIC ${fuzz_daemon_sources}
   ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
@@ -24,9 +26,10 @@ target_include_directories(fuzz_daemon PUBLIC
   ${daemon} ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include ${daemon}/persist/include
   ${daemon}/loader
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/plugins/abi/include ${JOINTD_ROOT}/tests/control)
+target_include_directories(fuzz_daemon PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(fuzz_daemon PUBLIC
   yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers PkgConfig::SYSTEMD
-  Threads::Threads ${CMAKE_DL_LIBS})
+  urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} Threads::Threads ${CMAKE_DL_LIBS})
 
 # The plugins the daemon loads by name, instrumented too; a shared object gets no libFuzzer main.
 set(JOINTD_FUZZ_PLUGIN_DIR ${CMAKE_BINARY_DIR}/plugins)
