@@ -8,6 +8,7 @@
 // nothing and the daemon's clock sleeps instead.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -53,11 +54,32 @@ struct BoardHealth {
 };
 
 // Body attitude where the backend can measure it (the simulator always; the robot with an IMU).
+// The position on the floor and the heading only where the backend knows them (the simulator).
 struct BaseState {
   bool valid = false;
-  double roll = 0;    // rad
-  double pitch = 0;   // rad
-  double height = 0;  // m, pelvis above ground
+  double roll = 0;      // rad
+  double pitch = 0;     // rad
+  double height = 0;    // m, pelvis above ground
+  bool placed = false;  // x, y and yaw are known
+  double x = 0;         // m, pelvis in the world frame
+  double y = 0;         // m
+  double yaw = 0;       // rad, about the world's z
+};
+
+// A foot's load cells: each a point on the sole carrying a normal force. Fixed at configure.
+inline constexpr std::size_t kMaxFootCells = 8;
+struct FootInfo {
+  std::string name;       // "l_foot": a foot's name, as the config and the reports say it
+  std::string link;       // the URDF link the cells sit on (its frame holds their positions)
+  std::size_t cells = 0;  // cells in use, at most kMaxFootCells
+  std::array<std::array<double, 3>, kMaxFootCells> cell_position{};  // m, in the link's frame
+  double cell_limit = 0;  // N, a cell reads at most this (its saturation)
+};
+
+// A foot's load-cell reading, one force per cell of its FootInfo.
+struct FootState {
+  bool valid = false;                         // false when the sensor is stale or faulted
+  std::array<double, kMaxFootCells> force{};  // N, along the sole's normal, >= 0
 };
 
 // One tick's view of the hardware. Spans point into storage the caller owns and sized from
@@ -67,6 +89,7 @@ struct StateFrame {
   std::span<JointState> joints;
   std::span<BoardHealth> boards;
   BaseState base;
+  std::span<FootState> feet;  // sized from feet(); empty when the backend has no foot sensors
 };
 
 struct CommandFrame {
@@ -99,6 +122,8 @@ class Backend {
   virtual void configure(const settings::ConfigSource& config) = 0;
   virtual std::span<const JointInfo> joints() const = 0;
   virtual std::size_t board_count() const = 0;
+  // The feet's load cells, where the backend has them (after configure); none by default.
+  virtual std::span<const FootInfo> feet() const { return {}; }
   virtual ClockKind clock() const = 0;
   virtual double period() const = 0;  // s, the joint-loop period (0.004 for GuRoo)
 
