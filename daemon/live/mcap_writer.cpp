@@ -214,7 +214,12 @@ void McapWriter::write_out(std::span<const std::byte> bytes) {
     const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw McapWriteError("write", path_, errno);
+      // The file ends here: a close() after this (the destructor's too) must not append a Data
+      // End and a summary behind a torn record.
+      const int error = errno;
+      ::close(fd_);
+      fd_ = -1;
+      throw McapWriteError("write", path_, error);
     }
     bytes = bytes.subspan(static_cast<std::size_t>(n));
     file_offset_ += static_cast<std::uint64_t>(n);

@@ -67,7 +67,7 @@ class McapWriter {
   }
 
   // Writes the last chunk, the summary and the footer, and closes the file. Once only; later
-  // calls do nothing.
+  // calls do nothing, as do calls after a failed write (which closed the file where it failed).
   void close();
 
   const std::filesystem::path& path() const noexcept { return path_; }

@@ -96,10 +96,11 @@ hal::Drives CanHost::drives() const noexcept {
 }
 
 std::size_t CanHost::read_counters(std::span<hal::CounterReading> out) const noexcept {
+  const HostCounters counters = published_counters_.load();
   std::size_t filled = 0;
   settings::for_each_field<HostCounters>([&](const auto& field) {
     if (filled < out.size())
-      out[filled++] = hal::CounterReading{field.key, field.doc, counters_.*field.member};
+      out[filled++] = hal::CounterReading{field.key, field.doc, counters.*field.member};
   });
   return filled;
 }
@@ -197,6 +198,7 @@ void CanHost::write(const hal::CommandFrame& commands) noexcept {
       step(SafetyEvent::kArmGivenUp);
     }
   }
+  published_counters_.store(counters_);
 }
 
 std::int16_t CanHost::encode(std::size_t joint, double command) const noexcept {

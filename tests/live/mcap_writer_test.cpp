@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cerrno>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -221,6 +224,38 @@ TEST(McapWriter, ErrorsNameTheFileAndTheCause) {
     EXPECT_EQ(e.code().value(), ENOENT);
     EXPECT_NE(std::string(e.what()).find("create " + path.string()), std::string::npos) << e.what();
   }
+}
+
+// A full disk mid-recording: the write that failed ends the file, and close() (the destructor's
+// too) adds nothing behind the torn record.
+TEST(McapWriter, CloseAfterAFailedWriteWritesNothing) {
+  const auto path = temp_file("full.mcap");
+  std::signal(SIGXFSZ, SIG_IGN);  // past the limit, write() fails with EFBIG
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  rlimit small = saved;
+  small.rlim_cur = 64 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  {
+    McapWriter writer(path);
+    const std::uint16_t channel = writer.add_channel("/a", 0, "json");
+    const std::string payload(16 * 1024, 'x');
+    bool failed = false;
+    for (std::uint32_t i = 0; i < 200 && !failed; ++i) {
+      try {
+        writer.write(channel, i, i, i, payload);
+      } catch (const McapWriteError& e) {
+        EXPECT_EQ(e.code().value(), EFBIG);
+        failed = true;
+      }
+    }
+    EXPECT_TRUE(failed) << "the chunks never reached the file size limit";
+    const auto size = std::filesystem::file_size(path);
+    EXPECT_NO_THROW(writer.close());
+    EXPECT_EQ(std::filesystem::file_size(path), size);
+  }
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
+  std::signal(SIGXFSZ, SIG_DFL);
 }
 
 TEST(McapWriter, RefusesUnknownIdsAndUseAfterClose) {

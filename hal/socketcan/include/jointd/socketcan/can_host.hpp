@@ -26,6 +26,7 @@
 #include <jointd/can/codec.hpp>
 #include <jointd/hal/backend.hpp>
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/rt/seqlock.hpp>
 #include <jointd/rt/spsc_ring.hpp>
 #include <jointd/settings/fields.hpp>
 #include <jointd/socketcan/host_events.hpp>
@@ -122,7 +123,8 @@ class CanHost {
 
   HostMode mode() const noexcept { return safety_.mode(); }
   HostCounters counters() const noexcept { return counters_; }
-  // hal::Backend::read_counters: HostCounters by their fields() keys.
+  // hal::Backend::read_counters, from any thread: HostCounters by their fields() keys, as of the
+  // last finished exchange.
   std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept;
   std::span<const hal::JointInfo> joints() const noexcept { return joints_; }
   // Standard identifiers the boards send: for the CAN socket's exact-ID filter.
@@ -197,7 +199,8 @@ class CanHost {
   int diagnostics_board_ = -1;          // this exchange's diagnostics request
   std::uint8_t diagnostics_page_ = 0;
 
-  HostCounters counters_;
+  HostCounters counters_;  // the RT thread's own; other threads read published_counters_
+  rt::Seqlock<HostCounters> published_counters_;
   std::unique_ptr<rt::SpscRing<HostEvent, 256>> events_;
 };
 
