@@ -100,7 +100,7 @@ void BoardProcessTest::SetUp() {
   backend_->configure({loaded["hal"], config.string()});
   joints_.resize(backend_->joints().size());
   health_.resize(backend_->board_count());
-  frame_ = hal::StateFrame{0, joints_, health_, {}};
+  frame_ = hal::StateFrame{0, joints_, health_, {}, {}};
   commands_.assign(joints_.size(), 0.0);
 }
 

@@ -25,7 +25,7 @@ class MockBackendTest : public ::testing::Test {
     backend_->configure({root_["hal"], "mock.yaml"});
     joints_.resize(2);
     boards_.resize(2);
-    frame_ = StateFrame{0, joints_, boards_, {}};
+    frame_ = StateFrame{0, joints_, boards_, {}, {}};
   }
 
   void tick(double knee_volts, double elbow_target, int periods) {

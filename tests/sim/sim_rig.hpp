@@ -28,7 +28,7 @@ class SimRig {
     backend_->configure({root_["hal"], kGurooConfig});
     joints_.resize(backend_->joints().size());
     boards_.resize(backend_->board_count());
-    frame_ = hal::StateFrame{0, joints_, boards_, {}};
+    frame_ = hal::StateFrame{0, joints_, boards_, {}, {}};
     commands_.assign(joints_.size(), 0.0);
     backend_->read(frame_);
   }
