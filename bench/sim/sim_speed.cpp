@@ -118,7 +118,7 @@ class SimbodyRig {
     const auto joints = backend->joints();
     std::vector<hal::JointState> states(joints.size());
     std::vector<hal::BoardHealth> boards(backend->board_count());
-    hal::StateFrame frame{0, states, boards, {}};
+    hal::StateFrame frame{0, states, boards, {}, {}};
     std::vector<double> rest(joints.size()), commands(joints.size());
     for (std::size_t j = 0; j < joints.size(); ++j) rest[j] = backend->joint_angle(j);
     const Targets targets(joints, rest);

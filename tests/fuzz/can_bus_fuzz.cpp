@@ -68,7 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   std::vector<hal::JointState> joints(hal.joints.size());
   std::vector<hal::BoardHealth> health(hal.boards);
-  hal::StateFrame frame{0, joints, health, {}};
+  hal::StateFrame frame{0, joints, health, {}, {}};
   const std::vector<double> commands = {1.0, -30.0, 5.0, 1.5};
   can_frame reply{};
   while (bus.next_ < bus.frames_.size()) {

@@ -31,7 +31,7 @@ Readings sample(double noise_deg, std::uint64_t seed) {
   firmware.start(std::vector<double>{0.0, 0.5}, std::vector<double>{0.0, 0.0});
   std::vector<hal::JointState> joints(2);
   std::vector<hal::BoardHealth> boards(2);
-  hal::StateFrame frame{0, joints, boards, {}};
+  hal::StateFrame frame{0, joints, boards, {}, {}};
   Readings readings;
   for (int k = 0; k < kSamples; ++k) {
     const double knee = 0.37 * kCount * k;

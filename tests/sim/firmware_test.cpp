@@ -35,7 +35,7 @@ struct Bench {
   BoardFirmware firmware{kJoints, 2, sensors, can, 156, 0.004, 3};
   std::vector<hal::JointState> joints = std::vector<hal::JointState>(2);
   std::vector<hal::BoardHealth> boards = std::vector<hal::BoardHealth>(2);
-  hal::StateFrame frame{0, joints, boards, {}};
+  hal::StateFrame frame{0, joints, boards, {}, {}};
 };
 
 const double kCount = 2 * std::numbers::pi / (500 * 4 * 156);  // rad per encoder count
