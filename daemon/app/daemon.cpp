@@ -58,6 +58,7 @@ int Daemon::run() {
   if (const auto exit = open_control_socket()) return *exit;
   if (const auto exit = open_live_view()) return *exit;
   if (const auto exit = open_recording()) return *exit;
+  install_log_sink();
   if (const auto exit = arm()) return *exit;
   if (const auto exit = prepare_loop()) return *exit;
   start_loop();
@@ -127,9 +128,6 @@ std::optional<int> Daemon::open_live_view() {
     spdlog::error("{}", e.what());
     return kExitRuntimeError;
   }
-  // Added while only this thread logs; taken out in shut_down(), before live_ goes.
-  live_log_sink_ = std::make_shared<live::LogSink>(*live_);
-  spdlog::default_logger()->sinks().push_back(live_log_sink_);
   std::signal(SIGPIPE, SIG_IGN);
   return std::nullopt;
 }
@@ -147,6 +145,13 @@ std::optional<int> Daemon::open_recording() {
     return kExitRuntimeError;
   }
   return std::nullopt;
+}
+
+void Daemon::install_log_sink() {
+  if (!live_ && !recorder_) return;
+  // Added while only this thread logs; taken out in shut_down(), before live_ goes.
+  live_log_sink_ = std::make_shared<live::LogSink>(live_.get(), recorder_.has_value());
+  spdlog::default_logger()->sinks().push_back(live_log_sink_);
 }
 
 std::optional<int> Daemon::arm() {
@@ -327,6 +332,25 @@ void Daemon::drain() {
       publish(live::kCycles, record.end_time, live::cycle_message(record, joint_names_));
     }
   });
+  const bool supervisor_wanted = wanted(live::kSupervisor);
+  loop_->supervisor().events().drain([&](const core::SupervisorEvent& event) {
+    log_supervisor_event(event);
+    if (supervisor_wanted) {
+      publish(live::kSupervisor, event.time, live::supervisor_message(event, joint_names_));
+    }
+  });
+  record_log_lines();
+}
+
+// Log lines come from any thread with the wall clock's time; in the file they take the loop's time
+// at the drain that writes them, which never goes back (and leaves the rest of a lockstep
+// recording as it is). Their own time stays in the message's `timestamp`.
+void Daemon::record_log_lines() {
+  if (!recorder_ || !live_log_sink_) return;
+  const double now = loop_->time();
+  for (const std::string& line : live_log_sink_->take_recorded()) {
+    if (recorder_) record(live::kLog, now, line);
+  }
 }
 
 void Daemon::publish_health(Clock::time_point now) {
@@ -357,6 +381,7 @@ void Daemon::record(live::Channel channel, double loop_time_s, std::string_view 
     // The run goes on (the robot is mid-motion); the recording ends here and the exit says so.
     spdlog::error("recording stopped: {}", e.what());
     recorder_.reset();
+    live_log_sink_->stop_recording();
     recording_failed_ = true;
   }
 }
@@ -370,6 +395,10 @@ void Daemon::publish(live::Channel channel, double loop_time_s, std::string payl
 
 void Daemon::close_recording() {
   if (!recorder_) return;
+  record_log_lines();
+  if (const std::uint64_t lost = live_log_sink_->stop_recording(); lost > 0) {
+    spdlog::warn("{} log lines not recorded: the main thread fell behind", lost);
+  }
   try {
     recorder_->close();
     spdlog::info("recorded the live view's channels in {}", recorder_->path().string());
@@ -401,6 +430,66 @@ void Daemon::log_joint_fault(const core::JointFaultEvent& event) const {
   spdlog::error("joint {}: its {} is not a number at {:.3f} s: {}, learning frozen until it is",
                 joint.info.name, core::describe(event.cause), event.time,
                 joint.velocity_stage ? "0 V to its motor" : "its servo holds its last target");
+}
+
+void Daemon::log_supervisor_event(const core::SupervisorEvent& event) const {
+  using Kind = core::SupervisorEventKind;
+  const std::string joint =
+      event.joint < joint_names_.size() ? joint_names_[event.joint] : "every joint";
+  const double value = settings::degrees(event.value);
+  const double reference = settings::degrees(event.reference);
+  std::string what;
+  switch (event.kind) {
+    case Kind::kWarmupEnded:
+      what = fmt::format("warm-up over after {} cycles: learning starts", event.count);
+      break;
+    case Kind::kRolledBack:
+      what = fmt::format(
+          "table rolled back to its best: RMS {:.3f} deg rose above the best's "
+          "{:.3f} deg (roll-back {} since that best)",
+          value, reference, event.count);
+      break;
+    case Kind::kRebaselined:
+      what = fmt::format(
+          "the plant changed: the restored best table ran at {:.3f} deg, not back "
+          "towards its {:.3f} deg; {:.3f} deg is the new best",
+          value, reference, value);
+      break;
+    case Kind::kFrozen:
+      what = fmt::format(
+          "learning frozen on the best table ({:.3f} deg; this trial {:.3f} deg) "
+          "after {} roll-backs without a new best",
+          reference, value, event.count);
+      break;
+    case Kind::kRelearning:
+      what = fmt::format(
+          "learns again: its frozen table's RMS {:.3f} deg rose above the best's "
+          "{:.3f} deg {} cycles in a row (the plant changed)",
+          value, reference, event.count);
+      break;
+    case Kind::kGuardTrippedError:
+      what = fmt::format(
+          "guard tripped: |error| {:.2f} deg > {:.2f} deg; correction zeroed, "
+          "learning frozen",
+          value, reference);
+      break;
+    case Kind::kGuardTrippedTilt:
+      what = fmt::format(
+          "guard tripped: tilt {:.2f} deg > {:.2f} deg; correction zeroed, "
+          "learning frozen",
+          value, reference);
+      break;
+    case Kind::kGuardResumed:
+      what = fmt::format(
+          "guard resumed: a whole cycle inside its range (RMS {:.3f} deg), "
+          "learning again",
+          value);
+      break;
+    case Kind::kCount:
+      what = core::kind_name(event.kind);
+      break;
+  }
+  spdlog::info("supervisor: {} at {:.3f} s (cycle {}): {}", joint, event.time, event.cycle, what);
 }
 
 void Daemon::warn(Warnings& warnings, Clock::time_point now) const {

@@ -54,6 +54,7 @@
 #include "control/server.hpp"
 #include "core/control_loop.hpp"
 #include "live/foxglove_server.hpp"
+#include "live/log_sink.hpp"
 #include "live/recorder.hpp"
 #include "service/daemon_service.hpp"
 #include "tables/learned_tables.hpp"
@@ -83,6 +84,8 @@ class Daemon {
   std::optional<int> open_control_socket();
   std::optional<int> open_live_view();
   std::optional<int> open_recording();
+  // /jointd/log's sink in the default logger, with a live view or a recording.
+  void install_log_sink();
   std::optional<int> arm();
   std::optional<int> prepare_loop();
   void start_loop();
@@ -105,9 +108,11 @@ class Daemon {
   void publish(live::Channel channel, double loop_time_s, std::string payload);
   void record(live::Channel channel, double loop_time_s, std::string_view payload);
   void publish_transforms(const core::TelemetryRow& row);
+  void record_log_lines();
   void close_recording();
   void log_cycle(const core::CycleRecord& record);
   void log_joint_fault(const core::JointFaultEvent& event) const;
+  void log_supervisor_event(const core::SupervisorEvent& event) const;
   // The state directory's marker of a running daemon; empty without a state directory.
   std::filesystem::path running_marker() const;
   void write_running_marker() const;
@@ -127,7 +132,8 @@ class Daemon {
   control::Dispatcher dispatcher_;
   std::unique_ptr<control::ControlServer> server_;
   std::unique_ptr<live::FoxgloveServer> live_;
-  std::shared_ptr<spdlog::sinks::sink> live_log_sink_;  // in the default logger while live_ runs
+  // In the default logger from install_log_sink() to shut_down(), before live_ goes.
+  std::shared_ptr<live::LogSink> live_log_sink_;
   std::optional<live::Recorder> recorder_;  // --record, until the recording fails or closes
   bool recording_failed_ = false;           // an error exit at the end
   Clock::time_point next_health_;

@@ -190,6 +190,7 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   if (events.cycle_ended) close_cycle(time);
   if (events.cycle_started) statistics_.begin(setpoints.cycle, frame_.base);
   if (events.motion_started) supervisor_->motion_started();
+  supervisor_->stamp(time, tick_, setpoints.cycle);
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -280,6 +281,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
 void ControlLoop::close_cycle(double time) noexcept {
   CycleRecord record;
   if (!statistics_.close(time, record)) return;
+  supervisor_->stamp(time, tick_, record.cycle);
   supervisor_->cycle_finished(record.rms.data(), joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
@@ -299,6 +301,7 @@ void ControlLoop::push_telemetry(double time) noexcept {
   row.tick = tick_;
   row.time = time;
   row.phase = sequencer_.setpoints().phase;
+  row.base = frame_.base;
   row.joint_count = static_cast<std::uint32_t>(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const jointd_joint_signals& s = signals_[j];

@@ -77,6 +77,7 @@ struct TelemetryRow {
   std::uint64_t tick = 0;
   double time = 0;
   double phase = 0;
+  hal::BaseState base;  // the body as the HAL read it this tick (for the live view's pose)
   std::uint32_t joint_count = 0;
   std::array<JointSample, kMaxJoints> joints{};
 };

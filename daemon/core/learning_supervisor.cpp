@@ -4,6 +4,30 @@
 
 namespace jointd::core {
 
+const char* kind_name(SupervisorEventKind kind) noexcept {
+  switch (kind) {
+    case SupervisorEventKind::kWarmupEnded:
+      return "warmup_ended";
+    case SupervisorEventKind::kRolledBack:
+      return "rolled_back";
+    case SupervisorEventKind::kRebaselined:
+      return "rebaselined";
+    case SupervisorEventKind::kFrozen:
+      return "frozen";
+    case SupervisorEventKind::kRelearning:
+      return "relearning";
+    case SupervisorEventKind::kGuardTrippedError:
+      return "guard_tripped_error";
+    case SupervisorEventKind::kGuardTrippedTilt:
+      return "guard_tripped_tilt";
+    case SupervisorEventKind::kGuardResumed:
+      return "guard_resumed";
+    case SupervisorEventKind::kCount:
+      break;
+  }
+  return "unknown";
+}
+
 LearningSupervisor::LearningSupervisor(std::vector<std::vector<ControllerInstance*>> learners,
                                        const SupervisorSettings& settings)
     : learners_(std::move(learners)),
@@ -11,12 +35,26 @@ LearningSupervisor::LearningSupervisor(std::vector<std::vector<ControllerInstanc
       joints_(learners_.size()),
       enabled_(new std::atomic<bool>[learners_.size()]),
       bypassed_(new std::atomic<bool>[learners_.size()]),
-      frozen_(new std::atomic<bool>[learners_.size()]) {
+      frozen_(new std::atomic<bool>[learners_.size()]),
+      events_(std::make_unique<rt::SpscRing<SupervisorEvent, 256>>()) {
   for (std::size_t j = 0; j < learners_.size(); ++j) {
     enabled_[j].store(true);
     bypassed_[j].store(false);
     frozen_[j].store(false);
+    any_learner_ = any_learner_ || !learners_[j].empty();
   }
+}
+
+void LearningSupervisor::tell(SupervisorEventKind kind, std::size_t joint, double value,
+                              double reference, std::uint32_t count) noexcept {
+  SupervisorEvent event = now_;
+  event.joint = static_cast<std::uint32_t>(joint);
+  event.kind = kind;
+  event.count = count;
+  event.value = value;
+  event.reference = reference;
+  // A full ring loses the line, never the decision or its count.
+  if (!events_->try_push(event)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void LearningSupervisor::apply(std::size_t joint, void (*jointd_learner_ops::*op)(void*)) noexcept {
@@ -49,7 +87,14 @@ bool LearningSupervisor::guard(std::size_t joint, double error, double tilt) noe
   if (std::abs(error) <= settings_.max_error && std::abs(tilt) <= settings_.max_tilt) {
     return s.guard_frozen;  // while frozen by the guard, the correction stays off
   }
-  if (!s.guard_frozen) guard_trips_.fetch_add(1, std::memory_order_relaxed);
+  if (!s.guard_frozen) {
+    guard_trips_.fetch_add(1, std::memory_order_relaxed);
+    if (std::abs(error) > settings_.max_error) {
+      tell(SupervisorEventKind::kGuardTrippedError, joint, std::abs(error), settings_.max_error);
+    } else {
+      tell(SupervisorEventKind::kGuardTrippedTilt, joint, std::abs(tilt), settings_.max_tilt);
+    }
+  }
   s.guard_frozen = true;
   s.tripped_this_cycle = true;
   frozen_[joint].store(true, std::memory_order_relaxed);
@@ -75,13 +120,14 @@ bool LearningSupervisor::is_rise(const JointState& s, double rms) const noexcept
   return rms > settings_.rms_floor && rms > s.best_rms * (1.0 + settings_.rise_fraction);
 }
 
-void LearningSupervisor::roll_back(std::size_t joint) noexcept {
+void LearningSupervisor::roll_back(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
   apply(joint, &jointd_learner_ops::rollback);
   rollbacks_.fetch_add(1, std::memory_order_relaxed);
   s.rises = 0;
   s.on_trial = true;
   ++s.rollbacks_since_best;
+  tell(SupervisorEventKind::kRolledBack, joint, rms, s.best_rms, s.rollbacks_since_best);
 }
 
 // The restored best table has run a cycle unlearned. Not even half-way back from the first rise
@@ -91,10 +137,12 @@ void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
   s.on_trial = false;
   if (is_rise(s, rms) && rms > 0.5 * (s.best_rms + s.first_rise_rms)) {
+    tell(SupervisorEventKind::kRebaselined, joint, rms, s.best_rms, s.rollbacks_since_best);
     rebaseline(joint, rms);
   } else if (s.rollbacks_since_best >= settings_.rollbacks_to_freeze) {
     s.diverged = true;
     s.rises = 0;
+    tell(SupervisorEventKind::kFrozen, joint, rms, s.best_rms, s.rollbacks_since_best);
   }
 }
 
@@ -106,6 +154,7 @@ void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
     // load), so the joint learns again from the new level.
     s.rises = rise ? s.rises + 1 : 0;
     if (s.rises >= settings_.rises_to_roll_back) {
+      tell(SupervisorEventKind::kRelearning, joint, rms, s.best_rms, s.rises);
       s.diverged = false;
       rebaseline(joint, rms);
     }
@@ -115,7 +164,7 @@ void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
     new_best(joint, rms);
   } else if (rise) {
     if (s.rises == 0) s.first_rise_rms = rms;
-    if (++s.rises >= settings_.rises_to_roll_back) roll_back(joint);
+    if (++s.rises >= settings_.rises_to_roll_back) roll_back(joint, rms);
   } else {
     s.rises = 0;
   }
@@ -124,13 +173,19 @@ void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
 void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) noexcept {
   ++cycles_since_start_;
   if (!settings_.enabled) return;
+  if (any_learner_ && cycles_since_start_ == settings_.warmup_cycles) {
+    tell(SupervisorEventKind::kWarmupEnded, kAllJoints, 0, 0, settings_.warmup_cycles);
+  }
   for (std::size_t j = 0; j < joints && j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
     // A cycle that ran with the correction zeroed by the guard says nothing about the table.
     const bool guarded = s.guard_frozen || s.tripped_this_cycle;
     // A whole cycle inside the guard's range ends a guard freeze: the transient has passed.
-    if (s.guard_frozen && !s.tripped_this_cycle) s.guard_frozen = false;
+    if (s.guard_frozen && !s.tripped_this_cycle) {
+      s.guard_frozen = false;
+      tell(SupervisorEventKind::kGuardResumed, j, rms[j], 0);
+    }
     s.tripped_this_cycle = false;
     const bool learned_this_cycle = cycles_since_start_ > settings_.warmup_cycles &&
                                     enabled_[j].load(std::memory_order_relaxed) &&
@@ -165,7 +220,8 @@ bool LearningSupervisor::frozen(std::size_t joint) const noexcept {
 SupervisorCounters LearningSupervisor::counters() const noexcept {
   return SupervisorCounters{
       checkpoints_.load(std::memory_order_relaxed), rollbacks_.load(std::memory_order_relaxed),
-      guard_trips_.load(std::memory_order_relaxed), rebaselines_.load(std::memory_order_relaxed)};
+      guard_trips_.load(std::memory_order_relaxed), rebaselines_.load(std::memory_order_relaxed),
+      events_dropped_.load(std::memory_order_relaxed)};
 }
 
 }  // namespace jointd::core

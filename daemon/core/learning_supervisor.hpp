@@ -20,6 +20,9 @@
 //   joint's learned correction taken out of its command altogether (set_bypassed): the joint runs
 //   on its velocity loop alone and, its output unused, does not learn either.
 //
+// Every decision but a routine new best (counted, not told) is an event for the main thread (a
+// ring: the RT thread does not log), which logs it and publishes it on /jointd/supervisor.
+//
 // Everything is [RT] except construction; the calls marked "Any thread" are lock-free.
 #pragma once
 
@@ -29,6 +32,7 @@
 #include <tuple>
 #include <vector>
 
+#include <jointd/rt/spsc_ring.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include "core/controller_instance.hpp"
@@ -74,6 +78,7 @@ struct SupervisorCounters {
   std::uint64_t rollbacks = 0;
   std::uint64_t guard_trips = 0;
   std::uint64_t rebaselines = 0;
+  std::uint64_t events_dropped = 0;
 
   static constexpr auto fields() {
     using C = SupervisorCounters;
@@ -84,8 +89,45 @@ struct SupervisorCounters {
                           "trials after a roll-back that found the plant changed, not the learner"),
         settings::counter("guard_trips", &C::guard_trips,
                           "ticks a joint's error or the body's tilt left its range"),
+        settings::counter("events_dropped", &C::events_dropped,
+                          "decisions not told to the log and /jointd/supervisor because the "
+                          "ring to the main thread was full (counted above all the same)"),
     };
   }
+};
+
+// What the supervisor decided, with what its event's value, reference and count hold (rad). A new
+// kind goes before kCount and gets its name in kind_name().
+enum class SupervisorEventKind : std::uint8_t {
+  kWarmupEnded,        // the warm-up is over, learning starts (all joints); count: its cycles
+  kRolledBack,         // value: the cycle's RMS, reference: the best's; count: roll-backs since
+  kRebaselined,        // the trial after a roll-back found the plant changed: value (the trial's
+                       // RMS) is the new best, reference the old one; count: roll-backs since
+  kFrozen,             // frozen on the best table: value the trial's RMS, reference the best's,
+                       // count: roll-backs without a new best
+  kRelearning,         // a frozen joint's RMS (value) rose above the best's (reference) `count`
+                       // cycles in a row: it learns again from the new level
+  kGuardTrippedError,  // value: |error|, reference: max_error; correction zeroed, learning frozen
+  kGuardTrippedTilt,   // value: the tilt, reference: max_tilt; the same
+  kGuardResumed,       // a whole cycle inside the guard's range: learns again; value its RMS
+  kCount
+};
+// "rolled_back", "guard_tripped_error", ...: the event's kind in JSON and the log.
+const char* kind_name(SupervisorEventKind kind) noexcept;
+
+inline constexpr std::uint32_t kAllJoints = ~std::uint32_t{0};
+
+// One decision: when (the loop's time and tick, the motion cycle it concerns), which joint
+// (kAllJoints for all), and the figures behind it (rad; what they are depends on the kind).
+struct SupervisorEvent {
+  double time = 0;
+  std::uint64_t tick = 0;
+  std::uint64_t cycle = 0;
+  std::uint32_t joint = kAllJoints;
+  SupervisorEventKind kind = SupervisorEventKind::kWarmupEnded;
+  std::uint32_t count = 0;
+  double value = 0;
+  double reference = 0;
 };
 
 class LearningSupervisor {
@@ -94,6 +136,10 @@ class LearningSupervisor {
   LearningSupervisor(std::vector<std::vector<ControllerInstance*>> learners,
                      const SupervisorSettings& settings);
 
+  // [RT] The loop's time and tick and the motion cycle the next events belong to.
+  void stamp(double time, std::uint64_t tick, std::uint64_t cycle) noexcept {
+    now_ = SupervisorEvent{time, tick, cycle};
+  }
   // [RT] Start of a motion (or a restart after a stop): warm-up again, guards cleared.
   void motion_started() noexcept;
   // [RT] Before the learning stages of `joint` run: JOINTD_SIGNAL_LEARNING_FROZEN or 0.
@@ -111,6 +157,8 @@ class LearningSupervisor {
   bool bypassed(std::size_t joint) const noexcept;
   bool frozen(std::size_t joint) const noexcept;
   SupervisorCounters counters() const noexcept;
+  // The main thread: the decisions, in order.
+  rt::SpscRing<SupervisorEvent, 256>& events() noexcept { return *events_; }
 
  private:
   struct JointState {
@@ -130,7 +178,9 @@ class LearningSupervisor {
   bool is_rise(const JointState& s, double rms) const noexcept;
   void judge_cycle(std::size_t joint, double rms) noexcept;
   void judge_trial(std::size_t joint, double rms) noexcept;
-  void roll_back(std::size_t joint) noexcept;
+  void roll_back(std::size_t joint, double rms) noexcept;
+  void tell(SupervisorEventKind kind, std::size_t joint, double value, double reference,
+            std::uint32_t count = 0) noexcept;
 
   std::vector<std::vector<ControllerInstance*>> learners_;
   SupervisorSettings settings_;
@@ -139,6 +189,10 @@ class LearningSupervisor {
   std::unique_ptr<std::atomic<bool>[]> bypassed_;
   std::unique_ptr<std::atomic<bool>[]> frozen_;  // mirror of the RT state, for other threads
   std::uint32_t cycles_since_start_ = 0;
+  bool any_learner_ = false;
+  SupervisorEvent now_;  // time, tick and cycle of the next event
+  std::unique_ptr<rt::SpscRing<SupervisorEvent, 256>> events_;
+  std::atomic<std::uint64_t> events_dropped_{0};
   std::atomic<std::uint64_t> checkpoints_{0};
   std::atomic<std::uint64_t> rollbacks_{0};
   std::atomic<std::uint64_t> guard_trips_{0};

@@ -2,6 +2,8 @@
 
 #include <jointd/settings/fields.hpp>
 
+#include <algorithm>
+
 namespace jointd::live {
 
 using Json = nlohmann::json;
@@ -84,6 +86,24 @@ Json health_schema() {
                                              {"frames_lost", integer()}}))}});
 }
 
+Json supervisor_schema() {
+  Json schema = object({{"time_s", number()},
+                        {"tick", integer()},
+                        {"cycle", integer()},
+                        {"joint", string()},
+                        {"kind", string()},
+                        {"value_deg", number()},
+                        {"reference_deg", number()},
+                        {"count", integer()}});
+  schema["description"] =
+      "one decision of the learning supervisor: its kind (warmup_ended, rolled_back, "
+      "rebaselined, frozen, relearning, guard_tripped_error, guard_tripped_tilt, guard_resumed), "
+      "the joint (empty for all), the motion cycle it concerns and the figures behind it: value "
+      "and reference are a cycle's RMS and the best (roll-backs, freezes), |error| and max_error "
+      "or the tilt and max_tilt (guard trips); count the roll-backs or rises that led to it";
+  return schema;
+}
+
 Json time_schema() {
   return Json{{"title", "time"},
               {"type", "object"},
@@ -129,6 +149,7 @@ const std::vector<ChannelDescriptor>& channels() {
       {"/jointd/cycles", "jointd.Cycle", cycles_schema().dump()},
       {"/jointd/log", "foxglove.Log", log_schema().dump()},
       {"/jointd/health", "jointd.Health", health_schema().dump()},
+      {"/jointd/supervisor", "jointd.SupervisorEvent", supervisor_schema().dump()},
       {"/jointd/transforms", "foxglove.FrameTransforms", frame_transforms_schema().dump()},
       {"/robot_description", "std_msgs/String", robot_description_schema().dump()},
   };
@@ -182,6 +203,19 @@ std::string log_message(const LogLine& line) {
       .dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+std::string supervisor_message(const core::SupervisorEvent& event,
+                               std::span<const std::string> names) {
+  return Json{{"time_s", event.time},
+              {"tick", event.tick},
+              {"cycle", event.cycle},
+              {"joint", event.joint < names.size() ? names[event.joint] : std::string()},
+              {"kind", core::kind_name(event.kind)},
+              {"value_deg", settings::degrees(event.value)},
+              {"reference_deg", settings::degrees(event.reference)},
+              {"count", event.count}}
+      .dump();
+}
+
 std::string health_message(const nlohmann::json& stats) {
   Json health = Json::object();
   for (const char* key :
@@ -216,13 +250,28 @@ RobotPoses::RobotPoses(kinematics::RobotModel model, std::span<const std::string
     : model_(std::move(model)),
       order_(model_.order(joint_names)),
       positions_(order_.size(), 0.0),
-      transforms_(model_.frame_transforms()) {}
+      transforms_(model_.frame_transforms()) {
+  for (std::size_t i = 1; i < transforms_.size(); ++i) {  // [0] is world -> base
+    const double z = model_.pose_in_base(transforms_[i].child_frame_id, {}).translation.z;
+    standing_height_ = std::max(standing_height_, -z);
+  }
+}
 
 std::string RobotPoses::message(const core::TelemetryRow& row, std::uint64_t unix_ns) {
   for (std::size_t j = 0; j < positions_.size() && j < row.joint_count; ++j) {
     positions_[j] = row.joints[j].measured;
   }
-  model_.update(order_, positions_, kinematics::BasePose{}, transforms_);
+  kinematics::BasePose base;
+  base.position.z = standing_height_;
+  if (row.base.valid) {
+    base.roll = row.base.roll;
+    base.pitch = row.base.pitch;
+  }
+  if (row.base.valid && row.base.placed) {
+    base.position = {row.base.x, row.base.y, row.base.height};
+    base.yaw = row.base.yaw;
+  }
+  model_.update(order_, positions_, base, transforms_);
   return transforms_message(transforms_, unix_ns);
 }
 

@@ -24,6 +24,7 @@ enum Channel : std::uint32_t {
   kCycles,
   kLog,
   kHealth,
+  kSupervisor,        // the learning supervisor's decisions
   kTransforms,        // foxglove.FrameTransforms, the links' poses (needs a URDF)
   kRobotDescription,  // {"data": URDF text}, what Foxglove's 3D panel draws (needs a URDF)
   kChannelCount
@@ -57,6 +58,9 @@ std::string joints_message(const core::TelemetryRow& row, std::span<const std::s
 std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names);
 // /jointd/log: foxglove.Log.
 std::string log_message(const LogLine& line);
+// /jointd/supervisor: one decision of the learning supervisor; `names` by joint index.
+std::string supervisor_message(const core::SupervisorEvent& event,
+                               std::span<const std::string> names);
 // /jointd/health: the drives, the loop's and clock's counters and the boards, picked from the
 // control socket's `stats` answer.
 std::string health_message(const nlohmann::json& stats);
@@ -77,8 +81,12 @@ class RobotPoses {
 
   const kinematics::RobotModel& model() const noexcept { return model_; }
   const kinematics::JointOrder& order() const noexcept { return order_; }
-  // The row's measured angles, the base at identity in the world frame (the telemetry row carries
-  // no base pose), stamped `unix_ns`.
+  // The base's height when it is not measured: standing straight, the lowest link frame (GuRoo's
+  // ankles) on the floor.
+  double standing_height() const noexcept { return standing_height_; }
+  // The row's measured angles and its base: where the backend placed it (the simulator) the
+  // pelvis at its x, y, height and roll, pitch, yaw; with only the attitude known (an IMU) roll
+  // and pitch at standing_height(); unmeasured level at standing_height(). Stamped `unix_ns`.
   std::string message(const core::TelemetryRow& row, std::uint64_t unix_ns);
 
  private:
@@ -86,6 +94,7 @@ class RobotPoses {
   kinematics::JointOrder order_;
   std::vector<double> positions_;
   std::vector<kinematics::FrameTransform> transforms_;
+  double standing_height_ = 0;
 };
 
 }  // namespace jointd::live

@@ -30,7 +30,9 @@ LogLevel foxglove_level(spdlog::level::level_enum level) {
 }  // namespace
 
 void LogSink::sink_it_(const spdlog::details::log_msg& message) {
-  if (!server_.subscribed(kLog)) return;
+  const bool live = server_ != nullptr && server_->subscribed(kLog);
+  const bool recording = recording_.load(std::memory_order_relaxed);
+  if (!live && !recording) return;
   LogLine line;
   line.unix_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(message.time.time_since_epoch()).count();
@@ -39,7 +41,30 @@ void LogSink::sink_it_(const spdlog::details::log_msg& message) {
   line.name.assign(message.logger_name.data(), message.logger_name.size());
   if (message.source.filename != nullptr) line.file = message.source.filename;
   line.line = static_cast<std::uint32_t>(message.source.line);
-  server_.publish(kLog, static_cast<std::uint64_t>(line.unix_ns), log_message(line));
+  std::string encoded = log_message(line);
+  if (recording) {
+    const std::lock_guard lock(queue_mutex_);
+    if (queued_.size() < kMaxQueued) {
+      queued_.push_back(encoded);
+    } else {
+      ++lost_;
+    }
+  }
+  if (live) server_->publish(kLog, static_cast<std::uint64_t>(line.unix_ns), std::move(encoded));
+}
+
+std::vector<std::string> LogSink::take_recorded() {
+  std::vector<std::string> taken;
+  const std::lock_guard lock(queue_mutex_);
+  taken.swap(queued_);
+  return taken;
+}
+
+std::uint64_t LogSink::stop_recording() {
+  recording_.store(false, std::memory_order_relaxed);
+  const std::lock_guard lock(queue_mutex_);
+  queued_.clear();
+  return lost_;
 }
 
 }  // namespace jointd::live

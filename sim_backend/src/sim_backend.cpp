@@ -92,8 +92,14 @@ class Simulator final : public SimBackend {
     out.time = static_cast<double>(ticks_) * period_;
     firmware_->read(out);
     const BasePose base = plant_->base();
-    out.base = hal::BaseState{true, base.roll, base.pitch,
-                              base.position[2] - config_.contact.floor_height};
+    out.base = hal::BaseState{.valid = true,
+                              .roll = base.roll,
+                              .pitch = base.pitch,
+                              .height = base.position[2] - config_.contact.floor_height,
+                              .placed = true,
+                              .x = base.position[0],
+                              .y = base.position[1],
+                              .yaw = base.yaw};
   }
 
   void write(const hal::CommandFrame& commands) noexcept override {

@@ -2,7 +2,8 @@
 // trajectory, FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and
 // telemetry rows, a learned table's export and import through the mailbox, a NaN reading and its
 // fault report, disarming, arming and starting the waiting motion — runs under the counting
-// allocator for several motion cycles.
+// allocator for several motion cycles. So do the learning supervisor's decisions, each an event
+// for the main thread.
 #include <gtest/gtest.h>
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
@@ -86,6 +87,44 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   EXPECT_EQ(loop.drives(), hal::Drives::kArmed);
   EXPECT_TRUE(loop.motion_running()) << "started again after the disarm";
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
+  loop.shut_down();
+}
+
+// The learning supervisor's decisions are events pushed from the RT thread: the warm-up's end, a
+// guard trip when the knee's reading jumps by 17 degrees for a few ticks, and the guard's resume
+// after the next clean cycle.
+TEST(ControlLoopAllocation, SupervisorEventsAllocateNothing) {
+  app::RunOptions options;
+  options.config =
+      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  test::FaultyBackend backend(*assembly.backend, 0);
+  core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
+                         core::ControlLoop::Options{});
+  loop.prepare();
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&loop, &backend] {
+    test::count_allocations_on_this_thread();
+    for (int tick = 0; tick < 250 * 10; ++tick) {
+      backend.pushed = tick >= 250 * 4 && tick < 250 * 4 + 10 ? 0.3 : 0.0;
+      loop.tick();
+    }
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+
+  std::vector<core::SupervisorEventKind> kinds;
+  loop.supervisor().events().drain([&](const core::SupervisorEvent& event) {
+    kinds.push_back(event.kind);
+    EXPECT_GT(event.tick, 0u);
+  });
+  using Kind = core::SupervisorEventKind;
+  EXPECT_EQ(kinds,
+            (std::vector{Kind::kWarmupEnded, Kind::kGuardTrippedError, Kind::kGuardResumed}));
+  EXPECT_EQ(loop.supervisor().counters().events_dropped, 0u);
   loop.shut_down();
 }
 

@@ -49,7 +49,17 @@ class Supervisor : public ::testing::Test {
     return s;
   }
   CountingLearner& learner() { return *static_cast<CountingLearner*>(instance_.handle()); }
-  void cycle(double rms) { supervisor_.cycle_finished(&rms, 1); }
+  void cycle(double rms) {
+    supervisor_.stamp(2.0 * static_cast<double>(cycles_ + 1), 500 * (cycles_ + 1), cycles_);
+    ++cycles_;
+    supervisor_.cycle_finished(&rms, 1);
+  }
+  // The events told since the last call.
+  std::vector<SupervisorEvent> events() {
+    std::vector<SupervisorEvent> out;
+    supervisor_.events().drain([&](const SupervisorEvent& e) { out.push_back(e); });
+    return out;
+  }
   bool frozen() const { return supervisor_.flags(0) == JOINTD_SIGNAL_LEARNING_FROZEN; }
   // From a start: a best of 0.02, then three divergences, each rolled back, each trial finding the
   // best table fine — the learner's fault every time.
@@ -67,7 +77,86 @@ class Supervisor : public ::testing::Test {
 
   ControllerInstance instance_;
   LearningSupervisor supervisor_;
+  std::uint64_t cycles_ = 0;
 };
+
+using Kind = SupervisorEventKind;
+
+TEST_F(Supervisor, TellsEveryDecisionWithItsFigures) {
+  diverge_three_times();
+  const std::vector<SupervisorEvent> told = events();
+  ASSERT_EQ(told.size(), 5u);
+  EXPECT_EQ(told[0].kind, Kind::kWarmupEnded);
+  EXPECT_EQ(told[0].joint, kAllJoints);
+  EXPECT_EQ(told[0].cycle, 0u);
+  EXPECT_EQ(told[0].count, 1u);
+  for (std::uint32_t r = 0; r < 3; ++r) {
+    const SupervisorEvent& rollback = told[1 + r];
+    EXPECT_EQ(rollback.kind, Kind::kRolledBack);
+    EXPECT_EQ(rollback.joint, 0u);
+    EXPECT_EQ(rollback.cycle, 3 + 3 * r) << "the second rise's cycle";
+    EXPECT_EQ(rollback.time, 2.0 * (4 + 3 * r));
+    EXPECT_EQ(rollback.tick, 500 * (4 + 3 * r));
+    EXPECT_EQ(rollback.count, r + 1);
+    EXPECT_EQ(rollback.value, 0.03);
+    EXPECT_EQ(rollback.reference, 0.02);
+  }
+  EXPECT_EQ(told[4].kind, Kind::kFrozen);
+  EXPECT_EQ(told[4].count, 3u);
+  EXPECT_EQ(told[4].value, 0.0201);
+  EXPECT_EQ(told[4].reference, 0.02);
+
+  cycle(0.04);  // a payload: the frozen best table no longer holds the error
+  cycle(0.041);
+  const std::vector<SupervisorEvent> relearn = events();
+  ASSERT_EQ(relearn.size(), 1u);
+  EXPECT_EQ(relearn[0].kind, Kind::kRelearning);
+  EXPECT_EQ(relearn[0].count, 2u);
+  EXPECT_EQ(relearn[0].value, 0.041);
+  EXPECT_EQ(relearn[0].reference, 0.02);
+  EXPECT_STREQ(kind_name(relearn[0].kind), "relearning");
+}
+
+TEST_F(Supervisor, TellsARebaselineWithTheOldAndTheNewBest) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  cycle(0.02);
+  cycle(0.04);
+  cycle(0.039);
+  cycle(0.041);  // the restored best table does no better: the plant has changed
+  const std::vector<SupervisorEvent> told = events();
+  ASSERT_EQ(told.size(), 3u);
+  EXPECT_EQ(told[1].kind, Kind::kRolledBack);
+  EXPECT_EQ(told[2].kind, Kind::kRebaselined);
+  EXPECT_EQ(told[2].value, 0.041);
+  EXPECT_EQ(told[2].reference, 0.02);
+}
+
+TEST_F(Supervisor, TellsAGuardTripOnceAndItsResume) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  (void)events();
+  supervisor_.stamp(3.0, 750, 1);
+  EXPECT_TRUE(supervisor_.guard(0, -0.5, 0.0));
+  EXPECT_TRUE(supervisor_.guard(0, 0.6, 0.0));  // still tripped: no second event
+  cycle(0.2);
+  cycle(0.3);  // a whole clean cycle
+  supervisor_.stamp(9.0, 2250, 4);
+  EXPECT_TRUE(supervisor_.guard(0, 0.0, 0.3));  // the body tilts past 15 degrees
+  const std::vector<SupervisorEvent> told = events();
+  ASSERT_EQ(told.size(), 3u);
+  EXPECT_EQ(told[0].kind, Kind::kGuardTrippedError);
+  EXPECT_EQ(told[0].time, 3.0);
+  EXPECT_EQ(told[0].tick, 750u);
+  EXPECT_EQ(told[0].value, 0.5);
+  EXPECT_EQ(told[0].reference, SupervisorSettings{}.max_error);
+  EXPECT_EQ(told[1].kind, Kind::kGuardResumed);
+  EXPECT_EQ(told[1].value, 0.3);
+  EXPECT_EQ(told[2].kind, Kind::kGuardTrippedTilt);
+  EXPECT_EQ(told[2].cycle, 4u);
+  EXPECT_EQ(told[2].value, 0.3);
+  EXPECT_EQ(told[2].reference, SupervisorSettings{}.max_tilt);
+}
 
 TEST_F(Supervisor, NoLearningInTheFirstCycleAfterAStart) {
   supervisor_.motion_started();
