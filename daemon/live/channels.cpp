@@ -55,7 +55,8 @@ Json cycles_schema() {
                                              {"learning_frozen", Json{{"type", "boolean"}}}}))}});
 }
 
-// Foxglove's well-known foxglove.Log (its JSON Schema, trimmed of descriptions).
+// Foxglove's well-known foxglove.Log (its JSON Schema, trimmed of descriptions and of the
+// optional message_id and lineage, which jointd does not send).
 Json log_schema() {
   return Json{{"title", "foxglove.Log"},
               {"type", "object"},
@@ -65,7 +66,8 @@ Json log_schema() {
                 {"message", string()},
                 {"name", string()},
                 {"file", string()},
-                {"line", Json{{"type", "integer"}, {"minimum", 0}}}}}};
+                {"line", Json{{"type", "integer"}, {"minimum", 0}}}}},
+              {"required", {"timestamp", "level", "message", "name", "file", "line"}}};
 }
 
 Json health_schema() {
@@ -116,16 +118,21 @@ Json time_schema() {
 Json frame_transforms_schema() {
   Json vector3 = object({{"x", number()}, {"y", number()}, {"z", number()}});
   vector3["title"] = "foxglove.Vector3";
+  vector3["required"] = {"x", "y", "z"};
   Json quaternion = object({{"x", number()}, {"y", number()}, {"z", number()}, {"w", number()}});
   quaternion["title"] = "foxglove.Quaternion";
+  quaternion["required"] = {"x", "y", "z", "w"};
   Json transform = object({{"timestamp", time_schema()},
                            {"parent_frame_id", string()},
                            {"child_frame_id", string()},
                            {"translation", std::move(vector3)},
                            {"rotation", std::move(quaternion)}});
   transform["title"] = "foxglove.FrameTransform";
+  transform["required"] = {"timestamp", "parent_frame_id", "child_frame_id", "translation",
+                           "rotation"};
   Json schema = object({{"transforms", array_of(std::move(transform))}});
   schema["title"] = "foxglove.FrameTransforms";
+  schema["required"] = {"transforms"};
   return schema;
 }
 

@@ -131,6 +131,7 @@ try {
     "/jointd/health",
     "/jointd/joints",
     "/jointd/log",
+    "/jointd/supervisor",
     "/jointd/transforms",
     "/robot_description",
   ]);
@@ -230,13 +231,16 @@ try {
 
   // /jointd/transforms: world -> pelvis first, then every other URDF link as a child frame, each
   // rotation a unit quaternion, stamped. (The mock's joints are not GuRoo's, so the poses stay at
-  // zero angles here; tests/kinematics checks the angles' effect.)
+  // zero angles here; tests/kinematics and live_sim_transforms_read_by_mcap_core check the angles'
+  // effect.) The mock measures no base: the pelvis is level, above the world's origin.
   const transforms = received["/jointd/transforms"];
   assert.ok(transforms.length > 0, "transforms on the fast client");
   for (const message of transforms) {
     const first = message.transforms[0];
     assert.equal(first.parent_frame_id, "world");
     assert.equal(first.child_frame_id, "pelvis");
+    assert.deepEqual(first.rotation, { x: 0, y: 0, z: 0, w: 1 });
+    assert.ok(first.translation.x === 0 && first.translation.y === 0 && first.translation.z > 0.3);
     const children = message.transforms.map((t) => t.child_frame_id);
     assert.deepEqual([...children].sort(), urdfLinks.filter((l) => l !== "world").sort());
     for (const t of message.transforms) {
