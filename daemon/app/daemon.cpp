@@ -38,6 +38,51 @@ constexpr const char* kRunningMarker = "jointd.running";
 constexpr std::chrono::seconds kHealthInterval{1};
 constexpr const char* kHowToStart = "`jointctl arm`, then `jointctl motion start`";
 
+// A supervisor event's decision and its figures, for the log.
+std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
+  using Kind = core::SupervisorEventKind;
+  const double value = settings::degrees(event.value);
+  const double reference = settings::degrees(event.reference);
+  switch (event.kind) {
+    case Kind::kWarmupEnded:
+      return fmt::format("warm-up over after {} cycles: learning starts", event.count);
+    case Kind::kRolledBack:
+      return fmt::format(
+          "table rolled back to its best: RMS {:.3f} deg rose above the best's "
+          "{:.3f} deg (roll-back {} since that best)",
+          value, reference, event.count);
+    case Kind::kRebaselined:
+      return fmt::format(
+          "the plant changed: the restored best table ran at {:.3f} deg, not back "
+          "towards its {:.3f} deg, and is the new best",
+          value, reference);
+    case Kind::kFrozen:
+      return fmt::format(
+          "learning frozen on the best table ({:.3f} deg; this trial {:.3f} deg) "
+          "after {} roll-backs without a new best",
+          reference, value, event.count);
+    case Kind::kRelearning:
+      return fmt::format(
+          "learns again: its frozen table's RMS {:.3f} deg rose above the best's "
+          "{:.3f} deg {} cycles in a row (the plant changed)",
+          value, reference, event.count);
+    case Kind::kGuardTrippedError:
+    case Kind::kGuardTrippedTilt:
+      return fmt::format(
+          "guard tripped: {} {:.2f} deg > {:.2f} deg; correction zeroed, learning "
+          "frozen",
+          event.kind == Kind::kGuardTrippedError ? "|error|" : "tilt", value, reference);
+    case Kind::kGuardResumed:
+      return fmt::format(
+          "guard resumed: a whole cycle inside its range (RMS {:.3f} deg), "
+          "learning again",
+          value);
+    case Kind::kCount:
+      break;
+  }
+  return core::kind_name(event.kind);
+}
+
 sigset_t stop_signals() {
   sigset_t set;
   sigemptyset(&set);
@@ -433,63 +478,10 @@ void Daemon::log_joint_fault(const core::JointFaultEvent& event) const {
 }
 
 void Daemon::log_supervisor_event(const core::SupervisorEvent& event) const {
-  using Kind = core::SupervisorEventKind;
   const std::string joint =
       event.joint < joint_names_.size() ? joint_names_[event.joint] : "every joint";
-  const double value = settings::degrees(event.value);
-  const double reference = settings::degrees(event.reference);
-  std::string what;
-  switch (event.kind) {
-    case Kind::kWarmupEnded:
-      what = fmt::format("warm-up over after {} cycles: learning starts", event.count);
-      break;
-    case Kind::kRolledBack:
-      what = fmt::format(
-          "table rolled back to its best: RMS {:.3f} deg rose above the best's "
-          "{:.3f} deg (roll-back {} since that best)",
-          value, reference, event.count);
-      break;
-    case Kind::kRebaselined:
-      what = fmt::format(
-          "the plant changed: the restored best table ran at {:.3f} deg, not back "
-          "towards its {:.3f} deg; {:.3f} deg is the new best",
-          value, reference, value);
-      break;
-    case Kind::kFrozen:
-      what = fmt::format(
-          "learning frozen on the best table ({:.3f} deg; this trial {:.3f} deg) "
-          "after {} roll-backs without a new best",
-          reference, value, event.count);
-      break;
-    case Kind::kRelearning:
-      what = fmt::format(
-          "learns again: its frozen table's RMS {:.3f} deg rose above the best's "
-          "{:.3f} deg {} cycles in a row (the plant changed)",
-          value, reference, event.count);
-      break;
-    case Kind::kGuardTrippedError:
-      what = fmt::format(
-          "guard tripped: |error| {:.2f} deg > {:.2f} deg; correction zeroed, "
-          "learning frozen",
-          value, reference);
-      break;
-    case Kind::kGuardTrippedTilt:
-      what = fmt::format(
-          "guard tripped: tilt {:.2f} deg > {:.2f} deg; correction zeroed, "
-          "learning frozen",
-          value, reference);
-      break;
-    case Kind::kGuardResumed:
-      what = fmt::format(
-          "guard resumed: a whole cycle inside its range (RMS {:.3f} deg), "
-          "learning again",
-          value);
-      break;
-    case Kind::kCount:
-      what = core::kind_name(event.kind);
-      break;
-  }
-  spdlog::info("supervisor: {} at {:.3f} s (cycle {}): {}", joint, event.time, event.cycle, what);
+  spdlog::info("supervisor: {} at {:.3f} s (cycle {}): {}", joint, event.time, event.cycle,
+               what_the_supervisor_did(event));
 }
 
 void Daemon::warn(Warnings& warnings, Clock::time_point now) const {

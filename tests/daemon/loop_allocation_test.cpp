@@ -23,14 +23,20 @@
 namespace jointd {
 namespace {
 
-TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+// The daemon tests' three mock joints, assembled and armed.
+app::Assembly armed_mock_crouch() {
   app::RunOptions options;
   options.config =
       std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  EXPECT_TRUE(assembly.backend->arm(why)) << why;
+  return assembly;
+}
+
+TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+  app::Assembly assembly = armed_mock_crouch();
   test::FaultyBackend backend(*assembly.backend, 0);
   core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
                          core::ControlLoop::Options{});
@@ -94,13 +100,7 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
 // guard trip when the knee's reading jumps by 17 degrees for a few ticks, and the guard's resume
 // after the next clean cycle.
 TEST(ControlLoopAllocation, SupervisorEventsAllocateNothing) {
-  app::RunOptions options;
-  options.config =
-      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
-  std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  app::Assembly assembly = armed_mock_crouch();
   test::FaultyBackend backend(*assembly.backend, 0);
   core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
                          core::ControlLoop::Options{});
