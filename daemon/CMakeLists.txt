@@ -60,6 +60,7 @@ add_library(jointd_app STATIC
   app/daemon_app.cpp
   app/fatal_signals.cpp
   app/real_time_policy.cpp
+  app/foxglove_parameters.cpp
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server

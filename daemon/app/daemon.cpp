@@ -259,6 +259,18 @@ void Daemon::start_loop() {
   service_.emplace(*loop_, *clock_, *tables_,
                    config::parse_joint_groups(*assembly_.document, assembly_.backend->joints()));
   service_->add_methods(dispatcher_);
+  // Before either server's thread starts: both call the dispatcher.
+  const live::FoxgloveSettings& foxglove = daemon_settings().foxglove;
+  if (live_ && foxglove.parameters_readable()) {
+    foxglove_parameters_.emplace(dispatcher_, foxglove.parameters_writable()
+                                                  ? control::Access::kOperator
+                                                  : control::Access::kReadOnly);
+    live_->serve_parameters(*foxglove_parameters_);
+    // Every change, from the socket or from Foxglove, to Foxglove's parameter subscribers.
+    service_->on_param_change([live = live_.get()](const control::Json& changes) {
+      live->parameters_changed(FoxgloveParameters::foxglove_parameters(changes));
+    });
+  }
   if (server_) {
     service_->add_stats_section("control", [this] { return server_->stats(); });
     server_->start();

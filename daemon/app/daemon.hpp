@@ -47,6 +47,7 @@
 
 #include "app/daemon_app.hpp"
 #include "app/fatal_signals.hpp"
+#include "app/foxglove_parameters.hpp"
 #include "app/run_report.hpp"
 #include "app/systemd_notify.hpp"
 #include "app/telemetry_csv.hpp"
@@ -126,6 +127,9 @@ class Daemon {
   std::optional<FatalSignalGuard> fatal_signals_;
   control::Dispatcher dispatcher_;
   std::unique_ptr<control::ControlServer> server_;
+  // Foxglove's parameters through dispatcher_ (daemon.foxglove.parameters not off); outlives
+  // live_'s thread.
+  std::optional<FoxgloveParameters> foxglove_parameters_;
   std::unique_ptr<live::FoxgloveServer> live_;
   std::shared_ptr<spdlog::sinks::sink> live_log_sink_;  // in the default logger while live_ runs
   std::optional<live::Recorder> recorder_;  // --record, until the recording fails or closes

@@ -171,6 +171,7 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
     foxglove["listen"].fail("'" + settings.foxglove.listen +
                             "' is not address:port (e.g. 127.0.0.1:8765, [::1]:8765)");
   }
+  if (foxglove["parameters"].defined()) foxglove["parameters"].choice({"off", "read", "write"});
   if (!settings.foxglove.urdf.empty() && !std::ifstream(settings.foxglove.urdf)) {
     foxglove["urdf"].fail("cannot read " + settings.foxglove.urdf.string());
   }

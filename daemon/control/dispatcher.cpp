@@ -30,6 +30,10 @@ bool is_error(const Json& message) {
 
 }  // namespace
 
+std::string peer_name(const Peer& peer) {
+  return peer.name.empty() ? fmt::format("uid {} pid {}", peer.uid, peer.pid) : peer.name;
+}
+
 const char* access_name(Access access) noexcept {
   return access == Access::kOperator ? "operator" : "read-only";
 }
@@ -42,8 +46,10 @@ void Dispatcher::add(MethodInfo info, Handler handler) {
 }
 
 Exchange Dispatcher::handle(std::string_view line, Session& session) {
+  const std::lock_guard lock(callers_);
   Exchange exchange;
   exchange.errors_ = &errors_;
+  exchange.callers_ = &callers_;
   ParsedLine parsed;
   try {
     parsed = parse_line(line, limits_);
@@ -72,13 +78,14 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
                                                             "them)",
                                                             request.method)));
     } else if (found->second.info.access == Access::kOperator && peer.access != Access::kOperator) {
-      spdlog::warn("control: uid {} pid {} refused {}: read-only peer", peer.uid, peer.pid,
-                   request.method);
+      spdlog::warn("control: {} refused {}: read-only peer", peer_name(peer), request.method);
       call.message = error_message(
-          request.id, RpcError(kNotPermitted,
-                               fmt::format("{} is for operators ({}); uid {} may only read",
-                                           request.method, operators_, peer.uid),
-                               Json{{"needs", access_name(Access::kOperator)}}));
+          request.id,
+          RpcError(
+              kNotPermitted,
+              fmt::format("{} is for operators ({}); {} may only read", request.method, operators_,
+                          peer.name.empty() ? fmt::format("uid {}", peer.uid) : peer.name),
+              Json{{"needs", access_name(Access::kOperator)}}));
     } else if (request.error) {
       call.message = error_message(request.id, *request.error);
     } else {
@@ -110,8 +117,8 @@ void Exchange::audit(const Call& call) {
   const MethodInfo& method = *call.method;
   const Json& message = *call.message;
   if (is_error(message)) {
-    spdlog::info("control: uid {} pid {} {} not done ({}): {}", call.peer.uid, call.peer.pid,
-                 method.name, message["error"]["code"].get<int>(),
+    spdlog::info("control: {} {} not done ({}): {}", peer_name(call.peer), method.name,
+                 message["error"]["code"].get<int>(),
                  message["error"]["message"].get<std::string>());
     return;
   }
@@ -124,10 +131,12 @@ void Exchange::audit(const Call& call) {
   } catch (const std::exception& e) {
     what = fmt::format("result {} ({})", serialize(result), e.what());  // a formatter's bug
   }
-  spdlog::info("control: uid {} pid {} {}: {}", call.peer.uid, call.peer.pid, method.name, what);
+  spdlog::info("control: {} {}: {}", peer_name(call.peer), method.name, what);
 }
 
 bool Exchange::poll() {
+  std::unique_lock<std::mutex> lock;
+  if (callers_ != nullptr) lock = std::unique_lock(*callers_);
   bool done = true;
   for (Call& call : calls_) {
     if (call.message) continue;
@@ -146,10 +155,12 @@ bool Exchange::poll() {
 }
 
 void Exchange::abandon() {
+  std::unique_lock<std::mutex> lock;
+  if (callers_ != nullptr) lock = std::unique_lock(*callers_);
   for (Call& call : calls_) {
     if (call.message || call.method == nullptr) continue;
-    spdlog::info("control: uid {} pid {} {}: params {}; the connection closed before its answer",
-                 call.peer.uid, call.peer.pid, call.method->name, serialize(call.params));
+    spdlog::info("control: {} {}: params {}; the connection closed before its answer",
+                 peer_name(call.peer), call.method->name, serialize(call.params));
   }
   calls_.clear();
 }

@@ -8,8 +8,12 @@
 // peers without anyone remembering to. Every answered call of an operator method is logged (spdlog
 // info) with the peer's uid and pid and what it changed; a refused one is logged as a warning.
 //
-// Single-threaded: the server's thread (or a test, or the fuzzer) calls handle() and
-// Exchange::poll(); nothing here blocks.
+// Callers are serialized: handle(), Exchange::poll() and Exchange::abandon() take the dispatcher's
+// one mutex, so the methods behind it (the single writer of every parameter triple buffer) run on
+// one thread at a time though two threads call them: the control socket's and the live view's
+// (Foxglove's parameters, app/foxglove_parameters.hpp). The RT thread never takes that mutex, and
+// nothing under it waits for the RT thread (a call that does returns work to poll), so a caller
+// waits at most for another's handler, never for a tick.
 #pragma once
 
 #include <sys/types.h>
@@ -18,6 +22,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -36,7 +41,13 @@ struct Peer {
   pid_t pid = 0;
   uid_t uid = 0;
   Access access = Access::kReadOnly;
+  // Who it is in the log when not a process on this machine (e.g. "foxglove client
+  // 127.0.0.1:51234"); empty: "uid U pid P".
+  std::string name;
 };
+
+// The peer as the log and the messages name it: "uid 1000 pid 4242" or its name.
+std::string peer_name(const Peer& peer);
 
 // The connection a request came on: who sent it, and what a handler may change about it.
 class Session {
@@ -117,6 +128,7 @@ class Exchange {
   bool batch_ = false;
   std::vector<Call> calls_;
   std::atomic<std::uint64_t>* errors_ = nullptr;
+  std::mutex* callers_ = nullptr;  // the dispatcher's
 };
 
 class Dispatcher {
@@ -153,6 +165,7 @@ class Dispatcher {
   std::string operators_ = "root and jointd's own user";
   std::atomic<std::uint64_t> requests_{0};
   std::atomic<std::uint64_t> errors_{0};
+  std::mutex callers_;  // serializes handle() and the exchanges' poll()
 };
 
 }  // namespace jointd::control

@@ -410,7 +410,7 @@ void ControlServer::Impl::accept() {
     const Access access = peer ? access_of(*peer, settings, own_uid) : Access::kReadOnly;
     auto connection = std::make_shared<Connection>(
         *this, std::move(socket),
-        Peer{peer ? peer->pid : 0, peer ? peer->uid : static_cast<uid_t>(-1), access});
+        Peer{peer ? peer->pid : 0, peer ? peer->uid : static_cast<uid_t>(-1), access, {}});
     connections.insert(connection);
     // Read-only peers together may not take the slots kept for operators.
     const bool full =

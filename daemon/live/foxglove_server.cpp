@@ -1,6 +1,7 @@
 #include "live/foxglove_server.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <pthread.h>
 #include <spdlog/spdlog.h>
 
@@ -12,6 +13,7 @@
 #include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -36,6 +38,12 @@ constexpr std::uint8_t kMessageDataOpcode = 0x01;
 constexpr std::size_t kPendingLimit = 4096;
 // A client sends subscriptions, never much: a longer message is refused and closes it.
 constexpr std::size_t kMaxClientMessageBytes = 1 << 20;
+// Parameter requests of one client waiting for their answers (a set waits for the RT thread's
+// acknowledgement); one more is refused with a status.
+constexpr std::size_t kMaxPendingParameterRequests = 16;
+// How often a waiting parameter request is polled.
+constexpr auto kParameterPollInterval = std::chrono::milliseconds(1);
+enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 
 // The 13 bytes before a messageData payload.
 std::string message_data_header(std::uint32_t subscription, std::uint64_t timestamp_ns) {
@@ -123,6 +131,7 @@ struct FoxgloveServer::Impl {
   std::set<std::shared_ptr<Session>> sessions;              // the server's thread only
   std::vector<std::atomic<std::uint32_t>> subscribers;      // per channel, over every client
   std::vector<std::shared_ptr<const std::string>> latched;  // per channel; set before start()
+  ParameterStore* parameters = nullptr;                     // set before start()
 
   std::mutex pending_mutex;
   std::deque<Pending> pending;
@@ -138,7 +147,12 @@ struct FoxgloveServer::Impl {
 class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Session> {
  public:
   Session(Impl& server, tcp::socket socket, std::uint64_t number)
-      : server_(server), ws_(std::move(socket)), number_(number) {}
+      : server_(server), ws_(std::move(socket)), parameter_timer_(server.io), number_(number) {
+    beast::error_code error;
+    const tcp::endpoint remote = ws_.next_layer().remote_endpoint(error);
+    address_ = error ? std::string("unknown address")
+                     : fmt::format("{}:{}", remote.address().to_string(), remote.port());
+  }
 
   // A completion handler that keeps the session alive and calls `handler` on it.
   template <class Handler>
@@ -166,6 +180,15 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
           {true, message_data_header(subscription, message.timestamp_ns), message.payload});
     }
     write_next();
+  }
+
+  // The changed parameters this client subscribed to, as one parameterValues.
+  void parameters_changed(const Json& parameters) {
+    Json wanted = Json::array();
+    for (const Json& p : parameters) {
+      if (parameter_subscriptions_.count(p.at("name").get<std::string>()) != 0) wanted.push_back(p);
+    }
+    if (!wanted.empty()) send_text(Json{{"op", "parameterValues"}, {"parameters", wanted}});
   }
 
   void close_now() {
@@ -235,6 +258,14 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
         for (const Json& s : message.at("subscriptions")) subscribe(s.at("id"), s.at("channelId"));
       } else if (op == "unsubscribe") {
         for (const Json& id : message.at("subscriptionIds")) unsubscribe(id);
+      } else if (server_.parameters != nullptr && op == "getParameters") {
+        get_parameters(message.at("parameterNames"), message.value("id", Json()));
+      } else if (server_.parameters != nullptr && op == "setParameters") {
+        set_parameters(message.at("parameters"), message.value("id", Json()));
+      } else if (server_.parameters != nullptr && op == "subscribeParameterUpdates") {
+        subscribe_parameters(message.at("parameterNames"));
+      } else if (server_.parameters != nullptr && op == "unsubscribeParameterUpdates") {
+        unsubscribe_parameters(message.at("parameterNames"));
       } else {
         status(1, fmt::format("jointd does not support the \"{}\" operation", op));
       }
@@ -262,6 +293,106 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     if (found == subscriptions_.end()) return status(1, fmt::format("no subscription {}", id));
     server_.subscribers[found->second].fetch_sub(1, std::memory_order_relaxed);
     subscriptions_.erase(found);
+  }
+
+  void get_parameters(const Json& names, const Json& id) {
+    await_parameters(server_.parameters->get(names.get<std::vector<std::string>>(), client()),
+                     [this, id](ParameterAnswer answer) {
+                       for (const std::string& problem : answer.problems) status(kWarning, problem);
+                       send_parameter_values(std::move(answer.parameters), id);
+                     });
+  }
+
+  // Foxglove's spec has no error reply for a set: a refused one is a status (level error) with
+  // the reason, and the reply (with an id) carries the value unchanged.
+  void set_parameters(const Json& parameters, const Json& id) {
+    if (!server_.settings.parameters_writable()) {
+      std::vector<std::string> names;
+      for (const Json& p : parameters) names.push_back(p.at("name").get<std::string>());
+      spdlog::warn(
+          "foxglove: client {} refused setParameters ({}): daemon.foxglove.parameters is "
+          "{}",
+          endpoint(), fmt::join(names, ", "), server_.settings.parameters);
+      status(kError, fmt::format("jointd refuses to set parameters: daemon.foxglove.parameters is "
+                                 "\"{}\"; \"write\" allows it (operator access, every change "
+                                 "logged)",
+                                 server_.settings.parameters));
+      if (!id.is_null()) get_parameters(Json(names), id);
+      return;
+    }
+    await_parameters(server_.parameters->set(parameters, client()),
+                     [this, id](ParameterAnswer answer) {
+                       for (const std::string& problem : answer.problems) status(kError, problem);
+                       if (!id.is_null()) send_parameter_values(std::move(answer.parameters), id);
+                     });
+  }
+
+  // Empty: every parameter there is (the spec's "all currently known").
+  void subscribe_parameters(const Json& names) {
+    if (!names.empty()) {
+      for (const Json& name : names) parameter_subscriptions_.insert(name.get<std::string>());
+      return;
+    }
+    await_parameters(server_.parameters->get({}, client()), [this](ParameterAnswer answer) {
+      for (const Json& p : answer.parameters) {
+        parameter_subscriptions_.insert(p.at("name").get<std::string>());
+      }
+    });
+  }
+
+  void unsubscribe_parameters(const Json& names) {
+    if (names.empty()) parameter_subscriptions_.clear();
+    for (const Json& name : names) parameter_subscriptions_.erase(name.get<std::string>());
+  }
+
+  void send_parameter_values(Json parameters, const Json& id) {
+    Json message{{"op", "parameterValues"}, {"parameters", std::move(parameters)}};
+    if (!id.is_null()) message["id"] = id;
+    send_text(message);
+  }
+
+  // Polls `poll` now and then every kParameterPollInterval until it answers, then calls `done`:
+  // this thread never waits for the RT thread.
+  void await_parameters(ParameterPoll poll, std::function<void(ParameterAnswer)> done) {
+    if (std::optional<ParameterAnswer> answer = answer_of(poll)) return done(std::move(*answer));
+    if (waiting_parameters_.size() >= kMaxPendingParameterRequests) {
+      return status(kError, fmt::format("more than {} parameter requests waiting; not taking "
+                                        "another",
+                                        kMaxPendingParameterRequests));
+    }
+    waiting_parameters_.push_back({std::move(poll), std::move(done)});
+    poll_parameters_later();
+  }
+
+  // A store's failure (a bug) answers its request, not the server's thread.
+  static std::optional<ParameterAnswer> answer_of(const ParameterPoll& poll) {
+    try {
+      return poll();
+    } catch (const std::exception& e) {
+      return ParameterAnswer{Json::array(), {fmt::format("internal error: {}", e.what())}};
+    }
+  }
+
+  void poll_parameters_later() {
+    if (parameter_timer_armed_ || waiting_parameters_.empty()) return;
+    parameter_timer_armed_ = true;
+    parameter_timer_.expires_after(kParameterPollInterval);
+    parameter_timer_.async_wait([self = shared_from_this()](beast::error_code error) {
+      self->parameter_timer_armed_ = false;
+      if (error || self->ended_) return;
+      std::vector<std::pair<std::function<void(ParameterAnswer)>, ParameterAnswer>> answered;
+      auto& waiting = self->waiting_parameters_;
+      for (auto it = waiting.begin(); it != waiting.end();) {
+        if (std::optional<ParameterAnswer> answer = answer_of(it->poll)) {
+          answered.emplace_back(std::move(it->done), std::move(*answer));
+          it = waiting.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      for (auto& [done, answer] : answered) done(std::move(answer));
+      self->poll_parameters_later();
+    });
   }
 
   void status(int level, const std::string& message) {
@@ -303,6 +434,8 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
       server_.subscribers[channel].fetch_sub(1, std::memory_order_relaxed);
     }
     subscriptions_.clear();
+    parameter_timer_.cancel();
+    waiting_parameters_.clear();  // abandoned: the log says so for a set still waiting
     if (accepted_) {
       server_.clients.fetch_sub(1, std::memory_order_relaxed);
       spdlog::info("foxglove: client {} gone ({}), {} messages lost to a full queue", endpoint(),
@@ -312,17 +445,29 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     server_.sessions.erase(shared_from_this());
   }
 
-  std::string endpoint() const { return fmt::format("#{}", number_); }
+  std::string endpoint() const { return fmt::format("#{} ({})", number_, address_); }
+  // The client in the control log's audit lines.
+  std::string client() const { return fmt::format("foxglove client {}", address_); }
+
+  struct WaitingParameters {
+    ParameterPoll poll;
+    std::function<void(ParameterAnswer)> done;
+  };
 
   Impl& server_;
   websocket::stream<tcp::socket> ws_;
+  asio::steady_timer parameter_timer_;
   std::uint64_t number_;
+  std::string address_;  // the client's address:port
   beast::flat_buffer buffer_;
   http::request<http::string_body> request_;
   beast::flat_buffer incoming_;
   std::map<std::uint32_t, std::uint32_t> subscriptions_;  // subscription id → channel
   std::deque<Outgoing> queue_;
+  std::vector<WaitingParameters> waiting_parameters_;
+  std::set<std::string> parameter_subscriptions_;
   std::uint64_t dropped_ = 0;
+  bool parameter_timer_armed_ = false;
   bool writing_ = false;
   bool accepted_ = false;
   bool ended_ = false;
@@ -354,9 +499,11 @@ void FoxgloveServer::Impl::flush() {
 }
 
 Json FoxgloveServer::Impl::server_info() const {
+  Json capabilities = Json::array();
+  if (parameters != nullptr) capabilities = {"parameters", "parametersSubscribe"};
   return Json{{"op", "serverInfo"},
               {"name", kServerName},
-              {"capabilities", Json::array()},
+              {"capabilities", std::move(capabilities)},
               {"supportedEncodings", {"json"}},
               {"metadata", Json::object()}};
 }
@@ -423,6 +570,16 @@ void FoxgloveServer::publish(std::uint32_t channel, std::uint64_t timestamp_ns,
 
 void FoxgloveServer::latch(std::uint32_t channel, std::string payload) {
   impl_->latched.at(channel) = std::make_shared<const std::string>(std::move(payload));
+}
+
+void FoxgloveServer::serve_parameters(ParameterStore& store) {
+  impl_->parameters = &store;
+}
+
+void FoxgloveServer::parameters_changed(Json parameters) {
+  asio::post(impl_->io, [impl = impl_.get(), parameters = std::move(parameters)] {
+    for (const auto& session : impl->sessions) session->parameters_changed(parameters);
+  });
 }
 
 bool FoxgloveServer::subscribed(std::uint32_t channel) const noexcept {

@@ -2,9 +2,12 @@
 // of its own at normal priority; the RT thread never meets it. The main thread hands it messages
 // with publish(); each client has a bounded queue, so a slow or stuck client loses messages
 // (counted) and never holds up the publisher or the other clients. At most max_clients at once;
-// one more is closed with a reason. Advertised: serverInfo (no capabilities, json encoding), the
-// channels on connect; a client subscribes and unsubscribes; data goes out as binary
-// messageData frames (opcode 1, subscription id u32 LE, receive time u64 ns LE, payload).
+// one more is closed with a reason. Advertised: serverInfo (json encoding; the capabilities
+// `parameters` and `parametersSubscribe` when serving parameters), the channels on connect; a
+// client subscribes and unsubscribes; data goes out as binary messageData frames (opcode 1,
+// subscription id u32 LE, receive time u64 ns LE, payload). Parameters (getParameters,
+// setParameters, subscribeParameterUpdates, unsubscribeParameterUpdates) go to a ParameterStore;
+// setParameters only with daemon.foxglove.parameters: write.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,6 +19,7 @@
 
 #include "live/channels.hpp"
 #include "live/live_settings.hpp"
+#include "live/parameters.hpp"
 
 namespace jointd::live {
 
@@ -44,6 +48,12 @@ class FoxgloveServer {
   // Before start(): `payload` goes to every new subscription to `channel` as it is made (a latched
   // message, e.g. /robot_description, that a client needs once, whenever it comes).
   void latch(std::uint32_t channel, std::string payload);
+  // Before start(): answer Foxglove's parameter requests from `store` (it must outlive the
+  // server's thread); without it no parameters are advertised.
+  void serve_parameters(ParameterStore& store);
+  // Any thread: `parameters` (Foxglove Parameter objects) changed; sent to the clients
+  // subscribed to their names.
+  void parameters_changed(nlohmann::json parameters);
   // Whether a client is subscribed to `channel` (so the publisher may skip encoding).
   bool subscribed(std::uint32_t channel) const noexcept;
 

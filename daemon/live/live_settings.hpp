@@ -1,7 +1,8 @@
 // Settings of the live view, Foxglove's WebSocket server (docs/live-view.md), from the config's
 //
 //   daemon:
-//     foxglove: {listen: 127.0.0.1:8765, max_clients: 4, queue_messages: 256, urdf: guroo.urdf}
+//     foxglove: {listen: 127.0.0.1:8765, max_clients: 4, queue_messages: 256, urdf: guroo.urdf,
+//                parameters: read}
 //
 // Off unless `listen` is set.
 #pragma once
@@ -22,7 +23,11 @@ struct FoxgloveSettings {
   std::string listen;  // host:port; empty = no server
   std::size_t max_clients = 4;
   std::size_t queue_messages = 256;
-  std::filesystem::path urdf;  // empty = no robot channels
+  std::filesystem::path urdf;       // empty = no robot channels
+  std::string parameters = "read";  // off, read or write (checked by daemon/config)
+
+  bool parameters_readable() const noexcept { return parameters != "off"; }
+  bool parameters_writable() const noexcept { return parameters == "write"; }
 
   static constexpr auto fields() {
     using S = FoxgloveSettings;
@@ -39,6 +44,10 @@ struct FoxgloveSettings {
                        "the robot's URDF (relative to the file that sets it): its link poses on "
                        "/jointd/transforms from the measured joint angles, its text on "
                        "/robot_description for Foxglove's 3D panel; empty = neither channel"),
+        settings::text("parameters", &S::parameters,
+                       "Foxglove's Parameters panel on the controllers' parameters "
+                       "(<joint>.<controller>.<param>, the control socket's policy): off; read; "
+                       "write (sets them as an operator would, logged with the client's address)"),
     };
   }
 };

@@ -5,7 +5,7 @@
 // motion.start/stop (DrivesService); a controlled stop and the per-cycle RMS stream are simple
 // enough to live here.
 //
-// One thread calls the methods (the control server's): it is the single writer of every
+// One caller at a time (the dispatcher serializes its callers): it is the single writer of every
 // controller's parameter triple buffer.
 #pragma once
 
@@ -35,6 +35,11 @@ class DaemonService {
     status_.add_stats_section(std::move(key), std::move(source));
   }
   control::Json stats() const { return status_.stats(); }
+
+  // Every answered params.set's changes, as ParamService::on_change has them.
+  void on_param_change(std::function<void(const control::Json& changes)> listener) {
+    params_.on_change(std::move(listener));
+  }
 
   // The "cycle" notification of the "cycles" stream.
   control::Json cycle_notification(const core::CycleRecord& record) const {

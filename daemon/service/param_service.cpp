@@ -90,9 +90,9 @@ Json ParamService::describe(const ParamRef& ref, bool with_declaration) const {
              {"param", p.name},
              {"value", value},
              {"text", loader::format_param_value(p, value)},
+             {"type", loader::param_type_name(p.type)},
              {"configured", configured_.at(ref.stage)[ref.index]}};
   if (!with_declaration) return entry;
-  entry["type"] = loader::param_type_name(p.type);
   entry["unit"] = p.unit;
   entry["min"] = p.min_value;
   entry["max"] = p.max_value;
@@ -215,6 +215,7 @@ Reply ParamService::publish(std::vector<Change> changes) {
     if (all) {
       Json list = Json::array();
       for (Published& p : *published) list.push_back(std::move(p.entry));
+      if (on_change_) on_change_(list);
       return Json{{"changes", std::move(list)}};
     }
     if (loop_.finished()) {

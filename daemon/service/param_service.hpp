@@ -4,10 +4,12 @@
 // through each controller's triple buffer and answered once the RT thread has acknowledged it,
 // with the joint-loop tick from which it took effect.
 //
-// One thread calls it (the control server's): the single writer of every parameter triple buffer.
+// One caller at a time (the dispatcher serializes the control socket's and the live view's): the
+// single writer of every parameter triple buffer.
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <string>
 #include <string_view>
@@ -29,6 +31,11 @@ class ParamService {
   control::Reply set(const control::Params& params);
   // The audit of an answered set: "knee fam.alpha 0.05 -> 0.1 from tick 755".
   static std::string audit(const control::Json& params, const control::Json& result);
+  // Called with a set's `changes` once the RT thread applied them (on the caller's thread, from
+  // its poll; it must not block): the live view tells Foxglove's parameter subscribers.
+  void on_change(std::function<void(const control::Json& changes)> listener) {
+    on_change_ = std::move(listener);
+  }
 
  private:
   struct ParamRef {
@@ -51,6 +58,7 @@ class ParamService {
   core::ControlLoop& loop_;
   const JointSelector& selector_;
   std::map<const core::ControllerInstance*, std::vector<double>> configured_;
+  std::function<void(const control::Json& changes)> on_change_;
 };
 
 }  // namespace jointd::service
