@@ -148,7 +148,8 @@ std::shared_ptr<FoxgloveParameters::Named> FoxgloveParameters::get_named(
 live::ParameterPoll FoxgloveParameters::get(const std::vector<std::string>& names,
                                             const std::string& client) {
   if (names.empty()) {
-    auto all = std::make_shared<Request>(dispatcher_, access_, client, rpc(0, "params.list", {}));
+    auto all = std::make_shared<Request>(dispatcher_, access_, client,
+                                         rpc(0, "params.list", Json{{"joints", "all"}}));
     return [all]() -> std::optional<live::ParameterAnswer> {
       const std::optional<Json> answer = all->poll();
       if (!answer) return std::nullopt;

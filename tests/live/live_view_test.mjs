@@ -9,6 +9,13 @@
 // With daemon.foxglove.urdf set, /jointd/transforms must carry every URDF link and
 // /robot_description the URDF's text.
 //
+// Parameters (daemon.foxglove.parameters: write): the fast client reads knee.fam.alpha at its
+// configured value, sees a change made over the control socket as a parameter update, sets it
+// (answered once the loop applied it: the control socket's params.get has the new value, and
+// the audit line names the client's address and the tick), and an out-of-range set is refused
+// with a status and the value unchanged. A second jointd with the default (read) lets a client
+// read but refuses its set, naming the config key.
+//
 //   node live_view_test.mjs JOINTD_BINARY MOCK_CONFIG WORK_DIR URDF
 import foxglove from "@foxglove/ws-protocol";
 import assert from "node:assert/strict";
@@ -24,7 +31,9 @@ const urdfText = fs.readFileSync(urdfPath, "utf8");
 const urdfLinks = [...urdfText.matchAll(/<link\s+name="([^"]+)"/g)].map((m) => m[1]);
 const kCyclesWanted = 3;
 const kMaxClients = 2;
-const kOverallTimeoutMs = 120_000;
+const kOverallTimeoutMs = 150_000;
+const kParam = "knee.fam.alpha";  // the mock config's FAM joint and its alpha
+const kConfiguredAlpha = 0.05;
 
 let waitingFor = "the start";
 setTimeout(() => {
@@ -77,12 +86,74 @@ function rpc(socketPath, method, params = {}) {
 function connect(url) {
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
-  const state = { ws, client, serverInfo: null, channels: [], closed: null };
+  const state = {
+    ws, client, serverInfo: null, channels: [], closed: null, statuses: [], parameterValues: [],
+  };
   client.on("serverInfo", (info) => (state.serverInfo = info));
   client.on("advertise", (channels) => state.channels.push(...channels));
   client.on("close", (event) => (state.closed = event));
+  client.on("status", (status) => state.statuses.push(status));
+  client.on("parameterValues", (message) => state.parameterValues.push(message));
   client.on("error", () => {});
   return state;
+}
+
+// The parameterValues answering request `id`: its parameters by name.
+async function parameterValues(state, id) {
+  let answer;
+  await until(`parameterValues ${id}`, () => {
+    answer = state.parameterValues.find((m) => m.id === id);
+    return answer !== undefined;
+  });
+  return Object.fromEntries(answer.parameters.map((p) => [p.name, p]));
+}
+
+async function socketValue(socketPath, name) {
+  const [joints, ...param] = name.split(".");
+  const got = await rpc(socketPath, "params.get", { joints, param: param.join(".") });
+  return got.params[0].value;
+}
+
+// A jointd with the default daemon.foxglove.parameters (read): a client reads, its set is
+// refused with a status naming the config key, and the value stays.
+async function readOnlyParameters() {
+  const port = await freePort();
+  const dir = path.join(workDir, "read");
+  fs.mkdirSync(dir, { recursive: true });
+  const socket = path.join(dir, "control.sock");
+  const config = path.join(dir, "read.yaml");
+  fs.rmSync(socket, { force: true });
+  fs.writeFileSync(
+    config,
+    `include: ${path.resolve(mockConfig)}
+daemon:
+  lock_memory: false
+  control: {socket: ${socket}}
+  foxglove: {listen: 127.0.0.1:${port}}
+motion: {start: on_request}
+`,
+  );
+  const reader = spawn(jointd, ["--lockstep", "-c", config], { stdio: ["ignore", "inherit", "inherit"] });
+  const readerExit = new Promise((resolve) => reader.on("exit", (code) => resolve(code)));
+  try {
+    await until("the read-only jointd's control socket", () => fs.existsSync(socket));
+    const client = connect(`ws://127.0.0.1:${port}`);
+    await until("the read-only jointd's serverInfo", () => client.serverInfo);
+    assert.deepEqual(client.serverInfo.capabilities, ["parameters", "parametersSubscribe"]);
+    client.client.getParameters([kParam], "get");
+    assert.equal((await parameterValues(client, "get"))[kParam].value, kConfiguredAlpha);
+    client.client.setParameters([{ name: kParam, value: 0.2 }], "set");
+    const unchanged = await parameterValues(client, "set");
+    assert.equal(unchanged[kParam].value, kConfiguredAlpha);
+    const refusal = client.statuses.find((s) => s.level === 2);
+    assert.ok(refusal, "a status refusing the set");
+    assert.match(refusal.message, /daemon\.foxglove\.parameters is "read"; "write" allows it/);
+    assert.equal(await socketValue(socket, kParam), kConfiguredAlpha);
+    client.client.close();
+  } finally {
+    reader.kill("SIGTERM");
+  }
+  assert.equal(await readerExit, 0, "the read-only jointd's exit code");
 }
 
 const port = await freePort();
@@ -99,14 +170,23 @@ daemon:
   telemetry_rate_hz: 50
   control: {socket: ${socketPath}}
   foxglove: {listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64,
-             urdf: ${path.resolve(urdfPath)}}
+             urdf: ${path.resolve(urdfPath)}, parameters: write}
 motion: {start: on_request}
 `,
 );
 
 const daemon = spawn(jointd, ["--lockstep", "-c", configPath, "--report", reportPath], {
-  stdio: ["ignore", "inherit", "inherit"],
+  stdio: ["ignore", "pipe", "pipe"],
 });
+// The daemon's log, passed on and kept: the audit lines are checked in it (a client's
+// /jointd/log may lose lines to a full queue).
+let daemonLog = "";
+for (const stream of [daemon.stdout, daemon.stderr]) {
+  stream.on("data", (chunk) => {
+    daemonLog += chunk;
+    process.stderr.write(chunk);
+  });
+}
 let exited = null;
 const exit = new Promise((resolve) =>
   daemon.on("exit", (code, signal) => {
@@ -123,7 +203,7 @@ try {
   const fast = connect(url);
   await until("the fast client's advertise", () => fast.serverInfo && fast.channels.length > 0);
   assert.equal(fast.serverInfo.name, "jointd");
-  assert.deepEqual(fast.serverInfo.capabilities, []);
+  assert.deepEqual(fast.serverInfo.capabilities, ["parameters", "parametersSubscribe"]);
   assert.deepEqual(fast.serverInfo.supportedEncodings, ["json"]);
   const byTopic = Object.fromEntries(fast.channels.map((c) => [c.topic, c]));
   assert.deepEqual(Object.keys(byTopic).sort(), [
@@ -165,6 +245,33 @@ try {
 
   await rpc(socketPath, "drives.arm");
   await rpc(socketPath, "motion.start");
+
+  // Parameters: every one read, knee.fam.alpha at its configured value.
+  fast.client.getParameters([], "all");
+  const all = await parameterValues(fast, "all");
+  assert.deepEqual(all[kParam], { name: kParam, value: kConfiguredAlpha, type: "float64" });
+  assert.ok(Object.keys(all).includes("hip.pi.kp"), "hip's PI gains");
+  assert.equal(typeof all["knee.fam.learning"].value, "boolean");
+  assert.equal(all["knee.fam.update_rule"].value, "weighted");
+  // A change over the control socket reaches the subscriber.
+  fast.client.subscribeParameterUpdates([kParam]);
+  await sleep(100);  // the subscription on its way before the change
+  await rpc(socketPath, "params.set", { joints: "knee", param: "fam.alpha", value: 0.07 });
+  await until("the socket's change as a parameter update", () =>
+    fast.parameterValues.some((m) => m.id === undefined && m.parameters.some((p) => p.value === 0.07)),
+  );
+  // A set from Foxglove, answered once the loop applied it.
+  fast.client.setParameters([{ name: kParam, value: 0.1 }], "set");
+  assert.equal((await parameterValues(fast, "set"))[kParam].value, 0.1);
+  assert.equal(await socketValue(socketPath, kParam), 0.1);
+  // Out of its range [0, 10]: refused with a status, the value unchanged.
+  fast.client.setParameters([{ name: kParam, value: 50 }], "too big");
+  assert.equal((await parameterValues(fast, "too big"))[kParam].value, 0.1);
+  const refusal = fast.statuses.find((s) => s.level === 2 && s.message.startsWith(kParam));
+  assert.ok(refusal, `a status refusing ${kParam} = 50`);
+  assert.match(refusal.message, /not set: joint knee: fam\.alpha: 50 is outside \[0, 10\]/);
+  assert.equal(await socketValue(socketPath, kParam), 0.1);
+  await readOnlyParameters();  // meanwhile
   let stats = null;
   // Health comes once a second of wall time: the first may predate the arm.
   const armedHealth = () => received["/jointd/health"].find((h) => h.drives === "armed");
@@ -245,6 +352,22 @@ try {
       assert.ok(Number.isInteger(t.timestamp.sec) && t.timestamp.sec > 0);
     }
   }
+
+  // The control log's audit lines: the client by its address, the tick the change took effect,
+  // and the refusal.
+  const logged = daemonLog.split("\n");
+  const clientName = /control: foxglove client 127\.0\.0\.1:\d+ params\.set/;
+  assert.ok(
+    logged.some((m) => clientName.test(m) && /: knee fam\.alpha 0\.07 -> 0\.1 from tick \d+/.test(m)),
+    "the set's audit line",
+  );
+  assert.ok(
+    logged.some((m) => clientName.test(m) && /not done \(-32602\): .*50 is outside/.test(m)),
+    "the refused set's audit line",
+  );
+  // Each change reached the subscriber once the loop applied it.
+  const updates = fast.parameterValues.filter((m) => m.id === undefined).flatMap((m) => m.parameters);
+  assert.deepEqual(updates.map((p) => p.value), [0.07, 0.1]);
 
   // Health: the drives armed, the loop's counters.
   const health = armedHealth();  // the stop disarms: the last ones may say so
