@@ -45,9 +45,9 @@ struct FoxgloveSettings {
                        "/jointd/transforms from the measured joint angles, its text on "
                        "/robot_description for Foxglove's 3D panel; empty = neither channel"),
         settings::text("parameters", &S::parameters,
-                       "Foxglove's Parameters panel on the controllers' parameters "
-                       "(<joint>.<controller>.<param>, the control socket's policy): off; read; "
-                       "write (sets them as an operator would, logged with the client's address)"),
+                       "Foxglove's parameters (JOINT.CONTROLLER.PARAM, e.g. knee.fam.alpha, under "
+                       "the control socket's policy): off, not offered; read, a set is refused; "
+                       "write, set as an operator would, logged with the client's address"),
     };
   }
 };

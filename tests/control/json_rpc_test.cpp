@@ -20,7 +20,7 @@ namespace {
 
 class NoSession : public Session {
  public:
-  explicit NoSession(Access access = Access::kOperator) : peer_{4242, 1234, access} {}
+  explicit NoSession(Access access = Access::kOperator) : peer_{4242, 1234, access, {}} {}
   const Peer& peer() const override { return peer_; }
   void subscribe(std::string_view, bool) override {}
 

@@ -27,7 +27,7 @@ const hal::Registry& mock_only() {
 LocalDaemon::LocalDaemon(const std::filesystem::path& config,
                          const std::filesystem::path& plugin_dir,
                          const std::filesystem::path& state_dir)
-    : peer_{::getpid(), ::geteuid(), control::Access::kOperator} {
+    : peer_{::getpid(), ::geteuid(), control::Access::kOperator, {}} {
   app::RunOptions options;
   options.config = config;
   options.plugin_dirs = {plugin_dir};
