@@ -114,25 +114,32 @@ async function socketValue(socketPath, name) {
   return got.params[0].value;
 }
 
-// A jointd with the default daemon.foxglove.parameters (read): a client reads, its set is
-// refused with a status naming the config key, and the value stays.
-async function readOnlyParameters() {
-  const port = await freePort();
-  const dir = path.join(workDir, "read");
+// In `dir`: a config of the mock joints waiting for their motion, with the control socket and
+// `foxglove` (YAML flow mappings' content) as daemon.foxglove; its path and the socket's.
+function writeConfig(dir, name, foxglove, daemonExtra = "") {
   fs.mkdirSync(dir, { recursive: true });
   const socket = path.join(dir, "control.sock");
-  const config = path.join(dir, "read.yaml");
+  const config = path.join(dir, name);
   fs.rmSync(socket, { force: true });
   fs.writeFileSync(
     config,
     `include: ${path.resolve(mockConfig)}
 daemon:
-  lock_memory: false
+  lock_memory: false${daemonExtra}
   control: {socket: ${socket}}
-  foxglove: {listen: 127.0.0.1:${port}}
+  foxglove: {${foxglove}}
 motion: {start: on_request}
 `,
   );
+  return { config, socket };
+}
+
+// A jointd with the default daemon.foxglove.parameters (read): a client reads, its set is
+// refused with a status naming the config key, and the value stays.
+async function readOnlyParameters() {
+  const port = await freePort();
+  const { config, socket } = writeConfig(path.join(workDir, "read"), "read.yaml",
+                                         `listen: 127.0.0.1:${port}`);
   const reader = spawn(jointd, ["--lockstep", "-c", config], { stdio: ["ignore", "inherit", "inherit"] });
   const readerExit = new Promise((resolve) => reader.on("exit", (code) => resolve(code)));
   try {
@@ -157,22 +164,13 @@ motion: {start: on_request}
 }
 
 const port = await freePort();
-fs.mkdirSync(workDir, { recursive: true });
-const socketPath = path.join(workDir, "control.sock");
 const reportPath = path.join(workDir, "report.json");
-const configPath = path.join(workDir, "live.yaml");
-fs.rmSync(socketPath, { force: true });
-fs.writeFileSync(
-  configPath,
-  `include: ${path.resolve(mockConfig)}
-daemon:
-  lock_memory: false
-  telemetry_rate_hz: 50
-  control: {socket: ${socketPath}}
-  foxglove: {listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64,
-             urdf: ${path.resolve(urdfPath)}, parameters: write}
-motion: {start: on_request}
-`,
+const { config: configPath, socket: socketPath } = writeConfig(
+  workDir,
+  "live.yaml",
+  `listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64,
+             urdf: ${path.resolve(urdfPath)}, parameters: write`,
+  "\n  telemetry_rate_hz: 50",
 );
 
 const daemon = spawn(jointd, ["--lockstep", "-c", configPath, "--report", reportPath], {
