@@ -47,6 +47,7 @@
 
 #include "app/daemon_app.hpp"
 #include "app/fatal_signals.hpp"
+#include "app/foxglove_parameters.hpp"
 #include "app/run_report.hpp"
 #include "app/systemd_notify.hpp"
 #include "app/telemetry_csv.hpp"
@@ -131,6 +132,9 @@ class Daemon {
   std::optional<FatalSignalGuard> fatal_signals_;
   control::Dispatcher dispatcher_;
   std::unique_ptr<control::ControlServer> server_;
+  // Foxglove's parameters through dispatcher_ (daemon.foxglove.parameters not off); outlives
+  // live_'s thread.
+  std::optional<FoxgloveParameters> foxglove_parameters_;
   std::unique_ptr<live::FoxgloveServer> live_;
   // In the default logger from install_log_sink() to shut_down(), before live_ goes.
   std::shared_ptr<live::LogSink> live_log_sink_;
