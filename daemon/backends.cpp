@@ -3,6 +3,7 @@
 #include <jointd/can_board_sim/can_sim_backend.hpp>
 #include <jointd/hal/mock_backend.hpp>
 #include <jointd/settings/field_table.hpp>
+#include <jointd/sim/foot_sensors.hpp>
 #include <jointd/sim/sim_backend.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
@@ -22,8 +23,12 @@ const hal::Registry& backend_registry() {
 
 std::string backend_config_reference() {
   return settings::section_table<socketcan::HostSettings>(
-      "hal.socketcan",
-      "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).");
+             "hal.socketcan",
+             "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).") +
+         settings::section_table<sim::FootSensorSettings>(
+             "hal.sim.foot_sensors",
+             "The simulated feet's load cells: a cell per contact sphere of each foot link, "
+             "reading that sphere's normal force (docs/guroo-model.md).");
 }
 
 std::string backend_counter_reference() {

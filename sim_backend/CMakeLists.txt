@@ -11,6 +11,7 @@ target_link_libraries(jointd_sim_plant PRIVATE SimTKsimbody)
 
 add_library(jointd_sim STATIC
   src/board_firmware.cpp
+  src/load_cells.cpp
   src/robot_description.cpp
   src/sim_backend.cpp
   src/sim_config.cpp)

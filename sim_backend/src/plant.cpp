@@ -157,8 +157,9 @@ struct Plant::Impl {
     bool limited;
     double lower, upper;
   };
-  std::vector<Drive> drives;            // per HAL joint
-  std::vector<std::size_t> foot_links;  // links with contact spheres
+  std::vector<Drive> drives;                       // per HAL joint
+  std::vector<std::size_t> foot_links;             // links with contact spheres
+  std::vector<std::vector<double>> sphere_normal;  // per foot link, per sphere: end of last step
 
   // Scratch, sized once.
   std::vector<Transform> pose;            // per link, X_GB
@@ -284,6 +285,9 @@ struct Plant::Impl {
     for (const auto& c : chain) deepest = std::max(deepest, c.size());
     jacobian.resize(deepest);
     outputs.resize(drives.size());
+    for (std::size_t link : foot_links) {
+      sphere_normal.emplace_back(config.robot.links[link].spheres.size(), 0.0);
+    }
   }
 
   Model& model() noexcept { return *models[active]; }
@@ -369,6 +373,19 @@ struct Plant::Impl {
     }
   }
 
+  // A sphere's overlap with the floor (m, > 0 in contact) and the contact point (world), halfway
+  // into the overlap under its centre, for its link's pose.
+  struct Touch {
+    double penetration = 0;
+    SimTK::Vec3 point{0};
+  };
+  Touch touch(const Transform& link_pose, const ContactSphere& sphere) const noexcept {
+    const SimTK::Vec3 center = link_pose * to_simtk(sphere.center);
+    const double penetration = sphere.radius - (center[2] - contact.floor_height);
+    return {penetration,
+            SimTK::Vec3(center[0], center[1], contact.floor_height - 0.5 * penetration)};
+  }
+
   // Foot spheres on the floor: forces into subtree_force, and the implicit terms of their damping
   // and normal stiffness into the system matrix and right-hand side.
   void contacts(const Model& m, double h) noexcept {
@@ -376,10 +393,8 @@ struct Plant::Impl {
     for (std::size_t link : foot_links) {
       const std::vector<int>& dofs = chain[link];
       for (const ContactSphere& sphere : config.robot.links[link].spheres) {
-        const SimTK::Vec3 center = pose[link] * to_simtk(sphere.center);
-        const double penetration = sphere.radius - (center[2] - contact.floor_height);
+        const auto [penetration, point] = touch(pose[link], sphere);
         if (penetration <= 0) continue;
-        const SimTK::Vec3 point(center[0], center[1], contact.floor_height - 0.5 * penetration);
         SimTK::Vec3 velocity(0);
         for (std::size_t a = 0; a < dofs.size(); ++a) {
           const SpatialVec& unit = motion[static_cast<std::size_t>(dofs[a])];
@@ -491,9 +506,25 @@ struct Plant::Impl {
   }
 
   void sample_outputs(const std::vector<PlantDrive>& in) noexcept {
-    const SimTK::State& s = model().state;
+    const Model& m = model();
+    const SimTK::State& s = m.state;
     for (std::size_t j = 0; j < drives.size(); ++j) {
       outputs[j] = actuator(j, in[j], s.getQ()[drives[j].q], s.getU()[drives[j].u]);
+    }
+    // The contact law at the realized state, from Simbody's body velocities: only read, so the
+    // motion is the same with or without anyone looking at the feet.
+    for (std::size_t f = 0; f < foot_links.size(); ++f) {
+      const SimTK::MobilizedBody& body = m.bodies[foot_links[f]];
+      const Transform& x = body.getBodyTransform(s);
+      const SpatialVec& v = body.getBodyVelocity(s);
+      const std::vector<ContactSphere>& spheres = config.robot.links[foot_links[f]].spheres;
+      for (std::size_t k = 0; k < spheres.size(); ++k) {
+        const auto [penetration, point] = touch(x, spheres[k]);
+        const SimTK::Vec3 velocity = v[1] + v[0] % (point - x.p());
+        sphere_normal[f][k] = sphere_on_floor(contact, spheres[k].radius, penetration,
+                                              {velocity[0], velocity[1], velocity[2]})
+                                  .force[2];
+      }
     }
   }
 
@@ -686,6 +717,10 @@ BasePose Plant::base() const noexcept {
   pose.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
   pose.yaw = std::atan2(r(1, 0), r(0, 0));
   return pose;
+}
+
+double Plant::sphere_normal_force(std::size_t foot, std::size_t sphere) const noexcept {
+  return impl_->sphere_normal[foot][sphere];
 }
 
 double Plant::total_mass() const noexcept {

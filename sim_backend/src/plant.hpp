@@ -55,6 +55,10 @@ class Plant {
   double actuator_torque(std::size_t joint) const noexcept;
   double actuator_current(std::size_t joint) const noexcept;
   BasePose base() const noexcept;
+  // The normal force (N, >= 0) of a foot's contact sphere against the floor at the end of the
+  // last step (or at placement): what the feet's load cells measure. Feet are the description's
+  // links with spheres, in link order; spheres in the order of the link's.
+  double sphere_normal_force(std::size_t foot, std::size_t sphere) const noexcept;
   double total_mass() const noexcept;
   // Kinetic energy of links and reflected rotors; gravitational potential above z = 0.
   std::array<double, 2> kinetic_and_potential_energy() const;

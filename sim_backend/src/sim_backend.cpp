@@ -3,6 +3,7 @@
 #include <jointd/sim/sim_backend.hpp>
 
 #include "board_firmware.hpp"
+#include "load_cells.hpp"
 #include "plant.hpp"
 #include "sim_config.hpp"
 
@@ -41,6 +42,13 @@ class Simulator final : public SimBackend {
       currents[j] = plant->actuator_current(j);
     }
     firmware->start(positions, currents);
+    const settings::ConfigReader reader(source);
+    const FootSensorSettings foot_sensors = parse_foot_sensors(reader);
+    std::vector<hal::FootInfo> feet = foot_cells(reader, config, foot_sensors);
+    auto load_cells = std::make_unique<LoadCells>(feet, foot_sensors, config.seed);
+    std::vector<hal::FootState> foot_forces(feet.size());
+    true_foot_forces(*plant, feet, foot_forces);
+    load_cells->start(foot_forces);
 
     // Commit only once everything above has succeeded.
     period_ = hal.period_s;
@@ -53,6 +61,9 @@ class Simulator final : public SimBackend {
     firmware_ = std::move(firmware);
     positions_ = std::move(positions);
     currents_ = std::move(currents);
+    feet_ = std::move(feet);
+    load_cells_ = std::move(load_cells);
+    foot_forces_ = std::move(foot_forces);
     drives_.assign(joints_.size(), PlantDrive{});
     ticks_ = 0;
     faulted_ = false;
@@ -60,6 +71,7 @@ class Simulator final : public SimBackend {
 
   std::span<const hal::JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
+  std::span<const hal::FootInfo> feet() const override { return feet_; }
   hal::ClockKind clock() const override { return hal::ClockKind::kLockstep; }
   double period() const override { return period_; }
 
@@ -94,6 +106,7 @@ class Simulator final : public SimBackend {
     const BasePose base = plant_->base();
     out.base = hal::BaseState{true, base.roll, base.pitch,
                               base.position[2] - config_.contact.floor_height};
+    load_cells_->read(out.feet);
   }
 
   void write(const hal::CommandFrame& commands) noexcept override {
@@ -119,6 +132,8 @@ class Simulator final : public SimBackend {
       currents_[j] = plant_->actuator_current(j);
     }
     firmware_->sample(positions_, currents_);
+    true_foot_forces(*plant_, feet_, foot_forces_);
+    load_cells_->sample(foot_forces_);
   }
 
   double time() const override { return static_cast<double>(ticks_) * period_; }
@@ -133,6 +148,18 @@ class Simulator final : public SimBackend {
   }
 
  private:
+  // The plant's sphere forces: its feet are feet()'s, in the same order (both the description's
+  // links with spheres), a cell per sphere.
+  static void true_foot_forces(const Plant& plant, std::span<const hal::FootInfo> feet,
+                               std::span<hal::FootState> into) noexcept {
+    for (std::size_t f = 0; f < feet.size(); ++f) {
+      into[f].valid = true;
+      for (std::size_t c = 0; c < feet[f].cells; ++c) {
+        into[f].force[c] = plant.sphere_normal_force(f, c);
+      }
+    }
+  }
+
   static std::vector<Action> schedule(const SimConfig& config, double period) {
     std::vector<Action> actions;
     std::size_t variant = 0;
@@ -191,6 +218,9 @@ class Simulator final : public SimBackend {
   std::size_t next_action_ = 0;
   std::vector<PlantDrive> drives_;
   std::vector<double> positions_, currents_;
+  std::vector<hal::FootInfo> feet_;
+  std::unique_ptr<LoadCells> load_cells_;
+  std::vector<hal::FootState> foot_forces_;  // the plant's, per foot
   std::uint64_t ticks_ = 0;
   bool faulted_ = false;
 };

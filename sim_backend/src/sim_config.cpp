@@ -1,5 +1,7 @@
 #include "sim_config.hpp"
 
+#include <jointd/settings/read_fields.hpp>
+
 #include <algorithm>
 #include <limits>
 #include <numbers>
@@ -185,11 +187,40 @@ std::vector<double> parse_posture(const settings::ConfigReader& node,
 
 }  // namespace
 
+FootSensorSettings parse_foot_sensors(const settings::ConfigReader& hal) {
+  FootSensorSettings sensors;
+  settings::read_fields(hal["sim"]["foot_sensors"], sensors);
+  return sensors;
+}
+
+std::vector<hal::FootInfo> foot_cells(const settings::ConfigReader& hal, const SimConfig& config,
+                                      const FootSensorSettings& sensors) {
+  std::vector<hal::FootInfo> feet;
+  for (const LinkDescription& link : config.robot.links) {
+    if (link.spheres.empty()) continue;
+    if (link.spheres.size() > hal::kMaxFootCells) {
+      hal["sim"]["model"].fail("link '" + link.name + "' has " +
+                               std::to_string(link.spheres.size()) +
+                               " contact spheres: a foot has at most " +
+                               std::to_string(hal::kMaxFootCells) + " load cells");
+    }
+    hal::FootInfo foot{link.name, link.name, link.spheres.size(), {}, sensors.saturation_n};
+    for (std::size_t c = 0; c < link.spheres.size(); ++c) {
+      const ContactSphere& sphere = link.spheres[c];
+      foot.cell_position[c] = {sphere.center[0], sphere.center[1],
+                               sphere.center[2] - sphere.radius};
+    }
+    feet.push_back(std::move(foot));
+  }
+  return feet;
+}
+
 SimConfig parse_sim_config(const settings::ConfigReader& hal,
                            std::span<const hal::JointInfo> joints) {
   const settings::ConfigReader sim = hal["sim"];
   sim.allow_only({"model", "substeps", "gravity", "fixed_base", "base_height", "initial_posture",
-                  "motor", "servo", "joint_stop", "contact", "sensors", "can", "events", "seed"});
+                  "motor", "servo", "joint_stop", "contact", "sensors", "foot_sensors", "can",
+                  "events", "seed"});
   SimConfig config;
   config.robot = load_robot_description(sim["model"].path_value());
   config.drives = match_joints(hal, sim["model"], config.robot, joints);

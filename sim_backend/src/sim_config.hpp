@@ -5,6 +5,7 @@
 
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/sim/foot_sensors.hpp>
 
 #include "sim_parameters.hpp"
 
@@ -16,5 +17,13 @@ namespace jointd::sim {
 // settings::ConfigError naming file:line:column and key path (or the model file and element).
 SimConfig parse_sim_config(const settings::ConfigReader& hal,
                            std::span<const hal::JointInfo> joints);
+
+// The feet's load cells of `hal.sim.foot_sensors` (optional: an ideal sensor), and what they are:
+// one cell per contact sphere of each link that has spheres, at the sphere's lowest point in the
+// link frame (the contact point under its centre when the sole is level). Throws
+// settings::ConfigError at the model for a foot with more spheres than hal::kMaxFootCells.
+FootSensorSettings parse_foot_sensors(const settings::ConfigReader& hal);
+std::vector<hal::FootInfo> foot_cells(const settings::ConfigReader& hal, const SimConfig& config,
+                                      const FootSensorSettings& sensors);
 
 }  // namespace jointd::sim

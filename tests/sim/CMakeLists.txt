@@ -3,6 +3,7 @@ find_package(mujoco CONFIG REQUIRED)
 jointd_add_test(sim_test
   SOURCES model_test.cpp stand_test.cpp pendulum_test.cpp delay_test.cpp payload_test.cpp
           determinism_test.cpp config_error_test.cpp
+          foot_sensor_test.cpp
   LIBS jointd_sim mujoco::mujoco GTest::gmock)
 
 # The laws and the firmware on their own, through the backend's internal headers.

@@ -1,4 +1,5 @@
-// The HAL's [RT] calls on the sim backend allocate nothing, payload events included.
+// The HAL's [RT] calls on the sim backend allocate nothing, payload events and the feet's noisy,
+// delayed load cells included.
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
@@ -10,6 +11,7 @@ namespace {
 TEST(SimAllocation, ReadWriteAdvanceAllocateNothing) {
   SimRig rig([](YAML::Node& hal) {
     hal["sim"]["can"]["frame_loss_probability"] = 0.05;
+    hal["sim"]["foot_sensors"] = YAML::Load("{noise_n: 1, offset_n: 2, delay_ticks: 2}");
     hal["sim"]["events"] = YAML::Load(
         "[{at: 0.1, type: payload, mass: 5, links: [l_forearm, r_forearm], point: [0, 0, -0.2]},"
         " {at: 0.2, type: push, link: pelvis, force: [20, 0, 0], duration: 0.1},"
@@ -23,7 +25,8 @@ TEST(SimAllocation, ReadWriteAdvanceAllocateNothing) {
     rig.tick();
   }
   EXPECT_EQ(scope.count(), 0u);
-  EXPECT_GT(rig.backend().total_mass(), 39.0);  // the payload did arrive
+  EXPECT_GT(rig.backend().total_mass(), 39.0);   // the payload did arrive
+  EXPECT_GT(rig.frame().feet[0].force[0], 0.0);  // and the feet were read
 }
 
 }  // namespace

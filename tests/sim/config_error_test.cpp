@@ -125,6 +125,27 @@ TEST(SimModelErrors, ContactGeometryMustBeSpheres) {
               HasSubstr("box_foot.urdf:99: link 'l_foot': <collision> must be a sphere"));
 }
 
+TEST(SimModelErrors, AFootHasAtMostEightLoadCells) {
+  const std::string sphere =
+      "<collision><origin xyz=\"0.11 0.04 -0.06\"/><geometry><sphere radius=\"0.01\"/>"
+      "</geometry></collision>";
+  std::string nine;
+  for (int k = 0; k < 6; ++k) nine += sphere;
+  const std::string file = broken_model("many_cells.urdf", sphere, nine);
+  EXPECT_THAT(error_with_model(file),
+              HasSubstr("hal.sim.model: link 'l_foot' has 9 contact spheres: a foot has at most 8 "
+                        "load cells"));
+}
+
+TEST(SimConfigErrors, FootSensorKeysAreDeclared) {
+  EXPECT_THAT(error_of([](YAML::Node& hal) { hal["sim"]["foot_sensors"]["noise"] = 1; }),
+              HasSubstr("hal.sim.foot_sensors.noise: unknown key (expected one of: noise_n, "
+                        "offset_n, saturation_n, delay_ticks)"));
+  EXPECT_THAT(
+      error_of([](YAML::Node& hal) { hal["sim"]["foot_sensors"]["saturation_n"] = 0; }),
+      HasSubstr("hal.sim.foot_sensors.saturation_n: expected a number in [1, 100000], found '0'"));
+}
+
 TEST(SimModelErrors, UrdfdomRefusalsKeepItsReason) {
   const std::string file =
       broken_model("orphan.urdf", "<parent link=\"l_shank\"/>", "<parent link=\"l_shin\"/>");

@@ -28,7 +28,8 @@ class SimRig {
     backend_->configure({root_["hal"], kGurooConfig});
     joints_.resize(backend_->joints().size());
     boards_.resize(backend_->board_count());
-    frame_ = hal::StateFrame{0, joints_, boards_, {}};
+    feet_.resize(backend_->feet().size());
+    frame_ = hal::StateFrame{0, joints_, boards_, {}, feet_};
     commands_.assign(joints_.size(), 0.0);
     backend_->read(frame_);
   }
@@ -98,6 +99,7 @@ class SimRig {
   std::unique_ptr<SimBackend> backend_ = make_sim_backend();
   std::vector<hal::JointState> joints_;
   std::vector<hal::BoardHealth> boards_;
+  std::vector<hal::FootState> feet_;
   hal::StateFrame frame_;
   std::vector<double> commands_;
 };

@@ -1,6 +1,7 @@
 // The `sim` HAL backend: the GuRoo humanoid simulated in Simbody from config/guroo.urdf, behind
 // the firmware-like interface of its motor boards (quantised encoders, current readings, CAN
-// latency, sensor delay, lost frames). Lockstep clock: advance() simulates exactly one period.
+// latency, sensor delay, lost frames) and the feet's load cells (foot_sensors.hpp). Lockstep
+// clock: advance() simulates exactly one period.
 // Same config and seed, same run, bit for bit. The `hal.sim` section is described in
 // config/hal/guroo.yaml and docs/guroo-model.md.
 //
