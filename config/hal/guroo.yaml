@@ -83,10 +83,9 @@ hal:
       # σ of Gaussian noise on each encoder position reading, on top of the counts (seeded; the
       # velocity estimate stays the counts'). 0: the readings are the quantised counts exactly.
       encoder_noise_deg: 0
-    # The feet's load cells, a cell per contact sphere reading its normal force (every key
-    # optional; the defaults are an ideal sensor): σ of seeded Gaussian noise, a zero offset, the
-    # saturation (FootInfo::cell_limit), and how many periods late the readings arrive.
-    foot_sensors: {noise_n: 0.0, offset_n: 0.0, saturation_n: 5000.0, delay_ticks: 0}
+    # The feet's load cells, a cell per contact sphere reading its normal force: left out, an
+    # ideal sensor (docs/configuration.md, hal.sim.foot_sensors), e.g. a noisy, delayed one:
+    #   foot_sensors: {noise_n: 0.5, offset_n: 0.0, saturation_n: 1000.0, delay_ticks: 1}
     can:
       sensor_delay_ticks: 1      # status frames arrive one period late
       command_latency_ticks: 1   # commands act one period after they are written
