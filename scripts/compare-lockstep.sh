@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Checks that a refactor kept behaviour: runs the same lockstep configs through two jointd
-# binaries and compares what they did — every telemetry row byte for byte and the report's
-# figures (joints, cycles, supervisor, fall; not wall times or counters' names) — exactly.
+# binaries and compares what they did — every telemetry row byte for byte in the columns both
+# binaries write (by header name: a build that adds columns, e.g. the feet's load cells, is
+# compared on the old ones and the added ones are listed) and the report's figures (joints,
+# cycles, supervisor, fall; not wall times or counters' names) — exactly.
 #
 #   scripts/compare-lockstep.sh BEFORE_JOINTD AFTER_JOINTD [CONFIG...]
 #
@@ -41,16 +43,38 @@ keep["supervisor"] = {k: r["supervisor"][k] for k in
 print(json.dumps(keep, sort_keys=True, indent=1))' "$1"
 }
 
+# The telemetry of both runs, byte for byte in the columns both have; prints what one adds.
+same_telemetry() {
+  python3 -c '
+import csv, sys
+def read(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+(h1, r1), (h2, r2) = read(sys.argv[1]), read(sys.argv[2])
+common = [c for c in h1 if c in h2]
+if len(r1) != len(r2) or not common:
+    sys.exit(1)
+i1 = [h1.index(c) for c in common]
+i2 = [h2.index(c) for c in common]
+for a, b in zip(r1, r2):
+    if [a[i] for i in i1] != [b[i] for i in i2]:
+        sys.exit(1)
+only = [c for c in h1 if c not in h2] + [c for c in h2 if c not in h1]
+if only:
+    print(f"{len(common)} common columns compared, not in both: {len(only)} ({only[0]} ...)")' "$1" "$2"
+}
+
 failed=0
 for config in "${configs[@]}"; do
   name=$(basename "$config" .yaml)
   run "$before" "$config" "$out/before/$name" &
   run "$after" "$config" "$out/after/$name"
   wait
-  if cmp -s "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv" &&
+  if columns=$(same_telemetry "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv") &&
      diff <(figures "$out/before/$name/report.json") <(figures "$out/after/$name/report.json") \
        >"$out/$name.diff"; then
-    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows)"
+    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows${columns:+; $columns})"
   else
     echo "DIFFERENT: $name"; head -20 "$out/$name.diff"; failed=1
   fi

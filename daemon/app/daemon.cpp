@@ -229,9 +229,12 @@ std::optional<int> Daemon::prepare_loop() {
   } else {
     clock_ = std::make_unique<rt::PeriodicClock>(period);
   }
-  if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints());
+  if (!options_.telemetry_csv.empty()) {
+    csv_.emplace(options_.telemetry_csv, loop_->joints(), backend.feet());
+  }
   report_.emplace(loop_->joints(), options_.steady_cycles);
   for (const core::JointStack& joint : loop_->joints()) joint_names_.push_back(joint.info.name);
+  feet_.assign(backend.feet().begin(), backend.feet().end());
   return std::nullopt;
 }
 
@@ -315,7 +318,8 @@ void Daemon::drain() {
   const bool transforms_wanted = robot_poses_ && wanted(live::kTransforms);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
-    if (joints_wanted) publish(live::kJoints, row.time, live::joints_message(row, joint_names_));
+    if (joints_wanted)
+      publish(live::kJoints, row.time, live::joints_message(row, joint_names_, feet_));
     if (transforms_wanted) publish_transforms(row);
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {

@@ -132,6 +132,7 @@ class Daemon {
   bool recording_failed_ = false;           // an error exit at the end
   Clock::time_point next_health_;
   std::vector<std::string> joint_names_;         // for the live view's messages
+  std::vector<hal::FootInfo> feet_;              // the backend's, for the live view's messages
   std::optional<live::RobotPoses> robot_poses_;  // with daemon.foxglove.urdf
   std::uint64_t live_start_ns_ = 0;              // the loop's time 0 on the Unix clock
   std::optional<core::ControlLoop> loop_;

@@ -7,7 +7,8 @@
 namespace jointd::app {
 
 TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
-                           const std::vector<core::JointStack>& joints)
+                           const std::vector<core::JointStack>& joints,
+                           std::span<const hal::FootInfo> feet)
     : file_(std::fopen(file.c_str(), "w")) {
   if (!file_) {
     throw std::runtime_error("cannot write telemetry to " + file.string() + ": " +
@@ -20,6 +21,12 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
                  ",%s.desired_rad,%s.measured_rad,%s.error_rad,%s.correction_rad,%s.command", name,
                  name, name, name, name);
   }
+  for (const hal::FootInfo& foot : feet) {
+    for (std::size_t c = 0; c < foot.cells; ++c) {
+      std::fprintf(file_.get(), ",%s.f%zu_n", foot.name.c_str(), c);
+    }
+    cells_.push_back(foot.cells);
+  }
   std::fputc('\n', file_.get());
 }
 
@@ -29,6 +36,16 @@ void TelemetryCsv::write(const core::TelemetryRow& row) {
     const core::JointSample& s = row.joints[j];
     std::fprintf(file_.get(), ",%.6g,%.6g,%.6g,%.6g,%.6g", s.desired, s.measured,
                  s.desired - s.measured, s.correction, s.command);
+  }
+  for (std::size_t f = 0; f < cells_.size(); ++f) {
+    const hal::FootState& foot = row.feet[f];
+    for (std::size_t c = 0; c < cells_[f]; ++c) {
+      if (foot.valid) {
+        std::fprintf(file_.get(), ",%.6g", foot.force[c]);
+      } else {
+        std::fputc(',', file_.get());
+      }
+    }
   }
   std::fputc('\n', file_.get());
 }

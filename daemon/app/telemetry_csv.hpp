@@ -1,11 +1,13 @@
-// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, and per joint the
-// desired and measured position, the error, the learned correction (rad) and the command (V for
-// motors, rad for servos).
+// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, per joint the desired
+// and measured position, the error, the learned correction (rad) and the command (V for motors,
+// rad for servos), then per foot of the backend each load cell's force, `<foot>.f<cell>_n` (N;
+// empty while the foot's reading is invalid).
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/control_loop.hpp"
@@ -14,7 +16,8 @@ namespace jointd::app {
 
 class TelemetryCsv {
  public:
-  TelemetryCsv(const std::filesystem::path& file, const std::vector<core::JointStack>& joints);
+  TelemetryCsv(const std::filesystem::path& file, const std::vector<core::JointStack>& joints,
+               std::span<const hal::FootInfo> feet);
   void write(const core::TelemetryRow& row);
   void flush();
 
@@ -23,6 +26,7 @@ class TelemetryCsv {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
   std::unique_ptr<std::FILE, Closer> file_;
+  std::vector<std::size_t> cells_;  // per foot
 };
 
 }  // namespace jointd::app

@@ -11,8 +11,10 @@
 namespace jointd::core {
 
 namespace {
-const ControlLoop::Options& checked(const ControlLoop::Options& options, std::size_t joints) {
+const ControlLoop::Options& checked(const ControlLoop::Options& options, std::size_t joints,
+                                    std::size_t feet) {
   if (joints > kMaxJoints) throw std::invalid_argument("jointd supports at most 32 joints");
+  if (feet > kMaxFeet) throw std::invalid_argument("jointd supports at most 4 feet");
   if (options.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
   return options;
 }
@@ -23,10 +25,11 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
     : backend_(backend),
       joints_(std::move(joints)),
       trajectory_(std::move(trajectory)),
-      options_(checked(options, joints_.size())),
+      options_(checked(options, joints_.size(), backend.feet().size())),
       period_(backend.period()),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
+      foot_states_(backend.feet().size()),
       commands_(joints_.size(), 0.0),
       signals_(joints_.size(), jointd_joint_signals{}),
       sequencer_(*trajectory_, joints_.size()),
@@ -40,6 +43,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
+  frame_.feet = foot_states_;
   std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     for (auto& stage : joints_[j].trajectory_stages) {
@@ -305,6 +309,8 @@ void ControlLoop::push_telemetry(double time) noexcept {
     row.joints[j] =
         JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
   }
+  row.foot_count = static_cast<std::uint32_t>(foot_states_.size());
+  std::copy(foot_states_.begin(), foot_states_.end(), row.feet.begin());
   if (!telemetry_->try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

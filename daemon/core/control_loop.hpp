@@ -73,12 +73,17 @@ struct JointSample {
   double command = 0;
 };
 
+// The feet the loop reads (Backend::feet()): GuRoo has two; a backend with more is refused.
+inline constexpr std::size_t kMaxFeet = 4;
+
 struct TelemetryRow {
   std::uint64_t tick = 0;
   double time = 0;
   double phase = 0;
   std::uint32_t joint_count = 0;
   std::array<JointSample, kMaxJoints> joints{};
+  std::uint32_t foot_count = 0;  // Backend::feet()'s, in its order
+  std::array<hal::FootState, kMaxFeet> feet{};
 };
 
 struct LoopCounters {
@@ -213,6 +218,7 @@ class ControlLoop {
   // Preallocated RT state.
   std::vector<hal::JointState> joint_states_;
   std::vector<hal::BoardHealth> board_health_;
+  std::vector<hal::FootState> foot_states_;
   hal::StateFrame frame_;
   std::vector<double> commands_;
   std::vector<jointd_joint_signals> signals_;

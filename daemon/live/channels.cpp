@@ -36,10 +36,17 @@ Json joints_schema() {
       "q measured, q_des the motion's set-point, correction the learned one, q_cmd = q_des + "
       "correction (what the joint's loop aims at), error = q_des - q (rad); command the "
       "actuator's (V for a DC motor, rad for a servo)";
+  Json foot = object(
+      {{"name", string()}, {"valid", Json{{"type", "boolean"}}}, {"forces_n", array_of(number())}});
+  foot["description"] =
+      "a foot's load cells (the backend's FootInfo: their positions in the foot link's frame), "
+      "each the normal force on the sole (N, >= 0); valid false while the sensor is stale or "
+      "faulted";
   return object({{"time_s", number()},
                  {"tick", integer()},
                  {"phase", number()},
-                 {"joints", array_of(std::move(joint))}});
+                 {"joints", array_of(std::move(joint))},
+                 {"feet", array_of(std::move(foot))}});
 }
 
 Json cycles_schema() {
@@ -140,7 +147,8 @@ std::vector<ChannelDescriptor> channels_for(bool robot_model) {
   return {all.begin(), robot_model ? all.end() : all.begin() + kTransforms};
 }
 
-std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names) {
+std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names,
+                           std::span<const hal::FootInfo> feet) {
   Json joints = Json::array();
   for (std::size_t j = 0; j < row.joint_count && j < names.size(); ++j) {
     const core::JointSample& s = row.joints[j];
@@ -152,7 +160,21 @@ std::string joints_message(const core::TelemetryRow& row, std::span<const std::s
                           {"correction", s.correction},
                           {"command", s.command}});
   }
-  return Json{{"time_s", row.time}, {"tick", row.tick}, {"phase", row.phase}, {"joints", joints}}
+  Json foot_list = Json::array();
+  for (std::size_t f = 0; f < row.foot_count && f < feet.size(); ++f) {
+    const hal::FootState& foot = row.feet[f];
+    foot_list.push_back(Json{
+        {"name", feet[f].name},
+        {"valid", foot.valid},
+        {"forces_n",
+         std::vector<double>(foot.force.begin(),
+                             foot.force.begin() + static_cast<std::ptrdiff_t>(feet[f].cells))}});
+  }
+  return Json{{"time_s", row.time},
+              {"tick", row.tick},
+              {"phase", row.phase},
+              {"joints", joints},
+              {"feet", foot_list}}
       .dump();
 }
 

@@ -51,8 +51,10 @@ struct LogLine {
   std::uint32_t line = 0;
 };
 
-// /jointd/joints: one telemetry row, each joint by name.
-std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names);
+// /jointd/joints: one telemetry row, each joint by name, and each foot's load cells where the
+// backend has them (`feet`: Backend::feet(), the row's order).
+std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names,
+                           std::span<const hal::FootInfo> feet);
 // /jointd/cycles: one finished cycle's RMS and largest error per joint.
 std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names);
 // /jointd/log: foxglove.Log.

@@ -89,6 +89,42 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   loop.shut_down();
 }
 
+// The simulated GuRoo with its feet's load cells: the loop reads them into its frame and carries
+// them in every telemetry row, allocating nothing.
+TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
+  app::RunOptions options;
+  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/experiments/crouch-fam.yaml";
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  ASSERT_EQ(assembly.backend->feet().size(), 2u);
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), core::ControlLoop::Options{});
+  loop.prepare();
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&] {
+    test::count_allocations_on_this_thread();
+    for (int tick = 0; tick < 250; ++tick) loop.tick();
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  double last_total = 0;
+  std::size_t rows = 0;
+  loop.telemetry().drain([&](const core::TelemetryRow& row) {
+    ASSERT_EQ(row.foot_count, 2u);
+    last_total = 0;
+    for (std::size_t f = 0; f < 2; ++f) {
+      EXPECT_TRUE(row.feet[f].valid);
+      for (std::size_t c = 0; c < 4; ++c) last_total += row.feet[f].force[c];
+    }
+    ++rows;
+  });
+  EXPECT_EQ(rows, 50u);
+  EXPECT_GT(last_total, 300.0) << "GuRoo's 340 N on its feet";
+  loop.shut_down();
+}
+
 // The CAN host on the RT path too (the can_sim backend over the mock plant), through the faults
 // it handles on that path: refused readings (logged as events), duplicated and early statuses,
 // a bus-off and its recovery.
