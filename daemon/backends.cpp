@@ -1,6 +1,8 @@
 #include "backends.hpp"
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
+
+#include <array>
 #include <jointd/hal/mock_backend.hpp>
 #include <jointd/settings/field_table.hpp>
 #include <jointd/sim/foot_sensors.hpp>
@@ -22,9 +24,17 @@ const hal::Registry& backend_registry() {
 }
 
 std::string backend_config_reference() {
+  static constexpr std::array kFeet{socketcan::kFeetKey};
+  static constexpr std::array kCells{socketcan::kFootCellsKey};
   return settings::section_table<socketcan::HostSettings>(
              "hal.socketcan",
-             "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).") +
+             "The CAN host of the `socketcan` and `can_sim` backends (docs/can-protocol.md).",
+             kFeet) +
+         settings::section_table<socketcan::FootBoardSettings>(
+             "hal.socketcan.feet[]",
+             "A foot sensor board (docs/can-protocol.md, \"Foot forces\"); with `can_sim`, the "
+             "inner backend's foot of this name, with as many cells.",
+             kCells) +
          settings::section_table<sim::FootSensorSettings>(
              "hal.sim.foot_sensors",
              "The simulated feet's load cells: a cell per contact sphere of each foot link, "

@@ -82,6 +82,8 @@ canid_t message_id(MessageKind kind, std::uint8_t board, std::uint8_t page) noex
       return kDiagnosticsBase + offset;
     case MessageKind::kHeartbeat:
       return kHeartbeatBase + (board & 0x0F);
+    case MessageKind::kFootForces:
+      return kFootForcesBase + (board & 0x0F);
     case MessageKind::kError:
     case MessageKind::kUnknown:
       break;
@@ -109,6 +111,9 @@ Address classify(const can_frame& frame) noexcept {
     return at;
   }
   if (id >= kHeartbeatBase && id < kHeartbeatBase + kMaxBoards) at.kind = MessageKind::kHeartbeat;
+  if (id >= kFootForcesBase && id < kFootForcesBase + kMaxBoards) {
+    at.kind = MessageKind::kFootForces;
+  }
   return at;
 }
 
@@ -213,6 +218,34 @@ bool decode_heartbeat(const can_frame& frame, Address& at, Heartbeat& out) noexc
   return true;
 }
 
+// Foot forces payload, one little-endian 64-bit word: four 13-bit cells in bits 0-12, 13-25, 26-38,
+// 39-51, the sequence in 52-59, bits 60-62 reserved (0), fault in 63.
+can_frame encode_foot_forces(std::uint8_t board, const FootForces& forces) noexcept {
+  can_frame frame = make_frame(message_id(MessageKind::kFootForces, board, 0), kFootForcesLength);
+  std::uint64_t word = 0;
+  for (std::size_t c = 0; c < kFootCellsPerFrame; ++c) {
+    const std::uint16_t raw = std::min(forces.raw[c], kFootForceSentinel);
+    word |= static_cast<std::uint64_t>(raw) << (kFootForceBits * c);
+  }
+  word |= static_cast<std::uint64_t>(forces.sequence) << 52;
+  word |= static_cast<std::uint64_t>(forces.fault) << 63;
+  put_u64(frame.data, word);
+  return frame;
+}
+
+bool decode_foot_forces(const can_frame& frame, Address& at, FootForces& out) noexcept {
+  if (!addressed(frame, kFootForcesBase, 1, kFootForcesLength, at)) return false;
+  const std::uint64_t word = get_u64(frame.data);
+  if ((word >> 60) & 0x7) return false;  // reserved
+  for (std::size_t c = 0; c < kFootCellsPerFrame; ++c) {
+    out.raw[c] = static_cast<std::uint16_t>((word >> (kFootForceBits * c)) & kFootForceSentinel);
+  }
+  out.sequence = static_cast<std::uint8_t>(word >> 52);
+  out.fault = (word >> 63) & 1;
+  at.kind = MessageKind::kFootForces;
+  return true;
+}
+
 bool decode_error(const can_frame& frame, ErrorReport& out) noexcept {
   if (!(frame.can_id & CAN_ERR_FLAG) || frame.len != CAN_ERR_DLC) return false;
   const canid_t classes = frame.can_id & CAN_ERR_MASK;
@@ -269,6 +302,16 @@ std::uint8_t encode_supply(double volts) noexcept {
 
 double decode_supply(std::uint8_t raw) noexcept {
   return raw == kSupplySentinel ? std::nan("") : raw * kSupplyVoltsPerCount;
+}
+
+std::uint16_t encode_foot_force(double newtons) noexcept {
+  if (std::isnan(newtons)) return kFootForceSentinel;
+  return static_cast<std::uint16_t>(
+      std::clamp(std::round(newtons / kNewtonsPerCount), 0.0, double{kFootForceMax}));
+}
+
+double decode_foot_force(std::uint16_t raw) noexcept {
+  return raw == kFootForceSentinel ? std::nan("") : raw * kNewtonsPerCount;
 }
 
 double worst_case_load(std::span<const FrameRate> traffic, double bit_rate) noexcept {

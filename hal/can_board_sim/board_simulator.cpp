@@ -22,7 +22,7 @@ BoardSettings parse_board_settings(const settings::ConfigSource& source) {
 }
 
 BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings,
-                               hal::Backend& inner)
+                               hal::Backend& inner, std::vector<FootSensorBoard> feet)
     : inner_(inner),
       settings_(settings),
       joints_(hal.joints),
@@ -31,6 +31,8 @@ BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& s
           std::max(1.0, std::round(can::kHeartbeatPeriodS / hal.period_s)))),
       joint_states_(hal.joints.size()),
       inner_health_(inner.board_count()),
+      foot_states_(inner.feet().size()),
+      feet_(std::move(feet)),
       outputs_(hal.joints.size(), 0.0) {
   for (Board& board : boards_) board.joint.fill(-1);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -41,6 +43,7 @@ BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& s
   }
   plant_.joints = joint_states_;
   plant_.boards = inner_health_;
+  plant_.feet = foot_states_;
   inner_.read(plant_);
   for (std::size_t b = 0; b < boards_.size(); ++b) {
     hold(boards_[b]);
@@ -65,6 +68,25 @@ void BoardSimulator::receive(const can_frame& frame) noexcept {
     return;
   }
   on_command(at, command);
+  if (!exchange_seen_ || command.sequence != exchange_sequence_) {
+    exchange_seen_ = true;
+    exchange_sequence_ = command.sequence;
+    send_foot_forces(command.sequence);
+  }
+}
+
+void BoardSimulator::send_foot_forces(std::uint8_t sequence) noexcept {
+  for (const FootSensorBoard& sensor : feet_) {
+    const hal::FootState& foot = foot_states_[sensor.plant_foot];
+    const std::size_t cells = inner_.feet()[sensor.plant_foot].cells;
+    can::FootForces forces;
+    forces.sequence = sequence;
+    forces.fault = !foot.valid;
+    for (std::size_t c = 0; c < can::kFootCellsPerFrame; ++c) {
+      forces.raw[c] = c < cells ? can::encode_foot_force(foot.force[c]) : can::kFootForceSentinel;
+    }
+    push(can::encode_foot_forces(sensor.board, forces));
+  }
 }
 
 void BoardSimulator::on_command(const can::Address& at, const can::Command& command) noexcept {

@@ -2,6 +2,9 @@
 #include <jointd/settings/config_reader.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
+#include <algorithm>
+#include <string>
+
 namespace jointd::can_board_sim {
 
 socketcan::SendResult InProcessLink::send(const can_frame& frame) noexcept {
@@ -34,13 +37,14 @@ class CanSim final : public CanSimBackend {
       settings::ConfigReader(source)["can_sim"]["inner"].fail(e.what());
     }
     plant->configure(source);
+    std::vector<FootSensorBoard> feet = foot_sensor_boards(source, host_settings, *plant);
 
     logger_.reset();
     host_.reset();
     link_.reset();
     boards_.reset();
     plant_ = std::move(plant);
-    boards_ = std::make_unique<BoardSimulator>(hal, board_settings, *plant_);
+    boards_ = std::make_unique<BoardSimulator>(hal, board_settings, *plant_, std::move(feet));
     link_ = std::make_unique<InProcessLink>(*boards_);
     host_ = std::make_unique<socketcan::CanHost>(hal, host_settings, *link_);
     if (log_events_) logger_ = std::make_unique<socketcan::EventLogger>(*host_);
@@ -51,6 +55,9 @@ class CanSim final : public CanSimBackend {
 
   std::span<const hal::JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return board_count_; }
+  std::span<const hal::FootInfo> feet() const override {
+    return host_ ? host_->feet() : std::span<const hal::FootInfo>{};
+  }
   hal::ClockKind clock() const override { return hal::ClockKind::kLockstep; }
   double period() const override { return period_; }
 
@@ -91,6 +98,30 @@ class CanSim final : public CanSimBackend {
   }
 
  private:
+  // Each declared foot sensor board reads the plant's foot of its name, with as many cells.
+  static std::vector<FootSensorBoard> foot_sensor_boards(const settings::ConfigSource& source,
+                                                         const socketcan::HostSettings& host,
+                                                         const hal::Backend& plant) {
+    std::vector<FootSensorBoard> boards;
+    const auto plant_feet = plant.feet();
+    for (std::size_t f = 0; f < host.feet.size(); ++f) {
+      const hal::FootInfo& declared = host.feet[f].info;
+      const auto found =
+          std::find_if(plant_feet.begin(), plant_feet.end(),
+                       [&](const hal::FootInfo& foot) { return foot.name == declared.name; });
+      const settings::ConfigReader entry = settings::ConfigReader(source)["socketcan"]["feet"][f];
+      if (found == plant_feet.end()) {
+        entry["name"].fail("the inner backend has no foot '" + declared.name + "'");
+      }
+      if (found->cells != declared.cells) {
+        entry["cells"].fail("the inner backend's foot has " + std::to_string(found->cells) +
+                            " cells");
+      }
+      boards.push_back({host.feet[f].board, static_cast<std::size_t>(found - plant_feet.begin())});
+    }
+    return boards;
+  }
+
   const hal::Registry& plants_;
   bool log_events_;
   // Destroyed in reverse: logger, host, link, boards, then the plant they drive.

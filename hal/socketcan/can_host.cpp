@@ -37,6 +37,10 @@ CanHost::CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transp
           static_cast<std::uint64_t>(std::ceil(settings.rearm_window_s / hal.period_s - 1e-9))}),
       epoch_(monotonic_now()),
       events_(std::make_unique<rt::SpscRing<HostEvent, 256>>()) {
+  for (const FootBoard& foot : settings.feet) {
+    foot_info_.push_back(foot.info);
+    feet_.push_back(Foot{foot.board});
+  }
   for (Board& board : boards_) board.joint.fill(-1);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const hal::JointInfo& info = joints_[j];
@@ -48,8 +52,11 @@ CanHost::CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transp
   }
 }
 
-std::vector<canid_t> CanHost::receive_ids(std::size_t boards) {
+std::vector<canid_t> CanHost::receive_ids(std::size_t boards, std::span<const FootBoard> feet) {
   std::vector<canid_t> ids;
+  for (const FootBoard& foot : feet) {
+    ids.push_back(can::message_id(can::MessageKind::kFootForces, foot.board, 0));
+  }
   for (std::size_t b = 0; b < boards; ++b) {
     const auto board = static_cast<std::uint8_t>(b);
     for (std::uint8_t page = 0; page < can::kMaxPages; ++page) {
@@ -175,6 +182,9 @@ void CanHost::read(hal::StateFrame& out) const noexcept {
     out.boards[b] = hal::BoardHealth{heard, heard && board.reports_armed, bits, board.stale_ticks,
                                      board.frames_lost};
   }
+  for (std::size_t f = 0; f < std::min(out.feet.size(), feet_.size()); ++f) {
+    out.feet[f] = hal::FootState{feet_[f].valid, feet_[f].force};
+  }
 }
 
 void CanHost::write(const hal::CommandFrame& commands) noexcept {
@@ -184,6 +194,7 @@ void CanHost::write(const hal::CommandFrame& commands) noexcept {
   sequence_ = static_cast<std::uint8_t>(sequence_ + 1);
   // No page sent yet: whatever is queued now answers no command of this exchange.
   for (Board& board : boards_) board.sent_pages = board.fresh_pages = 0;
+  for (Foot& foot : feet_) foot.fresh = false;
   drain();  // what came after the last deadline: late replies, heartbeats, error frames
   step(SafetyEvent::kFramesDrained, findings());
   schedule_diagnostics();
@@ -256,7 +267,7 @@ void CanHost::await_replies(const timespec& deadline) noexcept {
     for (const Board& board : boards_) {
       if (board.fresh_pages != (1u << board.pages) - 1) return false;
     }
-    return true;
+    return std::all_of(feet_.begin(), feet_.end(), [](const Foot& foot) { return foot.fresh; });
   };
   drain();
   while (!all_answered() && transport_.wait(deadline)) drain();
@@ -278,6 +289,13 @@ void CanHost::drain() noexcept {
 
 void CanHost::handle(const can_frame& frame) noexcept {
   const can::Address address = can::classify(frame);
+  if (address.kind == can::MessageKind::kFootForces) {  // a foot sensor board's own number
+    can::Address at;
+    can::FootForces forces;
+    if (can::decode_foot_forces(frame, at, forces)) return on_foot_forces(at, forces);
+    ++counters_.corrupt_frames;
+    return;
+  }
   if (address.kind != can::MessageKind::kError && address.board >= boards_.size()) {
     ++counters_.unknown_frames;
     return;
@@ -305,6 +323,7 @@ void CanHost::handle(const can_frame& frame) noexcept {
       break;
     }
     case can::MessageKind::kCommand:
+    case can::MessageKind::kFootForces:  // taken above
     case can::MessageKind::kUnknown:
       ++counters_.unknown_frames;
       return;
@@ -342,6 +361,34 @@ void CanHost::on_status(const can::Address& at, const can::Status& status) noexc
     take_reading(static_cast<std::size_t>(index), at.board,
                  static_cast<std::uint8_t>(at.page * can::kChannelsPerPage + c),
                  can::decode_position(status.raw_position[c]));
+  }
+}
+
+void CanHost::on_foot_forces(const can::Address& at, const can::FootForces& forces) noexcept {
+  const auto foot =
+      std::find_if(feet_.begin(), feet_.end(), [&](const Foot& f) { return f.board == at.board; });
+  if (foot == feet_.end()) {
+    ++counters_.unknown_frames;
+    return;
+  }
+  // It answers this exchange's commands: one of another sequence, or before any was sent, is late.
+  const bool sent = std::any_of(boards_.begin(), boards_.end(),
+                                [](const Board& board) { return board.sent_pages != 0; });
+  if (forces.sequence != sequence_ || !sent) {
+    ++counters_.late_replies;
+    return;
+  }
+  if (foot->fresh) {
+    ++counters_.duplicate_replies;
+    return;
+  }
+  foot->fresh = true;
+  const std::size_t cells = foot_info_[static_cast<std::size_t>(foot - feet_.begin())].cells;
+  foot->usable = !forces.fault;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const double force = can::decode_foot_force(forces.raw[c]);
+    if (std::isnan(force)) foot->usable = false;
+    foot->force[c] = force;
   }
 }
 
@@ -453,6 +500,12 @@ void CanHost::close_exchange() noexcept {
         if (index >= 0) tracker_.resync(static_cast<std::size_t>(index));
       }
     }
+  }
+  for (Foot& foot : feet_) {
+    if (!foot.fresh) ++counters_.foot_frames_missed;
+    if (foot.fresh && !foot.usable) ++counters_.foot_faults;
+    // A stale foot keeps its last forces, invalid, as a stale joint keeps its last position.
+    foot.valid = foot.fresh && foot.usable;
   }
   step(SafetyEvent::kExchangeClosed, findings());
 }

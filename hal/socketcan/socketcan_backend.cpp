@@ -41,7 +41,8 @@ class SocketCan final : public SocketCanBackend {
     std::unique_ptr<Transport> bus;
     try {
       bus = open_bus_ ? open_bus_(hal, settings)
-                      : open_can_socket(settings.interface, CanHost::receive_ids(hal.boards));
+                      : open_can_socket(settings.interface,
+                                        CanHost::receive_ids(hal.boards, settings.feet));
     } catch (const std::system_error& e) {
       const settings::ConfigReader interface =
           settings::ConfigReader(source)["socketcan"]["interface"];
@@ -60,6 +61,9 @@ class SocketCan final : public SocketCanBackend {
 
   std::span<const hal::JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
+  std::span<const hal::FootInfo> feet() const override {
+    return host_ ? host_->feet() : std::span<const hal::FootInfo>{};
+  }
   hal::ClockKind clock() const override { return hal::ClockKind::kRealTime; }
   bool drives_hardware() const noexcept override { return true; }
   double period() const override { return period_; }

@@ -1,7 +1,8 @@
 jointd_add_test(can_codec_test SOURCES codec_test.cpp LIBS jointd_can_codec jointd_hal_joint_map)
 jointd_add_test(can_host_test SOURCES host_safety_test.cpp host_settings_test.cpp LIBS jointd_socketcan)
 jointd_add_test(can_board_test SOURCES board_simulator_test.cpp can_sim_test.cpp
-                LIBS jointd_can_board_sim jointd_hal_mock)
+                foot_frames_test.cpp
+                LIBS jointd_can_board_sim jointd_hal_mock jointd_sim)
 
 # The socketcan backend against the board process over a socketpair. The same tests run over
 # vcan0 in the qemu test (tests/vcan).

@@ -87,6 +87,58 @@ TEST(CanCodec, DiagnosticsAndHeartbeatRoundTrip) {
   EXPECT_EQ(beat_back.fault_bits, kFaultEncoder);
 }
 
+TEST(CanCodec, FootForcesPackFourThirteenBitCellsWithSequenceAndFault) {
+  for (std::uint8_t board = 0; board < kMaxBoards; ++board) {
+    FootForces forces;
+    forces.raw = {0, kFootForceMax, kFootForceSentinel, static_cast<std::uint16_t>(1234 + board)};
+    forces.sequence = static_cast<std::uint8_t>(250 + board);
+    forces.fault = board % 2 == 1;
+    const can_frame frame = encode_foot_forces(board, forces);
+    EXPECT_EQ(frame.can_id, kFootForcesBase + board);
+    EXPECT_EQ(frame.len, kFootForcesLength);
+    EXPECT_EQ(classify(frame).kind, MessageKind::kFootForces);
+    Address at;
+    FootForces back;
+    ASSERT_TRUE(decode_foot_forces(frame, at, back));
+    EXPECT_EQ(at.board, board);
+    EXPECT_EQ(back.raw, forces.raw);
+    EXPECT_EQ(back.sequence, forces.sequence);
+    EXPECT_EQ(back.fault, forces.fault);
+  }
+  // The layout of docs/can-protocol.md: cell 1 from bit 13, the sequence from bit 52, fault 63.
+  FootForces one;
+  one.raw = {0, 1, 0, 0};
+  one.sequence = 0x81;
+  one.fault = true;
+  const can_frame frame = encode_foot_forces(2, one);
+  std::uint64_t word = 0;
+  for (int i = 7; i >= 0; --i) word = (word << 8) | frame.data[i];
+  EXPECT_EQ(word, (1ULL << 13) | (0x81ULL << 52) | (1ULL << 63));
+  // Reserved bits set, another length, an extended identifier: refused.
+  can_frame reserved = frame;
+  reserved.data[7] |= 0x10;
+  Address at;
+  FootForces back;
+  EXPECT_FALSE(decode_foot_forces(reserved, at, back));
+  can_frame short_frame = frame;
+  short_frame.len = 7;
+  EXPECT_FALSE(decode_foot_forces(short_frame, at, back));
+  can_frame extended = frame;
+  extended.can_id |= CAN_EFF_FLAG;
+  EXPECT_FALSE(decode_foot_forces(extended, at, back));
+  EXPECT_FALSE(decode_foot_forces(encode_heartbeat(2, Heartbeat{}), at, back));
+}
+
+TEST(CanCodec, FootForceScalingRoundsClampsAndKeepsTheSentinel) {
+  EXPECT_EQ(encode_foot_force(42.31), 212);  // 0.2 N a count
+  EXPECT_DOUBLE_EQ(decode_foot_force(212), 42.4);
+  EXPECT_EQ(encode_foot_force(-3.0), 0);  // compression only
+  EXPECT_EQ(encode_foot_force(5000.0), kFootForceMax);
+  EXPECT_DOUBLE_EQ(decode_foot_force(kFootForceMax), 1638.0);
+  EXPECT_EQ(encode_foot_force(std::nan("")), kFootForceSentinel);
+  EXPECT_TRUE(std::isnan(decode_foot_force(kFootForceSentinel)));
+}
+
 TEST(CanCodec, ScalingsRoundSaturateAndKeepTheSentinel) {
   EXPECT_EQ(encode_volts(1.0), 500);
   EXPECT_EQ(encode_volts(-48.0), -24000);

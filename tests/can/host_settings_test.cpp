@@ -48,6 +48,48 @@ TEST(HostSettings, EveryKeyIsReadAndAbsentOnesKeepTheirDefaults) {
   EXPECT_EQ(s.position_tolerance_rad, 0.02);
 }
 
+TEST(HostSettings, FootSensorBoardsAreDeclaredWithTheirCells) {
+  const HostSettings s = parse(
+      "{period_s: 0.004, socketcan: {feet: ["
+      "{name: l_foot, board: 0, cells: [[0.11, 0.04, -0.07], [0.11, -0.04, -0.07],"
+      " [-0.05, 0.04, -0.07], [-0.05, -0.04, -0.07]]},"
+      "{name: r_foot, link: r_sole, board: 1, cells: [[0, 0, 0]]}]}}",
+      false);
+  ASSERT_EQ(s.feet.size(), 2u);
+  EXPECT_EQ(s.feet[0].board, 0u);
+  EXPECT_EQ(s.feet[0].info.name, "l_foot");
+  EXPECT_EQ(s.feet[0].info.link, "l_foot");  // the name when no link is given
+  EXPECT_EQ(s.feet[0].info.cells, 4u);
+  EXPECT_EQ(s.feet[0].info.cell_position[3], (std::array<double, 3>{-0.05, -0.04, -0.07}));
+  EXPECT_DOUBLE_EQ(s.feet[0].info.cell_limit, 1638.0);  // the frame's full scale
+  EXPECT_EQ(s.feet[1].board, 1u);
+  EXPECT_EQ(s.feet[1].info.link, "r_sole");
+  EXPECT_EQ(s.feet[1].info.cells, 1u);
+  EXPECT_TRUE(parse("{period_s: 0.004}", false).feet.empty());
+}
+
+TEST(HostSettings, FootSensorBoardsAreCheckedWhereTheyAreWritten) {
+  const auto foot = [](const std::string& entry) {
+    return refusal("{period_s: 0.004, socketcan: {feet: [" + entry + "]}}", false);
+  };
+  EXPECT_NE(foot("{name: l_foot, board: 16, cells: [[0, 0, 0]]}")
+                .find("hal.socketcan.feet[0].board: expected an integer 0..15, found '16'"),
+            std::string::npos);
+  EXPECT_NE(foot("{name: l_foot, board: 0, cells: []}")
+                .find("hal.socketcan.feet[0].cells: expected 1 to 4 cells"),
+            std::string::npos);
+  EXPECT_NE(
+      foot("{name: l_foot, board: 0, cells: [[0, 0]]}").find("hal.socketcan.feet[0].cells[0]"),
+      std::string::npos);
+  EXPECT_NE(foot("{name: l_foot, board: 0, cells: [[0, 0, 0]]},"
+                 "{name: r_foot, board: 0, cells: [[0, 0, 0]]}")
+                .find("hal.socketcan.feet[1].board: a second foot on this board"),
+            std::string::npos);
+  EXPECT_NE(foot("{name: l_foot, board: 0, pads: 4, cells: [[0, 0, 0]]}")
+                .find("hal.socketcan.feet[0].pads: unknown key"),
+            std::string::npos);
+}
+
 TEST(HostSettings, TheReplyTimeoutDefaultsToThePeriodWhenShorter) {
   EXPECT_EQ(parse("{period_s: 0.001}", false).reply_timeout_s, 0.001);
   EXPECT_EQ(parse("{period_s: 0.004}", false).reply_timeout_s, 0.0015);
@@ -69,7 +111,7 @@ TEST(HostSettings, CanSimRefusesAnInterface) {
   EXPECT_NE(why.find("hal.socketcan.interface: unknown key (expected one of: bitrate, "
                      "reply_timeout_s, reply_margin_s, stale_limit_ticks, velocity_filter, "
                      "diagnostics_every_ticks, resync_ticks, max_rearms, rearm_window_s, "
-                     "arm_timeout_s, max_joint_speed_rad_s, position_tolerance_rad)"),
+                     "arm_timeout_s, max_joint_speed_rad_s, position_tolerance_rad, feet)"),
             std::string::npos)
       << why;
   EXPECT_NE(refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)
@@ -115,9 +157,12 @@ TEST(ReplyDeadline, TheExchangesBusTimeIsItsFramesWorstCaseBitsAtTheBitRate) {
   // and a diagnostics reply of 135 when one is asked.
   EXPECT_EQ(can::worst_case_frame_bits(8), 135u);
   EXPECT_EQ(can::worst_case_frame_bits(4), 95u);
-  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, false), (14 * 135 + 6 * 95) * 1e-6, 1e-12);
-  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, true), (15 * 135 + 6 * 95) * 1e-6, 1e-12);
-  EXPECT_NEAR(exchange_bus_time_s(guroo(), 500'000, true), 2 * (15 * 135 + 6 * 95) * 1e-6, 1e-12);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, false, 0), (14 * 135 + 6 * 95) * 1e-6, 1e-12);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, true, 0), (15 * 135 + 6 * 95) * 1e-6, 1e-12);
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 500'000, true, 0), 2 * (15 * 135 + 6 * 95) * 1e-6,
+              1e-12);
+  // Two foot sensor boards: a foot forces frame of 135 bits each.
+  EXPECT_NEAR(exchange_bus_time_s(guroo(), 1'000'000, true, 2), (17 * 135 + 6 * 95) * 1e-6, 1e-12);
 }
 
 TEST(ReplyDeadline, IsTheBusTimePlusTheMarginWhenLongerThanTheMinimum) {

@@ -47,6 +47,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (decode_heartbeat(frame, where, heartbeat)) {
       check(same(encode_heartbeat(where.board, heartbeat), frame));
     }
+    FootForces forces;
+    if (decode_foot_forces(frame, where, forces)) {
+      check(kind.kind == MessageKind::kFootForces && where.board == kind.board);
+      check(same(encode_foot_forces(where.board, forces), frame));
+      for (std::uint16_t raw : forces.raw) check(raw <= kFootForceSentinel);
+    }
     ErrorReport report;
     if (decode_error(frame, report)) check(kind.kind == MessageKind::kError);
   }

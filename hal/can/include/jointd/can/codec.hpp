@@ -21,6 +21,7 @@ enum class MessageKind : std::uint8_t {
   kStatus,
   kDiagnostics,
   kHeartbeat,
+  kFootForces,
   kError,    // a controller error frame (CAN_ERR_FLAG)
   kUnknown,  // any other identifier, an extended or remote frame
 };
@@ -31,7 +32,8 @@ struct Address {
   std::uint8_t page = 0;
 };
 
-// The identifier of a message; `page` is 0 for heartbeats.
+// The identifier of a message; `page` is 0 for heartbeats and foot forces. A foot force frame's
+// `board` is the foot sensor board's own number (0-15), not a motor board's.
 canid_t message_id(MessageKind kind, std::uint8_t board, std::uint8_t page) noexcept;
 // What a frame's identifier and flags say it is (its payload is not looked at).
 Address classify(const can_frame& frame) noexcept;
@@ -67,6 +69,14 @@ struct Heartbeat {
   std::uint8_t fault_bits = 0;
 };
 
+// Foot sensor board -> host, once per exchange, on the exchange's first command frame: the
+// normal force of each of a foot's load cells and the sequence of that command.
+struct FootForces {
+  std::array<std::uint16_t, kFootCellsPerFrame> raw{};  // 0.2 N counts or kFootForceSentinel
+  std::uint8_t sequence = 0;  // of the exchange's commands, as they carried it
+  bool fault = false;         // the sensor board's own fault: its forces are not to be used
+};
+
 // What a controller error frame reports (only what the host asks the kernel for: bus errors and
 // missing ACKs are left out, they flood).
 struct ErrorReport {
@@ -85,6 +95,7 @@ can_frame encode_status(std::uint8_t board, std::uint8_t page, const Status& sta
 can_frame encode_diagnostics(std::uint8_t board, std::uint8_t page,
                              const Diagnostics& diagnostics) noexcept;
 can_frame encode_heartbeat(std::uint8_t board, const Heartbeat& heartbeat) noexcept;
+can_frame encode_foot_forces(std::uint8_t board, const FootForces& forces) noexcept;
 
 // Each parser returns false for a frame that is not a well-formed message of its kind; `at` gets
 // the board and page. A command of another protocol version parses (so the board can report it)
@@ -93,6 +104,7 @@ bool decode_command(const can_frame& frame, Address& at, Command& out) noexcept;
 bool decode_status(const can_frame& frame, Address& at, Status& out) noexcept;
 bool decode_diagnostics(const can_frame& frame, Address& at, Diagnostics& out) noexcept;
 bool decode_heartbeat(const can_frame& frame, Address& at, Heartbeat& out) noexcept;
+bool decode_foot_forces(const can_frame& frame, Address& at, FootForces& out) noexcept;
 bool decode_error(const can_frame& frame, ErrorReport& out) noexcept;
 
 // Scalings, rounding to the nearest count and saturating at the largest one. NaN encodes as the
@@ -107,6 +119,9 @@ std::int16_t encode_current(double amps) noexcept;
 double decode_current(std::int16_t raw) noexcept;
 std::uint8_t encode_supply(double volts) noexcept;
 double decode_supply(std::uint8_t raw) noexcept;
+// A force below 0 encodes as 0 (a load cell reads compression only), above 1638 N as the largest.
+std::uint16_t encode_foot_force(double newtons) noexcept;
+double decode_foot_force(std::uint16_t raw) noexcept;
 
 // Bus load. A classic frame with an 11-bit identifier and n data bytes takes at most
 // 47 + 8n + floor((34 + 8n - 1) / 4) bits: 34 + 8n bits are subject to stuffing, each run of

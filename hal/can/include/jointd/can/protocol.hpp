@@ -22,6 +22,7 @@ inline constexpr std::size_t kMaxPages = 2;           // a servo board's six cha
 inline constexpr std::uint16_t kCommandBase = 0x100;      // host -> board, every tick
 inline constexpr std::uint16_t kStatusBase = 0x180;       // board -> host, reply to a command
 inline constexpr std::uint16_t kDiagnosticsBase = 0x280;  // board -> host, when requested
+inline constexpr std::uint16_t kFootForcesBase = 0x300;   // foot sensor board -> host, each tick
 inline constexpr std::uint16_t kHeartbeatBase = 0x700;    // board -> host, every 100 ms
 inline constexpr std::uint16_t kPageStride = 0x10;
 
@@ -29,6 +30,7 @@ inline constexpr std::uint8_t kCommandLength = 8;
 inline constexpr std::uint8_t kStatusLength = 8;
 inline constexpr std::uint8_t kDiagnosticsLength = 8;
 inline constexpr std::uint8_t kHeartbeatLength = 4;
+inline constexpr std::uint8_t kFootForcesLength = 8;
 
 // What a board drives; announced in its heartbeat. It fixes the channel count and what a command
 // means: volts for DC motors, a position target for servos.
@@ -48,13 +50,18 @@ inline constexpr double kPositionRadiansPerCount = 2e-5;  // status positions, 1
 inline constexpr double kAmpsPerCount = 0.001;            // diagnostics currents: ±32.767 A
 inline constexpr double kSupplyVoltsPerCount = 0.25;      // diagnostics supply: 0..63.5 V
 inline constexpr int kPositionBits = 18;
+inline constexpr double kNewtonsPerCount = 0.2;  // foot cell forces, 13 bits: 0..1638 N
+inline constexpr int kFootForceBits = 13;
+inline constexpr std::size_t kFootCellsPerFrame = 4;
 
 inline constexpr std::int16_t kCommandSentinel = -32768;  // DC: drive off; servo: hold position
 inline constexpr std::int16_t kCommandMax = 32767;
 inline constexpr std::int32_t kPositionSentinel = -(1 << (kPositionBits - 1));  // no reading
 inline constexpr std::int32_t kPositionMax = (1 << (kPositionBits - 1)) - 1;
-inline constexpr std::int16_t kCurrentSentinel = -32768;  // no reading
-inline constexpr std::uint8_t kSupplySentinel = 0xFF;     // no reading
+inline constexpr std::int16_t kCurrentSentinel = -32768;                         // no reading
+inline constexpr std::uint8_t kSupplySentinel = 0xFF;                            // no reading
+inline constexpr std::uint16_t kFootForceSentinel = (1u << kFootForceBits) - 1;  // no reading
+inline constexpr std::uint16_t kFootForceMax = kFootForceSentinel - 1;           // 1638.0 N
 
 // Command frame, byte 7: flags in the low nibble, the sender's protocol version in the high one.
 inline constexpr std::uint8_t kCommandArm = 1u << 0;                 // drive the outputs

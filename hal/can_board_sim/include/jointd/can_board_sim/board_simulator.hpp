@@ -9,10 +9,11 @@
 //   - in the safe state DC channels get 0 V and servos hold where they were when it began;
 //   - a latch clears only on a command with kCommandClearFault, once its cause is gone; that
 //     command leaves the board disarmed, the next armed one arms it.
-// Faults can be injected for tests: silence, late replies, corrupt frames, a frozen sequence echo,
-// a latched board fault, a channel's wrong or missing reading, repeated and early statuses,
-// bus-off (with or without the restart frame) and error-passive (as the host's controller would
-// report them), and the host's interface down.
+// Foot sensor boards, where given, answer each exchange's first command frame with the plant's
+// foot forces. Faults can be injected for tests: silence, late replies, corrupt frames, a frozen
+// sequence echo, a latched board fault, a channel's wrong or missing reading, repeated and early
+// statuses, bus-off (with or without the restart frame) and error-passive (as the host's controller
+// would report them), and the host's interface down.
 //
 // The inner backend must be configured and armed by the owner (arming it powers the drives).
 // Construction is non-RT; receive, transmit, advance and inject are [RT]: no allocation.
@@ -65,6 +66,13 @@ struct Fault {
   double position = 0;                         // rad, kWrongReading
 };
 
+// A foot sensor board on the bus: its number, and the inner backend's foot it reads
+// (an index into its feet()).
+struct FootSensorBoard {
+  std::uint8_t board = 0;
+  std::size_t plant_foot = 0;
+};
+
 // The outside view of one board, for tests.
 struct BoardView {
   bool armed = false;          // commanded armed and no fault latched: outputs live
@@ -75,7 +83,10 @@ struct BoardView {
 
 class BoardSimulator {
  public:
-  BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings, hal::Backend& inner);
+  // `feet`: foot sensor boards, each answering every exchange's first command frame with the
+  // inner backend's reading of its foot (docs/can-protocol.md, "Foot forces").
+  BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings, hal::Backend& inner,
+                 std::vector<FootSensorBoard> feet = {});
 
   // A frame seen on the bus. Commands are acted on and answered at once.
   void receive(const can_frame& frame) noexcept;
@@ -130,6 +141,7 @@ class BoardSimulator {
   void push(const can_frame& frame) noexcept;
   void push_error(canid_t classes, std::uint8_t controller) noexcept;
   void heartbeat(std::size_t board) noexcept;
+  void send_foot_forces(std::uint8_t sequence) noexcept;
   can::Status status_of(const Board& board, std::uint8_t page,
                         std::uint8_t sequence) const noexcept;
 
@@ -141,7 +153,11 @@ class BoardSimulator {
 
   std::vector<hal::JointState> joint_states_;
   std::vector<hal::BoardHealth> inner_health_;
+  std::vector<hal::FootState> foot_states_;
   hal::StateFrame plant_;
+  std::vector<FootSensorBoard> feet_;
+  bool exchange_seen_ = false;
+  std::uint8_t exchange_sequence_ = 0;  // of the last exchange the foot sensor boards answered
   std::vector<double> outputs_;
 
   std::array<can_frame, kQueue> outbox_{};

@@ -20,6 +20,10 @@
 // out of range, an implausible step: joint_tracker.hpp) reads invalid and gets no drive (the
 // command sentinel) while its board's other joints run on.
 //
+// Foot sensor boards (HostSettings::feet) answer each exchange's commands with their cells'
+// forces; a foot whose frame of this exchange is not in by the deadline, or that reports a fault,
+// reads invalid for that tick (counted), and nothing else happens: the feet are no joint's.
+//
 // Non-RT: construction, arm, disarm. [RT]: read, write, drain_events (any one other thread).
 #pragma once
 
@@ -60,6 +64,8 @@ struct HostCounters {
   std::uint64_t recoveries = 0;
   std::uint64_t latches = 0;
   std::uint64_t arming_faults = 0;
+  std::uint64_t foot_frames_missed = 0;
+  std::uint64_t foot_faults = 0;
 
   static constexpr auto fields() {
     using C = HostCounters;
@@ -95,6 +101,12 @@ struct HostCounters {
                           "an operator arms"),
         settings::counter("arming_faults", &C::arming_faults,
                           "faults while arming (the arming starts its clean exchanges again)"),
+        settings::counter("foot_frames_missed", &C::foot_frames_missed,
+                          "exchanges in which a foot sensor board's frame was not in by the "
+                          "deadline: that foot invalid for the tick"),
+        settings::counter("foot_faults", &C::foot_faults,
+                          "foot forces frames with FAULT set or a cell without a reading: that "
+                          "foot invalid for the tick"),
     };
   }
 };
@@ -127,8 +139,11 @@ class CanHost {
   // last finished exchange.
   std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept;
   std::span<const hal::JointInfo> joints() const noexcept { return joints_; }
-  // Standard identifiers the boards send: for the CAN socket's exact-ID filter.
-  static std::vector<canid_t> receive_ids(std::size_t boards);
+  // The declared foot sensor boards' feet (HostSettings::feet), in their order.
+  std::span<const hal::FootInfo> feet() const noexcept { return foot_info_; }
+  // Standard identifiers the boards and the foot sensor boards send: for the CAN socket's
+  // exact-ID filter.
+  static std::vector<canid_t> receive_ids(std::size_t boards, std::span<const FootBoard> feet = {});
 
   template <class Consume>
   std::size_t drain_events(Consume&& consume) {
@@ -153,7 +168,16 @@ class CanHost {
     std::uint64_t frames_lost = 0;
   };
 
+  struct Foot {
+    std::uint8_t board = 0;
+    bool fresh = false;   // its frame of this exchange is in
+    bool usable = false;  // that frame had no FAULT and a reading for every cell
+    bool valid = false;   // as of the last closed exchange
+    std::array<double, hal::kMaxFootCells> force{};
+  };
+
   void send_commands(std::span<const double> commands) noexcept;
+  void on_foot_forces(const can::Address& at, const can::FootForces& forces) noexcept;
   void await_replies(const timespec& deadline) noexcept;
   void drain() noexcept;
   void handle(const can_frame& frame) noexcept;
@@ -183,6 +207,8 @@ class CanHost {
   std::array<double, 2> reply_deadline_s_{};  // without, with a diagnostics reply
   Transport& transport_;
   std::vector<Board> boards_;
+  std::vector<hal::FootInfo> foot_info_;
+  std::vector<Foot> feet_;
   JointTracker tracker_;
   HostSafety safety_;
 

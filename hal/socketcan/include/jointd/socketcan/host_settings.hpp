@@ -13,11 +13,47 @@
 #include <cstdint>
 #include <string>
 #include <tuple>
+#include <vector>
 
 namespace jointd::socketcan {
 
+// One foot sensor board, an entry of `hal.socketcan.feet` (docs/can-protocol.md, "Foot forces"):
+// the foot it reads, its number on the bus and, read by hand (kFootCellsKey), its cells.
+struct FootBoardSettings {
+  std::string name;
+  std::string link;
+  std::uint32_t board = 0;
+
+  static constexpr auto fields() {
+    using S = FootBoardSettings;
+    return std::tuple{
+        settings::text("name", &S::name, "the foot, as telemetry and reports name it (l_foot)"),
+        settings::text("link", &S::link,
+                       "the URDF link the cells sit on (default: the name); their positions are "
+                       "in its frame"),
+        settings::number("board", &S::board, 0, 15, "",
+                         "the sensor board's number: its frames carry identifier 0x300 + board"),
+    };
+  }
+};
+
+inline constexpr settings::ExtraKey kFootCellsKey{
+    "cells", "list of 1 to 4 [x, y, z] (m)", "",
+    "the load cells' positions in the link's frame, in the order of the frame's cells"};
+inline constexpr settings::ExtraKey kFeetKey{
+    "feet", "list of maps", "[] (none)",
+    "the foot sensor boards (hal.socketcan.feet[] below); a foot whose frame is not in by the "
+    "reply deadline reads invalid for that tick"};
+
+// A declared foot sensor board, as the host uses it.
+struct FootBoard {
+  std::uint8_t board = 0;
+  hal::FootInfo info;  // cell_limit: the protocol's full scale
+};
+
 struct HostSettings {
-  std::string interface;  // socketcan only
+  std::string interface;        // socketcan only
+  std::vector<FootBoard> feet;  // read by hand: kFeetKey
   std::uint32_t bitrate = 1'000'000;
   double reply_timeout_s = 0.0015;
   double reply_margin_s = 0.0005;
@@ -69,11 +105,11 @@ struct HostSettings {
 };
 
 // The worst-case bus time (s) of one exchange at `bitrate`: a command and a status frame per
-// board page, a diagnostics reply when one is asked, and a heartbeat per board that may take the
-// bus first (a frame on the wire is never pre-empted) — each at its worst-case bit count with
-// stuff bits (can::worst_case_frame_bits).
-double exchange_bus_time_s(const hal::HalConfig& hal, std::uint32_t bitrate,
-                           bool diagnostics) noexcept;
+// board page, a diagnostics reply when one is asked, a foot forces frame per foot sensor board,
+// and a heartbeat per board that may take the bus first (a frame on the wire is never
+// pre-empted) — each at its worst-case bit count with stuff bits (can::worst_case_frame_bits).
+double exchange_bus_time_s(const hal::HalConfig& hal, std::uint32_t bitrate, bool diagnostics,
+                           std::size_t foot_boards) noexcept;
 // The reply deadline, after the command frames are queued: the longer of reply_timeout_s and the
 // exchange's bus time plus reply_margin_s.
 double reply_deadline_s(const HostSettings& settings, const hal::HalConfig& hal,
