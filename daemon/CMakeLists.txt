@@ -11,11 +11,19 @@ add_subdirectory(control)
 add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
 
+# Balance from the feet's load cells: centre of pressure, support polygon, margin ([RT] after
+# construction). Pure geometry over the HAL's types; the feet's kinematics comes in through an
+# interface (daemon/kinematics implements it).
+add_library(jointd_balance STATIC balance/balance_estimator.cpp balance/support_polygon.cpp)
+target_include_directories(jointd_balance PUBLIC ${JOINTD_DAEMON_DIR})
+target_link_libraries(jointd_balance PUBLIC jointd_hal jointd_settings_fields)
+
 # The real-time loop: the tick, the controller instances, the learning supervisor and the small
 # parts of the trajectory tick (cycle statistics, recovery blend, joint faults, stop ramp). It
 # knows the HAL's interface, the RT building blocks and the controller ABI, nothing of files or
 # sockets.
 add_library(jointd_loop STATIC
+  core/balance_guard.cpp
   core/controller_instance.cpp
   core/control_loop.cpp
   core/cycle_statistics.cpp
@@ -25,7 +33,7 @@ add_library(jointd_loop STATIC
   core/stop_ramp.cpp)
 target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion
-                                  jointd_settings_fields)
+                                  jointd_settings_fields jointd_balance)
 
 add_subdirectory(live)
 
@@ -38,7 +46,7 @@ target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fm
 add_library(jointd_config STATIC config/daemon_config.cpp)
 target_link_libraries(jointd_config PUBLIC
   jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server
-  jointd_live)
+  jointd_live jointd_balance)
 
 # The control socket's methods over a running loop.
 add_library(jointd_service STATIC
@@ -63,7 +71,7 @@ add_library(jointd_app STATIC
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server
-  jointd_live jointd_rt jointd_settings
+  jointd_live jointd_rt jointd_settings jointd_balance jointd_kinematics
   PRIVATE jointd_persist fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::SYSTEMD)
 target_compile_definitions(jointd_app PRIVATE
   JOINTD_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/jointd/plugins")
@@ -96,5 +104,5 @@ find_package(orocos_kdl REQUIRED CONFIG)
 add_library(jointd_kinematics STATIC kinematics/robot_model.cpp)
 target_include_directories(jointd_kinematics PUBLIC ${JOINTD_DAEMON_DIR})
 target_include_directories(jointd_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(jointd_kinematics PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model
-                                                fmt::fmt)
+target_link_libraries(jointd_kinematics PUBLIC jointd_balance
+                                        PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model fmt::fmt)

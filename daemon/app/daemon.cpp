@@ -206,10 +206,12 @@ std::optional<int> Daemon::prepare_loop() {
   loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
+  loop_options.balance_guard = assembly_.balance_guard;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
                 loop_options);
+  if (assembly_.balance) loop_->attach_balance(std::move(assembly_.balance));
   loop_->prepare();
   learners_.emplace(*loop_);
   tables_.emplace(*learners_, daemon_settings().state_dir);
@@ -478,7 +480,7 @@ int Daemon::write_report() {
   timing.loop = loop_->counters();
   timing.backend = service::backend_counters_json(loop_->backend());
   if (live_) timing.foxglove = live_->stats();
-  SupervisorOutcome supervisor{loop_->supervisor().counters(), {}};
+  SupervisorOutcome supervisor{loop_->supervisor().counters(), loop_->balance_guard_counters(), {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
     if (loop_->supervisor().frozen(j)) {
       supervisor.frozen_joints.push_back(loop_->joints()[j].info.name);

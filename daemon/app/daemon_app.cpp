@@ -10,6 +10,7 @@
 
 #include <jointd/settings/document.hpp>
 #include "config/daemon_config.hpp"
+#include "kinematics/robot_model.hpp"
 #include "loader/plugin_loader.hpp"
 
 #ifndef JOINTD_INSTALL_PLUGIN_DIR
@@ -78,14 +79,30 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
   return dirs;
 }
 
+namespace {
+// The feet's cells placed through the URDF's chains from the measured joint angles.
+std::unique_ptr<balance::BalanceEstimator> balance_estimator(
+    const balance::BalanceSettings& settings, const hal::Backend& backend) {
+  if (settings.urdf.empty() || backend.feet().empty()) return nullptr;
+  const kinematics::RobotModel model = kinematics::RobotModel::from_file(settings.urdf);
+  std::vector<std::string> joints;
+  for (const hal::JointInfo& joint : backend.joints()) joints.push_back(joint.name);
+  std::vector<std::string> links;
+  for (const hal::FootInfo& foot : backend.feet()) links.push_back(foot.link);
+  return std::make_unique<balance::BalanceEstimator>(
+      backend.feet(), model.foot_kinematics(links, model.order(joints)), joints.size(), settings);
+}
+}  // namespace
+
 Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;
   a.document = settings::Document::load(options.config);
   const settings::Document& document = *a.document;
   settings::ConfigReader(document.section(""), "")
-      .allow_only({"daemon", "hal", "motion", "joints", "supervisor"});
+      .allow_only({"daemon", "hal", "motion", "joints", "supervisor", "balance"});
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
+  a.balance_guard = config::parse_balance_guard(document);
   const settings::ConfigReader hal_section(document.section("hal"), "hal");
   if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
   const settings::ConfigReader backend_name = hal_section["backend"];
@@ -111,6 +128,7 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
   a.stacks =
       build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));
+  a.balance = balance_estimator(config::parse_balance(document), *a.backend);
   return a;
 }
 

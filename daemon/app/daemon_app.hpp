@@ -44,11 +44,14 @@ struct Assembly {
   std::unique_ptr<settings::Document> document;
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
+  core::BalanceGuardSettings balance_guard;
   config::MotionStart motion_start = config::MotionStart::kAuto;  // motion.start, for the backend
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<motion::Trajectory> trajectory;
   std::vector<core::JointStack> stacks;
+  // The balance estimate, when `balance.urdf` is set and the backend has foot sensors.
+  std::unique_ptr<balance::BalanceEstimator> balance;
 };
 
 // Loads and validates the config, configures the backend, loads the plugins and configures a

@@ -48,6 +48,34 @@ void RunReport::add(const core::CycleRecord& record) {
   cycle_end_times_.push_back(record.end_time);
   cycle_max_tilt_.push_back(record.max_tilt);
   cycle_min_height_.push_back(record.min_height);
+  cycle_balance_.push_back(record.balance);
+}
+
+std::optional<BalanceSummary> RunReport::balance() const {
+  const std::size_t steady_from = cycles() > steady_cycles_ ? cycles() - steady_cycles_ : 0;
+  BalanceSummary out;
+  double sum_sq = 0, steady_sum_sq = 0;
+  std::size_t measured = 0, steady_measured = 0;
+  for (std::size_t c = 0; c < cycle_balance_.size(); ++c) {
+    const core::CycleBalance& b = cycle_balance_[c];
+    if (b.measured_s <= 0) continue;
+    out.min_margin = measured == 0 ? b.min_margin : std::min(out.min_margin, b.min_margin);
+    sum_sq += b.cop_excursion * b.cop_excursion;
+    out.near_edge_s += b.near_edge_s;
+    ++measured;
+    if (c >= steady_from) {
+      out.steady_min_margin =
+          steady_measured == 0 ? b.min_margin : std::min(out.steady_min_margin, b.min_margin);
+      steady_sum_sq += b.cop_excursion * b.cop_excursion;
+      ++steady_measured;
+    }
+  }
+  if (measured == 0) return std::nullopt;
+  out.cop_excursion = std::sqrt(sum_sq / static_cast<double>(measured));
+  if (steady_measured > 0) {
+    out.steady_cop_excursion = std::sqrt(steady_sum_sq / static_cast<double>(steady_measured));
+  }
+  return out;
 }
 
 double RunReport::overall_rms(std::size_t joint) const {
@@ -95,6 +123,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   }
   out["joints"] = joints;
   out["supervisor"] = control::fields_json(supervisor.counters);
+  control::add_fields(out["supervisor"], supervisor.balance_guard);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
   out["backend"] = timing.backend;
   if (!timing.foxglove.is_null()) out["foxglove"] = timing.foxglove;
@@ -106,6 +135,12 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
                           {"min_pelvis_height_m", cycle_min_height_[c]}});
   }
   out["cycle_summary"] = cycle_list;
+  if (const std::optional<BalanceSummary> summary = balance()) {
+    nlohmann::json per_cycle = nlohmann::json::array();
+    for (const core::CycleBalance& b : cycle_balance_) per_cycle.push_back(control::fields_json(b));
+    out["balance"] = control::fields_json(*summary);
+    out["balance"]["cycles"] = std::move(per_cycle);
+  }
   return out.dump(2) + "\n";
 }
 
@@ -122,6 +157,11 @@ std::string RunReport::table() const {
                         settings::degrees(steady_rms(j)), settings::degrees(r.max_abs));
   }
   text += fmt::format("{} cycles{}\n", cycles(), fell() ? "; the robot FELL" : "");
+  if (const std::optional<BalanceSummary> b = balance()) {
+    text +=
+        fmt::format("balance: smallest margin {:.1f} mm (steady {:.1f}), CoP excursion {:.1f} mm\n",
+                    b->min_margin * 1e3, b->steady_min_margin * 1e3, b->cop_excursion * 1e3);
+  }
   return text;
 }
 

@@ -8,8 +8,11 @@
 #include <jointd/rt/loop_clock.hpp>
 
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/control_loop.hpp"
@@ -26,9 +29,36 @@ struct JointResult {
   bool learns = false;  // has trajectory-rate (learning) stages
 };
 
+// The balance over a run's cycles (those in which it was measured), for the report.
+struct BalanceSummary {
+  double min_margin = 0;            // m, over every cycle
+  double steady_min_margin = 0;     // m, over the steady cycles
+  double cop_excursion = 0;         // m, RMS of the cycles' excursions
+  double steady_cop_excursion = 0;  // m, the same over the steady cycles
+  double near_edge_s = 0;           // s, over every cycle
+
+  static constexpr auto fields() {
+    using B = BalanceSummary;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    return std::tuple{
+        settings::number("min_margin_mm", &B::min_margin, -inf, inf, "mm",
+                         "smallest margin of the centre of pressure in any cycle", 0.001),
+        settings::number("steady_min_margin_mm", &B::steady_min_margin, -inf, inf, "mm",
+                         "smallest margin in the steady cycles", 0.001),
+        settings::number("cop_excursion_mm", &B::cop_excursion, 0, inf, "mm",
+                         "RMS over the cycles of the centre of pressure's excursion", 0.001),
+        settings::number("steady_cop_excursion_mm", &B::steady_cop_excursion, 0, inf, "mm",
+                         "the same over the steady cycles", 0.001),
+        settings::number("near_edge_s", &B::near_edge_s, 0, inf, "s",
+                         "time near the support polygon's edge over every cycle"),
+    };
+  }
+};
+
 // The learning supervisor at the end of the run.
 struct SupervisorOutcome {
   core::SupervisorCounters counters;
+  core::BalanceGuardCounters balance_guard;
   std::vector<std::string> frozen_joints;
 };
 
@@ -45,6 +75,8 @@ class RunReport {
   const std::vector<JointResult>& joints() const noexcept { return joints_; }
   std::size_t cycles() const noexcept { return cycle_end_times_.size(); }
   bool fell() const noexcept;
+  // The balance over the cycles that measured it; nullopt when none did.
+  std::optional<BalanceSummary> balance() const;
 
   struct Timing {
     double simulated_s = 0;
@@ -54,7 +86,7 @@ class RunReport {
     rt::LatencySummary latency;
     core::LoopCounters loop;
     nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
-    nlohmann::json foxglove;  // the live view's counters, when it ran
+    nlohmann::json foxglove;                            // the live view's counters, when it ran
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
                       const std::string& config_file) const;
@@ -66,6 +98,7 @@ class RunReport {
   std::vector<double> cycle_end_times_;
   std::vector<double> cycle_max_tilt_;
   std::vector<double> cycle_min_height_;
+  std::vector<core::CycleBalance> cycle_balance_;
 };
 
 }  // namespace jointd::app

@@ -209,6 +209,21 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document) {
   return s;
 }
 
+balance::BalanceSettings parse_balance(const settings::Document& document) {
+  balance::BalanceSettings s;
+  const settings::ConfigReader section(document.section("balance"), "balance");
+  settings::read_fields(section, s, {"guard"});
+  if (!s.urdf.empty() && !std::ifstream(s.urdf))
+    section["urdf"].fail("cannot read " + s.urdf.string());
+  return s;
+}
+
+core::BalanceGuardSettings parse_balance_guard(const settings::Document& document) {
+  core::BalanceGuardSettings s;
+  settings::read_fields(settings::ConfigReader(document.section("balance"), "balance")["guard"], s);
+  return s;
+}
+
 MotionSettings parse_motion_settings(const settings::Document& document) {
   const settings::ConfigReader motion(document.section("motion"), "motion");
   MotionSettings s;

@@ -30,7 +30,9 @@
 #include <vector>
 
 #include <jointd/settings/document.hpp>
+#include "balance/balance_estimator.hpp"
 #include "control/control_settings.hpp"
+#include "core/balance_guard.hpp"
 #include "core/learning_supervisor.hpp"
 #include "live/live_settings.hpp"
 #include "motion/motion.hpp"
@@ -143,6 +145,12 @@ std::uint32_t telemetry_every(double telemetry_rate_hz, double trajectory_period
 
 // The `supervisor` section: the keys, ranges and defaults SupervisorSettings declares.
 core::SupervisorSettings parse_supervisor(const settings::Document& document);
+
+// The `balance` section: the keys, ranges and defaults BalanceSettings declares; the URDF must be
+// readable.
+balance::BalanceSettings parse_balance(const settings::Document& document);
+// `balance.guard`: the learning supervisor's balance guard, as BalanceGuardSettings declares.
+core::BalanceGuardSettings parse_balance_guard(const settings::Document& document);
 
 std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
                                                  std::span<const hal::JointInfo> joints);

@@ -27,6 +27,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       period_(backend.period()),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
+      foot_states_(backend.feet().size()),
       commands_(joints_.size(), 0.0),
       signals_(joints_.size(), jointd_joint_signals{}),
       sequencer_(*trajectory_, joints_.size()),
@@ -40,16 +41,27 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
+  frame_.feet = foot_states_;
   std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     for (auto& stage : joints_[j].trajectory_stages) {
       if (stage->learner() != nullptr) learners[j].push_back(stage.get());
     }
   }
+  const bool learns =
+      std::any_of(learners.begin(), learners.end(), [](const auto& l) { return !l.empty(); });
   supervisor_ = std::make_unique<LearningSupervisor>(std::move(learners), options_.supervisor);
+  BalanceGuardSettings guard = options_.balance_guard;
+  guard.enabled = guard.enabled && options_.supervisor.enabled && learns;
+  balance_guard_ =
+      std::make_unique<BalanceGuard>(*supervisor_, guard, options_.supervisor.warmup_cycles);
 }
 
 ControlLoop::~ControlLoop() = default;
+
+void ControlLoop::attach_balance(std::unique_ptr<balance::BalanceEstimator> estimator) {
+  balance_ = std::move(estimator);
+}
 
 void ControlLoop::prepare() {
   backend_.read(frame_);
@@ -102,6 +114,7 @@ void ControlLoop::tick() noexcept {
     last_trajectory_slot_ = slot;
     trajectory_tick(time);
   }
+  estimate_balance();
   run_velocity_loops(time);
   stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
   if (stop_ramp_.ramping()) {
@@ -169,6 +182,16 @@ void ControlLoop::run_velocity_loops(double time) noexcept {
   }
 }
 
+// Every tick: the centre of pressure and its margin, into the cycle's record while the motion is
+// cyclic.
+void ControlLoop::estimate_balance() noexcept {
+  if (!balance_) return;
+  const balance::BalanceSample& sample = balance_->update(joint_states_, frame_.base, foot_states_);
+  if (sequencer_.setpoints().cyclic) {
+    statistics_.accumulate_balance(sample, period_, balance_->settings().near_edge_m);
+  }
+}
+
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
 void ControlLoop::trajectory_tick(double time) noexcept {
   const bool armed = drives_ == hal::Drives::kArmed;
@@ -189,7 +212,11 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
   if (events.cycle_ended) close_cycle(time);
   if (events.cycle_started) statistics_.begin(setpoints.cycle, frame_.base);
-  if (events.motion_started) supervisor_->motion_started();
+  if (events.motion_started) {
+    supervisor_->motion_started();
+    balance_guard_->motion_started();
+  }
+  if (setpoints.cyclic && balance_) balance_guard_->tick(balance_->sample(), trajectory_period());
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -280,10 +307,12 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
 void ControlLoop::close_cycle(double time) noexcept {
   CycleRecord record;
   if (!statistics_.close(time, record)) return;
+  balance_guard_->cycle_finished(record.balance);
   supervisor_->cycle_finished(record.rms.data(), joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
   }
+  last_cycle_balance_.store(record.balance);
   if (!cycles_->try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -41,6 +41,8 @@
 #include <jointd/rt/seqlock.hpp>
 #include <jointd/settings/fields.hpp>
 
+#include "balance/balance_estimator.hpp"
+#include "core/balance_guard.hpp"
 #include "core/controller_instance.hpp"
 #include "core/cycle_statistics.hpp"
 #include "core/joint_faults.hpp"
@@ -117,6 +119,7 @@ class ControlLoop {
     double recovery_blend_s = 0.5;      // a joint back from a fault blends into its motion
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
+    BalanceGuardSettings balance_guard;  // acts only with the supervisor and a balance estimate
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
@@ -132,6 +135,9 @@ class ControlLoop {
               std::unique_ptr<motion::Trajectory> trajectory, const Options& options);
   ~ControlLoop();
 
+  // Off-RT, before prepare(): estimate the balance every tick from the backend's feet (the
+  // estimator built for backend().feet() and joints() in their order).
+  void attach_balance(std::unique_ptr<balance::BalanceEstimator> estimator);
   // Off-RT: read the posture the robot is in, start the trajectory there, activate controllers.
   void prepare();
   // [RT] Runs ticks until the duration has passed or a stop has ramped down.
@@ -161,10 +167,17 @@ class ControlLoop {
   rt::SpscRing<JointFaultEvent, 256>& joint_fault_events() noexcept { return faults_.events(); }
   rt::Mailbox& mailbox() noexcept { return mailbox_; }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
+  const LearningSupervisor& supervisor() const noexcept { return *supervisor_; }
+  BalanceGuardCounters balance_guard_counters() const noexcept {
+    return balance_guard_->counters();
+  }
   // Any thread: the per-joint RMS (rad) of the last completed cycle.
   double last_cycle_rms(std::size_t joint) const noexcept {
     return last_cycle_rms_[joint].load(std::memory_order_relaxed);
   }
+  // Any thread: the balance of the last completed cycle (measured_s 0 without an estimate).
+  CycleBalance last_cycle_balance() const noexcept { return last_cycle_balance_.load(); }
+  bool balance_estimated() const noexcept { return balance_ != nullptr; }
   // Any thread: each board's health as of the last trajectory tick.
   std::size_t board_count() const noexcept { return board_health_.size(); }
   hal::BoardHealth board_health(std::size_t board) const noexcept {
@@ -200,6 +213,7 @@ class ControlLoop {
   void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops(double time) noexcept;
+  void estimate_balance() noexcept;
   void publish_board_health() noexcept;
   void push_telemetry(double time) noexcept;
   void serve_mailbox() noexcept;
@@ -213,6 +227,7 @@ class ControlLoop {
   // Preallocated RT state.
   std::vector<hal::JointState> joint_states_;
   std::vector<hal::BoardHealth> board_health_;
+  std::vector<hal::FootState> foot_states_;
   hal::StateFrame frame_;
   std::vector<double> commands_;
   std::vector<jointd_joint_signals> signals_;
@@ -222,6 +237,8 @@ class ControlLoop {
   StopRamp stop_ramp_;
   JointFaults faults_;
   std::unique_ptr<LearningSupervisor> supervisor_;
+  std::unique_ptr<balance::BalanceEstimator> balance_;
+  std::unique_ptr<BalanceGuard> balance_guard_;
   hal::Drives drives_ = hal::Drives::kDisarmed;  // as the HAL told this tick
 
   std::uint64_t tick_ = 0;
@@ -241,6 +258,7 @@ class ControlLoop {
   std::atomic<DrivesRequest> drives_request_{DrivesRequest::kNone};
   std::atomic<hal::Drives> drives_published_{hal::Drives::kDisarmed};
   std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
+  rt::Seqlock<CycleBalance> last_cycle_balance_;
   std::unique_ptr<rt::Seqlock<hal::BoardHealth>[]> published_health_;
   rt::Mailbox mailbox_;
 

@@ -28,6 +28,19 @@ void CycleStatistics::accumulate(std::span<const jointd_joint_signals> signals,
   }
 }
 
+void CycleStatistics::accumulate_balance(const balance::BalanceSample& sample, double period,
+                                         double near_edge) noexcept {
+  if (!sample.valid) return;
+  CycleBalance& b = current_.balance;
+  b.min_margin = balance_samples_ == 0 ? sample.margin : std::min(b.min_margin, sample.margin);
+  b.measured_s += period;
+  if (sample.margin < near_edge) b.near_edge_s += period;
+  cop_sum_x_ += sample.cop.x;
+  cop_sum_y_ += sample.cop.y;
+  cop_sum_sq_ += sample.cop.x * sample.cop.x + sample.cop.y * sample.cop.y;
+  ++balance_samples_;
+}
+
 bool CycleStatistics::close(double end_time, CycleRecord& out) noexcept {
   if (samples_ == 0) return false;
   out = current_;
@@ -37,6 +50,12 @@ bool CycleStatistics::close(double end_time, CycleRecord& out) noexcept {
     out.rms[j] = std::sqrt(sum_sq_[j] / samples_);
     out.max_abs[j] = max_abs_[j];
   }
+  if (balance_samples_ > 0) {
+    const double n = balance_samples_;
+    const double mean_x = cop_sum_x_ / n, mean_y = cop_sum_y_ / n;
+    out.balance.cop_excursion =
+        std::sqrt(std::max(0.0, cop_sum_sq_ / n - mean_x * mean_x - mean_y * mean_y));
+  }
   discard();
   return true;
 }
@@ -45,6 +64,8 @@ void CycleStatistics::discard() noexcept {
   std::fill(sum_sq_.begin(), sum_sq_.end(), 0.0);
   std::fill(max_abs_.begin(), max_abs_.end(), 0.0);
   samples_ = 0;
+  balance_samples_ = 0;
+  cop_sum_x_ = cop_sum_y_ = cop_sum_sq_ = 0;
 }
 
 }  // namespace jointd::core

@@ -27,6 +27,7 @@ void LearningSupervisor::apply(std::size_t joint, void (*jointd_learner_ops::*op
 
 void LearningSupervisor::motion_started() noexcept {
   cycles_since_start_ = 0;
+  balance_held_ = balance_held_this_cycle_ = false;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     JointState& s = joints_[j];
     s = JointState{};
@@ -39,7 +40,8 @@ std::uint32_t LearningSupervisor::flags(std::size_t joint) const noexcept {
   const bool warming_up = settings_.enabled && cycles_since_start_ < settings_.warmup_cycles;
   const bool frozen = !enabled_[joint].load(std::memory_order_relaxed) ||
                       bypassed_[joint].load(std::memory_order_relaxed) || warming_up ||
-                      (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial));
+                      (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial)) ||
+                      balance_held_;
   return frozen ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u;
 }
 
@@ -121,14 +123,33 @@ void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
   }
 }
 
+void LearningSupervisor::hold_for_balance() noexcept {
+  balance_held_ = balance_held_this_cycle_ = true;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (learners_[j].empty()) continue;
+    JointState& s = joints_[j];
+    if (s.have_best) apply(j, &jointd_learner_ops::rollback);
+    s.rises = 0;
+    s.on_trial = false;
+    frozen_[j].store(true, std::memory_order_relaxed);
+  }
+}
+
+void LearningSupervisor::release_balance_hold() noexcept {
+  balance_held_ = false;
+}
+
 void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) noexcept {
   ++cycles_since_start_;
+  // A cycle the balance guard held (in part) ran on restored tables: it says nothing of learning.
+  const bool balance_held = balance_held_this_cycle_;
+  balance_held_this_cycle_ = balance_held_;
   if (!settings_.enabled) return;
   for (std::size_t j = 0; j < joints && j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
     // A cycle that ran with the correction zeroed by the guard says nothing about the table.
-    const bool guarded = s.guard_frozen || s.tripped_this_cycle;
+    const bool guarded = s.guard_frozen || s.tripped_this_cycle || balance_held;
     // A whole cycle inside the guard's range ends a guard freeze: the transient has passed.
     if (s.guard_frozen && !s.tripped_this_cycle) s.guard_frozen = false;
     s.tripped_this_cycle = false;
@@ -138,7 +159,8 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
     if (learned_this_cycle && !guarded && std::isfinite(rms[j])) {
       judge_cycle(j, rms[j]);
     }
-    frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial, std::memory_order_relaxed);
+    frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial || balance_held_,
+                     std::memory_order_relaxed);
   }
 }
 

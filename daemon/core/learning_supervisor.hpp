@@ -16,6 +16,8 @@
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a
 //   changed load (a 5 kg payload) is relearned;
+// - the balance guard (core/balance_guard) may hold every learner at once: each joint's table back
+//   to its best, learning frozen, until the guard releases it (hold_for_balance);
 // - learning can be switched off per joint at runtime (set_enabled), from any thread, and a
 //   joint's learned correction taken out of its command altogether (set_bypassed): the joint runs
 //   on its velocity loop alone and, its output unused, does not learn either.
@@ -103,6 +105,11 @@ class LearningSupervisor {
   bool guard(std::size_t joint, double error, double tilt) noexcept;
   // [RT] A cycle ended with these per-joint RMS errors (rad).
   void cycle_finished(const double* rms, std::size_t joints) noexcept;
+  // [RT] The balance guard's hold: every learning joint's table rolled back to its best (where it
+  // has one) and learning frozen, until release_balance_hold(). Held cycles are not judged.
+  void hold_for_balance() noexcept;
+  void release_balance_hold() noexcept;
+  bool balance_held() const noexcept { return balance_held_; }
 
   // Any thread.
   void set_enabled(std::size_t joint, bool enabled) noexcept;
@@ -139,6 +146,8 @@ class LearningSupervisor {
   std::unique_ptr<std::atomic<bool>[]> bypassed_;
   std::unique_ptr<std::atomic<bool>[]> frozen_;  // mirror of the RT state, for other threads
   std::uint32_t cycles_since_start_ = 0;
+  bool balance_held_ = false;
+  bool balance_held_this_cycle_ = false;
   std::atomic<std::uint64_t> checkpoints_{0};
   std::atomic<std::uint64_t> rollbacks_{0};
   std::atomic<std::uint64_t> guard_trips_{0};

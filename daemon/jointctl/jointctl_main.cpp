@@ -157,6 +157,13 @@ void print_cycle(const Json& params) {
     line += fmt::format(" {} {:.4f}", joint, rms.get<double>());
   }
   fmt::print("{} (RMS, deg)\n", line);
+  if (params.contains("balance")) {
+    const Json& b = params["balance"];
+    fmt::print(
+        "  balance: smallest margin {:.1f} mm, CoP excursion {:.1f} mm, near the edge {:.2f} s\n",
+        b.value("min_margin_mm", 0.0), b.value("cop_excursion_mm", 0.0),
+        b.value("near_edge_s", 0.0));
+  }
   std::fflush(stdout);
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
+#include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/segment.hpp>
@@ -187,6 +188,62 @@ FrameTransform RobotModel::pose_in_base(const std::string& link,
   FrameTransform out{base_frame_, link, {}, {}};
   fill(out, frame);
   return out;
+}
+
+namespace {
+
+// Each foot's chain of segments from the base, with the outside index of each segment's joint.
+class KdlFootChains final : public balance::FootKinematics {
+ public:
+  struct Link {
+    KDL::Segment segment;
+    int outside = -1;  // index into foot_poses()' angles, -1 for a fixed or unreached joint
+  };
+  explicit KdlFootChains(std::vector<std::vector<Link>> chains) : chains_(std::move(chains)) {}
+
+  std::size_t feet() const noexcept override { return chains_.size(); }
+
+  void foot_poses(std::span<const double> angles,
+                  std::span<balance::Pose> out) const noexcept override {
+    for (std::size_t f = 0; f < chains_.size() && f < out.size(); ++f) {
+      KDL::Frame frame = KDL::Frame::Identity();
+      for (const Link& link : chains_[f]) {
+        const bool moved =
+            link.outside >= 0 && static_cast<std::size_t>(link.outside) < angles.size();
+        frame = frame * link.segment.pose(moved ? angles[link.outside] : 0.0);
+      }
+      for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < 3; ++k) out[f].rotation[3 * i + k] = frame.M(i, k);
+        out[f].translation[i] = frame.p(i);
+      }
+    }
+  }
+
+ private:
+  std::vector<std::vector<Link>> chains_;
+};
+
+}  // namespace
+
+std::unique_ptr<balance::FootKinematics> RobotModel::foot_kinematics(
+    std::span<const std::string> links, const JointOrder& order) const {
+  std::vector<std::vector<KdlFootChains::Link>> chains;
+  for (const std::string& link : links) {
+    KDL::Chain chain;
+    if (!kdl_->tree.getChain(base_frame_, link, chain))
+      throw ModelError(fmt::format("the model has no link '{}' below '{}'", link, base_frame_));
+    std::vector<KdlFootChains::Link> foot;
+    for (const KDL::Segment& segment : chain.segments) {
+      int outside = -1;
+      if (segment.getJoint().getType() != KDL::Joint::Fixed) {
+        const auto model = kdl_->tree.getSegment(segment.getName())->second.q_nr;
+        outside = order.model_to_outside_[model];
+      }
+      foot.push_back({segment, outside});
+    }
+    chains.push_back(std::move(foot));
+  }
+  return std::make_unique<KdlFootChains>(std::move(chains));
 }
 
 }  // namespace jointd::kinematics

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "balance/foot_kinematics.hpp"
+
 namespace jointd::kinematics {
 
 // A URDF that cannot be read or that KDL cannot represent; the message names the file.
@@ -101,6 +103,12 @@ class RobotModel {
   // zero): for checks and tools, not the telemetry path.
   FrameTransform pose_in_base(const std::string& link,
                               const std::map<std::string, double>& positions) const;
+
+  // The chains from the base to `links` (the feet), for the balance estimate: its foot_poses()
+  // takes angles in `order`'s joint order and allocates nothing. Throws ModelError for a link the
+  // model lacks.
+  std::unique_ptr<balance::FootKinematics> foot_kinematics(std::span<const std::string> links,
+                                                           const JointOrder& order) const;
 
  private:
   struct Kdl;

@@ -110,6 +110,10 @@ Json StatusService::stats() const {
              {"backend", backend_counters_json(loop_.backend())},
              {"joints", joints_stats()},
              {"boards", boards_stats()}};
+  control::add_fields(stats["supervisor"], loop_.balance_guard_counters());
+  if (loop_.balance_estimated()) {
+    stats["last_cycle_balance"] = control::fields_json(loop_.last_cycle_balance());
+  }
   control::add_fields(stats, loop);
   control::add_fields(stats, clock);
   for (const auto& [key, source] : stats_sections_) stats[key] = source();
@@ -124,10 +128,12 @@ Json StatusService::cycle_notification(const core::CycleRecord& record) const {
     rms[stacks[j].info.name] = settings::degrees(record.rms[j]);
     largest[stacks[j].info.name] = settings::degrees(record.max_abs[j]);
   }
-  return control::notification_message("cycle", Json{{"cycle", record.cycle},
-                                                     {"end_time_s", record.end_time},
-                                                     {"rms_deg", std::move(rms)},
-                                                     {"max_deg", std::move(largest)}});
+  Json params{{"cycle", record.cycle},
+              {"end_time_s", record.end_time},
+              {"rms_deg", std::move(rms)},
+              {"max_deg", std::move(largest)}};
+  if (loop_.balance_estimated()) params["balance"] = control::fields_json(record.balance);
+  return control::notification_message("cycle", std::move(params));
 }
 
 }  // namespace jointd::service

@@ -1,0 +1,66 @@
+#include "core/balance_guard.hpp"
+
+#include <algorithm>
+
+namespace jointd::core {
+
+void BalanceGuard::motion_started() noexcept {
+  have_reference_ = have_last_ = have_tick_ = false;
+  cycles_ = shrinks_ = clean_cycles_ = falling_ = 0;
+}
+
+bool BalanceGuard::shrunk(double margin) const noexcept {
+  return have_reference_ && margin < reference_ * (1.0 - settings_.shrink_fraction);
+}
+
+void BalanceGuard::hold(std::atomic<std::uint64_t>& counter) noexcept {
+  counter.fetch_add(1, std::memory_order_relaxed);
+  supervisor_.hold_for_balance();
+  shrinks_ = clean_cycles_ = falling_ = 0;
+}
+
+void BalanceGuard::tick(const balance::BalanceSample& sample, double dt) noexcept {
+  if (!settings_.enabled || !sample.valid) {
+    have_tick_ = false;
+    return;
+  }
+  const double margin = sample.margin;
+  const double falling = have_tick_ && dt > 0 ? (tick_margin_ - margin) / dt : 0;  // m/s
+  falling_ = falling > 0 ? falling_ + 1 : 0;
+  if (cycles_ >= warmup_cycles_ && !supervisor_.balance_held() && settings_.horizon_s > 0 &&
+      falling_ >= settings_.falling_ticks && shrunk(margin) &&
+      margin < falling * settings_.horizon_s) {
+    hold(fall_holds_);
+  }
+  tick_margin_ = margin;
+  have_tick_ = true;
+}
+
+void BalanceGuard::cycle_finished(const CycleBalance& balance) noexcept {
+  const bool learned = cycles_++ >= warmup_cycles_;
+  if (!settings_.enabled || balance.measured_s <= 0) return;
+  const double margin = balance.min_margin;
+  if (supervisor_.balance_held()) {
+    clean_cycles_ = shrunk(margin) ? 0 : clean_cycles_ + 1;
+    if (clean_cycles_ >= settings_.release_cycles) {
+      supervisor_.release_balance_hold();
+      releases_.fetch_add(1, std::memory_order_relaxed);
+      clean_cycles_ = 0;
+    }
+  } else if (learned && have_last_) {
+    shrinks_ = margin < last_margin_ - settings_.shrink_step ? shrinks_ + 1 : 0;
+    if (shrinks_ >= settings_.shrinks_to_hold && shrunk(margin)) hold(trend_holds_);
+  }
+  if (!have_reference_ || margin > reference_) reference_ = margin;
+  have_reference_ = true;
+  last_margin_ = margin;
+  have_last_ = true;
+}
+
+BalanceGuardCounters BalanceGuard::counters() const noexcept {
+  return BalanceGuardCounters{trend_holds_.load(std::memory_order_relaxed),
+                              fall_holds_.load(std::memory_order_relaxed),
+                              releases_.load(std::memory_order_relaxed)};
+}
+
+}  // namespace jointd::core

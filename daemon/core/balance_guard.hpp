@@ -1,0 +1,124 @@
+// The learning supervisor's balance guard: sees a fall coming from the trend of the centre of
+// pressure's margin to the support polygon's edge (core/cycle_statistics, balance/), not from a
+// fixed tilt, and holds every learner (LearningSupervisor::hold_for_balance: the tables back to
+// their best, learning frozen) before the robot goes over.
+//
+// - Cycle over cycle: the reference is the largest smallest-margin of a cycle since the motion
+//   started (the best balance seen). When a cycle's smallest margin has shrunk `shrinks_to_hold`
+//   cycles in a row, each by more than `shrink_step` below the last, and ends more than
+//   `shrink_fraction` of the reference below it, the learners are held.
+// - Within a cycle: when the margin is below the reference by more than `shrink_fraction` of it
+//   and has fallen for `falling_ticks` trajectory ticks in a row, so fast that it would reach the
+//   edge within `horizon_s`, they are held at once (a fall, once under way, takes less than a
+//   cycle; a step's change of support is one tick's jump, not a fall).
+// - A hold is released after `release_cycles` cycles whose smallest margin is back within
+//   `shrink_fraction` of the reference.
+//
+// The cycles of the warm-up (no learning) count for the reference; the guard acts only on a
+// cycle that learned. Everything after construction is [RT].
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <tuple>
+
+#include <jointd/settings/fields.hpp>
+
+#include "balance/balance_estimator.hpp"
+#include "core/cycle_statistics.hpp"
+#include "core/learning_supervisor.hpp"
+
+namespace jointd::core {
+
+struct BalanceGuardSettings {
+  bool enabled = true;
+  double shrink_fraction = 0.2;
+  double shrink_step = 0.001;  // m
+  std::uint32_t shrinks_to_hold = 2;
+  double horizon_s = 0.5;
+  std::uint32_t falling_ticks = 3;
+  std::uint32_t release_cycles = 2;
+
+  static constexpr auto fields() {
+    using S = BalanceGuardSettings;
+    return std::tuple{
+        settings::flag("enabled", &S::enabled,
+                       "hold the learners when the balance margin's trend points to a fall"),
+        settings::number("shrink_fraction", &S::shrink_fraction, 0, 1, "",
+                         "a margin this fraction of the reference below it is shrunk"),
+        settings::number("shrink_step_mm", &S::shrink_step, 0, 1000, "mm",
+                         "a cycle's smallest margin this much below the last cycle's is a shrink",
+                         0.001),
+        settings::number("shrinks_to_hold", &S::shrinks_to_hold, 1, 100, "cycles",
+                         "shrinks in a row that hold the learners"),
+        settings::number("horizon_s", &S::horizon_s, 0, 60, "s",
+                         "within a cycle: a shrunk margin falling to the edge within this holds "
+                         "them at once; 0 = never"),
+        settings::number(
+            "falling_ticks", &S::falling_ticks, 1, 1000, "ticks",
+            "trajectory ticks in a row the margin must fall for the within-cycle hold"),
+        settings::number("release_cycles", &S::release_cycles, 1, 1000, "cycles",
+                         "cycles back near the reference that release a hold"),
+    };
+  }
+};
+
+struct BalanceGuardCounters {
+  std::uint64_t trend_holds = 0;
+  std::uint64_t fall_holds = 0;
+  std::uint64_t releases = 0;
+
+  static constexpr auto fields() {
+    using C = BalanceGuardCounters;
+    return std::tuple{
+        settings::counter("balance_trend_holds", &C::trend_holds,
+                          "learners held because the cycles' smallest margin kept shrinking"),
+        settings::counter("balance_fall_holds", &C::fall_holds,
+                          "learners held because the margin fell towards the edge within a cycle"),
+        settings::counter("balance_releases", &C::releases,
+                          "holds released after the margin came back"),
+    };
+  }
+};
+
+class BalanceGuard {
+ public:
+  // `warmup_cycles`: the supervisor's, whose cycles do not learn.
+  BalanceGuard(LearningSupervisor& supervisor, const BalanceGuardSettings& settings,
+               std::uint32_t warmup_cycles) noexcept
+      : supervisor_(supervisor), settings_(settings), warmup_cycles_(warmup_cycles) {}
+
+  // [RT] The motion (re)started: the reference is found again.
+  void motion_started() noexcept;
+  // [RT] A trajectory tick of a cycle, `dt` s after the last, with the balance of its last
+  // joint-loop tick.
+  void tick(const balance::BalanceSample& sample, double dt) noexcept;
+  // [RT] A cycle ended with this balance. Call before the supervisor's cycle_finished, so a held
+  // cycle is not judged.
+  void cycle_finished(const CycleBalance& balance) noexcept;
+  // Any thread.
+  BalanceGuardCounters counters() const noexcept;
+
+ private:
+  void hold(std::atomic<std::uint64_t>& counter) noexcept;
+  bool shrunk(double margin) const noexcept;
+
+  LearningSupervisor& supervisor_;
+  BalanceGuardSettings settings_;
+  std::uint32_t warmup_cycles_;
+  std::uint32_t cycles_ = 0;  // since the motion started
+  bool have_reference_ = false;
+  double reference_ = 0;    // m
+  double last_margin_ = 0;  // m, the last cycle's smallest margin
+  bool have_last_ = false;
+  std::uint32_t shrinks_ = 0;
+  std::uint32_t clean_cycles_ = 0;
+  bool have_tick_ = false;
+  double tick_margin_ = 0;     // m, at the last trajectory tick
+  std::uint32_t falling_ = 0;  // trajectory ticks in a row
+  std::atomic<std::uint64_t> trend_holds_{0};
+  std::atomic<std::uint64_t> fall_holds_{0};
+  std::atomic<std::uint64_t> releases_{0};
+};
+
+}  // namespace jointd::core
