@@ -3,8 +3,12 @@
 #include <jointd/rt/loop_clock.hpp>
 #include <jointd/settings/field_table.hpp>
 
+#include <array>
+
+#include "balance/balance_estimator.hpp"
 #include "config/daemon_config.hpp"
 #include "control/control_settings.hpp"
+#include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
 #include "core/learning_supervisor.hpp"
 #include "live/live_settings.hpp"
@@ -22,6 +26,17 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "motion", "The motion the run drives (docs/running.md).", config::kMotionExtraKeys);
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
+  static constexpr std::array kBalanceExtraKeys{settings::ExtraKey{
+      "guard", "map", "", "the learning supervisor's balance guard: `balance.guard` below"}};
+  text += settings::section_table<balance::BalanceSettings>(
+      "balance",
+      "The balance estimate from the feet's load cells (docs/balance.md): centre of pressure, "
+      "support polygon, margin, every tick.",
+      kBalanceExtraKeys);
+  text += settings::section_table<core::BalanceGuardSettings>(
+      "balance.guard",
+      "The learning supervisor's balance guard (docs/balance.md): holds every learner when the "
+      "margin's trend points to a fall. Acts only with the supervisor on and a balance estimate.");
   text += backend_sections;
   text +=
       "### Counters\n\n"
@@ -30,6 +45,7 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::LoopCounters>("", "the loop");
   text += settings::counter_rows<rt::ClockCounters>("", "the clock");
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
+  text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
   text += backend_counters;
   return text;
 }

@@ -79,8 +79,6 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
   return dirs;
 }
 
-namespace {
-// The feet's cells placed through the URDF's chains from the measured joint angles.
 std::unique_ptr<balance::BalanceEstimator> balance_estimator(
     const balance::BalanceSettings& settings, const hal::Backend& backend) {
   if (settings.urdf.empty() || backend.feet().empty()) return nullptr;
@@ -92,7 +90,6 @@ std::unique_ptr<balance::BalanceEstimator> balance_estimator(
   return std::make_unique<balance::BalanceEstimator>(
       backend.feet(), model.foot_kinematics(links, model.order(joints)), joints.size(), settings);
 }
-}  // namespace
 
 Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   Assembly a;

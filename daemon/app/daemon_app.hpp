@@ -54,6 +54,12 @@ struct Assembly {
   std::unique_ptr<balance::BalanceEstimator> balance;
 };
 
+// The balance estimate of `backend`'s feet, their cells placed through the chains of
+// `settings.urdf` from the measured joint angles; none without a URDF or feet. Throws
+// kinematics::ModelError.
+std::unique_ptr<balance::BalanceEstimator> balance_estimator(
+    const balance::BalanceSettings& settings, const hal::Backend& backend);
+
 // Loads and validates the config, configures the backend, loads the plugins and configures a
 // controller instance per joint and stage. Throws settings::ConfigError (located) or
 // loader::PluginLoadError.

@@ -15,6 +15,7 @@ if(TARGET jointd_allocation_counter)
   add_dependencies(loop_allocation_test jointd_fam jointd_pi)
 endif()
 jointd_add_test(supervisor_test SOURCES supervisor_test.cpp LIBS jointd_loop)
+jointd_add_test(balance_guard_test SOURCES balance_guard_test.cpp LIBS jointd_loop)
 jointd_add_test(control_loop_test SOURCES control_loop_test.cpp
                 LIBS jointd_app jointd_backends)
 add_dependencies(control_loop_test jointd_fam jointd_pi)

@@ -73,5 +73,37 @@ TEST(CycleStatistics, EachCycleStartsAfresh) {
   EXPECT_EQ(second.min_height, 0.0);
 }
 
+balance::BalanceSample balance_at(double x, double y, double margin) {
+  balance::BalanceSample s;
+  s.valid = true;
+  s.cop = {x, y};
+  s.margin = margin;
+  return s;
+}
+
+TEST(CycleStatistics, BalanceOfACycle) {
+  CycleStatistics statistics(2);
+  statistics.begin(0, body(0, 0, 0.8));
+  statistics.accumulate(errors(0, 0), body(0, 0, 0.8));
+  // The centre of pressure at (0.01 ± 0.003, 0.002): an excursion of 3 mm about its mean.
+  statistics.accumulate_balance(balance_at(0.013, 0.002, 0.05), 0.004, 0.01);
+  statistics.accumulate_balance(balance_at(0.007, 0.002, 0.008), 0.004, 0.01);
+  statistics.accumulate_balance(balance::BalanceSample{}, 0.004, 0.01);  // unmeasured: ignored
+  CycleRecord record;
+  ASSERT_TRUE(statistics.close(1.0, record));
+  EXPECT_NEAR(record.balance.measured_s, 0.008, 1e-12);
+  EXPECT_NEAR(record.balance.min_margin, 0.008, 1e-12);
+  EXPECT_NEAR(record.balance.cop_excursion, 0.003, 1e-9);
+  EXPECT_NEAR(record.balance.near_edge_s, 0.004, 1e-12);
+  // The next cycle starts from nothing.
+  statistics.begin(1, body(0, 0, 0.8));
+  statistics.accumulate(errors(0, 0), body(0, 0, 0.8));
+  statistics.accumulate_balance(balance_at(0.1, 0.1, 0.04), 0.004, 0.01);
+  ASSERT_TRUE(statistics.close(2.0, record));
+  EXPECT_NEAR(record.balance.min_margin, 0.04, 1e-12);
+  EXPECT_NEAR(record.balance.cop_excursion, 0.0, 1e-9);
+  EXPECT_EQ(record.balance.near_edge_s, 0.0);
+}
+
 }  // namespace
 }  // namespace jointd::core

@@ -89,6 +89,55 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   loop.shut_down();
 }
 
+// GuRoo's soles: four cells at the corners, as config/guroo.urdf's contact spheres.
+hal::FootInfo sole(const std::string& link) {
+  hal::FootInfo foot{link, link, 4, {}, 1000};
+  foot.cell_position[0] = {0.11, 0.04, -0.07};
+  foot.cell_position[1] = {0.11, -0.04, -0.07};
+  foot.cell_position[2] = {-0.05, 0.04, -0.07};
+  foot.cell_position[3] = {-0.05, -0.04, -0.07};
+  return foot;
+}
+
+// The balance estimate every tick (the feet through the URDF's chains in KDL, the support
+// polygon, the cycle's balance) and the balance guard holding the learners when the centre of
+// pressure runs to the toes: a FAM roll-back from the RT thread.
+TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
+  app::RunOptions options;
+  options.config =
+      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  test::FaultyBackend backend(*assembly.backend, 0, {sole("l_foot"), sole("r_foot")});
+  balance::BalanceSettings balance;
+  balance.urdf = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf";
+  core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
+                         core::ControlLoop::Options{});
+  loop.attach_balance(app::balance_estimator(balance, backend));
+  loop.prepare();
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&] {
+    test::count_allocations_on_this_thread();
+    // Cycles of 2 s from 0.5 s; in the third (4.5-6.5 s) the load runs to the toes in 0.4 s.
+    for (int tick = 0; tick < 250 * 7; ++tick) {
+      if (tick >= 250 * 5 && tick < 250 * 5 + 100) backend.toe_share += 0.45 / 100;
+      loop.tick();
+    }
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  EXPECT_EQ(loop.balance_guard_counters().fall_holds, 1u);
+  EXPECT_TRUE(loop.supervisor().balance_held());
+  std::vector<core::CycleRecord> cycles;
+  loop.cycles().drain([&](const core::CycleRecord& record) { cycles.push_back(record); });
+  ASSERT_GE(cycles.size(), 3u);
+  EXPECT_GT(cycles[0].balance.measured_s, 1.9);
+  EXPECT_LT(cycles[2].balance.min_margin, cycles[1].balance.min_margin - 0.05);
+  loop.shut_down();
+}
+
 // The CAN host on the RT path too (the can_sim backend over the mock plant), through the faults
 // it handles on that path: refused readings (logged as events), duplicated and early statuses,
 // a bus-off and its recovery.

@@ -27,3 +27,26 @@ TEST(RobotModelAllocation, UpdateAllocatesNothing) {
 
 }  // namespace
 }  // namespace jointd::kinematics
+
+namespace jointd::kinematics {
+namespace {
+
+// The feet's poses run on the RT thread, every tick: nothing allocated after construction.
+TEST(RobotModelAllocation, FootPosesAllocateNothing) {
+  const RobotModel model =
+      RobotModel::from_file(std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf");
+  const std::vector<std::string> links{"l_foot", "r_foot"};
+  const auto feet = model.foot_kinematics(links, model.order(model.joint_names()));
+  std::vector<double> angles(model.joint_names().size(), 0.2);
+  std::vector<balance::Pose> poses(2);
+  const test::AllocationScope scope;
+  for (int i = 0; i < 10; ++i) {
+    angles[2] = 0.05 * i;
+    feet->foot_poses(angles, poses);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_NE(poses[0].translation[2], 0.0);
+}
+
+}  // namespace
+}  // namespace jointd::kinematics

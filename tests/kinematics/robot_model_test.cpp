@@ -266,3 +266,41 @@ TEST(RobotModel, AFixedBaseModelMovesInAWorldFrameOfItsOwn) {
 
 }  // namespace
 }  // namespace jointd::kinematics
+
+namespace jointd::kinematics {
+namespace {
+
+// The feet's chains for the balance estimate agree with KDL's tree solver, for angles given in an
+// outside order that is not the model's (and with a name the model lacks in it).
+TEST(RobotModel, FootKinematicsAgreesWithTheTreeSolver) {
+  const RobotModel model = RobotModel::from_file(kUrdf);
+  const std::vector<std::string> names{"r_knee_pitch", "l_ankle_pitch", "tail",
+                                       "l_hip_pitch",  "l_knee_pitch",  "r_hip_roll",
+                                       "l_ankle_roll"};
+  const std::vector<double> angles{0.4, -0.3, 9.0, 0.5, 0.8, 0.1, 0.05};
+  const std::vector<std::string> links{"l_foot", "r_foot"};
+  const auto feet = model.foot_kinematics(links, model.order(names));
+  ASSERT_EQ(feet->feet(), 2u);
+  std::vector<balance::Pose> poses(2);
+  feet->foot_poses(angles, poses);
+  std::map<std::string, double> by_name;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] != "tail") by_name[names[i]] = angles[i];
+  for (std::size_t f = 0; f < 2; ++f) {
+    const FrameTransform expected = model.pose_in_base(links[f], by_name);
+    EXPECT_NEAR(poses[f].translation[0], expected.translation.x, kTol);
+    EXPECT_NEAR(poses[f].translation[1], expected.translation.y, kTol);
+    EXPECT_NEAR(poses[f].translation[2], expected.translation.z, kTol);
+    // The rotation's trace gives the quaternion's w: 1 + 2 cos(angle) = trace.
+    const auto& r = poses[f].rotation;
+    const double w = std::sqrt(std::max(0.0, 1 + r[0] + r[4] + r[8])) / 2;
+    EXPECT_NEAR(w, std::abs(expected.rotation.w), 1e-9);
+    EXPECT_NEAR((r[7] - r[5]) / (4 * w), expected.rotation.x * (expected.rotation.w < 0 ? -1 : 1),
+                1e-9);
+  }
+  EXPECT_THROW(model.foot_kinematics(std::vector<std::string>{"hoof"}, model.order(names)),
+               ModelError);
+}
+
+}  // namespace
+}  // namespace jointd::kinematics

@@ -1,0 +1,116 @@
+// The balance estimate over feet placed by a stand-in kinematics: centres of pressure, the
+// support polygon of the loaded feet, the body's attitude.
+#include "balance/balance_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+namespace jointd::balance {
+namespace {
+
+// Two feet whose link frames sit 5 cm either side of the base, `drop` below it, plus joint 0's
+// angle along x (so the test sees the angles arrive).
+class SideBySide final : public FootKinematics {
+ public:
+  std::size_t feet() const noexcept override { return 2; }
+  void foot_poses(std::span<const double> angles, std::span<Pose> out) const noexcept override {
+    for (std::size_t f = 0; f < 2; ++f) {
+      out[f] = Pose{};
+      out[f].translation = {angles[0], f == 0 ? 0.05 : -0.05, -0.7};
+    }
+  }
+};
+
+hal::FootInfo sole(std::string name) {
+  hal::FootInfo foot;
+  foot.name = std::move(name);
+  foot.link = foot.name;
+  foot.cells = 4;
+  foot.cell_position[0] = {0.11, 0.04, -0.06};
+  foot.cell_position[1] = {0.11, -0.04, -0.06};
+  foot.cell_position[2] = {-0.05, 0.04, -0.06};
+  foot.cell_position[3] = {-0.05, -0.04, -0.06};
+  foot.cell_limit = 1000;
+  return foot;
+}
+
+class Estimator : public ::testing::Test {
+ protected:
+  Estimator() : estimator_(feet_, std::make_unique<SideBySide>(), 1, BalanceSettings{}) {
+    joints_[0].position = 0;
+    base_.valid = true;
+    for (auto& foot : states_) {
+      foot.valid = true;
+      foot.force = {};
+    }
+  }
+  const BalanceSample& update() { return estimator_.update(joints_, base_, states_); }
+
+  std::vector<hal::FootInfo> feet_{sole("l_foot"), sole("r_foot")};
+  BalanceEstimator estimator_;
+  std::vector<hal::JointState> joints_{1};
+  hal::BaseState base_;
+  std::vector<hal::FootState> states_{2};
+};
+
+TEST_F(Estimator, EvenLoadPutsTheCentreOfPressureMidwayBetweenTheSoles) {
+  for (auto& foot : states_) foot.force = {50, 50, 50, 50};
+  const BalanceSample& s = update();
+  ASSERT_TRUE(s.valid);
+  EXPECT_NEAR(s.load, 400, 1e-9);
+  EXPECT_NEAR(s.cop.x, 0.03, 1e-12);
+  EXPECT_NEAR(s.cop.y, 0.0, 1e-12);
+  EXPECT_NEAR(s.foot_cop[0].y, 0.05, 1e-12);
+  EXPECT_NEAR(s.foot_cop[1].y, -0.05, 1e-12);
+  EXPECT_NEAR(s.margin, 0.08, 1e-12);  // to the toes and heels; the sides are 9 cm away
+}
+
+TEST_F(Estimator, FollowsTheLoadToTheToesAndTheJointAngles) {
+  for (auto& foot : states_) foot.force = {90, 90, 10, 10};
+  joints_[0].position = 0.02;
+  const BalanceSample& s = update();
+  EXPECT_NEAR(s.cop.x, 0.02 + 0.11 - 0.16 * 0.1, 1e-12);
+  EXPECT_NEAR(s.margin, 0.016, 1e-12);
+}
+
+TEST_F(Estimator, AnUnloadedFootLeavesTheSupportPolygon) {
+  states_[0].force = {100, 100, 100, 100};
+  states_[1].force = {1, 1, 1, 1};  // below min_foot_load_n
+  const BalanceSample& s = update();
+  ASSERT_TRUE(s.valid);
+  EXPECT_NEAR(s.cop.y, 0.05, 1e-12);
+  EXPECT_NEAR(s.margin, 0.04, 1e-12);  // the left sole alone: 4 cm to its sides
+  EXPECT_EQ(estimator_.support().vertices().size(), 4u);
+}
+
+TEST_F(Estimator, ProjectsThroughThePitchedBody) {
+  for (auto& foot : states_) foot.force = {50, 50, 50, 50};
+  base_.pitch = 0.1;  // the body leans forward: the feet, below it, lie behind its origin
+  const BalanceSample& s = update();
+  // A cell's x on the ground: cos(p) x + sin(p) z, with z = -0.76 below the base.
+  EXPECT_NEAR(s.cop.x, std::cos(0.1) * 0.03 + std::sin(0.1) * -0.76, 1e-12);
+  EXPECT_NEAR(s.margin, std::cos(0.1) * 0.08, 1e-12);
+}
+
+TEST_F(Estimator, NothingToTellWithoutAttitudeFeetOrLoad) {
+  for (auto& foot : states_) foot.force = {50, 50, 50, 50};
+  base_.valid = false;
+  EXPECT_FALSE(update().valid);
+  base_.valid = true;
+  states_[1].valid = false;
+  EXPECT_FALSE(update().valid);
+  states_[1].valid = true;
+  for (auto& foot : states_) foot.force = {};
+  EXPECT_FALSE(update().valid);
+}
+
+TEST(BalanceEstimatorSetUp, RefusesKinematicsForOtherFeet) {
+  const std::vector<hal::FootInfo> one{sole("l_foot")};
+  EXPECT_THROW(BalanceEstimator(one, std::make_unique<SideBySide>(), 1, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace jointd::balance

@@ -1,0 +1,139 @@
+// The balance guard over the learning supervisor, on a stand-in learner that counts its
+// roll-backs: which margin trends hold the learners, which do not, and the release.
+#include <gtest/gtest.h>
+
+#include <initializer_list>
+
+#include "core/balance_guard.hpp"
+
+namespace jointd::core {
+namespace {
+
+struct CountingLearner {
+  int checkpoints = 0;
+  int rollbacks = 0;
+};
+
+const jointd_learner_ops kOps{
+    [](const void*) -> std::size_t { return 0; },
+    [](const void*, void*, std::size_t) { return 0; },
+    [](void*, const void*, std::size_t, char*, std::size_t) { return 0; },
+    [](void*) {},
+    [](void* self) { ++static_cast<CountingLearner*>(self)->checkpoints; },
+    [](void* self) { ++static_cast<CountingLearner*>(self)->rollbacks; },
+};
+
+const jointd_controller_descriptor kDescriptor{
+    JOINTD_CONTROLLER_ABI_VERSION,
+    "counting",
+    "test learner",
+    JOINTD_RATE_TRAJECTORY,
+    0,
+    nullptr,
+    [](const jointd_create_info*) -> void* { return new CountingLearner; },
+    [](void* self) { delete static_cast<CountingLearner*>(self); },
+    [](void*, const double*, char*, std::size_t) { return 0; },
+    [](void*) {},
+    [](void*) {},
+    [](void*, const double*) {},
+    [](void*, jointd_joint_signals*) {},
+    &kOps};
+
+constexpr double kMm = 0.001;
+constexpr double kTick = 0.02;
+
+class Guard : public ::testing::Test {
+ protected:
+  Guard()
+      : instance_(kDescriptor, "ankle", kTick, {}),
+        supervisor_({{&instance_}}, SupervisorSettings{}),
+        guard_(supervisor_, BalanceGuardSettings{}, 1) {
+    supervisor_.motion_started();
+    guard_.motion_started();
+  }
+  CountingLearner& learner() { return *static_cast<CountingLearner*>(instance_.handle()); }
+  bool frozen() const { return supervisor_.flags(0) == JOINTD_SIGNAL_LEARNING_FROZEN; }
+  // One cycle whose smallest margin is `margin_mm`, reached at its last ticks.
+  void cycle(double margin_mm) { cycle_through({60, 50, margin_mm}); }
+  // A cycle through these margins, one trajectory tick each.
+  void cycle_through(std::initializer_list<double> margins_mm) {
+    double smallest = 1e9;
+    for (double m : margins_mm) {
+      tick(m);
+      smallest = std::min(smallest, m);
+    }
+    CycleBalance b;
+    b.measured_s = kTick * static_cast<double>(margins_mm.size());
+    b.min_margin = smallest * kMm;
+    guard_.cycle_finished(b);
+    const double rms = 0.01;
+    supervisor_.cycle_finished(&rms, 1);
+  }
+  void tick(double margin_mm) {
+    balance::BalanceSample s;
+    s.valid = true;
+    s.margin = margin_mm * kMm;
+    guard_.tick(s, kTick);
+  }
+  BalanceGuardCounters counters() const { return guard_.counters(); }
+
+  ControllerInstance instance_;
+  LearningSupervisor supervisor_;
+  BalanceGuard guard_;
+};
+
+TEST_F(Guard, SteadyOrSteppedMarginsNeverHold) {
+  for (int c = 0; c < 5; ++c) cycle(40);
+  cycle(25);  // a load: the plant changed once, the margin stays where it went
+  for (int c = 0; c < 5; ++c) cycle(25.5 - 0.1 * c);
+  EXPECT_EQ(counters().trend_holds + counters().fall_holds, 0u);
+  EXPECT_FALSE(frozen());
+}
+
+TEST_F(Guard, ShrinkingCyclesHoldTheLearnersOnTheirBestTable) {
+  cycle(40);  // warm-up
+  cycle(40);  // the supervisor's first best: a checkpoint
+  ASSERT_EQ(learner().checkpoints, 1);
+  cycle(36);  // a shrink, but within 20 % of the reference
+  EXPECT_FALSE(frozen());
+  cycle(31);  // the second shrink in a row, now 22 % below: hold
+  EXPECT_EQ(counters().trend_holds, 1u);
+  EXPECT_EQ(learner().rollbacks, 1);
+  EXPECT_TRUE(frozen());
+  EXPECT_TRUE(supervisor_.frozen(0));
+  cycle(39);
+  EXPECT_TRUE(frozen()) << "one clean cycle is not enough";
+  cycle(39);
+  EXPECT_FALSE(frozen());
+  EXPECT_EQ(counters().releases, 1u);
+  EXPECT_EQ(learner().checkpoints, 1) << "the held cycles were not judged";
+}
+
+TEST_F(Guard, AFallWithinACycleHoldsAtOnce) {
+  cycle(40);
+  cycle(40);
+  tick(45);
+  tick(38);
+  tick(34);
+  EXPECT_FALSE(frozen()) << "still within 20 % of the reference";
+  tick(30);  // 4 mm a tick = 0.2 m/s: the edge in 0.15 s
+  EXPECT_EQ(counters().fall_holds, 1u);
+  EXPECT_TRUE(frozen());
+  EXPECT_EQ(learner().rollbacks, 1);
+}
+
+TEST_F(Guard, AChangeOfSupportIsNotAFall) {
+  cycle(40);
+  cycle(40);
+  // Stepping: the margin jumps down as a foot lifts, then recovers.
+  cycle_through({60, 58, 20, 24, 30, 60});
+  EXPECT_EQ(counters().fall_holds, 0u);
+}
+
+TEST_F(Guard, TheWarmUpCycleNeverHolds) {
+  cycle_through({40, 30, 20, 10, 5});
+  EXPECT_EQ(counters().fall_holds, 0u);
+}
+
+}  // namespace
+}  // namespace jointd::core
