@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Checks that a refactor kept behaviour: runs the same lockstep configs through two jointd
-# binaries and compares what they did — every telemetry row byte for byte and the report's
-# figures (joints, cycles, supervisor, fall; not wall times or counters' names) — exactly.
+# binaries and compares what they did — every telemetry row byte for byte (the columns the BEFORE
+# binary writes; columns only AFTER writes are named, not compared) and the report's figures
+# (joints, cycles, supervisor, fall; not wall times or counters' names) — exactly.
 #
 #   scripts/compare-lockstep.sh BEFORE_JOINTD AFTER_JOINTD [CONFIG...]
 #
@@ -41,13 +42,30 @@ keep["supervisor"] = {k: r["supervisor"][k] for k in
 print(json.dumps(keep, sort_keys=True, indent=1))' "$1"
 }
 
+columns() {  # before.csv after.csv: after's rows cut to before's columns, into after.csv.common
+  python3 -c '
+import csv, sys
+before = next(csv.reader(open(sys.argv[1])))
+rows = csv.reader(open(sys.argv[2]))
+header = next(rows)
+added = [name for name in header if name not in before]
+if added:
+    print("  columns only after writes: " + ", ".join(added), file=sys.stderr)
+keep = [header.index(name) for name in before if name in header]
+with open(sys.argv[2] + ".common", "w", newline="") as out:
+    out.write(",".join(header[i] for i in keep) + "\n")
+    for row in rows:
+        out.write(",".join(row[i] for i in keep) + "\n")' "$1" "$2"
+}
+
 failed=0
 for config in "${configs[@]}"; do
   name=$(basename "$config" .yaml)
   run "$before" "$config" "$out/before/$name" &
   run "$after" "$config" "$out/after/$name"
   wait
-  if cmp -s "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv" &&
+  columns "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv"
+  if cmp -s "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv.common" &&
      diff <(figures "$out/before/$name/report.json") <(figures "$out/after/$name/report.json") \
        >"$out/$name.diff"; then
     echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows)"

@@ -94,3 +94,8 @@ hal:
     #   - {at: 10.0, type: push, link: pelvis, force: [40.0, 0.0, 0.0], duration: 0.1}
     #   - {at: 20.0, type: friction, static: 0.5, dynamic: 0.4}
     events: []
+
+# The balance estimate (docs/balance.md): the feet's load cells, where the backend has them,
+# placed through this model's chains from the measured joint angles.
+balance:
+  urdf: ../guroo.urdf

@@ -231,7 +231,7 @@ std::optional<int> Daemon::prepare_loop() {
   } else {
     clock_ = std::make_unique<rt::PeriodicClock>(period);
   }
-  if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints());
+  if (!options_.telemetry_csv.empty()) csv_.emplace(options_.telemetry_csv, loop_->joints(), loop_->balance_estimated());
   report_.emplace(loop_->joints(), options_.steady_cycles);
   for (const core::JointStack& joint : loop_->joints()) joint_names_.push_back(joint.info.name);
   return std::nullopt;

@@ -7,8 +7,8 @@
 namespace jointd::app {
 
 TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
-                           const std::vector<core::JointStack>& joints)
-    : file_(std::fopen(file.c_str(), "w")) {
+                           const std::vector<core::JointStack>& joints, bool balance)
+    : file_(std::fopen(file.c_str(), "w")), balance_(balance) {
   if (!file_) {
     throw std::runtime_error("cannot write telemetry to " + file.string() + ": " +
                              std::strerror(errno));
@@ -20,6 +20,7 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
                  ",%s.desired_rad,%s.measured_rad,%s.error_rad,%s.correction_rad,%s.command", name,
                  name, name, name, name);
   }
+  if (balance_) std::fputs(",cop_x_mm,cop_y_mm,margin_mm", file_.get());
   std::fputc('\n', file_.get());
 }
 
@@ -29,6 +30,12 @@ void TelemetryCsv::write(const core::TelemetryRow& row) {
     const core::JointSample& s = row.joints[j];
     std::fprintf(file_.get(), ",%.6g,%.6g,%.6g,%.6g,%.6g", s.desired, s.measured,
                  s.desired - s.measured, s.correction, s.command);
+  }
+  if (balance_ && row.balance_valid) {
+    std::fprintf(file_.get(), ",%.2f,%.2f,%.2f", row.cop.x * 1e3, row.cop.y * 1e3,
+                 row.margin * 1e3);
+  } else if (balance_) {
+    std::fputs(",,,", file_.get());
   }
   std::fputc('\n', file_.get());
 }

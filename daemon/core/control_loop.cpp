@@ -334,6 +334,11 @@ void ControlLoop::push_telemetry(double time) noexcept {
     row.joints[j] =
         JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
   }
+  if (balance_ && balance_->sample().valid) {
+    row.balance_valid = true;
+    row.cop = balance_->sample().cop;
+    row.margin = balance_->sample().margin;
+  }
   if (!telemetry_->try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -81,6 +81,10 @@ struct TelemetryRow {
   double phase = 0;
   std::uint32_t joint_count = 0;
   std::array<JointSample, kMaxJoints> joints{};
+  // The balance at the row's tick (valid only with a balance estimate that could tell).
+  bool balance_valid = false;
+  balance::Point cop;  // m, in the ground frame under the pelvis (balance/balance_estimator.hpp)
+  double margin = 0;   // m
 };
 
 struct LoopCounters {
