@@ -6,7 +6,7 @@
 namespace jointd::balance {
 namespace {
 
-std::array<double, 3> apply(const Pose& pose, const std::array<double, 3>& p) noexcept {
+std::array<double, 3> transform(const Pose& pose, const std::array<double, 3>& p) noexcept {
   const auto& r = pose.rotation;
   const auto& t = pose.translation;
   return {r[0] * p[0] + r[1] * p[1] + r[2] * p[2] + t[0],
@@ -56,7 +56,7 @@ const BalanceSample& BalanceEstimator::update(std::span<const hal::JointState> j
     if (!state.valid) return sample_;  // a foot unmeasured: no balance to tell
     double load = 0, foot_x = 0, foot_y = 0;
     for (std::size_t c = 0; c < info.cells; ++c) {
-      const auto p = apply(level, apply(poses_[f], info.cell_position[c]));
+      const auto p = transform(level, transform(poses_[f], info.cell_position[c]));
       const double force = state.force[c];
       load += force;
       foot_x += force * p[0];
