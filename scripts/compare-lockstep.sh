@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Checks that a refactor kept behaviour: runs the same lockstep configs through two jointd
-# binaries and compares what they did — every telemetry row byte for byte (the columns the BEFORE
-# binary writes; columns only AFTER writes are named, not compared) and the report's figures
-# (joints, cycles, supervisor, fall; not wall times or counters' names) — exactly.
+# binaries and compares what they did — every telemetry row byte for byte in the columns both
+# binaries write (by header name: a build that adds columns, e.g. the feet's load cells, is
+# compared on the old ones and the added ones are listed) and the report's figures (joints,
+# cycles, supervisor, fall; not wall times or counters' names) — exactly.
 #
 #   scripts/compare-lockstep.sh BEFORE_JOINTD AFTER_JOINTD [CONFIG...]
 #
@@ -42,20 +43,26 @@ keep["supervisor"] = {k: r["supervisor"][k] for k in
 print(json.dumps(keep, sort_keys=True, indent=1))' "$1"
 }
 
-columns() {  # before.csv after.csv: after's rows cut to before's columns, into after.csv.common
+# The telemetry of both runs, byte for byte in the columns both have; prints what one adds.
+same_telemetry() {
   python3 -c '
 import csv, sys
-before = next(csv.reader(open(sys.argv[1])))
-rows = csv.reader(open(sys.argv[2]))
-header = next(rows)
-added = [name for name in header if name not in before]
-if added:
-    print("  columns only after writes: " + ", ".join(added), file=sys.stderr)
-keep = [header.index(name) for name in before if name in header]
-with open(sys.argv[2] + ".common", "w", newline="") as out:
-    out.write(",".join(header[i] for i in keep) + "\n")
-    for row in rows:
-        out.write(",".join(row[i] for i in keep) + "\n")' "$1" "$2"
+def read(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+(h1, r1), (h2, r2) = read(sys.argv[1]), read(sys.argv[2])
+common = [c for c in h1 if c in h2]
+if len(r1) != len(r2) or not common:
+    sys.exit(1)
+i1 = [h1.index(c) for c in common]
+i2 = [h2.index(c) for c in common]
+for a, b in zip(r1, r2):
+    if [a[i] for i in i1] != [b[i] for i in i2]:
+        sys.exit(1)
+only = [c for c in h1 if c not in h2] + [c for c in h2 if c not in h1]
+if only:
+    print(f"{len(common)} common columns compared, not in both: {len(only)} ({only[0]} ...)")' "$1" "$2"
 }
 
 failed=0
@@ -64,11 +71,10 @@ for config in "${configs[@]}"; do
   run "$before" "$config" "$out/before/$name" &
   run "$after" "$config" "$out/after/$name"
   wait
-  columns "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv"
-  if cmp -s "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv.common" &&
+  if columns=$(same_telemetry "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv") &&
      diff <(figures "$out/before/$name/report.json") <(figures "$out/after/$name/report.json") \
        >"$out/$name.diff"; then
-    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows)"
+    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows${columns:+; $columns})"
   else
     echo "DIFFERENT: $name"; head -20 "$out/$name.diff"; failed=1
   fi

@@ -1,12 +1,14 @@
-// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, and per joint the
-// desired and measured position, the error, the learned correction (rad) and the command (V for
-// motors, rad for servos); with a balance estimate, then the centre of pressure and its margin
-// (mm; empty where the balance was not measured).
+// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, per joint the desired
+// and measured position, the error, the learned correction (rad) and the command (V for motors,
+// rad for servos), then per foot of the backend each load cell's force, `<foot>.f<cell>_n` (N;
+// empty while the foot's reading is invalid); with a balance estimate, then the centre of pressure
+// and its margin (`cop_x_mm`, `cop_y_mm`, `margin_mm`; empty where it was not measured).
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/control_loop.hpp"
@@ -16,7 +18,7 @@ namespace jointd::app {
 class TelemetryCsv {
  public:
   TelemetryCsv(const std::filesystem::path& file, const std::vector<core::JointStack>& joints,
-               bool balance);
+               std::span<const hal::FootInfo> feet, bool balance);
   void write(const core::TelemetryRow& row);
   void flush();
 
@@ -25,6 +27,7 @@ class TelemetryCsv {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
   std::unique_ptr<std::FILE, Closer> file_;
+  std::vector<std::size_t> cells_;  // per foot
   bool balance_;
 };
 

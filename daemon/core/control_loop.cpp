@@ -11,8 +11,10 @@
 namespace jointd::core {
 
 namespace {
-const ControlLoop::Options& checked(const ControlLoop::Options& options, std::size_t joints) {
+const ControlLoop::Options& checked(const ControlLoop::Options& options, std::size_t joints,
+                                    std::size_t feet) {
   if (joints > kMaxJoints) throw std::invalid_argument("jointd supports at most 32 joints");
+  if (feet > kMaxFeet) throw std::invalid_argument("jointd supports at most 4 feet");
   if (options.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
   return options;
 }
@@ -23,7 +25,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
     : backend_(backend),
       joints_(std::move(joints)),
       trajectory_(std::move(trajectory)),
-      options_(checked(options, joints_.size())),
+      options_(checked(options, joints_.size(), backend.feet().size())),
       period_(backend.period()),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
@@ -334,6 +336,8 @@ void ControlLoop::push_telemetry(double time) noexcept {
     row.joints[j] =
         JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
   }
+  row.foot_count = static_cast<std::uint32_t>(foot_states_.size());
+  std::copy(foot_states_.begin(), foot_states_.end(), row.feet.begin());
   if (balance_ && balance_->sample().valid) {
     row.balance_valid = true;
     row.cop = balance_->sample().cop;

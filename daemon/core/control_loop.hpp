@@ -75,12 +75,17 @@ struct JointSample {
   double command = 0;
 };
 
+// The feet the loop reads (Backend::feet()): GuRoo has two; a backend with more is refused.
+inline constexpr std::size_t kMaxFeet = balance::kMaxFeet;
+
 struct TelemetryRow {
   std::uint64_t tick = 0;
   double time = 0;
   double phase = 0;
   std::uint32_t joint_count = 0;
   std::array<JointSample, kMaxJoints> joints{};
+  std::uint32_t foot_count = 0;  // Backend::feet()'s, in its order
+  std::array<hal::FootState, kMaxFeet> feet{};
   // The balance at the row's tick (valid only with a balance estimate that could tell).
   bool balance_valid = false;
   balance::Point cop;  // m, in the ground frame under the pelvis (balance/balance_estimator.hpp)
