@@ -112,11 +112,12 @@ void ControlLoop::tick() noexcept {
   serve_mailbox();
   serve_drives_request();
   const std::uint64_t slot = tick_ / options_.trajectory_divider;
+  if (balance_) balance_->update(joint_states_, frame_.base, foot_states_);
   if (slot != last_trajectory_slot_) {
     last_trajectory_slot_ = slot;
     trajectory_tick(time);
   }
-  estimate_balance();
+  record_balance();
   run_velocity_loops(time);
   stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
   if (stop_ramp_.ramping()) {
@@ -184,14 +185,11 @@ void ControlLoop::run_velocity_loops(double time) noexcept {
   }
 }
 
-// Every tick: the centre of pressure and its margin, into the cycle's record while the motion is
-// cyclic.
-void ControlLoop::estimate_balance() noexcept {
-  if (!balance_) return;
-  const balance::BalanceSample& sample = balance_->update(joint_states_, frame_.base, foot_states_);
-  if (sequencer_.setpoints().cyclic) {
-    statistics_.accumulate_balance(sample, period_, balance_->settings().near_edge_m);
-  }
+// Every tick, after the trajectory task opened or closed a cycle: the balance into the cycle's
+// record while the motion is cyclic.
+void ControlLoop::record_balance() noexcept {
+  if (!balance_ || !sequencer_.setpoints().cyclic) return;
+  statistics_.accumulate_balance(balance_->sample(), period_, balance_->settings().near_edge_m);
 }
 
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.

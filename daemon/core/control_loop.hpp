@@ -222,7 +222,7 @@ class ControlLoop {
   void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops(double time) noexcept;
-  void estimate_balance() noexcept;
+  void record_balance() noexcept;
   void publish_board_health() noexcept;
   void push_telemetry(double time) noexcept;
   void serve_mailbox() noexcept;
