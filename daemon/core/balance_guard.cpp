@@ -13,6 +13,11 @@ bool BalanceGuard::shrunk(double margin) const noexcept {
   return have_reference_ && margin < reference_ * (1.0 - settings_.shrink_fraction);
 }
 
+bool BalanceGuard::guarding() const noexcept {
+  return have_reference_ && reference_ >= settings_.min_reference && cycles_ >= warmup_cycles_ &&
+         !supervisor_.balance_held();
+}
+
 void BalanceGuard::hold(std::atomic<std::uint64_t>& counter) noexcept {
   counter.fetch_add(1, std::memory_order_relaxed);
   supervisor_.hold_for_balance();
@@ -27,9 +32,8 @@ void BalanceGuard::tick(const balance::BalanceSample& sample, double dt) noexcep
   const double margin = sample.margin;
   const double falling = have_tick_ && dt > 0 ? (tick_margin_ - margin) / dt : 0;  // m/s
   falling_ = falling > 0 ? falling_ + 1 : 0;
-  if (cycles_ >= warmup_cycles_ && !supervisor_.balance_held() && settings_.horizon_s > 0 &&
-      falling_ >= settings_.falling_ticks && shrunk(margin) &&
-      margin < falling * settings_.horizon_s) {
+  if (guarding() && settings_.horizon_s > 0 && falling_ >= settings_.falling_ticks &&
+      margin < settings_.hold_margin && margin < falling * settings_.horizon_s) {
     hold(fall_holds_);
   }
   tick_margin_ = margin;
@@ -37,7 +41,8 @@ void BalanceGuard::tick(const balance::BalanceSample& sample, double dt) noexcep
 }
 
 void BalanceGuard::cycle_finished(const CycleBalance& balance) noexcept {
-  const bool learned = cycles_++ >= warmup_cycles_;
+  const bool learned = guarding();
+  ++cycles_;
   if (!settings_.enabled || balance.measured_s <= 0) return;
   const double margin = balance.min_margin;
   if (supervisor_.balance_held()) {

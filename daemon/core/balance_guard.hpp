@@ -3,19 +3,21 @@
 // fixed tilt, and holds every learner (LearningSupervisor::hold_for_balance: the tables back to
 // their best, learning frozen) before the robot goes over.
 //
-// - Cycle over cycle: the reference is the largest smallest-margin of a cycle since the motion
-//   started (the best balance seen). When a cycle's smallest margin has shrunk `shrinks_to_hold`
-//   cycles in a row, each by more than `shrink_step` below the last, and ends more than
-//   `shrink_fraction` of the reference below it, the learners are held.
-// - Within a cycle: when the margin is below the reference by more than `shrink_fraction` of it
-//   and has fallen for `falling_ticks` trajectory ticks in a row, so fast that it would reach the
-//   edge within `horizon_s`, they are held at once (a fall, once under way, takes less than a
-//   cycle; a step's change of support is one tick's jump, not a fall).
+// - The reference is the best balance seen since the motion started: the largest smallest-margin
+//   of a cycle. Below `min_reference` the guard has nothing to guard (a motion whose every cycle
+//   touches the edge, as stepping does when the stance foot rolls onto its toes) and stays idle.
+// - Cycle over cycle: when a cycle's smallest margin has shrunk `shrinks_to_hold` cycles in a row,
+//   each by more than `shrink_step` below the last, and ends more than `shrink_fraction` of the
+//   reference below it, the learners are held.
+// - Within a cycle: when the margin has fallen for `falling_ticks` trajectory ticks in a row, is
+//   below `hold_margin` and at its rate would reach the edge within `horizon_s`, they are held at
+//   once (the fall is under way; a load or a push that leaves more margin is left to the cycle
+//   rule and the supervisor).
 // - A hold is released after `release_cycles` cycles whose smallest margin is back within
 //   `shrink_fraction` of the reference.
 //
-// The cycles of the warm-up (no learning) count for the reference; the guard acts only on a
-// cycle that learned. Everything after construction is [RT].
+// The cycles of the warm-up (no learning) count for the reference; the guard acts only in cycles
+// that learn. Everything after construction is [RT].
 #pragma once
 
 #include <atomic>
@@ -32,9 +34,11 @@ namespace jointd::core {
 
 struct BalanceGuardSettings {
   bool enabled = true;
+  double min_reference = 0.02;  // m
   double shrink_fraction = 0.2;
   double shrink_step = 0.001;  // m
   std::uint32_t shrinks_to_hold = 2;
+  double hold_margin = 0.01;  // m
   double horizon_s = 0.5;
   std::uint32_t falling_ticks = 3;
   std::uint32_t release_cycles = 2;
@@ -44,6 +48,10 @@ struct BalanceGuardSettings {
     return std::tuple{
         settings::flag("enabled", &S::enabled,
                        "hold the learners when the balance margin's trend points to a fall"),
+        settings::number("min_reference_mm", &S::min_reference, 0, 1000, "mm",
+                         "the guard acts only when the best cycle's smallest margin is at least "
+                         "this (stepping touches the edge every cycle)",
+                         0.001),
         settings::number("shrink_fraction", &S::shrink_fraction, 0, 1, "",
                          "a margin this fraction of the reference below it is shrunk"),
         settings::number("shrink_step_mm", &S::shrink_step, 0, 1000, "mm",
@@ -51,9 +59,13 @@ struct BalanceGuardSettings {
                          0.001),
         settings::number("shrinks_to_hold", &S::shrinks_to_hold, 1, 100, "cycles",
                          "shrinks in a row that hold the learners"),
+        settings::number("hold_margin_mm", &S::hold_margin, 0, 1000, "mm",
+                         "within a cycle: a margin below this, falling to the edge within "
+                         "horizon_s, holds them at once",
+                         0.001),
         settings::number("horizon_s", &S::horizon_s, 0, 60, "s",
-                         "within a cycle: a shrunk margin falling to the edge within this holds "
-                         "them at once; 0 = never"),
+                         "within a cycle: how soon the falling margin would reach the edge; 0 = "
+                         "never hold within a cycle"),
         settings::number(
             "falling_ticks", &S::falling_ticks, 1, 1000, "ticks",
             "trajectory ticks in a row the margin must fall for the within-cycle hold"),
@@ -102,6 +114,7 @@ class BalanceGuard {
  private:
   void hold(std::atomic<std::uint64_t>& counter) noexcept;
   bool shrunk(double margin) const noexcept;
+  bool guarding() const noexcept;
 
   LearningSupervisor& supervisor_;
   BalanceGuardSettings settings_;
