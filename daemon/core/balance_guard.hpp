@@ -34,11 +34,11 @@ namespace jointd::core {
 
 struct BalanceGuardSettings {
   bool enabled = true;
-  double min_reference = 0.02;  // m
+  double min_reference = 0.03;  // m
   double shrink_fraction = 0.2;
   double shrink_step = 0.001;  // m
   std::uint32_t shrinks_to_hold = 2;
-  double hold_margin = 0.01;  // m
+  double hold_margin = 0.02;  // m
   double horizon_s = 0.5;
   std::uint32_t falling_ticks = 3;
   std::uint32_t release_cycles = 2;

@@ -113,11 +113,11 @@ TEST_F(Guard, AFallWithinACycleHoldsAtOnce) {
   cycle(40);
   cycle(40);
   tick(45);
+  tick(38);
   tick(30);
-  tick(20);
-  tick(12);
-  EXPECT_FALSE(frozen()) << "still more than 10 mm from the edge";
-  tick(8);  // 4 mm a tick = 0.2 m/s: the edge in 0.04 s
+  tick(22);
+  EXPECT_FALSE(frozen()) << "still more than 20 mm from the edge";
+  tick(14);  // 8 mm a tick = 0.4 m/s: the edge in 0.035 s
   EXPECT_EQ(counters().fall_holds, 1u);
   EXPECT_TRUE(frozen());
   EXPECT_EQ(learner().rollbacks, 1);
@@ -125,7 +125,7 @@ TEST_F(Guard, AFallWithinACycleHoldsAtOnce) {
 
 TEST_F(Guard, ALoadThatLeavesMarginIsLeftToTheSupervisor) {
   for (int c = 0; c < 5; ++c) cycle(57);
-  cycle_through({60, 50, 40, 30, 30});  // the 5 kg load: half the margin gone within a cycle
+  cycle_through({60, 50, 40, 29, 29});  // the 5 kg load: half the margin gone within a cycle
   for (int c = 0; c < 5; ++c) cycle(60);
   EXPECT_EQ(counters().trend_holds + counters().fall_holds, 0u);
 }
