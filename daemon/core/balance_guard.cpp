@@ -6,7 +6,7 @@ namespace jointd::core {
 
 void BalanceGuard::motion_started() noexcept {
   have_reference_ = have_last_ = have_tick_ = false;
-  cycles_ = shrinks_ = clean_cycles_ = falling_ = 0;
+  cycles_ = shrinks_ = clean_cycles_ = falling_ = holds_ = 0;
 }
 
 bool BalanceGuard::shrunk(double margin) const noexcept {
@@ -21,6 +21,7 @@ bool BalanceGuard::guarding() const noexcept {
 void BalanceGuard::hold(std::atomic<std::uint64_t>& counter) noexcept {
   counter.fetch_add(1, std::memory_order_relaxed);
   supervisor_.hold_for_balance();
+  ++holds_;
   shrinks_ = clean_cycles_ = falling_ = 0;
 }
 
@@ -47,7 +48,7 @@ void BalanceGuard::cycle_finished(const CycleBalance& balance) noexcept {
   const double margin = balance.min_margin;
   if (supervisor_.balance_held()) {
     clean_cycles_ = shrunk(margin) ? 0 : clean_cycles_ + 1;
-    if (clean_cycles_ >= settings_.release_cycles) {
+    if (clean_cycles_ >= settings_.release_cycles && holds_ < settings_.holds_to_freeze) {
       supervisor_.release_balance_hold();
       releases_.fetch_add(1, std::memory_order_relaxed);
       clean_cycles_ = 0;

@@ -14,7 +14,8 @@
 //   once (the fall is under way; a load or a push that leaves more margin is left to the cycle
 //   rule and the supervisor).
 // - A hold is released after `release_cycles` cycles whose smallest margin is back within
-//   `shrink_fraction` of the reference.
+//   `shrink_fraction` of the reference; the `holds_to_freeze`-th hold since the motion started is
+//   never released (the learner diverges again each time it is let go).
 //
 // The cycles of the warm-up (no learning) count for the reference; the guard acts only in cycles
 // that learn. Everything after construction is [RT].
@@ -42,6 +43,7 @@ struct BalanceGuardSettings {
   double horizon_s = 0.5;
   std::uint32_t falling_ticks = 3;
   std::uint32_t release_cycles = 2;
+  std::uint32_t holds_to_freeze = 2;
 
   static constexpr auto fields() {
     using S = BalanceGuardSettings;
@@ -71,6 +73,8 @@ struct BalanceGuardSettings {
             "trajectory ticks in a row the margin must fall for the within-cycle hold"),
         settings::number("release_cycles", &S::release_cycles, 1, 1000, "cycles",
                          "cycles back near the reference that release a hold"),
+        settings::number("holds_to_freeze", &S::holds_to_freeze, 1, 1000, "",
+                         "holds since the motion started after which the learners stay held"),
     };
   }
 };
@@ -126,6 +130,7 @@ class BalanceGuard {
   bool have_last_ = false;
   std::uint32_t shrinks_ = 0;
   std::uint32_t clean_cycles_ = 0;
+  std::uint32_t holds_ = 0;  // since the motion started
   bool have_tick_ = false;
   double tick_margin_ = 0;     // m, at the last trajectory tick
   std::uint32_t falling_ = 0;  // trajectory ticks in a row

@@ -149,5 +149,20 @@ TEST_F(Guard, TheWarmUpCycleNeverHolds) {
   EXPECT_EQ(counters().fall_holds, 0u);
 }
 
+TEST_F(Guard, TheSecondHoldIsNeverReleased) {
+  cycle(40);
+  cycle(40);
+  for (int hold = 1; hold <= 2; ++hold) {
+    cycle(36);
+    cycle(31);
+    EXPECT_EQ(counters().trend_holds, static_cast<std::uint64_t>(hold));
+    cycle(40);
+    cycle(40);
+  }
+  EXPECT_EQ(counters().releases, 1u);
+  for (int c = 0; c < 5; ++c) cycle(40);
+  EXPECT_TRUE(frozen());
+}
+
 }  // namespace
 }  // namespace jointd::core

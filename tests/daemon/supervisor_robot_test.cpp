@@ -3,7 +3,8 @@
 // learning gain 4 — four times its hard limit, which only a test build of the plugin lifts — with
 // a rate limit five times the default. Without the supervisor the robot falls; with it each
 // divergence is rolled back while the error is still a fraction of a degree, the joints end frozen
-// on their best tables, and the robot stands.
+// on their best tables, and the robot stands. The supervisor's per-joint rules and its balance
+// guard are tested apart: each alone stops the divergence.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -72,7 +73,8 @@ TEST_F(SupervisorOnTheRobot, AnInjectedDivergenceIsRolledBackBeforeTheRobotFalls
       config("unguarded", copy_of(learned, "unguarded"), injected + "supervisor: {enabled: false}"),
       duration, unlimited_plugin);
   const auto guarded = jointd::test::run_jointd(
-      config("guarded", copy_of(learned, "guarded"), injected + "supervisor: {enabled: true}"),
+      config("guarded", copy_of(learned, "guarded"),
+             injected + "supervisor: {enabled: true}\nbalance: {guard: {enabled: false}}"),
       duration, unlimited_plugin);
 
   EXPECT_TRUE(unguarded["fell"].get<bool>())
@@ -93,6 +95,51 @@ TEST_F(SupervisorOnTheRobot, AnInjectedDivergenceIsRolledBackBeforeTheRobotFalls
   const auto& knee_frozen =
       jointd::test::joint_result(guarded, "l_knee_pitch")["cycle_learning_frozen"];
   EXPECT_GE(std::count(knee_frozen.begin(), knee_frozen.end(), true), 4);
+}
+
+double smallest_margin_mm(const nlohmann::json& report, std::size_t from_cycle) {
+  const auto& cycles = report["balance"]["cycles"];
+  double smallest = 1e9;
+  for (std::size_t c = from_cycle; c < cycles.size(); ++c)
+    smallest = std::min(smallest, cycles[c]["min_margin_mm"].get<double>());
+  return smallest;
+}
+
+// The same divergence with the supervisor's per-joint rules out of the way (no roll-back on a
+// rise, no error or tilt guard): the balance guard alone sees the margin shrink cycle over cycle
+// and holds the learners on their best tables while the robot still has most of its margin.
+TEST_F(SupervisorOnTheRobot, TheBalanceGuardAloneStopsAnInjectedDivergence) {
+  const fs::path learned = dir_ / "learned";
+  const auto learning =
+      jointd::test::run_jointd(config("learn", learned, ""), kSettle + 10 * kPeriod);
+  ASSERT_FALSE(learning["fell"].get<bool>());
+  const std::string injected =
+      "joints: {settings: {learning: {ilc: {learning_gain: 4, rate_limit: 0.1}}}}\n"
+      "supervisor: {enabled: true, rises_to_roll_back: 100, max_error_deg: 180, max_tilt_deg: "
+      "90}\n";
+  const std::vector<std::string> unlimited_plugin{"--plugin-dir", JOINTD_UNLIMITED_PLUGIN_DIR};
+  const double duration = kSettle + 16 * kPeriod;
+  const auto unguarded =
+      jointd::test::run_jointd(config("unguarded", copy_of(learned, "unguarded"),
+                                      injected + "balance: {guard: {enabled: false}}"),
+                               duration, unlimited_plugin);
+  const auto guarded = jointd::test::run_jointd(
+      config("guarded", copy_of(learned, "guarded"), injected), duration, unlimited_plugin);
+
+  EXPECT_TRUE(unguarded["fell"].get<bool>()) << "nothing else stops it";
+  EXPECT_EQ(unguarded["supervisor"]["rollbacks"].get<int>(), 0);
+  EXPECT_FALSE(guarded["fell"].get<bool>());
+  EXPECT_GE(guarded["supervisor"]["balance_trend_holds"].get<int>(), 1);
+  EXPECT_EQ(guarded["supervisor"]["rollbacks"].get<int>(), 0) << "the guard's holds, not rises";
+  const double reference = learning["balance"]["cycles"].back()["min_margin_mm"].get<double>();
+  EXPECT_GT(smallest_margin_mm(guarded, 0), 0.5 * reference) << "held with margin left";
+  EXPECT_LT(largest_cycle_rms(guarded, "l_knee_pitch"), 1.5);
+  const auto& frozen = guarded["supervisor"]["frozen_joints"];
+  EXPECT_NE(std::find(frozen.begin(), frozen.end(), "l_knee_pitch"), frozen.end())
+      << "held for good after the second hold";
+  EXPECT_LT(jointd::test::steady_rms(guarded, "l_knee_pitch"),
+            1.5 * jointd::test::steady_rms(learning, "l_knee_pitch"))
+      << "on its best table";
 }
 
 }  // namespace
