@@ -65,15 +65,21 @@ class Run:
         return None
 
     def telemetry(self, columns):
-        """time (s) and the named columns of telemetry.csv, errors in degrees."""
+        """time (s) and the named columns of telemetry.csv (NaN where a row leaves one empty)."""
         time, data = [], {c: [] for c in columns}
         with open(os.path.join(self.folder, "telemetry.csv")) as f:
             reader = csv.DictReader(f)
             for row in reader:
                 time.append(float(row["time_s"]))
                 for c in columns:
-                    data[c].append(float(row[c]))
+                    data[c].append(float(row[c]) if row[c] else math.nan)
         return time, data
+
+    def balance_before_fall(self):
+        """The balance cycles before the robot fell (all of them if it did not)."""
+        cycles = self.report["balance"]["cycles"]
+        fall = self.fall_cycle()
+        return cycles if fall is None else cycles[:fall]
 
 
 class Results:
@@ -262,6 +268,44 @@ def table_guard(r):
         ("paper's FAM, supervisor on", "crouch-fam-paper-supervised")]))
 
 
+BALANCE_RUNS = [
+    ("crouch", [("learning off", "crouch-off"), ("default FAM", "crouch-fam"),
+                ("ILC", "ilc-crouch"), ("paper's FAM", "crouch-fam-paper"),
+                ("paper's FAM, no queue", "crouch-fam-paper-noqueue"),
+                ("paper's FAM, supervised, 60 cycles", "crouch-fam-paper-supervised-long")]),
+    ("5 kg load", [("learning off", "load-off"), ("default FAM", "load-fam"),
+                   ("ILC", "ilc-load"), ("paper's FAM", "load-fam-paper"),
+                   ("paper's FAM, no queue", "load-fam-paper-noqueue")]),
+    ("stepping", [("learning off", "walk-off"), ("default FAM", "walk-fam"),
+                  ("ILC", "ilc-walk"), ("paper's FAM", "walk-fam-paper"),
+                  ("paper's FAM, no queue", "walk-fam-paper-noqueue")]),
+]
+
+
+def millimetres(x):
+    """A margin to 0.1 mm; the edge itself (a rounding error either side) as 0.0."""
+    return f"{x:.1f}" if abs(x) >= 0.05 else "0.0"
+
+
+def table_balance(r):
+    """Smallest margin, CoP excursion and time near the edge, until a fall."""
+    rows = []
+    for motion, runs in BALANCE_RUNS:
+        for label, name in runs:
+            run = r[name]
+            cycles = run.balance_before_fall()
+            steady = run.report["balance"]
+            fall = run.fall_cycle()
+            excursion = math.sqrt(sum(c["cop_excursion_mm"] ** 2 for c in cycles) / len(cycles))
+            near = sum(c["near_edge_s"] for c in cycles) / len(cycles)
+            rows.append([motion, label, millimetres(min(c["min_margin_mm"] for c in cycles)),
+                         "fell" if fall is not None else millimetres(steady["steady_min_margin_mm"]),
+                         f"{excursion:.2f}", f"{near:.2f}",
+                         f"falls, cycle {fall}" if fall is not None else "stands"])
+    return table(["motion", "run", "smallest margin (mm)", "steady smallest margin (mm)",
+                  "CoP excursion (mm)", "near the edge (s per cycle)", "robot"], rows)
+
+
 def table_acceptance(r):
     off = r["crouch-off"]
     rows = []
@@ -362,8 +406,35 @@ def sweep_panel(ax, r, name, off, parameter, title, log_x=False):
     ax.legend(fontsize=7)
 
 
+def balance_figure(r, motion, runs, folder, name):
+    """CoP trace (fore-aft) and each cycle's smallest margin, learning off against on."""
+    fig, (trace, margin) = plt.subplots(2, 1, figsize=(9, 6))
+    for (label, run_name), colour in zip(runs, ["black", "tab:red", "tab:blue"]):
+        run = r[run_name]
+        time, data = run.telemetry(["cop_x_mm"])
+        trace.plot(time, data["cop_x_mm"], lw=0.5, color=colour, label=label)
+        cycles = run.report["balance"]["cycles"]
+        margin.plot(range(len(cycles)), [c["min_margin_mm"] for c in cycles], marker="o", ms=3,
+                    color=colour, label=label)
+    trace.set_xlabel("time (s)")
+    trace.set_ylabel("CoP, fore-aft (mm)")
+    trace.set_title(f"Balance, {motion}: centre of pressure under the pelvis")
+    margin.set_xlabel("cycle")
+    margin.set_ylabel("smallest margin (mm)")
+    for ax in (trace, margin):
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right")
+    save(fig, folder, name)
+
+
+def balance_figures(r, folder):
+    for motion, runs in BALANCE_RUNS:
+        balance_figure(r, motion, runs[:3], folder, "balance_" + runs[0][1].split("-")[0])
+
+
 def figures(r, folder):
     os.makedirs(folder, exist_ok=True)
+    balance_figures(r, folder)
     off, fam = r["crouch-off"], r["crouch-fam"]
     limit = 1.1 * max(max(run.joints[f"l_{j}"]["max_deg"] for j in JOINTS) for run in (off, fam))
     errors_vs_time(off, "Fig. 6: joint position errors, crouch, FAM off", folder,
@@ -431,7 +502,7 @@ def main():
         table_sweep(r, "sweep-error-sets", "Error sets (default FAM)", "error sets"),
         table_sweep(r, "sweep-alpha", "Alpha per cycle (default FAM)", "alpha"),
         table_sweep(r, "sweep-alpha-paper", "Alpha per update (paper's FAM)", "alpha"),
-        table_guard(r), table_timing(r, sorted(names), args.runs_wall_s),
+        table_guard(r), table_balance(r), table_timing(r, sorted(names), args.runs_wall_s),
     ]
     with open(os.path.join(args.results, "tables.md"), "w") as f:
         f.write("\n".join(parts))

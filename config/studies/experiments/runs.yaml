@@ -31,5 +31,13 @@ motions:
   walk-off: {config: ../../experiments/walk-off.yaml, duration_s: 116}
   walk-fam: {config: ../../experiments/walk-fam.yaml, duration_s: 116}
   walk-fam-paper: {config: ../../experiments/walk-fam-paper.yaml, duration_s: 116}
+  # the balance table (docs/results.md, 11)
+  crouch-fam-paper-supervised-long: {config: ../../experiments/crouch-fam-paper-supervised.yaml, duration_s: 482}
+  ilc-crouch: {config: ../../experiments/ilc-crouch.yaml, duration_s: 154}
+  ilc-load: {config: ../../experiments/ilc-load.yaml, duration_s: 154}
+  ilc-walk: {config: ../../experiments/ilc-walk.yaml, duration_s: 116}
+  load-fam-paper: {config: ../../experiments/load-fam-paper.yaml, duration_s: 154}
+  load-fam-paper-noqueue: {config: ../../experiments/load-fam-paper-noqueue.yaml, duration_s: 154}
+  walk-fam-paper-noqueue: {config: ../../experiments/walk-fam-paper-noqueue.yaml, duration_s: 116}
 objective: {joints: [l_knee_pitch]}
 run: {dir: "{motion}", telemetry: true}
