@@ -5,39 +5,13 @@
 #include <initializer_list>
 
 #include "core/balance_guard.hpp"
+#include "counting_learner.hpp"
 
 namespace jointd::core {
 namespace {
 
-struct CountingLearner {
-  int checkpoints = 0;
-  int rollbacks = 0;
-};
-
-const jointd_learner_ops kOps{
-    [](const void*) -> std::size_t { return 0; },
-    [](const void*, void*, std::size_t) { return 0; },
-    [](void*, const void*, std::size_t, char*, std::size_t) { return 0; },
-    [](void*) {},
-    [](void* self) { ++static_cast<CountingLearner*>(self)->checkpoints; },
-    [](void* self) { ++static_cast<CountingLearner*>(self)->rollbacks; },
-};
-
-const jointd_controller_descriptor kDescriptor{
-    JOINTD_CONTROLLER_ABI_VERSION,
-    "counting",
-    "test learner",
-    JOINTD_RATE_TRAJECTORY,
-    0,
-    nullptr,
-    [](const jointd_create_info*) -> void* { return new CountingLearner; },
-    [](void* self) { delete static_cast<CountingLearner*>(self); },
-    [](void*, const double*, char*, std::size_t) { return 0; },
-    [](void*) {},
-    [](void*) {},
-    [](void*, const double*) {},
-    [](void*, jointd_joint_signals*) {},
-    &kOps};
+using test::CountingLearner;
+using test::kDescriptor;
 
 constexpr double kMm = 0.001;
 constexpr double kTick = 0.02;

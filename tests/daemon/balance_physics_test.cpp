@@ -15,40 +15,13 @@
 
 #include "app/daemon_app.hpp"
 #include "backends.hpp"
+#include "faulty_backend.hpp"
 #include "kinematics/robot_model.hpp"
 
 namespace jointd {
 namespace {
 
 const std::filesystem::path kSource = JOINTD_SOURCE_DIR;
-
-// The sim backend with the last body attitude and joint angles it read kept for the test.
-class Tap final : public hal::Backend {
- public:
-  explicit Tap(hal::Backend& inner) : inner_(inner), positions(inner.joints().size()) {}
-  void configure(const settings::ConfigSource& config) override { inner_.configure(config); }
-  std::span<const hal::JointInfo> joints() const override { return inner_.joints(); }
-  std::size_t board_count() const override { return inner_.board_count(); }
-  std::span<const hal::FootInfo> feet() const override { return inner_.feet(); }
-  hal::ClockKind clock() const override { return inner_.clock(); }
-  double period() const override { return inner_.period(); }
-  bool arm(std::string& why_not) override { return inner_.arm(why_not); }
-  void disarm() override { inner_.disarm(); }
-  void read(hal::StateFrame& out) noexcept override {
-    inner_.read(out);
-    base = out.base;
-    for (std::size_t j = 0; j < positions.size(); ++j) positions[j] = out.joints[j].position;
-  }
-  void write(const hal::CommandFrame& commands) noexcept override { inner_.write(commands); }
-  void advance() noexcept override { inner_.advance(); }
-  void request_arm() noexcept override { inner_.request_arm(); }
-  void request_disarm() noexcept override { inner_.request_disarm(); }
-  hal::Drives drives() const noexcept override { return inner_.drives(); }
-
-  hal::Backend& inner_;
-  hal::BaseState base;
-  std::vector<double> positions;
-};
 
 std::filesystem::path write_config(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() /
@@ -67,7 +40,7 @@ struct SimRun {
     std::filesystem::remove(config);
     std::string why;
     if (!assembly.backend->arm(why)) throw std::runtime_error(why);
-    tap = std::make_unique<Tap>(*assembly.backend);
+    tap = std::make_unique<test::FaultyBackend>(*assembly.backend, 0);
     loop = std::make_unique<core::ControlLoop>(*tap, std::move(assembly.stacks),
                                                std::move(assembly.trajectory),
                                                core::ControlLoop::Options{});
@@ -82,29 +55,33 @@ struct SimRun {
       loop->telemetry().drain([&](const core::TelemetryRow& row) {
         last = row;
         rows.push_back(row);
-        tilts.push_back(std::max(std::abs(tap->base.roll), std::abs(tap->base.pitch)));
+        bases.push_back(tap->base_read);
+        tilts.push_back(std::max(std::abs(tap->base_read.roll), std::abs(tap->base_read.pitch)));
       });
     }
     return last;
   }
 
   app::Assembly assembly;
-  std::unique_ptr<Tap> tap;
+  std::unique_ptr<test::FaultyBackend> tap;
   std::unique_ptr<core::ControlLoop> loop;
   std::vector<core::TelemetryRow> rows;
-  std::vector<double> tilts;  // rad, at each row
+  std::vector<hal::BaseState> bases;  // the body at each row
+  std::vector<double> tilts;          // rad, at each row
 };
 
 // The centre of mass on the ground, in the balance estimate's frame (under the pelvis, levelled).
-balance::Point centre_of_mass(const Tap& tap) {
+// `row`'s measured joint angles, the body's attitude `base`.
+balance::Point centre_of_mass(const hal::Backend& backend, const core::TelemetryRow& row,
+                              const hal::BaseState& base) {
   std::ifstream file(kSource / "config/guroo.urdf");
   std::ostringstream text;
   text << file.rdbuf();
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(text.str());
   const kinematics::RobotModel model = kinematics::RobotModel::from_text(text.str(), "guroo.urdf");
   std::map<std::string, double> angles;
-  for (std::size_t j = 0; j < tap.positions.size(); ++j)
-    angles[tap.joints()[j].name] = tap.positions[j];
+  for (std::size_t j = 0; j < row.joint_count; ++j)
+    angles[backend.joints()[j].name] = row.joints[j].measured;
   double mass = 0, x = 0, y = 0, z = 0;
   for (const auto& [name, link] : urdf->links_) {
     if (!link->inertial || name == model.world_frame()) continue;
@@ -126,8 +103,8 @@ balance::Point centre_of_mass(const Tap& tap) {
     z += m * pz;
   }
   x /= mass, y /= mass, z /= mass;
-  const double cr = std::cos(tap.base.roll), sr = std::sin(tap.base.roll);
-  const double cp = std::cos(tap.base.pitch), sp = std::sin(tap.base.pitch);
+  const double cr = std::cos(base.roll), sr = std::sin(base.roll);
+  const double cp = std::cos(base.pitch), sp = std::sin(base.pitch);
   return {cp * x + sp * sr * y + sp * cr * z, cr * y - sr * z};
 }
 
@@ -135,7 +112,7 @@ TEST(BalancePhysics, StandingStillTheCentreOfPressureIsUnderTheCentreOfMass) {
   SimRun run(write_config("still", "motion: {settle_s: 6}\n"));
   const core::TelemetryRow row = run.run_to(5.0);  // the rest posture reached at 6 s, slowly
   ASSERT_TRUE(row.balance_valid);
-  const balance::Point com = centre_of_mass(*run.tap);
+  const balance::Point com = centre_of_mass(*run.tap, row, run.bases.back());
   EXPECT_NEAR(row.cop.x, com.x, 0.003) << "CoM x " << com.x << ", CoP x " << row.cop.x;
   EXPECT_NEAR(row.cop.y, com.y, 0.003) << "CoM y " << com.y << ", CoP y " << row.cop.y;
   EXPECT_GT(row.margin, 0.03);

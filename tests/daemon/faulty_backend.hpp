@@ -3,7 +3,8 @@
 // motor (a silent board); while `not_a_number`, its sample is valid but its velocity is NaN (a
 // duplicated status gives Δt = 0); `pushed` moves its reading by that much (rad: someone moved the
 // joint while the drives were off). Records the loop's last commands. Given feet, it has load
-// cells too, level on the ground: each foot carries `foot_load` N, `toe_share` of it on its toes.
+// cells too, level on the ground: each foot carries `foot_load` N, `toe_share` of it on its toes;
+// without, the inner backend's feet are its.
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -28,7 +29,9 @@ class FaultyBackend final : public hal::Backend {
   void configure(const settings::ConfigSource& config) override { inner_.configure(config); }
   std::span<const hal::JointInfo> joints() const override { return inner_.joints(); }
   std::size_t board_count() const override { return inner_.board_count(); }
-  std::span<const hal::FootInfo> feet() const override { return feet_; }
+  std::span<const hal::FootInfo> feet() const override {
+    return feet_.empty() ? inner_.feet() : std::span<const hal::FootInfo>(feet_);
+  }
   hal::ClockKind clock() const override { return inner_.clock(); }
   double period() const override { return inner_.period(); }
   bool arm(std::string& why_not) override { return inner_.arm(why_not); }
@@ -39,6 +42,7 @@ class FaultyBackend final : public hal::Backend {
     if (failing) joint.valid = false;
     if (not_a_number) joint.velocity = std::numeric_limits<double>::quiet_NaN();
     joint.position += pushed;
+    base_read = out.base;
     if (feet_.empty()) return;
     out.base.valid = true;
     for (std::size_t f = 0; f < feet_.size(); ++f) {
@@ -66,7 +70,8 @@ class FaultyBackend final : public hal::Backend {
   bool not_a_number = false;
   double pushed = 0;
   double faulty_command = 0;
-  double foot_load = 150;  // N a foot
+  hal::BaseState base_read;  // the body's attitude as last read
+  double foot_load = 150;    // N a foot
   double toe_share = 0.5;
   std::vector<double> sent;  // the loop's last commands
 

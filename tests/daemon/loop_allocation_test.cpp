@@ -22,12 +22,16 @@
 namespace jointd {
 namespace {
 
-TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+// The config at `path` (in the source tree) assembled with the built plugins.
+app::Assembly assemble(const char* path) {
   app::RunOptions options;
-  options.config =
-      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
+  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / path;
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  return app::assemble(options, app::backend_registry());
+}
+
+TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
   std::string why;
   ASSERT_TRUE(assembly.backend->arm(why)) << why;
   test::FaultyBackend backend(*assembly.backend, 0);
@@ -93,10 +97,7 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
 // in every telemetry row and estimates the balance from them (through the URDF's chains of
 // config/hal/guroo.yaml's balance.urdf), allocating nothing.
 TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
-  app::RunOptions options;
-  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/experiments/crouch-fam.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  app::Assembly assembly = assemble("config/experiments/crouch-fam.yaml");
   ASSERT_EQ(assembly.backend->feet().size(), 2u);
   std::string why;
   ASSERT_TRUE(assembly.backend->arm(why)) << why;
@@ -195,11 +196,7 @@ hal::FootInfo sole(const std::string& link) {
 // polygon, the cycle's balance) and the balance guard holding the learners when the centre of
 // pressure runs to the toes: a FAM roll-back from the RT thread.
 TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
-  app::RunOptions options;
-  options.config =
-      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
   std::string why;
   ASSERT_TRUE(assembly.backend->arm(why)) << why;
   test::FaultyBackend backend(*assembly.backend, 0, {sole("l_foot"), sole("r_foot")});
