@@ -77,6 +77,16 @@ std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
           "guard resumed: a whole cycle inside its range (RMS {:.3f} deg), "
           "learning again",
           value);
+    case Kind::kBalanceHeld:
+      return fmt::format(
+          "balance guard: the support margin fell to {:.1f} mm (below {:.1f} mm): every table "
+          "rolled back to its best, learning held (hold {} since the motion started)",
+          event.value * 1e3, event.reference * 1e3, event.count);
+    case Kind::kBalanceReleased:
+      return fmt::format(
+          "balance guard released after {} clean cycles (smallest margin {:.1f} mm): learning "
+          "again",
+          event.count, event.value * 1e3);
     case Kind::kCount:
       break;
   }
@@ -256,10 +266,12 @@ std::optional<int> Daemon::prepare_loop() {
   loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
+  loop_options.balance_guard = assembly_.balance_guard;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
                 loop_options);
+  if (assembly_.balance) loop_->attach_balance(std::move(assembly_.balance));
   loop_->prepare();
   learners_.emplace(*loop_);
   tables_.emplace(*learners_, daemon_settings().state_dir);
@@ -280,7 +292,8 @@ std::optional<int> Daemon::prepare_loop() {
     clock_ = std::make_unique<rt::PeriodicClock>(period);
   }
   if (!options_.telemetry_csv.empty()) {
-    csv_.emplace(options_.telemetry_csv, loop_->joints(), backend.feet());
+    csv_.emplace(options_.telemetry_csv, loop_->joints(), backend.feet(),
+                 loop_->balance_estimated());
   }
   report_.emplace(loop_->joints(), options_.steady_cycles);
   for (const core::JointStack& joint : loop_->joints()) joint_names_.push_back(joint.info.name);
@@ -575,7 +588,7 @@ int Daemon::write_report() {
   timing.loop = loop_->counters();
   timing.backend = service::backend_counters_json(loop_->backend());
   if (live_) timing.foxglove = live_->stats();
-  SupervisorOutcome supervisor{loop_->supervisor().counters(), {}};
+  SupervisorOutcome supervisor{loop_->supervisor().counters(), loop_->balance_guard_counters(), {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
     if (loop_->supervisor().frozen(j)) {
       supervisor.frozen_joints.push_back(loop_->joints()[j].info.name);

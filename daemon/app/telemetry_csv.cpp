@@ -8,8 +8,8 @@ namespace jointd::app {
 
 TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
                            const std::vector<core::JointStack>& joints,
-                           std::span<const hal::FootInfo> feet)
-    : file_(std::fopen(file.c_str(), "w")) {
+                           std::span<const hal::FootInfo> feet, bool balance)
+    : file_(std::fopen(file.c_str(), "w")), balance_(balance) {
   if (!file_) {
     throw std::runtime_error("cannot write telemetry to " + file.string() + ": " +
                              std::strerror(errno));
@@ -27,6 +27,7 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
     }
     cells_.push_back(foot.cells);
   }
+  if (balance_) std::fputs(",cop_x_mm,cop_y_mm,margin_mm", file_.get());
   std::fputc('\n', file_.get());
 }
 
@@ -46,6 +47,12 @@ void TelemetryCsv::write(const core::TelemetryRow& row) {
         std::fputc(',', file_.get());
       }
     }
+  }
+  if (balance_ && row.balance_valid) {
+    std::fprintf(file_.get(), ",%.2f,%.2f,%.2f", row.cop.x * 1e3, row.cop.y * 1e3,
+                 row.margin * 1e3);
+  } else if (balance_) {
+    std::fputs(",,,", file_.get());
   }
   std::fputc('\n', file_.get());
 }

@@ -1,7 +1,8 @@
 // Writes the loop's telemetry rows as CSV off the RT thread: time, phase, per joint the desired
 // and measured position, the error, the learned correction (rad) and the command (V for motors,
 // rad for servos), then per foot of the backend each load cell's force, `<foot>.f<cell>_n` (N;
-// empty while the foot's reading is invalid).
+// empty while the foot's reading is invalid); with a balance estimate, then the centre of pressure
+// and its margin (`cop_x_mm`, `cop_y_mm`, `margin_mm`; empty where it was not measured).
 #pragma once
 
 #include <cstdio>
@@ -17,7 +18,7 @@ namespace jointd::app {
 class TelemetryCsv {
  public:
   TelemetryCsv(const std::filesystem::path& file, const std::vector<core::JointStack>& joints,
-               std::span<const hal::FootInfo> feet);
+               std::span<const hal::FootInfo> feet, bool balance);
   void write(const core::TelemetryRow& row);
   void flush();
 
@@ -27,6 +28,7 @@ class TelemetryCsv {
   };
   std::unique_ptr<std::FILE, Closer> file_;
   std::vector<std::size_t> cells_;  // per foot
+  bool balance_;
 };
 
 }  // namespace jointd::app

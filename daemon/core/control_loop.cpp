@@ -50,10 +50,20 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       if (stage->learner() != nullptr) learners[j].push_back(stage.get());
     }
   }
+  const bool learns =
+      std::any_of(learners.begin(), learners.end(), [](const auto& l) { return !l.empty(); });
   supervisor_ = std::make_unique<LearningSupervisor>(std::move(learners), options_.supervisor);
+  BalanceGuardSettings guard = options_.balance_guard;
+  guard.enabled = guard.enabled && options_.supervisor.enabled && learns;
+  balance_guard_ =
+      std::make_unique<BalanceGuard>(*supervisor_, guard, options_.supervisor.warmup_cycles);
 }
 
 ControlLoop::~ControlLoop() = default;
+
+void ControlLoop::attach_balance(std::unique_ptr<balance::BalanceEstimator> estimator) {
+  balance_ = std::move(estimator);
+}
 
 void ControlLoop::prepare() {
   backend_.read(frame_);
@@ -102,10 +112,12 @@ void ControlLoop::tick() noexcept {
   serve_mailbox();
   serve_drives_request();
   const std::uint64_t slot = tick_ / options_.trajectory_divider;
+  if (balance_) balance_->update(joint_states_, frame_.base, foot_states_);
   if (slot != last_trajectory_slot_) {
     last_trajectory_slot_ = slot;
     trajectory_tick(time);
   }
+  record_balance();
   run_velocity_loops(time);
   stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
   if (stop_ramp_.ramping()) {
@@ -173,6 +185,13 @@ void ControlLoop::run_velocity_loops(double time) noexcept {
   }
 }
 
+// Every tick, after the trajectory task opened or closed a cycle: the balance into the cycle's
+// record while the motion is cyclic.
+void ControlLoop::record_balance() noexcept {
+  if (!balance_ || !sequencer_.setpoints().cyclic) return;
+  statistics_.accumulate_balance(balance_->sample(), period_, balance_->settings().near_edge_m);
+}
+
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
 void ControlLoop::trajectory_tick(double time) noexcept {
   const bool armed = drives_ == hal::Drives::kArmed;
@@ -193,8 +212,12 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
   if (events.cycle_ended) close_cycle(time);
   if (events.cycle_started) statistics_.begin(setpoints.cycle, frame_.base);
-  if (events.motion_started) supervisor_->motion_started();
+  if (events.motion_started) {
+    supervisor_->motion_started();
+    balance_guard_->motion_started();
+  }
   supervisor_->stamp(time, tick_, setpoints.cycle);
+  if (setpoints.cyclic && balance_) balance_guard_->tick(balance_->sample(), trajectory_period());
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -286,10 +309,12 @@ void ControlLoop::close_cycle(double time) noexcept {
   CycleRecord record;
   if (!statistics_.close(time, record)) return;
   supervisor_->stamp(time, tick_, record.cycle);
+  balance_guard_->cycle_finished(record.balance);
   supervisor_->cycle_finished(record.rms.data(), joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
   }
+  last_cycle_balance_.store(record.balance);
   if (!cycles_->try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -314,6 +339,11 @@ void ControlLoop::push_telemetry(double time) noexcept {
   }
   row.foot_count = static_cast<std::uint32_t>(foot_states_.size());
   std::copy(foot_states_.begin(), foot_states_.end(), row.feet.begin());
+  if (balance_ && balance_->sample().valid) {
+    row.balance_valid = true;
+    row.cop = balance_->sample().cop;
+    row.margin = balance_->sample().margin;
+  }
   if (!telemetry_->try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -22,6 +22,10 @@ const char* kind_name(SupervisorEventKind kind) noexcept {
       return "guard_tripped_tilt";
     case SupervisorEventKind::kGuardResumed:
       return "guard_resumed";
+    case SupervisorEventKind::kBalanceHeld:
+      return "balance_held";
+    case SupervisorEventKind::kBalanceReleased:
+      return "balance_released";
     case SupervisorEventKind::kCount:
       break;
   }
@@ -65,6 +69,7 @@ void LearningSupervisor::apply(std::size_t joint, void (*jointd_learner_ops::*op
 
 void LearningSupervisor::motion_started() noexcept {
   cycles_since_start_ = 0;
+  balance_held_ = balance_held_this_cycle_ = false;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     JointState& s = joints_[j];
     s = JointState{};
@@ -77,7 +82,8 @@ std::uint32_t LearningSupervisor::flags(std::size_t joint) const noexcept {
   const bool warming_up = settings_.enabled && cycles_since_start_ < settings_.warmup_cycles;
   const bool frozen = !enabled_[joint].load(std::memory_order_relaxed) ||
                       bypassed_[joint].load(std::memory_order_relaxed) || warming_up ||
-                      (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial));
+                      (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial)) ||
+                      balance_held_;
   return frozen ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u;
 }
 
@@ -170,8 +176,30 @@ void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
   }
 }
 
+void LearningSupervisor::hold_for_balance(double margin, double reference,
+                                          std::uint32_t holds) noexcept {
+  balance_held_ = balance_held_this_cycle_ = true;
+  tell(SupervisorEventKind::kBalanceHeld, kAllJoints, margin, reference, holds);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (learners_[j].empty()) continue;
+    JointState& s = joints_[j];
+    if (s.have_best) apply(j, &jointd_learner_ops::rollback);
+    s.rises = 0;
+    s.on_trial = false;
+    frozen_[j].store(true, std::memory_order_relaxed);
+  }
+}
+
+void LearningSupervisor::release_balance_hold(double margin, std::uint32_t clean_cycles) noexcept {
+  balance_held_ = false;
+  tell(SupervisorEventKind::kBalanceReleased, kAllJoints, margin, 0, clean_cycles);
+}
+
 void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) noexcept {
   ++cycles_since_start_;
+  // A cycle the balance guard held (in part) ran on restored tables: it says nothing of learning.
+  const bool balance_held = balance_held_this_cycle_;
+  balance_held_this_cycle_ = balance_held_;
   if (!settings_.enabled) return;
   if (any_learner_ && cycles_since_start_ == settings_.warmup_cycles) {
     tell(SupervisorEventKind::kWarmupEnded, kAllJoints, 0, 0, settings_.warmup_cycles);
@@ -180,7 +208,7 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
     // A cycle that ran with the correction zeroed by the guard says nothing about the table.
-    const bool guarded = s.guard_frozen || s.tripped_this_cycle;
+    const bool guarded = s.guard_frozen || s.tripped_this_cycle || balance_held;
     // A whole cycle inside the guard's range ends a guard freeze: the transient has passed.
     if (s.guard_frozen && !s.tripped_this_cycle) {
       s.guard_frozen = false;
@@ -193,7 +221,8 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
     if (learned_this_cycle && !guarded && std::isfinite(rms[j])) {
       judge_cycle(j, rms[j]);
     }
-    frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial, std::memory_order_relaxed);
+    frozen_[j].store(s.guard_frozen || s.diverged || s.on_trial || balance_held_,
+                     std::memory_order_relaxed);
   }
 }
 

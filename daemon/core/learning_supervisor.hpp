@@ -16,6 +16,8 @@
 //   correction is zeroed and learning frozen at once (a fall takes 2-3 cycles; a per-cycle guard
 //   is too slow). Learning resumes once a whole cycle has stayed inside the range again, so a
 //   changed load (a 5 kg payload) is relearned;
+// - the balance guard (core/balance_guard) may hold every learner at once: each joint's table back
+//   to its best, learning frozen, until the guard releases it (hold_for_balance);
 // - learning can be switched off per joint at runtime (set_enabled), from any thread, and a
 //   joint's learned correction taken out of its command altogether (set_bypassed): the joint runs
 //   on its velocity loop alone and, its output unused, does not learn either.
@@ -110,10 +112,19 @@ enum class SupervisorEventKind : std::uint8_t {
   kGuardTrippedError,  // value: |error|, reference: max_error; correction zeroed, learning frozen
   kGuardTrippedTilt,   // value: the tilt, reference: max_tilt; the same
   kGuardResumed,       // a whole cycle inside the guard's range: learns again; value its RMS
+  // The balance guard (core/balance_guard), all joints; value and reference in m, not rad:
+  kBalanceHeld,      // tables rolled back, learning held: value the margin that set it off,
+                     // reference the level it fell below; count: holds since the motion started
+  kBalanceReleased,  // learning again: value the last clean cycle's smallest margin; count: the
+                     // clean cycles
   kCount
 };
 // "rolled_back", "guard_tripped_error", ...: the event's kind in JSON and the log.
 const char* kind_name(SupervisorEventKind kind) noexcept;
+// The balance guard's kinds, whose figures are margins (m).
+constexpr bool is_balance_event(SupervisorEventKind kind) noexcept {
+  return kind == SupervisorEventKind::kBalanceHeld || kind == SupervisorEventKind::kBalanceReleased;
+}
 
 inline constexpr std::uint32_t kAllJoints = ~std::uint32_t{0};
 
@@ -149,6 +160,12 @@ class LearningSupervisor {
   bool guard(std::size_t joint, double error, double tilt) noexcept;
   // [RT] A cycle ended with these per-joint RMS errors (rad).
   void cycle_finished(const double* rms, std::size_t joints) noexcept;
+  // [RT] The balance guard's hold: every learning joint's table rolled back to its best (where it
+  // has one) and learning frozen, until release_balance_hold(). Held cycles are not judged.
+  // `margin` and `reference` (m) and `count` go into the event (kBalanceHeld, kBalanceReleased).
+  void hold_for_balance(double margin, double reference, std::uint32_t holds) noexcept;
+  void release_balance_hold(double margin, std::uint32_t clean_cycles) noexcept;
+  bool balance_held() const noexcept { return balance_held_; }
 
   // Any thread.
   void set_enabled(std::size_t joint, bool enabled) noexcept;
@@ -193,6 +210,8 @@ class LearningSupervisor {
   SupervisorEvent now_;  // time, tick and cycle of the next event
   std::unique_ptr<rt::SpscRing<SupervisorEvent, 256>> events_;
   std::atomic<std::uint64_t> events_dropped_{0};
+  bool balance_held_ = false;
+  bool balance_held_this_cycle_ = false;
   std::atomic<std::uint64_t> checkpoints_{0};
   std::atomic<std::uint64_t> rollbacks_{0};
   std::atomic<std::uint64_t> guard_trips_{0};

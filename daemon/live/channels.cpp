@@ -103,13 +103,18 @@ Json supervisor_schema() {
                         {"kind", string()},
                         {"value_deg", number()},
                         {"reference_deg", number()},
+                        {"value_mm", number()},
+                        {"reference_mm", number()},
                         {"count", integer()}});
   schema["description"] =
       "one decision of the learning supervisor: its kind (warmup_ended, rolled_back, "
-      "rebaselined, frozen, relearning, guard_tripped_error, guard_tripped_tilt, guard_resumed), "
+      "rebaselined, frozen, relearning, guard_tripped_error, guard_tripped_tilt, guard_resumed, "
+      "balance_held, balance_released), "
       "the joint (empty for all), the motion cycle it concerns and the figures behind it: value "
       "and reference are a cycle's RMS and the best (roll-backs, freezes), |error| and max_error "
-      "or the tilt and max_tilt (guard trips); count the roll-backs or rises that led to it";
+      "or the tilt and max_tilt (guard trips), in degrees; the balance guard's in mm: the support "
+      "margin that set off a hold and the level it fell below, or the clean cycle's smallest "
+      "margin of a release; count the roll-backs, rises, holds or clean cycles behind it";
   return schema;
 }
 
@@ -234,15 +239,20 @@ std::string log_message(const LogLine& line) {
 
 std::string supervisor_message(const core::SupervisorEvent& event,
                                std::span<const std::string> names) {
-  return Json{{"time_s", event.time},
-              {"tick", event.tick},
-              {"cycle", event.cycle},
-              {"joint", event.joint < names.size() ? names[event.joint] : std::string()},
-              {"kind", core::kind_name(event.kind)},
-              {"value_deg", settings::degrees(event.value)},
-              {"reference_deg", settings::degrees(event.reference)},
-              {"count", event.count}}
-      .dump();
+  Json message{{"time_s", event.time},
+               {"tick", event.tick},
+               {"cycle", event.cycle},
+               {"joint", event.joint < names.size() ? names[event.joint] : std::string()},
+               {"kind", core::kind_name(event.kind)},
+               {"count", event.count}};
+  if (core::is_balance_event(event.kind)) {  // a margin, not an angle
+    message["value_mm"] = event.value * 1e3;
+    message["reference_mm"] = event.reference * 1e3;
+  } else {
+    message["value_deg"] = settings::degrees(event.value);
+    message["reference_deg"] = settings::degrees(event.reference);
+  }
+  return message.dump();
 }
 
 std::string health_message(const nlohmann::json& stats) {

@@ -23,13 +23,17 @@
 namespace jointd {
 namespace {
 
+// The config at `path` (in the source tree) assembled with the built plugins.
+app::Assembly assemble(const char* path) {
+  app::RunOptions options;
+  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / path;
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  return app::assemble(options, app::backend_registry());
+}
+
 // The daemon tests' three mock joints, assembled and armed.
 app::Assembly armed_mock_crouch() {
-  app::RunOptions options;
-  options.config =
-      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
   std::string why;
   EXPECT_TRUE(assembly.backend->arm(why)) << why;
   return assembly;
@@ -128,18 +132,18 @@ TEST(ControlLoopAllocation, SupervisorEventsAllocateNothing) {
   loop.shut_down();
 }
 
-// The simulated GuRoo with its feet's load cells: the loop reads them into its frame and carries
-// them in every telemetry row, allocating nothing.
+// The simulated GuRoo with its feet's load cells: the loop reads them into its frame, carries them
+// in every telemetry row and estimates the balance from them (through the URDF's chains of
+// config/hal/guroo.yaml's balance.urdf), allocating nothing.
 TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
-  app::RunOptions options;
-  options.config = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/experiments/crouch-fam.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  app::Assembly assembly = assemble("config/experiments/crouch-fam.yaml");
   ASSERT_EQ(assembly.backend->feet().size(), 2u);
   std::string why;
   ASSERT_TRUE(assembly.backend->arm(why)) << why;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                          std::move(assembly.trajectory), core::ControlLoop::Options{});
+  ASSERT_TRUE(assembly.balance);
+  loop.attach_balance(std::move(assembly.balance));
   loop.prepare();
   const std::size_t before = test::allocations_on_marked_threads();
   std::thread rt([&] {
@@ -150,6 +154,7 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
   double last_total = 0;
   std::size_t rows = 0;
+  std::size_t balanced = 0;
   loop.telemetry().drain([&](const core::TelemetryRow& row) {
     ASSERT_EQ(row.foot_count, 2u);
     last_total = 0;
@@ -157,9 +162,14 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
       EXPECT_TRUE(row.feet[f].valid);
       for (std::size_t c = 0; c < 4; ++c) last_total += row.feet[f].force[c];
     }
+    if (row.balance_valid) {
+      ++balanced;
+      EXPECT_GT(row.margin, 0.02) << "standing: the centre of pressure well inside both soles";
+    }
     ++rows;
   });
   EXPECT_EQ(rows, 50u);
+  EXPECT_GE(balanced, 49u) << "all but the first, read before the plant's first step";
   EXPECT_GT(last_total, 300.0) << "GuRoo's 340 N on its feet";
   loop.shut_down();
 }
@@ -208,6 +218,51 @@ TEST(ControlLoopAllocation, TheCanHostAllocatesNothingThroughItsFaults) {
   EXPECT_GT(counters.duplicate_replies, 0u);
   EXPECT_GT(counters.late_replies, 0u);
   EXPECT_EQ(counters.recoveries, 1u) << "the bus-off, and back";
+  loop.shut_down();
+}
+
+// GuRoo's soles: four cells at the corners, as config/guroo.urdf's contact spheres.
+hal::FootInfo sole(const std::string& link) {
+  hal::FootInfo foot{link, link, 4, {}, 1000};
+  foot.cell_position[0] = {0.11, 0.04, -0.07};
+  foot.cell_position[1] = {0.11, -0.04, -0.07};
+  foot.cell_position[2] = {-0.05, 0.04, -0.07};
+  foot.cell_position[3] = {-0.05, -0.04, -0.07};
+  return foot;
+}
+
+// The balance estimate every tick (the feet through the URDF's chains in KDL, the support
+// polygon, the cycle's balance) and the balance guard holding the learners when the centre of
+// pressure runs to the toes: a FAM roll-back from the RT thread.
+TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
+  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  test::FaultyBackend backend(*assembly.backend, 0, {sole("l_foot"), sole("r_foot")});
+  balance::BalanceSettings balance;
+  balance.urdf = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf";
+  core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
+                         core::ControlLoop::Options{});
+  loop.attach_balance(app::balance_estimator(balance, backend));
+  loop.prepare();
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&] {
+    test::count_allocations_on_this_thread();
+    // Cycles of 2 s from 0.5 s; in the third (4.5-6.5 s) the load runs to the toes in 0.4 s.
+    for (int tick = 0; tick < 250 * 7; ++tick) {
+      if (tick >= 250 * 5 && tick < 250 * 5 + 100) backend.toe_share += 0.45 / 100;
+      loop.tick();
+    }
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  EXPECT_EQ(loop.balance_guard_counters().fall_holds, 1u);
+  EXPECT_TRUE(loop.supervisor().balance_held());
+  std::vector<core::CycleRecord> cycles;
+  loop.cycles().drain([&](const core::CycleRecord& record) { cycles.push_back(record); });
+  ASSERT_GE(cycles.size(), 3u);
+  EXPECT_GT(cycles[0].balance.measured_s, 1.9);
+  EXPECT_LT(cycles[2].balance.min_margin, cycles[1].balance.min_margin - 0.05);
   loop.shut_down();
 }
 
