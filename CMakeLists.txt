@@ -38,6 +38,8 @@ find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# Boost.Math's periodic interpolant of the motion files computes its coefficients with FFTW.
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
 add_subdirectory(rt)
 add_subdirectory(settings)

@@ -15,17 +15,14 @@ hal:
     # the paper's activity queues exist for. The velocity loops below are stable with them.
     can: {sensor_delay_ticks: 2, command_latency_ticks: 2}
 
+# The project's motions (config/motions/, docs/motions.md); the run starts the crouch.
 motion:
-  kind: crouch
-  period_s: 8
+  motions:
+    crouch: {file: motions/crouch.yaml}
+    walk: {file: motions/walk.yaml}
+    wave: {file: motions/wave.yaml}
+  run: crouch
   settle_s: 2
-  rest_deg: {l_hip_pitch: 8, l_knee_pitch: 16, l_ankle_pitch: 8,
-             r_hip_pitch: 8, r_knee_pitch: 16, r_ankle_pitch: 8,
-             l_shoulder_pitch: 17, r_shoulder_pitch: 17, l_elbow_pitch: 73, r_elbow_pitch: 73}
-  crouch:
-    depth: 1.0
-    amplitude_deg: {l_hip_pitch: 22, l_knee_pitch: 35, l_ankle_pitch: 16,
-                    r_hip_pitch: 22, r_knee_pitch: 35, r_ankle_pitch: 16}
 
 # v_sp = v_des + position_gain (q_des + c - q), V = kp (v_sp - v) + ki ∫(v_sp - v)  (V per rad/s).
 joints:

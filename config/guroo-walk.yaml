@@ -11,18 +11,4 @@
 # and an 8 deg lift without FAM. docs/results.md, "Walking".
 include: guroo-crouch.yaml
 
-motion:
-  kind: gait
-  period_s: 6
-  gait:
-    waves:
-      l_hip_roll: {first_deg: 5.5, shift: 0.5}   # adducts at 0.25: the pelvis moves left
-      r_hip_roll: {first_deg: 5.5}               # abducts at 0.25
-      l_ankle_roll: {first_deg: 5.5}             # keeps the feet flat on the floor
-      r_ankle_roll: {first_deg: 5.5, shift: 0.5}
-      r_hip_pitch: {first_deg: 2.5}
-      r_knee_pitch: {first_deg: 5}
-      r_ankle_pitch: {first_deg: 2.5}
-      l_hip_pitch: {first_deg: 2.5, shift: 0.5}
-      l_knee_pitch: {first_deg: 5, shift: 0.5}
-      l_ankle_pitch: {first_deg: 2.5, shift: 0.5}
+motion: {run: walk}   # config/motions/walk.yaml

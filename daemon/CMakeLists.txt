@@ -10,6 +10,7 @@ add_subdirectory(control)
 # The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer.
 add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
+target_link_libraries(jointd_motion PRIVATE PkgConfig::FFTW3)
 
 # The real-time loop: the tick, the controller instances, the learning supervisor and the small
 # parts of the trajectory tick (cycle statistics, recovery blend, joint faults, stop ramp). It
@@ -35,7 +36,7 @@ target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fm
 
 # The YAML sections of the daemon (`daemon`, `motion`, `joints`), validated into the settings of
 # the rooms that use them.
-add_library(jointd_config STATIC config/daemon_config.cpp)
+add_library(jointd_config STATIC config/daemon_config.cpp config/motion_file.cpp)
 target_link_libraries(jointd_config PUBLIC
   jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server
   jointd_live)

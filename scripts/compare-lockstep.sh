@@ -8,6 +8,9 @@
 # Default configs: the crouch with FAM off, the project FAM, the paper's FAM, the ILC, the 5 kg
 # load and walking with FAM, each for 8 cycles. Each binary finds its plugins beside it
 # (../plugins of its build tree). Exit 0 when every run is identical.
+#
+# A change of the config format: BEFORE_TREE=DIR runs the BEFORE binary on the same configs of
+# that source tree (e.g. a checkout of the branch point), the AFTER binary on this tree's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 before=$(realpath "$1")
@@ -20,6 +23,7 @@ if ((${#configs[@]} == 0)); then
   done
 fi
 duration=${DURATION:-66}
+before_tree=$(realpath "${BEFORE_TREE:-.}")
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
@@ -44,7 +48,7 @@ print(json.dumps(keep, sort_keys=True, indent=1))' "$1"
 failed=0
 for config in "${configs[@]}"; do
   name=$(basename "$config" .yaml)
-  run "$before" "$config" "$out/before/$name" &
+  run "$before" "$before_tree/$config" "$out/before/$name" &
   run "$after" "$config" "$out/after/$name"
   wait
   if cmp -s "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv" &&

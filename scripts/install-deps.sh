@@ -9,6 +9,8 @@ packages=(
   # libraries of the design card and their peers
   libsimbody-dev liburdfdom-dev liburdfdom-tools libtinyxml-dev libyaml-cpp-dev libboost-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
+  # Boost.Math's periodic interpolant of the motion files (daemon/motion/) needs FFTW
+  libfftw3-dev
   # the live view's link poses (daemon/kinematics/); it brings libeigen3-dev
   liborocos-kdl-dev
   # tests and benchmarks

@@ -1,3 +1,3 @@
 # Beyond the paper: the crouch at a 10 s period, the ILC not retuned.
 include: ilc-crouch.yaml
-motion: {period_s: 10}
+motion: {motions: {crouch: {period_s: 10}}}

@@ -1,3 +1,3 @@
 # Beyond the paper: the crouch at a 6 s period, the ILC not retuned (lead and gain as at 8 s).
 include: ilc-crouch.yaml
-motion: {period_s: 6}
+motion: {motions: {crouch: {period_s: 6}}}

@@ -19,7 +19,13 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::section_table<live::FoxgloveSettings>(
       "daemon.foxglove", "The live view, a Foxglove WebSocket server (docs/live-view.md).");
   text += settings::section_table<config::MotionSettings>(
-      "motion", "The motion the run drives (docs/running.md).", config::kMotionExtraKeys);
+      "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
+  text += settings::section_table<config::MotionEntry>(
+      "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
+  text += settings::section_table<config::MotionLimits>(
+      "motion.limits.<joint>",
+      "A joint's limits, which every motion file's path is checked against when it is loaded; "
+      "`motion.limits.defaults` for every joint first.");
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
   text += backend_sections;

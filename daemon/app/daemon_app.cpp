@@ -107,7 +107,9 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
       document, joints, [&plugins](std::string_view name) -> const jointd_controller_descriptor& {
         return plugins->get(name);
       });
-  a.trajectory = config::parse_motion(document, joints);
+  config::MotionLibrary library = config::parse_motions(document, joints);
+  a.trajectory = std::make_unique<motion::Trajectory>(
+      std::move(library.motions[library.run].motion), library.settle_s);
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
   a.stacks =
       build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));

@@ -29,18 +29,6 @@ std::string joint_names(std::span<const hal::JointInfo> joints) {
   return names;
 }
 
-// Per-joint values in degrees from a map {joint: degrees}; joints not named get 0.
-std::vector<double> per_joint_radians(const settings::ConfigReader& map,
-                                      std::span<const hal::JointInfo> joints, double limit_deg) {
-  std::vector<double> values(joints.size(), 0.0);
-  if (!map.defined()) return values;
-  for (const std::string& name : map.keys()) {
-    values[joint_index(joints, map[name], name)] =
-        map[name].number(-limit_deg, limit_deg) * settings::kRadiansPerDegree;
-  }
-  return values;
-}
-
 }  // namespace
 
 std::size_t joint_index(std::span<const hal::JointInfo> joints, const settings::ConfigReader& where,
@@ -217,44 +205,52 @@ MotionSettings parse_motion_settings(const settings::Document& document) {
   return s;
 }
 
-std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
-                                                 std::span<const hal::JointInfo> joints) {
-  const settings::ConfigReader motion(document.section("motion"), "motion");
-  if (!motion.defined()) motion.fail("missing: the motion to run (kind: crouch or gait)");
-  std::vector<std::string_view> keys = settings::declared_keys<MotionSettings>({});
-  for (const settings::ExtraKey& key : kMotionExtraKeys) keys.push_back(key.key);
-  motion.allow_only(keys);
-  const bool crouch_motion = motion["kind"].choice({"crouch", "gait"}) == 0;
-  const double period = motion["period_s"].number(0.1, 600);
-  const double settle = motion["settle_s"].number_or(2.0, 0.02, 600);
-  std::vector<double> rest = per_joint_radians(motion["rest_deg"], joints, 180);
+namespace {
 
-  std::unique_ptr<motion::CyclicMotion> cyclic;
-  if (crouch_motion) {
-    const settings::ConfigReader crouch = motion["crouch"];
-    if (!crouch.defined()) crouch.fail("missing: amplitude_deg of the crouch");
-    crouch.allow_only({"depth", "amplitude_deg"});
-    const double depth = crouch["depth"].number_or(1.0, 0, 2);
-    std::vector<double> amplitude = per_joint_radians(crouch["amplitude_deg"], joints, 90);
-    for (double& a : amplitude) a *= depth;
-    cyclic = std::make_unique<motion::Crouch>(std::move(rest), std::move(amplitude), period);
-  } else {
-    const settings::ConfigReader gait = motion["gait"];
-    if (!gait.defined()) gait.fail("missing: the waves of the gait");
-    gait.allow_only({"waves"});
-    std::vector<motion::Gait::JointWave> waves(joints.size());
-    const settings::ConfigReader wave_map = gait["waves"];
-    for (const std::string& name : wave_map.keys()) {
-      const settings::ConfigReader w = wave_map[name];
-      w.allow_only({"first_deg", "second_deg", "shift"});
-      auto& wave = waves[joint_index(joints, w, name)];
-      wave.first = w["first_deg"].number_or(0, -90, 90) * settings::kRadiansPerDegree;
-      wave.second = w["second_deg"].number_or(0, -90, 90) * settings::kRadiansPerDegree;
-      wave.shift = w["shift"].number_or(0, -1, 1);
-    }
-    cyclic = std::make_unique<motion::Gait>(std::move(rest), std::move(waves), period);
+// `motion.limits.defaults`, then each joint's own entry.
+std::vector<MotionLimits> parse_limits(const settings::ConfigReader& section,
+                                       std::span<const hal::JointInfo> joints) {
+  MotionLimits defaults;
+  settings::read_fields(section["defaults"], defaults);
+  std::vector<MotionLimits> limits(joints.size(), defaults);
+  if (!section.defined()) return limits;
+  for (const std::string& name : section.keys()) {
+    if (name == "defaults") continue;
+    settings::read_fields(section[name], limits[joint_index(joints, section[name], name)]);
   }
-  return std::make_unique<motion::Trajectory>(std::move(cyclic), settle);
+  return limits;
+}
+
+}  // namespace
+
+MotionLibrary parse_motions(const settings::Document& document,
+                            std::span<const hal::JointInfo> joints) {
+  const settings::ConfigReader section(document.section("motion"), "motion");
+  const settings::ConfigReader motions = section["motions"];
+  if (!motions.defined()) motions.fail("missing: the motions to run, each a motion file");
+  const MotionSettings chosen = parse_motion_settings(document);
+  const std::vector<MotionLimits> limits = parse_limits(section["limits"], joints);
+  MotionLibrary library;
+  library.settle_s = chosen.settle_s;
+  for (const std::string& name : motions.keys()) {
+    MotionEntry entry;
+    settings::read_fields(motions[name], entry);
+    if (entry.file.empty()) motions[name].fail("missing: `file`, the motion file");
+    library.names.push_back(name);
+    library.motions.push_back(load_motion_file(entry.file, joints, limits, entry.period_s));
+  }
+  if (chosen.run.empty()) {
+    if (library.names.size() > 1) section.fail("missing: `run`, the motion the run starts with");
+    return library;
+  }
+  const auto run = std::find(library.names.begin(), library.names.end(), chosen.run);
+  if (run == library.names.end()) {
+    std::string names;
+    for (const std::string& n : library.names) names += (names.empty() ? "" : ", ") + n;
+    section["run"].fail("'" + chosen.run + "' is not one of the motions (" + names + ")");
+  }
+  library.run = static_cast<std::size_t>(run - library.names.begin());
+  return library;
 }
 
 namespace {

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include <jointd/settings/document.hpp>
+#include "config/motion_file.hpp"
 #include "control/control_settings.hpp"
 #include "core/learning_supervisor.hpp"
 #include "live/live_settings.hpp"
@@ -97,18 +98,28 @@ enum class MotionStart : std::uint8_t {
   kOnRequest,  // the drives come up disarmed; an operator arms them, then starts the motion
 };
 
-// The `motion` section's declared settings; the motion itself is read by hand (parse_motion).
+// The `motion` section's declared settings; the library of motions is read by hand
+// (parse_motions).
 struct MotionSettings {
+  std::string run;  // the motion started with the run, and by `motion.start` without a name
+  double settle_s = 2;
   std::string start;  // "auto" or "on_request"; empty: by the backend (start_for)
 
   static constexpr auto fields() {
     using S = MotionSettings;
-    return std::tuple{settings::text(
-        "start", &S::start,
-        "`auto`: the drives arm and the motion starts with the run; `on_request`: jointd comes "
-        "up with the drives disarmed and waits for `jointctl arm`, then `jointctl motion "
-        "start`. Unset: on_request on a backend that drives hardware (socketcan), auto in "
-        "simulation. After an unclean stop every start waits")};
+    return std::tuple{
+        settings::text("run", &S::run,
+                       "the motion of `motions` the run starts with, and `motion.start` without "
+                       "a name; unset: the only one"),
+        settings::number("settle_s", &S::settle_s, 0.02, 600, "s",
+                         "the blend from the posture a motion starts at to its rest posture, and "
+                         "from one motion's cycle into the next motion"),
+        settings::text(
+            "start", &S::start,
+            "`auto`: the drives arm and the motion starts with the run; `on_request`: jointd "
+            "comes up with the drives disarmed and waits for `jointctl arm`, then `jointctl "
+            "motion start`. Unset: on_request on a backend that drives hardware (socketcan), "
+            "auto in simulation. After an unclean stop every start waits")};
   }
 
   // What `start` means on a backend that does or does not drive real hardware.
@@ -119,13 +130,33 @@ struct MotionSettings {
 };
 
 inline constexpr std::array kMotionExtraKeys{
-    settings::ExtraKey{"kind", "crouch, gait", "", "the cyclic motion (docs/running.md)"},
-    settings::ExtraKey{"period_s", "0.1 .. 600", "", "the period of one motion cycle (s)"},
-    settings::ExtraKey{"settle_s", "0.02 .. 600", "2",
-                       "the blend from the posture the motion starts at to its rest posture (s)"},
-    settings::ExtraKey{"rest_deg", "map joint: deg", "0", "the rest posture"},
-    settings::ExtraKey{"crouch", "map", "", "`depth`, `amplitude_deg` per joint"},
-    settings::ExtraKey{"gait", "map", "", "`waves` per joint: `first_deg`, `second_deg`, `shift`"},
+    settings::ExtraKey{"motions", "map name: `motion.motions.<name>`", "",
+                       "the library of motions, each a motion file (docs/motions.md)"},
+    settings::ExtraKey{"limits", "map: `defaults`, joint names", "",
+                       "each joint's velocity and acceleration limits, `motion.limits.<joint>`"},
+};
+
+// One motion of the library.
+struct MotionEntry {
+  std::filesystem::path file;  // relative to the config file that names it
+  double period_s = 0;
+
+  static constexpr auto fields() {
+    using S = MotionEntry;
+    return std::tuple{
+        settings::text("file", &S::file, "the motion file (docs/motions.md)"),
+        settings::number("period_s", &S::period_s, 0, 600, "s",
+                         "replaces the file's period; 0 = the file's"),
+    };
+  }
+};
+
+// The motions the config names, loaded and validated, and the one the run starts with.
+struct MotionLibrary {
+  std::vector<std::string> names;
+  std::vector<LoadedMotion> motions;
+  std::size_t run = 0;
+  double settle_s = 2;
 };
 
 // The `motion` section's declared settings, `start` one of its choices (file:line otherwise).
@@ -144,8 +175,10 @@ std::uint32_t telemetry_every(double telemetry_rate_hz, double trajectory_period
 // The `supervisor` section: the keys, ranges and defaults SupervisorSettings declares.
 core::SupervisorSettings parse_supervisor(const settings::Document& document);
 
-std::unique_ptr<motion::Trajectory> parse_motion(const settings::Document& document,
-                                                 std::span<const hal::JointInfo> joints);
+// Each motion file of `motion.motions` loaded (file:line errors in the motion file), checked
+// against the joints' ranges and `motion.limits`.
+MotionLibrary parse_motions(const settings::Document& document,
+                            std::span<const hal::JointInfo> joints);
 
 struct StageSpec {
   std::string plugin;

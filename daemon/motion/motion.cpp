@@ -1,97 +1,166 @@
 #include "motion.hpp"
 
+#include <boost/math/interpolators/cardinal_trigonometric.hpp>
+
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
 namespace jointd::motion {
 
 namespace {
-constexpr double kTwoPi = 2 * std::numbers::pi;
-
 void require_sizes(std::size_t a, std::size_t b, const char* what) {
   if (a != b) throw std::invalid_argument(std::string(what) + ": one value per joint is needed");
 }
 }  // namespace
 
+// Built once off the RT path (its coefficients by FFTW); evaluating it is a loop over them.
+struct JointPath::Interpolant {
+  boost::math::interpolators::cardinal_trigonometric<std::vector<double>> spline;
+};
+
+JointPath::JointPath(double held) : held_(held) {}
+
+JointPath::JointPath(const std::vector<double>& keyframes) {
+  if (keyframes.empty()) throw std::invalid_argument("a joint path needs a keyframe");
+  // Phases 0, 1/N, ...: a period of exactly 1 for every N.
+  const double step = 1.0 / static_cast<double>(keyframes.size());
+  interpolant_ = std::make_unique<const Interpolant>(Interpolant{{keyframes, 0.0, step}});
+}
+
+JointPath::~JointPath() = default;
+JointPath::JointPath(JointPath&&) noexcept = default;
+JointPath& JointPath::operator=(JointPath&&) noexcept = default;
+
+double JointPath::position(double phase) const noexcept {
+  return interpolant_ ? interpolant_->spline(phase) : held_;
+}
+
+double JointPath::rate(double phase) const noexcept {
+  return interpolant_ ? interpolant_->spline.prime(phase) : 0.0;
+}
+
+double JointPath::curvature(double phase) const noexcept {
+  return interpolant_ ? interpolant_->spline.double_prime(phase) : 0.0;
+}
+
+CyclicMotion::CyclicMotion(std::vector<JointPath> paths, double period_s)
+    : paths_(std::move(paths)), period_(period_s) {
+  if (!(period_s > 0)) throw std::invalid_argument("a motion's period must be positive");
+}
+
+void CyclicMotion::sample(double phase, std::span<double> position,
+                          std::span<double> velocity) const noexcept {
+  for (std::size_t j = 0; j < paths_.size(); ++j) {
+    position[j] = paths_[j].position(phase);
+    velocity[j] = paths_[j].rate(phase) / period_;
+  }
+}
+
+void CyclicMotion::sample_acceleration(double phase,
+                                       std::span<double> acceleration) const noexcept {
+  for (std::size_t j = 0; j < paths_.size(); ++j) {
+    acceleration[j] = paths_[j].curvature(phase) / (period_ * period_);
+  }
+}
+
 std::vector<double> CyclicMotion::rest_posture() const {
-  std::vector<double> position(joints_), velocity(joints_);
+  std::vector<double> position(paths_.size()), velocity(paths_.size());
   sample(0.0, position, velocity);
   return position;
 }
 
-Crouch::Crouch(std::vector<double> rest, std::vector<double> amplitude, double period_s)
-    : CyclicMotion(rest.size()),
-      rest_(std::move(rest)),
-      amplitude_(std::move(amplitude)),
-      period_(period_s) {
-  require_sizes(rest_.size(), amplitude_.size(), "crouch amplitude");
-  if (!(period_s > 0)) throw std::invalid_argument("crouch period must be positive");
+namespace {
+std::vector<std::unique_ptr<CyclicMotion>> one(std::unique_ptr<CyclicMotion> motion) {
+  std::vector<std::unique_ptr<CyclicMotion>> motions;
+  motions.push_back(std::move(motion));
+  return motions;
 }
+}  // namespace
 
-void Crouch::sample(double phase, std::span<double> position,
-                    std::span<double> velocity) const noexcept {
-  const double shape = 0.5 * (1 - std::cos(kTwoPi * phase));
-  const double shape_rate = 0.5 * kTwoPi * std::sin(kTwoPi * phase) / period_;
-  for (std::size_t j = 0; j < joints_; ++j) {
-    position[j] = rest_[j] + amplitude_[j] * shape;
-    velocity[j] = amplitude_[j] * shape_rate;
+Trajectory::Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::size_t current,
+                       double settle_s)
+    : motions_(std::move(motions)), current_(current), settle_s_(settle_s) {
+  if (current_ >= motions_.size()) throw std::invalid_argument("no such motion");
+  const std::size_t joints = motions_[current_]->joints();
+  for (const auto& m : motions_) {
+    require_sizes(m->joints(), joints, "library motion");
+    rest_.push_back(m->rest_posture());
   }
-}
-
-Gait::Gait(std::vector<double> rest, std::vector<JointWave> waves, double period_s)
-    : CyclicMotion(rest.size()),
-      rest_(std::move(rest)),
-      waves_(std::move(waves)),
-      period_(period_s) {
-  require_sizes(rest_.size(), waves_.size(), "gait waves");
-  if (!(period_s > 0)) throw std::invalid_argument("gait period must be positive");
-}
-
-void Gait::sample(double phase, std::span<double> position,
-                  std::span<double> velocity) const noexcept {
-  const double omega = kTwoPi / period_;
-  for (std::size_t j = 0; j < joints_; ++j) {
-    const JointWave& w = waves_[j];
-    const double angle = kTwoPi * (phase + w.shift);
-    // Both harmonics are zero at phase 0 only after subtracting their value there.
-    position[j] = rest_[j] + w.first * (std::sin(angle) - std::sin(kTwoPi * w.shift)) +
-                  w.second * (std::sin(2 * angle) - std::sin(2 * kTwoPi * w.shift));
-    velocity[j] = omega * (w.first * std::cos(angle) + 2 * w.second * std::cos(2 * angle));
-  }
+  start_ = rest_[current_];
+  from_position_.resize(joints);
+  from_velocity_.resize(joints);
+  from_acceleration_.resize(joints);
+  to_velocity_.resize(joints);
+  to_acceleration_.resize(joints);
+  scratch_.resize(joints);
 }
 
 Trajectory::Trajectory(std::unique_ptr<CyclicMotion> motion, double settle_s)
-    : motion_(std::move(motion)), settle_s_(settle_s), rest_(motion_->rest_posture()) {
-  start_ = rest_;
-}
+    : Trajectory(one(std::move(motion)), 0, settle_s) {}
 
 void Trajectory::set_start_posture(std::span<const double> measured) {
-  require_sizes(measured.size(), rest_.size(), "start posture");
+  require_sizes(measured.size(), start_.size(), "start posture");
   restart_from(measured);
+}
+
+void Trajectory::blend_into(std::size_t motion) noexcept {
+  motions_[current_]->sample(0.0, from_position_, from_velocity_);
+  motions_[current_]->sample_acceleration(0.0, from_acceleration_);
+  current_ = motion;
+  motions_[current_]->sample(0.0, scratch_, to_velocity_);
+  motions_[current_]->sample_acceleration(0.0, to_acceleration_);
+  switching_ = true;
+}
+
+// Quintic Hermite over the blend: position, velocity and acceleration of both ends.
+void Trajectory::sample_blend(double time, Setpoints& out) const noexcept {
+  const double d = settle_s_;
+  const double u = std::clamp(time / d, 0.0, 1.0);
+  const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  const double h0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, dh0 = -30 * u2 + 60 * u3 - 30 * u4;
+  const double h1 = u - 6 * u3 + 8 * u4 - 3 * u5, dh1 = 1 - 18 * u2 + 32 * u3 - 15 * u4;
+  const double h2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5);
+  const double dh2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4);
+  const double h3 = 0.5 * (u3 - 2 * u4 + u5), dh3 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
+  const double h4 = -4 * u3 + 7 * u4 - 3 * u5, dh4 = -12 * u2 + 28 * u3 - 15 * u4;
+  const double h5 = 1 - h0, dh5 = -dh0;
+  const std::vector<double>& to = rest_[current_];
+  for (std::size_t j = 0; j < to.size(); ++j) {
+    const double p0 = from_position_[j], v0 = from_velocity_[j] * d;
+    const double a0 = from_acceleration_[j] * d * d;
+    const double v1 = to_velocity_[j] * d, a1 = to_acceleration_[j] * d * d;
+    out.position[j] = p0 * h0 + v0 * h1 + a0 * h2 + a1 * h3 + v1 * h4 + to[j] * h5;
+    out.velocity[j] = (p0 * dh0 + v0 * dh1 + a0 * dh2 + a1 * dh3 + v1 * dh4 + to[j] * dh5) / d;
+  }
 }
 
 void Trajectory::sample(double time, Setpoints& out) const noexcept {
   if (time < settle_s_) {
+    out.phase = 0;
+    out.cycle = 0;
+    out.cyclic = false;
+    if (switching_) {
+      sample_blend(time, out);
+      return;
+    }
     // Quintic blend 10u^3 - 15u^4 + 6u^5: zero velocity and acceleration at both ends.
     const double u = std::clamp(time / settle_s_, 0.0, 1.0);
     const double blend = u * u * u * (10 + u * (-15 + 6 * u));
     const double blend_rate = 30 * u * u * (1 - u) * (1 - u) / settle_s_;
-    for (std::size_t j = 0; j < rest_.size(); ++j) {
-      out.position[j] = start_[j] + (rest_[j] - start_[j]) * blend;
-      out.velocity[j] = (rest_[j] - start_[j]) * blend_rate;
+    const std::vector<double>& rest = rest_[current_];
+    for (std::size_t j = 0; j < rest.size(); ++j) {
+      out.position[j] = start_[j] + (rest[j] - start_[j]) * blend;
+      out.velocity[j] = (rest[j] - start_[j]) * blend_rate;
     }
-    out.phase = 0;
-    out.cycle = 0;
-    out.cyclic = false;
     return;
   }
-  const double cycles = (time - settle_s_) / motion_->period();
+  const CyclicMotion& motion = *motions_[current_];
+  const double cycles = (time - settle_s_) / motion.period();
   out.cycle = static_cast<std::uint64_t>(cycles);
   out.phase = cycles - std::floor(cycles);
   out.cyclic = true;
-  motion_->sample(out.phase, out.position, out.velocity);
+  motion.sample(out.phase, out.position, out.velocity);
 }
 
 }  // namespace jointd::motion

@@ -16,56 +16,46 @@
 
 namespace jointd::motion {
 
-// A cyclic motion about a rest posture; positions in rad, time in s from the motion's start.
+// One joint's path over a cycle, in rad against the phase: held at one position, or the periodic
+// trigonometric interpolant of keyframes at the equispaced phases k / N (Boost.Math's
+// cardinal_trigonometric): infinitely smooth, across the wrap too, and exact for any motion of
+// fewer than N / 2 harmonics — the crouch's one, the gait's two.
+class JointPath {
+ public:
+  explicit JointPath(double held);
+  explicit JointPath(const std::vector<double>& keyframes);  // at least one
+  ~JointPath();
+  JointPath(JointPath&&) noexcept;
+  JointPath& operator=(JointPath&&) noexcept;
+
+  // [RT] Position and its first and second derivatives against the phase (rad per cycle, per
+  // cycle squared).
+  double position(double phase) const noexcept;
+  double rate(double phase) const noexcept;
+  double curvature(double phase) const noexcept;
+
+ private:
+  struct Interpolant;
+  double held_ = 0;
+  std::unique_ptr<const Interpolant> interpolant_;  // none: held
+};
+
+// A cyclic motion: one path per joint and a period; positions in rad, time in s.
 class CyclicMotion {
  public:
-  virtual ~CyclicMotion() = default;
-  virtual double period() const noexcept = 0;
-  // Desired positions and velocities of every joint at phase in [0, 1).
-  virtual void sample(double phase, std::span<double> position,
-                      std::span<double> velocity) const noexcept = 0;
+  CyclicMotion(std::vector<JointPath> paths, double period_s);
+
+  double period() const noexcept { return period_; }
+  std::size_t joints() const noexcept { return paths_.size(); }
+  // [RT] Desired positions and velocities of every joint at phase in [0, 1).
+  void sample(double phase, std::span<double> position, std::span<double> velocity) const noexcept;
+  // [RT] Their accelerations (rad/s²).
+  void sample_acceleration(double phase, std::span<double> acceleration) const noexcept;
   // The posture at phase 0, where the motion starts and each cycle ends.
   std::vector<double> rest_posture() const;
 
- protected:
-  explicit CyclicMotion(std::size_t joints) : joints_(joints) {}
-  std::size_t joints_;
-};
-
-// The paper's crouch: every joint moves from `rest` by `amplitude` and back once per period along
-// s(phase) = (1 - cos 2 pi phase) / 2, smooth in position and velocity (zero velocity at both
-// ends). The paper's crouch is hip 22, knee 35, ankle 16 degrees of pitch.
-class Crouch final : public CyclicMotion {
- public:
-  Crouch(std::vector<double> rest, std::vector<double> amplitude, double period_s);
-  double period() const noexcept override { return period_; }
-  void sample(double phase, std::span<double> position,
-              std::span<double> velocity) const noexcept override;
-
  private:
-  std::vector<double> rest_;
-  std::vector<double> amplitude_;
-  double period_;
-};
-
-// A stepping gait: each joint follows rest + a1 sin(2 pi (phase + shift)) + a2 sin(4 pi (...)),
-// with per-joint first and second harmonic amplitudes and a phase shift (0.5 for the other leg),
-// smooth everywhere. The config gives the harmonics; docs/running.md shows the default gait.
-class Gait final : public CyclicMotion {
- public:
-  struct JointWave {
-    double first = 0;   // rad
-    double second = 0;  // rad
-    double shift = 0;   // fraction of a cycle
-  };
-  Gait(std::vector<double> rest, std::vector<JointWave> waves, double period_s);
-  double period() const noexcept override { return period_; }
-  void sample(double phase, std::span<double> position,
-              std::span<double> velocity) const noexcept override;
-
- private:
-  std::vector<double> rest_;
-  std::vector<JointWave> waves_;
+  std::vector<JointPath> paths_;
   double period_;
 };
 
@@ -78,30 +68,50 @@ struct Setpoints {
   bool cyclic = false;  // false while settling or stopped: no phase, nothing learns
 };
 
-// The run's timeline: settle from the start posture to the motion's rest posture along a quintic
-// blend (zero velocity and acceleration at both ends), then cycle.
+// The run's timeline over a library of motions, one of them current: settle from the start
+// posture to the current motion's rest posture along a quintic blend (zero velocity and
+// acceleration at both ends), then cycle. A switch to another motion (blend_into) replaces the
+// settle by a quintic Hermite blend from the current motion's state at the end of a cycle
+// (position, velocity, acceleration at phase 0) to the next motion's at its start, so neither
+// the position nor the velocity steps, then cycles the next motion.
 class Trajectory {
  public:
+  Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::size_t current,
+             double settle_s);
   Trajectory(std::unique_ptr<CyclicMotion> motion, double settle_s);
 
   // Off-RT, before the loop: where the robot is when the daemon takes over.
   void set_start_posture(std::span<const double> measured);
   // [RT] The same while the loop runs, for a motion started later (`posture` has a value per
-  // joint, as set_start_posture checked).
+  // joint, as set_start_posture checked): the settle from there.
   void restart_from(std::span<const double> posture) noexcept {
     std::copy(posture.begin(), posture.end(), start_.begin());
+    switching_ = false;
   }
-  // [RT] Desired state at `time` s since the loop started.
+  // [RT] Makes `motion` current (an index of the library), the settle or blend into it next.
+  void select(std::size_t motion) noexcept { current_ = motion; }
+  // [RT] Makes `motion` current, reached from the current motion's phase 0 by the switch blend.
+  void blend_into(std::size_t motion) noexcept;
+  // [RT] Desired state at `time` s since the settle or blend began.
   void sample(double time, Setpoints& out) const noexcept;
 
-  const CyclicMotion& motion() const noexcept { return *motion_; }
+  const CyclicMotion& motion() const noexcept { return *motions_[current_]; }
+  std::size_t current() const noexcept { return current_; }
+  std::size_t motion_count() const noexcept { return motions_.size(); }
   double settle_time() const noexcept { return settle_s_; }
 
  private:
-  std::unique_ptr<CyclicMotion> motion_;
+  void sample_blend(double time, Setpoints& out) const noexcept;
+
+  std::vector<std::unique_ptr<CyclicMotion>> motions_;
+  std::vector<std::vector<double>> rest_;  // each motion's
+  std::size_t current_;
   double settle_s_;
   std::vector<double> start_;
-  std::vector<double> rest_;
+  // The switch blend's ends: the previous motion's state at phase 0, the next one's.
+  bool switching_ = false;
+  std::vector<double> from_position_, from_velocity_, from_acceleration_;
+  std::vector<double> to_velocity_, to_acceleration_, scratch_;
 };
 
 }  // namespace jointd::motion

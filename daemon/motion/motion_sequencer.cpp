@@ -10,17 +10,31 @@ MotionSequencer::MotionSequencer(Trajectory& trajectory, std::size_t joints)
   setpoints_.velocity = velocity_;
 }
 
-MotionEvents MotionSequencer::advance(double time, MotionRequest request) noexcept {
+MotionEvents MotionSequencer::advance(double time, MotionRequest request,
+                                      std::size_t motion) noexcept {
+  const std::size_t before = trajectory_->current();
+  const std::size_t wanted = motion == kCurrentMotion ? before : motion;
   if (waiting_) {
     if (request != MotionRequest::kStart) return MotionEvents{};
     waiting_ = false;
+    trajectory_->select(wanted);
     trajectory_->restart_from(position_);
     origin_ = time;  // the whole trajectory: settle from the held posture, then cycle 0
   } else if (request == MotionRequest::kStart && held_) {
     held_ = false;
-    origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
+    if (wanted == before) {
+      origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
+    } else {
+      trajectory_->select(wanted);  // settle from the held rest posture into the other's
+      trajectory_->restart_from(position_);
+      origin_ = time;
+    }
+  } else if (request == MotionRequest::kStart) {
+    next_ = wanted == before ? kCurrentMotion : wanted;  // the last start asked for wins
+    if (next_ != kCurrentMotion) stopping_ = false;
   } else if (request == MotionRequest::kStop && !held_) {
     stopping_ = true;
+    next_ = kCurrentMotion;
   }
   const bool was_cyclic = setpoints_.cyclic;
   MotionEvents events;
@@ -37,10 +51,17 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request) noexce
       // The phase and the cycle number stay the trajectory's for this tick (what the loop has
       // always reported at a stop), from the next tick on the phase is 0.
       hold_rest_posture();
+    } else if (events.cycle_ended && next_ != kCurrentMotion) {
+      // The blend starts where the cycle ended, a fraction of a tick ago.
+      origin_ = time - setpoints_.phase * trajectory_->motion().period();
+      trajectory_->blend_into(next_);
+      next_ = kCurrentMotion;
+      trajectory_->sample(time - origin_, setpoints_);
     }
   }
   events.cycle_started = setpoints_.cyclic && (!was_cyclic || events.cycle_ended);
   events.motion_started = setpoints_.cyclic && !was_cyclic;
+  events.motion_changed = trajectory_->current() != before;
   return events;
 }
 
@@ -48,6 +69,7 @@ void MotionSequencer::wait() noexcept {
   waiting_ = true;
   held_ = false;
   stopping_ = false;
+  next_ = kCurrentMotion;
   std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
   setpoints_.phase = 0;
   setpoints_.cyclic = false;

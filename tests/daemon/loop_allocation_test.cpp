@@ -1,8 +1,9 @@
 // After activation the RT thread allocates nothing: the whole 250 Hz tick — HAL read and write,
-// trajectory, FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and
-// telemetry rows, a learned table's export and import through the mailbox, a NaN reading and its
-// fault report, disarming, arming and starting the waiting motion — runs under the counting
-// allocator for several motion cycles.
+// trajectory (a motion file's periodic interpolant, tests/daemon/configs/mock_crouch_motion.yaml),
+// FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and telemetry rows, a
+// learned table's export and import through the mailbox, a NaN reading and its fault report,
+// disarming, arming and starting the waiting motion — runs under the counting allocator for several
+// motion cycles.
 #include <gtest/gtest.h>
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>

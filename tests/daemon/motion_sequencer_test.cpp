@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "closed_form_motions.hpp"
 #include "motion/motion_sequencer.hpp"
 
 namespace jointd::motion {
@@ -22,9 +23,7 @@ constexpr int kSettleTicks = 32;
 class SequencerRig {
  public:
   SequencerRig()
-      : trajectory_(std::make_unique<Crouch>(std::vector<double>{kRest},
-                                             std::vector<double>{kAmplitude}, 1.0),
-                    0.5),
+      : trajectory_(test::keyframed(test::ClosedCrouch{{kRest}, {kAmplitude}, 1.0}, 1), 0.5),
         sequencer(trajectory_, 1) {
     trajectory_.set_start_posture(std::vector<double>{-0.1});
   }

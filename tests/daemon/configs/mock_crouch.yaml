@@ -8,11 +8,8 @@ hal:
     - {name: hip, board: 0, channel: 1, actuator: dc_motor, command_limit: 24, range: [-1.0, 1.0]}
     - {name: elbow, board: 1, channel: 0, actuator: servo, command_limit: 2.0, range: [-2, 2]}
 motion:
-  kind: crouch
-  period_s: 2
+  motions: {crouch: {file: mock_crouch_motion.yaml}}
   settle_s: 0.5
-  rest_deg: {knee: 10}
-  crouch: {amplitude_deg: {knee: 35, hip: -22, elbow: 10}}
 joints:
   defaults: {stack: [pi], position_gain: 10, pi: {kp: 20, ki: 100}}
   settings:

@@ -1,0 +1,202 @@
+#include "config/motion_file.hpp"
+
+#include <jointd/settings/document.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "config/daemon_config.hpp"
+
+namespace jointd::config {
+
+namespace {
+
+constexpr double kDegreesPerRadian = 1.0 / settings::kRadiansPerDegree;
+// Samples of each keyframe interval at which the interpolated path is checked.
+constexpr int kChecksPerInterval = 32;
+constexpr double kPhaseTolerance = 1e-9;
+
+// FNV-1a, 64 bits: a fingerprint of the motion, not a security measure.
+class Fingerprint {
+ public:
+  void add(const void* bytes, std::size_t size) {
+    for (std::size_t i = 0; i < size; ++i) {
+      hash_ ^= static_cast<const unsigned char*>(bytes)[i];
+      hash_ *= 0x100000001b3ULL;
+    }
+  }
+  void add(double value) { add(&value, sizeof value); }
+  void add(const std::string& text) { add(text.data(), text.size() + 1); }
+  std::uint64_t value() const noexcept { return hash_; }
+
+ private:
+  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+std::string degrees(double radians) {
+  std::ostringstream out;
+  out.precision(4);
+  out << radians * kDegreesPerRadian;
+  return out.str();
+}
+
+void check_in_range(const settings::ConfigReader& at, const hal::JointInfo& joint, double position,
+                    const std::string& what) {
+  if (position >= joint.position_min && position <= joint.position_max) return;
+  at.fail(joint.name + ": " + what + degrees(position) + " deg, outside its range [" +
+          degrees(joint.position_min) + ", " + degrees(joint.position_max) +
+          "] deg (hal.joints[].range)");
+}
+
+// The keyframed joints, each a HAL joint, none twice.
+std::vector<std::size_t> keyframed_joints(const settings::ConfigReader& list,
+                                          std::span<const hal::JointInfo> joints) {
+  std::vector<std::size_t> indices;
+  for (std::size_t i = 0; i < list.text_list().size(); ++i) {
+    const std::size_t index = joint_index(joints, list[i], list[i].text());
+    if (std::find(indices.begin(), indices.end(), index) != indices.end()) {
+      list[i].fail("joint '" + joints[index].name + "' is listed twice");
+    }
+    indices.push_back(index);
+  }
+  return indices;
+}
+
+// Where a path goes furthest beyond what its joint allows, of one kind (range, velocity,
+// acceleration): the excess over the limit and the sample it is at.
+struct Worst {
+  double excess = 0;
+  double value = 0;
+  std::size_t sample = 0;
+  std::size_t joint = 0;
+  void observe(double over, double at_value, std::size_t at_sample, std::size_t at_joint) {
+    if (over <= excess) return;
+    *this = Worst{over, at_value, at_sample, at_joint};
+  }
+};
+
+// Samples each path densely: its position within range, its velocity and acceleration within
+// the joint's limits. The worst excess is reported at the keyframe nearest to it (ringing
+// further away is smaller).
+void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReader& keyframes,
+                 std::span<const std::size_t> keyed, std::span<const hal::JointInfo> joints,
+                 std::span<const MotionLimits> limits) {
+  const std::size_t count = keyframes.size();
+  const std::size_t samples = count * kChecksPerInterval;
+  const std::size_t n = joints.size();
+  std::vector<double> position(n), velocity(n), acceleration(n);
+  Worst range, fast, sharp;
+  for (std::size_t i = 0; i < samples; ++i) {
+    const double phase = static_cast<double>(i) / static_cast<double>(samples);
+    motion.sample(phase, position, velocity);
+    motion.sample_acceleration(phase, acceleration);
+    for (const std::size_t j : keyed) {
+      range.observe(
+          std::max(joints[j].position_min - position[j], position[j] - joints[j].position_max),
+          position[j], i, j);
+      fast.observe(std::abs(velocity[j]) - limits[j].velocity, velocity[j], i, j);
+      sharp.observe(std::abs(acceleration[j]) - limits[j].acceleration, acceleration[j], i, j);
+    }
+  }
+  const auto at = [&](const Worst& worst) {
+    const std::size_t nearest = (worst.sample + kChecksPerInterval / 2) / kChecksPerInterval;
+    return keyframes[nearest % count]["deg"];
+  };
+  const auto near = [&](const Worst& worst) {
+    std::ostringstream where;
+    where << " near phase " << static_cast<double>(worst.sample) / static_cast<double>(samples);
+    return where.str();
+  };
+  if (range.excess > 0) {
+    check_in_range(at(range), joints[range.joint], range.value,
+                   "the path between the keyframes reaches" + near(range) + " ");
+  }
+  const auto refuse = [&](const Worst& worst, double limit, const char* unit, const char* what) {
+    at(worst).fail(joints[worst.joint].name + ": the path's " + what + " reaches " +
+                   degrees(worst.value) + " " + unit + near(worst) +
+                   ", beyond the joint's limit of " + degrees(limit) + " " + unit +
+                   " (motion.limits): a keyframe far off its neighbours, or a jump?");
+  };
+  if (fast.excess > 0) refuse(fast, limits[fast.joint].velocity, "deg/s", "velocity");
+  if (sharp.excess > 0) {
+    refuse(sharp, limits[sharp.joint].acceleration, "deg/s²", "acceleration");
+  }
+}
+
+}  // namespace
+
+LoadedMotion load_motion_file(const std::filesystem::path& file,
+                              std::span<const hal::JointInfo> joints,
+                              std::span<const MotionLimits> limits, double period_s) {
+  const std::unique_ptr<settings::Document> document = settings::Document::load(file);
+  const settings::ConfigReader root(document->section(""), "");
+  root.allow_only({"period_s", "joints", "hold_deg", "keyframes"});
+  const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);
+  const settings::ConfigReader joint_list = root["joints"];
+  const std::vector<std::size_t> keyed = keyframed_joints(joint_list, joints);
+
+  Fingerprint fingerprint;
+  fingerprint.add(period);
+  std::vector<double> held(joints.size(), 0.0);
+  const settings::ConfigReader hold = root["hold_deg"];
+  for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
+    const std::size_t j = joint_index(joints, hold[name], name);
+    if (std::find(keyed.begin(), keyed.end(), j) != keyed.end()) {
+      hold[name].fail("joint '" + name + "' is keyframed (in `joints`): it cannot be held too");
+    }
+    held[j] = hold[name].number(-180, 180) * settings::kRadiansPerDegree;
+    check_in_range(hold[name], joints[j], held[j], "held at ");
+  }
+
+  const settings::ConfigReader keyframes = root["keyframes"];
+  keyframes.require_sequence();
+  const std::size_t count = keyframes.size();
+  if (count == 0) keyframes.fail("expected at least one keyframe");
+  std::vector<std::vector<double>> tracks(keyed.size(), std::vector<double>(count));
+  for (std::size_t k = 0; k < count; ++k) {
+    const settings::ConfigReader frame = keyframes[k];
+    frame.allow_only({"phase", "deg"});
+    const settings::ConfigReader phase_at = frame["phase"];
+    const double phase = phase_at.number(0, 1);
+    if (phase >= 1) phase_at.fail("a phase is in [0, 1): the cycle's end is phase 0 again");
+    if (k > 0 && phase <= keyframes[k - 1]["phase"].number(0, 1)) {
+      phase_at.fail("keyframes must be in order of increasing phase");
+    }
+    const double grid = static_cast<double>(k) / static_cast<double>(count);
+    if (std::abs(phase - grid) > kPhaseTolerance) {
+      std::ostringstream why;
+      why << "keyframe " << k << " of " << count << " must be at phase " << grid
+          << ": the periodic interpolant takes keyframes at equispaced phases k / N";
+      phase_at.fail(why.str());
+    }
+    const std::vector<double> values = frame["deg"].numbers(keyed.size(), -180, 180);
+    for (std::size_t c = 0; c < keyed.size(); ++c) {
+      tracks[c][k] = values[c] * settings::kRadiansPerDegree;
+      check_in_range(frame["deg"], joints[keyed[c]], tracks[c][k], "");
+    }
+  }
+
+  std::vector<motion::JointPath> paths;
+  paths.reserve(joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    fingerprint.add(joints[j].name);
+    const auto column = std::find(keyed.begin(), keyed.end(), j);
+    if (column == keyed.end()) {
+      fingerprint.add(held[j]);
+      paths.emplace_back(held[j]);
+      continue;
+    }
+    const std::vector<double>& track = tracks[static_cast<std::size_t>(column - keyed.begin())];
+    for (const double value : track) fingerprint.add(value);
+    paths.emplace_back(track);
+  }
+  auto motion = std::make_unique<motion::CyclicMotion>(std::move(paths), period);
+  check_paths(*motion, keyframes, keyed, joints, limits);
+  return LoadedMotion{std::move(motion), fingerprint.value()};
+}
+
+}  // namespace jointd::config
