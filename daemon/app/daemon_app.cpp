@@ -108,8 +108,10 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
         return plugins->get(name);
       });
   config::MotionLibrary library = config::parse_motions(document, joints);
-  a.trajectory = std::make_unique<motion::Trajectory>(
-      std::move(library.motions[library.run].motion), library.settle_s);
+  std::vector<std::unique_ptr<motion::CyclicMotion>> motions;
+  for (config::LoadedMotion& loaded : library.motions) motions.push_back(std::move(loaded.motion));
+  a.trajectory = std::make_unique<motion::Trajectory>(std::move(motions), library.names,
+                                                      library.run, library.settle_s);
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
   a.stacks =
       build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));

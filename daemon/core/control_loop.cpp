@@ -47,6 +47,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
     }
   }
   supervisor_ = std::make_unique<LearningSupervisor>(std::move(learners), options_.supervisor);
+  current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
 }
 
 ControlLoop::~ControlLoop() = default;
@@ -178,11 +179,16 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     if (sequencer_.setpoints().cyclic) statistics_.discard();
     sequencer_.wait();
   }
-  motion::MotionRequest request =
-      motion_request_.exchange(motion::MotionRequest::kNone, std::memory_order_relaxed);
+  const std::uint64_t asked = motion_request_.exchange(0, std::memory_order_relaxed);
+  auto request = static_cast<motion::MotionRequest>(asked & 0xff);
+  const std::uint64_t index = asked >> 8;
+  const std::size_t motion = index == 0 || index > trajectory_->motion_count()
+                                 ? motion::kCurrentMotion
+                                 : static_cast<std::size_t>(index - 1);
   // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
   if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
-  const motion::MotionEvents events = sequencer_.advance(time, request);
+  const motion::MotionEvents events = sequencer_.advance(time, request, motion);
+  current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
   motion_waiting_.store(sequencer_.waiting(), std::memory_order_relaxed);
   const motion::Setpoints& setpoints = sequencer_.setpoints();
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the

@@ -144,8 +144,18 @@ class ControlLoop {
   // Any thread: start the cyclic motion again from its rest posture, or finish the current cycle
   // and hold the rest posture.
   void request_motion(bool run) noexcept {
-    motion_request_.store(run ? motion::MotionRequest::kStart : motion::MotionRequest::kStop,
+    motion_request_.store(encode(run ? motion::MotionRequest::kStart : motion::MotionRequest::kStop,
+                                 motion::kCurrentMotion),
                           std::memory_order_relaxed);
+  }
+  // Any thread: start motion `motion` of the trajectory's library: from the held or waiting
+  // posture, or after the current cycle, blending out of it (motion/motion_sequencer.hpp).
+  void request_motion_start(std::size_t motion) noexcept {
+    motion_request_.store(encode(motion::MotionRequest::kStart, motion), std::memory_order_relaxed);
+  }
+  // Any thread: the index of the motion that runs, or ran last.
+  std::size_t current_motion() const noexcept {
+    return current_motion_.load(std::memory_order_relaxed);
   }
   bool motion_running() const noexcept { return motion_running_.load(std::memory_order_relaxed); }
   // Any thread: whether the motion waits for a start (and the drives, maybe, for an operator).
@@ -188,6 +198,12 @@ class ControlLoop {
 
  private:
   enum class DrivesRequest : int { kNone, kArm, kDisarm };
+  // A motion request and its motion in one word: the request in the low byte, the motion + 1
+  // (0 for the current one) above.
+  static std::uint64_t encode(motion::MotionRequest request, std::size_t motion) noexcept {
+    const std::uint64_t index = motion == motion::kCurrentMotion ? 0 : motion + 1;
+    return (index << 8) | static_cast<std::uint64_t>(request);
+  }
 
   void serve_drives_request() noexcept;
   void trajectory_tick(double time) noexcept;
@@ -235,7 +251,8 @@ class ControlLoop {
   std::atomic<std::uint64_t> telemetry_dropped_{0};
   std::atomic<std::uint64_t> cycles_dropped_{0};
   std::atomic<std::uint64_t> invalid_samples_{0};
-  std::atomic<motion::MotionRequest> motion_request_{motion::MotionRequest::kNone};
+  std::atomic<std::uint64_t> motion_request_{0};  // encode()
+  std::atomic<std::size_t> current_motion_{0};
   std::atomic<bool> motion_running_{false};
   std::atomic<bool> motion_waiting_{false};
   std::atomic<DrivesRequest> drives_request_{DrivesRequest::kNone};

@@ -136,8 +136,19 @@ void print_learning(const Json& result) {
 }
 
 void print_motion(const Json& result) {
-  fmt::print("motion {} requested (motion {} now)\n", result["requested"].get<std::string>(),
+  fmt::print("motion {} requested{} (motion {} now)\n", result["requested"].get<std::string>(),
+             result.contains("motion") ? ": " + result["motion"].get<std::string>() : "",
              motion_state(result));
+}
+
+void print_motions(const Json& result) {
+  const std::string current = result["current"].get<std::string>();
+  for (const Json& name : result["motions"]) {
+    const std::string n = name.get<std::string>();
+    fmt::print("{} {}{}\n", n == current ? "*" : " ", n,
+               n == result["default"].get<std::string>() ? " (default)" : "");
+  }
+  fmt::print("motion {}\n", motion_state(result));
 }
 
 void print_drives(const Json& result) {
@@ -268,10 +279,13 @@ int main(int argc, char** argv) {
   auto* tables_cmd = add_table_command("tables", "save, load or reset every learner's table");
   auto* watch_cmd = cli.add_subcommand("watch", "print each motion cycle's RMS per joint");
   watch_cmd->add_option("--cycles", cycles, "stop after this many cycles (0 = never)");
-  auto* motion_cmd = cli.add_subcommand("motion", "start or stop the cyclic motion");
-  motion_cmd->add_option("ACTION", action, "start or stop")
+  auto* motion_cmd =
+      cli.add_subcommand("motion", "list the motions, start one (the default without NAME), stop");
+  std::string motion_name;
+  motion_cmd->add_option("ACTION", action, "list, start or stop")
       ->required()
-      ->check(CLI::IsMember({"start", "stop"}));
+      ->check(CLI::IsMember({"list", "start", "stop"}));
+  motion_cmd->add_option("NAME", motion_name, "the motion to start (motion list)");
   auto* arm_cmd = cli.add_subcommand("arm", "arm the drives; the joints hold where they are");
   auto* disarm_cmd = cli.add_subcommand("disarm", "disarm the drives at once; the motion waits");
   auto* stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
@@ -306,7 +320,12 @@ int main(int argc, char** argv) {
       return run(options, "tables." + action, params, print_tables);
     }
     if (*watch_cmd) return watch(options, cycles);
-    if (*motion_cmd) return run(options, "motion." + action, nullptr, print_motion);
+    if (*motion_cmd) {
+      if (action == "list") return run(options, "motion.list", nullptr, print_motions);
+      const Json params =
+          action == "start" && !motion_name.empty() ? Json{{"name", motion_name}} : Json(nullptr);
+      return run(options, "motion." + action, params, print_motion);
+    }
     if (*arm_cmd) return run(options, "drives.arm", nullptr, print_drives);
     if (*disarm_cmd) return run(options, "drives.disarm", nullptr, print_drives);
     if (*stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);

@@ -78,10 +78,15 @@ std::vector<std::unique_ptr<CyclicMotion>> one(std::unique_ptr<CyclicMotion> mot
 }
 }  // namespace
 
-Trajectory::Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::size_t current,
-                       double settle_s)
-    : motions_(std::move(motions)), current_(current), settle_s_(settle_s) {
+Trajectory::Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions,
+                       std::vector<std::string> names, std::size_t current, double settle_s)
+    : motions_(std::move(motions)),
+      names_(std::move(names)),
+      default_(current),
+      current_(current),
+      settle_s_(settle_s) {
   if (current_ >= motions_.size()) throw std::invalid_argument("no such motion");
+  require_sizes(names_.size(), motions_.size(), "motion names");
   const std::size_t joints = motions_[current_]->joints();
   for (const auto& m : motions_) {
     require_sizes(m->joints(), joints, "library motion");
@@ -97,7 +102,7 @@ Trajectory::Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::
 }
 
 Trajectory::Trajectory(std::unique_ptr<CyclicMotion> motion, double settle_s)
-    : Trajectory(one(std::move(motion)), 0, settle_s) {}
+    : Trajectory(one(std::move(motion)), {"motion"}, 0, settle_s) {}
 
 void Trajectory::set_start_posture(std::span<const double> measured) {
   require_sizes(measured.size(), start_.size(), "start posture");
@@ -107,6 +112,17 @@ void Trajectory::set_start_posture(std::span<const double> measured) {
 void Trajectory::blend_into(std::size_t motion) noexcept {
   motions_[current_]->sample(0.0, from_position_, from_velocity_);
   motions_[current_]->sample_acceleration(0.0, from_acceleration_);
+  aim_at(motion);
+}
+
+void Trajectory::blend_from(std::span<const double> posture, std::size_t motion) noexcept {
+  std::copy(posture.begin(), posture.end(), from_position_.begin());
+  std::fill(from_velocity_.begin(), from_velocity_.end(), 0.0);
+  std::fill(from_acceleration_.begin(), from_acceleration_.end(), 0.0);
+  aim_at(motion);
+}
+
+void Trajectory::aim_at(std::size_t motion) noexcept {
   current_ = motion;
   motions_[current_]->sample(0.0, scratch_, to_velocity_);
   motions_[current_]->sample_acceleration(0.0, to_acceleration_);

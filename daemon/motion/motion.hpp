@@ -76,8 +76,10 @@ struct Setpoints {
 // the position nor the velocity steps, then cycles the next motion.
 class Trajectory {
  public:
-  Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::size_t current,
-             double settle_s);
+  // `names` one per motion; `current` the run's first, also the one a start without a name asks
+  // for.
+  Trajectory(std::vector<std::unique_ptr<CyclicMotion>> motions, std::vector<std::string> names,
+             std::size_t current, double settle_s);
   Trajectory(std::unique_ptr<CyclicMotion> motion, double settle_s);
 
   // Off-RT, before the loop: where the robot is when the daemon takes over.
@@ -92,19 +94,26 @@ class Trajectory {
   void select(std::size_t motion) noexcept { current_ = motion; }
   // [RT] Makes `motion` current, reached from the current motion's phase 0 by the switch blend.
   void blend_into(std::size_t motion) noexcept;
+  // [RT] Makes `motion` current, reached by the switch blend from `posture`, standing still.
+  void blend_from(std::span<const double> posture, std::size_t motion) noexcept;
   // [RT] Desired state at `time` s since the settle or blend began.
   void sample(double time, Setpoints& out) const noexcept;
 
   const CyclicMotion& motion() const noexcept { return *motions_[current_]; }
   std::size_t current() const noexcept { return current_; }
   std::size_t motion_count() const noexcept { return motions_.size(); }
+  const std::vector<std::string>& names() const noexcept { return names_; }
+  std::size_t default_motion() const noexcept { return default_; }
   double settle_time() const noexcept { return settle_s_; }
 
  private:
+  void aim_at(std::size_t motion) noexcept;  // the blend's end: `motion` at phase 0
   void sample_blend(double time, Setpoints& out) const noexcept;
 
   std::vector<std::unique_ptr<CyclicMotion>> motions_;
+  std::vector<std::string> names_;
   std::vector<std::vector<double>> rest_;  // each motion's
+  std::size_t default_;
   std::size_t current_;
   double settle_s_;
   std::vector<double> start_;

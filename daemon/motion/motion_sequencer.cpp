@@ -25,8 +25,7 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
     if (wanted == before) {
       origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
     } else {
-      trajectory_->select(wanted);  // settle from the held rest posture into the other's
-      trajectory_->restart_from(position_);
+      trajectory_->blend_from(position_, wanted);  // from the held rest posture, still
       origin_ = time;
     }
   } else if (request == MotionRequest::kStart) {

@@ -1,6 +1,10 @@
 #include "service/drives_service.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <optional>
 
 #include <chrono>
 #include <string>
@@ -52,14 +56,22 @@ void DrivesService::add_methods(Dispatcher& dispatcher) {
                   "drives.arm and motion.start",
                   Access::kOperator, drives_audit},
                  without_params([this] { return drives_request(false); }));
-  dispatcher.add({"motion.start", "",
-                  "start the motion: a waiting one from where the joints are (settle, then cycle), "
-                  "a stopped one from its rest posture; the drives must be armed",
+  dispatcher.add({"motion.start", "[name]",
+                  "start a motion of the library (`name`; the config's motion.run without): a "
+                  "waiting one from where the joints are (settle, then cycle), a stopped one from "
+                  "its rest posture; while another runs, after its current cycle, blending out of "
+                  "it into this one; the drives must be armed",
                   Access::kOperator, motion_audit},
-                 without_params([this] { return Reply(motion_request(true)); }));
+                 [this](const Params& params, Session&) -> Reply {
+                   params.allow_only({"name"});
+                   return Reply(motion_start(params.optional_string("name")));
+                 });
+  dispatcher.add({"motion.list", "", "the motions of the library, the default and the current one",
+                  Access::kReadOnly},
+                 without_params([this] { return Reply(motion_list()); }));
   dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture",
                   Access::kOperator, motion_audit},
-                 without_params([this] { return Reply(motion_request(false)); }));
+                 without_params([this] { return Reply(motion_request(false, 0)); }));
 }
 
 Reply DrivesService::drives_request(bool arm) {
@@ -96,14 +108,44 @@ Reply DrivesService::drives_request(bool arm) {
   });
 }
 
-Json DrivesService::motion_request(bool run) {
+Json DrivesService::motion_list() const {
+  const motion::Trajectory& trajectory = loop_.trajectory();
+  return Json{{"motions", trajectory.names()},
+              {"default", trajectory.names()[trajectory.default_motion()]},
+              {"current", trajectory.names()[loop_.current_motion()]},
+              {"motion_running", loop_.motion_running()},
+              {"motion_waiting", loop_.motion_waiting()}};
+}
+
+Json DrivesService::motion_start(const std::optional<std::string>& name) {
+  const motion::Trajectory& trajectory = loop_.trajectory();
+  const std::vector<std::string>& names = trajectory.names();
+  std::size_t motion = trajectory.default_motion();
+  if (name) {
+    const auto found = std::find(names.begin(), names.end(), *name);
+    if (found == names.end()) {
+      throw RpcError(kInvalidParams, fmt::format("no motion '{}' in the library (motions: {})",
+                                                 *name, fmt::join(names, ", ")));
+    }
+    motion = static_cast<std::size_t>(found - names.begin());
+  }
+  Json answer = motion_request(true, motion);
+  answer["motion"] = names[motion];
+  return answer;
+}
+
+Json DrivesService::motion_request(bool run, std::size_t motion) {
   refuse_if_stopped(loop_);
   if (run && loop_.drives() != hal::Drives::kArmed) {
     throw RpcError(kRefused, fmt::format("the drives are {}: arm them first (drives.arm, "
                                          "jointctl arm)",
                                          drives_name(loop_.drives())));
   }
-  loop_.request_motion(run);
+  if (run) {
+    loop_.request_motion_start(motion);
+  } else {
+    loop_.request_motion(false);
+  }
   return Json{{"requested", run ? "start" : "stop"},
               {"motion_running", loop_.motion_running()},
               {"motion_waiting", loop_.motion_waiting()}};

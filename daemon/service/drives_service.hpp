@@ -1,9 +1,12 @@
 // What moves the robot, over the control socket: drives.arm and drives.disarm (the loop's tick
-// asks the HAL, core/control_loop.hpp), motion.start and motion.stop. A run that waits for an
-// operator (motion.start: on_request, or a start after an unclean stop) comes up with the drives
-// disarmed and the motion waiting: drives.arm, then motion.start.
+// asks the HAL, core/control_loop.hpp), motion.list, motion.start [name] and motion.stop. A run
+// that waits for an operator (motion.start: on_request, or a start after an unclean stop) comes up
+// with the drives disarmed and the motion waiting: drives.arm, then motion.start.
 #pragma once
 
+#include <cstddef>
+#include <optional>
+#include <string>
 #include <string_view>
 
 #include "control/dispatcher.hpp"
@@ -24,7 +27,9 @@ class DrivesService {
   // Answered once the ticks after the request have told how the drives are: armed, or disarmed
   // with the motion waiting; an error when arming gave up or is still under way after kRtTimeout.
   control::Reply drives_request(bool arm);
-  control::Json motion_request(bool run);
+  control::Json motion_request(bool run, std::size_t motion);
+  control::Json motion_start(const std::optional<std::string>& name);
+  control::Json motion_list() const;
 
   core::ControlLoop& loop_;
 };

@@ -231,8 +231,9 @@ TEST_F(ControlService, JsonTrueIsNoNumberForANumericParameter) {
 }
 
 // What a read-only peer may call: everything else is for operators.
-const std::vector<std::string> kReadOnlyMethods{
-    "methods", "joints.list", "params.list", "params.get", "stats", "subscribe", "unsubscribe"};
+const std::vector<std::string> kReadOnlyMethods{"methods",    "joints.list", "params.list",
+                                                "params.get", "motion.list", "stats",
+                                                "subscribe",  "unsubscribe"};
 
 TEST_F(ControlService, AReadOnlyPeerReadsButEveryOtherMethodIsRefusedAndChangesNothing) {
   daemon_.tick(kSettleTicks);
@@ -527,6 +528,19 @@ TEST_F(ControlService, DrivesArmAndDisarmAndTheMotionStartsOnlyWithThemArmed) {
   daemon_.tick(kSettleTicks + 10);
   EXPECT_TRUE(daemon_.loop().motion_running());
   EXPECT_EQ(error_code(daemon_.call("drives.arm", {{"now", true}})), control::kInvalidParams);
+}
+
+TEST_F(ControlService, MotionListNamesTheLibraryAndAStartOfAnUnknownMotionIsRefused) {
+  daemon_.tick(kSettleTicks + 5);
+  const Json list = result_of(daemon_.call("motion.list"));
+  EXPECT_EQ(list["motions"], Json::array({"crouch"}));
+  EXPECT_EQ(list["default"], "crouch");
+  EXPECT_EQ(list["current"], "crouch");
+  EXPECT_TRUE(list["motion_running"].get<bool>());
+  const Json unknown = daemon_.call("motion.start", {{"name", "jump"}});
+  EXPECT_EQ(error_code(unknown), control::kInvalidParams);
+  EXPECT_EQ(error_text(unknown), "no motion 'jump' in the library (motions: crouch)");
+  EXPECT_EQ(result_of(daemon_.call("motion.start", {{"name", "crouch"}}))["motion"], "crouch");
 }
 
 TEST_F(ControlService, JointsListShowsStacksHardwareAndGroups) {

@@ -166,5 +166,114 @@ TEST(MotionSequencer, WaitingHoldsTheFollowedPostureAndAStartRunsTheWholeTraject
   EXPECT_NEAR(rig.setpoints().position[0], kRest, 1e-9);
 }
 
+// A library of two motions at the same 64 ticks a second: the crouch (0), and a gait (1) whose
+// velocity at phase 0 is not zero, about another rest posture.
+class LibraryRig {
+ public:
+  LibraryRig() : trajectory_(library(), {"crouch", "gait"}, 0, 0.5), sequencer(trajectory_, 1) {
+    trajectory_.set_start_posture(std::vector<double>{kRest});
+  }
+  MotionEvents at(int tick, MotionRequest request = MotionRequest::kNone,
+                  std::size_t motion = kCurrentMotion) {
+    return sequencer.advance(static_cast<double>(tick) * kStep, request, motion);
+  }
+  const Setpoints& setpoints() const { return sequencer.setpoints(); }
+  std::size_t current() const { return trajectory_.current(); }
+
+ private:
+  static std::vector<std::unique_ptr<CyclicMotion>> library() {
+    std::vector<std::unique_ptr<CyclicMotion>> motions;
+    motions.push_back(test::keyframed(test::ClosedCrouch{{kRest}, {kAmplitude}, 1.0}, 1));
+    motions.push_back(test::keyframed(test::ClosedGait{{0.5}, {{0.2, 0.05, 0.1}}, 1.0}, 1));
+    return motions;
+  }
+  Trajectory trajectory_;
+
+ public:
+  MotionSequencer sequencer;
+};
+
+// Steps of the commanded position and velocity from one tick to the next: the position moves by
+// what its velocity says (the trapezoid rule's error at these accelerations is below 2e-4 rad a
+// tick), the velocity by no more than the motions' accelerations allow (below 25 rad/s²).
+class StepWatch {
+ public:
+  void observe(const Setpoints& s, int tick) {
+    if (seen_) {
+      const double moved = s.position[0] - position_;
+      EXPECT_NEAR(moved, 0.5 * (s.velocity[0] + velocity_) * kStep, 2e-4) << "tick " << tick;
+      EXPECT_LT(std::abs(s.velocity[0] - velocity_), 25 * kStep) << "tick " << tick;
+    }
+    seen_ = true;
+    position_ = s.position[0];
+    velocity_ = s.velocity[0];
+  }
+
+ private:
+  bool seen_ = false;
+  double position_ = 0, velocity_ = 0;
+};
+
+TEST(MotionSequencer, ASwitchFinishesTheCycleAndBlendsIntoTheOtherMotionWithoutAStep) {
+  LibraryRig rig;
+  StepWatch watch;
+  int t = 0;
+  for (; t < kSettleTicks + 20; ++t) watch.observe((rig.at(t), rig.setpoints()), t);
+  // Crouch -> gait mid-cycle: the crouch's cycle goes on to its end.
+  EXPECT_FALSE(rig.at(t, MotionRequest::kStart, 1).motion_changed);
+  watch.observe(rig.setpoints(), t++);
+  for (; t < kSettleTicks + kTicksPerCycle; ++t) {
+    EXPECT_TRUE(none(rig.at(t))) << t;
+    EXPECT_TRUE(rig.setpoints().cyclic);
+    watch.observe(rig.setpoints(), t);
+  }
+  const MotionEvents switched = rig.at(t);
+  watch.observe(rig.setpoints(), t++);
+  EXPECT_TRUE(switched.cycle_ended);
+  EXPECT_TRUE(switched.motion_changed);
+  EXPECT_FALSE(switched.cycle_started) << "the blend comes first: nothing learns";
+  EXPECT_EQ(rig.current(), 1u);
+  EXPECT_FALSE(rig.setpoints().cyclic);
+  for (int blend = 1; blend < kSettleTicks; ++blend, ++t) {
+    EXPECT_TRUE(none(rig.at(t))) << t;
+    watch.observe(rig.setpoints(), t);
+  }
+  const MotionEvents gait = rig.at(t);
+  watch.observe(rig.setpoints(), t++);
+  EXPECT_TRUE(gait.motion_started) << "the supervisor's warm-up applies to the new motion";
+  EXPECT_EQ(rig.setpoints().cycle, 0u);
+  EXPECT_NEAR(rig.setpoints().position[0], 0.5, 1e-9) << "the gait's rest posture at phase 0";
+  // Gait -> crouch: its velocity at the cycle's end carries into the blend.
+  rig.at(t, MotionRequest::kStart, 0);
+  watch.observe(rig.setpoints(), t++);
+  for (int tick = 0; tick < kTicksPerCycle + kSettleTicks + kTicksPerCycle; ++tick, ++t) {
+    rig.at(t);
+    watch.observe(rig.setpoints(), t);
+  }
+  EXPECT_EQ(rig.current(), 0u);
+  EXPECT_TRUE(rig.setpoints().cyclic);
+}
+
+TEST(MotionSequencer, AStartOfAnotherMotionFromTheHeldPostureBlendsIntoItWithoutAStep) {
+  LibraryRig rig;
+  StepWatch watch;
+  int t = 0;
+  for (; t < kSettleTicks + 10; ++t) rig.at(t);
+  rig.at(t++, MotionRequest::kStop);
+  for (; t < kSettleTicks + kTicksPerCycle + 5; ++t) watch.observe((rig.at(t), rig.setpoints()), t);
+  ASSERT_TRUE(rig.sequencer.held());
+  EXPECT_TRUE(rig.at(t, MotionRequest::kStart, 1).motion_changed);
+  watch.observe(rig.setpoints(), t++);
+  EXPECT_FALSE(rig.setpoints().cyclic);
+  for (int settle = 1; settle < kSettleTicks; ++settle, ++t) {
+    watch.observe((rig.at(t), rig.setpoints()), t);
+  }
+  EXPECT_TRUE(rig.at(t).motion_started);
+  watch.observe(rig.setpoints(), t++);
+  EXPECT_NEAR(rig.setpoints().position[0], 0.5, 1e-9);
+  for (int tick = 0; tick < kTicksPerCycle; ++tick, ++t)
+    watch.observe((rig.at(t), rig.setpoints()), t);
+}
+
 }  // namespace
 }  // namespace jointd::motion
