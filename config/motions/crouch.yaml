@@ -1,26 +1,18 @@
 # The paper's crouch (section 4): hip 22, knee 35, ankle 16 degrees of pitch down from a slightly
 # crouched rest and back, once a period, along (1 - cos 2 pi phase) / 2 — smooth, still at the
-# rest posture. 16 keyframes at phases k/16 hold the closed form
-#   deg = rest + amplitude (1 - cos 2 pi k/16) / 2
-# to 15 digits; its one harmonic is reproduced exactly by the periodic interpolant
-# (docs/motions.md).
+# rest posture; the arms held. A shape rather than keyframes: evaluated by the expressions the
+# crouch was written in, it reproduces the paper's experiments to the last digit
+# (docs/motions.md, "Shapes").
 period_s: 8
-joints: [l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pitch, r_ankle_pitch]
-hold_deg: {l_shoulder_pitch: 17, r_shoulder_pitch: 17, l_elbow_pitch: 73, r_elbow_pitch: 73}
-keyframes:
-  - {phase: 0, deg: [8, 16, 8, 8, 16, 8]}
-  - {phase: 0.0625, deg: [8.83732514237585, 17.3321081810525, 8.60896373990971, 8.83732514237585, 17.3321081810525, 8.60896373990971]}
-  - {phase: 0.125, deg: [11.221825406948, 21.1256313292354, 10.3431457505076, 11.221825406948, 21.1256313292354, 10.3431457505076]}
-  - {phase: 0.1875, deg: [14.790482243984, 26.8030399336109, 12.9385325410793, 14.790482243984, 26.8030399336109, 12.9385325410793]}
-  - {phase: 0.25, deg: [19, 33.5, 16, 19, 33.5, 16]}
-  - {phase: 0.3125, deg: [23.209517756016, 40.1969600663891, 19.0614674589207, 23.209517756016, 40.1969600663891, 19.0614674589207]}
-  - {phase: 0.375, deg: [26.778174593052, 45.8743686707646, 21.6568542494924, 26.778174593052, 45.8743686707646, 21.6568542494924]}
-  - {phase: 0.4375, deg: [29.1626748576242, 49.6678918189475, 23.3910362600903, 29.1626748576242, 49.6678918189475, 23.3910362600903]}
-  - {phase: 0.5, deg: [30, 51, 24, 30, 51, 24]}
-  - {phase: 0.5625, deg: [29.1626748576242, 49.6678918189475, 23.3910362600903, 29.1626748576242, 49.6678918189475, 23.3910362600903]}
-  - {phase: 0.625, deg: [26.778174593052, 45.8743686707646, 21.6568542494924, 26.778174593052, 45.8743686707646, 21.6568542494924]}
-  - {phase: 0.6875, deg: [23.209517756016, 40.1969600663891, 19.0614674589207, 23.209517756016, 40.1969600663891, 19.0614674589207]}
-  - {phase: 0.75, deg: [19, 33.5, 16, 19, 33.5, 16]}
-  - {phase: 0.8125, deg: [14.790482243984, 26.8030399336109, 12.9385325410793, 14.790482243984, 26.8030399336109, 12.9385325410793]}
-  - {phase: 0.875, deg: [11.221825406948, 21.1256313292354, 10.3431457505076, 11.221825406948, 21.1256313292354, 10.3431457505076]}
-  - {phase: 0.9375, deg: [8.83732514237585, 17.3321081810525, 8.60896373990971, 8.83732514237585, 17.3321081810525, 8.60896373990971]}
+shape: raised_cosine  # deg = rest_deg + amplitude_deg (1 - cos 2 pi phase) / 2
+joints:
+  l_hip_pitch: {rest_deg: 8, amplitude_deg: 22}
+  l_knee_pitch: {rest_deg: 16, amplitude_deg: 35}
+  l_ankle_pitch: {rest_deg: 8, amplitude_deg: 16}
+  r_hip_pitch: {rest_deg: 8, amplitude_deg: 22}
+  r_knee_pitch: {rest_deg: 16, amplitude_deg: 35}
+  r_ankle_pitch: {rest_deg: 8, amplitude_deg: 16}
+  l_shoulder_pitch: {rest_deg: 17}
+  r_shoulder_pitch: {rest_deg: 17}
+  l_elbow_pitch: {rest_deg: 73}
+  r_elbow_pitch: {rest_deg: 73}

@@ -1,26 +1,24 @@
 # Stepping in place (config/guroo-walk.yaml says how it was chosen): hip and ankle roll sway the
 # pelvis over one foot while the other leg shortens by its hip, knee and ankle pitch, then the
-# mirror image, from the crouch's rest posture. 16 keyframes at phases k/16 hold the closed form
-#   deg = rest + first (sin 2 pi (k/16 + shift) - sin 2 pi shift)
-# (a shift of 0.5 for the other leg) to 15 digits, exactly reproduced by the periodic
-# interpolant (docs/motions.md).
+# mirror image (a shift of half a cycle), from the crouch's rest posture. A shape rather than
+# keyframes: evaluated by the expressions the gait was written in, it reproduces the walking
+# experiments to the last digit (docs/motions.md, "Shapes").
 period_s: 6
-joints: [l_hip_roll, r_hip_roll, l_ankle_roll, r_ankle_roll, r_hip_pitch, r_knee_pitch, r_ankle_pitch, l_hip_pitch, l_knee_pitch, l_ankle_pitch]
-hold_deg: {l_shoulder_pitch: 17, r_shoulder_pitch: 17, l_elbow_pitch: 73, r_elbow_pitch: 73}
-keyframes:
-  - {phase: 0, deg: [0, 0, 0, 0, 8, 16, 8, 8, 16, 8]}
-  - {phase: 0.0625, deg: [-2.10475887800799, 2.10475887800799, 2.10475887800799, -2.10475887800799, 8.95670858091272, 17.9134171618254, 8.95670858091272, 7.04329141908728, 14.0865828381746, 7.04329141908728]}
-  - {phase: 0.125, deg: [-3.88908729652601, 3.88908729652601, 3.88908729652601, -3.88908729652601, 9.76776695296637, 19.5355339059327, 9.76776695296637, 6.23223304703363, 12.4644660940673, 6.23223304703363]}
-  - {phase: 0.1875, deg: [-5.08133742881208, 5.08133742881208, 5.08133742881208, -5.08133742881208, 10.3096988312782, 20.6193976625564, 10.3096988312782, 5.69030116872178, 11.3806023374436, 5.69030116872178]}
-  - {phase: 0.25, deg: [-5.5, 5.5, 5.5, -5.5, 10.5, 21, 10.5, 5.5, 11, 5.5]}
-  - {phase: 0.3125, deg: [-5.08133742881208, 5.08133742881208, 5.08133742881208, -5.08133742881208, 10.3096988312782, 20.6193976625564, 10.3096988312782, 5.69030116872178, 11.3806023374436, 5.69030116872178]}
-  - {phase: 0.375, deg: [-3.88908729652601, 3.88908729652601, 3.88908729652601, -3.88908729652601, 9.76776695296637, 19.5355339059327, 9.76776695296637, 6.23223304703363, 12.4644660940673, 6.23223304703363]}
-  - {phase: 0.4375, deg: [-2.104758878008, 2.10475887800799, 2.10475887800799, -2.104758878008, 8.95670858091272, 17.9134171618254, 8.95670858091272, 7.04329141908727, 14.0865828381745, 7.04329141908727]}
-  - {phase: 0.5, deg: [-2.02066721859313e-15, 6.73555739531044e-16, 6.73555739531044e-16, -2.02066721859313e-15, 8, 16, 8, 8, 16, 8]}
-  - {phase: 0.5625, deg: [2.10475887800799, -2.10475887800799, -2.10475887800799, 2.10475887800799, 7.04329141908728, 14.0865828381746, 7.04329141908728, 8.95670858091272, 17.9134171618254, 8.95670858091272]}
-  - {phase: 0.625, deg: [3.88908729652601, -3.88908729652601, -3.88908729652601, 3.88908729652601, 6.23223304703363, 12.4644660940673, 6.23223304703363, 9.76776695296637, 19.5355339059327, 9.76776695296637]}
-  - {phase: 0.6875, deg: [5.08133742881208, -5.08133742881208, -5.08133742881208, 5.08133742881208, 5.69030116872178, 11.3806023374436, 5.69030116872178, 10.3096988312782, 20.6193976625564, 10.3096988312782]}
-  - {phase: 0.75, deg: [5.5, -5.5, -5.5, 5.5, 5.5, 11, 5.5, 10.5, 21, 10.5]}
-  - {phase: 0.8125, deg: [5.08133742881208, -5.08133742881208, -5.08133742881208, 5.08133742881208, 5.69030116872178, 11.3806023374436, 5.69030116872178, 10.3096988312782, 20.6193976625564, 10.3096988312782]}
-  - {phase: 0.875, deg: [3.88908729652602, -3.88908729652601, -3.88908729652601, 3.88908729652602, 6.23223304703363, 12.4644660940673, 6.23223304703363, 9.76776695296637, 19.5355339059327, 9.76776695296637]}
-  - {phase: 0.9375, deg: [2.104758878008, -2.104758878008, -2.104758878008, 2.104758878008, 7.04329141908727, 14.0865828381745, 7.04329141908727, 8.95670858091273, 17.9134171618255, 8.95670858091273]}
+# deg = rest_deg + first_deg (sin 2 pi (phase + shift) - sin 2 pi shift)
+#                + second_deg (sin 4 pi (phase + shift) - sin 4 pi shift)
+shape: two_harmonics
+joints:
+  l_hip_roll: {first_deg: 5.5, shift: 0.5}  # adducts at 0.25: the pelvis moves left
+  r_hip_roll: {first_deg: 5.5}              # abducts at 0.25
+  l_ankle_roll: {first_deg: 5.5}            # keeps the feet flat on the floor
+  r_ankle_roll: {first_deg: 5.5, shift: 0.5}
+  r_hip_pitch: {rest_deg: 8, first_deg: 2.5}
+  r_knee_pitch: {rest_deg: 16, first_deg: 5}
+  r_ankle_pitch: {rest_deg: 8, first_deg: 2.5}
+  l_hip_pitch: {rest_deg: 8, first_deg: 2.5, shift: 0.5}
+  l_knee_pitch: {rest_deg: 16, first_deg: 5, shift: 0.5}
+  l_ankle_pitch: {rest_deg: 8, first_deg: 2.5, shift: 0.5}
+  l_shoulder_pitch: {rest_deg: 17}
+  r_shoulder_pitch: {rest_deg: 17}
+  l_elbow_pitch: {rest_deg: 73}
+  r_elbow_pitch: {rest_deg: 73}

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@ namespace {
 constexpr double kDegreesPerRadian = 1.0 / settings::kRadiansPerDegree;
 // Samples of each keyframe interval at which the interpolated path is checked.
 constexpr int kChecksPerInterval = 32;
+// Samples of a shape's cycle at which its path is checked.
+constexpr std::size_t kShapeChecks = 512;
 constexpr double kPhaseTolerance = 1e-9;
 
 // FNV-1a, 64 bits: a fingerprint of the motion, not a security measure.
@@ -79,14 +82,16 @@ struct Worst {
   }
 };
 
-// Samples each path densely: its position within range, its velocity and acceleration within
-// the joint's limits. The worst excess is reported at the keyframe nearest to it (ringing
-// further away is smaller).
-void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReader& keyframes,
-                 std::span<const std::size_t> keyed, std::span<const hal::JointInfo> joints,
-                 std::span<const MotionLimits> limits) {
-  const std::size_t count = keyframes.size();
-  const std::size_t samples = count * kChecksPerInterval;
+// Where a check of the sampled paths points to: the file's entry nearest to a sample of a joint.
+using EntryOf = std::function<settings::ConfigReader(std::size_t sample, std::size_t joint)>;
+
+// Samples each moving joint's path (`samples` over the cycle): its position within range, its
+// velocity and acceleration within the joint's limits. The worst excess is reported at the
+// entry `entry_of` names, with `hint` at the end.
+void check_paths(const motion::CyclicMotion& motion, std::size_t samples,
+                 std::span<const std::size_t> moving, std::span<const hal::JointInfo> joints,
+                 std::span<const MotionLimits> limits, const EntryOf& entry_of,
+                 const std::string& hint) {
   const std::size_t n = joints.size();
   std::vector<double> position(n), velocity(n), acceleration(n);
   Worst range, fast, sharp;
@@ -94,7 +99,7 @@ void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReade
     const double phase = static_cast<double>(i) / static_cast<double>(samples);
     motion.sample(phase, position, velocity);
     motion.sample_acceleration(phase, acceleration);
-    for (const std::size_t j : keyed) {
+    for (const std::size_t j : moving) {
       range.observe(
           std::max(joints[j].position_min - position[j], position[j] - joints[j].position_max),
           position[j], i, j);
@@ -102,10 +107,7 @@ void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReade
       sharp.observe(std::abs(acceleration[j]) - limits[j].acceleration, acceleration[j], i, j);
     }
   }
-  const auto at = [&](const Worst& worst) {
-    const std::size_t nearest = (worst.sample + kChecksPerInterval / 2) / kChecksPerInterval;
-    return keyframes[nearest % count]["deg"];
-  };
+  const auto at = [&](const Worst& worst) { return entry_of(worst.sample, worst.joint); };
   const auto near = [&](const Worst& worst) {
     std::ostringstream where;
     where << " near phase " << static_cast<double>(worst.sample) / static_cast<double>(samples);
@@ -113,13 +115,13 @@ void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReade
   };
   if (range.excess > 0) {
     check_in_range(at(range), joints[range.joint], range.value,
-                   "the path between the keyframes reaches" + near(range) + " ");
+                   "the path reaches" + near(range) + " ");
   }
   const auto refuse = [&](const Worst& worst, double limit, const char* unit, const char* what) {
     at(worst).fail(joints[worst.joint].name + ": the path's " + what + " reaches " +
                    degrees(worst.value) + " " + unit + near(worst) +
                    ", beyond the joint's limit of " + degrees(limit) + " " + unit +
-                   " (motion.limits): a keyframe far off its neighbours, or a jump?");
+                   " (motion.limits): " + hint);
   };
   if (fast.excess > 0) refuse(fast, limits[fast.joint].velocity, "deg/s", "velocity");
   if (sharp.excess > 0) {
@@ -127,20 +129,13 @@ void check_paths(const motion::CyclicMotion& motion, const settings::ConfigReade
   }
 }
 
-}  // namespace
-
-LoadedMotion load_motion_file(const std::filesystem::path& file,
-                              std::span<const hal::JointInfo> joints,
-                              std::span<const MotionLimits> limits, double period_s) {
-  const std::unique_ptr<settings::Document> document = settings::Document::load(file);
-  const settings::ConfigReader root(document->section(""), "");
-  root.allow_only({"period_s", "joints", "hold_deg", "keyframes"});
-  const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);
-  const settings::ConfigReader joint_list = root["joints"];
-  const std::vector<std::size_t> keyed = keyframed_joints(joint_list, joints);
-
-  Fingerprint fingerprint;
-  fingerprint.add(period);
+// `keyframes` and `hold_deg`: the periodic interpolant of each keyframed joint.
+std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReader& root,
+                                                     std::span<const hal::JointInfo> joints,
+                                                     std::span<const MotionLimits> limits,
+                                                     double period, Fingerprint& fingerprint) {
+  root.allow_only({"period_s", "shape", "joints", "hold_deg", "keyframes"});
+  const std::vector<std::size_t> keyed = keyframed_joints(root["joints"], joints);
   std::vector<double> held(joints.size(), 0.0);
   const settings::ConfigReader hold = root["hold_deg"];
   for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
@@ -194,8 +189,92 @@ LoadedMotion load_motion_file(const std::filesystem::path& file,
     for (const double value : track) fingerprint.add(value);
     paths.emplace_back(track);
   }
-  auto motion = std::make_unique<motion::CyclicMotion>(std::move(paths), period);
-  check_paths(*motion, keyframes, keyed, joints, limits);
+  auto motion = std::make_unique<motion::KeyframedMotion>(std::move(paths), period);
+  // The worst of a path is reported at the keyframe nearest to it (ringing further away is
+  // smaller).
+  const EntryOf nearest_keyframe = [&](std::size_t sample, std::size_t) {
+    return keyframes[(sample + kChecksPerInterval / 2) / kChecksPerInterval % count]["deg"];
+  };
+  check_paths(*motion, count * kChecksPerInterval, keyed, joints, limits, nearest_keyframe,
+              "a keyframe far off its neighbours, or a jump?");
+  return motion;
+}
+
+// The shapes' parameters per joint under `joints` ({joint: {rest_deg: .., ...}}), converted as
+// the config's `motion` section converted them before motion files (deg * kRadiansPerDegree, in
+// the same ranges), so the shapes reproduce the paper's experiments to the last digit. A joint
+// not named is at 0 and still.
+enum class Shape : std::uint8_t { kKeyframes, kRaisedCosine, kTwoHarmonics };
+
+std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::ConfigReader& root,
+                                                 std::span<const hal::JointInfo> joints,
+                                                 std::span<const MotionLimits> limits,
+                                                 double period, Fingerprint& fingerprint) {
+  root.allow_only({"period_s", "shape", "joints"});
+  const settings::ConfigReader map = root["joints"];
+  map.require_map();
+  const std::size_t n = joints.size();
+  std::vector<double> rest(n, 0.0), amplitude(n, 0.0);
+  std::vector<motion::TwoHarmonicsMotion::JointWave> waves(n);
+  std::vector<std::size_t> named;
+  std::vector<std::string> names(n);  // as the file spells them
+  constexpr double deg = settings::kRadiansPerDegree;
+  for (const std::string& name : map.keys()) {
+    const settings::ConfigReader entry = map[name];
+    const std::size_t j = joint_index(joints, entry, name);
+    named.push_back(j);
+    names[j] = name;
+    rest[j] = entry["rest_deg"].number_or(0, -180, 180) * deg;
+    check_in_range(entry["rest_deg"].defined() ? entry["rest_deg"] : entry, joints[j], rest[j],
+                   "rest at ");
+    if (shape == Shape::kRaisedCosine) {
+      entry.allow_only({"rest_deg", "amplitude_deg"});
+      amplitude[j] = entry["amplitude_deg"].number_or(0, -90, 90) * deg;
+    } else {
+      entry.allow_only({"rest_deg", "first_deg", "second_deg", "shift"});
+      waves[j].first = entry["first_deg"].number_or(0, -90, 90) * deg;
+      waves[j].second = entry["second_deg"].number_or(0, -90, 90) * deg;
+      waves[j].shift = entry["shift"].number_or(0, -1, 1);
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    fingerprint.add(joints[j].name);
+    fingerprint.add(rest[j]);
+    fingerprint.add(amplitude[j]);
+    fingerprint.add(waves[j].first);
+    fingerprint.add(waves[j].second);
+    fingerprint.add(waves[j].shift);
+  }
+  std::unique_ptr<motion::CyclicMotion> motion;
+  if (shape == Shape::kRaisedCosine) {
+    motion =
+        std::make_unique<motion::RaisedCosineMotion>(std::move(rest), std::move(amplitude), period);
+  } else {
+    motion =
+        std::make_unique<motion::TwoHarmonicsMotion>(std::move(rest), std::move(waves), period);
+  }
+  const EntryOf joint_entry = [&](std::size_t, std::size_t joint) { return map[names[joint]]; };
+  check_paths(*motion, kShapeChecks, named, joints, limits, joint_entry,
+              "a smaller amplitude, or a longer period?");
+  return motion;
+}
+
+}  // namespace
+
+LoadedMotion load_motion_file(const std::filesystem::path& file,
+                              std::span<const hal::JointInfo> joints,
+                              std::span<const MotionLimits> limits, double period_s) {
+  const std::unique_ptr<settings::Document> document = settings::Document::load(file);
+  const settings::ConfigReader root(document->section(""), "");
+  const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);
+  const auto shape = static_cast<Shape>(
+      root["shape"].choice_or(0, {"keyframes", "raised_cosine", "two_harmonics"}));
+  Fingerprint fingerprint;
+  fingerprint.add(period);
+  fingerprint.add(&shape, sizeof shape);
+  std::unique_ptr<motion::CyclicMotion> motion =
+      shape == Shape::kKeyframes ? load_keyframes(root, joints, limits, period, fingerprint)
+                                 : load_shape(shape, root, joints, limits, period, fingerprint);
   return LoadedMotion{std::move(motion), fingerprint.value()};
 }
 

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace jointd::motion {
 
 namespace {
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
 void require_sizes(std::size_t a, std::size_t b, const char* what) {
   if (a != b) throw std::invalid_argument(std::string(what) + ": one value per joint is needed");
 }
@@ -44,30 +47,91 @@ double JointPath::curvature(double phase) const noexcept {
   return interpolant_ ? interpolant_->spline.double_prime(phase) : 0.0;
 }
 
-CyclicMotion::CyclicMotion(std::vector<JointPath> paths, double period_s)
-    : paths_(std::move(paths)), period_(period_s) {
+CyclicMotion::CyclicMotion(std::size_t joints, double period_s)
+    : joints_(joints), period_(period_s) {
   if (!(period_s > 0)) throw std::invalid_argument("a motion's period must be positive");
 }
 
-void CyclicMotion::sample(double phase, std::span<double> position,
-                          std::span<double> velocity) const noexcept {
-  for (std::size_t j = 0; j < paths_.size(); ++j) {
+std::vector<double> CyclicMotion::rest_posture() const {
+  std::vector<double> position(joints_), velocity(joints_);
+  sample(0.0, position, velocity);
+  return position;
+}
+
+KeyframedMotion::KeyframedMotion(std::vector<JointPath> paths, double period_s)
+    : CyclicMotion(paths.size(), period_s), paths_(std::move(paths)) {}
+
+void KeyframedMotion::sample(double phase, std::span<double> position,
+                             std::span<double> velocity) const noexcept {
+  for (std::size_t j = 0; j < joints_; ++j) {
     position[j] = paths_[j].position(phase);
     velocity[j] = paths_[j].rate(phase) / period_;
   }
 }
 
-void CyclicMotion::sample_acceleration(double phase,
-                                       std::span<double> acceleration) const noexcept {
-  for (std::size_t j = 0; j < paths_.size(); ++j) {
+void KeyframedMotion::sample_acceleration(double phase,
+                                          std::span<double> acceleration) const noexcept {
+  for (std::size_t j = 0; j < joints_; ++j) {
     acceleration[j] = paths_[j].curvature(phase) / (period_ * period_);
   }
 }
 
-std::vector<double> CyclicMotion::rest_posture() const {
-  std::vector<double> position(paths_.size()), velocity(paths_.size());
-  sample(0.0, position, velocity);
-  return position;
+RaisedCosineMotion::RaisedCosineMotion(std::vector<double> rest, std::vector<double> amplitude,
+                                       double period_s)
+    : CyclicMotion(rest.size(), period_s),
+      rest_(std::move(rest)),
+      amplitude_(std::move(amplitude)) {
+  require_sizes(rest_.size(), amplitude_.size(), "raised cosine amplitude");
+}
+
+// The crouch's expressions at d4639dd, operation for operation: a refactor must not move a bit.
+void RaisedCosineMotion::sample(double phase, std::span<double> position,
+                                std::span<double> velocity) const noexcept {
+  const double shape = 0.5 * (1 - std::cos(kTwoPi * phase));
+  const double shape_rate = 0.5 * kTwoPi * std::sin(kTwoPi * phase) / period_;
+  for (std::size_t j = 0; j < joints_; ++j) {
+    position[j] = rest_[j] + amplitude_[j] * shape;
+    velocity[j] = amplitude_[j] * shape_rate;
+  }
+}
+
+void RaisedCosineMotion::sample_acceleration(double phase,
+                                             std::span<double> acceleration) const noexcept {
+  const double shape_curvature = 0.5 * kTwoPi * kTwoPi * std::cos(kTwoPi * phase);
+  for (std::size_t j = 0; j < joints_; ++j) {
+    acceleration[j] = amplitude_[j] * shape_curvature / (period_ * period_);
+  }
+}
+
+TwoHarmonicsMotion::TwoHarmonicsMotion(std::vector<double> rest, std::vector<JointWave> waves,
+                                       double period_s)
+    : CyclicMotion(rest.size(), period_s), rest_(std::move(rest)), waves_(std::move(waves)) {
+  require_sizes(rest_.size(), waves_.size(), "two harmonics waves");
+}
+
+// The gait's expressions at d4639dd, operation for operation: a refactor must not move a bit.
+void TwoHarmonicsMotion::sample(double phase, std::span<double> position,
+                                std::span<double> velocity) const noexcept {
+  const double omega = kTwoPi / period_;
+  for (std::size_t j = 0; j < joints_; ++j) {
+    const JointWave& w = waves_[j];
+    const double angle = kTwoPi * (phase + w.shift);
+    // Both harmonics are zero at phase 0 only after subtracting their value there.
+    position[j] = rest_[j] + w.first * (std::sin(angle) - std::sin(kTwoPi * w.shift)) +
+                  w.second * (std::sin(2 * angle) - std::sin(2 * kTwoPi * w.shift));
+    velocity[j] = omega * (w.first * std::cos(angle) + 2 * w.second * std::cos(2 * angle));
+  }
+}
+
+void TwoHarmonicsMotion::sample_acceleration(double phase,
+                                             std::span<double> acceleration) const noexcept {
+  const double omega = kTwoPi / period_;
+  for (std::size_t j = 0; j < joints_; ++j) {
+    const JointWave& w = waves_[j];
+    const double angle = kTwoPi * (phase + w.shift);
+    acceleration[j] =
+        -omega * omega * (w.first * std::sin(angle) + 4 * w.second * std::sin(2 * angle));
+  }
 }
 
 namespace {

@@ -16,10 +16,32 @@
 
 namespace jointd::motion {
 
+// A cyclic motion: every joint's position against the phase, and a period; positions in rad,
+// time in s. Motion files (docs/motions.md) give it as keyframes or as one of the two shapes the
+// paper's experiments were written in.
+class CyclicMotion {
+ public:
+  virtual ~CyclicMotion() = default;
+  double period() const noexcept { return period_; }
+  std::size_t joints() const noexcept { return joints_; }
+  // [RT] Desired positions and velocities of every joint at phase in [0, 1).
+  virtual void sample(double phase, std::span<double> position,
+                      std::span<double> velocity) const noexcept = 0;
+  // [RT] Their accelerations (rad/s²).
+  virtual void sample_acceleration(double phase, std::span<double> acceleration) const noexcept = 0;
+  // The posture at phase 0, where the motion starts and each cycle ends.
+  std::vector<double> rest_posture() const;
+
+ protected:
+  CyclicMotion(std::size_t joints, double period_s);
+  std::size_t joints_;
+  double period_;
+};
+
 // One joint's path over a cycle, in rad against the phase: held at one position, or the periodic
 // trigonometric interpolant of keyframes at the equispaced phases k / N (Boost.Math's
 // cardinal_trigonometric): infinitely smooth, across the wrap too, and exact for any motion of
-// fewer than N / 2 harmonics — the crouch's one, the gait's two.
+// fewer than N / 2 harmonics — the crouch's one, the gait's two — up to rounding.
 class JointPath {
  public:
   explicit JointPath(double held);
@@ -40,23 +62,51 @@ class JointPath {
   std::unique_ptr<const Interpolant> interpolant_;  // none: held
 };
 
-// A cyclic motion: one path per joint and a period; positions in rad, time in s.
-class CyclicMotion {
+// A motion of keyframes: one path per joint.
+class KeyframedMotion final : public CyclicMotion {
  public:
-  CyclicMotion(std::vector<JointPath> paths, double period_s);
-
-  double period() const noexcept { return period_; }
-  std::size_t joints() const noexcept { return paths_.size(); }
-  // [RT] Desired positions and velocities of every joint at phase in [0, 1).
-  void sample(double phase, std::span<double> position, std::span<double> velocity) const noexcept;
-  // [RT] Their accelerations (rad/s²).
-  void sample_acceleration(double phase, std::span<double> acceleration) const noexcept;
-  // The posture at phase 0, where the motion starts and each cycle ends.
-  std::vector<double> rest_posture() const;
+  KeyframedMotion(std::vector<JointPath> paths, double period_s);
+  void sample(double phase, std::span<double> position,
+              std::span<double> velocity) const noexcept override;
+  void sample_acceleration(double phase, std::span<double> acceleration) const noexcept override;
 
  private:
   std::vector<JointPath> paths_;
-  double period_;
+};
+
+// The paper's crouch: every joint moves from `rest` by `amplitude` and back once per period along
+// s(phase) = (1 - cos 2 pi phase) / 2, still at both ends. Evaluated by the very expressions the
+// crouch had before motion files, so its experiments reproduce to the last digit.
+class RaisedCosineMotion final : public CyclicMotion {
+ public:
+  RaisedCosineMotion(std::vector<double> rest, std::vector<double> amplitude, double period_s);
+  void sample(double phase, std::span<double> position,
+              std::span<double> velocity) const noexcept override;
+  void sample_acceleration(double phase, std::span<double> acceleration) const noexcept override;
+
+ private:
+  std::vector<double> rest_;
+  std::vector<double> amplitude_;
+};
+
+// The stepping gait: each joint follows rest + first (sin 2 pi (phase + shift) - sin 2 pi shift)
+// + second (sin 4 pi (phase + shift) - sin 4 pi shift), at rest at phase 0. Evaluated by the very
+// expressions the gait had before motion files, so its experiments reproduce to the last digit.
+class TwoHarmonicsMotion final : public CyclicMotion {
+ public:
+  struct JointWave {
+    double first = 0;   // rad
+    double second = 0;  // rad
+    double shift = 0;   // fraction of a cycle
+  };
+  TwoHarmonicsMotion(std::vector<double> rest, std::vector<JointWave> waves, double period_s);
+  void sample(double phase, std::span<double> position,
+              std::span<double> velocity) const noexcept override;
+  void sample_acceleration(double phase, std::span<double> acceleration) const noexcept override;
+
+ private:
+  std::vector<double> rest_;
+  std::vector<JointWave> waves_;
 };
 
 // What the 50 Hz task needs each tick.

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "closed_form_motions.hpp"
 #include "config/motion_file.hpp"
+#include "keyframed_motions.hpp"
 
 namespace jointd::config {
 namespace {
@@ -37,63 +37,40 @@ std::size_t index_of(const std::vector<hal::JointInfo>& joints, const std::strin
   return 0;
 }
 
-// The largest difference of position (rad) and velocity (rad/s) from `form` over 10 000 phases.
-template <class ClosedForm>
-std::pair<double, double> largest_difference(const motion::CyclicMotion& m,
-                                             const ClosedForm& form) {
-  const std::size_t n = m.joints();
-  std::vector<double> q(n), v(n);
-  double position = 0, velocity = 0;
-  for (int i = 0; i < 10000; ++i) {
-    const double phase = i / 10000.0;
-    m.sample(phase, q, v);
-    for (std::size_t j = 0; j < n; ++j) {
-      position = std::max(position, std::abs(q[j] - form.position(j, phase)));
-      velocity = std::max(velocity, std::abs(v[j] - form.velocity(j, phase)));
-    }
-  }
-  return {position, velocity};
-}
-
-// The crouch's and the gait's rest posture and arms, as config/guroo-crouch.yaml had them.
-std::vector<double> guroo_rest(const std::vector<hal::JointInfo>& joints) {
-  std::vector<double> rest(joints.size(), 0.0);
-  for (const auto& [name, deg] :
-       std::vector<std::pair<std::string, double>>{{"l_hip_pitch", 8},
-                                                   {"l_knee_pitch", 16},
-                                                   {"l_ankle_pitch", 8},
-                                                   {"r_hip_pitch", 8},
-                                                   {"r_knee_pitch", 16},
-                                                   {"r_ankle_pitch", 8},
-                                                   {"l_shoulder_pitch", 17},
-                                                   {"r_shoulder_pitch", 17},
-                                                   {"l_elbow_pitch", 73},
-                                                   {"r_elbow_pitch", 73}}) {
-    rest[index_of(joints, name)] = deg * kDeg;
-  }
-  return rest;
-}
-
 const std::vector<MotionLimits> kDefaultLimits(21);
 
-TEST(MotionFile, TheProjectsCrouchIsTheClosedFormWithinRounding) {
+// The project's motion `name` (config/motions/) and its keyframed twin (tests/daemon/motions/).
+std::pair<LoadedMotion, LoadedMotion> shape_and_keyframes(const std::string& name,
+                                                          double period_s = 0) {
   const auto joints = guroo_joints();
-  test::ClosedCrouch crouch{guroo_rest(joints), std::vector<double>(joints.size(), 0.0), 8.0};
-  for (const auto& [name, deg] :
-       std::vector<std::pair<std::string, double>>{{"l_hip_pitch", 22},
-                                                   {"l_knee_pitch", 35},
-                                                   {"l_ankle_pitch", 16},
-                                                   {"r_hip_pitch", 22},
-                                                   {"r_knee_pitch", 35},
-                                                   {"r_ankle_pitch", 16}}) {
-    crouch.amplitude[index_of(joints, name)] = deg * kDeg;
-  }
+  return {load_motion_file(kSource / "config/motions" / (name + ".yaml"), joints, kDefaultLimits,
+                           period_s),
+          load_motion_file(kSource / "tests/daemon/motions" / (name + "-keyframed.yaml"), joints,
+                           kDefaultLimits, period_s)};
+}
+
+TEST(MotionFile, TheCrouchsShapeIsTheConfigsNumbers) {
+  // The rest posture and the depth as the config's `motion` section converted them before
+  // motion files: deg * kRadiansPerDegree.
+  const auto joints = guroo_joints();
+  const LoadedMotion crouch =
+      load_motion_file(kSource / "config/motions/crouch.yaml", joints, kDefaultLimits);
+  const std::vector<double> rest = crouch.motion->rest_posture();
+  EXPECT_EQ(rest[index_of(joints, "l_knee_pitch")], 16 * kDeg);
+  EXPECT_EQ(rest[index_of(joints, "r_elbow_pitch")], 73 * kDeg);
+  EXPECT_EQ(rest[index_of(joints, "l_hip_roll")], 0.0);
+  std::vector<double> q(joints.size()), v(joints.size());
+  crouch.motion->sample(0.5, q, v);
+  EXPECT_EQ(q[index_of(joints, "l_knee_pitch")], 16 * kDeg + 35 * kDeg);  // 1 - cos pi = 2
+  EXPECT_EQ(q[index_of(joints, "l_elbow_pitch")], 73 * kDeg);
+}
+
+TEST(MotionFile, TheKeyframedCrouchIsItsShapeWithinRounding) {
   for (const double period : {8.0, 6.0}) {  // the file's, and an experiment's override
-    crouch.period = period;
-    const LoadedMotion loaded = load_motion_file(kSource / "config/motions/crouch.yaml", joints,
-                                                 kDefaultLimits, period == 8.0 ? 0.0 : period);
-    EXPECT_EQ(loaded.motion->period(), period);
-    const auto [position, velocity] = largest_difference(*loaded.motion, crouch);
+    const auto [shape, keyed] = shape_and_keyframes("crouch", period == 8.0 ? 0.0 : period);
+    EXPECT_EQ(shape.motion->period(), period);
+    EXPECT_EQ(keyed.motion->period(), period);
+    const auto [position, velocity] = test::largest_difference(*keyed.motion, *shape.motion, 10000);
     std::cout << "crouch at " << period << " s: largest difference " << position << " rad, "
               << velocity << " rad/s\n";
     EXPECT_LT(position, 1e-12);
@@ -101,26 +78,9 @@ TEST(MotionFile, TheProjectsCrouchIsTheClosedFormWithinRounding) {
   }
 }
 
-TEST(MotionFile, TheProjectsGaitIsTheClosedFormWithinRounding) {
-  const auto joints = guroo_joints();
-  test::ClosedGait gait{guroo_rest(joints), std::vector<test::ClosedGait::Wave>(joints.size()),
-                        6.0};
-  for (const auto& [name, first, shift] :
-       std::vector<std::tuple<std::string, double, double>>{{"l_hip_roll", 5.5, 0.5},
-                                                            {"r_hip_roll", 5.5, 0},
-                                                            {"l_ankle_roll", 5.5, 0},
-                                                            {"r_ankle_roll", 5.5, 0.5},
-                                                            {"r_hip_pitch", 2.5, 0},
-                                                            {"r_knee_pitch", 5, 0},
-                                                            {"r_ankle_pitch", 2.5, 0},
-                                                            {"l_hip_pitch", 2.5, 0.5},
-                                                            {"l_knee_pitch", 5, 0.5},
-                                                            {"l_ankle_pitch", 2.5, 0.5}}) {
-    gait.waves[index_of(joints, name)] = {first * kDeg, 0, shift};
-  }
-  const LoadedMotion loaded =
-      load_motion_file(kSource / "config/motions/walk.yaml", joints, kDefaultLimits);
-  const auto [position, velocity] = largest_difference(*loaded.motion, gait);
+TEST(MotionFile, TheKeyframedGaitIsItsShapeWithinRounding) {
+  const auto [shape, keyed] = shape_and_keyframes("walk");
+  const auto [position, velocity] = test::largest_difference(*keyed.motion, *shape.motion, 10000);
   std::cout << "gait: largest difference " << position << " rad, " << velocity << " rad/s\n";
   EXPECT_LT(position, 1e-12);
   EXPECT_LT(velocity, 1e-12);
@@ -178,7 +138,7 @@ std::vector<std::string> swing() {
   for (int k = 0; k < 8; ++k) {
     const double phase = k / 8.0;
     frames.push_back("{phase: " + std::to_string(phase) + ", deg: [" +
-                     std::to_string(31 - 15 * std::cos(test::kTwoPi * phase)) + "]}");
+                     std::to_string(31 - 15 * std::cos(2 * M_PI * phase)) + "]}");
   }
   return frames;
 }
@@ -246,6 +206,56 @@ TEST_F(Refused, AHiddenDiscontinuityByTheVelocityItAsksFor) {
   EXPECT_NE(error_of(knee_motion(frames), loose).find("the path's acceleration reaches"),
             std::string::npos)
       << error_of(knee_motion(frames), loose);
+}
+
+// A knee along `shape` with the parameters `knee`, `period` s a cycle.
+std::string shaped_knee(const std::string& shape, const std::string& knee,
+                        const std::string& period = "4") {
+  return "period_s: " + period + "\nshape: " + shape + "\njoints:\n  l_hip_pitch: {rest_deg: 8}\n" +
+         "  l_knee_pitch: " + knee + "\n";
+}
+
+TEST_F(Refused, NothingInAGoodShape) {
+  EXPECT_EQ(error_of(shaped_knee("raised_cosine", "{rest_deg: 16, amplitude_deg: 35}")),
+            "accepted");
+  EXPECT_EQ(error_of(shaped_knee("two_harmonics", "{rest_deg: 30, first_deg: 5, shift: 0.5}")),
+            "accepted");
+}
+
+TEST_F(Refused, AShapesUnknownParameterOrShape) {
+  EXPECT_NE(error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"))
+                .find("joints.l_knee_pitch.first_deg: unknown key (expected one of: rest_deg, "
+                      "amplitude_deg)"),
+            std::string::npos)
+      << error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"));
+  EXPECT_NE(error_of(shaped_knee("square", "{rest_deg: 16}")).find("2:8: shape:"),
+            std::string::npos)
+      << error_of(shaped_knee("square", "{rest_deg: 16}"));
+  EXPECT_NE(error_of(shaped_knee("raised_cosine", "{rest_deg: 16}") + "keyframes: []\n")
+                .find("keyframes: unknown key (expected one of: period_s, shape, joints)"),
+            std::string::npos);
+}
+
+TEST_F(Refused, AShapeLeavingTheJointsRangeAtItsJointsLine) {
+  // 100 + 40 deg: beyond the knee's 126 deg at the bottom of the crouch.
+  const std::string error =
+      error_of(shaped_knee("raised_cosine", "{rest_deg: 100, amplitude_deg: 40}"));
+  EXPECT_NE(error.find("5:17: joints.l_knee_pitch: l_knee_pitch: the path reaches near phase "
+                       "0.5 140 deg, outside its range"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error_of(shaped_knee("two_harmonics", "{rest_deg: -5}")).find("rest at -5 deg"),
+            std::string::npos);
+}
+
+TEST_F(Refused, AShapeTooFastForTheJoint) {
+  // 60 deg in 0.5 s: a peak of 60 pi / 0.5 = 377 deg/s.
+  const std::string error =
+      error_of(shaped_knee("raised_cosine", "{rest_deg: 16, amplitude_deg: 60}", "0.5"));
+  EXPECT_NE(error.find("5:17: joints.l_knee_pitch: l_knee_pitch: the path's velocity reaches 377 "
+                       "deg/s near phase 0.25"),
+            std::string::npos)
+      << error;
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 #include <memory>
 #include <vector>
 
-#include "closed_form_motions.hpp"
 #include "motion/motion_sequencer.hpp"
 
 namespace jointd::motion {
@@ -23,7 +22,9 @@ constexpr int kSettleTicks = 32;
 class SequencerRig {
  public:
   SequencerRig()
-      : trajectory_(test::keyframed(test::ClosedCrouch{{kRest}, {kAmplitude}, 1.0}, 1), 0.5),
+      : trajectory_(std::make_unique<RaisedCosineMotion>(std::vector<double>{kRest},
+                                                         std::vector<double>{kAmplitude}, 1.0),
+                    0.5),
         sequencer(trajectory_, 1) {
     trajectory_.set_start_posture(std::vector<double>{-0.1});
   }
@@ -183,8 +184,11 @@ class LibraryRig {
  private:
   static std::vector<std::unique_ptr<CyclicMotion>> library() {
     std::vector<std::unique_ptr<CyclicMotion>> motions;
-    motions.push_back(test::keyframed(test::ClosedCrouch{{kRest}, {kAmplitude}, 1.0}, 1));
-    motions.push_back(test::keyframed(test::ClosedGait{{0.5}, {{0.2, 0.05, 0.1}}, 1.0}, 1));
+    motions.push_back(std::make_unique<RaisedCosineMotion>(std::vector<double>{kRest},
+                                                           std::vector<double>{kAmplitude}, 1.0));
+    motions.push_back(std::make_unique<TwoHarmonicsMotion>(
+        std::vector<double>{0.5}, std::vector<TwoHarmonicsMotion::JointWave>{{0.2, 0.05, 0.1}},
+        1.0));
     return motions;
   }
   Trajectory trajectory_;
