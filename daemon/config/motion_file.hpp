@@ -1,10 +1,11 @@
 // Motion files (docs/motions.md): a cyclic motion as keyframes at equispaced phases, loaded into
-// the periodic interpolant of motion/motion.hpp and validated before anything runs. Each mistake
-// throws ConfigError at the motion file's line: an unknown or repeated joint, a keyframe phase
-// outside [0, 1), out of order or off the equispaced grid, a position outside the joint's range
-// (hal.joints[].range), and — sampled densely between the keyframes — a path that leaves the
-// range or exceeds the joint's velocity or acceleration limit (`motion.limits`), which is how a
-// hidden discontinuity (a keyframe far off its neighbours) shows.
+// the periodic interpolant of motion/motion.hpp, or as one of the shapes the paper's motions were
+// written as (raised_cosine, two_harmonics: parameters per joint), validated before anything
+// runs. Each mistake throws ConfigError at the motion file's line: an unknown key or joint, a
+// repeated joint, a keyframe phase outside [0, 1), out of order or off the equispaced grid, a
+// position outside the joint's range (hal.joints[].range), and — sampled densely — a path that
+// leaves the range or exceeds the joint's velocity or acceleration limit (`motion.limits`),
+// which is how a hidden discontinuity (a keyframe far off its neighbours) shows.
 //
 //   period_s: 8
 //   joints: [l_knee_pitch, r_knee_pitch]          # the keyframed joints, the columns of `deg`
@@ -13,6 +14,10 @@
 //     - {phase: 0,    deg: [16, 16]}
 //     - {phase: 0.25, deg: [33.5, 33.5]}
 //     ...
+//
+//   period_s: 8
+//   shape: raised_cosine                          # rest + amplitude (1 - cos 2 pi phase) / 2
+//   joints: {l_knee_pitch: {rest_deg: 16, amplitude_deg: 35}, l_elbow_pitch: {rest_deg: 73}}
 #pragma once
 
 #include <jointd/hal/backend.hpp>
@@ -50,8 +55,8 @@ struct MotionLimits {
 
 struct LoadedMotion {
   std::unique_ptr<motion::CyclicMotion> motion;
-  // Of what the learners' tables depend on: the joints, every keyframe and held value, the
-  // period. Another hash is another motion, whose tables start afresh.
+  // Of what the learners' tables depend on: the joints, the shape, every keyframe, held value
+  // or shape parameter, the period. Another hash is another motion, whose tables start afresh.
   std::uint64_t hash = 0;
 };
 

@@ -109,19 +109,29 @@ class Refused : public ::testing::Test {
   // The error loading `text` as a motion file.
   std::string error_of(const std::string& text,
                        const std::vector<MotionLimits>& limits = kDefaultLimits) {
-    const auto file = std::filesystem::temp_directory_path() /
-                      ("motion_file_test_" + std::to_string(::getpid()) + ".yaml");
-    std::ofstream(file) << text;
     try {
-      load_motion_file(file, joints_, limits);
+      load(text, limits);
     } catch (const settings::ConfigError& e) {
-      std::filesystem::remove(file);
       const std::string message = e.what();
       return message.substr(message.find(':') + 1);  // without the temporary file's name
     }
-    std::filesystem::remove(file);
     return "accepted";
   }
+  std::uint64_t hash_of(const std::string& text) { return load(text, kDefaultLimits).hash; }
+
+ private:
+  LoadedMotion load(const std::string& text, const std::vector<MotionLimits>& limits) {
+    const auto file = std::filesystem::temp_directory_path() /
+                      ("motion_file_test_" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(file) << text;
+    struct Remove {
+      std::filesystem::path file;
+      ~Remove() { std::filesystem::remove(file); }
+    } remove{file};
+    return load_motion_file(file, joints_, limits);
+  }
+
+ protected:
   const std::vector<hal::JointInfo> joints_ = guroo_joints();
 };
 
@@ -220,6 +230,17 @@ TEST_F(Refused, NothingInAGoodShape) {
             "accepted");
   EXPECT_EQ(error_of(shaped_knee("two_harmonics", "{rest_deg: 30, first_deg: 5, shift: 0.5}")),
             "accepted");
+}
+
+class ShapeHash : public Refused {};
+
+TEST_F(ShapeHash, FollowsEveryParameterAndTheShape) {
+  const std::string knee = "{rest_deg: 16, amplitude_deg: 35}";
+  const std::uint64_t hash = hash_of(shaped_knee("raised_cosine", knee));
+  EXPECT_EQ(hash_of(shaped_knee("raised_cosine", knee)), hash);
+  EXPECT_NE(hash_of(shaped_knee("raised_cosine", "{rest_deg: 16, amplitude_deg: 34}")), hash);
+  EXPECT_NE(hash_of(shaped_knee("two_harmonics", "{rest_deg: 16}")),
+            hash_of(shaped_knee("raised_cosine", "{rest_deg: 16}")));
 }
 
 TEST_F(Refused, AShapesUnknownParameterOrShape) {
