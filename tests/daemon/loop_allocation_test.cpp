@@ -1,5 +1,6 @@
 // After activation the RT thread allocates nothing: the whole 250 Hz tick — HAL read and write,
-// trajectory (a motion file's periodic interpolant, tests/daemon/configs/mock_crouch_motion.yaml),
+// trajectory (a motion file's periodic interpolant, tests/daemon/configs/mock_crouch_motion.yaml;
+// the shapes of the paper's motions in a test of their own),
 // FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and telemetry rows, a
 // learned table's export and import through the mailbox, a NaN reading and its fault report,
 // disarming, arming and starting the waiting motion — runs under the counting allocator for several
@@ -135,6 +136,48 @@ TEST(ControlLoopAllocation, TheCanHostAllocatesNothingThroughItsFaults) {
   EXPECT_GT(counters.late_replies, 0u);
   EXPECT_EQ(counters.recoveries, 1u) << "the bus-off, and back";
   loop.shut_down();
+}
+
+// The trajectory along each shape of docs/motions.md ("Shapes"), mock_crouch.yaml's robot
+// otherwise: settle and two cycles without an allocation.
+TEST(ControlLoopAllocation, TheShapesAllocateNothing) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path();
+  const std::string id = std::to_string(::getpid());
+  for (const std::string shape :
+       {"raised_cosine\njoints: {knee: {rest_deg: 10, amplitude_deg: 35}}",
+        "two_harmonics\njoints: {knee: {rest_deg: 30, first_deg: 10, second_deg: 3, shift: "
+        "0.5}}"}) {
+    const auto motion = folder / ("jointd-alloc-shape-" + id + ".yaml");
+    const auto config = folder / ("jointd-alloc-shape-config-" + id + ".yaml");
+    std::ofstream(motion) << "period_s: 2\nshape: " << shape << "\n";
+    std::ofstream(config) << "include: "
+                          << (std::filesystem::path(JOINTD_SOURCE_DIR) /
+                              "tests/daemon/configs/mock_crouch.yaml")
+                                 .string()
+                          << "\nmotion: {motions: {crouch: {file: " << motion.string() << "}}}\n";
+    app::RunOptions options;
+    options.config = config;
+    options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+    app::Assembly assembly = app::assemble(options, app::backend_registry());
+    std::filesystem::remove(config);
+    std::filesystem::remove(motion);
+    std::string why;
+    ASSERT_TRUE(assembly.backend->arm(why)) << why;
+    core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                           std::move(assembly.trajectory), core::ControlLoop::Options{});
+    loop.prepare();
+    const std::size_t before = test::allocations_on_marked_threads();
+    std::thread rt([&loop] {
+      test::count_allocations_on_this_thread();
+      for (int tick = 0; tick < 250 * 5; ++tick) loop.tick();  // settle + 2 cycles of 2 s
+    });
+    rt.join();
+    EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u) << shape;
+    std::size_t cycles = 0;
+    loop.cycles().drain([&](const core::CycleRecord&) { ++cycles; });
+    EXPECT_GE(cycles, 2u) << shape;
+    loop.shut_down();
+  }
 }
 
 }  // namespace
