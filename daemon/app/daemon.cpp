@@ -212,7 +212,7 @@ std::optional<int> Daemon::prepare_loop() {
                 loop_options);
   loop_->prepare();
   learners_.emplace(*loop_);
-  tables_.emplace(*learners_, daemon_settings().state_dir);
+  tables_.emplace(*learners_, daemon_settings().state_dir, std::move(assembly_.motion_hashes));
   try {
     tables_->warm_start();
   } catch (const tables::TableFileError& e) {
@@ -442,7 +442,8 @@ void Daemon::save_tables() {
   saver_.reset();  // a periodic save in progress finishes first
   if (!tables_->kept() || rt_failed()) return;
   const std::size_t saved = tables_->save_all(kTableExportTimeout);
-  spdlog::info("saved {} of {} learned tables in {}", saved, learners_->learners().size(),
+  spdlog::info("saved {} of {} learned tables ({} motion(s)) in {}", saved,
+               learners_->learners().size() * tables_->motion_count(), tables_->motion_count(),
                tables_->state_dir().string());
 }
 

@@ -109,7 +109,10 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
       });
   config::MotionLibrary library = config::parse_motions(document, joints);
   std::vector<std::unique_ptr<motion::CyclicMotion>> motions;
-  for (config::LoadedMotion& loaded : library.motions) motions.push_back(std::move(loaded.motion));
+  for (config::LoadedMotion& loaded : library.motions) {
+    motions.push_back(std::move(loaded.motion));
+    a.motion_hashes.push_back(loaded.hash);
+  }
   a.trajectory = std::make_unique<motion::Trajectory>(std::move(motions), library.names,
                                                       library.run, library.settle_s);
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());

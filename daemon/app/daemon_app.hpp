@@ -4,6 +4,7 @@
 
 #include <jointd/hal/backend.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -48,6 +49,7 @@ struct Assembly {
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<motion::Trajectory> trajectory;
+  std::vector<std::uint64_t> motion_hashes;  // one per motion of `trajectory`: whose tables
   std::vector<core::JointStack> stacks;
 };
 

@@ -16,6 +16,14 @@ const ControlLoop::Options& checked(const ControlLoop::Options& options, std::si
   if (options.trajectory_divider == 0) throw std::invalid_argument("trajectory divider is 0");
   return options;
 }
+
+std::vector<std::vector<ControllerInstance*>> trajectory_stages(std::vector<JointStack>& joints) {
+  std::vector<std::vector<ControllerInstance*>> stages(joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    for (auto& stage : joints[j].trajectory_stages) stages[j].push_back(stage.get());
+  }
+  return stages;
+}
 }  // namespace
 
 ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
@@ -35,6 +43,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       statistics_(joints_.size()),
       stop_ramp_(options_.stop_ramp_s, options_.duration_s, period_),
       faults_(joints_.size()),
+      tables_(trajectory_stages(joints_), trajectory_->motion_count()),
       published_health_(std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size())),
       telemetry_(std::make_unique<rt::SpscRing<TelemetryRow, 1024>>()),
       cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
@@ -65,6 +74,7 @@ void ControlLoop::prepare() {
     for (auto& stage : joints_[j].trajectory_stages) stage->activate();
     if (joints_[j].velocity_stage) joints_[j].velocity_stage->activate();
   }
+  tables_.prepare();
 }
 
 void ControlLoop::shut_down() {
@@ -187,6 +197,7 @@ void ControlLoop::trajectory_tick(double time) noexcept {
                                  : static_cast<std::size_t>(index - 1);
   // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
   if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
+  const std::size_t motion_before = trajectory_->current();
   const motion::MotionEvents events = sequencer_.advance(time, request, motion);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
   motion_waiting_.store(sequencer_.waiting(), std::memory_order_relaxed);
@@ -206,6 +217,10 @@ void ControlLoop::trajectory_tick(double time) noexcept {
     all_valid = all_valid && joint_states_[j].valid;
     command_joint(j, inputs, time);
   }
+  // The learners take the new motion's tables once this tick's stages have run: a cycle-wise
+  // learner (ILC) has folded the cycle just ended into the motion it belongs to, and the blend
+  // into the new motion runs on the new motion's table, as a settle does.
+  if (events.motion_changed) tables_.switch_motion(motion_before, trajectory_->current());
   if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
   publish_board_health();
@@ -321,37 +336,29 @@ namespace jointd::core {
 void ControlLoop::serve_mailbox() noexcept {
   const rt::Request* request = mailbox_.pending();
   if (request == nullptr) return;
-  const std::size_t joint = request->target / 256;
-  const std::size_t stage = request->target % 256;
-  ControllerInstance* instance = nullptr;
-  if (joint < joints_.size() && stage < joints_[joint].trajectory_stages.size()) {
-    instance = joints_[joint].trajectory_stages[stage].get();
+  mailbox_.complete(carry_out(*request), tick_);
+}
+
+std::int32_t ControlLoop::carry_out(const rt::Request& request) noexcept {
+  const std::size_t motion = request.target >> 16;
+  const std::size_t joint = (request.target >> 8) & 0xff;
+  const std::size_t stage = request.target & 0xff;
+  const std::size_t current = trajectory_->current();
+  const std::span<std::byte> payload = request.payload;
+  switch (request.kind) {
+    case kExportState:
+      return tables_.export_table(joint, stage, motion, current, payload);
+    case kImportState:
+      if (payload.size() <= kErrorTextSize) return -1;
+      return tables_.import_table(
+          joint, stage, motion, current, payload.first(payload.size() - kErrorTextSize),
+          std::span(reinterpret_cast<char*>(payload.data() + payload.size() - kErrorTextSize),
+                    kErrorTextSize));
+    case kResetState:
+      return tables_.reset_table(joint, stage, motion, current);
+    default:
+      return -1;
   }
-  const jointd_learner_ops* ops = instance != nullptr ? instance->learner() : nullptr;
-  int status = -1;
-  if (ops != nullptr) {
-    const std::span<std::byte> payload = request->payload;
-    switch (request->kind) {
-      case kExportState:
-        status = ops->export_state(instance->handle(), payload.data(), payload.size());
-        break;
-      case kImportState:
-        if (payload.size() > kErrorTextSize) {
-          const std::size_t blob = payload.size() - kErrorTextSize;
-          status =
-              ops->import_state(instance->handle(), payload.data(), blob,
-                                reinterpret_cast<char*>(payload.data() + blob), kErrorTextSize);
-        }
-        break;
-      case kResetState:
-        ops->reset(instance->handle());
-        status = 0;
-        break;
-      default:
-        break;
-    }
-  }
-  mailbox_.complete(status, tick_);
 }
 
 }  // namespace jointd::core

@@ -45,6 +45,7 @@
 #include "core/cycle_statistics.hpp"
 #include "core/joint_faults.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/motion_tables.hpp"
 #include "core/recovery_blend.hpp"
 #include "core/stop_ramp.hpp"
 #include "motion/motion.hpp"
@@ -120,13 +121,18 @@ class ControlLoop {
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
-  // joint * 256 + stage (index in the joint's trajectory stages). Completion.status 0 = done.
+  // table_target() of the joint, the stage (index in the joint's trajectory stages) and the
+  // motion whose table it is (core/motion_tables.hpp). Completion.status 0 = done.
   enum RequestKind : std::uint32_t {
     kExportState = 1,  // payload: state_size() bytes to fill
     kImportState = 2,  // payload: the blob, then kErrorTextSize bytes for the refusal's reason
     kResetState = 3,
   };
   static constexpr std::size_t kErrorTextSize = 256;
+  static constexpr std::uint32_t table_target(std::size_t joint, std::size_t stage,
+                                              std::size_t motion) noexcept {
+    return static_cast<std::uint32_t>((motion << 16) | (joint << 8) | stage);
+  }
 
   ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
               std::unique_ptr<motion::Trajectory> trajectory, const Options& options);
@@ -170,6 +176,11 @@ class ControlLoop {
   // The main thread: each joint's onsets of a non-finite value and its returns.
   rt::SpscRing<JointFaultEvent, 256>& joint_fault_events() noexcept { return faults_.events(); }
   rt::Mailbox& mailbox() noexcept { return mailbox_; }
+  // [RT] What serving a mailbox request does (0 done); also, off-RT, the way to do the same
+  // before the RT thread runs or after the loop finished, when nobody else touches the learners.
+  std::int32_t carry_out(const rt::Request& request) noexcept;
+  // Bytes a switch of motion copies on the RT thread (every learner's table out and in).
+  std::size_t table_switch_bytes() const noexcept { return tables_.switch_bytes(); }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
   // Any thread: the per-joint RMS (rad) of the last completed cycle.
   double last_cycle_rms(std::size_t joint) const noexcept {
@@ -238,6 +249,7 @@ class ControlLoop {
   StopRamp stop_ramp_;
   JointFaults faults_;
   std::unique_ptr<LearningSupervisor> supervisor_;
+  MotionTables tables_;
   hal::Drives drives_ = hal::Drives::kDisarmed;  // as the HAL told this tick
 
   std::uint64_t tick_ = 0;

@@ -29,14 +29,20 @@ std::string learner_name(tables::LearnedTables& tables, tables::LearnerRef learn
 // until every learner is done; a failure names the learners already done.
 class TableJob {
  public:
-  TableJob(tables::LearnedTables& tables, Kind kind, std::vector<tables::LearnerRef> learners,
-           std::vector<std::vector<std::byte>> blobs)
-      : tables_(tables), kind_(kind), learners_(std::move(learners)), blobs_(std::move(blobs)) {}
+  TableJob(tables::LearnedTables& tables, Kind kind, std::size_t motion,
+           std::vector<tables::LearnerRef> learners, std::vector<std::vector<std::byte>> blobs)
+      : tables_(tables),
+        kind_(kind),
+        motion_(motion),
+        learners_(std::move(learners)),
+        blobs_(std::move(blobs)) {}
 
   std::optional<Json> poll() {
     for (;;) {
       if (!call_) {
-        if (next_ == learners_.size()) return Json{{"tables", done_}};
+        if (next_ == learners_.size()) {
+          return Json{{"motion", tables_.gateway().motion_name(motion_)}, {"tables", done_}};
+        }
         start(learners_[next_]);
       }
       if (!call_->poll()) {
@@ -63,9 +69,9 @@ class TableJob {
   void start(tables::LearnerRef learner) {
     // A reset first exports the table it replaces, to keep it as <table>.before-reset.<n>.
     const bool keep_first = kind_ == Kind::kReset && kept_.empty() && tables_.kept() &&
-                            !tables_.file_of(learner).empty();
+                            !tables_.file_of(learner, motion_).empty();
     call_ =
-        tables_.gateway().start(keep_first ? Kind::kExport : kind_, learner,
+        tables_.gateway().start(keep_first ? Kind::kExport : kind_, learner, motion_,
                                 kind_ == Kind::kImport ? std::span<const std::byte>(blobs_[next_])
                                                        : std::span<const std::byte>());
     deadline_ = std::chrono::steady_clock::now() + kRtTimeout;
@@ -74,7 +80,7 @@ class TableJob {
   // A reset goes ahead only once the table it replaces is on disk.
   void keep_before_reset(tables::LearnerRef learner) {
     try {
-      kept_ = tables_.keep_before_reset(learner, call_->state());
+      kept_ = tables_.keep_before_reset(learner, motion_, call_->state());
     } catch (const std::exception& e) {
       throw RpcError(kIoError,
                      fmt::format("{}: not reset: cannot keep the table it would replace: {}",
@@ -88,11 +94,11 @@ class TableJob {
     Json entry{{"joint", tables_.gateway().joint_name(learner)},
                {"controller", tables_.gateway().instance(learner).descriptor().name},
                {"tick", call_->tick()}};
-    if (kind_ != Kind::kReset) entry["file"] = tables_.file_of(learner).string();
+    if (kind_ != Kind::kReset) entry["file"] = tables_.file_of(learner, motion_).string();
     if (!kept_.empty()) entry["previous"] = kept_.string();
     if (kind_ == Kind::kExport) {
       try {
-        tables_.write(learner, call_->state());
+        tables_.write(learner, motion_, call_->state());
       } catch (const std::exception& e) {
         throw RpcError(kIoError, fmt::format("{}: {}", name_of(learner), e.what()), completed());
       }
@@ -106,6 +112,7 @@ class TableJob {
 
   tables::LearnedTables& tables_;
   Kind kind_;
+  std::size_t motion_;  // whose tables: an index of the library
   std::vector<tables::LearnerRef> learners_;
   std::vector<std::vector<std::byte>> blobs_;  // the files to import
   std::size_t next_ = 0;
@@ -141,8 +148,24 @@ std::vector<tables::LearnerRef> TableService::learners(const Selection& selectio
   return found;
 }
 
+// The motion `motion` names, else the one that runs (or ran last).
+std::size_t TableService::motion_of(const Params& params) const {
+  const std::optional<std::string> name = params.optional_string("motion");
+  if (!name) return loop_.current_motion();
+  const std::vector<std::string>& names = loop_.trajectory().names();
+  const auto found = std::find(names.begin(), names.end(), *name);
+  if (found == names.end()) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw RpcError(kInvalidParams,
+                   fmt::format("\"motion\": '{}' is not one of the motions ({})", *name, list));
+  }
+  return static_cast<std::size_t>(found - names.begin());
+}
+
 Reply TableService::table_job(Kind kind, const Params& params) {
-  params.allow_only({"joints", "controller"});
+  params.allow_only({"joints", "controller", "motion"});
+  const std::size_t motion = motion_of(params);
   const Json all("all");
   const Json* selector = params.find("joints");
   const std::optional<std::string> controller = params.optional_string("controller");
@@ -155,14 +178,14 @@ Reply TableService::table_job(Kind kind, const Params& params) {
   if (kind == Kind::kImport) {
     for (const tables::LearnerRef& learner : chosen) {
       try {
-        blobs.push_back(tables_.read(learner));
+        blobs.push_back(tables_.read(learner, motion));
       } catch (const std::exception& e) {
         throw RpcError(kIoError, fmt::format("{}: cannot load its table: {}",
                                              learner_name(tables_, learner), e.what()));
       }
     }
   }
-  auto job = std::make_shared<TableJob>(tables_, kind, std::move(chosen), std::move(blobs));
+  auto job = std::make_shared<TableJob>(tables_, kind, motion, std::move(chosen), std::move(blobs));
   return Reply::later([job] { return job->poll(); });
 }
 

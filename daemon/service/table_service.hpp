@@ -18,7 +18,8 @@ class TableService {
   TableService(core::ControlLoop& loop, tables::LearnedTables& tables,
                const JointSelector& selector);
 
-  // tables.save (kExport), tables.load (kImport), tables.reset (kReset).
+  // tables.save (kExport), tables.load (kImport), tables.reset (kReset), of the running motion's
+  // tables or those of the motion the `motion` param names.
   control::Reply table_job(tables::LearnerCall::Kind kind, const control::Params& params);
   control::Json learning_set(const control::Params& params);
   // The audit of an answered learning.set: "knee learning on -> frozen".
@@ -28,6 +29,9 @@ class TableService {
   // The learners of the selected joints, of `controller` only when given; none is an error.
   std::vector<tables::LearnerRef> learners(const Selection& selection,
                                            const std::string* controller) const;
+  // The motion the `motion` param names (an error reply if none of the library), else the
+  // running one.
+  std::size_t motion_of(const control::Params& params) const;
 
   core::ControlLoop& loop_;
   tables::LearnedTables& tables_;

@@ -7,13 +7,18 @@
 // so the operation runs directly on the calling thread. Callers never block the RT thread: they
 // poll (the control socket's server) or sleep between polls (the main loop's periodic save).
 //
-// Files: <state_dir>/<joint>.<controller>.table, the learner's self-describing blob
+// Files: <state_dir>/<motion>/<joint>.<controller>.table, one table per motion of the library
+// (the learners keep one per motion: core/motion_tables.hpp), the learner's self-describing blob
 // (plugins/abi/include/jointd/learned_state.hpp), replaced atomically (daemon/persist), so a
-// kill -9 during a save leaves the previous table. At start each table found is imported if it
-// matches (controller, joint, shape, checksum); one that does not is renamed
-// <table>.rejected.<n> (every generation kept) and the learner starts empty. A table that is there
-// but cannot be read (permissions, I/O error) stops the start (TableFileError): the first save
-// would overwrite it. A reset first keeps the table it replaces as <table>.before-reset.<n>.
+// kill -9 during a save leaves the previous table. Beside them <state_dir>/<motion>/motion.hash,
+// the hash of the motion file the tables were learned on: a motion changed on disk (another
+// hash) starts its tables afresh, each old one kept as <table>.motion-changed.<n>. At start each
+// table found is imported if it matches (controller, joint, shape, checksum); one that does not is
+// renamed <table>.rejected.<n> (every generation kept) and the learner starts empty. A table that
+// is there but cannot be read (permissions, I/O error) stops the start (TableFileError): the first
+// save would overwrite it. A reset first keeps the table it replaces as <table>.before-reset.<n>.
+// Tables from before tables per motion (<state_dir>/<joint>.<controller>.table) are moved to the
+// default motion's folder at start.
 #pragma once
 
 #include <atomic>
@@ -65,18 +70,21 @@ class LearnerCall {
   std::span<const std::byte> state() const;                     // the export's blob, sealed
   std::uint64_t tick() const noexcept { return tick_; }         // the loop tick it ran at
   LearnerRef learner() const noexcept { return learner_; }
+  std::size_t motion() const noexcept { return motion_; }
   Kind kind() const noexcept { return kind_; }
 
  private:
   friend class LearnerGateway;
-  LearnerCall(LearnerGateway& gateway, Kind kind, LearnerRef learner,
+  LearnerCall(LearnerGateway& gateway, Kind kind, LearnerRef learner, std::size_t motion,
               std::shared_ptr<std::vector<std::byte>> payload);
+  rt::Request request() const;
   void finish(std::int32_t status, std::uint64_t tick);
   void refuse(std::string_view reason);  // done, refused before it reached the learner
 
   LearnerGateway& gateway_;
   Kind kind_;
   LearnerRef learner_;
+  std::size_t motion_;  // whose table: an index of the loop's motion library
   std::shared_ptr<std::vector<std::byte>> payload_;  // the RT thread may write it until collected
   std::optional<rt::Mailbox::Ticket> ticket_;
   bool done_ = false;
@@ -93,10 +101,14 @@ class LearnerGateway {
   void mark_running() noexcept { running_.store(true, std::memory_order_release); }
 
   const std::vector<LearnerRef>& learners() const noexcept { return learners_; }
+  const core::ControlLoop& loop() const noexcept { return loop_; }
   const core::ControllerInstance& instance(LearnerRef learner) const;
   const std::string& joint_name(LearnerRef learner) const;
+  const std::string& motion_name(std::size_t motion) const;
 
-  std::unique_ptr<LearnerCall> start(LearnerCall::Kind kind, LearnerRef learner,
+  // An operation on the table `learner` keeps for `motion` (an index of the loop's library): the
+  // learner's own while that motion runs, its stored one otherwise (core/motion_tables.hpp).
+  std::unique_ptr<LearnerCall> start(LearnerCall::Kind kind, LearnerRef learner, std::size_t motion,
                                      std::span<const std::byte> blob = {});
   // For threads that may wait: polls `call`, sleeping in between, until it finished (true) or
   // `timeout` passed (false; the call is then abandoned safely when destroyed).
@@ -119,38 +131,47 @@ class LearnerGateway {
 class LearnedTables {
  public:
   // An empty `state_dir` keeps no tables: saving and loading are refused with the reason.
-  LearnedTables(LearnerGateway& gateway, std::filesystem::path state_dir);
+  // `motion_hashes` has one entry per motion of the loop's library (config/motion_file.hpp).
+  LearnedTables(LearnerGateway& gateway, std::filesystem::path state_dir,
+                std::vector<std::uint64_t> motion_hashes);
 
   bool kept() const noexcept { return !state_dir_.empty(); }
   const std::filesystem::path& state_dir() const noexcept { return state_dir_; }
-  // The learner's table file; empty when its joint's name cannot be a file name.
-  std::filesystem::path file_of(LearnerRef learner) const;
+  std::size_t motion_count() const noexcept { return motion_hashes_.size(); }
+  // The learner's table file for `motion`; empty when the joint's or the motion's name cannot be
+  // a file name.
+  std::filesystem::path file_of(LearnerRef learner, std::size_t motion) const;
 
-  // Start-up, before the RT thread: clears temporary files of crashed saves, imports every table
-  // that matches, sets aside those that do not. Logs each outcome; throws TableFileError for a
-  // table that is there but cannot be read or set aside.
+  // Start-up, before the RT thread: moves tables from before tables per motion into the default
+  // motion's folder, sets aside the tables of a motion whose hash changed, clears temporary files
+  // of crashed saves, imports every table that matches, sets aside those that do not. Logs each
+  // outcome; throws TableFileError for a file that is there but cannot be read or set aside.
   void warm_start();
-  // Saves every learner's table, waiting for each export (the main thread: periodically and at
-  // the stop). Logs failures; returns how many were saved.
+  // Saves every learner's table of every motion, waiting for each export (the main thread:
+  // periodically and at the stop). Logs failures; returns how many were saved.
   std::size_t save_all(std::chrono::milliseconds timeout_per_table);
 
-  // Writes an exported blob as the learner's table; throws persist::FileError or
-  // std::runtime_error (no state directory, unusable joint name).
-  void write(LearnerRef learner, std::span<const std::byte> blob) const;
-  std::vector<std::byte> read(LearnerRef learner) const;
+  // Writes an exported blob as the learner's table of `motion`; throws persist::FileError or
+  // std::runtime_error (no state directory, unusable joint or motion name).
+  void write(LearnerRef learner, std::size_t motion, std::span<const std::byte> blob) const;
+  std::vector<std::byte> read(LearnerRef learner, std::size_t motion) const;
   // Keeps the exported table a reset is about to replace as the next <table>.before-reset.<n>;
   // returns its path. Throws as write().
-  std::filesystem::path keep_before_reset(LearnerRef learner,
+  std::filesystem::path keep_before_reset(LearnerRef learner, std::size_t motion,
                                           std::span<const std::byte> blob) const;
 
   LearnerGateway& gateway() noexcept { return gateway_; }
 
  private:
-  std::filesystem::path checked_file_of(LearnerRef learner) const;
-  void warm_start(LearnerRef learner, const std::filesystem::path& file);
+  std::filesystem::path folder_of(std::size_t motion) const;  // empty: not kept
+  std::filesystem::path checked_file_of(LearnerRef learner, std::size_t motion) const;
+  void migrate_single_motion_tables();
+  void check_motion_hash(std::size_t motion);
+  void warm_start(LearnerRef learner, std::size_t motion, const std::filesystem::path& file);
 
   LearnerGateway& gateway_;
   std::filesystem::path state_dir_;
+  std::vector<std::uint64_t> motion_hashes_;
 };
 
 }  // namespace jointd::tables
