@@ -23,6 +23,7 @@ add_library(jointd_loop STATIC
   core/joint_faults.cpp
   core/learning_supervisor.cpp
   core/recovery_blend.cpp
+  core/correction_handover.cpp
   core/motion_tables.cpp
   core/stop_ramp.cpp)
 target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})

@@ -44,6 +44,8 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       stop_ramp_(options_.stop_ramp_s, options_.duration_s, period_),
       faults_(joints_.size()),
       tables_(trajectory_stages(joints_), trajectory_->motion_count()),
+      handover_(joints_.size(),
+                RecoveryBlend::ticks_for(trajectory_->settle_time(), trajectory_period())),
       published_health_(std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size())),
       telemetry_(std::make_unique<rt::SpscRing<TelemetryRow, 1024>>()),
       cycles_(std::make_unique<rt::SpscRing<CycleRecord, 256>>()) {
@@ -220,7 +222,11 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // The learners take the new motion's tables once this tick's stages have run: a cycle-wise
   // learner (ILC) has folded the cycle just ended into the motion it belongs to, and the blend
   // into the new motion runs on the new motion's table, as a settle does.
-  if (events.motion_changed) tables_.switch_motion(motion_before, trajectory_->current());
+  handover_.advance();
+  if (events.motion_changed) {
+    tables_.switch_motion(motion_before, trajectory_->current());
+    handover_.start(signals_);  // the correction fades from this tick's over the blend
+  }
   if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
   publish_board_health();
@@ -270,6 +276,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
     if (found == NonFinite::kNone) found = NonFinite::kCorrection;
     s.position_correction = 0;
   }
+  s.position_correction = handover_.apply(j, s.position_correction);
   faults_.set_trajectory(j, found, time);
   const bool valid = driven && found == NonFinite::kNone;
   if (!valid) recovery_.lose(j);  // when it is driven again, it blends in from where it is

@@ -42,6 +42,7 @@
 #include <jointd/settings/fields.hpp>
 
 #include "core/controller_instance.hpp"
+#include "core/correction_handover.hpp"
 #include "core/cycle_statistics.hpp"
 #include "core/joint_faults.hpp"
 #include "core/learning_supervisor.hpp"
@@ -250,6 +251,7 @@ class ControlLoop {
   JointFaults faults_;
   std::unique_ptr<LearningSupervisor> supervisor_;
   MotionTables tables_;
+  CorrectionHandover handover_;
   hal::Drives drives_ = hal::Drives::kDisarmed;  // as the HAL told this tick
 
   std::uint64_t tick_ = 0;

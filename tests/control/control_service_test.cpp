@@ -79,7 +79,7 @@ class ControlService : public ::testing::Test {
   // The knee's FAM table as its learner exports it.
   std::vector<std::byte> knee_table() {
     const auto call = daemon_.tables().gateway().start(tables::LearnerCall::Kind::kExport,
-                                                       tables::LearnerRef{0, 0});
+                                                       tables::LearnerRef{0, 0}, 0);
     while (!call->poll()) daemon_.tick(1);
     EXPECT_TRUE(call->ok()) << call->error();
     return {call->state().begin(), call->state().end()};
@@ -435,7 +435,7 @@ TEST_F(ControlService, TablesSaveResetAndLoadRoundTripThroughTheirFile) {
   const Json& entry = result_of(saved)["tables"][0];
   EXPECT_EQ(entry["joint"], "knee");
   EXPECT_EQ(entry["controller"], "fam");
-  const std::filesystem::path file = dir_.path() / "knee.fam.table";
+  const std::filesystem::path file = dir_.path() / "crouch/knee.fam.table";
   EXPECT_EQ(entry["file"], file.string());
   const std::vector<std::byte> on_disk = persist::read_file(file);
   EXPECT_EQ(entry["bytes"].get<std::size_t>(), on_disk.size());
@@ -456,12 +456,12 @@ TEST_F(ControlService, ATableOfAnotherShapeIsRefusedWithTheReason) {
   std::vector<std::byte> blob(learned::blob_size(other));
   ASSERT_TRUE(learned::write_blob(blob, "fam", "knee", other, cells, 7));
   ASSERT_TRUE(learned::seal(blob));
-  persist::write_file_atomically(dir_.path() / "knee.fam.table", blob);
+  persist::write_file_atomically(dir_.path() / "crouch/knee.fam.table", blob);
   const std::vector<std::byte> before = knee_table();
 
   const Json r = daemon_.call("tables.load");
   EXPECT_EQ(error_code(r), control::kRefused);
-  EXPECT_NE(error_text(r).find("knee fam: table refused: axis 0 has 18 sets, expected 36"),
+  EXPECT_NE(error_text(r).find("knee fam (crouch): table refused: axis 0 has 18 sets, expected 36"),
             std::string::npos)
       << r;
   EXPECT_EQ(knee_table(), before);
@@ -479,7 +479,7 @@ TEST_F(ControlService, AfterTheLoopStoppedTablesStillSaveAndParametersAreRefused
   daemon_.tick(1000);  // the 0.2 s ramp
   ASSERT_TRUE(daemon_.loop().finished());
   EXPECT_TRUE(daemon_.call("tables.save").contains("result"));
-  EXPECT_TRUE(std::filesystem::exists(dir_.path() / "knee.fam.table"));
+  EXPECT_TRUE(std::filesystem::exists(dir_.path() / "crouch/knee.fam.table"));
   const Json r =
       daemon_.call("params.set", {{"joints", "knee"}, {"param", "fam.alpha"}, {"value", 0.1}});
   EXPECT_EQ(error_code(r), control::kUnavailable);
@@ -595,20 +595,20 @@ TEST(ControlServiceWarmStart, ARestartLoadsTheMatchingTableAndSetsAsideOneThatDo
     LocalDaemon first(kConfig, JOINTD_PLUGIN_BUILD_DIR, dir.path());
     first.tick(kSettleTicks + 2 * kTicksPerCycle);
     ASSERT_TRUE(first.call("tables.save").contains("result"));
-    learned = persist::read_file(dir.path() / "knee.fam.table");
+    learned = persist::read_file(dir.path() / "crouch/knee.fam.table");
   }
   {
     LocalDaemon second(kConfig, JOINTD_PLUGIN_BUILD_DIR, dir.path());
     ASSERT_TRUE(second.call("tables.save").contains("result"));  // what it started with
-    EXPECT_EQ(persist::read_file(dir.path() / "knee.fam.table"), learned);
+    EXPECT_EQ(persist::read_file(dir.path() / "crouch/knee.fam.table"), learned);
   }
   // The same joints with another FAM shape: the table does not match and is kept aside.
   const std::filesystem::path other = dir.path() / "other.yaml";
   std::ofstream(other) << "include: " << kConfig.string()
                        << "\njoints:\n  settings:\n    knee: {fam: {phase_sets: 18}}\n";
   LocalDaemon third(other, JOINTD_PLUGIN_BUILD_DIR, dir.path());
-  EXPECT_FALSE(std::filesystem::exists(dir.path() / "knee.fam.table"));
-  EXPECT_EQ(persist::read_file(dir.path() / "knee.fam.table.rejected.1"), learned);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "crouch/knee.fam.table"));
+  EXPECT_EQ(persist::read_file(dir.path() / "crouch/knee.fam.table.rejected.1"), learned);
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ class TempDir {
   const fs::path& path() const { return path_; }
   fs::path socket() const { return path_ / "control.sock"; }
   fs::path state() const { return path_ / "state"; }
-  fs::path table() const { return state() / "knee.fam.table"; }
+  fs::path table() const { return state() / "crouch/knee.fam.table"; }
 
   // The test config: the mock joints, this folder's socket and state, and `daemon` and `rest`
   // YAML added under the daemon section and at the top level.

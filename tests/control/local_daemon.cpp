@@ -42,7 +42,7 @@ LocalDaemon::LocalDaemon(const std::filesystem::path& config,
   clock_ = std::make_unique<rt::LockstepClock>(
       std::chrono::nanoseconds(std::llround(loop_->period() * 1e9)), [] {});
   gateway_ = std::make_unique<tables::LearnerGateway>(*loop_);
-  tables_ = std::make_unique<tables::LearnedTables>(*gateway_, state_dir);
+  tables_ = std::make_unique<tables::LearnedTables>(*gateway_, state_dir, assembly_.motion_hashes);
   tables_->warm_start();
   gateway_->mark_running();  // tick() serves the mailbox from here on
   service_ = std::make_unique<service::DaemonService>(

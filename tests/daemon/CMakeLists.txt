@@ -67,3 +67,6 @@ add_dependencies(watchdog_test jointd jointd_fam jointd_pi jointd_slow_io_shim)
 jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp LIBS jointd_app jointd_socketcan)
 jointd_add_test(real_time_policy_test SOURCES real_time_policy_test.cpp LIBS jointd_app)
 jointd_add_test(motion_file_test SOURCES motion_file_test.cpp LIBS jointd_config jointd_hal_joint_map)
+jointd_add_test(motion_tables_sim_test SOURCES motion_tables_sim_test.cpp
+                LIBS jointd_app jointd_backends)
+add_dependencies(motion_tables_sim_test jointd_fam jointd_pi)

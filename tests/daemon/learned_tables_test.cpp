@@ -36,23 +36,23 @@ class TempDir {
             ("jointd-tables-" + std::to_string(::getpid()) + "-" +
              ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
-    fs::create_directories(path_);
+    fs::create_directories(path_ / "crouch");  // the config's one motion's tables
   }
   ~TempDir() {
     std::error_code ignored;
-    fs::permissions(path_ / "knee.fam.table", fs::perms::owner_all, ignored);
+    fs::permissions(path_ / "crouch/knee.fam.table", fs::perms::owner_all, ignored);
     fs::remove_all(path_);
   }
   const fs::path& path() const { return path_; }
-  fs::path table() const { return path_ / "knee.fam.table"; }
+  fs::path table() const { return path_ / "crouch/knee.fam.table"; }
 
  private:
   fs::path path_;
 };
 
 std::vector<std::byte> export_knee(LocalDaemon& daemon) {
-  const auto call =
-      daemon.tables().gateway().start(tables::LearnerCall::Kind::kExport, tables::LearnerRef{0, 0});
+  const auto call = daemon.tables().gateway().start(tables::LearnerCall::Kind::kExport,
+                                                    tables::LearnerRef{0, 0}, 0);
   while (!call->poll()) daemon.tick(1);
   EXPECT_TRUE(call->ok()) << call->error();
   return {call->state().begin(), call->state().end()};
@@ -63,7 +63,7 @@ std::vector<std::byte> learn_and_save(const fs::path& state_dir) {
   LocalDaemon daemon(kConfig, JOINTD_PLUGIN_BUILD_DIR, state_dir);
   daemon.tick(kLearnTicks);
   EXPECT_TRUE(daemon.call("tables.save").contains("result"));
-  return persist::read_file(state_dir / "knee.fam.table");
+  return persist::read_file(state_dir / "crouch/knee.fam.table");
 }
 
 // A knee table that does not fit the config's FAM (another shape): refused at the warm start.
@@ -179,10 +179,10 @@ TEST(LearnedTables, ACorruptImportIsRefusedBeforeItReachesTheRtThread) {
   corrupt.back() ^= std::byte{0x40};
   const std::uint64_t ticks = daemon.loop().counters().ticks;
   const auto call = daemon.tables().gateway().start(tables::LearnerCall::Kind::kImport,
-                                                    tables::LearnerRef{0, 0}, corrupt);
+                                                    tables::LearnerRef{0, 0}, 0, corrupt);
   EXPECT_TRUE(call->poll()) << "posted to the RT thread";
   EXPECT_FALSE(call->ok());
-  EXPECT_EQ(call->error(), "knee fam: table refused: payload checksum mismatch (corrupt)");
+  EXPECT_EQ(call->error(), "knee fam (crouch): table refused: payload checksum mismatch (corrupt)");
   EXPECT_EQ(daemon.loop().counters().ticks, ticks);
   // The mailbox is free: the next request goes through.
   EXPECT_FALSE(export_knee(daemon).empty());

@@ -168,7 +168,7 @@ TEST(Watchdog, KeepsPingingWhileATableSaveIsStuckInFsync) {
   std::ofstream{release};
   const Outcome outcome = jointd.stop();
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
-  EXPECT_TRUE(fs::exists(dir.path() / "state/knee.fam.table")) << outcome.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "state/crouch/knee.fam.table")) << outcome.output;
 }
 
 TEST(Watchdog, StopsPingingWhileTheLoopIsFrozenAndResumesWhenItTicks) {
