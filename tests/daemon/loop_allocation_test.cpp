@@ -90,6 +90,63 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   loop.shut_down();
 }
 
+// A switch of motion swaps every learner's table on the RT thread (core/motion_tables) and hands
+// the correction over (core/correction_handover): both without allocating, as are the mailbox's
+// export and import of the table of the motion that does not run.
+TEST(ControlLoopAllocation, ASwitchOfMotionAndTheTablesOfAnotherMotionAllocateNothing) {
+  const std::filesystem::path source = JOINTD_SOURCE_DIR;
+  const auto config = std::filesystem::temp_directory_path() /
+                      ("jointd-alloc-switch-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(config) << "include: "
+                        << (source / "tests/daemon/configs/mock_crouch.yaml").string()
+                        << "\nmotion: {motions: {slow: {file: "
+                        << (source / "tests/daemon/configs/mock_crouch_motion.yaml").string()
+                        << ", period_s: 3}}, run: crouch}\n";
+  app::RunOptions options;
+  options.config = config;
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  std::filesystem::remove(config);
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), core::ControlLoop::Options{});
+  loop.prepare();
+  ASSERT_EQ(loop.trajectory().motion_count(), 2u);
+  core::ControllerInstance& fam = *loop.joints()[0].trajectory_stages.at(0);
+  std::vector<std::byte> blob(fam.learner()->state_size(fam.handle()));
+  std::vector<std::byte> import(blob.size() + core::ControlLoop::kErrorTextSize);
+  const auto run_ticks = [&loop](int count, std::size_t switch_to) {
+    std::thread rt([&loop, count, switch_to] {
+      test::count_allocations_on_this_thread();
+      loop.request_motion_start(switch_to);
+      for (int tick = 0; tick < count; ++tick) loop.tick();
+    });
+    rt.join();
+  };
+  const std::size_t before = test::allocations_on_marked_threads();
+  run_ticks(250 * 5, 1);  // settle, a cycle of 2 s, the blend into `slow`, its cycles
+  EXPECT_EQ(loop.current_motion(), 1u);
+  const auto exported = loop.mailbox().try_post(
+      {core::ControlLoop::kExportState, core::ControlLoop::table_target(0, 0, 0), blob});
+  ASSERT_TRUE(exported);
+  run_ticks(250 * 5, 0);  // and back
+  EXPECT_EQ(loop.current_motion(), 0u);
+  const auto export_done = loop.mailbox().try_collect(*exported);
+  ASSERT_TRUE(export_done);
+  EXPECT_EQ(export_done->status, 0);
+  std::copy(blob.begin(), blob.end(), import.begin());
+  const auto imported = loop.mailbox().try_post(
+      {core::ControlLoop::kImportState, core::ControlLoop::table_target(0, 0, 1), import});
+  ASSERT_TRUE(imported);
+  run_ticks(10, 0);
+  const auto import_done = loop.mailbox().try_collect(*imported);
+  ASSERT_TRUE(import_done);
+  EXPECT_EQ(import_done->status, 0) << "the crouch's table is one of the same learner";
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  loop.shut_down();
+}
+
 // The CAN host on the RT path too (the can_sim backend over the mock plant), through the faults
 // it handles on that path: refused readings (logged as events), duplicated and early statuses,
 // a bus-off and its recovery.
