@@ -50,9 +50,9 @@ class TempDir {
   fs::path path_;
 };
 
-std::vector<std::byte> export_knee(LocalDaemon& daemon) {
+std::vector<std::byte> export_knee(LocalDaemon& daemon, std::size_t motion = 0) {
   const auto call = daemon.tables().gateway().start(tables::LearnerCall::Kind::kExport,
-                                                    tables::LearnerRef{0, 0}, 0);
+                                                    tables::LearnerRef{0, 0}, motion);
   while (!call->poll()) daemon.tick(1);
   EXPECT_TRUE(call->ok()) << call->error();
   return {call->state().begin(), call->state().end()};
@@ -186,6 +186,92 @@ TEST(LearnedTables, ACorruptImportIsRefusedBeforeItReachesTheRtThread) {
   EXPECT_EQ(daemon.loop().counters().ticks, ticks);
   // The mailbox is free: the next request goes through.
   EXPECT_FALSE(export_knee(daemon).empty());
+}
+
+// The control tests' config with a second motion, `slow`, and `crouch` entries of the crouch.
+fs::path two_motions(const TempDir& dir, const std::string& crouch = "") {
+  const fs::path config = dir.path() / "two-motions.yaml";
+  std::ofstream(config)
+      << "include: " << kConfig.string() << "\nmotion: {motions: {"
+      << (crouch.empty() ? "" : "crouch: {" + crouch + "}, ") << "slow: {file: "
+      << (fs::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch_motion.yaml").string()
+      << ", period_s: 3}}, run: crouch}\n";
+  return config;
+}
+
+// jointd itself for a second on `config`, its tables in `dir`: its log.
+std::string run_jointd(const TempDir& dir, const fs::path& config) {
+  const fs::path with_state = dir.path() / "with-state.yaml";
+  std::ofstream(with_state) << "include: " << config.string()
+                            << "\ndaemon: {state_dir: " << dir.path().string() << "}\n";
+  DaemonProcess jointd({"--config", with_state.string(), "--lockstep", "--duration", "1",
+                        "--plugin-dir", JOINTD_PLUGIN_BUILD_DIR},
+                       dir.path() / "jointd.log");
+  const Outcome outcome = jointd.wait();
+  EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
+  return outcome.output;
+}
+
+TEST(LearnedTables, EachMotionKeepsItsOwnTableFileAndEachIsWarmStarted) {
+  TempDir dir;
+  const fs::path config = two_motions(dir);
+  std::vector<std::byte> crouch;
+  std::vector<std::byte> slow;
+  {
+    LocalDaemon daemon(config, JOINTD_PLUGIN_BUILD_DIR, dir.path());
+    daemon.tick(kLearnTicks);  // the crouch learns
+    EXPECT_TRUE(daemon.call("motion.start", Json{{"name", "slow"}}).contains("result"));
+    daemon.tick(2 * 250 + 125 + 2 * 750);  // the cycle's end, the blend, two cycles of `slow`
+    ASSERT_EQ(daemon.loop().current_motion(), 1u);
+    crouch = export_knee(daemon, 0);
+    slow = export_knee(daemon, 1);
+    EXPECT_NE(crouch, slow) << "slow learned its own table, the crouch's kept";
+    const Json running = daemon.call("tables.save");
+    EXPECT_EQ(running["result"]["motion"], "slow") << running;
+    const Json named = daemon.call("tables.save", Json{{"motion", "crouch"}});
+    EXPECT_EQ(named["result"]["motion"], "crouch") << named;
+    const Json unknown = daemon.call("tables.save", Json{{"motion", "wave"}});
+    EXPECT_NE(unknown.dump().find("'wave' is not one of the motions (crouch, slow)"),
+              std::string::npos)
+        << unknown;
+  }
+  EXPECT_EQ(persist::read_file(dir.path() / "crouch/knee.fam.table"), crouch);
+  EXPECT_EQ(persist::read_file(dir.path() / "slow/knee.fam.table"), slow);
+  LocalDaemon restarted(config, JOINTD_PLUGIN_BUILD_DIR, dir.path());
+  EXPECT_EQ(export_knee(restarted, 0), crouch);
+  EXPECT_EQ(export_knee(restarted, 1), slow);
+}
+
+TEST(LearnedTables, AMotionChangedOnDiskStartsItsTablesAfreshAndSaysSo) {
+  TempDir dir;
+  const std::vector<std::byte> learned = learn_and_save(dir.path());
+  const std::vector<std::byte> hash = persist::read_file(dir.path() / "crouch/motion.hash");
+  // Another period is another motion (config/motion_file.hpp's hash).
+  const std::string log = run_jointd(dir, two_motions(dir, "period_s: 3"));
+  EXPECT_NE(log.find("motion 'crouch' changed on disk"), std::string::npos) << log;
+  EXPECT_NE(log.find("its tables start afresh; 1 old table(s) kept as "
+                     "<table>.motion-changed.<n>"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(persist::read_file(dir.path() / "crouch/knee.fam.table.motion-changed.1"), learned);
+  EXPECT_NE(persist::read_file(dir.path() / "crouch/motion.hash"), hash);
+  EXPECT_EQ(log.find("motion 'slow' changed"), std::string::npos) << log;
+}
+
+TEST(LearnedTables, ATableFromBeforeTablesPerMotionBecomesTheDefaultMotions) {
+  TempDir dir;
+  const std::vector<std::byte> learned = learn_and_save(dir.path());
+  fs::rename(dir.table(), dir.path() / "knee.fam.table");  // where it was before
+  fs::remove_all(dir.path() / "crouch");
+  const std::string log = run_jointd(dir, kConfig);
+  EXPECT_NE(log.find("knee.fam.table: a table from before tables per motion, now the default "
+                     "motion 'crouch''s"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find(dir.table().string() + ": learned table loaded (warm start)"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(dir.path() / "knee.fam.table"));
 }
 
 }  // namespace
