@@ -32,7 +32,7 @@ Audit table_audit(const char* verb) {
                             t.at("joint").get<std::string>(), t.at("controller").get<std::string>(),
                             t.at("tick").get<std::uint64_t>());
     }
-    return fmt::format("{} {}", verb, tables);
+    return fmt::format("{} {} of motion {}", verb, tables, result.at("motion").get<std::string>());
   };
 }
 
@@ -96,15 +96,15 @@ void DaemonService::add_methods(Dispatcher& dispatcher) {
     return [this, kind](const Params& params, Session&) { return tables_.table_job(kind, params); };
   };
   dispatcher.add(
-      {"tables.save", "[joints], [controller]", "save the learned tables into the state directory",
-       Access::kOperator, table_audit("saved")},
+      {"tables.save", "[joints], [controller], [motion]",
+       "save the learned tables into the state directory", Access::kOperator, table_audit("saved")},
       table_job(Kind::kExport));
-  dispatcher.add(
-      {"tables.load", "[joints], [controller]", "load the learned tables from the state directory",
-       Access::kOperator, table_audit("loaded")},
-      table_job(Kind::kImport));
-  dispatcher.add({"tables.reset", "[joints], [controller]", "forget what the learners learned",
-                  Access::kOperator, table_audit("reset")},
+  dispatcher.add({"tables.load", "[joints], [controller], [motion]",
+                  "load the learned tables from the state directory", Access::kOperator,
+                  table_audit("loaded")},
+                 table_job(Kind::kImport));
+  dispatcher.add({"tables.reset", "[joints], [controller], [motion]",
+                  "forget what the learners learned", Access::kOperator, table_audit("reset")},
                  table_job(Kind::kReset));
   dispatcher.add({"stats", "",
                   "loop ticks, overruns, wake-up latency, per-joint RMS of the last cycle, "
