@@ -760,14 +760,15 @@ TEST(ControlSocket, KillNineDuringASaveNeverLeavesACorruptTable) {
     if (kill % 2 == 0) {
       // The moment a save's temporary file appears: between its creation and its rename.
       const auto give_up = std::chrono::steady_clock::now() + 5s;
-      while (!temp_file_in(dir.state()) && std::chrono::steady_clock::now() < give_up) {
+      while (!temp_file_in(dir.table().parent_path()) &&
+             std::chrono::steady_clock::now() < give_up) {
       }
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
     }
     daemon.signal(SIGKILL);
     EXPECT_EQ(daemon.wait().exit_code, 128 + SIGKILL);
-    kills_mid_save += temp_file_in(dir.state()) ? 1 : 0;
+    kills_mid_save += temp_file_in(dir.table().parent_path()) ? 1 : 0;
 
     const std::vector<std::byte> blob = jointd::persist::read_file(dir.table());
     std::vector<double> cells(shape.cell_count());
@@ -785,7 +786,7 @@ TEST(ControlSocket, KillNineDuringASaveNeverLeavesACorruptTable) {
   const Outcome out = daemon.wait();
   EXPECT_EQ(out.exit_code, 0) << out.output;
   EXPECT_NE(out.output.find("learned table loaded (warm start)"), std::string::npos) << out.output;
-  EXPECT_FALSE(temp_file_in(dir.state()));
+  EXPECT_FALSE(temp_file_in(dir.table().parent_path()));
 }
 
 TEST(ControlSocket, ASecondDaemonOnTheSameSocketIsRefused) {

@@ -103,16 +103,27 @@ TEST(LearnedTables, ATableWithoutReadPermissionStopsTheStart) {
   EXPECT_EQ(persist::read_file(dir.table()), learned);
 }
 
+// jointd itself for a second on `config`, its tables in `dir`.
+Outcome run_jointd(const TempDir& dir, const fs::path& config) {
+  const fs::path with_state = dir.path() / "with-state.yaml";
+  std::ofstream(with_state) << "include: " << config.string()
+                            << "\ndaemon: {state_dir: " << dir.path().string() << "}\n";
+  DaemonProcess jointd({"--config", with_state.string(), "--lockstep", "--duration", "1",
+                        "--plugin-dir", JOINTD_PLUGIN_BUILD_DIR},
+                       dir.path() / "jointd.log");
+  return jointd.wait();
+}
+
+// Its log, of a run that ended well.
+std::string log_of(const Outcome& outcome) {
+  EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
+  return outcome.output;
+}
+
 TEST(LearnedTables, JointdRefusesToStartOnAnUnreadableTableNamingTheFileAndTheErrno) {
   TempDir dir;
   fs::create_directory(dir.table());
-  const fs::path config = dir.path() / "jointd.yaml";
-  std::ofstream(config) << "include: " << kConfig.string()
-                        << "\ndaemon: {state_dir: " << dir.path().string() << "}\n";
-  DaemonProcess jointd({"--config", config.string(), "--lockstep", "--duration", "1",
-                        "--plugin-dir", JOINTD_PLUGIN_BUILD_DIR},
-                       dir.path() / "jointd.log");
-  const Outcome outcome = jointd.wait();
+  const Outcome outcome = run_jointd(dir, kConfig);
   EXPECT_EQ(outcome.exit_code, 1) << outcome.output;
   EXPECT_NE(outcome.output.find(dir.table().string() + ": read"), std::string::npos)
       << outcome.output;
@@ -199,19 +210,6 @@ fs::path two_motions(const TempDir& dir, const std::string& crouch = "") {
   return config;
 }
 
-// jointd itself for a second on `config`, its tables in `dir`: its log.
-std::string run_jointd(const TempDir& dir, const fs::path& config) {
-  const fs::path with_state = dir.path() / "with-state.yaml";
-  std::ofstream(with_state) << "include: " << config.string()
-                            << "\ndaemon: {state_dir: " << dir.path().string() << "}\n";
-  DaemonProcess jointd({"--config", with_state.string(), "--lockstep", "--duration", "1",
-                        "--plugin-dir", JOINTD_PLUGIN_BUILD_DIR},
-                       dir.path() / "jointd.log");
-  const Outcome outcome = jointd.wait();
-  EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
-  return outcome.output;
-}
-
 TEST(LearnedTables, EachMotionKeepsItsOwnTableFileAndEachIsWarmStarted) {
   TempDir dir;
   const fs::path config = two_motions(dir);
@@ -247,7 +245,7 @@ TEST(LearnedTables, AMotionChangedOnDiskStartsItsTablesAfreshAndSaysSo) {
   const std::vector<std::byte> learned = learn_and_save(dir.path());
   const std::vector<std::byte> hash = persist::read_file(dir.path() / "crouch/motion.hash");
   // Another period is another motion (config/motion_file.hpp's hash).
-  const std::string log = run_jointd(dir, two_motions(dir, "period_s: 3"));
+  const std::string log = log_of(run_jointd(dir, two_motions(dir, "period_s: 3")));
   EXPECT_NE(log.find("motion 'crouch' changed on disk"), std::string::npos) << log;
   EXPECT_NE(log.find("its tables start afresh; 1 old table(s) kept as "
                      "<table>.motion-changed.<n>"),
@@ -263,7 +261,7 @@ TEST(LearnedTables, ATableFromBeforeTablesPerMotionBecomesTheDefaultMotions) {
   const std::vector<std::byte> learned = learn_and_save(dir.path());
   fs::rename(dir.table(), dir.path() / "knee.fam.table");  // where it was before
   fs::remove_all(dir.path() / "crouch");
-  const std::string log = run_jointd(dir, kConfig);
+  const std::string log = log_of(run_jointd(dir, kConfig));
   EXPECT_NE(log.find("knee.fam.table: a table from before tables per motion, now the default "
                      "motion 'crouch''s"),
             std::string::npos)
