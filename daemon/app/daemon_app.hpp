@@ -4,6 +4,7 @@
 
 #include <jointd/hal/backend.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -49,6 +50,7 @@ struct Assembly {
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;
   std::unique_ptr<motion::Trajectory> trajectory;
+  std::vector<std::uint64_t> motion_hashes;  // one per motion of `trajectory`: whose tables
   std::vector<core::JointStack> stacks;
   // The balance estimate, when `balance.urdf` is set and the backend has foot sensors.
   std::unique_ptr<balance::BalanceEstimator> balance;
