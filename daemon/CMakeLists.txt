@@ -23,7 +23,8 @@ add_library(jointd_loop STATIC
   core/joint_faults.cpp
   core/learning_supervisor.cpp
   core/recovery_blend.cpp
-  core/stop_ramp.cpp)
+  core/stop_ramp.cpp
+  core/streamed_setpoints.cpp)
 target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion
                                   jointd_settings_fields)
@@ -48,6 +49,7 @@ add_library(jointd_service STATIC
   service/table_service.cpp
   service/status_service.cpp
   service/drives_service.cpp
+  service/stream_service.cpp
   service/daemon_service.cpp)
 target_link_libraries(jointd_service PUBLIC jointd_loop jointd_tables jointd_control_protocol
                                      PRIVATE jointd_loader fmt::fmt)

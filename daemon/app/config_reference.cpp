@@ -7,6 +7,7 @@
 #include "control/control_settings.hpp"
 #include "core/control_loop.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 
 namespace jointd::app {
@@ -28,6 +29,10 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "`motion.limits.defaults` for every joint first.");
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
+  text += settings::section_table<core::StreamSettings>(
+      "setpoints",
+      "Set-points streamed from outside over the control socket (docs/motions.md, "
+      "\"Streaming\"); each joint's velocity limit is its `motion.limits` one.");
   text += backend_sections;
   text +=
       "### Counters\n\n"
@@ -36,6 +41,7 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::LoopCounters>("", "the loop");
   text += settings::counter_rows<rt::ClockCounters>("", "the clock");
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
+  text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
   text += backend_counters;
   return text;
 }

@@ -206,6 +206,7 @@ std::optional<int> Daemon::prepare_loop() {
   loop_options.trajectory_divider = core::kTrajectoryDivider;
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
+  loop_options.stream = assembly_.stream;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
@@ -309,6 +310,9 @@ void Daemon::take_stop_signal() {
 }
 
 void Daemon::drain() {
+  if (service_) {
+    for (const std::string& line : service_->stream_events()) spdlog::warn("{}", line);
+  }
   loop_->joint_fault_events().drain(
       [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
   const bool joints_wanted = wanted(live::kJoints);

@@ -83,7 +83,7 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   a.document = settings::Document::load(options.config);
   const settings::Document& document = *a.document;
   settings::ConfigReader(document.section(""), "")
-      .allow_only({"daemon", "hal", "motion", "joints", "supervisor"});
+      .allow_only({"daemon", "hal", "motion", "joints", "supervisor", "setpoints"});
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
   const settings::ConfigReader hal_section(document.section("hal"), "hal");
@@ -112,6 +112,7 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   for (config::LoadedMotion& loaded : library.motions) motions.push_back(std::move(loaded.motion));
   a.trajectory = std::make_unique<motion::Trajectory>(std::move(motions), library.names,
                                                       library.run, library.settle_s);
+  a.stream = config::parse_stream_settings(document, library.limits);
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
   a.stacks =
       build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));

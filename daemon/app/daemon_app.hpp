@@ -44,6 +44,7 @@ struct Assembly {
   std::unique_ptr<settings::Document> document;
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
+  core::StreamSettings stream;  // `setpoints`, with motion.limits' velocities
   config::MotionStart motion_start = config::MotionStart::kAuto;  // motion.start, for the backend
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`
   std::unique_ptr<hal::Backend> backend;

@@ -197,6 +197,14 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document) {
   return s;
 }
 
+core::StreamSettings parse_stream_settings(const settings::Document& document,
+                                           std::span<const MotionLimits> limits) {
+  core::StreamSettings s;
+  settings::read_fields(settings::ConfigReader(document.section("setpoints"), "setpoints"), s);
+  for (const MotionLimits& joint : limits) s.velocity_limits.push_back(joint.velocity);
+  return s;
+}
+
 MotionSettings parse_motion_settings(const settings::Document& document) {
   const settings::ConfigReader motion(document.section("motion"), "motion");
   MotionSettings s;
@@ -229,8 +237,9 @@ MotionLibrary parse_motions(const settings::Document& document,
   const settings::ConfigReader motions = section["motions"];
   if (!motions.defined()) motions.fail("missing: the motions to run, each a motion file");
   const MotionSettings chosen = parse_motion_settings(document);
-  const std::vector<MotionLimits> limits = parse_limits(section["limits"], joints);
   MotionLibrary library;
+  library.limits = parse_limits(section["limits"], joints);
+  const std::vector<MotionLimits>& limits = library.limits;
   library.settle_s = chosen.settle_s;
   for (const std::string& name : motions.keys()) {
     MotionEntry entry;

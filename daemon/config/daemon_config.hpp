@@ -33,6 +33,7 @@
 #include "config/motion_file.hpp"
 #include "control/control_settings.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 #include "motion/motion.hpp"
 
@@ -157,6 +158,7 @@ struct MotionLibrary {
   std::vector<LoadedMotion> motions;
   std::size_t run = 0;
   double settle_s = 2;
+  std::vector<MotionLimits> limits;  // per joint: motion.limits
 };
 
 // The `motion` section's declared settings, `start` one of its choices (file:line otherwise).
@@ -174,6 +176,11 @@ std::uint32_t telemetry_every(double telemetry_rate_hz, double trajectory_period
 
 // The `supervisor` section: the keys, ranges and defaults SupervisorSettings declares.
 core::SupervisorSettings parse_supervisor(const settings::Document& document);
+
+// The `setpoints` section (streamed set-points, docs/motions.md), each joint's velocity limit
+// from `limits` (motion.limits).
+core::StreamSettings parse_stream_settings(const settings::Document& document,
+                                           std::span<const MotionLimits> limits);
 
 // Each motion file of `motion.motions` loaded (file:line errors in the motion file), checked
 // against the joints' ranges and `motion.limits`.

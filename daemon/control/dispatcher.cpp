@@ -83,7 +83,7 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
       call.message = error_message(request.id, *request.error);
     } else {
       const Method& method = found->second;
-      if (method.info.access == Access::kOperator) {
+      if (method.info.access == Access::kOperator && method.info.audit_each_call) {
         call.method = &method.info;
         call.peer = peer;
         call.params = request.params;

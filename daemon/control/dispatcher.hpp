@@ -6,7 +6,8 @@
 // Who may call what is part of each method's registration: a method is for operators unless it is
 // registered read-only, so a method added later that changes something is refused to read-only
 // peers without anyone remembering to. Every answered call of an operator method is logged (spdlog
-// info) with the peer's uid and pid and what it changed; a refused one is logged as a warning.
+// info) with the peer's uid and pid and what it changed (but for a method registered as counted,
+// not audited call by call); a refused one is logged as a warning.
 //
 // Single-threaded: the server's thread (or a test, or the fuzzer) calls handle() and
 // Exchange::poll(); nothing here blocks.
@@ -79,6 +80,9 @@ struct MethodInfo {
   std::string summary;                // one line
   Access access = Access::kOperator;  // read-only methods say so
   Audit audit = {};                   // none: the params and the result as JSON
+  // false: a high-rate operator method (setpoints.send, 50 a second) that is not logged call by
+  // call; its service counts the calls and audits the start and end of what they belong to.
+  bool audit_each_call = true;
 };
 
 const char* access_name(Access access) noexcept;  // "read-only", "operator"

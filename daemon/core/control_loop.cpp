@@ -30,6 +30,8 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       commands_(joints_.size(), 0.0),
       signals_(joints_.size(), jointd_joint_signals{}),
       sequencer_(*trajectory_, joints_.size()),
+      stream_(joints_.size(), options_.stream, trajectory_period()),
+      stream_entry_(joints_.size(), 0.0),
       recovery_(joints_.size(),
                 RecoveryBlend::ticks_for(options_.recovery_blend_s, trajectory_period())),
       statistics_(joints_.size()),
@@ -187,10 +189,12 @@ void ControlLoop::trajectory_tick(double time) noexcept {
                                  : static_cast<std::size_t>(index - 1);
   // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
   if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
+  serve_stream(time, armed, request == motion::MotionRequest::kStart);
   const motion::MotionEvents events = sequencer_.advance(time, request, motion);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
-  motion_waiting_.store(sequencer_.waiting(), std::memory_order_relaxed);
-  const motion::Setpoints& setpoints = sequencer_.setpoints();
+  motion_waiting_.store(sequencer_.waiting() && !stream_.active(), std::memory_order_relaxed);
+  const motion::Setpoints& setpoints =
+      stream_.active() ? stream_.advance(time) : sequencer_.setpoints();
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
   if (events.cycle_ended) close_cycle(time);
@@ -200,7 +204,8 @@ void ControlLoop::trajectory_tick(double time) noexcept {
 
   const TickInputs inputs{
       setpoints, setpoints.cyclic ? trajectory_->motion().period() : 0.0,
-      frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0};
+      frame_.base.valid ? std::max(std::abs(frame_.base.roll), std::abs(frame_.base.pitch)) : 0.0,
+      stream_.active()};
   bool all_valid = true;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     all_valid = all_valid && joint_states_[j].valid;
@@ -211,6 +216,31 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   publish_board_health();
   push_telemetry(time);
   ++trajectory_ticks_;
+}
+
+// Set-points from outside start, end or go on before the sequencer advances: the sequencer waits
+// under a stream, and a motion start after one settles from the streamed posture.
+void ControlLoop::serve_stream(double time, bool armed, bool motion_start) noexcept {
+  const bool idle = sequencer_.held() || sequencer_.waiting();
+  switch (stream_.serve(armed, idle, motion_start, time)) {
+    case StreamedSetpoints::Change::kEnter:
+      // Where the joints are commanded, without the correction the stream leaves out: no step.
+      for (std::size_t j = 0; j < joints_.size(); ++j) {
+        stream_entry_[j] = commanded_position(signals_[j].position_desired,
+                                              signals_[j].position_correction, joints_[j].info);
+      }
+      stream_.enter(stream_entry_, time);
+      sequencer_.wait();
+      break;
+    case StreamedSetpoints::Change::kLeft:
+      sequencer_.wait();
+      for (std::size_t j = 0; j < joints_.size(); ++j) {
+        sequencer_.follow(j, stream_.setpoints().position[j]);
+      }
+      break;
+    case StreamedSetpoints::Change::kNone:
+      break;
+  }
 }
 
 // One joint's trajectory tick: supervisor flags, trajectory-rate stages, guard, recovery blend,
@@ -235,7 +265,9 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   s.motion_cycle = setpoints.cycle;
   const bool blending = recovery_.observe(j, driven, state.position);
   s.flags = (setpoints.cyclic ? JOINTD_SIGNAL_MOTION_ACTIVE : 0u) | supervisor_->flags(j) |
-            (driven && !blending && !faults_.invalid(j) ? 0u : JOINTD_SIGNAL_LEARNING_FROZEN);
+            (driven && !blending && !faults_.invalid(j) && !inputs.streamed
+                 ? 0u
+                 : JOINTD_SIGNAL_LEARNING_FROZEN);
   if (setpoints.cyclic && (s.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0) {
     statistics_.mark_frozen(j);
   }
@@ -258,7 +290,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   faults_.set_trajectory(j, found, time);
   const bool valid = driven && found == NonFinite::kNone;
   if (!valid) recovery_.lose(j);  // when it is driven again, it blends in from where it is
-  if (supervisor_->bypassed(j) ||
+  if (inputs.streamed || supervisor_->bypassed(j) ||
       (setpoints.cyclic &&
        supervisor_->guard(j, s.position_desired - s.position_measured, inputs.tilt))) {
     s.position_correction = 0;

@@ -47,6 +47,7 @@
 #include "core/learning_supervisor.hpp"
 #include "core/recovery_blend.hpp"
 #include "core/stop_ramp.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "motion/motion.hpp"
 #include "motion/motion_sequencer.hpp"
 
@@ -117,6 +118,7 @@ class ControlLoop {
     double recovery_blend_s = 0.5;      // a joint back from a fault blends into its motion
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
+    StreamSettings stream;
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
@@ -170,6 +172,10 @@ class ControlLoop {
   // The main thread: each joint's onsets of a non-finite value and its returns.
   rt::SpscRing<JointFaultEvent, 256>& joint_fault_events() noexcept { return faults_.events(); }
   rt::Mailbox& mailbox() noexcept { return mailbox_; }
+  // Set-points streamed from outside: the control server's thread writes, the trajectory tick
+  // reads (core/streamed_setpoints.hpp).
+  StreamedSetpoints& stream() noexcept { return stream_; }
+  const StreamedSetpoints& stream() const noexcept { return stream_; }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
   // Any thread: the per-joint RMS (rad) of the last completed cycle.
   double last_cycle_rms(std::size_t joint) const noexcept {
@@ -212,7 +218,9 @@ class ControlLoop {
     const motion::Setpoints& setpoints;
     double motion_period_s;  // 0 while the motion is not cyclic
     double tilt;             // rad, the body's larger of |roll| and |pitch|; 0 unmeasured
+    bool streamed;           // set-points from outside: no correction, nothing learns
   };
+  void serve_stream(double time, bool armed, bool motion_start) noexcept;
   void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops(double time) noexcept;
@@ -233,6 +241,8 @@ class ControlLoop {
   std::vector<double> commands_;
   std::vector<jointd_joint_signals> signals_;
   motion::MotionSequencer sequencer_;
+  StreamedSetpoints stream_;
+  std::vector<double> stream_entry_;
   RecoveryBlend recovery_;
   CycleStatistics statistics_;
   StopRamp stop_ramp_;

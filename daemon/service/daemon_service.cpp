@@ -54,7 +54,10 @@ DaemonService::DaemonService(core::ControlLoop& loop, const rt::LoopClock& clock
       params_(loop, selector_),
       tables_(loop, tables, selector_),
       status_(loop, clock, selector_),
-      drives_(loop) {}
+      drives_(loop),
+      stream_(loop) {
+  status_.add_stats_section("setpoints", [this] { return stream_.stats(); });
+}
 
 void DaemonService::add_methods(Dispatcher& dispatcher) {
   using Kind = tables::LearnerCall::Kind;
@@ -143,6 +146,7 @@ void DaemonService::add_stream_methods(Dispatcher& dispatcher) {
 
 void DaemonService::add_run_methods(Dispatcher& dispatcher) {
   drives_.add_methods(dispatcher);
+  stream_.add_methods(dispatcher);
   dispatcher.add(
       {"daemon.stop", "",
        "controlled stop: commands ramp to zero, learned tables are saved, jointd exits",

@@ -2,7 +2,7 @@
 // dispatcher: joints.list and stats (StatusService), params.list/get/set (ParamService, every rule
 // of a value in loader/param_policy.hpp), learning.set and tables.save/load/reset
 // (TableService), all selecting joints through one JointSelector; drives.arm/disarm and
-// motion.start/stop (DrivesService); a controlled stop and the per-cycle RMS stream are simple
+// motion.start/stop (DrivesService); setpoints.start/send/stop (StreamService); a controlled stop and the per-cycle RMS stream are simple
 // enough to live here.
 //
 // One thread calls the methods (the control server's): it is the single writer of every
@@ -19,6 +19,7 @@
 #include "service/joint_selector.hpp"
 #include "service/param_service.hpp"
 #include "service/status_service.hpp"
+#include "service/stream_service.hpp"
 #include "service/table_service.hpp"
 #include "tables/learned_tables.hpp"
 
@@ -35,6 +36,8 @@ class DaemonService {
     status_.add_stats_section(std::move(key), std::move(source));
   }
   control::Json stats() const { return status_.stats(); }
+  // The main thread: the set-point stream's events for the log (StreamService::events).
+  std::vector<std::string> stream_events() { return stream_.events(); }
 
   // The "cycle" notification of the "cycles" stream.
   control::Json cycle_notification(const core::CycleRecord& record) const {
@@ -51,6 +54,7 @@ class DaemonService {
   TableService tables_;
   StatusService status_;
   DrivesService drives_;
+  StreamService stream_;
 };
 
 }  // namespace jointd::service

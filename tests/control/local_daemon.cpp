@@ -36,6 +36,7 @@ LocalDaemon::LocalDaemon(const std::filesystem::path& config,
   if (!assembly_.backend->arm(why_not)) throw std::runtime_error(why_not);
   core::ControlLoop::Options loop_options;
   loop_options.supervisor = assembly_.supervisor;
+  loop_options.stream = assembly_.stream;
   loop_ = std::make_unique<core::ControlLoop>(*assembly_.backend, std::move(assembly_.stacks),
                                               std::move(assembly_.trajectory), loop_options);
   loop_->prepare();
