@@ -12,6 +12,10 @@ jointd_add_test(control_service_test SOURCES control_service_test.cpp
                 LIBS jointd_local_daemon spdlog::spdlog fmt::fmt)
 add_dependencies(control_service_test jointd_fam jointd_ilc jointd_pi)
 
+jointd_add_test(setpoint_stream_test SOURCES setpoint_stream_test.cpp
+                LIBS jointd_local_daemon spdlog::spdlog fmt::fmt)
+add_dependencies(setpoint_stream_test jointd_fam jointd_pi)
+
 jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
                 LIBS jointd_control_client jointd_persist jointd_controller_abi fmt::fmt)
 target_compile_definitions(control_socket_test PRIVATE

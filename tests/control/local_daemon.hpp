@@ -36,6 +36,7 @@ class LocalDaemon final : public control::Session {
   void tick(std::size_t ticks);
   core::ControlLoop& loop() noexcept { return *loop_; }
   tables::LearnedTables& tables() noexcept { return *tables_; }
+  std::vector<std::string> stream_events() { return service_->stream_events(); }
   bool subscribed() const noexcept { return subscribed_; }
 
   void subscribe(std::string_view stream, bool on) override { subscribed_ = on && !stream.empty(); }
