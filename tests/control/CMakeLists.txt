@@ -16,6 +16,10 @@ jointd_add_test(setpoint_stream_test SOURCES setpoint_stream_test.cpp
                 LIBS jointd_local_daemon spdlog::spdlog fmt::fmt)
 add_dependencies(setpoint_stream_test jointd_fam jointd_pi)
 
+jointd_add_test(stream_client_test SOURCES stream_client_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(stream_client_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
+add_dependencies(stream_client_test jointd jointd_fam jointd_pi)
+
 jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
                 LIBS jointd_control_client jointd_persist jointd_controller_abi fmt::fmt)
 target_compile_definitions(control_socket_test PRIVATE

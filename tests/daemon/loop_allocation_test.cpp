@@ -2,8 +2,8 @@
 // trajectory (a motion file's periodic interpolant, tests/daemon/configs/mock_crouch_motion.yaml),
 // FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and telemetry rows, a
 // learned table's export and import through the mailbox, a NaN reading and its fault report,
-// disarming, arming and starting the waiting motion — runs under the counting allocator for several
-// motion cycles.
+// disarming, arming and starting the waiting motion, and the stream mode of set-points from outside
+// — runs under the counting allocator for several motion cycles.
 #include <gtest/gtest.h>
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
@@ -87,6 +87,60 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   EXPECT_EQ(loop.drives(), hal::Drives::kArmed);
   EXPECT_TRUE(loop.motion_running()) << "started again after the disarm";
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
+  loop.shut_down();
+}
+
+// The stream mode on the RT path (core/streamed_setpoints): a stream entered from the held motion,
+// samples taken from the triple buffer, the hold after the timeout, the stop, and the motion
+// started again from the streamed posture.
+TEST(ControlLoopAllocation, StreamedSetpointsAllocateNothing) {
+  app::RunOptions options;
+  options.config =
+      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
+  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+  app::Assembly assembly = app::assemble(options, app::backend_registry());
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  core::ControlLoop::Options loop_options;
+  loop_options.stream = assembly.stream;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), loop_options);
+  loop.prepare();
+  const auto run_ticks = [&loop](int count) {
+    std::thread rt([&loop, count] {
+      test::count_allocations_on_this_thread();
+      for (int tick = 0; tick < count; ++tick) loop.tick();
+    });
+    rt.join();
+  };
+  core::StreamedSetpoints& stream = loop.stream();
+  const std::size_t before = test::allocations_on_marked_threads();
+  run_ticks(250 * 1);  // settle, into the first cycle
+  loop.request_motion(false);
+  run_ticks(250 * 2);  // the cycle ends, the motion holds
+  const std::uint64_t session = stream.request(true);
+  run_ticks(5);
+  ASSERT_EQ(stream.status().state, core::StreamState::kStreaming);
+  core::StreamFrame frame;
+  frame.session = session;
+  frame.named = 0b11;
+  frame.position[0] = stream.status().entry[0];
+  for (int sample = 0; sample < 50; ++sample) {
+    frame.position[0] += 0.01;
+    frame.velocity[0] = 0.5;
+    stream.publish(frame);
+    run_ticks(5);
+  }
+  run_ticks(250);  // quiet: the hold
+  EXPECT_EQ(stream.status().state, core::StreamState::kHolding);
+  stream.request(false);
+  run_ticks(5);
+  loop.request_motion(true);
+  run_ticks(250);
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  EXPECT_EQ(stream.counters().samples, 50u);
+  EXPECT_EQ(stream.counters().holds, 1u);
+  EXPECT_EQ(stream.status().end, core::StreamEnd::kStopped);
   loop.shut_down();
 }
 

@@ -1,0 +1,71 @@
+// The example client of streamed set-points (scripts/stream-motion.py) against a running jointd on
+// the mock backend: it stops the daemon's motion, streams a motion file at the trajectory rate
+// over the control socket and leaves the stream; every sample is accepted, the loop took them,
+// and the daemon's log audits the start and the stop, not the samples.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "daemon_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// What `command` printed (stdout and stderr) and its exit status.
+std::pair<int, std::string> run(const std::string& command) {
+  std::string output;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+TEST(StreamClient, StreamsAMotionFileOverTheSocket) {
+  // Socket paths must stay under 108 bytes: a short folder name.
+  const fs::path dir = fs::temp_directory_path() / ("jds-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path source(JOINTD_SOURCE_DIR);
+  const fs::path config = dir / "jointd.yaml";
+  std::ofstream(config) << "include: " << (source / "tests/control/configs/control_mock.yaml")
+                        << "\ndaemon:\n  control:\n    socket: " << (dir / "c.sock").string()
+                        << "\n";
+  jointd::test::DaemonProcess daemon({"--config", config.string(), "--duration", "60"},
+                                     dir / "jointd.log");
+  for (int attempt = 0; attempt < 200 && !fs::exists(dir / "c.sock"); ++attempt) ::usleep(25000);
+
+  // One cycle of the mock crouch at a 1 s period, after the blend into its phase 0.
+  const auto [status, output] = run(
+      "python3 " + (source / "scripts/stream-motion.py").string() + " " +
+      (source / "tests/daemon/configs/mock_crouch_motion.yaml").string() + " --socket " +
+      (dir / "c.sock").string() + " --cycles 1 --period 1");
+  ASSERT_EQ(status, 0) << output << daemon.log();
+  const std::string last = output.substr(output.rfind('{'));
+  const nlohmann::json stats = nlohmann::json::parse(last);
+  EXPECT_EQ(stats["refused"], 0) << output;
+  EXPECT_EQ(stats["state"], "off");
+  // 1 s of blend (the rest posture is where the stream starts) and 1 s of the cycle at 50 Hz.
+  EXPECT_EQ(stats["messages"], 100) << output;
+  // Paced by the wall clock: two samples may share a tick on a loaded machine, never many.
+  EXPECT_GT(stats["samples"].get<int>(), 50) << output;
+  EXPECT_EQ(stats["slew_limited"], 0) << output;
+
+  daemon.signal(SIGTERM);
+  const jointd::test::Outcome out = daemon.wait();
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find("setpoints.start: set-point stream 1 started"), std::string::npos)
+      << out.output;
+  EXPECT_NE(out.output.find("stopped: 100 messages, 0 refused"), std::string::npos) << out.output;
+  EXPECT_EQ(out.output.find("setpoints.send"), std::string::npos) << out.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
