@@ -119,14 +119,19 @@ def load_motion(path, joints):
 
 def wait_until_held(client, timeout):
     """motion.stop, then setpoints.start once the cycle has ended and the motion holds."""
-    stats = client.call("stats")
-    if stats["motion_running"]:
-        client.call("motion.stop")
     deadline = time.monotonic() + timeout
+    if client.call("stats")["motion_running"]:
+        client.call("motion.stop")
+    # `stats` is read-only and not audited: poll it, not the start.
+    while client.call("stats")["motion_running"]:
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the motion still runs after {timeout} s")
+        time.sleep(0.05)
     while True:
         reply = client.send("setpoints.start")
         if "result" in reply:
             return reply["result"]
+        # Settling into its rest posture still, a motion refuses the stream for a moment.
         if time.monotonic() > deadline or "motion" not in reply["error"]["message"]:
             raise RuntimeError(f"setpoints.start: {reply['error']['message']}")
         time.sleep(0.1)

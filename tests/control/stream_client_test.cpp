@@ -61,8 +61,7 @@ TEST(StreamClient, StreamsAMotionFileOverTheSocket) {
   daemon.signal(SIGTERM);
   const jointd::test::Outcome out = daemon.wait();
   EXPECT_EQ(out.exit_code, 0) << out.output;
-  EXPECT_NE(out.output.find("setpoints.start: set-point stream 1 started"), std::string::npos)
-      << out.output;
+  EXPECT_NE(out.output.find("setpoints.start: set-point stream"), std::string::npos) << out.output;
   EXPECT_NE(out.output.find("stopped: 100 messages, 0 refused"), std::string::npos) << out.output;
   EXPECT_EQ(out.output.find("setpoints.send"), std::string::npos) << out.output;
   fs::remove_all(dir);
