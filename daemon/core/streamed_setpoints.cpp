@@ -102,7 +102,8 @@ const motion::Setpoints& StreamedSetpoints::advance(double time) noexcept {
       if ((frame.named & (std::uint32_t{1} << j)) == 0) continue;
       const double largest = limits_[j] * period_;
       const double step = frame.position[j] - position_[j];
-      if (std::abs(step) > largest * (1 + 1e-9)) slew_limited_.fetch_add(1, std::memory_order_relaxed);
+      if (std::abs(step) > largest * (1 + 1e-9))
+        slew_limited_.fetch_add(1, std::memory_order_relaxed);
       position_[j] += std::clamp(step, -largest, largest);
       velocity_[j] = frame.velocity[j];
     }

@@ -99,7 +99,7 @@ struct StreamStatus {
   std::uint64_t session = 0;  // the stream's (or the last one's)
   StreamState state = StreamState::kOff;
   StreamEnd end = StreamEnd::kNone;
-  double since_s = 0;                     // loop time at which `state` began
+  double since_s = 0;                      // loop time at which `state` began
   std::array<double, kMaxJoints> entry{};  // rad: the posture the stream started at
 };
 

@@ -2,8 +2,8 @@
 // dispatcher: joints.list and stats (StatusService), params.list/get/set (ParamService, every rule
 // of a value in loader/param_policy.hpp), learning.set and tables.save/load/reset
 // (TableService), all selecting joints through one JointSelector; drives.arm/disarm and
-// motion.start/stop (DrivesService); setpoints.start/send/stop (StreamService); a controlled stop and the per-cycle RMS stream are simple
-// enough to live here.
+// motion.start/stop (DrivesService); setpoints.start/send/stop (StreamService); a controlled stop
+// and the per-cycle RMS stream are simple enough to live here.
 //
 // One thread calls the methods (the control server's): it is the single writer of every
 // controller's parameter triple buffer.

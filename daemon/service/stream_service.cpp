@@ -63,28 +63,30 @@ void StreamService::add_methods(Dispatcher& dispatcher) {
                    params.allow_only({});
                    return start();
                  });
-  dispatcher.add({"setpoints.send", "joints",
+  dispatcher.add({"setpoints.send",
+                  "joints",
                   "a sample of the stream: {joint: position (rad) or [position, velocity "
                   "(rad/s)]}, taken at the next trajectory tick; a notification (no id) for "
                   "streaming, counted, not logged call by call",
-                  Access::kOperator, {}, false},
-                 [this](const Params& params, Session&) -> Reply { return send(params); });
-  dispatcher.add({"setpoints.stop", "",
-                  "leave the set-point stream: the joints hold the last streamed posture and the "
-                  "motion waits for motion.start, which settles from there",
                   Access::kOperator,
-                  [](const Json&, const Json& result) {
-                    return fmt::format(
-                        "set-point stream {} stopped: {} messages, {} refused, {} holds",
-                        result.at("session").get<std::uint64_t>(),
-                        result.at("messages").get<std::uint64_t>(),
-                        result.at("refused").get<std::uint64_t>(),
-                        result.at("holds").get<std::uint64_t>());
-                  }},
-                 [this](const Params& params, Session&) -> Reply {
-                   params.allow_only({});
-                   return stop();
-                 });
+                  {},
+                  false},
+                 [this](const Params& params, Session&) -> Reply { return send(params); });
+  dispatcher.add(
+      {"setpoints.stop", "",
+       "leave the set-point stream: the joints hold the last streamed posture and the "
+       "motion waits for motion.start, which settles from there",
+       Access::kOperator,
+       [](const Json&, const Json& result) {
+         return fmt::format(
+             "set-point stream {} stopped: {} messages, {} refused, {} holds",
+             result.at("session").get<std::uint64_t>(), result.at("messages").get<std::uint64_t>(),
+             result.at("refused").get<std::uint64_t>(), result.at("holds").get<std::uint64_t>());
+       }},
+      [this](const Params& params, Session&) -> Reply {
+        params.allow_only({});
+        return stop();
+      });
 }
 
 Json StreamService::stats() const {
@@ -108,13 +110,14 @@ std::vector<std::string> StreamService::events() {
   const core::StreamStatus status = stream_.status();
   const std::uint64_t holds = stream_.counters().holds;
   if (holds > holds_logged_) {
-    lines.push_back(fmt::format("setpoints: stream {} brought no sample for {} s: holding the last "
-                                "posture at zero velocity ({} holds)",
-                                status.session, stream_.settings().timeout_s, holds));
+    lines.push_back(
+        fmt::format("setpoints: stream {} brought no sample for {} s: holding the last "
+                    "posture at zero velocity ({} holds)",
+                    status.session, stream_.settings().timeout_s, holds));
     holds_logged_ = holds;
   }
-  const bool unasked = status.end == core::StreamEnd::kDrives ||
-                       status.end == core::StreamEnd::kMotionStarted;
+  const bool unasked =
+      status.end == core::StreamEnd::kDrives || status.end == core::StreamEnd::kMotionStarted;
   if (status.state == core::StreamState::kOff && unasked && status.session != end_logged_) {
     lines.push_back(fmt::format("setpoints: stream {} ended at {:.2f} s: {}", status.session,
                                 status.since_s, end_reason(status.end)));
@@ -138,8 +141,8 @@ Reply StreamService::start() {
     if (status.request < number) {
       if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
       if (std::chrono::steady_clock::now() >= deadline) {
-        throw RpcError(kTimeout, fmt::format("the loop did not take the stream in {} s",
-                                             kRtTimeout.count()));
+        throw RpcError(kTimeout,
+                       fmt::format("the loop did not take the stream in {} s", kRtTimeout.count()));
       }
       return std::nullopt;
     }
@@ -194,8 +197,8 @@ Json StreamService::send(const Params& params) {
       for (const auto& stack : stacks) known += (known.empty() ? "" : ", ") + stack.info.name;
       refuse(kInvalidParams, fmt::format("no joint \"{}\" (joints: {})", name, known));
     }
-    const bool pair = value.is_array() && value.size() == 2 && value[0].is_number() &&
-                      value[1].is_number();
+    const bool pair =
+        value.is_array() && value.size() == 2 && value[0].is_number() && value[1].is_number();
     if (!value.is_number() && !pair) refuse(kInvalidParams, fmt::format("{}: {}", name, shape));
     const double q = pair ? value[0].get<double>() : value.get<double>();
     const double v = pair ? value[1].get<double>() : 0.0;
@@ -237,9 +240,10 @@ Json StreamService::send(const Params& params) {
               {"held", holds > holds_answered_}};
   if (holds > holds_answered_) {
     answer["holds"] = holds;
-    answer["note"] = fmt::format("no sample for {} s: the loop held the last posture at zero "
-                                 "velocity; this sample moves it on",
-                                 stream_.settings().timeout_s);
+    answer["note"] = fmt::format(
+        "no sample for {} s: the loop held the last posture at zero "
+        "velocity; this sample moves it on",
+        stream_.settings().timeout_s);
   }
   holds_answered_ = holds;
   return answer;
@@ -254,8 +258,8 @@ Reply StreamService::stop() {
     if (status.request < number) {
       if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
       if (std::chrono::steady_clock::now() >= deadline) {
-        throw RpcError(kTimeout, fmt::format("the loop did not leave the stream in {} s",
-                                             kRtTimeout.count()));
+        throw RpcError(
+            kTimeout, fmt::format("the loop did not leave the stream in {} s", kRtTimeout.count()));
       }
       return std::nullopt;
     }

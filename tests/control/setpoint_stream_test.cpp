@@ -166,8 +166,8 @@ TEST_F(SetpointStream, AStreamThatStopsHoldsAfterTheTimeoutAndSaysSo) {
   // Moving at 1 rad/s for 10 trajectory ticks, then nothing.
   for (int i = 0; i < 10; ++i) {
     knee += 0.02;
-    ASSERT_TRUE(daemon_.call("setpoints.send", {{"joints", {{"knee", {knee, 1.0}}}}})
-                    .contains("result"));
+    ASSERT_TRUE(
+        daemon_.call("setpoints.send", {{"joints", {{"knee", {knee, 1.0}}}}}).contains("result"));
     next_row();
   }
   EXPECT_TRUE(daemon_.stream_events().empty());

@@ -3,8 +3,8 @@
 // over the control socket and leaves the stream; every sample is accepted, the loop took them,
 // and the daemon's log audits the start and the stop, not the samples.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
@@ -43,10 +43,10 @@ TEST(StreamClient, StreamsAMotionFileOverTheSocket) {
   for (int attempt = 0; attempt < 200 && !fs::exists(dir / "c.sock"); ++attempt) ::usleep(25000);
 
   // One cycle of the mock crouch at a 1 s period, after the blend into its phase 0.
-  const auto [status, output] = run(
-      "python3 " + (source / "scripts/stream-motion.py").string() + " " +
-      (source / "tests/daemon/configs/mock_crouch_motion.yaml").string() + " --socket " +
-      (dir / "c.sock").string() + " --cycles 1 --period 1");
+  const auto [status, output] =
+      run("python3 " + (source / "scripts/stream-motion.py").string() + " " +
+          (source / "tests/daemon/configs/mock_crouch_motion.yaml").string() + " --socket " +
+          (dir / "c.sock").string() + " --cycles 1 --period 1");
   ASSERT_EQ(status, 0) << output << daemon.log();
   const std::string last = output.substr(output.rfind('{'));
   const nlohmann::json stats = nlohmann::json::parse(last);
