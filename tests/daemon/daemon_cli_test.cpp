@@ -98,7 +98,8 @@ INSTANTIATE_TEST_SUITE_P(
     Daemon, ConfigMistakes,
     ::testing::Values(
         Mistake{"UnknownSection", including("moton: {kind: crouch}\n"), "2:8",
-                "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor)"},
+                "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor, "
+                "setpoints)"},
         Mistake{"NotANumber", including("motion:\n  settle_s: fast\n"), "3:13",
                 "motion.settle_s: expected a number in [0.02, 600], found 'fast'"},
         Mistake{"UnknownMotion", including("motion:\n  run: jump\n"), "3:8",
