@@ -132,20 +132,27 @@ void StreamService::refuse(int code, const std::string& message, Json data) {
   throw RpcError(code, message, std::move(data));
 }
 
+std::optional<core::StreamStatus> StreamService::served(std::uint64_t number,
+                                                        Deadline deadline) const {
+  const core::StreamStatus status = stream_.status();
+  if (status.request >= number) return status;
+  if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
+  if (std::chrono::steady_clock::now() >= deadline) {
+    throw RpcError(kTimeout, fmt::format("the loop did not serve the set-point stream's request in "
+                                         "{} s",
+                                         kRtTimeout.count()));
+  }
+  return std::nullopt;
+}
+
 Reply StreamService::start() {
   refuse_if_stopped(loop_);
   const std::uint64_t number = stream_.request(true);
-  const auto deadline = std::chrono::steady_clock::now() + kRtTimeout;
+  const Deadline deadline = std::chrono::steady_clock::now() + kRtTimeout;
   return Reply::later([this, number, deadline]() -> std::optional<Json> {
-    const core::StreamStatus status = stream_.status();
-    if (status.request < number) {
-      if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
-      if (std::chrono::steady_clock::now() >= deadline) {
-        throw RpcError(kTimeout,
-                       fmt::format("the loop did not take the stream in {} s", kRtTimeout.count()));
-      }
-      return std::nullopt;
-    }
+    const std::optional<core::StreamStatus> served_status = served(number, deadline);
+    if (!served_status) return std::nullopt;
+    const core::StreamStatus& status = *served_status;
     if (status.state == core::StreamState::kOff) {
       throw RpcError(kRefused, fmt::format("no set-point stream: {}", end_reason(status.end)));
     }
@@ -252,21 +259,14 @@ Json StreamService::send(const Params& params) {
 Reply StreamService::stop() {
   refuse_if_stopped(loop_);
   const std::uint64_t number = stream_.request(false);
-  const auto deadline = std::chrono::steady_clock::now() + kRtTimeout;
+  const Deadline deadline = std::chrono::steady_clock::now() + kRtTimeout;
   return Reply::later([this, number, deadline]() -> std::optional<Json> {
-    const core::StreamStatus status = stream_.status();
-    if (status.request < number) {
-      if (loop_.finished()) throw RpcError(kUnavailable, "the control loop stopped meanwhile");
-      if (std::chrono::steady_clock::now() >= deadline) {
-        throw RpcError(
-            kTimeout, fmt::format("the loop did not leave the stream in {} s", kRtTimeout.count()));
-      }
-      return std::nullopt;
-    }
+    const std::optional<core::StreamStatus> status = served(number, deadline);
+    if (!status) return std::nullopt;
     const bool was = session_ != 0;
     session_ = 0;
     return Json{{"stopped", was},
-                {"session", status.session},
+                {"session", status->session},
                 {"messages", session_messages_},
                 {"refused", session_refused_},
                 {"holds", stream_.counters().holds - holds_at_start_}};

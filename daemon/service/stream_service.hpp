@@ -11,7 +11,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,10 @@ class StreamService {
   control::Reply start();
   control::Json send(const control::Params& params);
   control::Reply stop();
+  using Deadline = std::chrono::steady_clock::time_point;
+  // The stream's status once the loop has served request `number`; nullopt until then, an
+  // RpcError when the loop stopped or the deadline passed.
+  std::optional<core::StreamStatus> served(std::uint64_t number, Deadline deadline) const;
   [[noreturn]] void refuse(int code, const std::string& message, control::Json data = nullptr);
 
   core::ControlLoop& loop_;

@@ -23,14 +23,24 @@
 namespace jointd {
 namespace {
 
-TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+// The mock crouch assembled, its drives armed; no backend when they did not arm.
+app::Assembly armed_mock_crouch() {
   app::RunOptions options;
   options.config =
       std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  if (!assembly.backend->arm(why)) {
+    ADD_FAILURE() << why;
+    assembly.backend.reset();
+  }
+  return assembly;
+}
+
+TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
+  app::Assembly assembly = armed_mock_crouch();
+  ASSERT_TRUE(assembly.backend);
   test::FaultyBackend backend(*assembly.backend, 0);
   core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
                          core::ControlLoop::Options{});
@@ -94,13 +104,8 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
 // samples taken from the triple buffer, the hold after the timeout, the stop, and the motion
 // started again from the streamed posture.
 TEST(ControlLoopAllocation, StreamedSetpointsAllocateNothing) {
-  app::RunOptions options;
-  options.config =
-      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch.yaml";
-  options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-  app::Assembly assembly = app::assemble(options, app::backend_registry());
-  std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  app::Assembly assembly = armed_mock_crouch();
+  ASSERT_TRUE(assembly.backend);
   core::ControlLoop::Options loop_options;
   loop_options.stream = assembly.stream;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
