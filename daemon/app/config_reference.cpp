@@ -11,6 +11,7 @@
 #include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 
 namespace jointd::app {
@@ -43,6 +44,10 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "balance.guard",
       "The learning supervisor's balance guard (docs/balance.md): holds every learner when the "
       "margin's trend points to a fall. Acts only with the supervisor on and a balance estimate.");
+  text += settings::section_table<core::StreamSettings>(
+      "setpoints",
+      "Set-points streamed from outside over the control socket (docs/motions.md, "
+      "\"Streaming\"); each joint's velocity limit is its `motion.limits` one.");
   text += backend_sections;
   text +=
       "### Counters\n\n"
@@ -52,6 +57,7 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<rt::ClockCounters>("", "the clock");
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
+  text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
   text += backend_counters;
   return text;
 }

@@ -35,6 +35,7 @@
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 #include "motion/motion.hpp"
 
@@ -159,6 +160,7 @@ struct MotionLibrary {
   std::vector<LoadedMotion> motions;
   std::size_t run = 0;
   double settle_s = 2;
+  std::vector<MotionLimits> limits;  // per joint: motion.limits
 };
 
 // The `motion` section's declared settings, `start` one of its choices (file:line otherwise).
@@ -182,6 +184,10 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document);
 balance::BalanceSettings parse_balance(const settings::Document& document);
 // `balance.guard`: the learning supervisor's balance guard, as BalanceGuardSettings declares.
 core::BalanceGuardSettings parse_balance_guard(const settings::Document& document);
+// The `setpoints` section (streamed set-points, docs/motions.md), each joint's velocity limit
+// from `limits` (motion.limits).
+core::StreamSettings parse_stream_settings(const settings::Document& document,
+                                           std::span<const MotionLimits> limits);
 
 // Each motion file of `motion.motions` loaded (file:line errors in the motion file), checked
 // against the joints' ranges and `motion.limits`.

@@ -51,6 +51,7 @@
 #include "core/motion_tables.hpp"
 #include "core/recovery_blend.hpp"
 #include "core/stop_ramp.hpp"
+#include "core/streamed_setpoints.hpp"
 #include "motion/motion.hpp"
 #include "motion/motion_sequencer.hpp"
 
@@ -132,6 +133,7 @@ class ControlLoop {
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
     BalanceGuardSettings balance_guard;  // acts only with the supervisor and a balance estimate
+    StreamSettings stream;
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
@@ -198,6 +200,10 @@ class ControlLoop {
   std::int32_t carry_out(const rt::Request& request) noexcept;
   // Bytes a switch of motion copies on the RT thread (every learner's table out and in).
   std::size_t table_switch_bytes() const noexcept { return tables_.switch_bytes(); }
+  // Set-points streamed from outside: the control server's thread writes, the trajectory tick
+  // reads (core/streamed_setpoints.hpp).
+  StreamedSetpoints& stream() noexcept { return stream_; }
+  const StreamedSetpoints& stream() const noexcept { return stream_; }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
   const LearningSupervisor& supervisor() const noexcept { return *supervisor_; }
   BalanceGuardCounters balance_guard_counters() const noexcept {
@@ -247,7 +253,9 @@ class ControlLoop {
     const motion::Setpoints& setpoints;
     double motion_period_s;  // 0 while the motion is not cyclic
     double tilt;             // rad, the body's larger of |roll| and |pitch|; 0 unmeasured
+    bool streamed;           // set-points from outside: no correction, nothing learns
   };
+  void serve_stream(double time, bool armed, bool motion_start) noexcept;
   void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops(double time) noexcept;
@@ -270,6 +278,8 @@ class ControlLoop {
   std::vector<double> commands_;
   std::vector<jointd_joint_signals> signals_;
   motion::MotionSequencer sequencer_;
+  StreamedSetpoints stream_;
+  std::vector<double> stream_entry_;
   RecoveryBlend recovery_;
   CycleStatistics statistics_;
   StopRamp stop_ramp_;

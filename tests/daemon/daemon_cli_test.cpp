@@ -99,7 +99,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Mistake{"UnknownSection", including("moton: {kind: crouch}\n"), "2:8",
                 "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor, "
-                "balance)"},
+                "balance, setpoints)"},
         Mistake{"NotANumber", including("motion:\n  settle_s: fast\n"), "3:13",
                 "motion.settle_s: expected a number in [0.02, 600], found 'fast'"},
         Mistake{"UnknownMotion", including("motion:\n  run: jump\n"), "3:8",

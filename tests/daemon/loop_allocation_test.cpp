@@ -3,8 +3,9 @@
 // the shapes of the paper's motions in a test of their own),
 // FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and telemetry rows, a
 // learned table's export and import through the mailbox, a NaN reading and its fault report,
-// disarming, arming and starting the waiting motion — runs under the counting allocator for several
-// motion cycles. So do the learning supervisor's decisions, each an event for the main thread.
+// disarming, arming and starting the waiting motion, and the stream mode of set-points from outside
+// — runs under the counting allocator for several motion cycles. So do the learning supervisor's
+// decisions, each an event for the main thread.
 #include <gtest/gtest.h>
 
 #include <jointd/can_board_sim/can_sim_backend.hpp>
@@ -363,6 +364,55 @@ TEST(ControlLoopAllocation, ASwitchOfMotionAndTheTablesOfAnotherMotionAllocateNo
   ASSERT_TRUE(import_done);
   EXPECT_EQ(import_done->status, 0) << "the crouch's table is one of the same learner";
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  loop.shut_down();
+}
+
+// The stream mode on the RT path (core/streamed_setpoints): a stream entered from the held motion,
+// samples taken from the triple buffer, the hold after the timeout, the stop, and the motion
+// started again from the streamed posture.
+TEST(ControlLoopAllocation, StreamedSetpointsAllocateNothing) {
+  app::Assembly assembly = armed_mock_crouch();
+  ASSERT_TRUE(assembly.backend);
+  core::ControlLoop::Options loop_options;
+  loop_options.stream = assembly.stream;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), loop_options);
+  loop.prepare();
+  const auto run_ticks = [&loop](int count) {
+    std::thread rt([&loop, count] {
+      test::count_allocations_on_this_thread();
+      for (int tick = 0; tick < count; ++tick) loop.tick();
+    });
+    rt.join();
+  };
+  core::StreamedSetpoints& stream = loop.stream();
+  const std::size_t before = test::allocations_on_marked_threads();
+  run_ticks(250 * 1);  // settle, into the first cycle
+  loop.request_motion(false);
+  run_ticks(250 * 2);  // the cycle ends, the motion holds
+  const std::uint64_t session = stream.request(true);
+  run_ticks(5);
+  ASSERT_EQ(stream.status().state, core::StreamState::kStreaming);
+  core::StreamFrame frame;
+  frame.session = session;
+  frame.named = 0b11;
+  frame.position[0] = stream.status().entry[0];
+  for (int sample = 0; sample < 50; ++sample) {
+    frame.position[0] += 0.01;
+    frame.velocity[0] = 0.5;
+    stream.publish(frame);
+    run_ticks(5);
+  }
+  run_ticks(250);  // quiet: the hold
+  EXPECT_EQ(stream.status().state, core::StreamState::kHolding);
+  stream.request(false);
+  run_ticks(5);
+  loop.request_motion(true);
+  run_ticks(250);
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  EXPECT_EQ(stream.counters().samples, 50u);
+  EXPECT_EQ(stream.counters().holds, 1u);
+  EXPECT_EQ(stream.status().end, core::StreamEnd::kStopped);
   loop.shut_down();
 }
 
