@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace jointd::hal {
 
@@ -14,7 +16,10 @@ class MockBackend final : public Backend {
   void configure(const settings::ConfigSource& source) override {
     HalConfig config = parse_hal_config(source);
     const settings::ConfigReader mock = settings::ConfigReader(source)["mock"];
-    if (mock.defined()) mock.allow_only({"speed_per_volt", "time_constant_s", "amps_per_volt"});
+    if (mock.defined()) {
+      mock.allow_only(
+          {"speed_per_volt", "time_constant_s", "amps_per_volt", "feet", "foot_cells", "weight_n"});
+    }
     speed_per_volt_ = mock["speed_per_volt"].number_or(0.1, 1e-6, 1e3);
     const double time_constant = mock["time_constant_s"].number_or(0.02, 1e-6, 1e3);
     amps_per_volt_ = mock["amps_per_volt"].number_or(0.5, 0, 1e3);
@@ -29,6 +34,7 @@ class MockBackend final : public Backend {
     for (std::size_t j = 0; j < joints_.size(); ++j) {
       position_[j] = std::clamp(0.0, joints_[j].position_min, joints_[j].position_max);
     }
+    configure_feet(mock);
     hold_servos();
     ticks_ = 0;
     configured_ = true;
@@ -36,6 +42,7 @@ class MockBackend final : public Backend {
 
   std::span<const JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
+  std::span<const FootInfo> feet() const override { return feet_; }
   ClockKind clock() const override { return ClockKind::kLockstep; }
   double period() const override { return period_; }
 
@@ -67,6 +74,7 @@ class MockBackend final : public Backend {
       out.joints[j] = JointState{position_[j], velocity_[j], current_[j], true};
     }
     for (BoardHealth& board : out.boards) board = BoardHealth{true, armed_, 0, 0, 0};
+    for (FootState& foot : out.feet) foot = standing_;
     out.base = BaseState{};
   }
 
@@ -101,6 +109,29 @@ class MockBackend final : public Backend {
   }
 
  private:
+  // No geometry, no contact: every cell of every foot carries an equal share of the weight.
+  void configure_feet(const settings::ConfigReader& mock) {
+    feet_.clear();
+    standing_ = FootState{};
+    const settings::ConfigReader names = mock["feet"];
+    if (!names.defined()) return;
+    const std::vector<std::string> declared = names.text_list();
+    const auto cells = static_cast<std::size_t>(
+        mock["foot_cells"].integer_or(4, 1, static_cast<long>(kMaxFootCells)));
+    const double weight = mock["weight_n"].number_or(340.0, 0.0, 1e5);
+    for (const std::string& name : declared) {
+      FootInfo foot;
+      foot.name = foot.link = name;
+      foot.cells = cells;
+      foot.cell_limit = weight;
+      feet_.push_back(std::move(foot));
+    }
+    standing_.valid = true;
+    const double share =
+        declared.empty() ? 0.0 : weight / static_cast<double>(declared.size() * cells);
+    for (std::size_t c = 0; c < cells; ++c) standing_.force[c] = share;
+  }
+
   // A servo's target starts where the servo is, so arming does not make it jump.
   void hold_servos() {
     for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -109,6 +140,8 @@ class MockBackend final : public Backend {
   }
 
   std::vector<JointInfo> joints_;
+  std::vector<FootInfo> feet_;
+  FootState standing_;  // every foot's reading
   std::size_t boards_ = 0;
   double period_ = 0;
   double lag_ = 0;

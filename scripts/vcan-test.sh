@@ -89,14 +89,20 @@ done
 cp -r config "$root/jointd/config"
 cp tests/vcan/jointd-vcan*.yaml tests/vcan/faults.sh "$root/jointd/tests/vcan/"
 # The boards' process reads one file (no includes): GuRoo's joint map with the boards' section.
-python3 - config/hal/guroo.yaml >"$root/jointd/boards.yaml" <<'PY'
+# boards-feet.yaml adds the foot sensor boards of jointd-vcan-feet.yaml, reading the mock plant's
+# feet: standing, GuRoo's weight (34.7 kg x 9.81 m/s², docs/guroo-model.md) on their eight cells.
+python3 - config/hal/guroo.yaml tests/vcan/jointd-vcan-feet.yaml "$root/jointd" <<'PY'
 import sys, yaml
 hal = yaml.safe_load(open(sys.argv[1]))["hal"]
 hal.pop("sim", None)
 # Ten idle periods (faults.sh: 5 ms) before a board's watchdog trips: the emulated machine's
 # exchanges come 10 ms apart one time in ten, 20 ms one in a hundred.
 hal["can_sim"] = {"inner": "mock", "watchdog_ticks": 10}
-yaml.safe_dump({"hal": hal}, sys.stdout)
+yaml.safe_dump({"hal": hal}, open(f"{sys.argv[3]}/boards.yaml", "w"))
+feet = yaml.safe_load(open(sys.argv[2]))["hal"]["socketcan"]["feet"]
+hal["socketcan"] = {"feet": feet}
+hal["mock"] = {"feet": [foot["name"] for foot in feet], "foot_cells": 4, "weight_n": 340.4}
+yaml.safe_dump({"hal": hal}, open(f"{sys.argv[3]}/boards-feet.yaml", "w"))
 PY
 # The tests read GuRoo's joint map from the source tree, by the path they were built with (which
 # may lie under /tmp: the initramfs root is writable, so no tmpfs is mounted over /tmp).

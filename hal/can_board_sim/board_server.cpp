@@ -52,7 +52,8 @@ std::optional<Fault> parse_fault(std::string_view line) {
       {"corrupt", FaultKind::kCorruptFrames}, {"frozen", FaultKind::kFrozenSequence},
       {"latch", FaultKind::kLatch},           {"no_reading", FaultKind::kNoReading},
       {"reading", FaultKind::kWrongReading},  {"duplicate", FaultKind::kDuplicateStatus},
-      {"early", FaultKind::kEarlyStatus}};
+      {"early", FaultKind::kEarlyStatus},     {"foot_silence", FaultKind::kFootSilence},
+      {"foot_fault", FaultKind::kFootFault},  {"foot_no_reading", FaultKind::kFootNoReading}};
   const auto* kind = std::find_if(std::begin(kKinds), std::end(kKinds),
                                   [&](const auto& k) { return k.first == w[0]; });
   if (kind == std::end(kKinds) || w.size() < 3 || w.size() > 5) return std::nullopt;
@@ -60,10 +61,13 @@ std::optional<Fault> parse_fault(std::string_view line) {
   if (!number(w[1], value) || value >= can::kMaxBoards) return std::nullopt;
   fault.board = static_cast<std::uint8_t>(value);
   if (!number(w[2], fault.duration_ticks)) return std::nullopt;
-  if (fault.kind == FaultKind::kNoReading || fault.kind == FaultKind::kWrongReading) {
-    // "<kind> <board> <ticks> <channel>", and for `reading` the position in rad.
-    const std::size_t words_needed = fault.kind == FaultKind::kNoReading ? 4 : 5;
-    if (w.size() != words_needed || !number(w[3], value) || value >= 6) return std::nullopt;
+  if (fault.kind == FaultKind::kNoReading || fault.kind == FaultKind::kWrongReading ||
+      fault.kind == FaultKind::kFootNoReading) {
+    // "<kind> <board> <ticks> <channel or cell>", and for `reading` the position in rad.
+    const std::size_t words_needed = fault.kind == FaultKind::kWrongReading ? 5 : 4;
+    const std::size_t channels =
+        fault.kind == FaultKind::kFootNoReading ? can::kFootCellsPerFrame : 6;
+    if (w.size() != words_needed || !number(w[3], value) || value >= channels) return std::nullopt;
     fault.channel = static_cast<std::uint8_t>(value);
     if (fault.kind == FaultKind::kWrongReading) {
       const auto [end, error] =

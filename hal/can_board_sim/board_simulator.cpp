@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace jointd::can_board_sim {
 
@@ -21,6 +22,29 @@ BoardSettings parse_board_settings(const settings::ConfigSource& source) {
   return s;
 }
 
+std::vector<FootSensorBoard> foot_sensor_boards(const settings::ConfigSource& source,
+                                                const socketcan::HostSettings& host,
+                                                const hal::Backend& plant) {
+  std::vector<FootSensorBoard> boards;
+  const auto plant_feet = plant.feet();
+  for (std::size_t f = 0; f < host.feet.size(); ++f) {
+    const hal::FootInfo& declared = host.feet[f].info;
+    const auto found =
+        std::find_if(plant_feet.begin(), plant_feet.end(),
+                     [&](const hal::FootInfo& foot) { return foot.name == declared.name; });
+    const settings::ConfigReader entry = settings::ConfigReader(source)["socketcan"]["feet"][f];
+    if (found == plant_feet.end()) {
+      entry["name"].fail("the inner backend has no foot '" + declared.name + "'");
+    }
+    if (found->cells != declared.cells) {
+      entry["cells"].fail("the inner backend's foot has " + std::to_string(found->cells) +
+                          " cells");
+    }
+    boards.push_back({host.feet[f].board, static_cast<std::size_t>(found - plant_feet.begin())});
+  }
+  return boards;
+}
+
 BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& settings,
                                hal::Backend& inner, std::vector<FootSensorBoard> feet)
     : inner_(inner),
@@ -32,8 +56,8 @@ BoardSimulator::BoardSimulator(const hal::HalConfig& hal, const BoardSettings& s
       joint_states_(hal.joints.size()),
       inner_health_(inner.board_count()),
       foot_states_(inner.feet().size()),
-      feet_(std::move(feet)),
       outputs_(hal.joints.size(), 0.0) {
+  for (const FootSensorBoard& sensor : feet) feet_.push_back(FootSensor{sensor});
   for (Board& board : boards_) board.joint.fill(-1);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     Board& board = boards_[joints_[j].board];
@@ -76,16 +100,19 @@ void BoardSimulator::receive(const can_frame& frame) noexcept {
 }
 
 void BoardSimulator::send_foot_forces(std::uint8_t sequence) noexcept {
-  for (const FootSensorBoard& sensor : feet_) {
-    const hal::FootState& foot = foot_states_[sensor.plant_foot];
-    const std::size_t cells = inner_.feet()[sensor.plant_foot].cells;
+  for (const FootSensor& sensor : feet_) {
+    if (ticks_ < sensor.silent_until) continue;
+    const hal::FootState& foot = foot_states_[sensor.sensor.plant_foot];
+    const std::size_t cells = inner_.feet()[sensor.sensor.plant_foot].cells;
     can::FootForces forces;
     forces.sequence = sequence;
-    forces.fault = !foot.valid;
+    forces.fault = !foot.valid || ticks_ < sensor.fault_until;
     for (std::size_t c = 0; c < can::kFootCellsPerFrame; ++c) {
-      forces.raw[c] = c < cells ? can::encode_foot_force(foot.force[c]) : can::kFootForceSentinel;
+      const bool missing = ticks_ < sensor.no_reading_until && c == sensor.no_reading_cell;
+      forces.raw[c] =
+          c < cells && !missing ? can::encode_foot_force(foot.force[c]) : can::kFootForceSentinel;
     }
-    push(can::encode_foot_forces(sensor.board, forces));
+    push(can::encode_foot_forces(sensor.sensor.board, forces));
   }
 }
 
@@ -240,6 +267,20 @@ void BoardSimulator::inject(const Fault& fault) noexcept {
     push_error(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE);
     return;
   }
+  if (fault.kind == FaultKind::kFootSilence || fault.kind == FaultKind::kFootFault ||
+      fault.kind == FaultKind::kFootNoReading) {
+    const auto foot = std::find_if(feet_.begin(), feet_.end(), [&](const FootSensor& f) {
+      return f.sensor.board == fault.board;
+    });
+    if (foot == feet_.end()) return;
+    if (fault.kind == FaultKind::kFootSilence) foot->silent_until = until;
+    if (fault.kind == FaultKind::kFootFault) foot->fault_until = until;
+    if (fault.kind == FaultKind::kFootNoReading) {
+      foot->no_reading_until = until;
+      foot->no_reading_cell = fault.channel;
+    }
+    return;
+  }
   if (fault.board >= boards_.size()) return;
   Board& board = boards_[fault.board];
   switch (fault.kind) {
@@ -278,6 +319,9 @@ void BoardSimulator::inject(const Fault& fault) noexcept {
     case FaultKind::kBusOffQuiet:
     case FaultKind::kLinkDown:
     case FaultKind::kErrorPassive:
+    case FaultKind::kFootSilence:
+    case FaultKind::kFootFault:
+    case FaultKind::kFootNoReading:
       break;
   }
 }

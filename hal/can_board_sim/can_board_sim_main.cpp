@@ -4,12 +4,15 @@
 //   can_board_sim --config boards.yaml (--interface vcan0 | --socket-fd 3) [--idle-period 0.004]
 //
 // The config is a jointd config whose `hal` section has the joints, `can_sim` (inner: mock) and
-// `mock`. Fault lines on standard input (board_server.hpp), "quit" or its end stop it. It prints
-// "ready" on standard output once the bus is open.
+// `mock`; with foot sensor boards, `socketcan.feet` as the host declares them and the mock's feet
+// of their names (`mock.feet`), whose forces they send. Fault lines on standard input
+// (board_server.hpp), "quit" or its end stop it. It prints "ready" on standard output once the bus
+// is open.
 #include <yaml-cpp/yaml.h>
 #include <jointd/can_board_sim/board_server.hpp>
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/hal/mock_backend.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/settings/yaml_file.hpp>
 #include <jointd/socketcan/transport.hpp>
 
@@ -93,7 +96,11 @@ int main(int argc, char** argv) {
     plant->configure(source);
     std::string why_not;
     if (!plant->arm(why_not)) throw std::runtime_error(why_not);
-    can_board_sim::BoardSimulator boards(hal, settings, *plant);
+    // The host's own section (a jointd config's, its interface and all, or feet alone).
+    const socketcan::HostSettings host = socketcan::parse_host_settings(
+        source, settings::ConfigReader(source)["socketcan"]["interface"].defined());
+    can_board_sim::BoardSimulator boards(hal, settings, *plant,
+                                         can_board_sim::foot_sensor_boards(source, host, *plant));
     const std::unique_ptr<socketcan::Transport> bus =
         socket_fd >= 0 ? socketcan::adopt_frame_socket(socket_fd)
                        : socketcan::open_can_socket(interface, command_ids(hal.boards));

@@ -98,30 +98,6 @@ class CanSim final : public CanSimBackend {
   }
 
  private:
-  // Each declared foot sensor board reads the plant's foot of its name, with as many cells.
-  static std::vector<FootSensorBoard> foot_sensor_boards(const settings::ConfigSource& source,
-                                                         const socketcan::HostSettings& host,
-                                                         const hal::Backend& plant) {
-    std::vector<FootSensorBoard> boards;
-    const auto plant_feet = plant.feet();
-    for (std::size_t f = 0; f < host.feet.size(); ++f) {
-      const hal::FootInfo& declared = host.feet[f].info;
-      const auto found =
-          std::find_if(plant_feet.begin(), plant_feet.end(),
-                       [&](const hal::FootInfo& foot) { return foot.name == declared.name; });
-      const settings::ConfigReader entry = settings::ConfigReader(source)["socketcan"]["feet"][f];
-      if (found == plant_feet.end()) {
-        entry["name"].fail("the inner backend has no foot '" + declared.name + "'");
-      }
-      if (found->cells != declared.cells) {
-        entry["cells"].fail("the inner backend's foot has " + std::to_string(found->cells) +
-                            " cells");
-      }
-      boards.push_back({host.feet[f].board, static_cast<std::size_t>(found - plant_feet.begin())});
-    }
-    return boards;
-  }
-
   const hal::Registry& plants_;
   bool log_events_;
   // Destroyed in reverse: logger, host, link, boards, then the plant they drive.

@@ -384,12 +384,14 @@ void CanHost::on_foot_forces(const can::Address& at, const can::FootForces& forc
   }
   foot->fresh = true;
   const std::size_t cells = foot_info_[static_cast<std::size_t>(foot - feet_.begin())].cells;
+  // Every cell the foot has, or none: its centre of pressure needs them all. An unusable frame
+  // leaves the last good forces, as a missing one does.
   foot->usable = !forces.fault;
   for (std::size_t c = 0; c < cells; ++c) {
-    const double force = can::decode_foot_force(forces.raw[c]);
-    if (std::isnan(force)) foot->usable = false;
-    foot->force[c] = force;
+    foot->usable = foot->usable && forces.raw[c] != can::kFootForceSentinel;
   }
+  if (!foot->usable) return;
+  for (std::size_t c = 0; c < cells; ++c) foot->force[c] = can::decode_foot_force(forces.raw[c]);
 }
 
 void CanHost::take_reading(std::size_t joint, std::uint8_t board, std::uint8_t channel,

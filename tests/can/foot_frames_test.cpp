@@ -1,8 +1,10 @@
 // The feet's load cells over the board protocol: simulated foot sensor boards answer each exchange
 // with the Simbody GuRoo's cell forces, the host decodes them into the feet's state (to the
-// frame's 0.2 N), and a foot whose frame does not come by the deadline reads invalid, counted,
-// while the other foot and every joint run on.
+// frame's 0.2 N), and a foot whose frame does not come by the deadline, reports FAULT or has a cell
+// without a reading reads invalid, counted, with its last good forces, while the other foot and
+// every joint run on.
 #include <gtest/gtest.h>
+#include <jointd/can_board_sim/board_server.hpp>
 #include <jointd/can_board_sim/can_sim_backend.hpp>
 #include <jointd/sim/sim_backend.hpp>
 #include <jointd/socketcan/can_host.hpp>
@@ -117,6 +119,72 @@ TEST(CanFootFrames, AFootWhoseFrameMissesTheDeadlineIsInvalidAndCounted) {
   EXPECT_EQ(rig.host->counters().foot_frames_missed, 20u);
   // The joints never noticed: the feet are no board's.
   for (const hal::BoardHealth& board : rig.health) EXPECT_EQ(board.stale_ticks, 0u);
+}
+
+// The frames of one foot sensor board spoilt by a fault the boards' process takes on its control
+// line: only that foot invalid, counted as a fault (its frames did come), its last good forces
+// kept; valid again with the first clean frame.
+void expect_only_the_foot_faulted(const std::string& line, std::size_t foot) {
+  SCOPED_TRACE(line);
+  Rig rig;
+  for (int k = 0; k < 50; ++k) rig.tick();  // the robot settling onto its feet
+  ASSERT_TRUE(rig.frame.feet[foot].valid);
+  const hal::FootState last_good = rig.frame.feet[foot];
+  const std::optional<Fault> fault = parse_fault(line);
+  ASSERT_TRUE(fault);
+  rig.boards->inject(*fault);
+  for (int k = 0; k < 20; ++k) {
+    rig.tick();
+    ASSERT_FALSE(rig.frame.feet[foot].valid) << k;
+    ASSERT_TRUE(rig.frame.feet[1 - foot].valid) << k;
+    for (std::size_t c = 0; c < 4; ++c) {
+      ASSERT_EQ(rig.frame.feet[foot].force[c], last_good.force[c]) << "cell " << c;
+    }
+  }
+  EXPECT_EQ(rig.host->counters().foot_faults, 20u);
+  EXPECT_EQ(rig.host->counters().foot_frames_missed, 0u);
+  rig.tick();
+  EXPECT_TRUE(rig.frame.feet[foot].valid) << "valid again with its first clean frame";
+  EXPECT_EQ(rig.host->counters().foot_faults, 20u);
+  for (const hal::JointState& joint : rig.joints) EXPECT_TRUE(joint.valid);
+  for (const hal::BoardHealth& board : rig.health) EXPECT_EQ(board.stale_ticks, 0u);
+}
+
+TEST(CanFootFrames, ASensorBoardReportingFaultMakesOnlyItsFootInvalid) {
+  expect_only_the_foot_faulted("foot_fault 1 20", 1);
+}
+
+TEST(CanFootFrames, ACellWithoutAReadingMakesItsFootInvalid) {
+  // Cell 2 at 8191, the others read: the foot's centre of pressure needs every cell it has.
+  expect_only_the_foot_faulted("foot_no_reading 0 20 2", 0);
+}
+
+TEST(CanFootFrames, ASilentSensorBoardIsMissedNotFaulted) {
+  Rig rig;
+  for (int k = 0; k < 10; ++k) rig.tick();
+  rig.boards->inject(*parse_fault("foot_silence 0 5"));
+  for (int k = 0; k < 5; ++k) {
+    rig.tick();
+    EXPECT_FALSE(rig.frame.feet[0].valid) << k;
+    EXPECT_TRUE(rig.frame.feet[1].valid) << k;
+  }
+  rig.tick();
+  EXPECT_TRUE(rig.frame.feet[0].valid);
+  EXPECT_EQ(rig.host->counters().foot_frames_missed, 5u);
+  EXPECT_EQ(rig.host->counters().foot_faults, 0u);
+}
+
+TEST(CanFootFrames, FootFaultLines) {
+  const std::optional<Fault> cell = parse_fault("foot_no_reading 1 250 3");
+  ASSERT_TRUE(cell);
+  EXPECT_EQ(cell->kind, FaultKind::kFootNoReading);
+  EXPECT_EQ(cell->board, 1);
+  EXPECT_EQ(cell->duration_ticks, 250u);
+  EXPECT_EQ(cell->channel, 3);
+  EXPECT_FALSE(parse_fault("foot_no_reading 1 250 4")) << "a frame has four cells";
+  EXPECT_FALSE(parse_fault("foot_no_reading 1 250"));
+  EXPECT_FALSE(parse_fault("foot_silence 1 250 3"));
+  EXPECT_EQ(parse_fault("foot_silence 16 1"), std::nullopt) << "boards 0-15";
 }
 
 }  // namespace

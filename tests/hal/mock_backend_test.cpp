@@ -91,6 +91,38 @@ TEST_F(MockBackendTest, DisarmedIgnoresCommands) {
   EXPECT_NEAR(frame_.joints[1].position, 1.5, 1e-9);
 }
 
+TEST_F(MockBackendTest, HasNoFeetUnlessNamed) {
+  EXPECT_TRUE(backend_->feet().empty());
+}
+
+TEST(MockBackend, NamedFeetStandWithTheWeightSharedByEveryCell) {
+  const YAML::Node root = YAML::Load(
+      "hal:\n"
+      "  backend: mock\n"
+      "  period_s: 0.004\n"
+      "  boards: 1\n"
+      "  joints:\n"
+      "    - {name: knee, board: 0, channel: 0, actuator: dc_motor, command_limit: 24, "
+      "range: [-3, 3]}\n"
+      "  mock: {feet: [l_foot, r_foot], foot_cells: 3, weight_n: 300}\n");
+  const auto backend = make_mock_backend();
+  backend->configure({root["hal"], "mock.yaml"});
+  ASSERT_EQ(backend->feet().size(), 2u);
+  EXPECT_EQ(backend->feet()[1].name, "r_foot");
+  EXPECT_EQ(backend->feet()[1].link, "r_foot");
+  EXPECT_EQ(backend->feet()[0].cells, 3u);
+  std::vector<JointState> joints(1);
+  std::vector<FootState> feet(2);
+  StateFrame frame{0, joints, {}, {}, feet};
+  backend->advance();
+  backend->read(frame);
+  for (const FootState& foot : feet) {
+    EXPECT_TRUE(foot.valid);
+    for (std::size_t c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(foot.force[c], 50.0);
+    EXPECT_EQ(foot.force[3], 0.0);
+  }
+}
+
 TEST(MockBackend, RefusesToArmUnconfigured) {
   const auto backend = make_mock_backend();
   std::string why;

@@ -18,6 +18,10 @@ CONFIG=$ROOT/tests/vcan/jointd-vcan.yaml
 # running marker); both with the control socket at $SOCKET.
 OPERATOR_CONFIG=$ROOT/tests/vcan/jointd-vcan-operator.yaml
 STATE_CONFIG=$ROOT/tests/vcan/jointd-vcan-state.yaml
+# GuRoo's two foot sensor boards declared (and the control socket), and the boards' process with
+# them, reading its mock plant's standing feet.
+FEET_CONFIG=$ROOT/tests/vcan/jointd-vcan-feet.yaml
+BOARDS_FEET_CONFIG=$ROOT/boards-feet.yaml
 SOCKET=/tmp/jointd-vcan.sock
 STATE_DIR=/tmp/jointd-vcan-state
 BOARDS_CONFIG=$ROOT/boards.yaml
@@ -61,7 +65,8 @@ wait_for() {
 armed_on_the_bus() { grep -qE ' 100#[0-9A-F]{14}1[1357]$' "$RESULTS/$NAME.log"; }
 wait_armed() { wait_for 600 "jointd never armed" armed_on_the_bus; }
 
-# The bus recorded and the boards up, jointd not yet.
+# The bus recorded and the boards up (of the boards' config $2, default $BOARDS_CONFIG), jointd
+# not yet.
 start_boards() {
   NAME=$1
   : >"$RESULTS/$NAME.log"
@@ -69,7 +74,7 @@ start_boards() {
   rm -f "/tmp/$NAME.ctl" && mkfifo "/tmp/$NAME.ctl"
   # The boards are hardware of their own on the robot: here they answer at a real-time priority
   # above jointd's, so the emulated machine's one CPU does not make them late.
-  chrt -f 90 "$ROOT/bin/can_board_sim" --config "$BOARDS_CONFIG" --interface $IF \
+  chrt -f 90 "$ROOT/bin/can_board_sim" --config "${2:-$BOARDS_CONFIG}" --interface $IF \
     --idle-period 0.005 <"/tmp/$NAME.ctl" >"$(log_of boards)" 2>&1 &
   BOARDS=$!
   exec 3>"/tmp/$NAME.ctl"  # the boards' control line stays open until end_run
@@ -241,6 +246,31 @@ scenario_early() { extra_statuses early early; }
 socket_answers() { "$ROOT/bin/jointctl" -s $SOCKET stats >/dev/null 2>&1; }
 wait_socket() { wait_for 300 "jointd's control socket never answered" socket_answers; }
 
+# jointd's stats (JSON) into $RESULTS/<scenario>.stats-<when>, for the judge.
+save_stats() { "$ROOT/bin/jointctl" -s $SOCKET --json stats >"$(log_of "stats-$1")" 2>&1; }
+
+# The right foot's sensor board (board 1: 0x301) falls silent for 250 of its exchanges (1 s), then
+# answers again: the joints driven on, its foot missed (stats before, during and after, and again
+# 1 s later), valid again once it answers.
+scenario_foot_silence() {
+  start_boards foot_silence "$BOARDS_FEET_CONFIG"
+  start_jointd "$FEET_CONFIG"
+  wait_armed || return
+  wait_socket || return
+  sleep 2
+  save_stats before
+  mark 01
+  echo "foot_silence 1 250" >&3
+  sleep 0.6
+  save_stats during
+  sleep 1.4
+  mark 02
+  save_stats after
+  sleep 1
+  save_stats end
+  end_run
+}
+
 # jointd up and waiting (disarmed) for 1.5 s, then the operator: arm, hold 1 s, start the motion.
 operator_starts() {
   wait_socket || return
@@ -279,7 +309,7 @@ scenario_unclean_restart() {
 }
 
 all="kill9 kill9_watchdog sigsegv sigabrt board_silence foreign_flood bus_down_up bus_off no_reading
-  out_of_range duplicate early waits_for_operator unclean_restart"
+  out_of_range duplicate early waits_for_operator unclean_restart foot_silence"
 for scenario in ${*:-$all}; do
   echo "VCAN-FAULT: $scenario, $(cut -d' ' -f1 /proc/uptime) s after boot"
   "scenario_$scenario"

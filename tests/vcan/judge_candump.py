@@ -12,6 +12,7 @@ the report, "what the robot did | time to drives off", or raises Failed.
 from __future__ import annotations
 
 import dataclasses
+import json
 import pathlib
 import re
 import sys
@@ -30,6 +31,12 @@ POSITION_SENTINEL = -131072  # a status channel's "no reading"
 POSITION_RAD = 20e-6  # per status count
 VOLTS = 0.002  # per DC command count
 CHANNELS_PER_PAGE = 3
+FOOT_BASE = 0x300  # + the foot sensor board's number
+FOOT_CELLS, FOOT_CELL_BITS, FOOT_SENTINEL, NEWTONS = 4, 13, 8191, 0.2  # per cell count
+# GuRoo's weight (34.7 kg x 9.81 m/s²): what the boards' standing mock plant puts on the eight cells
+# (scripts/vcan-test.sh's boards-feet.yaml), each cell rounded to 0.2 N on the bus.
+STANDING_N = 340.4
+STANDING_TOLERANCE_N = 2.0
 
 
 class Failed(Exception):
@@ -120,6 +127,28 @@ def status_positions(frame: Frame) -> tuple[int, int, int, tuple[int, int, int]]
     return offset & 0xF, offset >> 4, (word >> 54) & 0xFF, tuple(raw)
 
 
+@dataclasses.dataclass
+class FootForces:
+    time: float
+    board: int
+    cells: tuple[int, ...]  # raw counts, FOOT_SENTINEL: no reading
+    sequence: int
+    fault: bool
+
+    @property
+    def newtons(self) -> float:
+        return sum(c * NEWTONS for c in self.cells)
+
+
+def foot_forces(frame: Frame) -> FootForces | None:
+    if frame.extended or len(frame.data) != 8 or not 0 <= frame.can_id - FOOT_BASE < 16:
+        return None
+    word = int.from_bytes(frame.data, "little")
+    cells = tuple((word >> (FOOT_CELL_BITS * c)) & FOOT_SENTINEL for c in range(FOOT_CELLS))
+    return FootForces(frame.time, frame.can_id - FOOT_BASE, cells, (word >> 52) & 0xFF,
+                      bool(word >> 63))
+
+
 def command(frame: Frame) -> Command | None:
     if frame.extended or len(frame.data) != 8:
         return None
@@ -140,6 +169,8 @@ class Run:
     period_s: float
     dropped: int = 0  # frames candump could not record
     joints: dict[str, "Joint"] = dataclasses.field(default_factory=dict)
+    feet: dict[str, int] = dataclasses.field(default_factory=dict)  # name: sensor board
+    stats: dict[str, dict] = dataclasses.field(default_factory=dict)  # jointctl stats by when
 
     @property
     def commands(self) -> list[Command]:
@@ -617,6 +648,122 @@ def unclean_restart(run: Run) -> str:
     return f"after kill -9 with motion.start auto: {operator_start(run)}"
 
 
+def foot_answers(run: Run, exchanges: list[Exchange]) -> list[dict[int, list[FootForces]]]:
+    """Each exchange's foot forces frames by sensor board: those after its first command frame and
+    before the next exchange's."""
+    answers: list[dict[int, list[FootForces]]] = [{} for _ in exchanges]
+    starts = [e.time for e in exchanges]
+    i = 0
+    for f in filter(None, map(foot_forces, run.frames)):
+        while i + 1 < len(starts) and starts[i + 1] <= f.time:
+            i += 1
+        if starts and f.time >= starts[0]:
+            answers[i].setdefault(f.board, []).append(f)
+    return answers
+
+
+def stats_counter(run: Run, when: str, section: str | None, key: str) -> int:
+    if when not in run.stats:
+        raise Failed(f"{run.name}: no jointctl stats '{when}'")
+    stats = run.stats[when]
+    return (stats[section] if section else stats)[key]
+
+
+@scenario
+def foot_silence(run: Run) -> str:
+    """Every exchange of the crouch answered by each foot sensor board with its sequence and the
+    standing robot's weight, but the silent one's while it is silent; the joints driven on through
+    it (every exchange armed); jointd counting the silent foot's missed frames, and no more once it
+    answers again."""
+    if sorted(run.feet.values()) != [0, 1]:
+        raise Failed(f"{run.name}: expected foot sensor boards 0 and 1, the config has {run.feet}")
+    silent_board = 1
+    start, end = run.mark("fault"), run.mark("end")
+    quiet_from, back = longest_gap(
+        run, [f.time for f in filter(None, map(foot_forces, run.frames))
+              if f.board == silent_board], start)
+    if back > end:
+        raise Failed(f"{run.name}: board {silent_board} still silent at the end marker")
+    exchanges = run.exchanges()
+    armed = [i for i, e in enumerate(exchanges) if e.armed]
+    if not armed:
+        raise Failed(f"{run.name}: no armed exchange: the crouch never ran")
+    driving = exchanges[armed[0]:armed[-1] + 1]
+    answers = foot_answers(run, driving)
+    missed = {0: 0, 1: 0}
+    silent = 0
+    totals = []
+    for e, answer in zip(driving, answers):
+        in_silence = quiet_from < e.time < back
+        if not e.armed and e.time > start:
+            raise Failed(f"{run.name}: exchange {e.sequence} at {e.time - start:.3f} s after the "
+                         f"fault disarmed: a silent foot sensor board must stop no drive")
+        silent += in_silence and not answer.get(silent_board)
+        for board in (0, 1):
+            frames = answer.get(board, [])
+            if len(frames) > 1:
+                raise Failed(f"{run.name}: board {board} answered exchange {e.sequence} "
+                             f"{len(frames)} times")
+            if not frames:
+                missed[board] += not (in_silence and board == silent_board)
+                continue
+            f = frames[0]
+            if f.sequence != e.sequence:
+                raise Failed(f"{run.name}: board {board} answered exchange {e.sequence} with "
+                             f"sequence {f.sequence}")
+            if f.fault or FOOT_SENTINEL in f.cells:
+                raise Failed(f"{run.name}: board {board} reported a fault or a cell without a "
+                             f"reading in exchange {e.sequence}: {f}")
+        if all(len(answer.get(b, [])) == 1 for b in (0, 1)):
+            totals.append(sum(answer[b][0].newtons for b in (0, 1)))
+    if max(missed.values()) > run.dropped:
+        raise Failed(f"{run.name}: exchanges without a foot forces frame (by board) {missed}, "
+                     f"candump dropped {run.dropped} frames")
+    if silent < 100:
+        raise Failed(f"{run.name}: only {silent} exchanges during board {silent_board}'s silence")
+    low, high = min(totals, default=0.0), max(totals, default=0.0)
+    if abs(low - STANDING_N) > STANDING_TOLERANCE_N or abs(high - STANDING_N) > STANDING_TOLERANCE_N:
+        raise Failed(f"{run.name}: both feet carry {low}-{high} N, not the standing robot's "
+                     f"{STANDING_N} N (within {STANDING_TOLERANCE_N} N)")
+    counted = {w: stats_counter(run, w, "backend", "foot_frames_missed")
+               for w in ("before", "during", "after", "end")}
+    if not counted["before"] < counted["during"] < counted["after"]:
+        raise Failed(f"{run.name}: jointd's foot_frames_missed did not grow through the silence: "
+                     f"{counted}")
+    grew = counted["after"] - counted["before"]
+    if not silent - 5 <= grew <= silent + run.stale_limit_ticks + 5:
+        raise Failed(f"{run.name}: foot_frames_missed grew by {grew} through the silence, the bus "
+                     f"shows {silent} exchanges without board {silent_board}'s frame")
+    if counted["end"] != counted["after"]:
+        raise Failed(f"{run.name}: foot_frames_missed grew from {counted['after']} to "
+                     f"{counted['end']} after board {silent_board} answered again")
+    faults = stats_counter(run, "end", "backend", "foot_faults")
+    if faults:
+        raise Failed(f"{run.name}: {faults} foot faults counted: the boards reported none")
+    rate = {}
+    for a, b in (("before", "during"), ("after", "end")):
+        ticks = stats_counter(run, b, None, "ticks") - stats_counter(run, a, None, "ticks")
+        rate[a] = tuple(1000 * (stats_counter(run, b, None, k) - stats_counter(run, a, None, k))
+                        / max(ticks, 1) for k in ("overruns", "missed_periods"))
+    return (f"both foot sensor boards answer all {len(driving)} exchanges of the crouch with "
+            f"their sequence, {low:.1f}-{high:.1f} N on both feet; board {silent_board} silent "
+            f"for {silent} exchanges ({back - quiet_from:.2f} s), every one armed and driven; "
+            f"foot_frames_missed +{grew}, not after; loop overruns / missed periods per 1000 "
+            f"ticks while silent {rate['before'][0]:.0f} / {rate['before'][1]:.0f}, after "
+            f"{rate['after'][0]:.0f} / {rate['after'][1]:.0f} | no stop")
+
+
+def load_stats(results: pathlib.Path, name: str) -> dict[str, dict]:
+    """jointctl --json stats saved as <name>.stats-<when>."""
+    stats = {}
+    for path in results.glob(f"{name}.stats-*"):
+        try:
+            stats[path.name.split(".stats-", 1)[1]] = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            pass  # the judge names the one it misses
+    return stats
+
+
 def load_run(results: pathlib.Path, name: str, config: dict) -> Run:
     text = (results / f"{name}.log").read_text()
     frames = parse(text)
@@ -632,8 +779,9 @@ def load_run(results: pathlib.Path, name: str, config: dict) -> Run:
             pages.add((joint["board"], 1))
     joints = {j["name"]: Joint(j["board"], j["channel"], j["actuator"] == "dc_motor",
                                tuple(j["range"])) for j in hal["joints"]}
+    feet = {f["name"]: f["board"] for f in hal["socketcan"].get("feet", [])}
     return Run(name, frames, status, pages, hal["socketcan"].get("stale_limit_ticks", 1),
-               hal["period_s"], dropped(text), joints)
+               hal["period_s"], dropped(text), joints, feet, load_stats(results, name))
 
 
 def load_config(path: pathlib.Path) -> dict:
@@ -653,8 +801,12 @@ def load_config(path: pathlib.Path) -> dict:
     return merged
 
 
+# Scenarios whose jointd ran a config of its own (faults.sh), beside the one given.
+SCENARIO_CONFIGS = {"foot_silence": "jointd-vcan-feet.yaml"}
+
+
 def main(argv: list[str]) -> int:
-    results, config = pathlib.Path(argv[1]), load_config(pathlib.Path(argv[2]))
+    results, config_path = pathlib.Path(argv[1]), pathlib.Path(argv[2])
     names = argv[3:] or list(SCENARIOS)
     unknown = [n for n in names if n not in SCENARIOS]
     if unknown:
@@ -666,6 +818,7 @@ def main(argv: list[str]) -> int:
         try:
             if not (results / f"{name}.log").exists():
                 raise Failed(f"{name}: no log")
+            config = load_config(config_path.parent / SCENARIO_CONFIGS.get(name, config_path.name))
             run = load_run(results, name, config)
             note = f" (candump dropped {run.dropped} frames)" if run.dropped else ""
             print(f"{name} | {judge(run)}{note}")

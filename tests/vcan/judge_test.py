@@ -2,7 +2,8 @@
 """judge_candump.py on made-up candump logs: each judge passes the bus a correct run leaves and
 fails the one a broken run would (no disarm frames, a page left armed, a late stop, a disarm in
 the flood, a refused reading still driven or stopping its neighbours, a frozen voltage, an
-armed start before the operator's arm, a step at arming)."""
+armed start before the operator's arm, a step at arming, a foot sensor board's frame missing, of
+the wrong sequence or weight, a drive stopped for a silent foot, its missed frames not counted)."""
 import pathlib
 import sys
 import unittest
@@ -51,6 +52,12 @@ class Bus:
             for _ in range(2 if board in twice else 1 if replies else 0):
                 self.status(board, page, sequence, bool(flags & judge.ARM),
                             positions((board, page)))
+
+    def foot(self, board, sequence, cells=(213,) * 4, fault=False):
+        word = ((sequence & 0xFF) << 52) | (int(fault) << 63)
+        for c, raw in enumerate(cells):
+            word |= raw << (13 * c)
+        self.frame(0x300 + board, word.to_bytes(8, "little"))
 
     def heartbeat(self, board, state, faults=0):
         self.frame(0x700 + board, bytes([1, board == 5, state, faults]))
@@ -344,6 +351,73 @@ class OperatorStart(unittest.TestCase):
         self.assertIn("after kill -9", judge.unclean_restart(bus.run("unclean_restart")))
         with self.assertRaisesRegex(judge.Failed, "no armed command"):
             judge.unclean_restart(self.start().run("unclean_restart"))
+
+
+class FootSilence(unittest.TestCase):
+    """Board 1 (the right foot) silent for 150 exchanges; 213 counts a cell: 340.8 N on both."""
+
+    def run_of(self, silent=150, echo=lambda s: s, disarm_at=None, right=(213,) * 4,
+               missed=(0, 60, 150, 150)):
+        bus = Bus()
+        sequence = 10
+
+        def exchange(boards):
+            nonlocal sequence
+            flags = judge.CLEAR_FAULT if sequence == disarm_at else judge.ARM
+            bus.exchange(sequence, flags)
+            for board in boards:
+                bus.foot(board, echo(sequence), right if board == 1 else (213,) * 4)
+            sequence += 1
+
+        for _ in range(20):
+            exchange((0, 1))
+        bus.mark("fault")
+        for _ in range(silent):
+            exchange((0,))
+        for _ in range(20):
+            exchange((0, 1))
+        bus.mark("end")
+        for _ in range(20):
+            exchange((0, 1))
+        run = bus.run("foot_silence")
+        run.feet = {"l_foot": 0, "r_foot": 1}
+        ticks = (1000, 1150, 1400, 1650)
+        run.stats = {when: {"ticks": t, "overruns": t // 10, "missed_periods": t // 20,
+                            "backend": {"foot_frames_missed": m, "foot_faults": 0}}
+                     for when, t, m in zip(("before", "during", "after", "end"), ticks, missed)}
+        return run
+
+    def test_answered_driven_through_and_counted_passes(self):
+        verdict = judge.foot_silence(self.run_of())
+        self.assertIn("silent for 150 exchanges", verdict)
+        self.assertIn("340.8-340.8 N", verdict)
+
+    def test_a_sequence_not_echoed_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "with sequence"):
+            judge.foot_silence(self.run_of(echo=lambda s: s - 1))
+
+    def test_a_drive_stopped_for_the_silent_foot_fails(self):
+        with self.assertRaisesRegex(judge.Failed, "must stop no drive"):
+            judge.foot_silence(self.run_of(disarm_at=100))
+
+    def test_forces_not_the_standing_robots_fail(self):
+        with self.assertRaisesRegex(judge.Failed, "standing robot"):
+            judge.foot_silence(self.run_of(right=(100,) * 4))
+
+    def test_a_missing_frame_outside_the_silence_fails(self):
+        run = self.run_of()
+        first_right = next(i for i, f in enumerate(run.frames) if f.can_id == 0x301)
+        del run.frames[first_right]
+        with self.assertRaisesRegex(judge.Failed, "without a foot forces frame"):
+            judge.foot_silence(run)
+
+    def test_missed_frames_not_counted_or_counted_after_fail(self):
+        with self.assertRaisesRegex(judge.Failed, "did not grow"):
+            judge.foot_silence(self.run_of(missed=(0, 0, 0, 0)))
+        with self.assertRaisesRegex(judge.Failed, "grew by 20"):
+            judge.foot_silence(self.run_of(missed=(0, 10, 20, 20)))
+        with self.assertRaisesRegex(judge.Failed, "after board 1 answered again"):
+            judge.foot_silence(self.run_of(missed=(0, 60, 150, 200)))
 
 
 class Parsing(unittest.TestCase):

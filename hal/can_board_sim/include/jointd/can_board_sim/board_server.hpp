@@ -18,7 +18,9 @@ namespace jointd::can_board_sim {
 // One control line: "<kind> <board> <ticks> [<delay ticks> | <fault bits>]" with kind one of
 // silence, late, corrupt, frozen, latch, duplicate, early; "no_reading <board> <ticks> <channel>",
 // "reading <board> <ticks> <channel> <rad>"; or "bus_off <ticks>", "bus_off_quiet <ticks>" (no
-// restart frame at the end, as `ip link set down/up`), "error_passive <ticks>".
+// restart frame at the end, as `ip link set down/up`), "error_passive <ticks>"; for a foot sensor
+// board (its own number) "foot_silence <board> <ticks>", "foot_fault <board> <ticks>",
+// "foot_no_reading <board> <ticks> <cell>".
 std::optional<Fault> parse_fault(std::string_view line);
 
 class BoardServer {

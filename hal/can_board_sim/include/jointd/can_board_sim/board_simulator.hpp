@@ -13,7 +13,8 @@
 // foot forces. Faults can be injected for tests: silence, late replies, corrupt frames, a frozen
 // sequence echo, a latched board fault, a channel's wrong or missing reading, repeated and early
 // statuses, bus-off (with or without the restart frame) and error-passive (as the host's controller
-// would report them), and the host's interface down.
+// would report them), and the host's interface down; a foot sensor board's silence, FAULT, or a
+// cell without a reading.
 //
 // The inner backend must be configured and armed by the owner (arming it powers the drives).
 // Construction is non-RT; receive, transmit, advance and inject are [RT]: no allocation.
@@ -22,6 +23,7 @@
 #include <jointd/can/codec.hpp>
 #include <jointd/hal/backend.hpp>
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/socketcan/host_settings.hpp>
 
 #include <array>
 #include <cstdint>
@@ -54,15 +56,18 @@ enum class FaultKind : std::uint8_t {
   kBusOffQuiet,      // kBusOff ended by `ip link set down/up`: no restart frame
   kLinkDown,         // bus-wide: the host's interface down (sends fail); back up, unannounced
   kErrorPassive,     // bus-wide: error-passive error frame; back to active at the end
+  kFootSilence,      // the foot sensor board `board` sends nothing
+  kFootFault,        // its frames carry FAULT
+  kFootNoReading,    // its cell `channel` reads the sentinel (no reading)
 };
 
 struct Fault {
   FaultKind kind = FaultKind::kSilence;
-  std::uint8_t board = 0;  // ignored by the bus-wide kinds
+  std::uint8_t board = 0;  // a foot sensor board's number for the foot kinds; bus-wide: ignored
   std::uint32_t duration_ticks = 1;
   std::uint32_t delay_ticks = 1;               // kLateReplies
   std::uint8_t bits = can::kFaultOverCurrent;  // kLatch
-  std::uint8_t channel = 0;                    // kNoReading, kWrongReading
+  std::uint8_t channel = 0;                    // kNoReading, kWrongReading; kFootNoReading: cell
   double position = 0;                         // rad, kWrongReading
 };
 
@@ -72,6 +77,13 @@ struct FootSensorBoard {
   std::uint8_t board = 0;
   std::size_t plant_foot = 0;
 };
+
+// The foot sensor boards of `hal.socketcan.feet` (the host's declaration), each reading the
+// plant's foot of its name; refused (settings::ConfigError) at an entry's `name` when the plant has
+// no such foot, at its `cells` when the counts differ.
+std::vector<FootSensorBoard> foot_sensor_boards(const settings::ConfigSource& source,
+                                                const socketcan::HostSettings& host,
+                                                const hal::Backend& plant);
 
 // The outside view of one board, for tests.
 struct BoardView {
@@ -154,8 +166,15 @@ class BoardSimulator {
   std::vector<hal::JointState> joint_states_;
   std::vector<hal::BoardHealth> inner_health_;
   std::vector<hal::FootState> foot_states_;
+  struct FootSensor {
+    FootSensorBoard sensor;
+    // Injected faults, as the tick they end at.
+    std::uint64_t silent_until = 0, fault_until = 0, no_reading_until = 0;
+    std::uint8_t no_reading_cell = 0;
+  };
+
   hal::StateFrame plant_;
-  std::vector<FootSensorBoard> feet_;
+  std::vector<FootSensor> feet_;
   bool exchange_seen_ = false;
   std::uint8_t exchange_sequence_ = 0;  // of the last exchange the foot sensor boards answered
   std::vector<double> outputs_;
