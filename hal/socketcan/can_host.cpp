@@ -194,7 +194,7 @@ void CanHost::write(const hal::CommandFrame& commands) noexcept {
   sequence_ = static_cast<std::uint8_t>(sequence_ + 1);
   // No page sent yet: whatever is queued now answers no command of this exchange.
   for (Board& board : boards_) board.sent_pages = board.fresh_pages = 0;
-  for (Foot& foot : feet_) foot.fresh = false;
+  for (Foot& foot : feet_) foot.fresh = foot.heard = false;
   drain();  // what came after the last deadline: late replies, heartbeats, error frames
   step(SafetyEvent::kFramesDrained, findings());
   schedule_diagnostics();
@@ -267,7 +267,11 @@ void CanHost::await_replies(const timespec& deadline) noexcept {
     for (const Board& board : boards_) {
       if (board.fresh_pages != (1u << board.pages) - 1) return false;
     }
-    return std::all_of(feet_.begin(), feet_.end(), [](const Foot& foot) { return foot.fresh; });
+    // A foot sensor board silent this long is not waited for (its frame is still taken when it
+    // comes with the statuses): each exchange would otherwise last the whole deadline.
+    return std::all_of(feet_.begin(), feet_.end(), [this](const Foot& foot) {
+      return foot.fresh || foot.silent_ticks >= settings_.foot_silent_limit_ticks;
+    });
   };
   drain();
   while (!all_answered() && transport_.wait(deadline)) drain();
@@ -371,6 +375,7 @@ void CanHost::on_foot_forces(const can::Address& at, const can::FootForces& forc
     ++counters_.unknown_frames;
     return;
   }
+  foot->heard = true;
   // It answers this exchange's commands: one of another sequence, or before any was sent, is late.
   const bool sent = std::any_of(boards_.begin(), boards_.end(),
                                 [](const Board& board) { return board.sent_pages != 0; });
@@ -505,6 +510,7 @@ void CanHost::close_exchange() noexcept {
   }
   for (Foot& foot : feet_) {
     if (!foot.fresh) ++counters_.foot_frames_missed;
+    foot.silent_ticks = foot.heard ? 0 : foot.silent_ticks + 1;
     if (foot.fresh && !foot.usable) ++counters_.foot_faults;
     // A stale foot keeps its last forces, invalid, as a stale joint keeps its last position.
     foot.valid = foot.fresh && foot.usable;

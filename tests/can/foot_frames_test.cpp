@@ -38,8 +38,13 @@ class LossyLink final : public socketcan::Transport {
       return got;
     }
   }
-  bool wait(const timespec&) noexcept override { return false; }
+  // Every reply is in as soon as the commands are sent: a wait is the host waiting in vain.
+  bool wait(const timespec&) noexcept override {
+    ++waits;
+    return false;
+  }
   canid_t drop_id = 0;
+  int waits = 0;
 
  private:
   InProcessLink link_;
@@ -172,6 +177,28 @@ TEST(CanFootFrames, ASilentSensorBoardIsMissedNotFaulted) {
   EXPECT_TRUE(rig.frame.feet[0].valid);
   EXPECT_EQ(rig.host->counters().foot_frames_missed, 5u);
   EXPECT_EQ(rig.host->counters().foot_faults, 0u);
+}
+
+TEST(CanFootFrames, ASilentSensorBoardIsWaitedForOnlyUntilItsSilentLimit) {
+  Rig rig;  // foot_silent_limit_ticks 3
+  for (int k = 0; k < 10; ++k) rig.tick();
+  EXPECT_EQ(rig.link->waits, 0) << "every reply in: no wait";
+  rig.link->drop_id = can::message_id(can::MessageKind::kFootForces, 1, 0);
+  std::vector<int> waits;
+  for (int k = 0; k < 6; ++k) {
+    rig.link->waits = 0;
+    rig.tick();
+    waits.push_back(rig.link->waits);
+  }
+  EXPECT_EQ(waits, (std::vector<int>{1, 1, 1, 0, 0, 0})) << "waited out 3 deadlines, then not";
+  EXPECT_EQ(rig.host->counters().foot_frames_missed, 6u) << "its foot invalid all the same";
+  rig.link->drop_id = 0;
+  rig.tick();
+  EXPECT_TRUE(rig.frame.feet[1].valid) << "its frame taken with the statuses";
+  rig.link->drop_id = can::message_id(can::MessageKind::kFootForces, 1, 0);
+  rig.link->waits = 0;
+  rig.tick();
+  EXPECT_EQ(rig.link->waits, 1) << "heard again, so waited for again";
 }
 
 TEST(CanFootFrames, FootFaultLines) {

@@ -111,7 +111,8 @@ TEST(HostSettings, CanSimRefusesAnInterface) {
   EXPECT_NE(why.find("hal.socketcan.interface: unknown key (expected one of: bitrate, "
                      "reply_timeout_s, reply_margin_s, stale_limit_ticks, velocity_filter, "
                      "diagnostics_every_ticks, resync_ticks, max_rearms, rearm_window_s, "
-                     "arm_timeout_s, max_joint_speed_rad_s, position_tolerance_rad, feet)"),
+                     "arm_timeout_s, max_joint_speed_rad_s, position_tolerance_rad, "
+                     "foot_silent_limit_ticks, feet)"),
             std::string::npos)
       << why;
   EXPECT_NE(refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)

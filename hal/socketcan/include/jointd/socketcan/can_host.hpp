@@ -170,9 +170,11 @@ class CanHost {
 
   struct Foot {
     std::uint8_t board = 0;
-    bool fresh = false;   // its frame of this exchange is in
-    bool usable = false;  // that frame had no FAULT and a reading for every cell
-    bool valid = false;   // as of the last closed exchange
+    bool fresh = false;              // its frame of this exchange is in
+    bool usable = false;             // that frame had no FAULT and a reading for every cell
+    bool valid = false;              // as of the last closed exchange
+    bool heard = false;              // any frame of it since this exchange began, late ones too
+    std::uint32_t silent_ticks = 0;  // exchanges in a row it was not heard
     std::array<double, hal::kMaxFootCells> force{};
   };
 

@@ -66,6 +66,7 @@ struct HostSettings {
   double arm_timeout_s = 0.5;
   double max_joint_speed_rad_s = 20;
   double position_tolerance_rad = 0.1;
+  std::uint32_t foot_silent_limit_ticks = 3;
 
   static constexpr auto fields() {
     using S = HostSettings;
@@ -100,6 +101,10 @@ struct HostSettings {
                          "position_tolerance_rad) is implausible: that joint invalid"),
         settings::number("position_tolerance_rad", &S::position_tolerance_rad, 0.0, 1.0, "rad",
                          "a position this far outside the joint's range is still accepted"),
+        settings::number("foot_silent_limit_ticks", &S::foot_silent_limit_ticks, 1, 1000, "ticks",
+                         "exchanges in a row without a word from a foot sensor board after which "
+                         "the host no longer waits for its frame (taken if it comes with the "
+                         "statuses); waited for again once the board is heard"),
     };
   }
 };
