@@ -414,6 +414,7 @@ class FootSilence(unittest.TestCase):
     def test_missed_frames_not_counted_or_counted_after_fail(self):
         with self.assertRaisesRegex(judge.Failed, "did not grow"):
             judge.foot_silence(self.run_of(missed=(0, 0, 0, 0)))
+        self.assertIn("+150", judge.foot_silence(self.run_of(missed=(0, 150, 150, 150))))
         with self.assertRaisesRegex(judge.Failed, "grew by 20"):
             judge.foot_silence(self.run_of(missed=(0, 10, 20, 20)))
         with self.assertRaisesRegex(judge.Failed, "after board 1 answered again"):
