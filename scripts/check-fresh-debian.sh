@@ -169,9 +169,16 @@ run_in_root() {
   stamper=$!
   start=$EPOCHREALTIME
   set +e
+  # The network's own trust: where the host reaches the registries through a proxy with a CA of
+  # its own (NODE_EXTRA_CA_CERTS), a machine on that network has it too; npm in the root gets it.
+  local network_ca=()
+  if [[ -r ${NODE_EXTRA_CA_CERTS:-} ]]; then
+    cp "$NODE_EXTRA_CA_CERTS" "$root/etc/network-extra-ca.crt"
+    network_ca=(NODE_EXTRA_CA_CERTS=/etc/network-extra-ca.crt)
+  fi
   # A root login's clean environment; bash -x on fd 9 names each top-level step for the timings.
   timeout --kill-after=30 "$timeout_s" chroot "$root" \
-    /usr/bin/env -i HOME=/root TERM="${TERM:-dumb}" BASH_XTRACEFD=9 \
+    /usr/bin/env -i HOME=/root TERM="${TERM:-dumb}" BASH_XTRACEFD=9 "${network_ca[@]}" \
     /bin/bash -lc "cd /root/jointd && exec bash -x ./scripts/$name.sh" >"$log" 2>&1 &
   running=$!
   wait "$running"
