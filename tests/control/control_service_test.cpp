@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "control_mock.hpp"
 #include "local_daemon.hpp"
 
 namespace jointd::test {
@@ -29,9 +30,6 @@ namespace {
 
 using control::Json;
 
-const std::filesystem::path kConfig =
-    std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_mock.yaml";
-constexpr std::size_t kTicksPerCycle = 500;  // the mock crouch's 2 s at 250 Hz
 constexpr std::size_t kSettleTicks = 125;
 
 class TempDir {

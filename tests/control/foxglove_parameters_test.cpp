@@ -14,6 +14,7 @@
 #include <string>
 
 #include "app/foxglove_parameters.hpp"
+#include "control_mock.hpp"
 #include "local_daemon.hpp"
 
 namespace jointd::test {
@@ -21,8 +22,6 @@ namespace {
 
 using control::Json;
 
-const std::filesystem::path kConfig =
-    std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_mock.yaml";
 constexpr const char* kClient = "foxglove client 127.0.0.1:51234";
 
 class FoxgloveParameters : public ::testing::Test {

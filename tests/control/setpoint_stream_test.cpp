@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "control_mock.hpp"
 #include "local_daemon.hpp"
 
 namespace jointd::test {
@@ -23,10 +24,7 @@ namespace {
 
 using control::Json;
 
-const std::filesystem::path kConfig =
-    std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_mock.yaml";
-constexpr std::size_t kTicksPerCycle = 500;  // the mock crouch's 2 s at 250 Hz
-constexpr std::size_t kDivider = 5;          // joint-loop ticks per trajectory tick
+constexpr std::size_t kDivider = 5;  // joint-loop ticks per trajectory tick
 constexpr double kTrajectoryPeriod = 0.02;
 
 class SetpointStream : public ::testing::Test {
