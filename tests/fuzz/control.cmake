@@ -9,6 +9,7 @@ find_package(urdfdom REQUIRED CONFIG)
 find_package(orocos_kdl REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Boost.Math's interpolant of motion files
 
 set(daemon ${JOINTD_ROOT}/daemon)
 # Every source of the rooms the daemon is made of (docs/architecture.md), found by folder so that a
@@ -16,8 +17,8 @@ set(daemon ${JOINTD_ROOT}/daemon)
 file(GLOB fuzz_daemon_sources CONFIGURE_DEPENDS
   ${JOINTD_ROOT}/rt/*.cpp ${JOINTD_ROOT}/settings/*.cpp
   ${daemon}/persist/*.cpp ${daemon}/loader/*.cpp ${daemon}/config/*.cpp ${daemon}/motion/*.cpp
-  ${daemon}/core/*.cpp ${daemon}/tables/*.cpp ${daemon}/control/*.cpp ${daemon}/service/*.cpp
-  ${daemon}/live/*.cpp ${daemon}/kinematics/*.cpp ${daemon}/app/*.cpp)
+  ${daemon}/balance/*.cpp ${daemon}/core/*.cpp ${daemon}/tables/*.cpp ${daemon}/control/*.cpp
+  ${daemon}/service/*.cpp ${daemon}/live/*.cpp ${daemon}/kinematics/*.cpp ${daemon}/app/*.cpp)
 add_library(fuzz_daemon STATIC ${fuzz_daemon_sources}
   ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
@@ -29,6 +30,7 @@ target_include_directories(fuzz_daemon PUBLIC
 target_include_directories(fuzz_daemon PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(fuzz_daemon PUBLIC
   yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers PkgConfig::SYSTEMD
+  PkgConfig::FFTW3
   urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} Threads::Threads ${CMAKE_DL_LIBS})
 
 # The plugins the daemon loads by name, instrumented too; a shared object gets no libFuzzer main.
