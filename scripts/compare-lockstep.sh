@@ -9,7 +9,8 @@
 #
 # Default configs: the crouch with FAM off, the project FAM, the paper's FAM, the ILC, the 5 kg
 # load and walking with FAM, each for 8 cycles. Each binary finds its plugins beside it
-# (../plugins of its build tree). Exit 0 when every run is identical.
+# (../plugins of its build tree). Exit 0 when every run is identical; a difference is named: the
+# first telemetry row and column that differ, or the report figures' diff.
 #
 # A change of the config format: BEFORE_TREE=DIR runs the BEFORE binary on the same configs of
 # that source tree (e.g. a checkout of the branch point), the AFTER binary on this tree's.
@@ -57,13 +58,16 @@ def read(path):
     return rows[0], rows[1:]
 (h1, r1), (h2, r2) = read(sys.argv[1]), read(sys.argv[2])
 common = [c for c in h1 if c in h2]
-if len(r1) != len(r2) or not common:
-    sys.exit(1)
+if not common:
+    sys.exit("no column in both")
+if len(r1) != len(r2):
+    sys.exit(f"{len(r1)} rows before, {len(r2)} after")
 i1 = [h1.index(c) for c in common]
 i2 = [h2.index(c) for c in common]
-for a, b in zip(r1, r2):
-    if [a[i] for i in i1] != [b[i] for i in i2]:
-        sys.exit(1)
+for row, (a, b) in enumerate(zip(r1, r2), start=1):
+    for c, j1, j2 in zip(common, i1, i2):
+        if a[j1] != b[j2]:
+            sys.exit(f"row {row}, {c}: {a[j1]} before, {b[j2]} after")
 only = [c for c in h1 if c not in h2] + [c for c in h2 if c not in h1]
 if only:
     print(f"{len(common)} common columns compared, not in both: {len(only)} ({only[0]} ...)")' "$1" "$2"
@@ -75,12 +79,14 @@ for config in "${configs[@]}"; do
   run "$before" "$before_tree/$config" "$out/before/$name" &
   run "$after" "$config" "$out/after/$name"
   wait
-  if columns=$(same_telemetry "$out/before/$name/telemetry.csv" "$out/after/$name/telemetry.csv") &&
-     diff <(figures "$out/before/$name/report.json") <(figures "$out/after/$name/report.json") \
+  if ! columns=$(same_telemetry "$out/before/$name/telemetry.csv" \
+    "$out/after/$name/telemetry.csv" 2>&1); then
+    echo "DIFFERENT: $name (telemetry: $columns)"; failed=1
+  elif ! diff <(figures "$out/before/$name/report.json") <(figures "$out/after/$name/report.json") \
        >"$out/$name.diff"; then
-    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows${columns:+; $columns})"
+    echo "DIFFERENT: $name (report figures)"; head -20 "$out/$name.diff"; failed=1
   else
-    echo "DIFFERENT: $name"; head -20 "$out/$name.diff"; failed=1
+    echo "identical: $name ($(wc -l <"$out/after/$name/telemetry.csv") telemetry rows${columns:+; $columns})"
   fi
 done
 exit $failed
