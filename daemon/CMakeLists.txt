@@ -86,7 +86,7 @@ target_compile_definitions(jointd_app PRIVATE
 add_library(jointd_backends STATIC backends.cpp)
 target_include_directories(jointd_backends PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_backends PUBLIC
-  jointd_hal jointd_hal_mock jointd_sim jointd_socketcan jointd_can_board_sim
+  jointd_hal jointd_hal_mock jointd_sim jointd_sim_mujoco jointd_socketcan jointd_can_board_sim
   PRIVATE jointd_settings fmt::fmt)
 
 add_executable(jointd jointd_main.cpp)

@@ -6,6 +6,7 @@
 #include <jointd/hal/mock_backend.hpp>
 #include <jointd/settings/field_table.hpp>
 #include <jointd/sim/foot_sensors.hpp>
+#include <jointd/sim/mujoco_backend.hpp>
 #include <jointd/sim/sim_backend.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
@@ -16,6 +17,7 @@ const hal::Registry& backend_registry() {
     hal::Registry r;
     r.add("mock", [] { return hal::make_mock_backend(); });
     r.add("sim", [] { return sim::make_sim_backend(); });
+    r.add("mujoco", [] { return sim::make_mujoco_backend(); });
     r.add("socketcan", [] { return socketcan::make_socketcan_backend(); });
     r.add("can_sim", [] { return can_board_sim::make_can_sim_backend(backend_registry()); });
     return r;

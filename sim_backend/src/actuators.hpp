@@ -1,12 +1,20 @@
-// The actuator laws at one joint, with the derivatives the linearly implicit integrator needs.
+// The actuator laws at one joint, with the derivatives the linearly implicit integrators need:
+// one model of the motors, servos and stops that every plant (Simbody's, MuJoCo's) applies.
 #pragma once
 
 #include "sim_parameters.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace jointd::sim {
+
+// What the boards drive a joint with over one period.
+struct PlantDrive {
+  double command = 0;    // V for a DC motor, rad target for a servo
+  bool powered = false;  // false: the drive is off (open bridge, limp servo)
+};
 
 struct ActuatorOutput {
   double torque = 0;     // N·m at the joint
@@ -67,6 +75,36 @@ inline ActuatorOutput joint_stop(const JointStopParameters& p, double lower, dou
   out.torque = -p.stiffness * past - p.damping * velocity;
   out.damping = p.damping;
   out.stiffness = p.stiffness;
+  return out;
+}
+
+// The joint's inertia beyond its links: the motor's reflected rotor or the servo's gear train.
+inline double joint_armature(const SimConfig& config, std::size_t joint) {
+  return config.drives[joint].motor ? reflected_inertia(config.motor)
+                                    : config.servo.reflected_inertia;
+}
+
+// A joint's actuator and its hard stop together, as every plant applies them.
+struct JointActuation {
+  ActuatorOutput drive;  // the motor's or servo's own: the torque and current the plant reports
+  double torque = 0;     // N·m, drive and stop
+  double damping = 0;    // -d torque / d velocity
+  double stiffness = 0;  // -d torque / d position
+};
+
+inline JointActuation actuate(const SimConfig& config, std::size_t joint, const PlantDrive& in,
+                              double position, double velocity) {
+  const JointDrive& drive = config.drives[joint];
+  const LinkDescription& link = config.robot.links[drive.link];
+  JointActuation out;
+  out.drive = drive.motor ? dc_motor(config.motor, in.command, in.powered, velocity)
+                          : servo(config.servo, in.command, in.powered, position, velocity);
+  const ActuatorOutput stop =
+      link.limited ? joint_stop(config.joint_stop, link.lower, link.upper, position, velocity)
+                   : ActuatorOutput{};
+  out.torque = out.drive.torque + stop.torque;
+  out.damping = out.drive.damping + stop.damping;
+  out.stiffness = out.drive.stiffness + stop.stiffness;
   return out;
 }
 

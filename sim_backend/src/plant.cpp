@@ -134,7 +134,32 @@ void cholesky_solve(const std::vector<double>& l, int n, std::vector<double>& x)
 
 }  // namespace
 
-struct Plant::Impl {
+class SimbodyPlant final : public Plant {
+ public:
+  explicit SimbodyPlant(const SimConfig& config);
+  ~SimbodyPlant() override;
+
+  void place(const std::vector<double>& joint_positions) override;
+  [[nodiscard]] bool step(double dt, const std::vector<PlantDrive>& drives) noexcept override;
+  void carry_payload(std::size_t variant) noexcept override;
+  void set_friction(double static_friction, double dynamic_friction) noexcept override;
+  void set_push(std::size_t link, const Vec3& force) noexcept override;
+  double time() const noexcept override;
+  double joint_position(std::size_t joint) const noexcept override;
+  double joint_velocity(std::size_t joint) const noexcept override;
+  double actuator_torque(std::size_t joint) const noexcept override;
+  double actuator_current(std::size_t joint) const noexcept override;
+  BasePose base() const noexcept override;
+  double sphere_normal_force(std::size_t foot, std::size_t sphere) const noexcept override;
+  double total_mass() const noexcept override;
+  std::array<double, 2> kinetic_and_potential_energy() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct SimbodyPlant::Impl {
   const SimConfig config;
   ContactParameters contact;  // friction changes with events
   std::vector<std::unique_ptr<Model>> models;
@@ -148,14 +173,10 @@ struct Plant::Impl {
   std::vector<std::vector<int>> chain;  // per link: its own and its ancestors' u indices
   int base_first_q = -1;                // quaternion of a free base, -1 when fixed
 
-  struct Drive {
-    std::size_t link;
+  struct Drive {  // a HAL joint's coordinates; its laws are actuators.hpp's
     int q;
     int u;
-    bool motor;
     double armature;
-    bool limited;
-    double lower, upper;
   };
   std::vector<Drive> drives;                       // per HAL joint
   std::vector<std::size_t> foot_links;             // links with contact spheres
@@ -258,13 +279,10 @@ struct Plant::Impl {
       if (!config.robot.links[i].spheres.empty()) foot_links.push_back(i);
     }
     if (!config.fixed_base) base_first_q = model.bodies.front().getFirstQIndex(s);
-    for (const JointDrive& drive : config.drives) {
-      const std::size_t link = drive.link;
-      const LinkDescription& described = config.robot.links[link];
-      const bool motor = drive.motor;
-      drives.push_back({link, model.bodies[link].getFirstQIndex(s), first_u[link], motor,
-                        motor ? reflected_inertia(config.motor) : config.servo.reflected_inertia,
-                        described.limited, described.lower, described.upper});
+    for (std::size_t j = 0; j < config.drives.size(); ++j) {
+      const std::size_t link = config.drives[j].link;
+      drives.push_back(
+          {model.bodies[link].getFirstQIndex(s), first_u[link], joint_armature(config, j)});
     }
   }
 
@@ -423,12 +441,6 @@ struct Plant::Impl {
     }
   }
 
-  ActuatorOutput actuator(std::size_t j, const PlantDrive& drive, double q,
-                          double qd) const noexcept {
-    return drives[j].motor ? dc_motor(config.motor, drive.command, drive.powered, qd)
-                           : servo(config.servo, drive.command, drive.powered, q, qd);
-  }
-
   // The velocity-dependent inertial forces alone, generalised, for the realized velocities.
   void inertial_forces(const Model& m, std::vector<double>& out) noexcept {
     for (std::size_t i = 0; i < pose.size(); ++i) {
@@ -458,15 +470,10 @@ struct Plant::Impl {
       const Drive& d = drives[j];
       const double angle = q[d.q];
       const double rate = u[d.u];
-      const ActuatorOutput act = actuator(j, in[j], angle, rate);
-      const ActuatorOutput stop = d.limited
-                                      ? joint_stop(config.joint_stop, d.lower, d.upper, angle, rate)
-                                      : ActuatorOutput{};
-      const double stiffness = act.stiffness + stop.stiffness;
-      rhs[static_cast<std::size_t>(d.u)] +=
-          h * (act.torque + stop.torque) - h * h * stiffness * rate;
+      const JointActuation act = actuate(config, j, in[j], angle, rate);
+      rhs[static_cast<std::size_t>(d.u)] += h * act.torque - h * h * act.stiffness * rate;
       system_matrix[static_cast<std::size_t>(d.u * nu + d.u)] +=
-          d.armature + h * (act.damping + stop.damping) + h * h * stiffness;
+          d.armature + h * act.damping + h * h * act.stiffness;
     }
 
     if (!cholesky(system_matrix, nu)) return false;
@@ -509,7 +516,7 @@ struct Plant::Impl {
     const Model& m = model();
     const SimTK::State& s = m.state;
     for (std::size_t j = 0; j < drives.size(); ++j) {
-      outputs[j] = actuator(j, in[j], s.getQ()[drives[j].q], s.getU()[drives[j].u]);
+      outputs[j] = actuate(config, j, in[j], s.getQ()[drives[j].q], s.getU()[drives[j].u]).drive;
     }
     // The contact law at the realized state, from Simbody's body velocities: only read, so the
     // motion is the same with or without anyone looking at the feet.
@@ -534,7 +541,7 @@ struct Plant::Impl {
 // Our mass matrix, inertial forces and contact-point velocities against Simbody's calcM(),
 // calcResidualForceIgnoringConstraints() and findStationVelocityInGround(), at a scrambled state
 // (every joint bent, the base tilted and moving), so a mistake in either cannot hide.
-void Plant::Impl::check_against_simbody() {
+void SimbodyPlant::Impl::check_against_simbody() {
   Model& m = *models.front();
   const SimTK::State placed = m.state;
   SimTK::State& s = m.state;
@@ -617,11 +624,15 @@ void Plant::Impl::check_against_simbody() {
   m.system.realize(m.state, SimTK::Stage::Velocity);
 }
 
-Plant::Plant(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+SimbodyPlant::SimbodyPlant(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
 
-Plant::~Plant() = default;
+SimbodyPlant::~SimbodyPlant() = default;
 
-void Plant::place(const std::vector<double>& joint_positions) {
+std::unique_ptr<Plant> make_simbody_plant(const SimConfig& config) {
+  return std::make_unique<SimbodyPlant>(config);
+}
+
+void SimbodyPlant::place(const std::vector<double>& joint_positions) {
   Impl& p = *impl_;
   Model& m = p.model();
   SimTK::State& s = m.state;
@@ -652,7 +663,7 @@ void Plant::place(const std::vector<double>& joint_positions) {
   p.sample_outputs(off);
 }
 
-bool Plant::step(double dt, const std::vector<PlantDrive>& drives) noexcept {
+bool SimbodyPlant::step(double dt, const std::vector<PlantDrive>& drives) noexcept {
   Impl& p = *impl_;
   SimTK::State& s = p.model().state;
   const double start = s.getTime();
@@ -666,7 +677,7 @@ bool Plant::step(double dt, const std::vector<PlantDrive>& drives) noexcept {
   return true;
 }
 
-void Plant::carry_payload(std::size_t variant) noexcept {
+void SimbodyPlant::carry_payload(std::size_t variant) noexcept {
   Impl& p = *impl_;
   const SimTK::State& from = p.model().state;
   Model& to = *p.models[variant];
@@ -677,37 +688,37 @@ void Plant::carry_payload(std::size_t variant) noexcept {
   to.system.realize(to.state, SimTK::Stage::Velocity);
 }
 
-void Plant::set_friction(double static_friction, double dynamic_friction) noexcept {
+void SimbodyPlant::set_friction(double static_friction, double dynamic_friction) noexcept {
   impl_->contact.static_friction = static_friction;
   impl_->contact.dynamic_friction = dynamic_friction;
 }
 
-void Plant::set_push(std::size_t link, const Vec3& force) noexcept {
+void SimbodyPlant::set_push(std::size_t link, const Vec3& force) noexcept {
   impl_->push_link = link;
   impl_->push_force = to_simtk(force);
 }
 
-double Plant::time() const noexcept {
+double SimbodyPlant::time() const noexcept {
   return impl_->model().state.getTime();
 }
 
-double Plant::joint_position(std::size_t joint) const noexcept {
+double SimbodyPlant::joint_position(std::size_t joint) const noexcept {
   return impl_->model().state.getQ()[impl_->drives[joint].q];
 }
 
-double Plant::joint_velocity(std::size_t joint) const noexcept {
+double SimbodyPlant::joint_velocity(std::size_t joint) const noexcept {
   return impl_->model().state.getU()[impl_->drives[joint].u];
 }
 
-double Plant::actuator_torque(std::size_t joint) const noexcept {
+double SimbodyPlant::actuator_torque(std::size_t joint) const noexcept {
   return impl_->outputs[joint].torque;
 }
 
-double Plant::actuator_current(std::size_t joint) const noexcept {
+double SimbodyPlant::actuator_current(std::size_t joint) const noexcept {
   return impl_->outputs[joint].current;
 }
 
-BasePose Plant::base() const noexcept {
+BasePose SimbodyPlant::base() const noexcept {
   const Model& m = impl_->model();
   const Transform& x = m.bodies.front().getBodyTransform(m.state);
   const Mat33& r = x.R().asMat33();
@@ -719,17 +730,17 @@ BasePose Plant::base() const noexcept {
   return pose;
 }
 
-double Plant::sphere_normal_force(std::size_t foot, std::size_t sphere) const noexcept {
+double SimbodyPlant::sphere_normal_force(std::size_t foot, std::size_t sphere) const noexcept {
   return impl_->sphere_normal[foot][sphere];
 }
 
-double Plant::total_mass() const noexcept {
+double SimbodyPlant::total_mass() const noexcept {
   double mass = 0;
   for (const LinkMass& link : impl_->model().links) mass += link.mass;
   return mass;
 }
 
-std::array<double, 2> Plant::kinetic_and_potential_energy() const {
+std::array<double, 2> SimbodyPlant::kinetic_and_potential_energy() const {
   Impl& p = *impl_;
   const Model& m = p.model();
   p.kinematics(m);

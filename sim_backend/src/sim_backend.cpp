@@ -4,11 +4,13 @@
 
 #include "board_firmware.hpp"
 #include "load_cells.hpp"
-#include "plant.hpp"
 #include "sim_config.hpp"
+#include "simulator.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace jointd::sim {
 
@@ -28,10 +30,13 @@ std::uint64_t tick_of(double seconds, double period) {
 
 class Simulator final : public SimBackend {
  public:
+  Simulator(std::string name, PlantFactory make_plant)
+      : name_(std::move(name)), make_plant_(std::move(make_plant)) {}
+
   void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
     SimConfig config = parse_sim_config(settings::ConfigReader(source), hal.joints);
-    auto plant = std::make_unique<Plant>(config);
+    std::unique_ptr<Plant> plant = make_plant_(config);
     plant->place(config.initial_posture);
     auto firmware =
         std::make_unique<BoardFirmware>(hal.joints, hal.boards, config.sensors, config.can,
@@ -77,7 +82,7 @@ class Simulator final : public SimBackend {
 
   bool arm(std::string& why_not) override {
     if (!plant_) {
-      why_not = "sim backend not configured";
+      why_not = name_ + " backend not configured";
       return false;
     }
     if (faulted_) {
@@ -214,6 +219,8 @@ class Simulator final : public SimBackend {
     }
   }
 
+  const std::string name_;
+  const PlantFactory make_plant_;
   SimConfig config_;
   std::vector<hal::JointInfo> joints_;
   std::size_t boards_ = 0;
@@ -233,8 +240,8 @@ class Simulator final : public SimBackend {
 
 }  // namespace
 
-std::unique_ptr<SimBackend> make_sim_backend() {
-  return std::make_unique<Simulator>();
+std::unique_ptr<SimBackend> make_simulator(std::string name, PlantFactory make_plant) {
+  return std::make_unique<Simulator>(std::move(name), std::move(make_plant));
 }
 
 }  // namespace jointd::sim

@@ -35,6 +35,7 @@ PACKAGES = {
     "cli11": ("CLI/",),
     "libsystemd": ("systemd/",),
     "simbody": ("Simbody.h", "SimTK", "simbody/"),
+    "mujoco": ("mujoco/",),
     "urdfdom": ("urdf_parser/", "urdf_model/", "urdf_world/", "console_bridge/"),
     "tinyxml": ("tinyxml.h",),
     "orocos-kdl": ("kdl/",),

@@ -1,5 +1,5 @@
 // The daemon on the Simbody GuRoo in lockstep: the crouch tracks with [pi] alone, FAM on the knees
-// brings their steady-state error below that, and the robot stands throughout.
+// brings their steady-state error below that, and the robot stands throughout; FAM on MuJoCo too.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -34,6 +34,22 @@ TEST(SimCrouch, FamOnTheKneesLowersTheirSteadyStateErrorBelowPiAlone) {
   for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
     EXPECT_LT(steady_rms(fam, knee), 0.8 * steady_rms(pi, knee))
         << knee << ": pi " << steady_rms(pi, knee) << " deg, fam " << steady_rms(fam, knee);
+  }
+}
+
+// The same crouch and FAM on MuJoCo (config/hal/mujoco.yaml): the learning lowers the knees' error
+// on the other engine too, and the robot stands.
+TEST(MujocoCrouch, FamOnTheKneesLearnsAndTheRobotStands) {
+  const auto fam = run_crouch(kSource / "tests/daemon/configs/guroo_fam_knees_mujoco.yaml");
+  ASSERT_EQ(fam["cycles"], 12);
+  EXPECT_FALSE(fam["fell"].get<bool>());
+  for (const auto& joint : fam["joints"]) {
+    const std::string name = joint["name"];
+    if (name != "l_knee_pitch" && name != "r_knee_pitch") continue;
+    const double first = joint["cycle_rms_deg"].front().get<double>();
+    EXPECT_GT(first, 1.0) << name << ": PI alone lags the crouch by degrees";
+    EXPECT_LT(steady_rms(fam, name), 0.8 * first)
+        << name << ": first cycle " << first << " deg, steady " << steady_rms(fam, name);
   }
 }
 

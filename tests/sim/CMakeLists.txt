@@ -4,7 +4,7 @@ jointd_add_test(sim_test
   SOURCES model_test.cpp stand_test.cpp pendulum_test.cpp delay_test.cpp payload_test.cpp
           determinism_test.cpp config_error_test.cpp
           foot_sensor_test.cpp
-  LIBS jointd_sim mujoco::mujoco GTest::gmock)
+  LIBS jointd_sim jointd_sim_mujoco mujoco::mujoco GTest::gmock)
 
 # The laws and the firmware on their own, through the backend's internal headers.
 jointd_add_test(sim_parts_test

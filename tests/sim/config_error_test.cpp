@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <jointd/sim/mujoco_backend.hpp>
+
 #include "sim_rig.hpp"
 
 namespace jointd::sim::test {
@@ -150,6 +152,24 @@ TEST(SimModelErrors, UrdfdomRefusalsKeepItsReason) {
   const std::string file =
       broken_model("orphan.urdf", "<parent link=\"l_shank\"/>", "<parent link=\"l_shin\"/>");
   EXPECT_THAT(error_with_model(file), HasSubstr("orphan.urdf: not a valid URDF: "));
+}
+
+// A model our description accepts but MuJoCo does not (a base too light for MuJoCo's solver).
+TEST(SimConfigErrors, AModelMujocoRefusesNamesTheFileAndMujocosReason) {
+  const std::string file =
+      broken_model("featherweight.urdf", R"(<mass value="5.5"/>)", R"(<mass value="1e-20"/>)");
+  YAML::Node root = YAML::LoadFile(kGurooConfig);
+  root["hal"]["sim"]["model"] = file;
+  std::string error = "no error";
+  try {
+    make_mujoco_backend()->configure({root["hal"], kGurooConfig});
+  } catch (const settings::ConfigError& e) {
+    error = e.what();
+  }
+  std::filesystem::remove(file);
+  EXPECT_THAT(error, HasSubstr(file + ": MuJoCo refused the model: Error: mass and inertia of "
+                                      "moving bodies must be larger than mjMINVAL"));
+  EXPECT_THAT(error, HasSubstr("pelvis"));
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 // Same config and seed, same run, bit for bit. The `hal.sim` section is described in
 // config/hal/guroo.yaml and docs/guroo-model.md.
 //
+// The `mujoco` backend (sim_backend/mujoco/) is the same robot, boards and sensors on MuJoCo.
+//
 // Beyond the HAL, it tells what only a simulator knows, for tests, benches and experiment logs;
 // the daemon needs none of it to drive the robot.
 #pragma once
@@ -35,6 +37,7 @@ class SimBackend : public hal::Backend {
   virtual double actuator_torque(std::size_t joint) const = 0;  // N·m the actuator applies now
 };
 
+// The `sim` backend: Simbody.
 std::unique_ptr<SimBackend> make_sim_backend();
 
 }  // namespace jointd::sim
