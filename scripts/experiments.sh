@@ -8,7 +8,8 @@
 # Writes RESULTS_DIR/<run>/{report.json,telemetry.csv,log.txt} (a sweep point is
 # <sweep>/<value>/, with its generated config.yaml), RESULTS_DIR/tables.md and
 # RESULTS_DIR/figures/*.{png,svg}. Environment: JOINTD (the binary, default the release build),
-# PLUGIN_DIR (searched for the controller plugins first), JOBS (workers, default 2), PYTHON.
+# PLUGIN_DIR (searched for the controller plugins first), JOBS (workers, default 2), PYTHON,
+# ENGINE (simbody, default, or mujoco: every run on MuJoCo, config/hal/mujoco.yaml included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(realpath -m "${1:-results}")
@@ -16,6 +17,11 @@ export JOINTD=$(realpath "${JOINTD:-build/release/daemon/jointd}")
 jobs=${JOBS:-2}
 plugin_args=()
 [[ -n ${PLUGIN_DIR:-} ]] && plugin_args=(--plugin-dir "$(realpath "$PLUGIN_DIR")")
+case ${ENGINE:-simbody} in
+  simbody) ;;
+  mujoco) plugin_args+=(--include "$PWD/config/hal/mujoco.yaml") ;;
+  *) echo "experiments: ENGINE is simbody or mujoco, not $ENGINE" >&2; exit 1 ;;
+esac
 if [[ ! -x $JOINTD ]]; then
   echo "experiments: no jointd at $JOINTD; build it first: ./scripts/build.sh" >&2
   exit 1
@@ -30,7 +36,7 @@ studies=(runs sweep-delay sweep-delay-paper sweep-phase-sets sweep-error-sets sw
 elapsed() { awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }'; }
 
 mkdir -p "$out"
-echo "experiments: ${#studies[@]} studies, $jobs workers each, into $out"
+echo "experiments: ${#studies[@]} studies, $jobs workers each, on ${ENGINE:-simbody}, into $out"
 start=$EPOCHREALTIME
 for study in "${studies[@]}"; do
   "${PYTHON:-/usr/bin/python3}" tools/tune/jointd-tune run "config/studies/experiments/$study.yaml" \

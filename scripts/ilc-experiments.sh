@@ -9,7 +9,8 @@
 # Writes RESULTS_DIR/<run>.json (jointd's report), RESULTS_DIR/<run>.log, generated configs in
 # RESULTS_DIR/configs/ and the table RESULTS_DIR/table.md (docs/results.md, section 10, "Beyond the
 # paper"). Environment: JOINTD (default build/release/daemon/jointd), JOBS (default 2), CYCLES (motion
-# cycles a run, default 60; the sweeps run 36).
+# cycles a run, default 60; the sweeps run 36), ENGINE (simbody, default, or mujoco: every run on
+# MuJoCo, config/hal/mujoco.yaml included after its config).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
@@ -72,8 +73,16 @@ for entry in "${learners[@]}"; do
   done
 done
 
+engine=${ENGINE:-simbody}
+if [[ $engine != simbody && $engine != mujoco ]]; then
+  echo "ilc-experiments: ENGINE is simbody or mujoco, not $engine" >&2
+  exit 1
+fi
+
 run_one() {
   local name=$1 seconds=$2 config=$3
+  [[ $engine == mujoco ]] &&
+    config=$(generated "$name-mujoco" "[$config, $repo/config/hal/mujoco.yaml]")
   if ! "$JOINTD" --config "$config" --lockstep --duration "$seconds" --report "$out/$name.json" \
        --log-level warn >"$out/$name.txt" 2>"$out/$name.log"; then
     echo "ilc-experiments: $name failed; see $out/$name.log" >&2
@@ -81,7 +90,7 @@ run_one() {
   fi
 }
 
-echo "ilc-experiments: ${#runs[@]} runs, $jobs at a time, into $out"
+echo "ilc-experiments: ${#runs[@]} runs, $jobs at a time, on $engine, into $out"
 start=$SECONDS
 failed=0
 for run in "${runs[@]}"; do

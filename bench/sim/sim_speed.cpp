@@ -1,8 +1,9 @@
-// sim_speed: how fast the simulated GuRoo runs. Simulated seconds per wall second of the robot
-// standing and crouching in jointd's sim backend (Simbody, through the HAL as the daemon drives
-// it) and of the same URDF in MuJoCo 2.2.2 at the same 250 Hz control rate with the same motor
-// laws and PD, side by side, with the ratio. --accuracy adds the step-size study: the crouch at
-// 1, 2, 4 and 8 substeps against 32.
+// sim_speed: how fast the simulated GuRoo runs. Simulated seconds per CPU second of the robot
+// standing and crouching in jointd's sim backend (Simbody) and its mujoco backend (MuJoCo), both
+// through the HAL as the daemon drives them, and of the same URDF in raw MuJoCo 2.2.2 (no boards,
+// no load cells) at the same 250 Hz control rate with the same motor laws and PD, side by side,
+// with each one's speed as a ratio of Simbody's, measured in the same run. --accuracy adds the
+// step-size study: the crouch at 1, 2, 4 and 8 substeps against 32.
 //
 // Speeds are simulated seconds per second of this thread's CPU time, which is what wall time would
 // be on an idle core: the project's machines are shared and a wall clock there mostly measures the
@@ -13,20 +14,19 @@
 #include <yaml-cpp/yaml.h>
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/sim/mujoco_backend.hpp>
 #include <jointd/sim/sim_backend.hpp>
 
 #include "actuators.hpp"
+#include "mujoco_model.hpp"
 #include "sim_config.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -103,17 +103,21 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-// --- jointd's sim backend, driven through the HAL --------------------------------------------
+// --- jointd's sim and mujoco backends, driven through the HAL --------------------------------
 
-class SimbodyRig {
+enum class Engine { kSimbody, kMujoco };
+
+class BackendRig {
  public:
-  SimbodyRig(const std::string& file, int substeps) : root_(YAML::LoadFile(file)), file_(file) {
-    root_["hal"]["backend"] = "sim";
+  BackendRig(const std::string& file, int substeps, Engine engine = Engine::kSimbody)
+      : root_(YAML::LoadFile(file)), file_(file), engine_(engine) {
+    root_["hal"]["backend"] = engine == Engine::kSimbody ? "sim" : "mujoco";
     if (substeps > 0) root_["hal"]["sim"]["substeps"] = substeps;
   }
 
   Run run(Task task, double seconds, bool trace) {
-    const auto backend = sim::make_sim_backend();
+    const auto backend =
+        engine_ == Engine::kSimbody ? sim::make_sim_backend() : sim::make_mujoco_backend();
     backend->configure({root_["hal"], file_});
     const auto joints = backend->joints();
     std::vector<hal::JointState> states(joints.size());
@@ -162,6 +166,7 @@ class SimbodyRig {
  private:
   YAML::Node root_;
   std::string file_;
+  Engine engine_;
 };
 
 // --- the same URDF in MuJoCo ------------------------------------------------------------------
@@ -173,7 +178,8 @@ class MujocoRig {
     const settings::ConfigSource source{root["hal"], file};
     hal_ = hal::parse_hal_config(source);
     config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_.joints);
-    model_ = load(config_.robot.file.string());
+    // The model the mujoco backend steps, without its boards, load cells and laws' damping.
+    model_ = sim::mujoco::compile_robot(config_).model.release();
     for (const hal::JointInfo& joint : hal_.joints) {
       const int id = mj_name2id(model_, mjOBJ_JOINT, joint.name.c_str());
       if (id < 0) throw std::runtime_error("MuJoCo has no joint " + joint.name);
@@ -231,31 +237,6 @@ class MujocoRig {
   }
 
  private:
-  // MuJoCo reads the URDF's <collision> spheres; the floor is not part of the robot, so it is
-  // added to the model MuJoCo compiled from it.
-  mjModel* load(const std::string& urdf) const {
-    char error[1000] = "";
-    mjModel* robot = mj_loadXML(urdf.c_str(), nullptr, error, sizeof error);
-    if (robot == nullptr) throw std::runtime_error("MuJoCo refused " + urdf + ": " + error);
-    const std::filesystem::path xml = std::filesystem::temp_directory_path() / "guroo_mujoco.xml";
-    if (!mj_saveLastXML(xml.c_str(), robot, error, sizeof error)) {
-      throw std::runtime_error(std::string("MuJoCo could not save its model: ") + error);
-    }
-    mj_deleteModel(robot);
-    std::stringstream text;
-    text << std::ifstream(xml).rdbuf();
-    std::string mjcf = text.str();
-    const std::string floor =
-        "<worldbody>\n    <geom name=\"floor\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 " +
-        std::to_string(config_.contact.floor_height) + "\"/>";
-    mjcf.replace(mjcf.find("<worldbody>"), std::string("<worldbody>").size(), floor);
-    std::ofstream(xml) << mjcf;
-    mjModel* model = mj_loadXML(xml.c_str(), nullptr, error, sizeof error);
-    if (model == nullptr)
-      throw std::runtime_error(std::string("MuJoCo refused the floor: ") + error);
-    return model;
-  }
-
   // As the sim backend does: the rest posture, the left foot level, the lowest sphere on the floor.
   void place(mjData* data) const {
     for (std::size_t j = 0; j < qpos_.size(); ++j)
@@ -303,9 +284,9 @@ void accuracy_study(const std::string& file, double seconds) {
               name_of(Task::kCrouch), seconds);
   std::printf("%-10s %-9s %-22s %-24s\n", "substeps", "step", "max knee error (deg)",
               "max pelvis error (mm)");
-  const Run reference = SimbodyRig(file, 32).run(Task::kCrouch, seconds, true);
+  const Run reference = BackendRig(file, 32).run(Task::kCrouch, seconds, true);
   for (int substeps : {1, 2, 4, 8}) {
-    const Run run = SimbodyRig(file, substeps).run(Task::kCrouch, seconds, true);
+    const Run run = BackendRig(file, substeps).run(Task::kCrouch, seconds, true);
     double knee = 0, height = 0;
     for (std::size_t k = 0; k < run.knee.size(); ++k) {
       knee = std::max(knee, std::abs(run.knee[k] - reference.knee[k]));
@@ -339,20 +320,24 @@ int main(int argc, char** argv) {
         "median of %d runs\n",
         seconds, kRepeats);
     std::printf("simulated s per CPU s (per wall s in brackets); pelvis height range\n");
-    std::printf("%-12s | %-27s | %-7s | %-38s | %s\n", "task", "engine", "step",
-                "speed (wall)   pelvis height", "jointd/MuJoCo");
+    std::printf("%-12s | %-30s | %-7s | %-38s | %s\n", "task", "engine", "step",
+                "speed (wall)   pelvis height", "speed / Simbody's");
+    auto row = [](const char* task, const char* engine, const char* step, const Run& run,
+                  double reference) {
+      std::printf("%-12s | %-30s | %-7s | %6.1fx (%5.1fx)  %.3f..%.3f m | %.2f\n", task, engine,
+                  step, run.speed, run.wall_speed, run.lowest, run.highest, run.speed / reference);
+    };
     for (Task task : {Task::kStand, Task::kCrouch}) {
-      const Run simbody = median_of([&] { return SimbodyRig(file, 0).run(task, seconds, false); });
-      std::printf("%-12s | %-27s | %-7s | %6.1fx (%5.1fx)  %.3f..%.3f m |\n", name_of(task),
-                  "jointd sim (Simbody 3.7)", "2 ms", simbody.speed, simbody.wall_speed,
-                  simbody.lowest, simbody.highest);
+      const Run simbody = median_of([&] { return BackendRig(file, 0).run(task, seconds, false); });
+      row(name_of(task), "jointd sim (Simbody 3.7)", "2 ms", simbody, simbody.speed);
+      const Run through_hal =
+          median_of([&] { return BackendRig(file, 0, Engine::kMujoco).run(task, seconds, false); });
+      row("", "jointd mujoco (MuJoCo 2.2.2)", "2 ms", through_hal, simbody.speed);
       for (double step : kMujocoSteps) {
         MujocoRig mujoco(file, step);
         const Run other = median_of([&] { return mujoco.run(task, seconds); });
-        std::printf("%-12s | %-27s | %-7s | %6.1fx (%5.1fx)  %.3f..%.3f m | %.2f\n", "",
-                    "MuJoCo 2.2.2 (Euler)",
-                    (std::to_string(std::lround(step * 1000)) + " ms").c_str(), other.speed,
-                    other.wall_speed, other.lowest, other.highest, simbody.speed / other.speed);
+        row("", "MuJoCo 2.2.2 raw (Euler)",
+            (std::to_string(std::lround(step * 1000)) + " ms").c_str(), other, simbody.speed);
       }
     }
     if (accuracy) accuracy_study(file, seconds);

@@ -16,6 +16,7 @@ PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def _spec(args) -> Spec:
     spec = load(args.spec, args.jointd, args.plugin_dir or None)
+    spec.includes = [os.path.abspath(f) for f in getattr(args, "include", [])]
     spec.resolve_params(describe(spec.jointd, spec.plugin_dirs))
     return spec
 
@@ -31,6 +32,8 @@ def _worker_command(args, spec: Spec, study_dir: str, runs_dir: str, url: str) -
                "--jointd", spec.jointd]
     for d in spec.plugin_dirs:
         command += ["--plugin-dir", d]
+    for f in spec.includes:
+        command += ["--include", f]
     return command
 
 
@@ -150,6 +153,9 @@ def parser() -> argparse.ArgumentParser:
             p.add_argument("--storage", help="journal:PATH or an RDB URL (default "
                            "journal:DIR/journal.log)")
             p.add_argument("--no-plots", action="store_true", help="skip the plots")
+            p.add_argument("--include", action="append", default=[],
+                           help="a config included after every motion's, e.g. "
+                           "config/hal/mujoco.yaml (another engine)")
         p.add_argument("--jointd", help="the jointd binary (default $JOINTD, PATH, the build)")
         p.add_argument("--plugin-dir", action="append", default=[],
                        help="search controller plugins here first")

@@ -35,8 +35,9 @@ def merge(base: dict, over: dict) -> dict:
 
 
 def trial_config(spec: Spec, motion: Motion, overrides: list[tuple[Any, Any]]) -> dict | None:
-    """The generated config: the motion's config included, the trial's values over it; None when
-    the trial changes nothing (the motion's config then runs as it is)."""
+    """The generated config: the motion's config included (and the spec's includes after it), the
+    trial's values over it; None when the trial changes nothing (the motion's config then runs as
+    it is)."""
     doc: dict[str, Any] = {}
     if spec.telemetry and spec.telemetry_rate_hz:
         doc["daemon"] = {"telemetry_rate_hz": spec.telemetry_rate_hz}
@@ -44,9 +45,9 @@ def trial_config(spec: Spec, motion: Motion, overrides: list[tuple[Any, Any]]) -
     for param, value in overrides:
         doc = merge(doc, {"joints": {"settings": {param.group: {param.controller: {
             param.name: param.config_value(value)}}}}})
-    if not doc:
+    if not doc and not spec.includes:
         return None
-    return {"include": motion.config, **doc}
+    return {"include": [motion.config, *spec.includes] if spec.includes else motion.config, **doc}
 
 
 def parse_report(path: str, motion: str, wall_s: float) -> MotionResult:

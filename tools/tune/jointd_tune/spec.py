@@ -55,6 +55,7 @@ class Spec:
     enqueue: list[dict[str, Any]] = field(default_factory=list)  # points tried first
     slurm: dict[str, Any] = field(default_factory=dict)
     params: list[Param] = field(default_factory=list)
+    includes: list[str] = field(default_factory=list)  # configs included after each motion's
 
     def resolve_params(self, plugins: dict[str, dict]) -> None:
         self.params = [build_param(k, v, self.group, plugins, list(self.motions))
