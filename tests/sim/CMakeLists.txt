@@ -16,5 +16,5 @@ target_include_directories(sim_parts_test PRIVATE ${PROJECT_SOURCE_DIR}/sim_back
 if(TARGET jointd_allocation_counter)
   jointd_add_test(sim_allocation_test
     SOURCES allocation_test.cpp
-    LIBS jointd_sim jointd_allocation_counter)
+    LIBS jointd_sim jointd_sim_mujoco jointd_allocation_counter)
 endif()

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -20,9 +21,10 @@ constexpr double kDegree = std::numbers::pi / 180;
 
 class SimRig {
  public:
-  // `edit` changes the `hal` node before the backend reads it.
-  explicit SimRig(const std::function<void(YAML::Node& hal)>& edit = {})
-      : root_(YAML::LoadFile(kGurooConfig)) {
+  // `edit` changes the `hal` node before the backend reads it; `backend` is the engine's.
+  explicit SimRig(const std::function<void(YAML::Node& hal)>& edit = {},
+                  std::unique_ptr<SimBackend> backend = make_sim_backend())
+      : root_(YAML::LoadFile(kGurooConfig)), backend_(std::move(backend)) {
     YAML::Node hal = root_["hal"];
     if (edit) edit(hal);
     backend_->configure({root_["hal"], kGurooConfig});
@@ -96,7 +98,7 @@ class SimRig {
 
  private:
   YAML::Node root_;
-  std::unique_ptr<SimBackend> backend_ = make_sim_backend();
+  std::unique_ptr<SimBackend> backend_;
   std::vector<hal::JointState> joints_;
   std::vector<hal::BoardHealth> boards_;
   std::vector<hal::FootState> feet_;
