@@ -43,11 +43,16 @@ void merge(YAML::Node into, const YAML::Node& over) {
 }
 
 // Everything simulated the daemon can drive: the mock, Simbody, the CAN boards' firmware over the
-// board protocol (around Simbody) and MuJoCo.
+// board protocol (around Simbody, its feet on two foot sensor boards) and MuJoCo.
 const BackendCase kBackends[] = {
     {"mock", "{mock: {feet: [l_foot, r_foot]}}"},
     {"sim", "{}"},
-    {"can_sim", "{can_sim: {inner: sim}, sim: {can: {sensor_delay_ticks: 0}}}"},
+    {"can_sim",
+     "{can_sim: {inner: sim}, sim: {can: {sensor_delay_ticks: 0}}, socketcan: {feet: ["
+     "{name: l_foot, board: 0, cells: [[0.11, 0.04, -0.07], [0.11, -0.04, -0.07],"
+     " [-0.05, 0.04, -0.07], [-0.05, -0.04, -0.07]]},"
+     "{name: r_foot, board: 1, cells: [[0.11, 0.04, -0.07], [0.11, -0.04, -0.07],"
+     " [-0.05, 0.04, -0.07], [-0.05, -0.04, -0.07]]}]}}"},
     {"mujoco", "{}"},
 };
 
