@@ -4,7 +4,7 @@ jointd_add_test(sim_test
   SOURCES model_test.cpp stand_test.cpp pendulum_test.cpp delay_test.cpp payload_test.cpp
           determinism_test.cpp config_error_test.cpp
           foot_sensor_test.cpp
-  LIBS jointd_sim mujoco::mujoco GTest::gmock)
+  LIBS jointd_sim jointd_sim_mujoco mujoco::mujoco GTest::gmock)
 
 # The laws and the firmware on their own, through the backend's internal headers.
 jointd_add_test(sim_parts_test
@@ -16,5 +16,5 @@ target_include_directories(sim_parts_test PRIVATE ${PROJECT_SOURCE_DIR}/sim_back
 if(TARGET jointd_allocation_counter)
   jointd_add_test(sim_allocation_test
     SOURCES allocation_test.cpp
-    LIBS jointd_sim jointd_allocation_counter)
+    LIBS jointd_sim jointd_sim_mujoco jointd_allocation_counter)
 endif()
