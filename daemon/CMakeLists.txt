@@ -73,6 +73,7 @@ add_library(jointd_app STATIC
   app/daemon_app.cpp
   app/fatal_signals.cpp
   app/real_time_policy.cpp
+  app/journal_sink.cpp
   app/foxglove_parameters.cpp
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC

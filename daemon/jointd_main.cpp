@@ -3,7 +3,6 @@
 // `jointd --describe-config` prints the configuration reference (docs/configuration.md),
 // `jointd --describe` every loadable plugin's parameter declarations as JSON (jointd-tune).
 #include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
@@ -12,17 +11,18 @@
 
 #include "app/config_reference.hpp"
 #include "app/daemon_app.hpp"
+#include "app/journal_sink.hpp"
 #include "backends.hpp"
 #include "loader/describe.hpp"
 
 namespace {
 
-// Under systemd (JOURNAL_STREAM is set) log to the journal with its priorities, else to stderr.
+// Under systemd (JOURNAL_STREAM is set) log to the journal with its priorities and fields,
+// else to stderr.
 void set_up_logging(const std::string& level) {
   std::shared_ptr<spdlog::logger> logger;
   if (std::getenv("JOURNAL_STREAM") != nullptr) {
-    logger = std::make_shared<spdlog::logger>(
-        "jointd", std::make_shared<spdlog::sinks::systemd_sink_mt>("jointd"));
+    logger = std::make_shared<spdlog::logger>("jointd", jointd::app::make_journal_sink());
   } else {
     logger = spdlog::stderr_color_mt("jointd");
     logger->set_pattern("%^%L%$ %H:%M:%S.%e %v");

@@ -1,14 +1,16 @@
 #include <jointd/rt/rt_thread.hpp>
+#include <jointd/rt/syscall_filter.hpp>
 
 #include <alloca.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <exception>
 #include <stdexcept>
 #include <system_error>
@@ -25,6 +27,24 @@ void settle(SetupStep& step, int error, const char* remedy) noexcept {
   step.status = error == 0 ? SetupStep::Status::kApplied : SetupStep::Status::kRefused;
   step.error = error;
   if (error != 0) step.remedy = remedy;
+}
+
+// Records the limit `resource` as it is now on a refused `step` (no allocation: this runs in the
+// RT thread's set-up); warning() names it.
+void note_limit(SetupStep& step, int resource, std::uint64_t needed, const char* setting) noexcept {
+  rlimit limit{};
+  if (!step.refused() || step.error == kSyscallFilterErrno || ::getrlimit(resource, &limit) != 0) {
+    return;
+  }
+  step.limit = resource;
+  step.limit_found = limit.rlim_cur;
+  step.limit_needed = needed;
+  step.unit_setting = setting;
+}
+
+std::string describe_limit(int resource, std::uint64_t value) {
+  if (value == RLIM_INFINITY) return "unlimited";
+  return std::to_string(value) + (resource == RLIMIT_MEMLOCK ? " bytes" : "");
 }
 
 int apply_affinity(const std::vector<int>& cpus) noexcept {
@@ -92,7 +112,21 @@ void validate(const RtThreadConfig& config) {
 }  // namespace
 
 std::string SetupStep::warning() const {
-  return request + " refused: " + std::strerror(error) + " (" + remedy + ")";
+  std::string text = request + " refused: " + describe_errno(error) + " (";
+  if (limit >= 0) {
+    text += std::string(limit == RLIMIT_MEMLOCK ? "RLIMIT_MEMLOCK" : "RLIMIT_RTPRIO") + " is " +
+            describe_limit(limit, limit_found) + ", the request needs " +
+            describe_limit(limit, limit_needed);
+    // systemd sets the unit's limits before it starts the daemon; one still short of the need
+    // is one PID 1 could not raise.
+    if (std::getenv("INVOCATION_ID") != nullptr && limit_found < limit_needed) {
+      text += std::string(": under systemd this is the unit's ") + unit_setting +
+              " not applied, which this system's PID 1 could not do (raising a hard limit needs "
+              "CAP_SYS_RESOURCE, which a container's PID 1 lacks) or the unit does not set";
+    }
+    text += "; ";
+  }
+  return text + remedy + ")";
 }
 
 SetupStep lock_memory() {
@@ -104,9 +138,10 @@ SetupStep lock_memory() {
 #endif
   const int error = mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
   settle(step, error,
-         error == ENOMEM
-             ? "RLIMIT_MEMLOCK is below the process size; systemd: LimitMEMLOCK=infinity"
+         error == kSyscallFilterErrno
+             ? "allow mlockall (@memlock) in the unit's SystemCallFilter="
              : "grant CAP_IPC_LOCK or raise RLIMIT_MEMLOCK; systemd: LimitMEMLOCK=infinity");
+  note_limit(step, RLIMIT_MEMLOCK, RLIM_INFINITY, "LimitMEMLOCK=infinity");
   return step;
 }
 
@@ -172,7 +207,13 @@ void RtThread::set_up_and_run() noexcept {
     const int error = apply_scheduler(config_.priority);
     settle(report_.scheduler, error,
            error == EINVAL ? "SCHED_FIFO priorities are 1..99"
-                           : "grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO=");
+           : error == kSyscallFilterErrno
+               ? "allow sched_setscheduler (@resources) in the unit's SystemCallFilter="
+               : "grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO=");
+    if (error == EPERM) {
+      note_limit(report_.scheduler, RLIMIT_RTPRIO, static_cast<std::uint64_t>(config_.priority),
+                 "LimitRTPRIO=");
+    }
   }
   char name[kThreadNameMax + 1] = {};
   std::snprintf(name, sizeof(name), "%s", config_.name.c_str());

@@ -21,6 +21,8 @@ packages=(
   can-utils util-linux
   # the daemon's unit check, plots; socat for the control socket's examples (docs/control-socket.md)
   systemd python3 python3-matplotlib socat
+  # the unit under a real PID 1 (scripts/systemd-test.sh) and its system-call audit
+  systemd-container strace
   # benchmark peers: cyclictest for the wake-up latency comparison
   rt-tests
   # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm

@@ -10,4 +10,4 @@ find_package(Boost 1.74 REQUIRED CONFIG)  # asio, header-only
 add_library(jointd_control_server STATIC server.cpp)
 target_link_libraries(jointd_control_server
   PUBLIC jointd_control_protocol
-  PRIVATE Boost::headers fmt::fmt spdlog::spdlog Threads::Threads)
+  PRIVATE jointd_rt Boost::headers fmt::fmt spdlog::spdlog Threads::Threads)

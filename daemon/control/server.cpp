@@ -3,6 +3,8 @@
 
 #include "control/server.hpp"
 
+#include <jointd/rt/syscall_filter.hpp>
+
 #include <fmt/format.h>
 #include <grp.h>
 #include <pwd.h>
@@ -491,12 +493,18 @@ ControlServer::ControlServer(const ControlSettings& settings, Dispatcher& dispat
   acceptor.bind(asio::local::stream_protocol::endpoint(path.string()), error);
   if (error) fail("bind", error);
   // Before listen(): nobody can connect while the mode and group are not yet in place.
-  if (::chmod(path.c_str(), 0660) != 0) {
-    fail("chmod 0660", boost::system::error_code(errno, boost::system::system_category()));
-  }
-  if (::chown(path.c_str(), static_cast<uid_t>(-1), settings.group) != 0) {
-    fail(fmt::format("chown to group {}", settings.group),
-         boost::system::error_code(errno, boost::system::system_category()));
+  const auto fail_errno = [&path](const std::string& what) {
+    throw std::runtime_error(
+        fmt::format("control socket {}: {}: {}", path.string(), what, rt::describe_errno(errno)));
+  };
+  if (::chmod(path.c_str(), 0660) != 0) fail_errno("chmod 0660");
+  // The file has the daemon's own group already (the default, daemon.control.group): no chown,
+  // which the unit's system call filter refuses (@chown is in @privileged).
+  struct stat bound {};
+  if (::stat(path.c_str(), &bound) != 0) fail_errno("stat");
+  if (bound.st_gid != settings.group &&
+      ::chown(path.c_str(), static_cast<uid_t>(-1), settings.group) != 0) {
+    fail_errno(fmt::format("chown to group {}", settings.group));
   }
   acceptor.listen(asio::socket_base::max_listen_connections, error);
   if (error) fail("listen", error);

@@ -1,5 +1,7 @@
 #include <jointd/socketcan/transport.hpp>
 
+#include <jointd/rt/syscall_filter.hpp>
+
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -16,8 +18,12 @@ namespace jointd::socketcan {
 
 namespace {
 
+// A refusal by the unit's system call filter says so before the errno's own text.
 [[noreturn]] void fail(const std::string& what) {
-  throw std::system_error(errno, std::generic_category(), what);
+  const int error = errno;
+  throw std::system_error(
+      error, std::generic_category(),
+      error == rt::kSyscallFilterErrno ? what + ": " + rt::describe_errno(error) : what);
 }
 
 // Both kinds of frame socket: the CAN one adds the drop counter carried with each frame.

@@ -67,6 +67,7 @@ target_compile_definitions(watchdog_test PRIVATE
 add_dependencies(watchdog_test jointd jointd_fam jointd_pi jointd_slow_io_shim)
 jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp LIBS jointd_app jointd_socketcan)
 jointd_add_test(real_time_policy_test SOURCES real_time_policy_test.cpp LIBS jointd_app)
+jointd_add_test(journal_sink_test SOURCES journal_sink_test.cpp LIBS jointd_app)
 jointd_add_test(balance_physics_test SOURCES balance_physics_test.cpp
                 LIBS jointd_app jointd_backends jointd_kinematics urdfdom::urdfdom_model)
 add_dependencies(balance_physics_test jointd_fam jointd_pi)

@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <stop_token>
 #include <string>
@@ -23,9 +24,17 @@ struct SetupStep {
   Status status = Status::kNotRequested;
   int error = 0;            // errno when refused
   const char* remedy = "";  // what an operator can do about the refusal
+  // The resource limit the refusal comes from, as the process had it when refused: RLIMIT_RTPRIO
+  // for SCHED_FIFO, RLIMIT_MEMLOCK for mlockall; none (-1) for a refusal that is not a limit's.
+  int limit = -1;
+  std::uint64_t limit_found = 0;   // its soft value (RLIM_INFINITY: unlimited)
+  std::uint64_t limit_needed = 0;  // what the request needs of it; 0: more than it is
+  const char* unit_setting = "";   // the unit's setting that raises it, "LimitRTPRIO="
 
   bool refused() const noexcept { return status == Status::kRefused; }
-  // "SCHED_FIFO priority 80 refused: Operation not permitted (grant CAP_SYS_NICE or ...)".
+  // "SCHED_FIFO priority 80 refused: Operation not permitted (RLIMIT_RTPRIO is 0, the request
+  // needs 80; grant CAP_SYS_NICE or ...)". Under systemd (INVOCATION_ID set) a limit below the
+  // need is the unit's setting not applied, which it says.
   std::string warning() const;
 };
 

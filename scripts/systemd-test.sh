@@ -1,0 +1,299 @@
+#!/usr/bin/env bash
+# jointd.service under a real systemd as PID 1. The files `cmake --install` puts in the prefix (the
+# install step of scripts/run.sh, here into a staging folder so the host is left alone) are bound
+# over /usr/local of a container booted with systemd-nspawn --volatile=yes from the host's own
+# /usr (with its /etc/alternatives and ld.so.cache, through which libraries such as LAPACK are
+# found): a tmpfs root, nothing downloaded. In it, with the unit exactly as installed:
+#   - systemd-sysusers makes the jointd user; `systemctl start jointd` reaches active (READY=1)
+#     with its status text; the process runs as jointd with no capability;
+#   - the unit's limits in /proc/PID/limits, and the RT thread's SCHED_FIFO priority and VmLck —
+#     where this machine lets PID 1 raise the limits; where it cannot (no CAP_SYS_RESOURCE, as in
+#     CI's container) those checks are skipped with that reason, and jointd's warning must name
+#     the limit it found;
+#   - the control socket's owner, group and mode, and its directory's;
+#   - kill -9: restarted, ExecStopPost ran, the drives disarmed and the motion waits for an
+#     operator; SIGSTOP: the watchdog kills and restarts it within WatchdogSec + RestartSec;
+#   - a call the filter refuses (a drop-in that takes mlockall away) is logged naming the call and
+#     the filter; `systemctl stop`: ramp, disarm, tables on disk, ExecStopPost;
+#   - three failed starts (a broken config bound over the installed one) hit StartLimitBurst;
+#   - `systemd-analyze security jointd` on the live unit at most 3.0; `journalctl -p warning`
+#     shows warnings and worse only, and the JOINT= field.
+# The CAN side (ExecStopPost's disarm frames on a bus) needs AF_CAN, which this kernel lacks: the
+# qemu guest of scripts/vcan-test.sh runs it. Whatever happens the container is stopped and the
+# staging folder removed; a failed check prints the unit's status and journal.
+#   Usage: scripts/systemd-test.sh [build dir]      (default: build/release)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/release}
+started=$SECONDS
+
+command -v systemd-nspawn >/dev/null || { echo "systemd-test: no systemd-nspawn (package systemd-container)" >&2; exit 1; }
+command -v nsenter >/dev/null || { echo "systemd-test: no nsenter (package util-linux)" >&2; exit 1; }
+[[ -x $build/daemon/jointd ]] || { echo "systemd-test: $build/daemon/jointd not built" >&2; exit 1; }
+prefix=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$build/CMakeCache.txt")
+[[ $prefix == /usr/* ]] ||
+  { echo "systemd-test: the prefix $prefix is not under /usr, which the container shares" >&2; exit 1; }
+
+work=$(mktemp -d /tmp/jointd-systemd-test.XXXXXX)
+machine=jointd-test-$$
+nspawn=
+leader=
+cursor=
+cleanup() {
+  if [[ -n $nspawn ]] && kill -0 "$nspawn" 2>/dev/null; then
+    kill -TERM "$nspawn" 2>/dev/null  # nspawn shuts the container's systemd down in order
+    for _ in $(seq 100); do kill -0 "$nspawn" 2>/dev/null || break; sleep 0.2; done
+    kill -KILL "$nspawn" 2>/dev/null || true
+    wait "$nspawn" 2>/dev/null || true
+  fi
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+# A command in the container, with its environment rather than ours.
+in_container() {
+  nsenter -t "$leader" -a -- env -i PATH=/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"
+}
+fail() {
+  echo "systemd-test: FAILED: $*" >&2
+  if [[ -n $leader ]]; then
+    in_container systemctl status --no-pager -l jointd >&2 || true
+    in_container journalctl --no-pager -n 120 -u jointd >&2 || true
+  else
+    tail -40 "$work/nspawn.log" >&2 || true
+  fi
+  exit 1
+}
+pass() { echo "systemd-test: ok: $*"; }
+skip() { echo "systemd-test: skipped: $*"; }
+property() { in_container systemctl show -P "$1" jointd; }
+# Up to $1 tenths of a second for the command after it to succeed.
+wait_until() {
+  local tries=$1
+  shift
+  for _ in $(seq "$tries"); do "$@" && return 0; sleep 0.1; done
+  return 1
+}
+running_again() {
+  [[ $(property ActiveState) == active && $(property MainPID) != "$1" && $(property MainPID) != 0 ]]
+}
+# The journal of the unit's current invocation.
+invocation_log() {
+  in_container journalctl --no-pager -o cat -u jointd _SYSTEMD_INVOCATION_ID="$(property InvocationID)"
+}
+# The unit's journal since `mark` was called.
+mark() {
+  cursor=$(in_container journalctl --no-pager -q -n 1 --show-cursor -o cat | sed -n 's/^-- cursor: //p')
+}
+log_since_mark() { in_container journalctl --no-pager -o cat -u jointd --after-cursor="$cursor"; }
+stats_json() { in_container jointctl --json stats; }
+
+echo "== installing into $work/stage (cmake --install, as scripts/run.sh does)"
+DESTDIR=$work/stage cmake --install "$build" >/dev/null
+unit_file=$work/stage$prefix/lib/systemd/system/jointd.service
+[[ -f $unit_file ]] || fail "the install put no unit at $prefix/lib/systemd/system"
+
+echo "== booting systemd in container $machine (the host's /usr, $prefix from the install)"
+systemd-nspawn --quiet --directory=/ --volatile=yes --boot --register=no --keep-unit \
+  --machine="$machine" --console=pipe --bind-ro="$work/stage$prefix:$prefix" \
+  --bind-ro=/etc/alternatives --bind-ro=/etc/ld.so.cache \
+  </dev/null >"$work/nspawn.log" 2>&1 &
+nspawn=$!
+container_init() {
+  leader=$(cat /proc/"$nspawn"/task/*/children 2>/dev/null | awk '{print $1}')
+  [[ -n $leader && $(cat /proc/"$leader"/comm 2>/dev/null) == systemd ]]
+}
+wait_until 300 container_init || { leader=; fail "systemd never came up in the container"; }
+booted() {
+  state=$(timeout 120 nsenter -t "$leader" -a -- systemctl is-system-running --wait 2>&1) || true
+  [[ $state == running || $state == degraded ]]
+}
+wait_until 300 booted || fail "the container's boot: $state"
+[[ $(in_container readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
+pass "systemd $(in_container systemctl --version | head -1 | cut -d' ' -f2) is PID 1 ($state) after $((SECONDS - started)) s"
+
+in_container systemd-sysusers
+jointd_uid=$(in_container id -u jointd) || fail "systemd-sysusers made no jointd user"
+in_container systemctl daemon-reload
+[[ $(property LoadState) == loaded ]] || fail "jointd.service did not load"
+
+echo "== systemctl start jointd"
+in_container systemctl start jointd || fail "systemctl start jointd"
+[[ $(property ActiveState)/$(property SubState) == active/running ]] || fail "not active/running"
+status_text=$(property StatusText)
+[[ $status_text == running\ *joints* || $status_text == cycle\ * ]] ||
+  fail "status text '$status_text'"
+pass "active (Type=notify: READY=1 came), status '$status_text'"
+pid=$(property MainPID)
+[[ $(in_container awk '/^Uid:/ {print $2}' /proc/"$pid"/status) == "$jointd_uid" ]] ||
+  fail "jointd does not run as the jointd user"
+[[ $(in_container awk '/^CapEff:/ {print $2}' /proc/"$pid"/status) == 0000000000000000 ]] ||
+  fail "jointd holds capabilities"
+pass "runs as jointd (uid $jointd_uid) with no capability"
+
+echo "== real time: the unit's limits"
+limits=$(in_container cat /proc/"$pid"/limits)
+rtprio=$(awk '/^Max realtime priority/ {print $4 ":" $5}' <<<"$limits")
+memlock=$(awk '/^Max locked memory/ {print $4 ":" $5}' <<<"$limits")
+echo "   /proc/$pid/limits: RTPRIO $rtprio, MEMLOCK $memlock"
+rt_priority=$(sed -nE 's/^ *rt_priority: *([0-9]+).*/\1/p' "$work/stage$prefix/etc/jointd/guroo-crouch.yaml")
+if [[ $rtprio == 90:90 && $memlock == unlimited:unlimited ]]; then
+  pass "LimitRTPRIO=90 and LimitMEMLOCK=infinity applied"
+  rt_task=$(in_container sh -c "grep -l '^jointd-rt\$' /proc/$pid/task/*/comm" | cut -d/ -f5)
+  [[ -n $rt_task ]] || fail "no jointd-rt thread"
+  # /proc/PID/task/TID/stat: field 40 rt_priority, 41 policy (1: SCHED_FIFO).
+  read -r priority policy < <(in_container awk '{print $(NF-12), $(NF-11)}' /proc/"$pid"/task/"$rt_task"/stat)
+  [[ $policy == 1 && $priority == "$rt_priority" ]] ||
+    fail "the RT thread has policy $policy priority $priority, not SCHED_FIFO $rt_priority"
+  locked=$(in_container awk '/^VmLck:/ {print $2}' /proc/"$pid"/status)
+  ((locked > 0)) || fail "no memory locked (VmLck $locked kB)"
+  pass "the RT thread runs SCHED_FIFO $priority, VmLck $locked kB"
+elif ! prlimit --rtprio=90:90 true 2>/dev/null; then
+  skip "SCHED_FIFO and VmLck: this machine's PID 1 cannot raise RLIMIT_RTPRIO to 90 nor RLIMIT_MEMLOCK (prlimit --rtprio=90:90 fails even for root here: no CAP_SYS_RESOURCE); the qemu guest or the robot's PC can"
+  invocation_log | grep -q "RLIMIT_RTPRIO is ${rtprio%%:*}, the request needs $rt_priority: under systemd this is the unit's LimitRTPRIO= not applied" ||
+    fail "jointd's warning does not name RLIMIT_RTPRIO as it found it"
+  invocation_log | grep -q "RLIMIT_MEMLOCK is [0-9]* bytes, the request needs unlimited: under systemd this is the unit's LimitMEMLOCK=infinity not applied" ||
+    fail "jointd's warning does not name RLIMIT_MEMLOCK as it found it"
+  pass "jointd's warnings name the limits it found: $(invocation_log | grep -o 'RLIMIT_RTPRIO is [^:]*' | head -1)"
+else
+  fail "this machine can raise RLIMIT_RTPRIO, yet the unit's process has RTPRIO $rtprio, MEMLOCK $memlock"
+fi
+
+echo "== the control socket"
+[[ $(in_container stat -c '%U:%G %a' /run/jointd/control.sock) == jointd:jointd\ 660 ]] ||
+  fail "socket: $(in_container stat -c '%U:%G %a' /run/jointd/control.sock)"
+[[ $(in_container stat -c '%U:%G %a' /run/jointd) == jointd:jointd\ 750 ]] ||
+  fail "its directory: $(in_container stat -c '%U:%G %a' /run/jointd)"
+stats_json >/dev/null || fail "jointctl stats through the socket"
+pass "/run/jointd/control.sock jointd:jointd 0660 in a 0750 directory; jointctl answers"
+
+echo "== kill -9"
+restarts=$(property NRestarts)
+mark
+in_container kill -KILL "$pid"
+wait_until 300 running_again "$pid" || fail "not restarted after kill -9"
+(($(property NRestarts) == restarts + 1)) || fail "NRestarts did not count the restart"
+log_since_mark | grep -q "jointd-disarm: backend sim drives no CAN bus: nothing to disarm" ||
+  fail "ExecStopPost's jointd-disarm did not run after the kill"
+invocation_log | grep -q "the drives stay disarmed and the motion waits for an operator" ||
+  fail "the restarted jointd does not wait for an operator"
+stats=$(stats_json) || fail "jointctl stats after the restart"
+python3 -c 'import json, sys; s = json.load(sys.stdin); sys.exit(0 if s["motion_waiting"] else 1)' \
+  <<<"$stats" || fail "the motion is not waiting: $stats"
+pass "restarted (pid $pid -> $(property MainPID)), jointd-disarm ran, drives disarmed, the motion waits for an operator"
+
+echo "== SIGSTOP: the watchdog"
+pid=$(property MainPID)
+watchdog_s=$(($(property WatchdogUSec | sed 's/s$//')))
+restart_s=$(($(property RestartUSec | sed 's/s$//')))
+mark
+# When the process stopped, on the clock systemd's timestamps use (CLOCK_MONOTONIC): the
+# journal's own time of a line logged just before.
+in_container systemd-cat -t jointd-systemd-test echo "SIGSTOP to jointd"
+in_container kill -STOP "$pid"
+stopped_us=$(in_container journalctl --no-pager -t jointd-systemd-test -n 1 -o json |
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["__MONOTONIC_TIMESTAMP"])')
+wait_until 600 running_again "$pid" || fail "not restarted within 60 s of SIGSTOP"
+# systemd's timestamps (CLOCK_MONOTONIC, µs) of its watchdog's timeout and of the unit's failure
+# (the killed process gone, ExecStopPost done: RestartSec counts from there), from the journal;
+# the new process's exec from the unit (its start-up to READY=1 is its own).
+times=$(in_container journalctl --no-pager -u jointd -o json --after-cursor="$cursor" |
+  python3 -c '
+import json, sys
+found = {}
+for line in sys.stdin:
+    entry = json.loads(line)
+    for key, text in (("timeout", "Watchdog timeout"), ("exited", "Failed with result")):
+        if key not in found and text in entry.get("MESSAGE", ""):
+            found[key] = int(entry["__MONOTONIC_TIMESTAMP"])
+print(found.get("timeout", ""), found.get("exited", ""))')
+read -r timeout_us exited_us <<<"$times"
+[[ -n $timeout_us && -n $exited_us ]] || fail "systemd logged no watchdog timeout and failure: '$times'"
+started_us=$(property ExecMainStartTimestampMonotonic)
+seconds() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", (b - a) / 1e6}'; }
+to_timeout=$(seconds "$stopped_us" "$timeout_us")
+to_restart=$(seconds "$exited_us" "$started_us")
+took=$(seconds "$stopped_us" "$started_us")
+# The timeout comes at most WatchdogSec after the last ping (before SIGSTOP), the new process
+# RestartSec after the old one is gone; 0.3 s each for the journal's and systemd's own moments.
+awk -v t="$to_timeout" -v limit="$watchdog_s" 'BEGIN {exit !(t <= limit + 0.3)}' ||
+  fail "the watchdog fired $to_timeout s after SIGSTOP, more than WatchdogSec = $watchdog_s s"
+awk -v t="$to_restart" -v limit="$restart_s" 'BEGIN {exit !(t <= limit + 0.3)}' ||
+  fail "the new jointd started $to_restart s after the unit failed, more than RestartSec = $restart_s s"
+pass "the watchdog fired $to_timeout s after SIGSTOP (WatchdogSec $watchdog_s s), SIGABRT, ExecStopPost, a new jointd $to_restart s after (RestartSec $restart_s s): $took s in all"
+in_container systemctl reset-failed jointd  # the restarts so far count against StartLimitBurst
+
+echo "== a call the filter refuses is named"
+in_container mkdir -p /run/systemd/system/jointd.service.d
+in_container sh -c 'printf "[Service]\nSystemCallFilter=~@memlock\n" >/run/systemd/system/jointd.service.d/refuse.conf'
+in_container systemctl daemon-reload
+in_container systemctl restart jointd || fail "restart with mlockall filtered"
+invocation_log | grep -q "mlockall(MCL_CURRENT|MCL_FUTURE) refused: refused by the unit's system call filter" ||
+  fail "a refused mlockall is not logged as the filter's refusal"
+pass "logged: $(invocation_log | grep -o 'mlockall.*refused by the unit.s system call filter')"
+in_container rm /run/systemd/system/jointd.service.d/refuse.conf
+in_container systemctl daemon-reload
+in_container systemctl restart jointd || fail "restart as shipped"
+in_container systemctl reset-failed jointd
+
+echo "== systemd-analyze security on the live unit"
+report=$(in_container systemd-analyze security --no-pager jointd)
+exposure=$(sed -nE 's/.*Overall exposure level for jointd.service: ([0-9.]+).*/\1/p' <<<"$report")
+[[ -n $exposure ]] || fail "no exposure in: $report"
+awk -v e="$exposure" 'BEGIN {exit !(e <= 3.0)}' || fail "exposure $exposure, more than 3.0"
+pass "exposure $exposure"
+
+echo "== the journal: priorities and fields"
+# A parameter out of its range: refused, and logged naming the joint.
+in_container jointctl set l_knee_pitch pi.kp -5 >/dev/null 2>&1 && fail "pi.kp -5 was accepted"
+wait_until 50 sh -c "nsenter -t $leader -a -- journalctl --no-pager -u jointd JOINT=l_knee_pitch | grep -q l_knee_pitch" ||
+  fail "no journal entry with JOINT=l_knee_pitch"
+pass "JOINT= field: $(in_container journalctl --no-pager -o cat -u jointd JOINT=l_knee_pitch | tail -1)"
+in_container journalctl --no-pager -u jointd -p warning -o json SYSLOG_IDENTIFIER=jointd >"$work/warnings.json"
+in_container journalctl --no-pager -u jointd -o json SYSLOG_IDENTIFIER=jointd >"$work/all.json"
+python3 - "$work/warnings.json" "$work/all.json" <<'PY' || fail "journalctl -p warning"
+import json, sys
+warnings = [json.loads(line) for line in open(sys.argv[1])]
+every = [json.loads(line) for line in open(sys.argv[2])]
+assert warnings, "no warning of jointd's in the journal"
+assert all(int(e["PRIORITY"]) <= 4 for e in warnings), "-p warning showed a line above 4"
+infos = [e for e in every if int(e["PRIORITY"]) == 6]
+assert infos, "no info line of jointd's"
+assert len(warnings) < len(every), "-p warning filtered nothing"
+print(f"systemd-test: ok: journalctl -p warning: {len(warnings)} of jointd's {len(every)} lines, "
+      f"every one PRIORITY <= 4; {len(infos)} info lines left out")
+PY
+
+echo "== systemctl stop"
+tables=/var/lib/jointd
+mark
+in_container touch /run/before-stop
+in_container systemctl stop jointd
+[[ $(property ActiveState) == inactive && $(property Result) == success ]] ||
+  fail "after stop: $(property ActiveState), result $(property Result)"
+stop_log=$(log_since_mark)
+for line in "stopping (commands ramp to zero)" "drives disarmed" \
+  "jointd-disarm: backend sim drives no CAN bus: nothing to disarm"; do
+  grep -qF "$line" <<<"$stop_log" || fail "stop: no '$line' in the journal"
+done
+saved=$(in_container find "$tables" -name '*.table' -newer /run/before-stop | wc -l)
+((saved > 0)) || fail "no learned table saved under $tables"
+pass "ramp, disarm, ExecStopPost, $saved learned tables saved under $tables ($(in_container ls "$tables" | tr '\n' ' '))"
+
+echo "== StartLimitBurst: three failed starts"
+in_container sh -c "printf 'daemon: {rt_priority: high}\n' >/run/broken.yaml &&
+  mount --bind /run/broken.yaml $prefix/etc/jointd/jointd.yaml"
+mark
+in_container systemctl start jointd 2>/dev/null && fail "jointd started with a broken config"
+# systemd 252 leaves Result=exit-code after the automatic restarts; its journal says why it stops.
+start_limit_hit() { log_since_mark | grep -q "Start request repeated too quickly"; }
+wait_until 300 start_limit_hit || fail "no start limit after $(log_since_mark | grep -c 'Main process exited') failed starts"
+[[ $(property ActiveState) == failed ]] || fail "after the start limit: $(property ActiveState)"
+burst=$(property StartLimitBurst)
+starts=$(log_since_mark | grep -c "Main process exited, code=exited, status=2")
+((starts == burst)) || fail "$starts failed starts before the start limit, not StartLimitBurst=$burst"
+in_container umount "$prefix/etc/jointd/jointd.yaml"
+in_container systemctl reset-failed jointd
+pass "the start limit after $starts failed starts (StartLimitBurst=$burst), the unit failed"
+
+echo "systemd-test: passed in $((SECONDS - started)) s"
