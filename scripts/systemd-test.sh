@@ -10,7 +10,8 @@
 #     where this machine lets PID 1 raise the limits; where it cannot (no CAP_SYS_RESOURCE, as in
 #     CI's container) those checks are skipped with that reason, and jointd's warning must name
 #     the limit it found;
-#   - the control socket's owner, group and mode, and its directory's;
+#   - the control socket's owner, group and mode, and its directory's; a member of the group reads
+#     through it and is known by its own uid (no user namespace hides it);
 #   - kill -9: restarted, ExecStopPost ran, the drives disarmed and the motion waits for an
 #     operator; SIGSTOP: the watchdog kills and restarts it within WatchdogSec + RestartSec;
 #   - a call the filter refuses (a drop-in that takes mlockall away) is logged naming the call and
@@ -166,6 +167,13 @@ echo "== the control socket"
   fail "its directory: $(in_container stat -c '%U:%G %a' /run/jointd)"
 stats_json >/dev/null || fail "jointctl stats through the socket"
 pass "/run/jointd/control.sock jointd:jointd 0660 in a 0750 directory; jointctl answers"
+# A member of the jointd group reads, may not change, and jointd knows it by its own uid.
+in_container useradd --uid 1400 --user-group --groups jointd alice
+as_alice() { in_container setpriv --reuid 1400 --regid 1400 --init-groups jointctl "$@"; }
+as_alice stats >/dev/null || fail "a member of the jointd group cannot read"
+refusal=$(as_alice set l_knee_pitch pi.kp 5 2>&1) && fail "a reader changed a parameter"
+grep -q "uid 1400 may only read" <<<"$refusal" || fail "the peer is not known by its uid: $refusal"
+pass "a member of group jointd (uid 1400) reads and is refused a change as uid 1400"
 
 echo "== kill -9"
 restarts=$(property NRestarts)
