@@ -6,8 +6,8 @@ namespace jointd::rt {
 
 std::string describe_errno(int error) {
   if (error == kSyscallFilterErrno) {
-    return "refused by the unit's system call filter (SystemCallFilter=; errno ECHRNG, "
-           "SystemCallErrorNumber=): the call must be allowed there";
+    return "the unit's system call filter forbids it (SystemCallFilter=, which answers ECHRNG: "
+           "SystemCallErrorNumber=)";
   }
   return std::strerror(error);
 }

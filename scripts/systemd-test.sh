@@ -236,9 +236,9 @@ in_container mkdir -p /run/systemd/system/jointd.service.d
 in_container sh -c 'printf "[Service]\nSystemCallFilter=~@memlock\n" >/run/systemd/system/jointd.service.d/refuse.conf'
 in_container systemctl daemon-reload
 in_container systemctl restart jointd || fail "restart with mlockall filtered"
-invocation_log | grep -q "mlockall(MCL_CURRENT|MCL_FUTURE) refused: refused by the unit's system call filter" ||
+invocation_log | grep -q "mlockall(MCL_CURRENT|MCL_FUTURE) refused: the unit's system call filter forbids it" ||
   fail "a refused mlockall is not logged as the filter's refusal"
-pass "logged: $(invocation_log | grep -o 'mlockall.*refused by the unit.s system call filter')"
+pass "logged: $(invocation_log | grep -o 'mlockall.*the unit.s system call filter forbids it')"
 in_container rm /run/systemd/system/jointd.service.d/refuse.conf
 in_container systemctl daemon-reload
 in_container systemctl restart jointd || fail "restart as shipped"

@@ -1,4 +1,5 @@
 #include <jointd/rt/rt_thread.hpp>
+#include <jointd/rt/syscall_filter.hpp>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -198,6 +200,46 @@ TEST(RtThread, RefusalsReadAsActionableWarnings) {
   EXPECT_EQ(step.warning(),
             "SCHED_FIFO priority 80 refused: Operation not permitted (grant CAP_SYS_NICE or raise "
             "RLIMIT_RTPRIO; systemd: LimitRTPRIO=)");
+}
+
+// A refusal names the limit as the process had it; under systemd, that the unit's setting for it
+// did not take.
+TEST(RtThread, ARefusalNamesTheLimitItFound) {
+  SetupStep step{.request = "SCHED_FIFO priority 80",
+                 .status = Status::kRefused,
+                 .error = EPERM,
+                 .remedy = "grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO=",
+                 .limit = RLIMIT_RTPRIO,
+                 .limit_found = 0,
+                 .limit_needed = 80,
+                 .unit_setting = "LimitRTPRIO="};
+  ::unsetenv("INVOCATION_ID");
+  EXPECT_EQ(step.warning(),
+            "SCHED_FIFO priority 80 refused: Operation not permitted (RLIMIT_RTPRIO is 0, the "
+            "request needs 80; grant CAP_SYS_NICE or raise RLIMIT_RTPRIO; systemd: LimitRTPRIO=)");
+  ::setenv("INVOCATION_ID", "0123456789abcdef", 1);
+  EXPECT_NE(step.warning().find("RLIMIT_RTPRIO is 0, the request needs 80: under systemd this is "
+                                "the unit's LimitRTPRIO= not applied, which this system's PID 1 "
+                                "could not do"),
+            std::string::npos);
+  ::unsetenv("INVOCATION_ID");
+  step.limit = RLIMIT_MEMLOCK;
+  step.limit_found = 8 << 20;
+  step.limit_needed = RLIM_INFINITY;
+  EXPECT_NE(step.warning().find("RLIMIT_MEMLOCK is 8388608 bytes, the request needs unlimited"),
+            std::string::npos);
+}
+
+TEST(RtThread, ARefusalByTheUnitsSystemCallFilterSaysSo) {
+  const SetupStep step{.request = "mlockall(MCL_CURRENT|MCL_FUTURE)",
+                       .status = Status::kRefused,
+                       .error = kSyscallFilterErrno,
+                       .remedy = "allow mlockall (@memlock) in the unit's SystemCallFilter="};
+  EXPECT_EQ(step.warning(),
+            "mlockall(MCL_CURRENT|MCL_FUTURE) refused: the unit's system call filter forbids it "
+            "(SystemCallFilter=, which answers ECHRNG: SystemCallErrorNumber=) (allow mlockall "
+            "(@memlock) in the unit's SystemCallFilter=)");
+  EXPECT_EQ(describe_errno(EPERM), "Operation not permitted");
 }
 
 TEST(RtThread, AnExceptionFromTheBodyEndsTheThreadNotTheProcess) {

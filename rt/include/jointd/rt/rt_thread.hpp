@@ -28,7 +28,7 @@ struct SetupStep {
   // for SCHED_FIFO, RLIMIT_MEMLOCK for mlockall; none (-1) for a refusal that is not a limit's.
   int limit = -1;
   std::uint64_t limit_found = 0;   // its soft value (RLIM_INFINITY: unlimited)
-  std::uint64_t limit_needed = 0;  // what the request needs of it; 0: more than it is
+  std::uint64_t limit_needed = 0;  // what the request needs of it (RLIM_INFINITY: unlimited)
   const char* unit_setting = "";   // the unit's setting that raises it, "LimitRTPRIO="
 
   bool refused() const noexcept { return status == Status::kRefused; }

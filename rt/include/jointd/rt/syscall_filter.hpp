@@ -12,8 +12,8 @@ namespace jointd::rt {
 
 inline constexpr int kSyscallFilterErrno = ECHRNG;
 
-// strerror(error), or for kSyscallFilterErrno: "refused by the unit's system call filter
-// (SystemCallFilter=; errno ECHRNG, SystemCallErrorNumber=)".
+// strerror(error), or for kSyscallFilterErrno: "the unit's system call filter forbids it
+// (SystemCallFilter=, which answers ECHRNG: SystemCallErrorNumber=)".
 std::string describe_errno(int error);
 
 }  // namespace jointd::rt
