@@ -20,7 +20,7 @@
 #   - `systemd-analyze security jointd` on the live unit at most 3.0; `journalctl -p warning`
 #     shows warnings and worse only, and the JOINT= field.
 # The CAN side (ExecStopPost's disarm frames on a bus) needs AF_CAN, which this kernel lacks: the
-# qemu guest of scripts/vcan-test.sh runs it. Whatever happens the container is stopped and the
+# qemu guest of scripts/vcan-test.sh runs jointd-disarm as ExecStopPost does, without systemd. Whatever happens the container is stopped and the
 # staging folder removed; a failed check prints the unit's status and journal.
 #   Usage: scripts/systemd-test.sh [build dir]      (default: build/release)
 set -euo pipefail
@@ -150,7 +150,7 @@ if [[ $rtprio == 90:90 && $memlock == unlimited:unlimited ]]; then
   ((locked > 0)) || fail "no memory locked (VmLck $locked kB)"
   pass "the RT thread runs SCHED_FIFO $priority, VmLck $locked kB"
 elif ! prlimit --rtprio=90:90 true 2>/dev/null; then
-  skip "SCHED_FIFO and VmLck: this machine's PID 1 cannot raise RLIMIT_RTPRIO to 90 nor RLIMIT_MEMLOCK (prlimit --rtprio=90:90 fails even for root here: no CAP_SYS_RESOURCE); the qemu guest or the robot's PC can"
+  skip "SCHED_FIFO and VmLck: this machine's PID 1 cannot raise RLIMIT_RTPRIO to 90 nor RLIMIT_MEMLOCK (prlimit --rtprio=90:90 fails even for root here: no CAP_SYS_RESOURCE); a PID 1 that holds it, as on the robot's PC, can"
   invocation_log | grep -q "RLIMIT_RTPRIO is ${rtprio%%:*}, the request needs $rt_priority: under systemd this is the unit's LimitRTPRIO= not applied" ||
     fail "jointd's warning does not name RLIMIT_RTPRIO as it found it"
   invocation_log | grep -q "RLIMIT_MEMLOCK is [0-9]* bytes, the request needs unlimited: under systemd this is the unit's LimitMEMLOCK=infinity not applied" ||
