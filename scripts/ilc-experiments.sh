@@ -61,8 +61,8 @@ for entry in "${learners[@]}"; do
     add "noise-ilc" "$(duration 8 "$cycles")" "$exp/ilc-noise.yaml"
     add "load-noise-ilc" "$(duration 8 "$cycles")" "$exp/ilc-load-noise.yaml"
   else
-    add "crouch6-$learner" "$(duration 6 "$cycles")" "$(generated "crouch6-$learner" "$crouch" 'motion: {period_s: 6}')"
-    add "crouch10-$learner" "$(duration 10 "$cycles")" "$(generated "crouch10-$learner" "$crouch" 'motion: {period_s: 10}')"
+    add "crouch6-$learner" "$(duration 6 "$cycles")" "$(generated "crouch6-$learner" "$crouch" 'motion: {motions: {crouch: {period_s: 6}}}')"
+    add "crouch10-$learner" "$(duration 10 "$cycles")" "$(generated "crouch10-$learner" "$crouch" 'motion: {motions: {crouch: {period_s: 10}}}')"
     add "noise-$learner" "$(duration 8 "$cycles")" "$(generated "noise-$learner" "$crouch" "$noise")"
     add "load-noise-$learner" "$(duration 8 "$cycles")" "$(generated "load-noise-$learner" "$load" "$noise")"
   fi
