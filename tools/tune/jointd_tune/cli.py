@@ -14,9 +14,11 @@ from .spec import Spec, default_jointd, load
 PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def _spec(args) -> Spec:
+def _spec(args, check_motions: bool = False) -> Spec:
     spec = load(args.spec, args.jointd, args.plugin_dir or None)
     spec.resolve_params(describe(spec.jointd, spec.plugin_dirs))
+    if check_motions:  # once by run and submit, not by every worker they start
+        spec.check_motions()
     return spec
 
 
@@ -52,13 +54,13 @@ def cmd_worker(args) -> int:
     spec = _spec(args)
     study_dir, runs_dir = _dirs(args, spec)
     url = studies.storage_url(spec, study_dir, args.storage)
-    ran = studies.worker(spec, study_dir, runs_dir, url, args.index, args.workers)
-    print(f"jointd-tune worker {args.index}/{args.workers}: {ran} trials")
+    ran = studies.worker(spec, study_dir, runs_dir, url, args.index)
+    print(f"jointd-tune worker {args.index}: {ran} trials")
     return 0
 
 
 def cmd_run(args) -> int:
-    spec = _spec(args)
+    spec = _spec(args, check_motions=True)
     study_dir, runs_dir = _dirs(args, spec)
     url = studies.storage_url(spec, study_dir, args.storage)
     study = studies.open_study(spec, url)
@@ -70,31 +72,35 @@ def cmd_run(args) -> int:
     processes = []
     for index in range(args.workers):
         log = open(os.path.join(logs, f"worker-{index}.log"), "w")
-        command = _worker_command(args, spec, study_dir, runs_dir, url) + [
-            "--index", str(index), "--workers", str(args.workers)]
+        command = _worker_command(args, spec, study_dir, runs_dir, url) + ["--index", str(index)]
         processes.append((subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
                                            env=_env()), log))
     failed = []
     for index, (process, log) in enumerate(processes):
         if process.wait() != 0:
-            failed.append(index)
+            failed.append((index, process.returncode))
         log.close()
     wall = time.monotonic() - start
-    for index in failed:
+    for index, code in failed:
         with open(os.path.join(logs, f"worker-{index}.log")) as f:
-            print(f"jointd-tune: worker {index} failed:\n{f.read()[-2000:]}", file=sys.stderr)
+            how = f"killed by signal {-code}" if code < 0 else f"exited {code}"
+            print(f"jointd-tune: worker {index} {how}:\n{f.read()[-2000:]}", file=sys.stderr)
     study = studies.open_study(spec, url)
     print(f"jointd-tune run {spec.name}: {args.workers} workers, {wall:.1f} s wall; "
           + outputs.write_all(spec, study, study_dir, plots=not args.no_plots))
-    broken = [f"trial {t.number}: {t.user_attrs['failed']}" for t in study.get_trials(
-        deepcopy=False) if "failed" in t.user_attrs]
+    for line in outputs.recovery(spec, study):
+        print(f"jointd-tune: {line}", file=sys.stderr)
+    broken = [f"trial {t.number}: {t.user_attrs['failed']}" for t in outputs.results(study)
+              if "failed" in t.user_attrs]
     if args.strict and broken:
         print("jointd-tune: failed runs:\n  " + "\n  ".join(broken), file=sys.stderr)
-    return 1 if failed or (args.strict and broken) else 0
+    # A worker that died has lost nothing as long as the others ran its trials.
+    incomplete = outputs.unfinished(spec, study)
+    return 1 if incomplete or (args.strict and broken) else 0
 
 
 def cmd_submit(args) -> int:
-    spec = _spec(args)
+    spec = _spec(args, check_motions=True)
     study_dir, runs_dir = _dirs(args, spec)
     url = studies.storage_url(spec, study_dir, args.storage)
     studies.prepare(spec, studies.open_study(spec, url))
@@ -121,8 +127,10 @@ def cmd_status(args) -> int:
     study_dir, _ = _dirs(args, spec)
     study = studies.open_study(spec, studies.storage_url(spec, study_dir, args.storage))
     best = outputs.best_trial(study)
-    print(f"{spec.name}: {studies.summary_json(study)}"
+    print(f"{spec.name}: {outputs.progress(spec, study)}; {studies.summary_json(study)}"
           + (f"; best trial {best.number}: {best.value:.4f}" if best else "; no feasible trial"))
+    for line in outputs.recovery(spec, study):
+        print(f"  {line}")
     jobs_file = os.path.join(study_dir, "slurm", "jobs.txt")
     if os.path.exists(jobs_file):
         with open(jobs_file) as f:
@@ -163,8 +171,7 @@ def parser() -> argparse.ArgumentParser:
                      help="exit 1 when a run failed (a fall is a result, not a failure)")
     run.set_defaults(run=cmd_run)
     work = common(commands.add_parser("worker", help="one worker (what run and submit start)"))
-    work.add_argument("--index", type=int, default=0)
-    work.add_argument("--workers", type=int, default=1)
+    work.add_argument("--index", type=int, default=0, help="its sampler's seed is the spec's + this")
     work.set_defaults(run=cmd_worker)
     sub = common(commands.add_parser("submit", help="submit the study as a Slurm job array"))
     sub.add_argument("--tasks", type=int, help="array tasks (default the spec's slurm.tasks, 2)")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import time
 from typing import Any
 
 import optuna
@@ -13,6 +14,8 @@ from optuna.trial import TrialState
 
 from .space import MOTION
 from .spec import Spec
+from .storage import HEARTBEAT_ATTR, retry_of
+from .study import SURPLUS
 
 
 def finished(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
@@ -33,12 +36,71 @@ def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
     return min(candidates, key=lambda t: t.value) if candidates else None
 
 
+def _rerun(study: optuna.Study) -> dict[int, optuna.trial.FrozenTrial]:
+    """Dead trial's number -> the trial that re-runs its point."""
+    return {retry_of(t): t for t in study.get_trials(deepcopy=False) if retry_of(t) is not None}
+
+
+def _lost(trial: optuna.trial.FrozenTrial, rerun: dict) -> bool:
+    """A trial that is no result: one created as the queue emptied, or a dead run re-run."""
+    return trial.state == TrialState.FAIL and (SURPLUS in trial.user_attrs
+                                                or trial.number in rerun)
+
+
+def results(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """The study's trials, each once: popped from the queue, and not a dead run that another
+    trial re-runs (the re-run stands in its place)."""
+    rerun = _rerun(study)
+    return [t for t in study.get_trials(deepcopy=False)
+            if t.state != TrialState.WAITING and not _lost(t, rerun)]
+
+
+def unfinished(spec: Spec, study: optuna.Study) -> int:
+    """Trials of the study without a result: queued, running, or failed and not re-run."""
+    return sum(1 for t in results(study) if t.state not in (TrialState.COMPLETE,
+                                                            TrialState.PRUNED)) + len(
+        study.get_trials(deepcopy=False, states=(TrialState.WAITING,)))
+
+
+def progress(spec: Spec, study: optuna.Study) -> str:
+    done = len(results(study)) - sum(1 for t in results(study) if t.state in (
+        TrialState.RUNNING, TrialState.FAIL))
+    return f"{done} of {done + unfinished(spec, study)} trials finished"
+
+
+def recovery(spec: Spec, study: optuna.Study) -> list[str]:
+    """What happened to the trials whose worker died, in words for `status` and summary.md."""
+    rerun = _rerun(study)
+    lines, surplus = [], 0
+    now = time.time()
+    for t in study.get_trials(deepcopy=False):
+        where = t.user_attrs.get("worker", "a worker that had not started it")
+        if t.state == TrialState.FAIL and SURPLUS in t.user_attrs:
+            surplus += 1
+        elif t.state == TrialState.FAIL and t.number in rerun:
+            again = rerun[t.number]
+            lines.append(f"trial {t.number} ({where}): its worker died (no heartbeat for "
+                         f"{spec.heartbeat.grace_s} s); re-run as trial {again.number} "
+                         f"({again.state.name.lower()})")
+        elif t.state == TrialState.FAIL:
+            lines.append(f"trial {t.number} ({where}) failed and is not re-run")
+        elif t.state == TrialState.RUNNING and HEARTBEAT_ATTR in t.system_attrs and \
+                now - t.system_attrs[HEARTBEAT_ATTR] > spec.heartbeat.grace_s:
+            lines.append(f"trial {t.number} ({where}): no heartbeat for "
+                         f"{now - t.system_attrs[HEARTBEAT_ATTR]:.0f} s; the next worker to look "
+                         "fails and re-queues it")
+    if surplus:
+        lines.append(f"{surplus} trial{'s' if surplus > 1 else ''} created as the queue emptied "
+                     "ran nothing (failed, not counted)")
+    return lines
+
+
 def write_csv(spec: Spec, study: optuna.Study, path: str) -> int:
-    trials = [t for t in study.get_trials(deepcopy=False) if t.params]
+    trials = results(study)
     keys = [p.key for p in spec.params]
     per_motion = ["score", "fell", "wall_s", "worst_joint", "excess_deg"] + spec.objective.joints
-    header = (["trial", "state", "score", "fell", "failed", "feasible", "wall_s"] + keys
-              + [f"{m}.{f}" for m in spec.motions for f in per_motion])
+    header = (["trial", "state", "score", "fell", "failed", "feasible", "wall_s", "retry_of"]
+              + keys + [f"{m}.{f}" for m in spec.motions for f in per_motion])
     with open(path, "w", newline="") as f:
         out = csv.writer(f)
         out.writerow(header)
@@ -46,7 +108,7 @@ def write_csv(spec: Spec, study: optuna.Study, path: str) -> int:
             attrs = t.user_attrs
             out.writerow([t.number, t.state.name, "" if t.value is None else t.value,
                           attrs.get("fell", ""), attrs.get("failed", ""), feasible(t),
-                          attrs.get("wall_s", "")]
+                          attrs.get("wall_s", ""), "" if retry_of(t) is None else retry_of(t)]
                          + [t.params.get(k, "") for k in keys]
                          + [attrs.get(f"{m}.{f}", "") for m in spec.motions for f in per_motion])
     return len(trials)
@@ -111,14 +173,21 @@ def importances(study: optuna.Study) -> dict[str, float]:
         return {}
 
 
+def against_off(spec: Spec, trial: optuna.trial.FrozenTrial, motion: str) -> float | None:
+    """How much worse than learning off the motion's worst joint ends (degrees; the constraint
+    allows up to the tolerance), or None when not recorded. Summary and table both show this."""
+    excess = trial.user_attrs.get(f"{motion}.excess_deg")
+    return None if excess is None else excess + spec.objective.tolerance_deg
+
+
 def _excess(spec: Spec, trial: optuna.trial.FrozenTrial) -> str:
-    """Where a trial is worst against learning off: 'stepping r_ankle_roll +0.23°'."""
-    worst = max(((trial.user_attrs.get(f"{m}.excess_deg", -math.inf), m) for m in spec.motions),
-                default=(-math.inf, ""))
-    if worst[0] == -math.inf:
+    """Where a trial is worst against learning off: 'worst: stepping r_ankle_roll +0.230°'."""
+    worst = max(((against_off(spec, trial, m), m) for m in spec.motions
+                 if against_off(spec, trial, m) is not None), default=None)
+    if worst is None:
         return "no excess recorded"
     joint = trial.user_attrs.get(f"{worst[1]}.worst_joint", "")
-    return f"worst: {worst[1]} {joint} {worst[0] + spec.objective.tolerance_deg:+.3f}° on learning off"
+    return f"worst: {worst[1]} {joint} {worst[0]:+.3f}° on learning off"
 
 
 def fmt(value: Any) -> str:
@@ -126,9 +195,8 @@ def fmt(value: Any) -> str:
 
 
 def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
-    trials = study.get_trials(deepcopy=False)
     states: dict[str, int] = {}
-    for t in trials:
+    for t in results(study):
         states[t.state.name] = states.get(t.state.name, 0) + 1
     done = finished(study)
     fell = sum(1 for t in done if t.user_attrs.get("fell"))
@@ -143,7 +211,8 @@ def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
              + ("; no joint more than "
                 f"{spec.objective.tolerance_deg}° worse than learning off" if
                 spec.objective.no_worse_than_off else "") + ".", "",
-             "Trials: " + ", ".join(f"{n} {s.lower()}" for s, n in sorted(states.items()))
+             f"Trials: {progress(spec, study)}: "
+             + ", ".join(f"{n} {s.lower()}" for s, n in sorted(states.items()))
              + f"; {fell} fell, {failed} failed, {infeasible} broke the constraint"
              + (f"; {sum(wall):.0f} s of trial wall time" if wall else "") + ".", ""]
     best = best_trial(study)
@@ -151,23 +220,31 @@ def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
              and "failed" not in t.user_attrs]
     if stood and spec.objective.no_worse_than_off:
         lowest = min(stood, key=lambda t: t.value)
-        nearest = min(stood, key=lambda t: (t.user_attrs.get("constraint", 0.0), t.value))
-        lines += [f"Ignoring the constraint, the lowest score is trial {lowest.number}'s "
-                  f"{lowest.value:.4f}° ({_excess(spec, lowest)}); the trial nearest to keeping it "
-                  f"is {nearest.number} at {nearest.value:.4f}° ({_excess(spec, nearest)}).", ""]
+        if best is None:  # which trials to look at instead
+            nearest = min(stood, key=lambda t: (t.user_attrs.get("constraint", 0.0), t.value))
+            lines += [f"No trial kept the constraint. Ignoring it, the lowest score is trial "
+                      f"{lowest.number}'s {lowest.value:.4f}° ({_excess(spec, lowest)}); the "
+                      f"trial nearest to keeping it is {nearest.number} at {nearest.value:.4f}° "
+                      f"({_excess(spec, nearest)}).", ""]
+        elif lowest.number != best.number:  # what keeping it costs
+            lines += [f"Ignoring the constraint, the lowest score would be trial "
+                      f"{lowest.number}'s {lowest.value:.4f}° ({_excess(spec, lowest)}).", ""]
+    recovered = recovery(spec, study)
+    lines += [f"Workers: {line}." for line in recovered] + ([""] if recovered else [])
     if best is None:
         lines.append("No feasible trial yet.")
     else:
         lines += [f"Best: trial {best.number}, score **{best.value:.4f}°**.", "",
                   "| parameter | value |", "|---|---|"]
         lines += [f"| {k} | {fmt(v)} |" for k, v in best.params.items()]
-        lines += ["", "| motion | score [deg] | worst joint against learning off | excess [deg] |",
-                  "|---|---|---|---|"]
+        lines += ["", "| motion | score [deg] | worst joint against learning off | "
+                  "its change [deg] |", "|---|---|---|---|"]
         for m in spec.motions:
             if f"{m}.score" in best.user_attrs:
+                change = against_off(spec, best, m)
                 lines.append(f"| {m} | {best.user_attrs[f'{m}.score']:.4f} | "
                              f"{best.user_attrs.get(f'{m}.worst_joint', '—')} | "
-                             f"{fmt(best.user_attrs.get(f'{m}.excess_deg', '—'))} |")
+                             + ("—" if change is None else f"{change:+.3f}") + " |")
     # fANOVA ranks two or more searched parameters; on a grid over many categories (the motion
     # of the experiments' runs) it tells nothing and takes minutes.
     searched = [p for p in spec.params if p.values is None]

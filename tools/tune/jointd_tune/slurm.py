@@ -27,7 +27,7 @@ def job_script(spec: Spec, worker_command: list[str], study_dir: str, tasks: int
     lines += ["# One Optuna worker per array task; they meet only in the study's storage.",
               "set -euo pipefail",
               "exec " + " ".join(shlex.quote(a) for a in worker_command)
-              + ' --index "$SLURM_ARRAY_TASK_ID" --workers ' + str(tasks), ""]
+              + ' --index "$SLURM_ARRAY_TASK_ID"', ""]
     return "\n".join(lines)
 
 

@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
 from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
 
 from .space import MOTION, Param, SpecError, build_param
+from .storage import Heartbeat
 
 SAMPLERS = ("tpe", "random", "grid")
 REDUCTIONS = ("rms", "mean", "max")
@@ -54,15 +56,43 @@ class Spec:
     storage: str | None
     enqueue: list[dict[str, Any]] = field(default_factory=list)  # points tried first
     slurm: dict[str, Any] = field(default_factory=dict)
+    heartbeat: Heartbeat = field(default_factory=Heartbeat)
     params: list[Param] = field(default_factory=list)
+    lines: dict[str, int] = field(default_factory=dict)  # key_lines of the spec's file
 
     def resolve_params(self, plugins: dict[str, dict]) -> None:
-        self.params = [build_param(k, v, self.group, plugins, list(self.motions))
-                       for k, v in self.raw_parameters.items()]
-        keys = {p.key for p in self.params}
-        for number, point in enumerate(self.enqueue):
-            if not isinstance(point, dict) or set(point) != keys:
-                raise SpecError(f"enqueue[{number}]: give a value for each of {sorted(keys)}")
+        """The search space from the plugins' declarations; an error names the spec's line."""
+        try:
+            self.params = [build_param(k, v, self.group, plugins, list(self.motions))
+                           for k, v in self.raw_parameters.items()]
+            keys = {p.key for p in self.params}
+            for number, point in enumerate(self.enqueue):
+                if not isinstance(point, dict) or set(point) != keys:
+                    raise SpecError(f"enqueue: point {number} needs a value for each of "
+                                    f"{sorted(keys)}")
+        except SpecError as e:
+            raise located(self.path, self.lines, e) from None
+
+    def check_motions(self) -> None:
+        """Every motion's configs as jointd loads them (`jointd --check`): a config that does not
+        load would fail every trial, so it stops the study before the first."""
+        checked: set[str] = set()
+        for motion in self.motions.values():
+            for key, config in (("config", motion.config), ("learning_off", motion.off)):
+                if config is None or config in checked:
+                    continue
+                checked.add(config)
+                command = [self.jointd, "--check", "--config", config, "--log-level", "error"]
+                command += [a for d in self.plugin_dirs for a in ("--plugin-dir", d)]
+                try:
+                    done = subprocess.run(command, capture_output=True, text=True)
+                except OSError as e:
+                    raise SpecError(f"jointd: cannot start {self.jointd}: {e}") from None
+                if done.returncode != 0:
+                    why = (done.stderr.strip() or done.stdout.strip()).splitlines()[-3:]
+                    raise located(self.path, self.lines, SpecError(
+                        f"motions.{motion.name}.{key}: {config} does not load: "
+                        + " / ".join(why)))
 
     @property
     def tunes_motion(self) -> bool:
@@ -122,20 +152,42 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def key_lines(node: yaml.Node, prefix: str = "") -> dict[str, int]:
+    """The line (1-based) of every key of a YAML document, by its dotted path (a spec error's
+    way of naming it: motions.crouch.config, parameters.fam.alpha)."""
+    lines: dict[str, int] = {}
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = f"{prefix}{key_node.value}"
+            lines[key] = key_node.start_mark.line + 1
+            lines.update(key_lines(value_node, key + "."))
+    return lines
+
+
+def located(path: str, lines: dict[str, int], error: SpecError) -> SpecError:
+    """The error with the spec's file and the line of the key it starts with."""
+    key = str(error).split(": ", 1)[0]
+    line = lines.get(key) or lines.get(key.split(".", 1)[0])
+    return SpecError(f"{path}:{line}: {error}" if line else f"{path}: {error}")
+
+
 def load(path: str, jointd: str | None = None, plugin_dirs: list[str] | None = None) -> Spec:
     with open(path) as f:
-        try:
-            doc = yaml.load(f, Loader=_UniqueKeyLoader) or {}
-        except yaml.YAMLError as e:
-            raise SpecError(f"{path}: {e}") from None
+        text = f.read()
+    try:
+        doc = yaml.load(text, Loader=_UniqueKeyLoader) or {}
+    except yaml.YAMLError as e:
+        raise SpecError(f"{path}: {e}") from None
     if not isinstance(doc, dict):
         raise SpecError(f"{path}: a spec is a mapping")
+    lines = key_lines(yaml.compose(text, Loader=yaml.SafeLoader))
     base = os.path.dirname(os.path.abspath(path))
-    doc = dict(doc)
     try:
-        return _read(doc, path, base, jointd, plugin_dirs)
+        spec = _read(dict(doc), path, base, jointd, plugin_dirs)
     except SpecError as e:
-        raise SpecError(f"{path}: {e}") from None
+        raise located(path, lines, e) from None
+    spec.lines = lines
+    return spec
 
 
 def _read(doc: dict, path: str, base: str, jointd, plugin_dirs) -> Spec:
@@ -186,6 +238,12 @@ def _read(doc: dict, path: str, base: str, jointd, plugin_dirs) -> Spec:
         _take(pruning, "startup_trials", int, 10, "pruning.")
     _no_more(pruning, "pruning")
     run = dict(_take(doc, "run", dict, {}, ""))
+    beat = dict(_take(doc, "heartbeat", dict, {}, ""))
+    heartbeat = Heartbeat(_take(beat, "interval_s", int, Heartbeat.interval_s, "heartbeat."),
+                          _take(beat, "grace_s", int, Heartbeat.grace_s, "heartbeat."))
+    _no_more(beat, "heartbeat")
+    if not 0 < heartbeat.interval_s < heartbeat.grace_s:
+        raise SpecError("heartbeat: give 0 < interval_s < grace_s (seconds)")
     spec = Spec(
         path=os.path.abspath(path), name=name, jointd=binary_path, plugin_dirs=dirs,
         group=_take(doc, "group", str, "learning", ""),
@@ -200,7 +258,7 @@ def _read(doc: dict, path: str, base: str, jointd, plugin_dirs) -> Spec:
         extra_config=_take(run, "config", dict, {}, "run."),
         storage=_take(doc, "storage", str, None, ""),
         enqueue=_take(doc, "enqueue", list, [], ""),
-        slurm=_take(doc, "slurm", dict, {}, ""))
+        slurm=_take(doc, "slurm", dict, {}, ""), heartbeat=heartbeat)
     _no_more(run, "run")
     _no_more(doc, "")
     if spec.sampler != "grid" and spec.trials <= 0:

@@ -10,6 +10,7 @@ import json
 import math
 import os
 import re
+import socket
 import time
 import warnings
 from typing import Any
@@ -21,25 +22,22 @@ from . import scoring
 from .runner import MotionResult, run_motion
 from .space import MOTION
 from .spec import Spec
+from .storage import open_storage
 
 STEPS_PER_MOTION = 1000  # intermediate-value steps: motion index * this + cycle
+IDLE_POLL_S = 0.5  # a worker with nothing queued looks again this often (a storage read)
+SURPLUS = "surplus"  # user attribute of a trial created when the queue had just emptied
+
+
+class Surplus(Exception):
+    """Ends a trial that came from no queue entry: it is failed and counted nowhere."""
+
 warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
 
 def storage_url(spec: Spec, study_dir: str, override: str | None = None) -> str:
     return override or spec.storage or f"journal:{os.path.join(study_dir, 'journal.log')}"
-
-
-def open_storage(url: str):
-    """journal:PATH is Optuna's JournalFileStorage (a shared filesystem, NFS included, with its
-    open(2)-based lock); anything else is an RDB URL (sqlite:///..., postgresql://...)."""
-    if url.startswith("journal:"):
-        path = url[len("journal:"):]
-        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        lock = optuna.storages.JournalFileOpenLock(path)
-        return optuna.storages.JournalStorage(optuna.storages.JournalFileStorage(path, lock))
-    return url
 
 
 def _constraints(trial: optuna.trial.FrozenTrial) -> list[float]:
@@ -64,27 +62,34 @@ def pruner(spec: Spec):
 
 
 def open_study(spec: Spec, url: str, worker_index: int = 0) -> optuna.Study:
-    return optuna.create_study(study_name=spec.name, storage=open_storage(url),
+    return optuna.create_study(study_name=spec.name, storage=open_storage(url, spec.heartbeat),
                                sampler=sampler(spec, worker_index), pruner=pruner(spec),
                                direction="minimize", load_if_exists=True)
 
 
 def prepare(spec: Spec, study: optuna.Study) -> None:
-    """Once per study, before its workers: the spec's text for the record, the spec's enqueued
-    points (e.g. the current defaults, to compare against) and the grid's points."""
-    if "spec" not in study.user_attrs:
-        with open(spec.path) as f:
-            study.set_user_attr("spec", f.read())
-        study.set_user_attr("spec_path", spec.path)
-        for point in spec.enqueue:
-            study.enqueue_trial(point)
-    if spec.sampler == "grid" and not study.trials:
+    """Once per study, before its workers: every trial it runs, queued. The spec's enqueued
+    points (e.g. the current defaults, to compare against) come first, then the grid's points or
+    as many open trials (the sampler proposes their values) as make `trials`. Workers only pop
+    the queue (atomically, in either storage), so the study runs exactly these trials, however
+    many workers start or die. The spec's text is stored last, for the record and as the mark
+    that the queue is complete."""
+    if "spec" in study.user_attrs:
+        return
+    points = list(spec.enqueue)
+    if spec.sampler == "grid":
         keys = list(spec.grid())
-        points = [{}]
+        grid = [{}]
         for key in keys:
-            points = [dict(p, **{key: v}) for p in points for v in spec.grid()[key]]
-        for point in points:
-            study.enqueue_trial(point)
+            grid = [dict(p, **{key: v}) for p in grid for v in spec.grid()[key]]
+        points += grid
+    else:
+        points += [{}] * (spec.trials - len(points))
+    for point in points:
+        study.enqueue_trial(point)
+    study.set_user_attr("spec_path", spec.path)
+    with open(spec.path) as f:
+        study.set_user_attr("spec", f.read())
 
 
 _FIELD = re.compile(r"\{([^{}:]+)(?::([^{}]*))?\}")
@@ -142,10 +147,12 @@ def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
     objective = spec.objective
 
     def run_trial(trial: optuna.Trial) -> float:
-        # A grid trial that found no enqueued point left (Trial.system_attrs is deprecated in 3.1).
-        if spec.sampler == "grid" and "fixed_params" not in trial.study._storage.get_trial_system_attrs(
-                trial._trial_id):
-            raise optuna.TrialPruned("another worker took the last grid point")
+        # Not from the queue: another worker popped the last queued trial between this worker's
+        # look at the queue and its ask (Trial.system_attrs is deprecated in 3.1).
+        if "fixed_params" not in trial.study._storage.get_trial_system_attrs(trial._trial_id):
+            trial.set_user_attr(SURPLUS, True)
+            raise Surplus(f"trial {trial.number}: the queue was empty, it runs nothing")
+        trial.set_user_attr("worker", worker_name())
         values = {p.key: p.suggest(trial) for p in spec.params}
         overrides = [(p, values[p.key]) for p in spec.params if p.kind != MOTION]
         motions = [values[MOTION]] if spec.tunes_motion else list(spec.motions)
@@ -197,26 +204,32 @@ def make_objective(spec: Spec, runs_dir: str, off: dict[str, dict[str, float]]):
     return run_trial
 
 
-def share(total: int, workers: int, index: int) -> int:
-    return total // workers + (1 if index < total % workers else 0)
+def worker_name() -> str:
+    """Where a trial runs: the host, the process and the Slurm array task, for `status`."""
+    task = os.environ.get("SLURM_ARRAY_TASK_ID")
+    return f"{socket.gethostname()} pid {os.getpid()}" + (
+        f", Slurm task {os.environ.get('SLURM_ARRAY_JOB_ID')}_{task}" if task else "")
 
 
-def worker(spec: Spec, study_dir: str, runs_dir: str, url: str, index: int, workers: int) -> int:
-    """One worker: its share of the trials, or grid points until none waits. Returns the number
-    of trials it ran."""
+def worker(spec: Spec, study_dir: str, runs_dir: str, url: str, index: int) -> int:
+    """One worker: queued trials until none waits and none runs elsewhere. While only other
+    workers' trials run it waits, since one of them may die: its heartbeat stops, the trial is
+    failed and re-queued (storage.requeue), and this worker runs it. Returns the number of trials
+    it ran."""
     study = open_study(spec, url, index)
     prepare(spec, study)
     off = baseline(spec, study, study_dir, os.path.join("baseline", f"worker-{index}"))
     objective = make_objective(spec, runs_dir, off)
-    if spec.sampler == "grid":
-        ran = 0
-        while study.get_trials(deepcopy=False, states=(TrialState.WAITING,)):
-            study.optimize(objective, n_trials=1)
-            ran += 1
-        return ran
-    count = share(spec.trials, workers, index)
-    study.optimize(objective, n_trials=count)
-    return count
+    ran = []
+    while True:
+        if study.get_trials(deepcopy=False, states=(TrialState.WAITING,)):
+            study.optimize(objective, n_trials=1, catch=(Surplus,), callbacks=[
+                lambda _, t: ran.append(t.number) if SURPLUS not in t.user_attrs else None])
+        elif study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+            time.sleep(min(IDLE_POLL_S, spec.heartbeat.interval_s))
+            optuna.storages.fail_stale_trials(study)
+        else:
+            return len(ran)
 
 
 def summary_json(study: optuna.Study) -> str:

@@ -1,10 +1,14 @@
 #!/usr/bin/python3
 """A stand-in for jointd in the tool's tests: --describe prints two plugins' declarations; a run
 scores the config's fam.alpha (knee RMS |alpha - 0.7| + 0.1, falls above alpha 1.8, fails at
-exactly 1.5) and writes a report shaped like jointd's."""
+exactly 1.5) and writes a report shaped like jointd's, after $FAKE_JOINTD_RUN_S seconds (a trial
+long enough to kill its worker in); --check refuses a config that is no YAML or has a top-level
+key jointd's configs have not."""
 import argparse
 import json
+import os
 import sys
+import time
 
 import yaml
 
@@ -25,6 +29,7 @@ DESCRIBE = {"plugins": [
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--describe", action="store_true")
+    p.add_argument("--check", action="store_true")
     p.add_argument("--config")
     p.add_argument("--lockstep", action="store_true")
     p.add_argument("--duration", type=float)
@@ -37,8 +42,19 @@ def main():
     if args.describe:
         print(json.dumps(DESCRIBE))
         return 0
-    with open(args.config) as f:
-        doc = yaml.safe_load(f) or {}
+    try:
+        with open(args.config) as f:
+            doc = yaml.safe_load(f) or {}
+    except yaml.YAMLError as e:
+        print(f"fake jointd: {args.config}: {e}", file=sys.stderr)
+        return 2
+    unknown = set(doc) - {"include", "joints", "daemon"}
+    if unknown:
+        print(f"fake jointd: {args.config}: unknown key {sorted(unknown)[0]}", file=sys.stderr)
+        return 2
+    if args.check:
+        return 0
+    time.sleep(float(os.environ.get("FAKE_JOINTD_RUN_S", "0")))
     fam = doc.get("joints", {}).get("settings", {}).get("learning", {}).get("fam")
     learning = fam is not None or "fam" in str(doc.get("include", ""))
     alpha = (fam or {}).get("alpha", 0.2)

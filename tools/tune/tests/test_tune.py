@@ -195,7 +195,7 @@ class LocalStudy(StudyFolder):
                                   "crouch-fam.yaml, learning_off: crouch-off.yaml, duration_s: 20}")
                          + "sampler: grid\n")
         url = studies.storage_url(spec, os.path.join(self.dir, "s"))
-        studies.worker(spec, os.path.join(self.dir, "s"), os.path.join(self.dir, "s"), url, 0, 1)
+        studies.worker(spec, os.path.join(self.dir, "s"), os.path.join(self.dir, "s"), url, 0)
         study = studies.open_study(spec, url)
         states = {t.params["fam.alpha"]: t.state.name for t in study.get_trials()}
         self.assertEqual(states[1.7], "PRUNED")
@@ -253,7 +253,7 @@ class Slurm(StudyFolder):
         self.assertIn("#SBATCH --partition=debug\n", text)
         self.assertIn("#SBATCH --time=00:10:00\n", text)
         self.assertIn("#SBATCH --output=/shared/study/slurm/task-%A_%a.out", text)
-        self.assertIn("worker 's y' --index \"$SLURM_ARRAY_TASK_ID\" --workers 4", text)
+        self.assertIn("worker 's y' --index \"$SLURM_ARRAY_TASK_ID\"\n", text)
 
 
 if __name__ == "__main__":
