@@ -24,8 +24,8 @@ packages=(
   # benchmark peers: cyclictest for the wake-up latency comparison
   rt-tests
   # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm
-  # for its cluster test (scripts/slurm-test.sh)
-  python3-optuna python3-yaml python3-sklearn slurm-wlm munge
+  # for its cluster test (scripts/slurm-test.sh); PostgreSQL, a study storage, and its driver
+  python3-optuna python3-yaml python3-sklearn slurm-wlm munge postgresql python3-psycopg2
   # Node for the tests with the format's and protocol's own clients (scripts/install-node-deps.sh)
   nodejs
 )

@@ -116,10 +116,13 @@ def cmd_submit(args) -> int:
     with open(os.path.join(study_dir, "slurm", "jobs.txt"), "a") as f:
         f.write(job + "\n")
     print(f"jointd-tune submit {spec.name}: job {job}, {tasks} array tasks; {script}")
-    if args.wait:
-        print(outputs.write_all(spec, studies.open_study(spec, url), study_dir,
-                                plots=not args.no_plots))
-    return 0
+    if not args.wait:
+        return 0
+    study = studies.open_study(spec, url)
+    print(outputs.write_all(spec, study, study_dir, plots=not args.no_plots))
+    for line in outputs.recovery(spec, study):
+        print(f"jointd-tune: {line}", file=sys.stderr)
+    return 1 if outputs.unfinished(spec, study) else 0
 
 
 def cmd_status(args) -> int:

@@ -205,6 +205,41 @@ class LocalStudy(StudyFolder):
         self.assertNotIn("again.score", pruned.user_attrs)
 
 
+class Summary(StudyFolder):
+    GRID = BASIC.replace("fam.alpha: {range: [0.05, 2.0], log: true}",
+                         "fam.alpha: {values: VALUES}") + "sampler: grid\n"
+
+    def summary(self, values: str) -> str:
+        spec = self.spec(self.GRID.replace("VALUES", values))
+        done = self.tune("run", spec.path, "--dir", "out", "--no-plots")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(os.path.join(self.dir, "out", "summary.md")) as f:
+            return f.read()
+
+    def test_a_feasible_lowest_score_is_the_best_and_nothing_else(self):
+        text = self.summary("[0.7, 0.9]")
+        self.assertIn("Best: trial 0, score **0.1000°**", text)
+        self.assertNotIn("Ignoring the constraint", text)
+        self.assertNotIn("nearest to keeping it", text)
+        self.assertIn("| crouch | 0.1000 | l_hip_roll | +0.000 |", text)
+
+    def test_a_lower_infeasible_score_is_named_with_the_tables_measure(self):
+        # 0.75: knee 0.15, hip roll 0.15 against 0.05 with learning off; 0.9: knee 0.3, hip 0.05.
+        text = self.summary("[0.75, 0.9]")
+        self.assertIn("Best: trial 1, score **0.3000°**", text)
+        self.assertIn("Ignoring the constraint, the lowest score would be trial 0's 0.1500° "
+                      "(worst: crouch l_hip_roll +0.100° on learning off).", text)
+        self.assertNotIn("nearest to keeping it", text)
+        self.assertIn("| crouch | 0.3000 | l_hip_roll | +0.000 |", text)
+
+    def test_without_a_feasible_trial_it_names_the_lowest_and_the_nearest(self):
+        text = self.summary("[0.75, 1.3]")
+        self.assertIn("No trial kept the constraint. Ignoring it, the lowest score is trial 0's "
+                      "0.1500° (worst: crouch l_hip_roll +0.100° on learning off); the trial "
+                      "nearest to keeping it is 0 at 0.1500°", text)
+        self.assertIn("No feasible trial yet.", text)
+
+
 class Repeatable(StudyFolder):
     def test_one_worker_with_a_seed_repeats_the_study_trial_for_trial(self):
         spec = self.spec(BASIC.replace("trials: 12", "trials: 6"))
