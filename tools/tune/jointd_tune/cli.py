@@ -112,12 +112,13 @@ def cmd_submit(args) -> int:
                                  study_dir, tasks))
     # The tasks find the package the way this process did.
     os.environ["PYTHONPATH"] = _env()["PYTHONPATH"]
-    job = slurm.submit(script, args.wait)
+    job = slurm.submit(script)
     with open(os.path.join(study_dir, "slurm", "jobs.txt"), "a") as f:
         f.write(job + "\n")
-    print(f"jointd-tune submit {spec.name}: job {job}, {tasks} array tasks; {script}")
+    print(f"jointd-tune submit {spec.name}: job {job}, {tasks} array tasks; {script}", flush=True)
     if not args.wait:
         return 0
+    slurm.wait(job)
     study = studies.open_study(spec, url)
     print(outputs.write_all(spec, study, study_dir, plots=not args.no_plots))
     for line in outputs.recovery(spec, study):
@@ -174,7 +175,8 @@ def parser() -> argparse.ArgumentParser:
                      help="exit 1 when a run failed (a fall is a result, not a failure)")
     run.set_defaults(run=cmd_run)
     work = common(commands.add_parser("worker", help="one worker (what run and submit start)"))
-    work.add_argument("--index", type=int, default=0, help="its sampler's seed is the spec's + this")
+    work.add_argument("--index", type=int, default=0,
+                      help="its sampler's seed is the spec's + this")
     work.set_defaults(run=cmd_worker)
     sub = common(commands.add_parser("submit", help="submit the study as a Slurm job array"))
     sub.add_argument("--tasks", type=int, help="array tasks (default the spec's slurm.tasks, 2)")

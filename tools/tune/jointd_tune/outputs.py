@@ -74,7 +74,7 @@ def recovery(spec: Spec, study: optuna.Study) -> list[str]:
     lines, surplus = [], 0
     now = time.time()
     for t in study.get_trials(deepcopy=False):
-        where = t.user_attrs.get("worker", "a worker that had not started it")
+        where = t.user_attrs.get("worker", "its worker unknown: it died as it took the trial")
         if t.state == TrialState.FAIL and SURPLUS in t.user_attrs:
             surplus += 1
         elif t.state == TrialState.FAIL and t.number in rerun:

@@ -6,6 +6,7 @@ import os
 import shlex
 import subprocess
 import sys
+import time
 
 from .spec import Spec
 
@@ -31,13 +32,26 @@ def job_script(spec: Spec, worker_command: list[str], study_dir: str, tasks: int
     return "\n".join(lines)
 
 
-def submit(script_path: str, wait: bool) -> str:
-    """sbatch's job id; with wait, returns when every task has ended."""
-    command = ["sbatch", "--parsable"] + (["--wait"] if wait else []) + [script_path]
+def submit(script_path: str) -> str:
+    """sbatch's job id."""
+    command = ["sbatch", "--parsable", script_path]
     done = subprocess.run(command, capture_output=True, text=True)
-    if done.returncode != 0 and not (wait and done.stdout.strip()):
+    if done.returncode != 0:
         sys.exit(f"jointd-tune submit: {' '.join(command)} failed: {done.stderr.strip()}")
     return done.stdout.strip().split(";")[0]
+
+
+def wait(job_id: str, poll_s: float = 1.0) -> None:
+    """Returns when no task of the job is left in the queue. Not `sbatch --wait`, whose looks
+    at the job grow apart to 10 s: up to that much idle time at every study's end."""
+    while True:
+        done = subprocess.run(["squeue", "-h", "-r", "-j", job_id, "-o", "%i"],
+                              capture_output=True, text=True)
+        if done.returncode == 0 and not done.stdout.strip():
+            return
+        if done.returncode != 0 and "Invalid job id" in done.stderr:  # purged: long ended
+            return
+        time.sleep(poll_s)
 
 
 def job_states(job_ids: list[str]) -> str:

@@ -8,12 +8,14 @@ looks (Optuna's `fail_stale_trials`) and `requeue` puts its parameters back in t
 """
 from __future__ import annotations
 
+import datetime
 import json
 import os
 import socket
 import sys
 import time
 import uuid
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,10 +23,13 @@ import optuna
 from optuna.storages import JournalFileStorage, JournalStorage
 from optuna.storages._heartbeat import BaseHeartbeat
 from optuna.storages._journal.file import JournalFileBaseLock
+from optuna.storages._rdb import models
+from optuna.storages._rdb.storage import _create_scoped_session
 from optuna.trial import TrialState
 
 from .space import SpecError
 
+warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
 MAX_RETRIES = 3  # a trial whose worker dies this often is left failed: it may be what kills them
 HEARTBEAT_ATTR = "heartbeat"  # journal trials: the worker's wall clock at its last heartbeat
 
@@ -186,6 +191,27 @@ class TolerantJournalFile(JournalFileStorage):
             self._lock.release()
 
 
+def started_long_ago(trial: optuna.trial.FrozenTrial, grace_s: float) -> bool:
+    """A RUNNING trial that never beat: its worker died between popping it and its first
+    heartbeat (Optuna's ask samples in between). Optuna counts such a trial alive forever; it
+    is dead once it started longer ago than the grace period (by the popping worker's clock)."""
+    return (datetime.datetime.now() - trial.datetime_start).total_seconds() > grace_s
+
+
+class HeartbeatRDBStorage(optuna.storages.RDBStorage):
+    """Optuna's RDB storage with its heartbeats, and dead also a trial that never beat."""
+
+    def _get_stale_trial_ids(self, study_id: int) -> list[int]:
+        stale = super()._get_stale_trial_ids(study_id)
+        running = {t._trial_id: t for t in self.get_all_trials(
+            study_id, deepcopy=False, states=(TrialState.RUNNING,))}
+        with _create_scoped_session(self.scoped_session) as session:
+            beating = {row[0] for row in session.query(models.TrialHeartbeatModel.trial_id)
+                       .filter(models.TrialHeartbeatModel.trial_id.in_(list(running)))}
+        return stale + [i for i, t in running.items() if i not in beating and i not in stale
+                        and started_long_ago(t, self.grace_period)]
+
+
 class HeartbeatJournalStorage(JournalStorage, BaseHeartbeat):
     """Optuna's JournalStorage with the heartbeats Optuna 3.1 gives only its RDB storage: a
     trial's heartbeat is a system attribute holding the worker's clock (the cluster's clocks
@@ -199,10 +225,11 @@ class HeartbeatJournalStorage(JournalStorage, BaseHeartbeat):
         self.set_trial_system_attr(trial_id, HEARTBEAT_ATTR, time.time())
 
     def _get_stale_trial_ids(self, study_id: int) -> list[int]:
-        now = time.time()
+        now, grace_s = time.time(), self._heartbeat.grace_s
         return [t._trial_id for t in self.get_all_trials(study_id, deepcopy=False,
                                                          states=(TrialState.RUNNING,))
-                if now - t.system_attrs.get(HEARTBEAT_ATTR, now) > self._heartbeat.grace_s]
+                if (now - t.system_attrs[HEARTBEAT_ATTR] > grace_s
+                    if HEARTBEAT_ATTR in t.system_attrs else started_long_ago(t, grace_s))]
 
     def get_heartbeat_interval(self) -> int | None:
         return self._heartbeat.interval_s
@@ -224,7 +251,7 @@ def open_storage(url: str, heartbeat: Heartbeat):
         return HeartbeatJournalStorage(backend, heartbeat)
     import sqlalchemy.exc
     try:
-        return optuna.storages.RDBStorage(
+        return HeartbeatRDBStorage(
             url, engine_kwargs={"pool_pre_ping": True},
             heartbeat_interval=heartbeat.interval_s, grace_period=heartbeat.grace_s,
             failed_trial_callback=requeue)

@@ -1,8 +1,9 @@
 """The Optuna study behind a spec: its storage, its samplers, the trial function, the workers.
 
 Every worker, a local process or a Slurm array task, runs `worker()` on the same storage; no other
-coordination exists. Grid points are enqueued once (Optuna pops a waiting trial for one worker
-only), so parallel workers never run a point twice.
+coordination exists. Every trial of the study is queued once (`prepare`; Optuna pops a waiting
+trial for one worker only), so parallel workers never run a trial twice, and the heartbeats
+(storage.py) put a dead worker's trial back in the queue.
 """
 from __future__ import annotations
 
@@ -12,7 +13,6 @@ import os
 import re
 import socket
 import time
-import warnings
 from typing import Any
 
 import optuna
@@ -32,7 +32,6 @@ SURPLUS = "surplus"  # user attribute of a trial created when the queue had just
 class Surplus(Exception):
     """Ends a trial that came from no queue entry: it is failed and counted nowhere."""
 
-warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
 

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """A stand-in for jointd in the tool's tests: --describe prints two plugins' declarations; a run
 scores the config's fam.alpha (knee RMS |alpha - 0.7| + 0.1, hip roll 0.1 worse than learning
-off above alpha 1.2 and in (0.72, 0.8], falls above alpha 1.8, fails at exactly 1.5) and writes a report shaped like jointd's, after $FAKE_JOINTD_RUN_S seconds (a trial
-long enough to kill its worker in); --check refuses a config that is no YAML or has a top-level
-key jointd's configs have not."""
+off above alpha 1.2 and in (0.72, 0.8], falls above alpha 1.8, fails at exactly 1.5) and writes
+a report shaped like jointd's, after $FAKE_JOINTD_RUN_S seconds (a trial long enough to kill
+its worker in); --check refuses a config that is no YAML or has a top-level key jointd's configs
+have not."""
 import argparse
 import json
 import os
@@ -64,7 +65,8 @@ def main():
     knee = abs(alpha - 0.7) + 0.1 if learning else 2.0
     cycles = [knee * (1 + 4.0 / (c + 1)) for c in range(8)] if learning else [knee] * 8
     joints = [{"name": "l_knee_pitch", "steady_rms_deg": knee, "cycle_rms_deg": cycles},
-              {"name": "l_hip_roll", "steady_rms_deg": 0.05 + (0.1 if alpha > 1.2 or 0.72 < alpha <= 0.8 else 0),
+              {"name": "l_hip_roll", "steady_rms_deg":
+                  0.05 + (0.1 if alpha > 1.2 or 0.72 < alpha <= 0.8 else 0),
                "cycle_rms_deg": [0.05] * 8}]
     report = {"fell": alpha > 1.8, "joints": joints, "wall_s": 0.01,
               "simulated_s": args.duration, "config": args.config}

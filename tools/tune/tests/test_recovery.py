@@ -68,6 +68,21 @@ class KillAWorker:
             self.assertIn(f"Workers: trial {number} ", f.read())
 
 
+    def test_a_trial_whose_worker_died_before_its_first_heartbeat_is_run_again(self):
+        spec = self.spec(KILLED.replace("trials: 6", "trials: 2"))
+        url = self.storage()
+        study = studies.open_study(spec, url)
+        studies.prepare(spec, study)
+        taken = study.ask()  # popped from the queue, no heartbeat yet: then the worker died
+        done = self.tune("run", spec.path, "--dir", "out", "--storage", url, "--no-plots")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(os.path.join(self.dir, "out", "trials.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(sorted(r["retry_of"] for r in rows), ["", str(taken.number)])
+        self.assertIn(f"trial {taken.number} (its worker unknown: it died as it took the trial): "
+                      "its worker died", done.stderr)
+
+
 class JournalStudy(KillAWorker, StudyFolder):
     def storage(self) -> str:
         return "journal:" + os.path.join(self.dir, "out", "journal.log")
@@ -78,7 +93,8 @@ class JournalStudy(KillAWorker, StudyFolder):
         os.makedirs(os.path.dirname(journal))
         holder = subprocess.Popen([sys.executable, "-c", (
             "import sys, time; from jointd_tune.storage import BreakableLock; "
-            f"BreakableLock({journal!r}, 3).acquire(); print('held', flush=True); time.sleep(600)")],
+            f"BreakableLock({journal!r}, 3).acquire(); print('held', flush=True); "
+            "time.sleep(600)")],
             stdout=subprocess.PIPE, text=True, cwd=os.path.dirname(os.path.dirname(FAKE)))
         self.assertEqual(holder.stdout.readline(), "held\n")
         holder.kill()
