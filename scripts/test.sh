@@ -8,7 +8,8 @@ cd "$(dirname "$0")/.."
 ./scripts/build.sh release
 ./scripts/install-node-deps.sh  # the tests' npm clients and readers (tests/live)
 ctest --preset release
-# jointd-tune's cluster backend: munged, slurmctld and slurmd started here, a 2-task array study.
+# jointd-tune's cluster backend: munged, slurmctld, slurmd and PostgreSQL started here, a 2-task
+# array study on each storage, one task cancelled mid-trial.
 ./scripts/slurm-test.sh build/release
 # Real Linux CAN in a qemu guest (this kernel has no AF_CAN), then the protocol's fuzz targets.
 ./scripts/vcan-test.sh build/release
