@@ -95,7 +95,7 @@ def cmd_run(args) -> int:
     if args.strict and broken:
         print("jointd-tune: failed runs:\n  " + "\n  ".join(broken), file=sys.stderr)
     # A worker that died has lost nothing as long as the others ran its trials.
-    incomplete = outputs.unfinished(spec, study)
+    incomplete = outputs.unfinished(study)
     return 1 if incomplete or (args.strict and broken) else 0
 
 
@@ -123,7 +123,7 @@ def cmd_submit(args) -> int:
     print(outputs.write_all(spec, study, study_dir, plots=not args.no_plots))
     for line in outputs.recovery(spec, study):
         print(f"jointd-tune: {line}", file=sys.stderr)
-    return 1 if outputs.unfinished(spec, study) else 0
+    return 1 if outputs.unfinished(study) else 0
 
 
 def cmd_status(args) -> int:
@@ -131,7 +131,7 @@ def cmd_status(args) -> int:
     study_dir, _ = _dirs(args, spec)
     study = studies.open_study(spec, studies.storage_url(spec, study_dir, args.storage))
     best = outputs.best_trial(study)
-    print(f"{spec.name}: {outputs.progress(spec, study)}; {studies.summary_json(study)}"
+    print(f"{spec.name}: {outputs.progress(study)}; {studies.summary_json(study)}"
           + (f"; best trial {best.number}: {best.value:.4f}" if best else "; no feasible trial"))
     for line in outputs.recovery(spec, study):
         print(f"  {line}")

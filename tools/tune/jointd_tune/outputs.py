@@ -55,17 +55,16 @@ def results(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
             if t.state != TrialState.WAITING and not _lost(t, rerun)]
 
 
-def unfinished(spec: Spec, study: optuna.Study) -> int:
+def unfinished(study: optuna.Study) -> int:
     """Trials of the study without a result: queued, running, or failed and not re-run."""
     return sum(1 for t in results(study) if t.state not in (TrialState.COMPLETE,
                                                             TrialState.PRUNED)) + len(
         study.get_trials(deepcopy=False, states=(TrialState.WAITING,)))
 
 
-def progress(spec: Spec, study: optuna.Study) -> str:
-    done = len(results(study)) - sum(1 for t in results(study) if t.state in (
-        TrialState.RUNNING, TrialState.FAIL))
-    return f"{done} of {done + unfinished(spec, study)} trials finished"
+def progress(study: optuna.Study) -> str:
+    done = sum(1 for t in results(study) if t.state in (TrialState.COMPLETE, TrialState.PRUNED))
+    return f"{done} of {done + unfinished(study)} trials finished"
 
 
 def recovery(spec: Spec, study: optuna.Study) -> list[str]:
@@ -211,7 +210,7 @@ def summary(spec: Spec, study: optuna.Study, skipped_plots: list[str]) -> str:
              + ("; no joint more than "
                 f"{spec.objective.tolerance_deg}° worse than learning off" if
                 spec.objective.no_worse_than_off else "") + ".", "",
-             f"Trials: {progress(spec, study)}: "
+             f"Trials: {progress(study)}: "
              + ", ".join(f"{n} {s.lower()}" for s, n in sorted(states.items()))
              + f"; {fell} fell, {failed} failed, {infeasible} broke the constraint"
              + (f"; {sum(wall):.0f} s of trial wall time" if wall else "") + ".", ""]

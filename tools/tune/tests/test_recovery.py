@@ -9,7 +9,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 import unittest
 
 import optuna
@@ -18,7 +17,7 @@ from tests.mid_trial import wait as wait_mid_trial
 from tests.pg_cluster import Cluster
 from tests.test_tune import BASIC, FAKE, TOOL, StudyFolder
 
-from jointd_tune import storage, study as studies
+from jointd_tune import study as studies
 
 # Six one-second trials on two workers; a worker silent for 3 s is dead.
 KILLED = BASIC.replace("trials: 12", "trials: 6") + "heartbeat: {interval_s: 1, grace_s: 3}\n"
