@@ -1,10 +1,15 @@
 #!/usr/bin/python3
 """A stand-in for jointd in the tool's tests: --describe prints two plugins' declarations; a run
-scores the config's fam.alpha (knee RMS |alpha - 0.7| + 0.1, falls above alpha 1.8, fails at
-exactly 1.5) and writes a report shaped like jointd's."""
+scores the config's fam.alpha (knee RMS |alpha - 0.7| + 0.1, hip roll 0.1 worse than learning
+off above alpha 1.2 and in (0.72, 0.8], falls above alpha 1.8, fails at exactly 1.5) and writes
+a report shaped like jointd's, after $FAKE_JOINTD_RUN_S seconds (a trial long enough to kill
+its worker in); --check refuses a config that is no YAML or has a top-level key jointd's configs
+have not."""
 import argparse
 import json
+import os
 import sys
+import time
 
 import yaml
 
@@ -25,6 +30,7 @@ DESCRIBE = {"plugins": [
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--describe", action="store_true")
+    p.add_argument("--check", action="store_true")
     p.add_argument("--config")
     p.add_argument("--lockstep", action="store_true")
     p.add_argument("--duration", type=float)
@@ -37,8 +43,19 @@ def main():
     if args.describe:
         print(json.dumps(DESCRIBE))
         return 0
-    with open(args.config) as f:
-        doc = yaml.safe_load(f) or {}
+    try:
+        with open(args.config) as f:
+            doc = yaml.safe_load(f) or {}
+    except yaml.YAMLError as e:
+        print(f"fake jointd: {args.config}: {e}", file=sys.stderr)
+        return 2
+    unknown = set(doc) - {"include", "joints", "daemon"}
+    if unknown:
+        print(f"fake jointd: {args.config}: unknown key {sorted(unknown)[0]}", file=sys.stderr)
+        return 2
+    if args.check:
+        return 0
+    time.sleep(float(os.environ.get("FAKE_JOINTD_RUN_S", "0")))
     fam = doc.get("joints", {}).get("settings", {}).get("learning", {}).get("fam")
     learning = fam is not None or "fam" in str(doc.get("include", ""))
     alpha = (fam or {}).get("alpha", 0.2)
@@ -48,7 +65,8 @@ def main():
     knee = abs(alpha - 0.7) + 0.1 if learning else 2.0
     cycles = [knee * (1 + 4.0 / (c + 1)) for c in range(8)] if learning else [knee] * 8
     joints = [{"name": "l_knee_pitch", "steady_rms_deg": knee, "cycle_rms_deg": cycles},
-              {"name": "l_hip_roll", "steady_rms_deg": 0.05 + (0.1 if alpha > 1.2 else 0),
+              {"name": "l_hip_roll", "steady_rms_deg":
+                  0.05 + (0.1 if alpha > 1.2 or 0.72 < alpha <= 0.8 else 0),
                "cycle_rms_deg": [0.05] * 8}]
     report = {"fell": alpha > 1.8, "joints": joints, "wall_s": 0.01,
               "simulated_s": args.duration, "config": args.config}
