@@ -7,10 +7,12 @@ add_subdirectory(persist)
 add_subdirectory(loader)
 add_subdirectory(control)
 
-# The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer.
-add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
+# The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer;
+# the gait's walking pattern (ZMP preview control), planned when its motion is loaded.
+add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp
+                                 motion/gait_plan.cpp motion/gait_motion.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
-target_link_libraries(jointd_motion PRIVATE PkgConfig::FFTW3)
+target_link_libraries(jointd_motion PUBLIC jointd_settings_fields PRIVATE PkgConfig::FFTW3)
 
 # Balance from the feet's load cells: centre of pressure, support polygon, margin ([RT] after
 # construction). Pure geometry over the HAL's types; the feet's kinematics comes in through an
@@ -47,10 +49,11 @@ target_link_libraries(jointd_tables PUBLIC jointd_loop PRIVATE jointd_persist fm
 
 # The YAML sections of the daemon (`daemon`, `motion`, `joints`), validated into the settings of
 # the rooms that use them.
-add_library(jointd_config STATIC config/daemon_config.cpp config/motion_file.cpp)
+add_library(jointd_config STATIC config/daemon_config.cpp config/motion_file.cpp
+                                 config/gait_file.cpp)
 target_link_libraries(jointd_config PUBLIC
   jointd_settings jointd_hal jointd_loader jointd_loop jointd_motion jointd_control_server
-  jointd_live jointd_balance)
+  jointd_live jointd_balance jointd_kinematics)
 
 # The control socket's methods over a running loop.
 add_library(jointd_service STATIC

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/daemon_config.hpp"
+#include "config/gait_file.hpp"
 
 namespace jointd::config {
 
@@ -266,10 +267,16 @@ LoadedMotion load_motion_file(const std::filesystem::path& file,
                               std::span<const MotionLimits> limits, double period_s) {
   const std::unique_ptr<settings::Document> document = settings::Document::load(file);
   const settings::ConfigReader root(document->section(""), "");
-  const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);
-  const auto shape = static_cast<Shape>(
-      root["shape"].choice_or(0, {"keyframes", "raised_cosine", "two_harmonics"}));
+  const std::size_t kind =
+      root["shape"].choice_or(0, {"keyframes", "raised_cosine", "two_harmonics", "gait"});
   Fingerprint fingerprint;
+  if (kind == 3) {  // a walk: its period is two of its steps (config/gait_file.hpp)
+    std::unique_ptr<motion::CyclicMotion> gait =
+        load_gait(root, joints, limits, period_s, [&](double value) { fingerprint.add(value); });
+    return LoadedMotion{std::move(gait), fingerprint.value()};
+  }
+  const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);
+  const auto shape = static_cast<Shape>(kind);
   fingerprint.add(period);
   fingerprint.add(&shape, sizeof shape);
   std::unique_ptr<motion::CyclicMotion> motion =

@@ -4,13 +4,17 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/segment.hpp>
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -58,11 +62,39 @@ struct RobotModel::Kdl {
   struct Link {
     std::string parent;
     KDL::Segment segment;
-    int joint = -1;  // model index of its movable joint, -1 for a fixed one
+    int joint = -1;         // model index of its movable joint, -1 for a fixed one
+    int parent_index = -1;  // into links, -1 for the base
+    double mass = 0;
+    KDL::Vector centre;  // of mass, in the link's frame
   };
   KDL::Tree tree;
   std::vector<Link> links;  // depth-first below the base
+  double base_mass = 0;
+  KDL::Vector base_centre;
+  std::map<std::string, std::vector<Vector3>> soles;  // per link with collision spheres
 };
+
+namespace {
+
+void add_inertial(const urdf::Link& link, double& mass, KDL::Vector& centre) {
+  if (!link.inertial) return;
+  mass = link.inertial->mass;
+  centre = to_kdl(link.inertial->origin.position);
+}
+
+std::vector<Vector3> sole_of(const urdf::Link& link) {
+  std::vector<Vector3> points;
+  for (const urdf::CollisionSharedPtr& collision : link.collision_array) {
+    if (!collision || !collision->geometry || collision->geometry->type != urdf::Geometry::SPHERE)
+      continue;
+    const double radius = static_cast<const urdf::Sphere&>(*collision->geometry).radius;
+    const urdf::Vector3& c = collision->origin.position;
+    points.push_back({c.x, c.y, c.z - radius});
+  }
+  return points;
+}
+
+}  // namespace
 
 RobotModel RobotModel::from_file(const std::filesystem::path& path) {
   std::ifstream file(path);
@@ -89,6 +121,7 @@ RobotModel::RobotModel(std::string urdf, const std::string& source)
   }
   base_frame_ = base->name;
   kdl_->tree = KDL::Tree(base_frame_);
+  add_inertial(*base, kdl_->base_mass, kdl_->base_centre);
 
   std::vector<urdf::LinkConstSharedPtr> pending(base->child_links.rbegin(),
                                                 base->child_links.rend());
@@ -107,7 +140,13 @@ RobotModel::RobotModel(std::string urdf, const std::string& source)
       if (joint_names_.size() <= static_cast<std::size_t>(index)) joint_names_.resize(index + 1);
       joint_names_[index] = joint.name;
     }
-    kdl_->links.push_back({joint.parent_link_name, segment, index});
+    Kdl::Link entry{joint.parent_link_name, segment, index, -1, 0.0, KDL::Vector::Zero()};
+    for (std::size_t i = 0; i < kdl_->links.size(); ++i)
+      if (kdl_->links[i].segment.getName() == entry.parent)
+        entry.parent_index = static_cast<int>(i);
+    add_inertial(*link, entry.mass, entry.centre);
+    if (std::vector<Vector3> sole = sole_of(*link); !sole.empty()) kdl_->soles[link->name] = sole;
+    kdl_->links.push_back(std::move(entry));
     pending.insert(pending.end(), link->child_links.rbegin(), link->child_links.rend());
   }
 }
@@ -244,6 +283,90 @@ std::unique_ptr<balance::FootKinematics> RobotModel::foot_kinematics(
     chains.push_back(std::move(foot));
   }
   return std::make_unique<KdlFootChains>(std::move(chains));
+}
+
+namespace {
+
+class KdlLegSolver final : public LegSolver {
+ public:
+  KdlLegSolver(KDL::Chain chain, std::vector<std::size_t> joints)
+      : chain_(std::move(chain)),
+        joints_(std::move(joints)),
+        solver_(chain_, 1e-9, 200),
+        forward_(chain_),
+        seed_(chain_.getNrOfJoints()),
+        result_(chain_.getNrOfJoints()) {}
+
+  double solve(const Vector3& foot, std::span<double> angles) const override {
+    for (std::size_t i = 0; i < joints_.size(); ++i) seed_(i) = angles[joints_[i]];
+    const KDL::Frame target(KDL::Rotation::Identity(), {foot.x, foot.y, foot.z});
+    // Whatever the solver's code (its iterations or its steps ran out), the pose error left says
+    // whether the foot got there.
+    solver_.CartToJnt(seed_, target, result_);
+    KDL::Frame reached;
+    forward_.JntToCart(result_, reached);
+    for (std::size_t i = 0; i < joints_.size(); ++i) angles[joints_[i]] = result_(i);
+    const KDL::Twist error = KDL::diff(reached, target);
+    const double left = std::max(error.vel.Norm(), error.rot.Norm());
+    return std::isfinite(left) ? left : std::numeric_limits<double>::infinity();
+  }
+  const std::vector<std::size_t>& joints() const noexcept override { return joints_; }
+
+ private:
+  KDL::Chain chain_;
+  std::vector<std::size_t> joints_;
+  mutable KDL::ChainIkSolverPos_LMA solver_;
+  mutable KDL::ChainFkSolverPos_recursive forward_;
+  mutable KDL::JntArray seed_, result_;
+};
+
+}  // namespace
+
+std::unique_ptr<LegSolver> RobotModel::leg_solver(const std::string& foot,
+                                                  const JointOrder& order) const {
+  KDL::Chain chain;
+  if (!kdl_->tree.getChain(base_frame_, foot, chain))
+    throw ModelError(fmt::format("the model has no link '{}' below '{}'", foot, base_frame_));
+  std::vector<std::size_t> joints;
+  for (const KDL::Segment& segment : chain.segments) {
+    if (segment.getJoint().getType() == KDL::Joint::Fixed) continue;
+    const int outside =
+        order.model_to_outside_[kdl_->tree.getSegment(segment.getName())->second.q_nr];
+    if (outside < 0)
+      throw ModelError(fmt::format("joint '{}' of the chain to '{}' is not one of the robot's",
+                                   segment.getJoint().getName(), foot));
+    joints.push_back(static_cast<std::size_t>(outside));
+  }
+  return std::make_unique<KdlLegSolver>(std::move(chain), std::move(joints));
+}
+
+Vector3 RobotModel::centre_of_mass(const JointOrder& order,
+                                   std::span<const double> positions) const {
+  std::vector<KDL::Frame> frames(kdl_->links.size());
+  KDL::Vector sum = kdl_->base_mass * kdl_->base_centre;
+  for (std::size_t i = 0; i < kdl_->links.size(); ++i) {
+    const Kdl::Link& link = kdl_->links[i];
+    const int outside = link.joint < 0 ? -1 : order.model_to_outside_[link.joint];
+    const KDL::Frame parent =
+        link.parent_index < 0 ? KDL::Frame::Identity() : frames[link.parent_index];
+    frames[i] = parent * link.segment.pose(outside < 0 ? 0.0 : positions[outside]);
+    sum += link.mass * (frames[i] * link.centre);
+  }
+  const double total = mass();
+  return {sum.x() / total, sum.y() / total, sum.z() / total};
+}
+
+double RobotModel::mass() const noexcept {
+  double total = kdl_->base_mass;
+  for (const Kdl::Link& link : kdl_->links) total += link.mass;
+  return total;
+}
+
+std::vector<Vector3> RobotModel::sole_points(const std::string& link) const {
+  const auto found = kdl_->soles.find(link);
+  if (found == kdl_->soles.end())
+    throw ModelError(fmt::format("the model's link '{}' has no collision spheres", link));
+  return found->second;
 }
 
 }  // namespace jointd::kinematics

@@ -63,6 +63,20 @@ class JointOrder {
   std::vector<std::string> unreached_;
 };
 
+// One leg's inverse kinematics over its chain from the base to its foot: orocos-kdl's
+// Levenberg-Marquardt solver, bounded iterations. Off the RT path (the gait's plan when its motion
+// is loaded).
+class LegSolver {
+ public:
+  virtual ~LegSolver() = default;
+  // Angles in the JointOrder's order: the chain's joints seeded from `angles`, solved into them for
+  // the foot link at `foot` in the base frame with the base's orientation. Returns the pose error
+  // left: the larger of the position's (m) and the orientation's (rad).
+  virtual double solve(const Vector3& foot, std::span<double> angles) const = 0;
+  // The chain's joints, as indices of the JointOrder.
+  virtual const std::vector<std::size_t>& joints() const noexcept = 0;
+};
+
 class RobotModel {
  public:
   // Reads and parses the URDF; throws ModelError naming `path`.
@@ -109,6 +123,17 @@ class RobotModel {
   // model lacks.
   std::unique_ptr<balance::FootKinematics> foot_kinematics(std::span<const std::string> links,
                                                            const JointOrder& order) const;
+
+  // The chain from the base to `foot` for inverse kinematics; throws ModelError for a link the
+  // model lacks or a chain whose joints are not all in `order`.
+  std::unique_ptr<LegSolver> leg_solver(const std::string& foot, const JointOrder& order) const;
+  // The whole robot's centre of mass in the base frame for angles in `order`'s joint order, and
+  // its mass (kg): the URDF's links' masses at their inertial origins.
+  Vector3 centre_of_mass(const JointOrder& order, std::span<const double> positions) const;
+  double mass() const noexcept;
+  // The lowest points of a link's collision spheres (their centres less the radius along z), in
+  // the link's frame: a foot's sole. Throws ModelError for a link the model lacks.
+  std::vector<Vector3> sole_points(const std::string& link) const;
 
  private:
   struct Kdl;

@@ -54,7 +54,11 @@ CyclicMotion::CyclicMotion(std::size_t joints, double period_s)
 
 std::vector<double> CyclicMotion::rest_posture() const {
   std::vector<double> position(joints_), velocity(joints_);
-  sample(0.0, position, velocity);
+  if (lead_in_s() > 0) {
+    sample_lead_in(0.0, position, velocity);
+  } else {
+    sample(0.0, position, velocity);
+  }
   return position;
 }
 
@@ -188,8 +192,13 @@ void Trajectory::blend_from(std::span<const double> posture, std::size_t motion)
 
 void Trajectory::aim_at(std::size_t motion) noexcept {
   current_ = motion;
-  motions_[current_]->sample(0.0, scratch_, to_velocity_);
-  motions_[current_]->sample_acceleration(0.0, to_acceleration_);
+  if (motions_[current_]->lead_in_s() > 0) {  // into its lead-in's first posture, still
+    std::fill(to_velocity_.begin(), to_velocity_.end(), 0.0);
+    std::fill(to_acceleration_.begin(), to_acceleration_.end(), 0.0);
+  } else {
+    motions_[current_]->sample(0.0, scratch_, to_velocity_);
+    motions_[current_]->sample_acceleration(0.0, to_acceleration_);
+  }
   switching_ = true;
 }
 
@@ -236,7 +245,15 @@ void Trajectory::sample(double time, Setpoints& out) const noexcept {
     return;
   }
   const CyclicMotion& motion = *motions_[current_];
-  const double cycles = (time - settle_s_) / motion.period();
+  const double lead_in = motion.lead_in_s();
+  if (time - settle_s_ < lead_in) {
+    out.phase = 0;
+    out.cycle = 0;
+    out.cyclic = false;
+    motion.sample_lead_in(time - settle_s_, out.position, out.velocity);
+    return;
+  }
+  const double cycles = (time - settle_s_ - lead_in) / motion.period();
   out.cycle = static_cast<std::uint64_t>(cycles);
   out.phase = cycles - std::floor(cycles);
   out.cyclic = true;

@@ -29,8 +29,16 @@ class CyclicMotion {
                       std::span<double> velocity) const noexcept = 0;
   // [RT] Their accelerations (rad/s²).
   virtual void sample_acceleration(double phase, std::span<double> acceleration) const noexcept = 0;
-  // The posture at phase 0, where the motion starts and each cycle ends.
+  // The posture a run settles into before the motion: its lead-in's first (below), else phase 0,
+  // where each cycle ends.
   std::vector<double> rest_posture() const;
+  // A motion that cannot start standing still at its phase 0 — a walk, whose body moves there —
+  // plays a lead-in first: from a posture it stands in, still, into phase 0 of its first cycle,
+  // once after the settle (nothing learns in it). 0: none.
+  virtual double lead_in_s() const noexcept { return 0; }
+  // [RT] Its positions and velocities `time` s into the lead-in.
+  virtual void sample_lead_in(double /*time*/, std::span<double> /*position*/,
+                              std::span<double> /*velocity*/) const noexcept {}
 
  protected:
   CyclicMotion(std::size_t joints, double period_s);

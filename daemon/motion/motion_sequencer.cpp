@@ -23,7 +23,8 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
   } else if (request == MotionRequest::kStart && held_) {
     held_ = false;
     if (wanted == before) {
-      origin_ = time - trajectory_->settle_time();  // resume at phase 0 of a new cycle 0
+      // Resume at phase 0 of a new cycle 0, past a lead-in.
+      origin_ = time - trajectory_->settle_time() - trajectory_->motion().lead_in_s();
     } else {
       trajectory_->blend_from(position_, wanted);  // from the held rest posture, still
       origin_ = time;

@@ -1,0 +1,14 @@
+# Walking forward (docs/motions.md, "Gait"): 0.08 m steps of 0.7 s, the centre of mass from ZMP
+# preview control, the legs' joints from inverse kinematics on the URDF; the arms held as in the
+# crouch's rest posture. One cycle is a stride of two steps, from the middle of a double support
+# (the right foot ahead) to the next; the lead-in walks into it from standing.
+shape: gait
+model: ../guroo.urdf
+step_length_m: 0.08
+step_width_m: 0.13
+step_period_s: 0.7
+double_support: 0.2
+lift_m: 0.03
+pelvis_height_m: 0.765
+start_strides: 2
+hold_deg: {l_shoulder_pitch: 17, r_shoulder_pitch: 17, l_elbow_pitch: 73, r_elbow_pitch: 73}
