@@ -28,6 +28,7 @@ target_link_libraries(jointd_balance PUBLIC jointd_hal jointd_settings_fields)
 add_library(jointd_loop STATIC
   core/balance_guard.cpp
   core/controller_instance.cpp
+  core/gait_stabiliser.cpp
   core/control_loop.cpp
   core/cycle_statistics.cpp
   core/joint_faults.cpp

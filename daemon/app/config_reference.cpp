@@ -10,6 +10,7 @@
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
+#include "core/gait_stabiliser.hpp"
 #include "core/learning_supervisor.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
@@ -33,8 +34,11 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "`motion.limits.defaults` for every joint first.");
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
-  static constexpr std::array kBalanceExtraKeys{settings::ExtraKey{
-      "guard", "map", "", "the learning supervisor's balance guard: `balance.guard` below"}};
+  static constexpr std::array kBalanceExtraKeys{
+      settings::ExtraKey{"guard", "map", "",
+                         "the learning supervisor's balance guard: `balance.guard` below"},
+      settings::ExtraKey{"stabiliser", "map", "",
+                         "a gait motion's balance stabiliser: `balance.stabiliser` below"}};
   text += settings::section_table<balance::BalanceSettings>(
       "balance",
       "The balance estimate from the feet's load cells (docs/balance.md): centre of pressure, "
@@ -44,6 +48,11 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "balance.guard",
       "The learning supervisor's balance guard (docs/balance.md): holds every learner when the "
       "margin's trend points to a fall. Acts only with the supervisor on and a balance estimate.");
+  text += settings::section_table<core::StabiliserSettings>(
+      "balance.stabiliser",
+      "A gait motion's balance stabiliser (docs/balance.md): shifts the pelvis against the feet "
+      "from the measured ZMP's error against the plan's, through the legs' Jacobian the gait "
+      "solved when it was loaded. Acts only on a gait, with a balance estimate.");
   text += settings::section_table<core::StreamSettings>(
       "setpoints",
       "Set-points streamed from outside over the control socket (docs/motions.md, "
@@ -58,6 +67,7 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
   text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
+  text += settings::counter_rows<core::StabiliserCounters>("stabiliser.", "the gait's stabiliser");
   text += backend_counters;
   return text;
 }

@@ -267,6 +267,7 @@ std::optional<int> Daemon::prepare_loop() {
   loop_options.duration_s = options_.duration_s;
   loop_options.supervisor = assembly_.supervisor;
   loop_options.balance_guard = assembly_.balance_guard;
+  loop_options.stabiliser = assembly_.stabiliser;
   loop_options.stream = assembly_.stream;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
@@ -591,6 +592,7 @@ int Daemon::write_report() {
   timing.clock = clock_->counters();
   timing.latency = clock_->latency().snapshot().summary();
   timing.loop = loop_->counters();
+  timing.stabiliser = loop_->stabiliser_counters();
   timing.backend = service::backend_counters_json(loop_->backend());
   if (live_) timing.foxglove = live_->stats();
   SupervisorOutcome supervisor{loop_->supervisor().counters(), loop_->balance_guard_counters(), {}};

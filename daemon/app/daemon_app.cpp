@@ -100,6 +100,7 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
   a.settings = config::parse_daemon_settings(document);
   a.supervisor = config::parse_supervisor(document);
   a.balance_guard = config::parse_balance_guard(document);
+  a.stabiliser = config::parse_stabiliser(document);
   const settings::ConfigReader hal_section(document.section("hal"), "hal");
   if (!hal_section.defined()) hal_section.fail("missing: the hardware backend's section");
   const settings::ConfigReader backend_name = hal_section["backend"];

@@ -46,6 +46,7 @@ struct Assembly {
   config::DaemonSettings settings;
   core::SupervisorSettings supervisor;
   core::BalanceGuardSettings balance_guard;
+  core::StabiliserSettings stabiliser;
   core::StreamSettings stream;  // `setpoints`, with motion.limits' velocities
   config::MotionStart motion_start = config::MotionStart::kAuto;  // motion.start, for the backend
   std::shared_ptr<const void> plugins;  // keeps the plugin libraries mapped; outlives `stacks`

@@ -123,6 +123,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   }
   out["joints"] = joints;
   out["supervisor"] = control::fields_json(supervisor.counters);
+  out["stabiliser"] = control::fields_json(timing.stabiliser);
   control::add_fields(out["supervisor"], supervisor.balance_guard);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
   out["backend"] = timing.backend;

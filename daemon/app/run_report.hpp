@@ -85,6 +85,7 @@ class RunReport {
     rt::ClockCounters clock;
     rt::LatencySummary latency;
     core::LoopCounters loop;
+    core::StabiliserCounters stabiliser;
     nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
     nlohmann::json foxglove;                            // the live view's counters, when it ran
   };

@@ -201,7 +201,7 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document) {
 balance::BalanceSettings parse_balance(const settings::Document& document) {
   balance::BalanceSettings s;
   const settings::ConfigReader section(document.section("balance"), "balance");
-  settings::read_fields(section, s, {"guard"});
+  settings::read_fields(section, s, {"guard", "stabiliser"});
   if (!s.urdf.empty() && !std::ifstream(s.urdf))
     section["urdf"].fail("cannot read " + s.urdf.string());
   return s;
@@ -210,6 +210,13 @@ balance::BalanceSettings parse_balance(const settings::Document& document) {
 core::BalanceGuardSettings parse_balance_guard(const settings::Document& document) {
   core::BalanceGuardSettings s;
   settings::read_fields(settings::ConfigReader(document.section("balance"), "balance")["guard"], s);
+  return s;
+}
+
+core::StabiliserSettings parse_stabiliser(const settings::Document& document) {
+  core::StabiliserSettings s;
+  settings::read_fields(
+      settings::ConfigReader(document.section("balance"), "balance")["stabiliser"], s);
   return s;
 }
 

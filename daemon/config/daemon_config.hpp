@@ -34,6 +34,7 @@
 #include "config/motion_file.hpp"
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
+#include "core/gait_stabiliser.hpp"
 #include "core/learning_supervisor.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
@@ -184,6 +185,8 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document);
 balance::BalanceSettings parse_balance(const settings::Document& document);
 // `balance.guard`: the learning supervisor's balance guard, as BalanceGuardSettings declares.
 core::BalanceGuardSettings parse_balance_guard(const settings::Document& document);
+// `balance.stabiliser`: the gait's stabiliser, as StabiliserSettings declares.
+core::StabiliserSettings parse_stabiliser(const settings::Document& document);
 // The `setpoints` section (streamed set-points, docs/motions.md), each joint's velocity limit
 // from `limits` (motion.limits).
 core::StreamSettings parse_stream_settings(const settings::Document& document,

@@ -23,6 +23,7 @@ constexpr double kPeriodicTolerance = 1e-3;  // m of the stride's mismatch over 
 constexpr double kSoleClearance = 0.02;      // m between the soles' contact points
 constexpr int kCentreOfMassIterations = 4;   // of placing the pelvis under the planned CoM
 constexpr std::size_t kChecksPerSample = 4;  // of the joints' velocity and acceleration
+constexpr double kShiftStep = 1e-3;          // m, the legs' Jacobian's finite difference
 
 std::string number(double value, int precision = 3) {
   std::ostringstream out;
@@ -79,19 +80,21 @@ class Legs {
                kinematics::Vector3& offset) const {
     Solved solved;
     for (int i = 0; i < kCentreOfMassIterations; ++i) {
-      solved.pelvis_x = at.com_x - offset.x;
-      solved.pelvis_y = at.com_y - offset.y;
-      const auto relative = [&](const motion::Vec3& ankle) {
-        return kinematics::Vector3{ankle.x - solved.pelvis_x, ankle.y - solved.pelvis_y,
-                                   ankle.z - pelvis_height_};
-      };
-      const double left = left_->solve(relative(at.left), angles);
-      const double right = right_->solve(relative(at.right), angles);
-      solved.error = std::max(left, right);
-      solved.left_worse = left >= right;
+      solved = place(at, at.com_x - offset.x, at.com_y - offset.y, angles);
       offset = model_.centre_of_mass(order_, angles);
     }
     return solved;
+  }
+
+  // Both legs with the pelvis at (x, y).
+  Solved place(const motion::GaitSample& at, double x, double y,
+               std::vector<double>& angles) const {
+    const auto relative = [&](const motion::Vec3& ankle) {
+      return kinematics::Vector3{ankle.x - x, ankle.y - y, ankle.z - pelvis_height_};
+    };
+    const double left = left_->solve(relative(at.left), angles);
+    const double right = right_->solve(relative(at.right), angles);
+    return Solved{std::max(left, right), left >= right, x, y};
   }
 
   const std::vector<std::size_t>& left_joints() const { return left_->joints(); }
@@ -254,6 +257,8 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
   const std::size_t count = plan.samples.size();
   std::vector<std::vector<double>> tracks(n, std::vector<double>(count));
   std::vector<motion::GaitPoint> points(count);
+  std::vector<std::vector<double>> shift_x(n, std::vector<double>(count, 0.0));
+  std::vector<std::vector<double>> shift_y = shift_x;
   for (std::size_t i = 0; i < count; ++i) {
     const motion::GaitSample& at = plan.samples[i];
     const Legs::Solved solved = legs.solve(at, seed, offset);
@@ -273,11 +278,21 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
           "] deg (hal.joints[].range): a shorter step, or another pelvis_height_m?");
     }
     for (std::size_t j = 0; j < n; ++j) tracks[j][i] = seed[j];
+    // The legs' Jacobian against the pelvis's place, by finite differences of the IK.
+    for (const bool forward : {true, false}) {
+      std::vector<double> shifted = seed;
+      legs.place(at, solved.pelvis_x + (forward ? kShiftStep : 0.0),
+                 solved.pelvis_y + (forward ? 0.0 : kShiftStep), shifted);
+      for (const std::size_t j : moving) {
+        (forward ? shift_x : shift_y)[j][i] = (shifted[j] - seed[j]) / kShiftStep;
+      }
+    }
     points[i] = {at.zmp_x - solved.pelvis_x, at.zmp_y - solved.pelvis_y, at.support,
                  static_cast<double>(at.step)};
   }
-  auto gait = std::make_unique<motion::GaitMotion>(tracks, std::move(points), plan.lead_in,
-                                                   plan.stride, plan.dt);
+  auto gait =
+      std::make_unique<motion::GaitMotion>(tracks, std::move(points), std::move(shift_x),
+                                           std::move(shift_y), plan.lead_in, plan.stride, plan.dt);
   check_limits(*gait, plan, moving, joints, limits, root["step_period_s"]);
   fingerprint(gait->period());
   for (const std::vector<double>& track : tracks)

@@ -49,6 +49,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       stop_ramp_(options_.stop_ramp_s, options_.duration_s, period_),
       faults_(joints_.size()),
       tables_(trajectory_stages(joints_), trajectory_->motion_count()),
+      stabiliser_(*trajectory_, options_.stabiliser, joints_.size()),
       handover_(joints_.size(),
                 RecoveryBlend::ticks_for(trajectory_->settle_time(), trajectory_period())),
       published_health_(std::make_unique<rt::Seqlock<hal::BoardHealth>[]>(board_health_.size())),
@@ -241,6 +242,9 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   }
   supervisor_->stamp(time, tick_, setpoints.cycle);
   if (setpoints.cyclic && balance_) balance_guard_->tick(balance_->sample(), trajectory_period());
+  stabiliser_.tick(trajectory_->current(), setpoints,
+                   balance_ && !stream_.active() ? &balance_->sample() : nullptr,
+                   trajectory_period());
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -322,6 +326,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   }
   if (desired) {
     s.position_desired = setpoints.position[j];
+    if (stabiliser_.active()) s.position_desired += stabiliser_.change(j);
     s.velocity_desired = setpoints.velocity[j];
   }
   if (measured) {

@@ -43,6 +43,7 @@
 
 #include "balance/balance_estimator.hpp"
 #include "core/balance_guard.hpp"
+#include "core/gait_stabiliser.hpp"
 #include "core/controller_instance.hpp"
 #include "core/correction_handover.hpp"
 #include "core/cycle_statistics.hpp"
@@ -133,6 +134,7 @@ class ControlLoop {
     std::uint32_t telemetry_every = 1;  // trajectory ticks per telemetry row; 0 = none
     SupervisorSettings supervisor;
     BalanceGuardSettings balance_guard;  // acts only with the supervisor and a balance estimate
+    StabiliserSettings stabiliser;       // a gait motion's, with a balance estimate
     StreamSettings stream;
   };
 
@@ -206,6 +208,7 @@ class ControlLoop {
   const StreamedSetpoints& stream() const noexcept { return stream_; }
   LearningSupervisor& supervisor() noexcept { return *supervisor_; }
   const LearningSupervisor& supervisor() const noexcept { return *supervisor_; }
+  StabiliserCounters stabiliser_counters() const noexcept { return stabiliser_.counters(); }
   BalanceGuardCounters balance_guard_counters() const noexcept {
     return balance_guard_->counters();
   }
@@ -288,6 +291,7 @@ class ControlLoop {
   std::unique_ptr<balance::BalanceEstimator> balance_;
   std::unique_ptr<BalanceGuard> balance_guard_;
   MotionTables tables_;
+  GaitStabiliser stabiliser_;
   CorrectionHandover handover_;
   hal::Drives drives_ = hal::Drives::kDisarmed;  // as the HAL told this tick
 

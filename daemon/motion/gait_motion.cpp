@@ -23,16 +23,24 @@ std::vector<JointPath> stride_paths(const std::vector<std::vector<double>>& trac
 }  // namespace
 
 GaitMotion::GaitMotion(const std::vector<std::vector<double>>& tracks,
-                       std::vector<GaitPoint> points, std::size_t lead_in, std::size_t stride,
-                       double dt)
+                       std::vector<GaitPoint> points, std::vector<std::vector<double>> shift_x,
+                       std::vector<std::vector<double>> shift_y, std::size_t lead_in,
+                       std::size_t stride, double dt)
     : CyclicMotion(tracks.size(), static_cast<double>(stride) * dt),
       stride_(stride_paths(tracks, lead_in, stride), static_cast<double>(stride) * dt),
       points_(std::move(points)),
+      shift_x_(std::move(shift_x)),
+      shift_y_(std::move(shift_y)),
       lead_in_(lead_in),
       stride_samples_(stride),
       dt_(dt) {
-  if (points_.size() != lead_in + stride + 1)
+  if (points_.size() != lead_in + stride + 1 || shift_x_.size() != tracks.size() ||
+      shift_y_.size() != tracks.size())
     throw std::invalid_argument("a gait's plan needs the lead-in's and a stride's samples");
+  for (std::size_t j = 0; j < tracks.size(); ++j) {
+    if (shift_x_[j].size() != points_.size() || shift_y_[j].size() != points_.size())
+      throw std::invalid_argument("a gait's Jacobian needs the plan's samples");
+  }
   for (const std::vector<double>& track : tracks) {
     lead_in_tracks_.emplace_back(track.begin(),
                                  track.begin() + static_cast<std::ptrdiff_t>(lead_in + 2));
@@ -79,6 +87,21 @@ GaitPoint GaitMotion::point_at(double sample) const noexcept {
   out.zmp_y = a.zmp_y + (b.zmp_y - a.zmp_y) * u;
   out.step = a.step + (b.step - a.step) * u;
   return out;
+}
+
+void GaitMotion::shift(double phase, double lead_in, double dx, double dy,
+                       std::span<double> change) const noexcept {
+  const double at = lead_in >= 0
+                        ? std::min(lead_in / dt_, static_cast<double>(lead_in_))
+                        : static_cast<double>(lead_in_) +
+                              std::clamp(phase, 0.0, 1.0) * static_cast<double>(stride_samples_);
+  const auto i = std::min(static_cast<std::size_t>(at), points_.size() - 2);
+  const double u = at - static_cast<double>(i);
+  for (std::size_t j = 0; j < shift_x_.size(); ++j) {
+    const double jx = shift_x_[j][i] + (shift_x_[j][i + 1] - shift_x_[j][i]) * u;
+    const double jy = shift_y_[j][i] + (shift_y_[j][i + 1] - shift_y_[j][i]) * u;
+    change[j] = jx * dx + jy * dy;
+  }
 }
 
 GaitPoint GaitMotion::planned(double phase) const noexcept {

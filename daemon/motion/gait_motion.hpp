@@ -24,8 +24,11 @@ struct GaitPoint {
 class GaitMotion final : public CyclicMotion {
  public:
   // `tracks` per joint: the lead-in's `lead_in` samples, then the stride's `stride` and one more
-  // (the next stride's first), every `dt` s; `points` the plan's balance at the same samples.
+  // (the next stride's first), every `dt` s; `points` the plan's balance at the same samples;
+  // `shift_x`, `shift_y` per joint at the same samples: how its angle changes as the pelvis moves
+  // forward, to the left (rad/m), the feet staying where they are.
   GaitMotion(const std::vector<std::vector<double>>& tracks, std::vector<GaitPoint> points,
+             std::vector<std::vector<double>> shift_x, std::vector<std::vector<double>> shift_y,
              std::size_t lead_in, std::size_t stride, double dt);
 
   void sample(double phase, std::span<double> position,
@@ -38,6 +41,11 @@ class GaitMotion final : public CyclicMotion {
   // [RT] The plan's balance at `phase` of a stride, or `time` s into the lead-in.
   GaitPoint planned(double phase) const noexcept;
   GaitPoint planned_lead_in(double time) const noexcept;
+  // [RT] The joints' angles change for the pelvis moved by (dx, dy) m at the same sample: the
+  // legs' Jacobian, solved when the motion was loaded. `lead_in` >= 0: at that time of the
+  // lead-in, else at `phase`.
+  void shift(double phase, double lead_in, double dx, double dy,
+             std::span<double> change) const noexcept;
 
  private:
   GaitPoint point_at(double sample) const noexcept;
@@ -45,6 +53,7 @@ class GaitMotion final : public CyclicMotion {
   KeyframedMotion stride_;
   std::vector<std::vector<double>> lead_in_tracks_;  // per joint, lead_in + 2 samples
   std::vector<GaitPoint> points_;
+  std::vector<std::vector<double>> shift_x_, shift_y_;
   std::size_t lead_in_;
   std::size_t stride_samples_;
   double dt_;

@@ -225,6 +225,7 @@ void Trajectory::sample_blend(double time, Setpoints& out) const noexcept {
 }
 
 void Trajectory::sample(double time, Setpoints& out) const noexcept {
+  out.lead_in = -1;
   if (time < settle_s_) {
     out.phase = 0;
     out.cycle = 0;
@@ -250,7 +251,8 @@ void Trajectory::sample(double time, Setpoints& out) const noexcept {
     out.phase = 0;
     out.cycle = 0;
     out.cyclic = false;
-    motion.sample_lead_in(time - settle_s_, out.position, out.velocity);
+    out.lead_in = time - settle_s_;
+    motion.sample_lead_in(out.lead_in, out.position, out.velocity);
     return;
   }
   const double cycles = (time - settle_s_ - lead_in) / motion.period();

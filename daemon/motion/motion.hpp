@@ -124,6 +124,7 @@ struct Setpoints {
   double phase = 0;
   std::uint64_t cycle = 0;
   bool cyclic = false;  // false while settling or stopped: no phase, nothing learns
+  double lead_in = -1;  // s into the motion's lead-in (CyclicMotion::lead_in_s), -1 outside it
 };
 
 // The run's timeline over a library of motions, one of them current: settle from the start
@@ -158,6 +159,7 @@ class Trajectory {
   void sample(double time, Setpoints& out) const noexcept;
 
   const CyclicMotion& motion() const noexcept { return *motions_[current_]; }
+  const CyclicMotion& motion_at(std::size_t index) const noexcept { return *motions_[index]; }
   std::size_t current() const noexcept { return current_; }
   std::size_t motion_count() const noexcept { return motions_.size(); }
   const std::vector<std::string>& names() const noexcept { return names_; }

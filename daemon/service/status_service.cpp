@@ -111,6 +111,7 @@ Json StatusService::stats() const {
              {"joints", joints_stats()},
              {"boards", boards_stats()}};
   control::add_fields(stats["supervisor"], loop_.balance_guard_counters());
+  stats["stabiliser"] = control::fields_json(loop_.stabiliser_counters());
   if (loop_.balance_estimated()) {
     stats["last_cycle_balance"] = control::fields_json(loop_.last_cycle_balance());
   }

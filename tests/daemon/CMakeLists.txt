@@ -73,6 +73,9 @@ add_dependencies(balance_physics_test jointd_fam jointd_pi)
 jointd_add_test(motion_file_test SOURCES motion_file_test.cpp LIBS jointd_config jointd_hal_joint_map)
 jointd_add_test(gait_file_test SOURCES gait_file_test.cpp
                 LIBS jointd_config jointd_hal_joint_map jointd_kinematics)
+jointd_add_test(gait_walk_test SOURCES gait_walk_test.cpp
+                LIBS jointd_app jointd_backends jointd_hal_joint_map)
+add_dependencies(gait_walk_test jointd_pi)
 jointd_add_test(motion_tables_sim_test SOURCES motion_tables_sim_test.cpp
                 LIBS jointd_app jointd_backends)
 add_dependencies(motion_tables_sim_test jointd_fam jointd_pi)

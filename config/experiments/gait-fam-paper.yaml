@@ -1,0 +1,2 @@
+# Walking forward with the paper's FAM.
+include: [../guroo-gait.yaml, ../fam-paper.yaml]

@@ -1,0 +1,45 @@
+#include "core/gait_stabiliser.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace jointd::core {
+
+GaitStabiliser::GaitStabiliser(const motion::Trajectory& motions,
+                               const StabiliserSettings& settings, std::size_t joints)
+    : settings_(settings), change_(joints, 0.0) {
+  for (std::size_t m = 0; m < motions.motion_count(); ++m) {
+    gaits_.push_back(dynamic_cast<const motion::GaitMotion*>(&motions.motion_at(m)));
+  }
+}
+
+void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoints,
+                          const balance::BalanceSample* balance, double dt) noexcept {
+  const motion::GaitMotion* gait = current < gaits_.size() ? gaits_[current] : nullptr;
+  const bool walking = setpoints.cyclic || setpoints.lead_in >= 0;
+  if (!settings_.enabled || gait == nullptr || !walking) {
+    active_ = false;
+    shift_ = {};
+    error_ = {};
+    return;
+  }
+  const motion::GaitPoint plan = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
+                                                        : gait->planned(setpoints.phase);
+  const double leak = dt / settings_.leak_s;
+  shift_.x -= leak * shift_.x;
+  shift_.y -= leak * shift_.y;
+  if (balance != nullptr && balance->valid) {
+    error_ = {balance->cop.x - plan.zmp_x, balance->cop.y - plan.zmp_y};
+    shift_.x += settings_.zmp_gain * error_.x * dt;
+    shift_.y += settings_.zmp_gain * error_.y * dt;
+  }
+  const double limit = settings_.max_shift;
+  const bool saturated = std::abs(shift_.x) > limit || std::abs(shift_.y) > limit;
+  shift_ = {std::clamp(shift_.x, -limit, limit), std::clamp(shift_.y, -limit, limit)};
+  gait->shift(setpoints.phase, setpoints.lead_in, shift_.x, shift_.y, change_);
+  active_ = true;
+  corrected_.fetch_add(1, std::memory_order_relaxed);
+  if (saturated) saturated_.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace jointd::core

@@ -1,0 +1,92 @@
+// The gait's balance stabiliser (docs/balance.md, "The gait's stabiliser"): at every trajectory
+// tick of a gait motion it moves the pelvis relative to the feet by a small shift that follows
+// the measured ZMP's error against the plan's — the centre of mass goes where the measured ZMP
+// says it is falling, so the ZMP comes back towards the plan (Choi et al. 2007's ZMP term) — and
+// leaks back to the plan's posture. The shift becomes joint angles through the legs' Jacobian the
+// gait solved when it was loaded (motion::GaitMotion::shift): no solver runs here. Built off the
+// RT path; tick() and change() are [RT].
+#pragma once
+
+#include <jointd/settings/fields.hpp>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <tuple>
+#include <vector>
+
+#include "balance/balance_estimator.hpp"
+#include "motion/gait_motion.hpp"
+#include "motion/motion.hpp"
+
+namespace jointd::core {
+
+struct StabiliserSettings {
+  bool enabled = true;
+  double zmp_gain = 4.0;    // 1/s
+  double leak_s = 1.0;      // s
+  double max_shift = 0.03;  // m
+
+  static constexpr auto fields() {
+    using S = StabiliserSettings;
+    return std::tuple{
+        settings::flag("enabled", &S::enabled,
+                       "correct a gait motion's posture from the measured ZMP (its feet's load "
+                       "cells) against the planned"),
+        settings::number("zmp_gain", &S::zmp_gain, -100, 100, "1/s",
+                         "the pelvis's shift velocity per metre of ZMP error"),
+        settings::number("leak_s", &S::leak_s, 0.01, 100, "s",
+                         "the time constant with which the shift returns to the plan's posture"),
+        settings::number("max_shift_mm", &S::max_shift, 0, 200, "mm",
+                         "the largest shift of the pelvis either way, forward and sideways", 0.001),
+    };
+  }
+};
+
+struct StabiliserCounters {
+  std::uint64_t corrected_ticks = 0;
+  std::uint64_t saturated_ticks = 0;
+
+  static constexpr auto fields() {
+    using S = StabiliserCounters;
+    return std::tuple{
+        settings::counter("corrected_ticks", &S::corrected_ticks,
+                          "trajectory ticks the stabiliser shifted a gait's posture"),
+        settings::counter("saturated_ticks", &S::saturated_ticks,
+                          "of those, ticks its shift was held at max_shift_mm"),
+    };
+  }
+};
+
+class GaitStabiliser {
+ public:
+  // `motions` the trajectory's library; a gait among them is stabilised while it runs.
+  GaitStabiliser(const motion::Trajectory& motions, const StabiliserSettings& settings,
+                 std::size_t joints);
+
+  // [RT] One trajectory tick of motion `current` at `setpoints`, its period `dt` s; `balance`
+  // the tick's measurement (none: nullptr).
+  void tick(std::size_t current, const motion::Setpoints& setpoints,
+            const balance::BalanceSample* balance, double dt) noexcept;
+  // [RT] Whether change() has anything to add this tick, and what, per joint (rad).
+  bool active() const noexcept { return active_; }
+  double change(std::size_t joint) const noexcept { return change_[joint]; }
+  // The last ZMP error (m, measured less planned) and shift.
+  balance::Point error() const noexcept { return error_; }
+  balance::Point shift() const noexcept { return shift_; }
+  // Any thread: the counts so far.
+  StabiliserCounters counters() const noexcept {
+    return {corrected_.load(std::memory_order_relaxed), saturated_.load(std::memory_order_relaxed)};
+  }
+
+ private:
+  StabiliserSettings settings_;
+  std::vector<const motion::GaitMotion*> gaits_;  // per motion, nullptr if not a gait
+  std::vector<double> change_;
+  balance::Point error_, shift_;
+  bool active_ = false;
+  std::atomic<std::uint64_t> corrected_{0}, saturated_{0};
+};
+
+}  // namespace jointd::core

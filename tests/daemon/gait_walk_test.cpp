@@ -1,0 +1,134 @@
+// GuRoo walks (config/guroo-gait.yaml: the project's gait, PI only, the stabiliser on), in
+// lockstep on the Simbody backend through the whole loop: 40 steps of the steady stride after the
+// lead-in's 4, without a fall; the pelvis goes forward by at least 0.08 m a step; the measured
+// ZMP (the feet's load cells) stays within a bound of the planned in single support. A lateral
+// push at the pelvis in mid-stance: survived with the stabiliser on.
+#include <gtest/gtest.h>
+
+#include <jointd/hal/joint_map.hpp>
+#include <jointd/settings/document.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "app/daemon_app.hpp"
+#include "backends.hpp"
+#include "config/motion_file.hpp"
+#include "faulty_backend.hpp"
+#include "motion/gait_motion.hpp"
+
+namespace jointd {
+namespace {
+
+const std::filesystem::path kSource = JOINTD_SOURCE_DIR;
+constexpr double kSettle = 2.0;       // s, config/guroo-crouch.yaml's settle_s
+constexpr int kStrides = 20;          // 40 steps
+constexpr double kStepLength = 0.08;  // m, config/motions/gait.yaml
+
+std::filesystem::path write_config(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("jointd-gait-" + name + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << "include: " << (kSource / "config/guroo-gait.yaml").string() << "\n"
+                      << text;
+  return path;
+}
+
+struct Walk {
+  explicit Walk(const std::string& name, const std::string& text = "") {
+    const std::filesystem::path config = write_config(name, text);
+    app::RunOptions options;
+    options.config = config;
+    options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
+    assembly = app::assemble(options, app::backend_registry());
+    std::filesystem::remove(config);
+    std::string why;
+    if (!assembly.backend->arm(why)) throw std::runtime_error(why);
+    tap = std::make_unique<test::FaultyBackend>(*assembly.backend, 0);
+    core::ControlLoop::Options loop_options;
+    loop_options.stabiliser = assembly.stabiliser;
+    loop = std::make_unique<core::ControlLoop>(*tap, std::move(assembly.stacks),
+                                               std::move(assembly.trajectory), loop_options);
+    loop->attach_balance(app::balance_estimator(config::parse_balance(*assembly.document), *tap));
+    loop->prepare();
+    const auto document = settings::Document::load(kSource / "config/hal/guroo.yaml");
+    const auto joints = hal::parse_hal_config(document->section("hal")).joints;
+    std::vector<config::MotionLimits> limits(joints.size());
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      if (joints[j].name.find("knee") != std::string::npos)
+        limits[j].acceleration = 3600 * settings::kRadiansPerDegree;
+    }
+    plan = config::load_motion_file(kSource / "config/motions/gait.yaml", joints, limits).motion;
+  }
+  const motion::GaitMotion& gait() const { return dynamic_cast<const motion::GaitMotion&>(*plan); }
+  double walking_from() const { return kSettle + gait().lead_in_s(); }
+
+  // Ticks to `time` s; records the body and the ZMP error in the steady strides' single supports.
+  void run_to(double time) {
+    while (loop->time() <= time) {
+      loop->tick();
+      loop->telemetry().drain([&](const core::TelemetryRow& row) {
+        const hal::BaseState& base = tap->base_read;
+        tilt = std::max(tilt, std::max(std::abs(base.roll), std::abs(base.pitch)));
+        lowest = std::min(lowest, base.height);
+        if (row.time <= walking_from()) {
+          start_x = base.x;
+          return;
+        }
+        end_x = base.x;
+        const motion::GaitPoint planned = gait().planned(row.phase);
+        if (planned.support == 0 || !row.balance_valid) return;
+        const double ex = row.cop.x - planned.zmp_x, ey = row.cop.y - planned.zmp_y;
+        error_sq += ex * ex + ey * ey;
+        ++error_samples;
+      });
+    }
+  }
+  double zmp_rms() const { return std::sqrt(error_sq / static_cast<double>(error_samples)); }
+
+  app::Assembly assembly;
+  std::unique_ptr<test::FaultyBackend> tap;
+  std::unique_ptr<core::ControlLoop> loop;
+  std::unique_ptr<motion::CyclicMotion> plan;
+  double tilt = 0, lowest = 1e9, start_x = 0, end_x = 0, error_sq = 0;
+  std::size_t error_samples = 0;
+};
+
+TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
+  Walk walk("forty");
+  walk.run_to(walk.walking_from() + kStrides * walk.gait().period());
+  EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
+  EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+  // At least the plan's 0.08 m a step (the feet slide forward at touch-down: 4.40 m measured of
+  // the plan's 3.2 m), and not a slide of the whole body.
+  const double planned = 2 * kStrides * kStepLength;
+  EXPECT_GT(walk.end_x - walk.start_x, 0.9 * planned)
+      << "walked " << walk.end_x - walk.start_x << " m of " << planned;
+  EXPECT_LT(walk.end_x - walk.start_x, 1.6 * planned)
+      << "walked " << walk.end_x - walk.start_x << " m of " << planned;
+  // The stance foot rolls onto an edge every step and the stabiliser pulls the body back: the
+  // measured ZMP is 49 mm RMS off the plan's in single support.
+  EXPECT_LT(walk.zmp_rms(), 0.06) << "ZMP error RMS " << walk.zmp_rms() << " m";
+  std::printf(
+      "walked %.3f m in %d steps; ZMP error RMS %.1f mm in single support; largest tilt "
+      "%.1f deg\n",
+      walk.end_x - walk.start_x, 2 * kStrides, walk.zmp_rms() * 1000,
+      walk.tilt / settings::kRadiansPerDegree);
+}
+
+// 30 N sideways for 0.1 s at the pelvis, in the middle of the right foot's single support (phase
+// 0.25) of the fifth stride: the walk goes on.
+TEST(GaitWalk, SurvivesALateralPushInMidStance) {
+  const double push_at = kSettle + 3.87 + 5 * 1.4 + 0.25 * 1.4;
+  Walk walk("push", "hal: {sim: {events: [{at: " + std::to_string(push_at) +
+                        ", type: push, link: pelvis, force: [0.0, 30.0, 0.0], duration: 0.1}]}}\n");
+  ASSERT_NEAR(walk.walking_from(), kSettle + 3.87, 1e-6);  // the push lands where it is meant to
+  walk.run_to(push_at + 5 * walk.gait().period());
+  EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
+  EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+}
+
+}  // namespace
+}  // namespace jointd
