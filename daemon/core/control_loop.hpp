@@ -43,10 +43,10 @@
 
 #include "balance/balance_estimator.hpp"
 #include "core/balance_guard.hpp"
-#include "core/gait_stabiliser.hpp"
 #include "core/controller_instance.hpp"
 #include "core/correction_handover.hpp"
 #include "core/cycle_statistics.hpp"
+#include "core/gait_stabiliser.hpp"
 #include "core/joint_faults.hpp"
 #include "core/learning_supervisor.hpp"
 #include "core/motion_tables.hpp"
