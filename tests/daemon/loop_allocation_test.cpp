@@ -176,6 +176,32 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
   loop.shut_down();
 }
 
+// The gait (config/guroo-gait.yaml) on the simulated GuRoo: its lead-in table, its stride's
+// interpolant, the planned ZMP and the stabiliser's shift through the legs' Jacobian, from the
+// settle through the lead-in into the first stride, allocating nothing.
+TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
+  app::Assembly assembly = assemble("config/guroo-gait.yaml");
+  std::string why;
+  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  core::ControlLoop::Options options;
+  options.stabiliser = assembly.stabiliser;
+  core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
+                         std::move(assembly.trajectory), options);
+  ASSERT_TRUE(assembly.balance);
+  loop.attach_balance(std::move(assembly.balance));
+  loop.prepare();
+  const std::size_t before = test::allocations_on_marked_threads();
+  std::thread rt([&] {
+    test::count_allocations_on_this_thread();
+    while (loop.time() < 2.0 + 3.87 + 0.5) loop.tick();  // settle, lead-in, into the stride
+  });
+  rt.join();
+  EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
+  EXPECT_TRUE(loop.motion_running()) << "the stride has begun";
+  EXPECT_GT(loop.stabiliser_counters().corrected_ticks, 200u) << "the stabiliser acted";
+  loop.shut_down();
+}
+
 // The CAN host on the RT path too (the can_sim backend over the mock plant), through the faults
 // it handles on that path: refused readings (logged as events), duplicated and early statuses,
 // a bus-off and its recovery.
