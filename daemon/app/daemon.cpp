@@ -87,6 +87,20 @@ std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
           "balance guard released after {} clean cycles (smallest margin {:.1f} mm): learning "
           "again",
           event.count, event.value * 1e3);
+    case Kind::kBalanceSlowed:
+      return fmt::format(
+          "balance guard: the support margin shrank to {:.1f} mm (below {:.1f} mm): every "
+          "learning rate halved (at most 1/{} of its own now)",
+          event.value * 1e3, event.reference * 1e3, 1u << event.count);
+    case Kind::kSlowedDown:
+      return fmt::format(
+          "learning slowed: RMS {:.3f} deg rose above the best's {:.3f} deg; it learns at 1/{} "
+          "of its rate",
+          value, reference, 1u << event.count);
+    case Kind::kSpedUp:
+      return fmt::format(
+          "learning faster again after calm cycles (RMS {:.3f} deg): 1/{} of its rate", value,
+          1u << event.count);
     case Kind::kCount:
       break;
   }

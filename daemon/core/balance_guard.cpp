@@ -5,7 +5,7 @@
 namespace jointd::core {
 
 void BalanceGuard::motion_started() noexcept {
-  have_reference_ = have_last_ = have_tick_ = false;
+  have_reference_ = have_last_ = have_tick_ = slowed_in_fall_ = false;
   cycles_ = shrinks_ = clean_cycles_ = falling_ = holds_ = 0;
 }
 
@@ -34,9 +34,15 @@ void BalanceGuard::tick(const balance::BalanceSample& sample, double dt) noexcep
   const double margin = sample.margin;
   const double falling = have_tick_ && dt > 0 ? (tick_margin_ - margin) / dt : 0;  // m/s
   falling_ = falling > 0 ? falling_ + 1 : 0;
+  if (falling_ == 0) slowed_in_fall_ = false;
   if (guarding() && settings_.horizon_s > 0 && falling_ >= settings_.falling_ticks &&
       margin < settings_.hold_margin && margin < falling * settings_.horizon_s) {
     hold(fall_holds_, margin, settings_.hold_margin);
+  } else if (guarding() && falling_ >= settings_.falling_ticks && shrunk(margin) &&
+             !slowed_in_fall_) {
+    // Falling below the shrunk level, still short of a hold: slower learners, once a fall.
+    supervisor_.slow_down_all(margin, reference_ * (1.0 - settings_.shrink_fraction));
+    slowed_in_fall_ = true;
   }
   tick_margin_ = margin;
   have_tick_ = true;
@@ -56,8 +62,12 @@ void BalanceGuard::cycle_finished(const CycleBalance& balance) noexcept {
     }
   } else if (learned && have_last_) {
     shrinks_ = margin < last_margin_ - settings_.shrink_step ? shrinks_ + 1 : 0;
-    if (shrinks_ >= settings_.shrinks_to_hold && shrunk(margin))
-      hold(trend_holds_, margin, reference_ * (1.0 - settings_.shrink_fraction));
+    const double level = reference_ * (1.0 - settings_.shrink_fraction);
+    if (shrinks_ >= settings_.shrinks_to_hold && shrunk(margin)) {
+      hold(trend_holds_, margin, level);
+    } else if (shrinks_ > 0 && shrunk(margin)) {
+      supervisor_.slow_down_all(margin, level);  // a shrink short of a hold: slower learners
+    }
   }
   if (!have_reference_ || margin > reference_) reference_ = margin;
   have_reference_ = true;

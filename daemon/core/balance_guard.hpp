@@ -13,6 +13,9 @@
 //   below `hold_margin` and at its rate would reach the edge within `horizon_s`, they are held at
 //   once (the fall is under way; a load or a push that leaves more margin is left to the cycle
 //   rule and the supervisor).
+// - Short of a hold, a cycle whose smallest margin shrank below the shrunk level, or a margin
+//   falling below it for `falling_ticks` ticks (once a fall), slows every learner down
+//   (LearningSupervisor::slow_down_all, when its max_slowdown is above 0).
 // - A hold is released after `release_cycles` cycles whose smallest margin is back within
 //   `shrink_fraction` of the reference; the `holds_to_freeze`-th hold since the motion started is
 //   never released (the learner diverges again each time it is let go).
@@ -133,8 +136,9 @@ class BalanceGuard {
   std::uint32_t clean_cycles_ = 0;
   std::uint32_t holds_ = 0;  // since the motion started
   bool have_tick_ = false;
-  double tick_margin_ = 0;     // m, at the last trajectory tick
-  std::uint32_t falling_ = 0;  // trajectory ticks in a row
+  double tick_margin_ = 0;       // m, at the last trajectory tick
+  std::uint32_t falling_ = 0;    // trajectory ticks in a row
+  bool slowed_in_fall_ = false;  // this fall has slowed the learners (slow_down_all) once
   std::atomic<std::uint64_t> trend_holds_{0};
   std::atomic<std::uint64_t> fall_holds_{0};
   std::atomic<std::uint64_t> releases_{0};

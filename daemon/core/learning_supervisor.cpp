@@ -1,5 +1,6 @@
 #include "core/learning_supervisor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace jointd::core {
@@ -26,6 +27,12 @@ const char* kind_name(SupervisorEventKind kind) noexcept {
       return "balance_held";
     case SupervisorEventKind::kBalanceReleased:
       return "balance_released";
+    case SupervisorEventKind::kBalanceSlowed:
+      return "balance_slowed";
+    case SupervisorEventKind::kSlowedDown:
+      return "slowed_down";
+    case SupervisorEventKind::kSpedUp:
+      return "sped_up";
     case SupervisorEventKind::kCount:
       break;
   }
@@ -84,7 +91,8 @@ std::uint32_t LearningSupervisor::flags(std::size_t joint) const noexcept {
                       bypassed_[joint].load(std::memory_order_relaxed) || warming_up ||
                       (settings_.enabled && (s.guard_frozen || s.diverged || s.on_trial)) ||
                       balance_held_;
-  return frozen ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u;
+  if (frozen) return JOINTD_SIGNAL_LEARNING_FROZEN;
+  return settings_.enabled ? s.slowdown << JOINTD_SIGNAL_SLOWDOWN_SHIFT : 0u;
 }
 
 bool LearningSupervisor::guard(std::size_t joint, double error, double tilt) noexcept {
@@ -152,9 +160,54 @@ void LearningSupervisor::judge_trial(std::size_t joint, double rms) noexcept {
   }
 }
 
+// With the slow-down, the tables learning starts from are a checkpoint too: a balance hold in the
+// first learning cycle, before any best, returns to them rather than keep what that cycle learned.
+void LearningSupervisor::keep_start() noexcept {
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (learners_[j].empty()) continue;
+    apply(j, &jointd_learner_ops::checkpoint);
+    joints_[j].have_start = true;
+  }
+}
+
+bool LearningSupervisor::slow_down(std::size_t joint) noexcept {
+  JointState& s = joints_[joint];
+  s.calm_cycles = 0;
+  if (!settings_.enabled || s.slowdown >= settings_.max_slowdown) return false;
+  ++s.slowdown;
+  slowdowns_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+// A rise halves the joint's rate; restore_cycles calm cycles in a row give one halving back.
+void LearningSupervisor::judge_speed(std::size_t joint, bool rise, double rms) noexcept {
+  if (settings_.max_slowdown == 0) return;
+  JointState& s = joints_[joint];
+  if (rise) {
+    if (slow_down(joint))
+      tell(SupervisorEventKind::kSlowedDown, joint, rms, s.best_rms, s.slowdown);
+  } else if (++s.calm_cycles >= settings_.restore_cycles && s.slowdown > 0) {
+    --s.slowdown;
+    s.calm_cycles = 0;
+    tell(SupervisorEventKind::kSpedUp, joint, rms, s.best_rms, s.slowdown);
+  }
+}
+
+void LearningSupervisor::slow_down_all(double margin, double reference) noexcept {
+  std::uint32_t largest = 0;
+  bool slowed = false;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (learners_[j].empty()) continue;
+    slowed = slow_down(j) || slowed;
+    largest = std::max(largest, joints_[j].slowdown);
+  }
+  if (slowed) tell(SupervisorEventKind::kBalanceSlowed, kAllJoints, margin, reference, largest);
+}
+
 void LearningSupervisor::judge_cycle(std::size_t joint, double rms) noexcept {
   JointState& s = joints_[joint];
   const bool rise = is_rise(s, rms);
+  if (s.have_best && !s.diverged && !s.on_trial) judge_speed(joint, rise, rms);
   if (s.diverged) {
     // Frozen on its best table, which no longer holds the error down: the plant has changed (a
     // load), so the joint learns again from the new level.
@@ -183,7 +236,8 @@ void LearningSupervisor::hold_for_balance(double margin, double reference,
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
-    if (s.have_best) apply(j, &jointd_learner_ops::rollback);
+    if (s.have_best || s.have_start) apply(j, &jointd_learner_ops::rollback);
+    slow_down(j);  // released, it learns slower than the learner that needed the hold
     s.rises = 0;
     s.on_trial = false;
     frozen_[j].store(true, std::memory_order_relaxed);
@@ -203,6 +257,7 @@ void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) n
   if (!settings_.enabled) return;
   if (any_learner_ && cycles_since_start_ == settings_.warmup_cycles) {
     tell(SupervisorEventKind::kWarmupEnded, kAllJoints, 0, 0, settings_.warmup_cycles);
+    if (settings_.max_slowdown > 0) keep_start();
   }
   for (std::size_t j = 0; j < joints && j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
@@ -248,9 +303,9 @@ bool LearningSupervisor::frozen(std::size_t joint) const noexcept {
 
 SupervisorCounters LearningSupervisor::counters() const noexcept {
   return SupervisorCounters{
-      checkpoints_.load(std::memory_order_relaxed), rollbacks_.load(std::memory_order_relaxed),
-      guard_trips_.load(std::memory_order_relaxed), rebaselines_.load(std::memory_order_relaxed),
-      events_dropped_.load(std::memory_order_relaxed)};
+      checkpoints_.load(std::memory_order_relaxed),    rollbacks_.load(std::memory_order_relaxed),
+      guard_trips_.load(std::memory_order_relaxed),    rebaselines_.load(std::memory_order_relaxed),
+      events_dropped_.load(std::memory_order_relaxed), slowdowns_.load(std::memory_order_relaxed)};
 }
 
 }  // namespace jointd::core

@@ -2,6 +2,11 @@
 //
 // - no learning in the first `warmup_cycles` cycles after the motion (re)starts: the error of a
 //   transition is not the error of the cycle to learn;
+// - per cycle, with `max_slowdown` > 0: a joint whose cycle RMS rises above its best (a rise, as
+//   below) learns at half its rate from then on, down to 2^-max_slowdown, and the balance guard
+//   halves every joint's rate when the margin shrinks (slow_down_all); `restore_cycles` cycles in
+//   a row without either give a joint back one halving. A learner that starts to diverge becomes
+//   a slower one before the roll-back and the freeze below, which stay the last resort;
 // - per cycle: the best table so far is checkpointed; when a joint's cycle RMS is
 //   `rises_to_roll_back` cycles in a row more than `rise_fraction` (and above `rms_floor`,
 //   where noise dominates) above the best, its table is rolled back to that best — freezing would
@@ -47,9 +52,11 @@ struct SupervisorSettings {
   double rise_fraction = 0.05;
   std::uint32_t rises_to_roll_back = 2;
   std::uint32_t rollbacks_to_freeze = 3;
-  double rms_floor = 0.00087266;  // rad (0.05 deg)
-  double max_error = 0.17453293;  // rad (10 deg)
-  double max_tilt = 0.26179939;   // rad (15 deg)
+  double rms_floor = 0.00087266;   // rad (0.05 deg)
+  double max_error = 0.17453293;   // rad (10 deg)
+  double max_tilt = 0.26179939;    // rad (15 deg)
+  std::uint32_t max_slowdown = 0;  // halvings of a learner's rate; 0: never slowed
+  std::uint32_t restore_cycles = 3;
 
   static constexpr auto fields() {
     using S = SupervisorSettings;
@@ -71,6 +78,12 @@ struct SupervisorSettings {
                          deg),
         settings::number("max_tilt_deg", &S::max_tilt, 0.01, 90, "deg",
                          "a larger body roll or pitch does the same", deg),
+        settings::number("max_slowdown", &S::max_slowdown, 0, 15, "halvings",
+                         "a rise or a shrinking balance margin halves the joint's learning rate, "
+                         "at most this many times (0 = never slowed, only rolled back)"),
+        settings::number("restore_cycles", &S::restore_cycles, 1, 1000, "cycles",
+                         "cycles in a row without a rise or a shrinking margin that give a "
+                         "slowed joint back one halving"),
     };
   }
 };
@@ -81,10 +94,13 @@ struct SupervisorCounters {
   std::uint64_t guard_trips = 0;
   std::uint64_t rebaselines = 0;
   std::uint64_t events_dropped = 0;
+  std::uint64_t slowdowns = 0;
 
   static constexpr auto fields() {
     using C = SupervisorCounters;
     return std::tuple{
+        settings::counter("slowdowns", &C::slowdowns,
+                          "halvings of a joint's learning rate (a rise, a shrinking margin)"),
         settings::counter("checkpoints", &C::checkpoints, "new best tables kept"),
         settings::counter("rollbacks", &C::rollbacks, "tables rolled back to their best"),
         settings::counter("rebaselines", &C::rebaselines,
@@ -117,13 +133,20 @@ enum class SupervisorEventKind : std::uint8_t {
                      // reference the level it fell below; count: holds since the motion started
   kBalanceReleased,  // learning again: value the last clean cycle's smallest margin; count: the
                      // clean cycles
+  kBalanceSlowed,    // every learning joint halved: value the margin, reference the level it fell
+                     // below; count: the largest slow-down now
+  // The slow-down (max_slowdown > 0), one joint; count: its halvings now:
+  kSlowedDown,  // value: the cycle's RMS, reference: the best's
+  kSpedUp,      // value: the cycle's RMS; restore_cycles calm cycles gave back one halving
   kCount
 };
 // "rolled_back", "guard_tripped_error", ...: the event's kind in JSON and the log.
 const char* kind_name(SupervisorEventKind kind) noexcept;
 // The balance guard's kinds, whose figures are margins (m).
 constexpr bool is_balance_event(SupervisorEventKind kind) noexcept {
-  return kind == SupervisorEventKind::kBalanceHeld || kind == SupervisorEventKind::kBalanceReleased;
+  return kind == SupervisorEventKind::kBalanceHeld ||
+         kind == SupervisorEventKind::kBalanceReleased ||
+         kind == SupervisorEventKind::kBalanceSlowed;
 }
 
 inline constexpr std::uint32_t kAllJoints = ~std::uint32_t{0};
@@ -166,6 +189,11 @@ class LearningSupervisor {
   void hold_for_balance(double margin, double reference, std::uint32_t holds) noexcept;
   void release_balance_hold(double margin, std::uint32_t clean_cycles) noexcept;
   bool balance_held() const noexcept { return balance_held_; }
+  // [RT] The balance guard saw the margin shrink, short of a hold: every learning joint's rate is
+  // halved (up to max_slowdown; nothing when it is 0). `margin`, `reference` (m) for the event.
+  void slow_down_all(double margin, double reference) noexcept;
+  // [RT] A joint's halvings of its learning rate now (0 when it learns at its own).
+  std::uint32_t slowdown(std::size_t joint) const noexcept { return joints_[joint].slowdown; }
 
   // Any thread.
   void set_enabled(std::size_t joint, bool enabled) noexcept;
@@ -187,7 +215,10 @@ class LearningSupervisor {
     bool on_trial = false;  // the cycle after a roll-back: the restored table runs, unlearned
     bool tripped_this_cycle = false;
     bool guard_frozen = false;
-    bool diverged = false;  // frozen after repeated roll-backs
+    bool diverged = false;          // frozen after repeated roll-backs
+    std::uint32_t slowdown = 0;     // halvings of its learning rate
+    std::uint32_t calm_cycles = 0;  // in a row without a rise or a shrinking margin
+    bool have_start = false;        // the tables learning started from are checkpointed
   };
   void apply(std::size_t joint, void (*jointd_learner_ops::*op)(void*)) noexcept;
   void new_best(std::size_t joint, double rms) noexcept;
@@ -196,6 +227,9 @@ class LearningSupervisor {
   void judge_cycle(std::size_t joint, double rms) noexcept;
   void judge_trial(std::size_t joint, double rms) noexcept;
   void roll_back(std::size_t joint, double rms) noexcept;
+  bool slow_down(std::size_t joint) noexcept;  // true if it was not yet at max_slowdown
+  void keep_start() noexcept;
+  void judge_speed(std::size_t joint, bool rise, double rms) noexcept;
   void tell(SupervisorEventKind kind, std::size_t joint, double value, double reference,
             std::uint32_t count = 0) noexcept;
 
@@ -216,6 +250,7 @@ class LearningSupervisor {
   std::atomic<std::uint64_t> rollbacks_{0};
   std::atomic<std::uint64_t> guard_trips_{0};
   std::atomic<std::uint64_t> rebaselines_{0};
+  std::atomic<std::uint64_t> slowdowns_{0};
 };
 
 }  // namespace jointd::core

@@ -109,12 +109,13 @@ Json supervisor_schema() {
   schema["description"] =
       "one decision of the learning supervisor: its kind (warmup_ended, rolled_back, "
       "rebaselined, frozen, relearning, guard_tripped_error, guard_tripped_tilt, guard_resumed, "
-      "balance_held, balance_released), "
+      "balance_held, balance_released, balance_slowed, slowed_down, sped_up), "
       "the joint (empty for all), the motion cycle it concerns and the figures behind it: value "
       "and reference are a cycle's RMS and the best (roll-backs, freezes), |error| and max_error "
       "or the tilt and max_tilt (guard trips), in degrees; the balance guard's in mm: the support "
       "margin that set off a hold and the level it fell below, or the clean cycle's smallest "
-      "margin of a release; count the roll-backs, rises, holds or clean cycles behind it";
+      "margin of a release; count the roll-backs, rises, holds or clean cycles behind it, or a "
+      "slow-down's halvings of the learning rate now";
   return schema;
 }
 

@@ -62,12 +62,58 @@ void Table::clear() noexcept {
   std::fill(cells_.begin(), cells_.end(), 0.0);
 }
 
+RepeatMeter::RepeatMeter(std::uint32_t bins)
+    : sum_(bins, 0.0), count_(bins, 0), last_mean_(bins, 0.0) {}
+
+void RepeatMeter::clear() noexcept {
+  std::fill(sum_.begin(), sum_.end(), 0.0);
+  std::fill(count_.begin(), count_.end(), 0u);
+  started_ = false;
+  closed_ = 0;
+  scatter_ratio_ = -1;
+}
+
+void RepeatMeter::close_cycle() noexcept {
+  double change = 0;
+  double level = 0;
+  bool whole = true;  // every bin seen: a cycle joined part-way (a first one) is not compared
+  for (std::size_t b = 0; b < sum_.size(); ++b) {
+    whole = whole && count_[b] > 0;
+    const double mean = count_[b] > 0 ? sum_[b] / count_[b] : 0.0;
+    change += (mean - last_mean_[b]) * (mean - last_mean_[b]);
+    level += mean * mean;
+    last_mean_[b] = mean;
+    sum_[b] = 0;
+    count_[b] = 0;
+  }
+  closed_ = whole ? std::min(closed_ + 1, 2u) : 0u;
+  if (closed_ == 2 && level > 0) scatter_ratio_ = std::sqrt(change / level);
+}
+
+void RepeatMeter::add(double phase, std::uint64_t cycle, double error) noexcept {
+  if (started_ && cycle != cycle_) close_cycle();
+  started_ = true;
+  cycle_ = cycle;
+  const auto bins = static_cast<std::uint32_t>(sum_.size());
+  const auto bin =
+      std::min(static_cast<std::uint32_t>((phase - std::floor(phase)) * bins), bins - 1);
+  sum_[bin] += error;
+  ++count_[bin];
+}
+
 Learner::Learner(std::uint32_t phase_sets, std::uint32_t error_sets, double error_range)
-    : table_(phase_sets, error_sets, error_range) {}
+    : table_(phase_sets, error_sets, error_range), repeat_(phase_sets) {}
 
 void Learner::clear_history() noexcept {
   desired_history_.clear();
   input_history_.clear();
+  repeat_.clear();
+}
+
+double Learner::leak() const noexcept {
+  const double ratio = repeat_.scatter_ratio();
+  if (!(settings_.leak_repeat_ratio > 0) || ratio < 0) return settings_.leak;
+  return settings_.leak * std::min(1.0, ratio / settings_.leak_repeat_ratio);
 }
 
 double Learner::step_size(double error, double period_ticks) const noexcept {
@@ -93,14 +139,15 @@ double Learner::step(const Inputs& in) noexcept {
   const bool aligned = desired_history_.delayed(settings_.sensor_delay_ticks, aligned_desired);
   const double error = aligned_desired - in.position_measured;
   last_error_ = aligned ? error : 0.0;
+  if (in.moving && aligned) repeat_.add(in.phase, in.cycle, error);
 
   // Activity queues 2 and 3: the error seen now is blamed on the inputs of one actuator delay ago.
   input_history_.push(PastInput{in.phase, last_error_});
   PastInput cause{};
   const bool have_cause = input_history_.delayed(settings_.actuator_delay_ticks, cause);
   if (in.learn && settings_.learning && aligned && have_cause) {
-    table_.learn(cause.phase, cause.error, step_size(error, in.period_ticks), settings_.rule,
-                 settings_.leak, settings_.max_correction);
+    table_.learn(cause.phase, cause.error, in.rate_scale * step_size(error, in.period_ticks),
+                 settings_.rule, leak(), settings_.max_correction);
     ++counters_.updates;
   }
   last_correction_ = std::clamp(table_.evaluate(in.phase, last_error_), -settings_.max_correction,

@@ -69,7 +69,10 @@ struct Settings {
   UpdateRule rule = UpdateRule::kEveryActive;
   std::uint32_t sensor_delay_ticks = 0;
   std::uint32_t actuator_delay_ticks = 12;
-  double leak = 0;              // fraction a learning cell forgets per update
+  double leak = 0;  // fraction a learning cell forgets per update
+  // > 0: the leak fades as the motion repeats, scaled by RepeatMeter::scatter_ratio() / this
+  // (at most 1); 0: the full leak always.
+  double leak_repeat_ratio = 0;
   double max_correction = 0.2;  // rad, bound of every cell and of the output
   bool learning = true;
 };
@@ -77,6 +80,35 @@ struct Settings {
 struct Counters {
   std::uint64_t updates = 0;          // learning steps applied
   std::uint64_t rejected_inputs = 0;  // ticks with a non-finite input, ignored
+};
+
+// How well the motion repeats, from the error itself: the error's mean over each of `bins` phase
+// bins in a cycle against the previous cycle's. A motion that repeats exactly, once learned,
+// gives the same error every cycle (a ratio near 0); a table still learning, a changed plant or a
+// motion that repeats only roughly (stepping: each foot lands a little differently) changes it.
+class RepeatMeter {
+ public:
+  explicit RepeatMeter(std::uint32_t bins);
+
+  // [RT] One tick's error at `phase` of motion cycle `cycle`; a new cycle closes the last. O(bins)
+  // at a cycle's end, O(1) otherwise.
+  void add(double phase, std::uint64_t cycle, double error) noexcept;
+  // [RT] The motion (re)starts: the cycles before it say nothing of this one.
+  void clear() noexcept;
+  // The RMS over the bins of the change of their mean from the cycle before the last closed one
+  // to it, over the RMS of their mean in it; negative until two whole cycles have closed.
+  double scatter_ratio() const noexcept { return scatter_ratio_; }
+
+ private:
+  void close_cycle() noexcept;
+
+  std::vector<double> sum_;  // this cycle's, per bin
+  std::vector<std::uint32_t> count_;
+  std::vector<double> last_mean_;  // the last closed cycle's, per bin
+  std::uint64_t cycle_ = 0;
+  std::uint32_t closed_ = 0;  // cycles closed since clear(), saturating at 2
+  bool started_ = false;
+  double scatter_ratio_ = -1;
 };
 
 // One joint's FAM with its activity queues (fig. 5), run once per 50 Hz trajectory tick.
@@ -89,14 +121,18 @@ class Learner {
     double position_desired = 0;   // rad, the trajectory's, not yet corrected
     double position_measured = 0;  // rad, as the (delayed) sensor reports it
     double period_ticks = 0;       // ticks per motion cycle, for AlphaMode::kPerCycle
+    std::uint64_t cycle = 0;       // motion cycle, for the RepeatMeter
+    bool moving = false;           // a cyclic motion runs: phase and cycle are valid
     bool learn = false;            // motion running and learning not frozen
+    double rate_scale = 1;         // the supervisor's slow-down: alpha times this
   };
   // Returns the position correction to add to the desired position this tick.
   double step(const Inputs& in) noexcept;
 
   void set(const Settings& settings) noexcept { settings_ = settings; }
   const Settings& settings() const noexcept { return settings_; }
-  // Forget the queues (not the table): a restart of motion must not credit stale inputs.
+  // Forget the queues and the cycles measured (not the table): a restart of motion must not
+  // credit stale inputs.
   void clear_history() noexcept;
 
   Table& table() noexcept { return table_; }
@@ -106,6 +142,9 @@ class Learner {
 
   // The observed error eps of the last tick (desired aligned by the sensor delay, minus measured).
   double last_error() const noexcept { return last_error_; }
+  // The leak in use: settings().leak, scaled down by how well the motion repeats when
+  // leak_repeat_ratio > 0.
+  double leak() const noexcept;
 
  private:
   double step_size(double error, double period_ticks) const noexcept;
@@ -119,6 +158,7 @@ class Learner {
   Counters counters_;
   DelayLine<double, kMaxDelayTicks + 1> desired_history_;   // activity queue 1
   DelayLine<PastInput, kMaxDelayTicks + 1> input_history_;  // activity queues 2 and 3
+  RepeatMeter repeat_;
   double last_correction_ = 0;
   double last_error_ = 0;
 };

@@ -51,6 +51,10 @@ constexpr auto kParams = plugin::declare_params({
     {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, kDefaults.leak,
      "fraction of its value a learning cell forgets per update (0 = none)", nullptr,
      JOINTD_PARAM_RUNTIME},
+    {"leak_repeat_ratio", JOINTD_PARAM_DOUBLE, "", 0, 10, kDefaults.leak_repeat_ratio,
+     "the leak fades as the motion repeats: scaled by the error's cycle-to-cycle scatter over "
+     "its level, divided by this (at most 1); 0 = the full leak always",
+     nullptr, JOINTD_PARAM_RUNTIME},
     {"max_correction", JOINTD_PARAM_DOUBLE, "rad", 0, 1, kDefaults.max_correction,
      "bound of every table cell and of the output", nullptr,
      JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT},
@@ -67,6 +71,7 @@ constexpr std::size_t kUpdateRule = plugin::param_index(kParams, "update_rule");
 constexpr std::size_t kSensorDelay = plugin::param_index(kParams, "sensor_delay_ticks");
 constexpr std::size_t kActuatorDelay = plugin::param_index(kParams, "actuator_delay_ticks");
 constexpr std::size_t kLeak = plugin::param_index(kParams, "leak");
+constexpr std::size_t kLeakRepeatRatio = plugin::param_index(kParams, "leak_repeat_ratio");
 constexpr std::size_t kMaxCorrection = plugin::param_index(kParams, "max_correction");
 constexpr std::size_t kLearning = plugin::param_index(kParams, "learning");
 
@@ -91,6 +96,7 @@ Settings settings_from(std::span<const double> v) noexcept {
   s.sensor_delay_ticks = static_cast<std::uint32_t>(v[kSensorDelay]);
   s.actuator_delay_ticks = static_cast<std::uint32_t>(v[kActuatorDelay]);
   s.leak = v[kLeak];
+  s.leak_repeat_ratio = v[kLeakRepeatRatio];
   s.max_correction = v[kMaxCorrection];
   s.learning = v[kLearning] != 0;
   return s;
@@ -126,7 +132,10 @@ class FamController : public learned::TableLearner<FamController> {
     in.position_desired = io.position_desired;
     in.position_measured = io.position_measured;
     in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
+    in.cycle = io.motion_cycle;
+    in.moving = moving;
     in.learn = moving && !frozen;
+    in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
   }
 

@@ -101,14 +101,16 @@ double Learner::evaluate(double phase) const noexcept {
   return std::clamp(value, -settings_.max_correction, settings_.max_correction);
 }
 
-void Learner::learn(std::span<const double> node_errors, double lead_phase) noexcept {
+void Learner::learn(std::span<const double> node_errors, double lead_phase,
+                    double gain_scale) noexcept {
   const std::uint32_t h = std::min(settings_.harmonics, kMaxHarmonics);
   // Q is linear: Q(u + L e) = Q(u) + L Q(e), and the lead is a rotation of e's harmonics.
   Spectrum next = basis_.analyse(table_, h);
   const Spectrum error = shifted(basis_.analyse(node_errors, h), h, lead_phase);
+  const double gain = gain_scale * settings_.learning_gain;
   for (std::uint32_t k = 0; k <= h; ++k) {
-    next.cosine[k] += settings_.learning_gain * error.cosine[k];
-    next.sine[k] += settings_.learning_gain * error.sine[k];
+    next.cosine[k] += gain * error.cosine[k];
+    next.sine[k] += gain * error.sine[k];
   }
   basis_.synthesise(next, h, target_);
   const double rate = settings_.rate_limit;
@@ -129,14 +131,14 @@ void Learner::learn(std::span<const double> node_errors, double lead_phase) noex
   ++counters_.updates;
 }
 
-void Learner::finish_cycle(std::uint64_t next_cycle, bool may_learn) noexcept {
+void Learner::finish_cycle(std::uint64_t next_cycle, bool may_learn, double gain_scale) noexcept {
   const bool consecutive = next_cycle == cycle_ + 1;
   const bool full = cycle_period_ticks_ > 0 &&
                     static_cast<double>(cycle_samples_) >= kMinCycleFill * cycle_period_ticks_ &&
                     std::all_of(weights_.begin(), weights_.end(), [](double w) { return w > 0; });
   if (may_learn && consecutive && cycle_usable_ && full) {
     for (std::uint32_t n = 0; n < nodes(); ++n) node_errors_[n] = error_sums_[n] / weights_[n];
-    learn(node_errors_, settings_.lead_ticks / cycle_period_ticks_);
+    learn(node_errors_, settings_.lead_ticks / cycle_period_ticks_, gain_scale);
   } else {
     ++counters_.skipped_cycles;
   }
@@ -165,7 +167,7 @@ double Learner::step(const Inputs& in) noexcept {
       cycle_usable_ = false;
     } else if (in.cycle != cycle_) {
       // Frozen at the boundary (a supervisor's roll-back, say): the table stays as it is given.
-      finish_cycle(in.cycle, !in.frozen && settings_.learning);
+      finish_cycle(in.cycle, !in.frozen && settings_.learning, in.rate_scale);
     } else {
       new_cycle = false;
     }

@@ -90,6 +90,7 @@ class Learner {
     std::uint64_t cycle = 0;       // index of the motion cycle
     bool moving = false;           // a cyclic motion is running and `phase` is valid
     bool frozen = false;           // keep the output, do not learn
+    double rate_scale = 1;         // the supervisor's slow-down at the cycle's end: L times this
   };
   // Returns the position correction to add to the desired position this tick. In the first tick
   // of a new cycle it first learns from the cycle that just ended, if that cycle is usable and
@@ -107,8 +108,10 @@ class Learner {
   void discard_cycle() noexcept { cycle_usable_ = false; }
 
   // The per-cycle update from the cycle's error per node (nodes values), with the error read
-  // `lead_phase` of a cycle ahead. Public so that tests and benchmarks can drive it directly.
-  void learn(std::span<const double> node_errors, double lead_phase) noexcept;
+  // `lead_phase` of a cycle ahead, at `gain_scale` times the learning gain. Public so that tests
+  // and benchmarks can drive it directly.
+  void learn(std::span<const double> node_errors, double lead_phase,
+             double gain_scale = 1) noexcept;
 
   std::uint32_t nodes() const noexcept { return basis_.nodes(); }
   // The correction the table gives at `phase`: its nodes interpolated by membership.
@@ -119,7 +122,7 @@ class Learner {
   void set_updates(std::uint64_t updates) noexcept { counters_.updates = updates; }
 
  private:
-  void finish_cycle(std::uint64_t next_cycle, bool may_learn) noexcept;
+  void finish_cycle(std::uint64_t next_cycle, bool may_learn, double gain_scale) noexcept;
   void clear_cycle() noexcept;
 
   struct Sample {

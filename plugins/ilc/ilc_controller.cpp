@@ -111,6 +111,7 @@ class IlcController : public learned::TableLearner<IlcController> {
     in.position_measured = io.position_measured;
     in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
     in.cycle = io.motion_cycle;
+    in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
   }
 

@@ -233,5 +233,60 @@ TEST_F(Supervisor, LearningSwitchesOffPerJoint) {
   EXPECT_FALSE(frozen());
 }
 
+std::uint32_t slowdown_bits(std::uint32_t flags) {
+  return (flags & JOINTD_SIGNAL_SLOWDOWN_MASK) >> JOINTD_SIGNAL_SLOWDOWN_SHIFT;
+}
+
+TEST_F(Supervisor, NeverSlowsALearnerUnlessAskedTo) {
+  supervisor_.motion_started();
+  cycle(0.05);
+  cycle(0.02);
+  cycle(0.03);  // a rise
+  supervisor_.slow_down_all(0.01, 0.02);
+  EXPECT_EQ(slowdown_bits(supervisor_.flags(0)), 0u);
+  EXPECT_EQ(supervisor_.counters().slowdowns, 0u);
+}
+
+TEST(SupervisorSlowdown, ARiseHalvesTheRateAndCalmCyclesRestoreIt) {
+  CountingLearner* learner = nullptr;
+  ControllerInstance instance(kDescriptor, "knee", 0.02, {});
+  learner = static_cast<CountingLearner*>(instance.handle());
+  SupervisorSettings settings;
+  settings.rms_floor = 0.001;
+  settings.max_slowdown = 2;
+  settings.restore_cycles = 2;
+  LearningSupervisor supervisor({{&instance}}, settings);
+  std::uint64_t n = 0;
+  const auto cycle = [&](double rms) {
+    supervisor.stamp(2.0 * static_cast<double>(n + 1), 500 * (n + 1), n);
+    ++n;
+    supervisor.cycle_finished(&rms, 1);
+  };
+  supervisor.motion_started();
+  cycle(0.05);  // warm-up
+  cycle(0.02);  // the best
+  cycle(0.03);  // a rise: half the rate, before any roll-back
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 1u);
+  EXPECT_EQ(learner->rollbacks, 0);
+  supervisor.slow_down_all(0.01, 0.02);  // a shrinking margin: half again
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u);
+  supervisor.slow_down_all(0.01, 0.02);
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u) << "at most max_slowdown halvings";
+  cycle(0.019);
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u);
+  cycle(0.018);  // two calm cycles: one halving back
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 1u);
+  cycle(0.017);
+  cycle(0.016);
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 0u);
+  EXPECT_EQ(supervisor.counters().slowdowns, 2u) << "the capped halving is not one";
+  std::vector<Kind> kinds;
+  supervisor.events().drain([&](const SupervisorEvent& e) { kinds.push_back(e.kind); });
+  EXPECT_EQ(kinds, (std::vector<Kind>{Kind::kWarmupEnded, Kind::kSlowedDown, Kind::kBalanceSlowed,
+                                      Kind::kSpedUp, Kind::kSpedUp}));
+  supervisor.motion_started();
+  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 0u) << "a restart learns at the full rate";
+}
+
 }  // namespace
 }  // namespace jointd::core

@@ -1,7 +1,8 @@
 // The experiments of docs/results.md, shortened to 14 crouch cycles, through the jointd binary:
 // the poorly tuned baseline is in the paper's range, the project's default FAM lowers the knee's
 // and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
-// without its actuator queue topples the robot, and a lockstep run repeats exactly.
+// without its actuator queue topples the robot, a leak that fades as the crouch repeats takes
+// its knee to 0.1 deg, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -77,6 +78,19 @@ TEST(Experiments, WithoutTheActuatorQueueThePapersFamTopplesTheRobot) {
               pitch_mean_square(no_queue) > 2 * pitch_mean_square(queued))
       << "no queue " << pitch_mean_square(no_queue) << " deg², 12-tick queue "
       << pitch_mean_square(queued);
+}
+
+TEST(Experiments, AFadingLeakTakesTheCrouchKneeToATenthOfADegree) {
+  // The default FAM's leak scaled by how well the crouch repeats (fam.leak_repeat_ratio): over the
+  // experiments' 19 cycles the knee reaches 0.056 deg (docs/results.md, 1); the constant leak
+  // leaves it at 0.51 deg.
+  constexpr double kNineteenCycles = 2 + 19 * 8;
+  const nlohmann::json fading =
+      jointd::test::run_jointd(kExperiments / "crouch-fam-fading.yaml", kNineteenCycles);
+  EXPECT_FALSE(fading["fell"].get<bool>());
+  for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
+    EXPECT_LE(steady(fading, knee), 0.1) << knee;
+  }
 }
 
 TEST(Experiments, ALockstepRunRepeatsExactly) {

@@ -262,5 +262,49 @@ TEST(FamLearner, PerCycleAlphaSumsToAlphaOverOneCycle) {
   EXPECT_NEAR(learner.table().cell(10, 0), 0.5 * 0.02, 0.5 * 0.02 * 0.1);
 }
 
+// One cycle of 36 bins' worth of ticks (10 a bin) of the error `error(phase)`.
+template <class Error>
+void repeat_cycle(RepeatMeter& meter, std::uint64_t cycle, Error error) {
+  for (int i = 0; i < 360; ++i) meter.add(i / 360.0, cycle, error(i / 360.0));
+}
+
+TEST(FamRepeatMeter, AnErrorThatRepeatsHasNoScatterAndOneThatHalvesHasAHalf) {
+  RepeatMeter meter(kPhaseSets);
+  const auto shape = [](double phase) { return 0.01 * std::sin(2 * M_PI * phase); };
+  repeat_cycle(meter, 0, shape);
+  repeat_cycle(meter, 1, shape);
+  EXPECT_LT(meter.scatter_ratio(), 0) << "one cycle closed: nothing to compare";
+  repeat_cycle(meter, 2, shape);  // closes cycle 1, the same as cycle 0
+  EXPECT_NEAR(meter.scatter_ratio(), 0.0, 1e-12);
+  repeat_cycle(meter, 3, [&](double phase) { return 0.5 * shape(phase); });
+  repeat_cycle(meter, 4, shape);  // closes cycle 3: half of cycle 2's, a change of its own size
+  EXPECT_NEAR(meter.scatter_ratio(), 1.0, 1e-9);
+  meter.clear();
+  EXPECT_LT(meter.scatter_ratio(), 0) << "a restart forgets the cycles before it";
+}
+
+TEST(FamLearner, TheLeakFadesAsTheMotionRepeats) {
+  Learner learner(kPhaseSets, 2, 0.1);
+  learner.set(Settings{.leak = 0.01, .leak_repeat_ratio = 0.5});
+  EXPECT_EQ(learner.leak(), 0.01) << "the full leak until the motion has shown how it repeats";
+  for (std::uint64_t cycle = 0; cycle < 3; ++cycle) {
+    for (int i = 0; i < 360; ++i) {
+      Learner::Inputs in = inputs(i / 360.0, 0.02 * std::sin(2 * M_PI * i / 360.0), 0.0, false);
+      in.cycle = cycle;
+      in.moving = true;
+      learner.step(in);
+    }
+  }
+  Learner::Inputs next = inputs(0.0, 0.0, 0.0, false);
+  next.cycle = 3;
+  next.moving = true;
+  learner.step(next);
+  EXPECT_NEAR(learner.leak(), 0.0, 1e-12) << "an error that repeats exactly: no forgetting";
+  Settings full = learner.settings();
+  full.leak_repeat_ratio = 0;
+  learner.set(full);
+  EXPECT_EQ(learner.leak(), 0.01) << "leak_repeat_ratio 0: the full leak always";
+}
+
 }  // namespace
 }  // namespace jointd::fam

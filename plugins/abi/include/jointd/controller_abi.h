@@ -56,6 +56,11 @@ typedef enum jointd_rate { JOINTD_RATE_TRAJECTORY = 0, JOINTD_RATE_JOINT = 1 } j
 /* Set by the daemon in jointd_joint_signals.flags. */
 #define JOINTD_SIGNAL_LEARNING_FROZEN 1u /* keep the output, do not learn (supervisor, fault) */
 #define JOINTD_SIGNAL_MOTION_ACTIVE 2u   /* a cyclic motion is running and `phase` is valid */
+/* Bits 8-11: the supervisor's slow-down n (0-15) of a learner that began to diverge. It learns at
+ * 2^-n of its own rate (its alpha, its learning gain); 0, the rate it was configured with. A
+ * plugin that ignores the bits is not slowed, only rolled back and frozen. */
+#define JOINTD_SIGNAL_SLOWDOWN_SHIFT 8u
+#define JOINTD_SIGNAL_SLOWDOWN_MASK (15u << JOINTD_SIGNAL_SLOWDOWN_SHIFT)
 
 /* One joint's signals for one tick. A stack of controllers shares it: each reads what earlier
  * stages wrote. Angles in rad, velocities in rad/s, currents in A, motor command in V. */

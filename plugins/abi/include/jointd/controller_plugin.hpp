@@ -15,6 +15,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <span>
@@ -49,6 +50,13 @@ inline bool declared_param_problem(const char* controller, std::span<const joint
     return true;
   }
   return false;
+}
+
+// The fraction of its own learning rate a learner uses this tick: 2^-n for the supervisor's
+// slow-down n in the signals' flags (JOINTD_SIGNAL_SLOWDOWN_MASK), 1 when it has none.
+inline double learning_rate_scale(std::uint32_t flags) noexcept {
+  return std::ldexp(1.0, -static_cast<int>((flags & JOINTD_SIGNAL_SLOWDOWN_MASK) >>
+                                           JOINTD_SIGNAL_SLOWDOWN_SHIFT));
 }
 
 template <class C>

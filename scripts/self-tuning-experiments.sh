@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# The runs behind docs/results.md's fading leak (section 6) and slowed supervisor (section 11):
+# lockstep jointd runs into RESULTS (default results/self-tuning/), one report per run, then
+# scripts/self_tuning_table.py prints their tables.
+#
+#   scripts/self-tuning-experiments.sh [fading|slowdown|all] [RESULTS]
+#
+# fading: the crouch (19 cycles) and the eight gaits of section 6 (periods 6 and 7 s, sways 5 and
+# 6 deg, lifts 4 and 6 deg; 60 cycles each) with learning off, the default FAM and the default
+# FAM with its leak fading as the motion repeats (fam.leak_repeat_ratio). slowdown: the paper's
+# FAM under the supervisor over 60 crouch cycles without and with the slow-down, and the default
+# FAM and the ILC on the crouch, the load and stepping with and without it (19 cycles).
+# JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+what=${1:-all}
+out=$(realpath -m "${2:-results/self-tuning}")
+jointd=$(realpath "${JOINTD:-build/release/daemon/jointd}")
+jobs=${JOBS:-2}
+repo=$(pwd)
+mkdir -p "$out/configs"
+
+run() {  # name, config, duration (s)
+  [[ -s "$out/$1.json" ]] && return 0
+  nice -n 5 "$jointd" --config "$2" --lockstep --duration "$3" --log-level warn \
+    --report "$out/$1.json" >"$out/$1.log" 2>&1 || echo "run $1 failed (see $out/$1.log)" >&2
+}
+
+config() {  # name, YAML body; writes $out/configs/<name>.yaml, prints its path
+  printf '%s\n' "$2" >"$out/configs/$1.yaml"
+  echo "$out/configs/$1.yaml"
+}
+
+# A gait of section 6: period (s), sway (deg, the rolls), lift (deg, the knee; hip and ankle half).
+gait() {
+  local period=$1 sway=$2 lift=$3
+  local half
+  half=$(python3 -c "print($lift / 2)")
+  cat >"$out/configs/gait-$period-$sway-$lift.motion.yaml" <<GAIT
+period_s: $period
+shape: two_harmonics
+joints:
+  l_hip_roll: {first_deg: $sway, shift: 0.5}
+  r_hip_roll: {first_deg: $sway}
+  l_ankle_roll: {first_deg: $sway}
+  r_ankle_roll: {first_deg: $sway, shift: 0.5}
+  r_hip_pitch: {rest_deg: 8, first_deg: $half}
+  r_knee_pitch: {rest_deg: 16, first_deg: $lift}
+  r_ankle_pitch: {rest_deg: 8, first_deg: $half}
+  l_hip_pitch: {rest_deg: 8, first_deg: $half, shift: 0.5}
+  l_knee_pitch: {rest_deg: 16, first_deg: $lift, shift: 0.5}
+  l_ankle_pitch: {rest_deg: 8, first_deg: $half, shift: 0.5}
+  l_shoulder_pitch: {rest_deg: 17}
+  r_shoulder_pitch: {rest_deg: 17}
+  l_elbow_pitch: {rest_deg: 73}
+  r_elbow_pitch: {rest_deg: 73}
+GAIT
+  local motion="motion: {motions: {gait: {file: $out/configs/gait-$period-$sway-$lift.motion.yaml}}, run: gait}"
+  local duration=$((2 + 60 * period))
+  local name=gait-$period-$sway-$lift
+  echo "$name-off $(config "$name-off" "include: $repo/config/experiments/walk-off.yaml
+$motion") $duration"
+  echo "$name-fam $(config "$name-fam" "include: $repo/config/experiments/walk-fam.yaml
+$motion") $duration"
+  echo "$name-fading $(config "$name-fading" "include: $repo/config/experiments/walk-fam-fading.yaml
+$motion") $duration"
+}
+
+plan() {
+  if [[ $what == fading || $what == all ]]; then
+    for name in crouch-off crouch-fam crouch-fam-noleak crouch-fam-fading load-off load-fam \
+      load-fam-fading; do
+      echo "$name $repo/config/experiments/$name.yaml 154"
+    done
+    for period in 6 7; do
+      for sway in 5 6; do
+        for lift in 4 6; do gait "$period" "$sway" "$lift"; done
+      done
+    done
+  fi
+  if [[ $what == slowdown || $what == all ]]; then
+    echo "crouch-off-long $repo/config/experiments/crouch-off.yaml 482"
+    echo "paper-supervised-long $repo/config/experiments/crouch-fam-paper-supervised.yaml 482"
+    echo "paper-slowed-long $repo/config/experiments/crouch-fam-paper-slowed.yaml 482"
+    for motion in crouch load walk; do
+      local duration=154
+      [[ $motion == walk ]] && duration=116
+      for learner in fam ilc; do
+        local base=$motion-$learner
+        [[ $learner == ilc ]] && base=ilc-$motion
+        echo "$motion-$learner $repo/config/experiments/$base.yaml $duration"
+        echo "$motion-$learner-slowed $(config "$motion-$learner-slowed" "include: $repo/config/experiments/$base.yaml
+supervisor: {max_slowdown: 4, restore_cycles: 3}") $duration"
+      done
+    done
+  fi
+}
+
+export -f run
+export out jointd
+plan | xargs -P "$jobs" -L 1 bash -c 'run "$@"' _
+python3 scripts/self_tuning_table.py "$out"
