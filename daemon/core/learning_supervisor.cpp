@@ -179,6 +179,11 @@ bool LearningSupervisor::slow_down(std::size_t joint) noexcept {
   return true;
 }
 
+void LearningSupervisor::slow_to_the_slowest(std::size_t joint) noexcept {
+  while (slow_down(joint)) {
+  }
+}
+
 // A rise halves the joint's rate; restore_cycles calm cycles in a row give one halving back.
 void LearningSupervisor::judge_speed(std::size_t joint, bool rise, double rms) noexcept {
   if (settings_.max_slowdown == 0) return;
@@ -237,7 +242,7 @@ void LearningSupervisor::hold_for_balance(double margin, double reference,
     if (learners_[j].empty()) continue;
     JointState& s = joints_[j];
     if (s.have_best || s.have_start) apply(j, &jointd_learner_ops::rollback);
-    slow_down(j);  // released, it learns slower than the learner that needed the hold
+    slow_to_the_slowest(j);  // released, it earns its rate back cycle by cycle
     s.rises = 0;
     s.on_trial = false;
     frozen_[j].store(true, std::memory_order_relaxed);

@@ -227,7 +227,8 @@ class LearningSupervisor {
   void judge_cycle(std::size_t joint, double rms) noexcept;
   void judge_trial(std::size_t joint, double rms) noexcept;
   void roll_back(std::size_t joint, double rms) noexcept;
-  bool slow_down(std::size_t joint) noexcept;  // true if it was not yet at max_slowdown
+  bool slow_down(std::size_t joint) noexcept;            // true if it was not yet at max_slowdown
+  void slow_to_the_slowest(std::size_t joint) noexcept;  // max_slowdown halvings
   void keep_start() noexcept;
   void judge_speed(std::size_t joint, bool rise, double rms) noexcept;
   void tell(SupervisorEventKind kind, std::size_t joint, double value, double reference,

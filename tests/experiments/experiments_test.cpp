@@ -2,9 +2,11 @@
 // the poorly tuned baseline is in the paper's range, the project's default FAM lowers the knee's
 // and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
 // without its actuator queue topples the robot, a leak that fades as the crouch repeats takes
-// its knee to 0.1 deg, and a lockstep run repeats exactly.
+// its knee to 0.1 deg, the supervisor's slow-down lets the paper's FAM learn for 60 cycles
+// without a fall, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -90,6 +92,32 @@ TEST(Experiments, AFadingLeakTakesTheCrouchKneeToATenthOfADegree) {
   EXPECT_FALSE(fading["fell"].get<bool>());
   for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
     EXPECT_LE(steady(fading, knee), 0.1) << knee;
+  }
+}
+
+// The root of the mean square of a joint's cycle RMS over cycles [first, last).
+double cycles_rms(const nlohmann::json& report, const std::string& joint, std::size_t first,
+                  std::size_t last) {
+  const nlohmann::json& cycles = jointd::test::joint_result(report, joint)["cycle_rms_deg"];
+  double sum = 0;
+  for (std::size_t c = first; c < last && c < cycles.size(); ++c) {
+    sum += cycles[c].get<double>() * cycles[c].get<double>();
+  }
+  return last > first ? std::sqrt(sum / static_cast<double>(last - first)) : 0.0;
+}
+
+TEST(Experiments, TheSlowDownLetsThePapersFamLearnWithoutAFall) {
+  // The paper's FAM, literal, under the supervisor with the slow-down: 60 crouch cycles standing,
+  // the knee over cycles 40-59 at least the paper's 34 % below learning off's (measured: 1.60
+  // against 2.965 deg; without the slow-down the balance guard's hold leaves it at 2.73 deg).
+  const nlohmann::json slowed =
+      jointd::test::run_jointd(kExperiments / "crouch-fam-paper-slowed.yaml", 2 + 60 * 8);
+  ASSERT_EQ(slowed["cycles"], 60);
+  EXPECT_FALSE(slowed["fell"].get<bool>());
+  // Learning off is the same every cycle: its last of 14 is its cycles 40-59.
+  const double off_knee = cycles_rms(off(), "l_knee_pitch", kCycles - 1, kCycles);
+  for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
+    EXPECT_LT(cycles_rms(slowed, knee, 40, 60), 0.66 * off_knee) << knee << ", off " << off_knee;
   }
 }
 
