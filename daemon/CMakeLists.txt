@@ -19,10 +19,10 @@ add_library(jointd_balance STATIC balance/balance_estimator.cpp balance/support_
 target_include_directories(jointd_balance PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_balance PUBLIC jointd_hal jointd_settings_fields)
 
-# The real-time loop: the tick, the controller instances, the learning supervisor and the small
-# parts of the trajectory tick (cycle statistics, recovery blend, joint faults, stop ramp). It
-# knows the HAL's interface, the RT building blocks and the controller ABI, nothing of files or
-# sockets.
+# The real-time loop: the tick, the controller instances, the learning supervisor, the small
+# parts of the trajectory tick (cycle statistics, recovery blend, joint faults, stop ramp) and the
+# timing of its stages. It knows the HAL's interface, the RT building blocks and the controller
+# ABI, nothing of files or sockets.
 add_library(jointd_loop STATIC
   core/balance_guard.cpp
   core/controller_instance.cpp
@@ -34,6 +34,7 @@ add_library(jointd_loop STATIC
   core/correction_handover.cpp
   core/motion_tables.cpp
   core/stop_ramp.cpp
+  core/stage_timing.cpp
   core/streamed_setpoints.cpp)
 target_include_directories(jointd_loop PUBLIC ${JOINTD_DAEMON_DIR})
 target_link_libraries(jointd_loop PUBLIC jointd_hal jointd_rt jointd_controller_abi jointd_motion

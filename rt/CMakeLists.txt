@@ -1,5 +1,5 @@
-# Real-time building blocks shared by the HAL and the daemon: lock-free hand-offs (header-only),
-# the loop clocks, the latency histogram and RT thread set-up. Knows nothing else of jointd.
-add_library(jointd_rt STATIC latency_histogram.cpp loop_clock.cpp rt_thread.cpp)
+# Real-time building blocks shared by the HAL and the daemon: lock-free hand-offs and duration
+# histograms (header-only), the loop clocks and RT thread set-up. Knows nothing else of jointd.
+add_library(jointd_rt STATIC loop_clock.cpp rt_thread.cpp)
 target_include_directories(jointd_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jointd_rt PUBLIC jointd_settings_fields Threads::Threads)

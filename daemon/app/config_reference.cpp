@@ -11,6 +11,7 @@
 #include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/stage_timing.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 
@@ -23,6 +24,12 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "daemon.control", "The control socket (docs/control-socket.md).", config::kControlExtraKeys);
   text += settings::section_table<live::FoxgloveSettings>(
       "daemon.foxglove", "The live view, a Foxglove WebSocket server (docs/live-view.md).");
+  text += settings::section_table<core::StageTimingSettings>(
+      "daemon.stage_timing",
+      "The time each stage of each tick takes (docs/performance.md, \"Where a tick's time "
+      "goes\"): a budget per stage and one for each controller plugin (all its instances in a "
+      "tick). A stage over its budget is counted (`over_budget` in `stage_timing` of stats and "
+      "the report) and logged, at most every 5 s.");
   text += settings::section_table<config::MotionSettings>(
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(
@@ -58,6 +65,10 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
   text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
+  text += settings::counter_rows<core::StageSummary>(
+      "stage_timing.stages[i].",
+      "each stage of the tick, and each controller plugin in "
+      "`stage_timing.controllers[i]`");
   text += backend_counters;
   return text;
 }

@@ -268,6 +268,7 @@ std::optional<int> Daemon::prepare_loop() {
   loop_options.supervisor = assembly_.supervisor;
   loop_options.balance_guard = assembly_.balance_guard;
   loop_options.stream = assembly_.stream;
+  loop_options.stage_timing = daemon_settings().stage_timing;
   loop_options.telemetry_every =
       config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
   loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
@@ -369,7 +370,8 @@ void Daemon::serve() {
   // watchdog's pings have threads of their own (start_loop).
   const auto start = Clock::now();
   Warnings warnings{rt::RateLimitedCounter(kWarningInterval, start),
-                    rt::RateLimitedCounter(kWarningInterval, start)};
+                    rt::RateLimitedCounter(kWarningInterval, start),
+                    core::StageBudgetWarnings(loop_->stage_timing(), kWarningInterval, start)};
   while (!loop_->finished()) {
     take_stop_signal();
     drain();
@@ -528,6 +530,9 @@ void Daemon::warn(Warnings& warnings, Clock::time_point now) const {
     spdlog::warn("{} telemetry rows dropped in the last {:.1f} s: the writer falls behind",
                  report->increase, std::chrono::duration<double>(report->window).count());
   }
+  if (const std::optional<std::string> line = warnings.stage_budgets.poll(now)) {
+    spdlog::warn("stages {}", *line);
+  }
 }
 
 void Daemon::stop() {
@@ -592,6 +597,7 @@ int Daemon::write_report() {
   timing.latency = clock_->latency().snapshot().summary();
   timing.loop = loop_->counters();
   timing.backend = service::backend_counters_json(loop_->backend());
+  timing.stage_timing = service::stage_timing_json(loop_->stage_timing());
   if (live_) timing.foxglove = live_->stats();
   SupervisorOutcome supervisor{loop_->supervisor().counters(), loop_->balance_guard_counters(), {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {

@@ -78,6 +78,7 @@ class Daemon {
   struct Warnings {
     rt::RateLimitedCounter overruns;
     rt::RateLimitedCounter dropped_rows;
+    core::StageBudgetWarnings stage_budgets;
   };
 
   // Each phase returns the exit code when the run ends there.

@@ -126,6 +126,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   control::add_fields(out["supervisor"], supervisor.balance_guard);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
   out["backend"] = timing.backend;
+  out["stage_timing"] = timing.stage_timing;
   if (!timing.foxglove.is_null()) out["foxglove"] = timing.foxglove;
   nlohmann::json cycle_list = nlohmann::json::array();
   for (std::size_t c = 0; c < cycles(); ++c) {

@@ -86,6 +86,7 @@ class RunReport {
     rt::LatencySummary latency;
     core::LoopCounters loop;
     nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
+    nlohmann::json stage_timing;                        // service::stage_timing_json
     nlohmann::json foxglove;                            // the live view's counters, when it ran
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,

@@ -153,6 +153,7 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
     }
   }
   settings.control = parse_control(daemon["control"]);
+  settings::read_fields(daemon["stage_timing"], settings.stage_timing);
   const settings::ConfigReader foxglove = daemon["foxglove"];
   settings::read_fields(foxglove, settings.foxglove);
   if (!settings.foxglove.listen.empty() && !live::parse_endpoint(settings.foxglove.listen)) {

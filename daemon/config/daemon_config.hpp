@@ -35,6 +35,7 @@
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/stage_timing.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 #include "motion/motion.hpp"
@@ -53,6 +54,7 @@ struct DaemonSettings {
   double telemetry_rate_hz = 50;  // capped by the backend's trajectory rate: check_telemetry_rate
   control::ControlSettings control;
   live::FoxgloveSettings foxglove;
+  core::StageTimingSettings stage_timing;
 
   static constexpr auto fields() {
     using S = DaemonSettings;
@@ -81,6 +83,9 @@ inline constexpr std::array kDaemonExtraKeys{
                        "affinity of the control thread"},
     settings::ExtraKey{"control", "map", "", "the control socket: `daemon.control` below"},
     settings::ExtraKey{"foxglove", "map", "", "the live view: `daemon.foxglove` below"},
+    settings::ExtraKey{"stage_timing", "map", "",
+                       "the timing of the loop's stages and their budgets: `daemon.stage_timing` "
+                       "below"},
 };
 
 inline constexpr std::array kControlExtraKeys{

@@ -19,6 +19,34 @@ const ControlLoop::Options& checked(const ControlLoop::Options& options, std::si
   return options;
 }
 
+// Every controller plugin of the stacks once, with the number of its instances.
+std::vector<TimedController> timed_controllers(const std::vector<JointStack>& joints) {
+  std::vector<TimedController> timed;
+  const auto count = [&](const ControllerInstance& stage) {
+    const std::string name = stage.descriptor().name;
+    auto found = std::find_if(timed.begin(), timed.end(),
+                              [&](const TimedController& c) { return c.name == name; });
+    if (found == timed.end()) {
+      timed.push_back({name, stage.runs_in_joint_loop(), 0});
+      found = timed.end() - 1;
+    }
+    ++found->instances;
+  };
+  for (const JointStack& joint : joints) {
+    for (const auto& stage : joint.trajectory_stages) count(*stage);
+    if (joint.velocity_stage) count(*joint.velocity_stage);
+  }
+  return timed;
+}
+
+std::size_t slot_of(const StageTiming& timing, const ControllerInstance& stage) {
+  const auto& timed = timing.controllers();
+  return static_cast<std::size_t>(
+      std::find_if(timed.begin(), timed.end(),
+                   [&](const TimedController& c) { return c.name == stage.descriptor().name; }) -
+      timed.begin());
+}
+
 std::vector<std::vector<ControllerInstance*>> trajectory_stages(std::vector<JointStack>& joints) {
   std::vector<std::vector<ControllerInstance*>> stages(joints.size());
   for (std::size_t j = 0; j < joints.size(); ++j) {
@@ -35,6 +63,9 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       trajectory_(std::move(trajectory)),
       options_(checked(options, joints_.size(), backend.feet().size())),
       period_(backend.period()),
+      timing_(options_.stage_timing, timed_controllers(joints_)),
+      trajectory_slots_(joints_.size()),
+      velocity_slots_(joints_.size(), 0),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
       foot_states_(backend.feet().size()),
@@ -57,6 +88,13 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
   frame_.feet = foot_states_;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    for (const auto& stage : joints_[j].trajectory_stages) {
+      trajectory_slots_[j].push_back(slot_of(timing_, *stage));
+    }
+    if (joints_[j].velocity_stage)
+      velocity_slots_[j] = slot_of(timing_, *joints_[j].velocity_stage);
+  }
   std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     for (auto& stage : joints_[j].trajectory_stages) {
@@ -122,18 +160,28 @@ void ControlLoop::run(rt::LoopClock& clock, const std::stop_token& stop) noexcep
 }
 
 void ControlLoop::tick() noexcept {
+  const StageTiming::Time tick_start = timing_.now();
   const double time = static_cast<double>(tick_) * period_;
   backend_.read(frame_);
+  timing_.record(Stage::kRead, tick_start);
   serve_mailbox();
   serve_drives_request();
   const std::uint64_t slot = tick_ / options_.trajectory_divider;
-  if (balance_) balance_->update(joint_states_, frame_.base, foot_states_);
+  if (balance_) {
+    const StageTiming::Time start = timing_.now();
+    balance_->update(joint_states_, frame_.base, foot_states_);
+    timing_.record(Stage::kBalance, start);
+  }
   if (slot != last_trajectory_slot_) {
     last_trajectory_slot_ = slot;
+    const StageTiming::Time start = timing_.now();
     trajectory_tick(time);
+    timing_.record(Stage::kTrajectory, start);
   }
   record_balance();
+  const StageTiming::Time velocity_start = timing_.now();
   run_velocity_loops(time);
+  timing_.record(Stage::kVelocity, velocity_start);
   stop_ramp_.check(stop_requested_.load(std::memory_order_relaxed), time);
   if (stop_ramp_.ramping()) {
     // Motor commands fall linearly to zero; servos hold their last target.
@@ -142,13 +190,18 @@ void ControlLoop::tick() noexcept {
       if (joints_[j].velocity_stage) commands_[j] *= scale;
     }
   }
+  const StageTiming::Time write_start = timing_.now();
   backend_.write(hal::CommandFrame{commands_});
+  const StageTiming::Time advance_start = timing_.record(Stage::kWrite, write_start);
   backend_.advance();
+  timing_.record(Stage::kAdvance, advance_start);
 
   ++tick_;
   ticks_done_.fetch_add(1, std::memory_order_relaxed);
   current_time_.store(static_cast<double>(tick_) * period_, std::memory_order_relaxed);
   if (stop_ramp_.advance()) finished_.store(true, std::memory_order_release);
+  timing_.record(Stage::kTick, tick_start);
+  timing_.close_tick();
 }
 
 void ControlLoop::serve_drives_request() noexcept {
@@ -192,7 +245,9 @@ void ControlLoop::run_velocity_loops(double time) noexcept {
     s.position_measured = state.position;
     s.velocity_measured = state.velocity;
     s.motor_current = state.current;
+    const StageTiming::Time start = timing_.now();
     joint.velocity_stage->update(s, tick_);
+    timing_.add_controller(velocity_slots_[j], start);
     const double limit = joint.info.command_limit;
     const bool output_finite = std::isfinite(s.motor_command);
     commands_[j] = output_finite ? std::clamp(s.motor_command, -limit, limit) : 0;
@@ -225,12 +280,14 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
   if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
   const std::size_t motion_before = trajectory_->current();
+  const StageTiming::Time motion_start = timing_.now();
   serve_stream(time, armed, request == motion::MotionRequest::kStart);
   const motion::MotionEvents events = sequencer_.advance(time, request, motion);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
   motion_waiting_.store(sequencer_.waiting() && !stream_.active(), std::memory_order_relaxed);
   const motion::Setpoints& setpoints =
       stream_.active() ? stream_.advance(time) : sequencer_.setpoints();
+  const StageTiming::Time supervisor_start = timing_.record(Stage::kMotion, motion_start);
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
   if (events.cycle_ended) close_cycle(time);
@@ -241,6 +298,7 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   }
   supervisor_->stamp(time, tick_, setpoints.cycle);
   if (setpoints.cyclic && balance_) balance_guard_->tick(balance_->sample(), trajectory_period());
+  timing_.record(Stage::kSupervisor, supervisor_start);
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -331,7 +389,11 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   }
   s.position_correction = 0;
   // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
-  for (auto& stage : joint.trajectory_stages) stage->update(s, tick_);
+  for (std::size_t k = 0; k < joint.trajectory_stages.size(); ++k) {
+    const StageTiming::Time start = timing_.now();
+    joint.trajectory_stages[k]->update(s, tick_);
+    timing_.add_controller(trajectory_slots_[j][k], start);
+  }
   if (!std::isfinite(s.position_correction)) {
     if (found == NonFinite::kNone) found = NonFinite::kCorrection;
     s.position_correction = 0;

@@ -50,6 +50,7 @@
 #include "core/learning_supervisor.hpp"
 #include "core/motion_tables.hpp"
 #include "core/recovery_blend.hpp"
+#include "core/stage_timing.hpp"
 #include "core/stop_ramp.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "motion/motion.hpp"
@@ -134,6 +135,7 @@ class ControlLoop {
     SupervisorSettings supervisor;
     BalanceGuardSettings balance_guard;  // acts only with the supervisor and a balance estimate
     StreamSettings stream;
+    StageTimingSettings stage_timing;  // measured only: the loop does the same without it
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
@@ -228,6 +230,8 @@ class ControlLoop {
   rt::SpscRing<TelemetryRow, 1024>& telemetry() noexcept { return *telemetry_; }
   rt::SpscRing<CycleRecord, 256>& cycles() noexcept { return *cycles_; }
   LoopCounters counters() const noexcept;
+  // Any thread: where each tick's time went (core/stage_timing.hpp).
+  const StageTiming& stage_timing() const noexcept { return timing_; }
   double time() const noexcept { return current_time_.load(std::memory_order_relaxed); }
   double period() const noexcept { return period_; }
   // The trajectory task's period (s): the joint loop's times the divider.
@@ -269,6 +273,10 @@ class ControlLoop {
   std::unique_ptr<motion::Trajectory> trajectory_;
   Options options_;
   double period_;
+  StageTiming timing_;
+  // Each joint's controllers' slots in timing_: its trajectory stages', its velocity stage's.
+  std::vector<std::vector<std::size_t>> trajectory_slots_;
+  std::vector<std::size_t> velocity_slots_;
 
   // Preallocated RT state.
   std::vector<hal::JointState> joint_states_;

@@ -86,6 +86,30 @@ std::string motion_state(const Json& result) {
   return result["motion_running"].get<bool>() ? "running" : "held";
 }
 
+// Where the ticks' time goes: each stage that ran and each controller plugin, in us.
+void print_stage_timing(const Json& timing) {
+  if (!timing.value("enabled", false)) {
+    fmt::print("stage timing off (daemon.stage_timing.enabled)\n");
+    return;
+  }
+  fmt::print("  {:<24} {:>9} {:>9} {:>9} {:>9} {:>11}\n", "stage [us]", "p50", "p99", "max",
+             "budget", "over budget");
+  const auto row = [](const std::string& name, const Json& f) {
+    const double budget = f["budget_us"].get<double>();
+    fmt::print("  {:<24} {:>9.2f} {:>9.2f} {:>9.2f} {:>9} {:>11}\n", name,
+               f["p50_us"].get<double>(), f["p99_us"].get<double>(), f["max_us"].get<double>(),
+               budget > 0 ? number(budget) : "-", f["over_budget"].get<std::uint64_t>());
+  };
+  for (const Json& stage : timing["stages"]) {
+    if (stage["samples"].get<std::uint64_t>() > 0) row(stage["name"].get<std::string>(), stage);
+  }
+  for (const Json& c : timing["controllers"]) {
+    row(fmt::format("{} ({} x, {} rate)", c["name"].get<std::string>(),
+                    c["instances"].get<std::uint64_t>(), c["rate"].get<std::string>()),
+        c);
+  }
+}
+
 void print_stats(const Json& s) {
   fmt::print("ticks {}  time {:.1f} s  {}  drives {}  motion {}\n", s["ticks"].get<std::uint64_t>(),
              s["time_s"].get<double>(), s["running"].get<bool>() ? "running" : "stopped",
@@ -100,6 +124,7 @@ void print_stats(const Json& s) {
       "({} samples)\n",
       s["overruns"].get<std::uint64_t>(), s["missed_periods"].get<std::uint64_t>(),
       number(l["p50"]), number(l["p99"]), number(l["max"]), l["samples"].get<std::uint64_t>());
+  if (s.contains("stage_timing")) print_stage_timing(s["stage_timing"]);
   const Json& sup = s["supervisor"];
   fmt::print("supervisor: {} checkpoints, {} roll-backs, {} guard trips\n",
              sup["checkpoints"].get<std::uint64_t>(), sup["rollbacks"].get<std::uint64_t>(),

@@ -3,6 +3,7 @@
 #include <jointd/settings/fields.hpp>
 
 #include <algorithm>
+#include <type_traits>
 
 namespace jointd::live {
 
@@ -77,6 +78,32 @@ Json log_schema() {
               {"required", {"timestamp", "level", "message", "name", "file", "line"}}};
 }
 
+// One stage's or controller's figures (core::StageSummary) with its name.
+Json stage_figures_schema() {
+  Json properties{{"name", string()}};
+  settings::for_each_field<core::StageSummary>([&](const auto& field) {
+    properties[std::string(field.key)] =
+        std::is_floating_point_v<typename std::decay_t<decltype(field)>::value_type> ? number()
+                                                                                     : integer();
+  });
+  return object(std::move(properties));
+}
+
+Json stage_timing_schema() {
+  Json controller = stage_figures_schema();
+  controller["properties"]["rate"] = string();
+  controller["properties"]["instances"] = integer();
+  Json schema = object({{"enabled", Json{{"type", "boolean"}}},
+                        {"stages", array_of(stage_figures_schema())},
+                        {"controllers", array_of(std::move(controller))}});
+  schema["description"] =
+      "where the loop's ticks spend their time since the start: each stage of the tick (read, "
+      "balance, trajectory, motion, supervisor, velocity, write, advance, tick) and each "
+      "controller plugin (all its instances in one tick), in us, and the times each took longer "
+      "than its budget (daemon.stage_timing)";
+  return schema;
+}
+
 Json health_schema() {
   return object({{"time_s", number()},
                  {"drives", string()},
@@ -87,6 +114,7 @@ Json health_schema() {
                  {"invalid_joint_samples", integer()},
                  {"non_finite_faults", integer()},
                  {"backend", Json{{"type", "object"}}},
+                 {"stage_timing", stage_timing_schema()},
                  {"boards", array_of(object({{"board", integer()},
                                              {"online", Json{{"type", "boolean"}}},
                                              {"armed", Json{{"type", "boolean"}}},
@@ -259,7 +287,7 @@ std::string health_message(const nlohmann::json& stats) {
   Json health = Json::object();
   for (const char* key :
        {"time_s", "drives", "ticks", "overruns", "missed_periods", "telemetry_dropped",
-        "invalid_joint_samples", "non_finite_faults", "backend", "boards"}) {
+        "invalid_joint_samples", "non_finite_faults", "backend", "stage_timing", "boards"}) {
     if (stats.contains(key)) health[key] = stats[key];
   }
   return health.dump();

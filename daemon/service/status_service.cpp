@@ -31,6 +31,27 @@ Json backend_counters_json(const hal::Backend& backend) {
   return counters;
 }
 
+Json stage_timing_json(const core::StageTiming& timing) {
+  Json stages = Json::array();
+  for (std::size_t s = 0; s < core::kStageCount; ++s) {
+    Json stage{{"name", core::kStages[s].name}};
+    control::add_fields(stage, timing.stage(static_cast<core::Stage>(s)));
+    stages.push_back(std::move(stage));
+  }
+  Json controllers = Json::array();
+  for (std::size_t c = 0; c < timing.controllers().size(); ++c) {
+    const core::TimedController& controller = timing.controllers()[c];
+    Json entry{{"name", controller.name},
+               {"rate", controller.joint_rate ? "joint" : "trajectory"},
+               {"instances", controller.instances}};
+    control::add_fields(entry, timing.controller(c));
+    controllers.push_back(std::move(entry));
+  }
+  return Json{{"enabled", timing.enabled()},
+              {"stages", std::move(stages)},
+              {"controllers", std::move(controllers)}};
+}
+
 StatusService::StatusService(core::ControlLoop& loop, const rt::LoopClock& clock,
                              const JointSelector& selector)
     : loop_(loop), clock_(clock), selector_(selector) {}
@@ -108,6 +129,7 @@ Json StatusService::stats() const {
              {"latency_us", control::latency_json(latency)},
              {"supervisor", control::fields_json(supervisor)},
              {"backend", backend_counters_json(loop_.backend())},
+             {"stage_timing", stage_timing_json(loop_.stage_timing())},
              {"joints", joints_stats()},
              {"boards", boards_stats()}};
   control::add_fields(stats["supervisor"], loop_.balance_guard_counters());

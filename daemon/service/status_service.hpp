@@ -1,7 +1,7 @@
 // What the daemon tells about itself: joints.list (hardware, stacks, learning, groups), stats
 // (the loop's, the clock's and the supervisor's declared counters, the backend's own counters,
-// per-joint RMS, board health, the servers' connections) and the "cycle" notification of the
-// "cycles" stream.
+// the stages' timing, per-joint RMS, board health, the servers' connections) and the "cycle"
+// notification of the "cycles" stream.
 #pragma once
 
 #include <jointd/rt/loop_clock.hpp>
@@ -22,6 +22,11 @@ namespace jointd::service {
 // duplicated frames, recoveries, latches, ...) as an object of key → value; {} for a backend
 // without any. `stats` and the run report show it as "backend".
 control::Json backend_counters_json(const hal::Backend& backend);
+
+// Where the loop's ticks spend their time (core/stage_timing.hpp): each stage and each controller
+// plugin with its figures (core::StageSummary), in tick order. `stats`, the run report and the
+// live view's health show it as "stage_timing".
+control::Json stage_timing_json(const core::StageTiming& timing);
 
 class StatusService {
  public:

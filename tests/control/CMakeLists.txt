@@ -28,5 +28,6 @@ jointd_add_test(control_socket_test SOURCES control_socket_test.cpp
                 LIBS jointd_control_client jointd_persist jointd_controller_abi fmt::fmt)
 target_compile_definitions(control_socket_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
-  JOINTCTL_BINARY="$<TARGET_FILE:jointctl>")
-add_dependencies(control_socket_test jointd jointctl jointd_fam jointd_pi)
+  JOINTCTL_BINARY="$<TARGET_FILE:jointctl>"
+  JOINTD_SLOW_PLUGIN_DIR="${JOINTD_SLOW_PLUGIN_DIR}")
+add_dependencies(control_socket_test jointd jointctl jointd_fam jointd_pi jointd_slow_controller)

@@ -3,7 +3,8 @@
 // with; eight clients get every one of a thousand answers; malformed input of every kind gets an
 // error or a closed connection and the daemon runs on; a peer that is not allowed is refused;
 // learned tables survive a restart, and a kill -9 during a save never leaves a corrupt table;
-// jointctl speaks the same protocol with its exit codes; after a kill -9 the next start waits,
+// jointctl speaks the same protocol with its exit codes; a stage slow on purpose is counted over
+// its budget, shown and logged at a bounded rate; after a kill -9 the next start waits,
 // disarmed, until `jointctl arm` and `jointctl motion start`. Run as root, a second user (nobody)
 // may read but not change, cannot fill the slots kept for operators, and every change is logged
 // with the uid and pid that made it; idle connections are closed.
@@ -853,6 +854,83 @@ TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
   expect("stop", 0, "jointd stops");
   EXPECT_EQ(daemon.wait().exit_code, 0);
   expect("stats", 3, "cannot connect");
+}
+
+// The entry of `name` in a stage_timing list (stages or controllers); null when there is none.
+Json timed(const Json& list, const std::string& name) {
+  for (const Json& entry : list) {
+    if (entry["name"] == name) return entry;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> lines_with(const std::string& text, const std::string& words) {
+  std::vector<std::string> found;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(words) != line.npos) found.push_back(line);
+  }
+  return found;
+}
+
+// A stage slow on purpose: the test plugin `slow` in the hip's stack spins 300 us an update,
+// against a controller budget of 100 us. stats, jointctl and the report show its figures, each
+// of its ticks is counted over budget, and the log says so at most once every 5 s.
+TEST(ControlSocket, ASlowStageIsCountedShownAndLoggedAtABoundedRate) {
+  TempDir dir;
+  const fs::path report = dir.path() / "report.json";
+  const auto started = std::chrono::steady_clock::now();
+  Daemon daemon(
+      dir,
+      dir.config("  stage_timing: {controller_us: 100}\n",
+                 "joints: {settings: {hip: {stack: [slow, pi], slow: {busy_us: 300}}}}\n"),
+      {"--plugin-dir", JOINTD_SLOW_PLUGIN_DIR, "--report", report.string()});
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  wait_for_time(*client, 1.0);
+  const Json stats = result_of(client->call("stats"));
+  const Json slow = timed(stats["stage_timing"]["controllers"], "slow");
+  ASSERT_FALSE(slow.is_null()) << stats["stage_timing"];
+  EXPECT_EQ(slow["rate"], "trajectory");
+  EXPECT_EQ(slow["instances"], 1);
+  EXPECT_EQ(slow["budget_us"], 100.0);
+  EXPECT_GT(slow["samples"].get<std::uint64_t>(), 40u);
+  EXPECT_EQ(slow["over_budget"], slow["samples"]);
+  EXPECT_GE(slow["p50_us"].get<double>(), 300.0 * 15 / 16) << "truncated to its bucket";
+  const Json pi = timed(stats["stage_timing"]["controllers"], "pi");
+  ASSERT_FALSE(pi.is_null());
+  EXPECT_EQ(pi["instances"], 2);
+  const Json tick = timed(stats["stage_timing"]["stages"], "tick");
+  EXPECT_GE(tick["max_us"].get<double>(), 300.0) << "the slow stage is in its ticks";
+  const Outcome shown = jointctl(dir.socket(), "stats");
+  EXPECT_NE(shown.output.find("slow (1 x, trajectory rate)"), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("  tick "), std::string::npos) << shown.output;
+
+  // Past the first 5 s of serving: a warning is due.
+  wait_for_time(*client, 6.5);
+  client.reset();
+  daemon.signal(SIGTERM);
+  const Outcome out = daemon.wait();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const std::vector<std::string> warnings =
+      lines_with(out.output, "stages over budget in the last");
+  EXPECT_GE(warnings.size(), 1u) << out.output;
+  EXPECT_LE(static_cast<double>(warnings.size()), wall_s / 5) << out.output;
+  for (const std::string& line : warnings) {
+    EXPECT_NE(line.find(" slow "), std::string::npos) << line;
+    EXPECT_NE(line.find("(budget 100 us, longest "), std::string::npos) << line;
+  }
+
+  const Json run = Json::parse(std::ifstream(report));
+  const Json reported = timed(run["stage_timing"]["controllers"], "slow");
+  ASSERT_FALSE(reported.is_null()) << run["stage_timing"];
+  EXPECT_EQ(reported["over_budget"], reported["samples"]);
+  EXPECT_EQ(reported["samples"], timed(run["stage_timing"]["stages"], "trajectory")["samples"])
+      << "the hip's slow stage ran in every trajectory tick";
+  EXPECT_GT(reported["samples"].get<std::uint64_t>(), slow["samples"].get<std::uint64_t>());
+  EXPECT_EQ(timed(run["stage_timing"]["stages"], "read")["samples"], run["ticks"]);
 }
 
 // Blocks until `stats` satisfies `done` (the daemon runs in real time), at most 10 s.

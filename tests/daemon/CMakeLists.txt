@@ -74,3 +74,5 @@ jointd_add_test(motion_file_test SOURCES motion_file_test.cpp LIBS jointd_config
 jointd_add_test(motion_tables_sim_test SOURCES motion_tables_sim_test.cpp
                 LIBS jointd_app jointd_backends)
 add_dependencies(motion_tables_sim_test jointd_fam jointd_pi)
+jointd_add_test(stage_timing_test SOURCES stage_timing_test.cpp LIBS jointd_app jointd_backends)
+add_dependencies(stage_timing_test jointd_fam jointd_pi)

@@ -4,7 +4,8 @@
 // FAM and PI through the plugin ABI, parameter hand-off, cycle statistics and telemetry rows, a
 // learned table's export and import through the mailbox, a NaN reading and its fault report,
 // disarming, arming and starting the waiting motion, and the stream mode of set-points from outside
-// — runs under the counting allocator for several motion cycles. So do the learning supervisor's
+// — runs under the counting allocator for several motion cycles, every stage timed (with budgets
+// of a nanosecond, so each is counted over its budget too). So do the learning supervisor's
 // decisions, each an event for the main thread.
 #include <gtest/gtest.h>
 
@@ -41,11 +42,24 @@ app::Assembly armed_mock_crouch() {
   return assembly;
 }
 
+// Every stage's budget a nanosecond: each timed stage is over it.
+core::StageTimingSettings nanosecond_budgets() {
+  core::StageTimingSettings timing;
+  for (double* budget :
+       {&timing.read, &timing.balance, &timing.trajectory, &timing.motion, &timing.supervisor,
+        &timing.velocity, &timing.write, &timing.advance, &timing.tick, &timing.controller}) {
+    *budget = 1e-9;
+  }
+  return timing;
+}
+
 TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   app::Assembly assembly = armed_mock_crouch();
   test::FaultyBackend backend(*assembly.backend, 0);
+  core::ControlLoop::Options options;
+  options.stage_timing = nanosecond_budgets();
   core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
-                         core::ControlLoop::Options{});
+                         options);
   loop.prepare();
 
   // A runtime parameter change while the loop runs: its hand-off must not allocate either.
@@ -99,6 +113,11 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   EXPECT_EQ(loop.drives(), hal::Drives::kArmed);
   EXPECT_TRUE(loop.motion_running()) << "started again after the disarm";
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
+  // ... and every tick was timed, over its budget.
+  const core::StageSummary tick = loop.stage_timing().stage(core::Stage::kTick);
+  EXPECT_EQ(tick.samples, loop.counters().ticks);
+  EXPECT_EQ(tick.over_budget, tick.samples);
+  EXPECT_GT(loop.stage_timing().controller(0).over_budget, 0u);
   loop.shut_down();
 }
 

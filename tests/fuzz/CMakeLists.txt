@@ -29,7 +29,6 @@ add_library(fuzz_protocol STATIC
   ${JOINTD_ROOT}/settings/config_reader.cpp
   ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
-  ${JOINTD_ROOT}/rt/latency_histogram.cpp
   ${JOINTD_ROOT}/rt/loop_clock.cpp)
 target_include_directories(fuzz_protocol PUBLIC
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/hal/can/include ${JOINTD_ROOT}/hal/socketcan/include

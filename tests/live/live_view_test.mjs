@@ -375,6 +375,14 @@ try {
   const health = armedHealth();  // the stop disarms: the last ones may say so
   assert.ok(health.ticks > 0);
   assert.equal(health.overruns, 0);
+  // ... and where the ticks' time went, as stats has it: each stage by name, each controller.
+  const stages = Object.fromEntries(health.stage_timing.stages.map((s) => [s.name, s]));
+  for (const name of ["read", "trajectory", "motion", "supervisor", "velocity", "write", "tick"]) {
+    assert.ok(stages[name].samples > 0, `stage ${name} timed`);
+    assert.ok(stages[name].p50_us <= stages[name].max_us, `stage ${name}`);
+  }
+  assert.ok(stages.tick.max_us >= stages.read.max_us);
+  assert.deepEqual(health.stage_timing.controllers.map((c) => c.name), ["fam", "pi"]);
 
   console.log(
     `PASS: ${received["/jointd/cycles"].length} cycles, ${received["/jointd/joints"].length} joint ` +
