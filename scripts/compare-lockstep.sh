@@ -3,7 +3,7 @@
 # binaries and compares what they did — every telemetry row byte for byte in the columns both
 # binaries write (by header name: a build that adds columns, e.g. the feet's load cells, is
 # compared on the old ones and the added ones are listed) and the report's figures (joints,
-# cycles, supervisor, fall; not wall times or counters' names) — exactly.
+# cycles, supervisor, fall; not wall times, the stage timing or counters' names) — exactly.
 #
 #   scripts/compare-lockstep.sh BEFORE_JOINTD AFTER_JOINTD [CONFIG...]
 #
@@ -38,7 +38,7 @@ run() {  # binary, config, folder
     --report "$3/report.json" --telemetry "$3/telemetry.csv" --log-level warn >/dev/null 2>"$3/log"
 }
 
-figures() {  # the report's behaviour, without timing or counter names
+figures() {  # the report's behaviour, without timing (wall times, stage_timing) or counter names
   python3 -c '
 import json, sys
 r = json.load(open(sys.argv[1]))

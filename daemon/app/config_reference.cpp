@@ -27,9 +27,10 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::section_table<core::StageTimingSettings>(
       "daemon.stage_timing",
       "The time each stage of each tick takes (docs/performance.md, \"Where a tick's time "
-      "goes\"): a budget per stage and one for each controller plugin (all its instances in a "
-      "tick). A stage over its budget is counted (`over_budget` in `stage_timing` of stats and "
-      "the report) and logged, at most every 5 s.");
+      "goes\"): each `*_us` key is the budget of what it names (0 = none), `controller_us` that "
+      "of each controller plugin (all its instances in a tick). A stage over its budget is "
+      "counted (`over_budget` in `stage_timing` of stats and the report) and logged, at most "
+      "every 5 s.");
   text += settings::section_table<config::MotionSettings>(
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(

@@ -16,30 +16,6 @@ double microseconds_of(std::chrono::nanoseconds duration) {
 
 }  // namespace
 
-double StageTimingSettings::budget(Stage stage) const noexcept {
-  switch (stage) {
-    case Stage::kRead:
-      return read;
-    case Stage::kBalance:
-      return balance;
-    case Stage::kTrajectory:
-      return trajectory;
-    case Stage::kMotion:
-      return motion;
-    case Stage::kSupervisor:
-      return supervisor;
-    case Stage::kVelocity:
-      return velocity;
-    case Stage::kWrite:
-      return write;
-    case Stage::kAdvance:
-      return advance;
-    case Stage::kTick:
-      return tick;
-  }
-  return 0;
-}
-
 StageTiming::StageTiming(const StageTimingSettings& settings,
                          std::vector<TimedController> controllers)
     : enabled_(settings.enabled),

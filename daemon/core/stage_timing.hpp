@@ -85,40 +85,43 @@ struct StageTimingSettings {
   double tick = 3e-3;
   double controller = 200e-6;  // each controller plugin: all its instances in one tick
 
-  double budget(Stage stage) const noexcept;
+  double budget(Stage stage) const noexcept {
+    return this->*kStageBudgets[static_cast<std::size_t>(stage)];
+  }
 
   static constexpr auto fields() {
     using S = StageTimingSettings;
-    constexpr double kMax = 1e6;  // us: a second
-    constexpr double us = 1e-6;
     return std::tuple{
         settings::flag("enabled", &S::enabled,
                        "time every stage of every tick (two clock reads a stage; off only to "
                        "measure what that costs)"),
-        settings::number("read_us", &S::read, 0, kMax, "us",
-                         "budget of the backend's read; 0 = none", us),
-        settings::number("balance_us", &S::balance, 0, kMax, "us",
-                         "budget of the balance estimate; 0 = none", us),
-        settings::number("trajectory_us", &S::trajectory, 0, kMax, "us",
-                         "budget of the trajectory task as a whole; 0 = none", us),
-        settings::number("motion_us", &S::motion, 0, kMax, "us",
-                         "budget of the motion's set-points; 0 = none", us),
-        settings::number("supervisor_us", &S::supervisor, 0, kMax, "us",
-                         "budget of the supervisor's part; 0 = none", us),
-        settings::number("velocity_us", &S::velocity, 0, kMax, "us",
-                         "budget of the velocity loops, every joint's; 0 = none", us),
-        settings::number("write_us", &S::write, 0, kMax, "us",
-                         "budget of the backend's write; 0 = none", us),
-        settings::number("advance_us", &S::advance, 0, kMax, "us",
-                         "budget of the backend's advance (a simulated plant's step); 0 = none",
-                         us),
-        settings::number("tick_us", &S::tick, 0, kMax, "us",
-                         "budget of the whole tick (GuRoo's period is 4000 us); 0 = none", us),
-        settings::number("controller_us", &S::controller, 0, kMax, "us",
-                         "budget of each controller plugin, all its instances in one tick; 0 = "
-                         "none",
-                         us),
+        budget_us("read_us", &S::read, "the backend's read"),
+        budget_us("balance_us", &S::balance, "the balance estimate"),
+        budget_us("trajectory_us", &S::trajectory, "the trajectory task as a whole"),
+        budget_us("motion_us", &S::motion, "the motion's set-points"),
+        budget_us("supervisor_us", &S::supervisor, "the supervisor's part"),
+        budget_us("velocity_us", &S::velocity, "the velocity loops, every joint's"),
+        budget_us("write_us", &S::write, "the backend's write"),
+        budget_us("advance_us", &S::advance, "the backend's advance (a simulated plant's step)"),
+        budget_us("tick_us", &S::tick, "the whole tick (GuRoo's period is 4000 us)"),
+        budget_us("controller_us", &S::controller,
+                  "each controller plugin, all its instances in one tick"),
     };
+  }
+
+ private:
+  // In the order of Stage.
+  static constexpr std::array<double StageTimingSettings::*, kStageCount> kStageBudgets{
+      &StageTimingSettings::read,       &StageTimingSettings::balance,
+      &StageTimingSettings::trajectory, &StageTimingSettings::motion,
+      &StageTimingSettings::supervisor, &StageTimingSettings::velocity,
+      &StageTimingSettings::write,      &StageTimingSettings::advance,
+      &StageTimingSettings::tick};
+
+  // A budget: up to a second, kept in s and shown in us.
+  static constexpr settings::Field<StageTimingSettings, double> budget_us(
+      std::string_view key, double StageTimingSettings::*member, std::string_view what) noexcept {
+    return settings::number(key, member, 0, 1e6, "us", what, 1e-6);
   }
 };
 
