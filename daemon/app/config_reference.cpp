@@ -12,6 +12,7 @@
 #include "core/control_loop.hpp"
 #include "core/gait_stabiliser.hpp"
 #include "core/learning_supervisor.hpp"
+#include "core/stage_timing.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
 
@@ -24,6 +25,13 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "daemon.control", "The control socket (docs/control-socket.md).", config::kControlExtraKeys);
   text += settings::section_table<live::FoxgloveSettings>(
       "daemon.foxglove", "The live view, a Foxglove WebSocket server (docs/live-view.md).");
+  text += settings::section_table<core::StageTimingSettings>(
+      "daemon.stage_timing",
+      "The time each stage of each tick takes (docs/performance.md, \"Where a tick's time "
+      "goes\"): each `*_us` key is the budget of what it names (0 = none), `controller_us` that "
+      "of each controller plugin (all its instances in a tick). A stage over its budget is "
+      "counted (`over_budget` in `stage_timing` of stats and the report) and logged, at most "
+      "every 5 s.");
   text += settings::section_table<config::MotionSettings>(
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(
@@ -68,6 +76,10 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
   text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
   text += settings::counter_rows<core::StabiliserCounters>("stabiliser.", "the gait's stabiliser");
+  text += settings::counter_rows<core::StageSummary>(
+      "stage_timing.stages[i].",
+      "each stage of the tick, and each controller plugin in "
+      "`stage_timing.controllers[i]`");
   text += backend_counters;
   return text;
 }

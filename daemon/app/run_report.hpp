@@ -87,6 +87,7 @@ class RunReport {
     core::LoopCounters loop;
     core::StabiliserCounters stabiliser;
     nlohmann::json backend = nlohmann::json::object();  // service::backend_counters_json
+    nlohmann::json stage_timing;                        // service::stage_timing_json
     nlohmann::json foxglove;                            // the live view's counters, when it ran
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
