@@ -40,6 +40,8 @@ find_package(CLI11 REQUIRED CONFIG)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # Boost.Math's periodic interpolant of the motion files computes its coefficients with FFTW.
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# GSL's periodic cubic spline interpolates the motion files' time-stamped keyframes.
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 
 add_subdirectory(rt)
 add_subdirectory(settings)

@@ -10,7 +10,7 @@ add_subdirectory(control)
 # The trajectory generators of the 50 Hz task, pure functions of time, and the motion's sequencer.
 add_library(jointd_motion STATIC motion/motion.cpp motion/motion_sequencer.cpp)
 target_include_directories(jointd_motion PUBLIC ${JOINTD_DAEMON_DIR})
-target_link_libraries(jointd_motion PRIVATE PkgConfig::FFTW3)
+target_link_libraries(jointd_motion PRIVATE PkgConfig::FFTW3 PkgConfig::GSL)
 
 # Balance from the feet's load cells: centre of pressure, support polygon, margin ([RT] after
 # construction). Pure geometry over the HAL's types; the feet's kinematics comes in through an
@@ -74,6 +74,7 @@ add_library(jointd_app STATIC
   app/fatal_signals.cpp
   app/real_time_policy.cpp
   app/foxglove_parameters.cpp
+  app/output_paths.cpp
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server

@@ -11,6 +11,8 @@ packages=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
   # Boost.Math's periodic interpolant of the motion files (daemon/motion/) needs FFTW
   libfftw3-dev
+  # GSL's periodic cubic spline through the motion files' time-stamped keyframes (daemon/motion/)
+  libgsl-dev
   # the live view's link poses (daemon/kinematics/); it brings libeigen3-dev
   liborocos-kdl-dev
   # tests and benchmarks
@@ -21,6 +23,8 @@ packages=(
   can-utils util-linux
   # the daemon's unit check, plots; socat for the control socket's examples (docs/control-socket.md)
   systemd python3 python3-matplotlib socat
+  # `jointctl watch` on a real terminal (tests/control/control_socket_test.cpp)
+  tmux
   # benchmark peers: cyclictest for the wake-up latency comparison
   rt-tests
   # jointd-tune (tools/tune/): Optuna studies, their specs, fANOVA importance; a single-node Slurm

@@ -1,9 +1,15 @@
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/spelling.hpp>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 namespace jointd::settings {
@@ -117,8 +123,26 @@ void ConfigReader::allow_only(std::span<const std::string_view> allowed) const {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    (*this)[key].fail("unknown key (expected one of: " + join(allowed) + ")");
+    (*this)[key].fail("unknown key" + did_you_mean(key, allowed) +
+                      " (expected one of: " + join(allowed) + ")");
   }
+}
+
+void ConfigReader::require_readable(const std::filesystem::path& file,
+                                    std::string_view what) const {
+  int error = 0;
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  struct stat status {};
+  if (fd < 0) {
+    error = errno;
+  } else if (::fstat(fd, &status) == 0 && S_ISDIR(status.st_mode)) {
+    error = EISDIR;  // opens, but reads as nothing
+  }
+  if (fd >= 0) ::close(fd);
+  if (error == 0) return;
+  const char* name = strerrorname_np(error);
+  fail("cannot read " + std::string(what) + " " + std::filesystem::absolute(file).string() + ": " +
+       std::strerror(error) + " (" + (name != nullptr ? name : std::to_string(error)) + ")");
 }
 
 std::vector<std::string> ConfigReader::keys() const {

@@ -75,8 +75,11 @@ void Document::load_layer(const std::filesystem::path& file,
     const std::vector<std::string> names =
         includes.IsSequence() ? include.text_list() : std::vector<std::string>{include.text()};
     chain.push_back(canonical);
-    for (const std::string& name : names) {
-      load_layer(file.parent_path() / name, chain, into);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::filesystem::path included = file.parent_path() / names[i];
+      (includes.IsSequence() ? include[i] : include)
+          .require_readable(included, "the included file");
+      load_layer(included, chain, into);
     }
     chain.pop_back();
     layer.remove("include");

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <jointd/persist/atomic_file.hpp>
+#include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/document.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include <unistd.h>
@@ -15,6 +17,7 @@
 #include <span>
 #include <string>
 
+#include "app/output_paths.hpp"
 #include "app/real_time_policy.hpp"
 
 #include "config/daemon_config.hpp"
@@ -109,7 +112,16 @@ Daemon::Daemon(const RunOptions& options, const hal::Registry& backends)
 int Daemon::run() {
   pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
   if (const auto exit = assemble()) return *exit;
+  if (const auto exit = check_output_paths()) return *exit;
   fatal_signals_.emplace(*assembly_.backend);
+  try {
+    return run_assembled();
+  } catch (const std::exception& e) {
+    return abandon(e);
+  }
+}
+
+int Daemon::run_assembled() {
   if (const auto exit = open_control_socket()) return *exit;
   if (const auto exit = open_live_view()) return *exit;
   if (const auto exit = open_recording()) return *exit;
@@ -144,6 +156,44 @@ std::optional<int> Daemon::assemble() {
     return kExitOk;
   }
   return std::nullopt;
+}
+
+std::optional<int> Daemon::check_output_paths() {
+  // Each with what named it: the option, or the config's key where it was set.
+  std::vector<std::pair<std::string, std::optional<std::string>>> checks;
+  if (!options_.report.empty()) checks.emplace_back("--report", unwritable_file(options_.report));
+  if (!options_.telemetry_csv.empty()) {
+    checks.emplace_back("--telemetry", unwritable_file(options_.telemetry_csv));
+  }
+  if (!options_.record.empty()) checks.emplace_back("--record", unwritable_file(options_.record));
+  if (!daemon_settings().state_dir.empty()) {
+    const settings::ConfigReader key =
+        settings::ConfigReader(assembly_.document->section("daemon"), "daemon")["state_dir"];
+    checks.emplace_back(
+        key.defined() ? key.where() + ": daemon.state_dir" : "$STATE_DIRECTORY (daemon.state_dir)",
+        unwritable_directory(daemon_settings().state_dir));
+  }
+  bool refused = false;
+  for (const auto& [named_by, why] : checks) {
+    if (!why) continue;
+    spdlog::error("{}: cannot write {}; nothing moved", named_by, *why);
+    refused = true;
+  }
+  return refused ? std::optional<int>(kExitRuntimeError) : std::nullopt;
+}
+
+// An exception no phase expected: the loop ramps down and the drives disarm as at a stop, and the
+// exit says why, rather than std::terminate's abort.
+int Daemon::abandon(const std::exception& error) {
+  spdlog::error("the run ends here: {}", error.what());
+  if (rt_thread_) {
+    loop_->request_stop();
+    rt_thread_->join();
+  } else {
+    remove_running_marker();  // the loop never ran: nothing moved
+  }
+  disarm();
+  return kExitRuntimeError;
 }
 
 std::optional<int> Daemon::open_control_socket() {
@@ -607,7 +657,7 @@ int Daemon::write_report() {
       return kExitRuntimeError;
     }
   }
-  std::fputs(report_->table().c_str(), stdout);
+  std::fputs(report_->table(loop_->trajectory().names()).c_str(), stdout);
   spdlog::info("{:.1f} s simulated in {:.1f} s wall ({:.1f}x real time), {} overruns",
                timing.simulated_s, timing.wall_s,
                timing.wall_s > 0 ? timing.simulated_s / timing.wall_s : 0.0, timing.clock.overruns);

@@ -82,6 +82,10 @@ class Daemon {
 
   // Each phase returns the exit code when the run ends there.
   std::optional<int> assemble();
+  // Every output path of the run (report, telemetry, recording, state directory), tried.
+  std::optional<int> check_output_paths();
+  int run_assembled();  // the phases after assemble(), each of which may throw
+  int abandon(const std::exception& error);
   std::optional<int> open_control_socket();
   std::optional<int> open_live_view();
   std::optional<int> open_recording();

@@ -19,6 +19,8 @@ namespace {
 constexpr std::array kFatalSignals{SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
 
 std::atomic<hal::Backend*> g_backend{nullptr};
+// What emergency_stop did, said after it: disarm frames only where a bus carries them.
+const char* g_stopped = "";
 std::array<struct sigaction, kFatalSignals.size()> g_previous{};
 // The handler's own stack for the main thread, so a stack overflow there still stops the drives.
 std::vector<char> g_alternate_stack;
@@ -36,7 +38,7 @@ void on_fatal_signal(int signal) noexcept {
     backend->emergency_stop();
     say("jointd: fatal signal ");
     say(sigabbrev_np(signal));
-    say(": drives stopped (emergency disarm frames sent)\n");
+    say(g_stopped);
   }
   errno = saved_errno;
   // SA_RESETHAND restored the default action: raised again it takes effect when this returns (a
@@ -69,6 +71,8 @@ FatalSignalGuard::FatalSignalGuard(hal::Backend& backend) {
   alternate.ss_sp = g_alternate_stack.data();
   alternate.ss_size = g_alternate_stack.size();
   ::sigaltstack(&alternate, nullptr);
+  g_stopped = backend.drives_hardware() ? ": drives stopped (emergency disarm frames sent)\n"
+                                        : ": stopped (no drives to disarm)\n";
   g_backend.store(&backend);
   struct sigaction action {};
   action.sa_handler = on_fatal_signal;

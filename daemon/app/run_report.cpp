@@ -44,8 +44,10 @@ void RunReport::add(const core::CycleRecord& record) {
       joints_[j].cycle_learning_frozen.push_back(((record.learning_frozen >> j) & 1u) != 0);
     }
     joints_[j].max_abs = std::max(joints_[j].max_abs, record.max_abs[j]);
+    joints_[j].cycle_max_abs.push_back(record.max_abs[j]);
   }
   cycle_end_times_.push_back(record.end_time);
+  cycle_motion_.push_back(record.motion);
   cycle_max_tilt_.push_back(record.max_tilt);
   cycle_min_height_.push_back(record.min_height);
   cycle_balance_.push_back(record.balance);
@@ -144,17 +146,52 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   return out.dump(2) + "\n";
 }
 
-std::string RunReport::table() const {
-  std::string text = fmt::format("{:<18} {:<10} {:>10} {:>12} {:>9}\n", "joint", "stack",
-                                 "RMS [deg]", "steady [deg]", "max [deg]");
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const JointResult& r = joints_[j];
-    if (r.cycle_rms.empty()) continue;
+std::string RunReport::table(const std::vector<std::string>& motions) const {
+  std::vector<std::uint32_t> ran;  // in the order they first ran
+  for (const std::uint32_t motion : cycle_motion_) {
+    if (std::find(ran.begin(), ran.end(), motion) == ran.end()) ran.push_back(motion);
+  }
+  const auto header = [] {
+    return fmt::format("{:<18} {:<10} {:>10} {:>12} {:>9}\n", "joint", "stack", "RMS [deg]",
+                       "steady [deg]", "max [deg]");
+  };
+  const auto row = [](const JointResult& r, double rms, double steady, double max_abs) {
     std::string stack;
     for (const auto& s : r.stack) stack += (stack.empty() ? "" : "+") + s;
-    text += fmt::format("{:<18} {:<10} {:>10.3f} {:>12.3f} {:>9.3f}\n", r.name,
-                        stack.empty() ? "-" : stack, settings::degrees(overall_rms(j)),
-                        settings::degrees(steady_rms(j)), settings::degrees(r.max_abs));
+    return fmt::format("{:<18} {:<10} {:>10.3f} {:>12.3f} {:>9.3f}\n", r.name,
+                       stack.empty() ? "-" : stack, settings::degrees(rms),
+                       settings::degrees(steady), settings::degrees(max_abs));
+  };
+  std::string text;
+  if (ran.size() <= 1 || motions.empty()) {
+    text = header();
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      if (joints_[j].cycle_rms.empty()) continue;
+      text += row(joints_[j], overall_rms(j), steady_rms(j), joints_[j].max_abs);
+    }
+  } else {
+    // Each motion's cycles apart: one RMS over two motions' cycles would say neither's.
+    for (const std::uint32_t motion : ran) {
+      std::vector<std::size_t> cycles;
+      for (std::size_t c = 0; c < cycle_motion_.size(); ++c) {
+        if (cycle_motion_[c] == motion) cycles.push_back(c);
+      }
+      text += fmt::format("motion {}: {} cycles\n", motion < motions.size() ? motions[motion] : "?",
+                          cycles.size());
+      text += header();
+      for (const JointResult& r : joints_) {
+        if (r.cycle_rms.size() < cycle_motion_.size()) continue;
+        std::vector<double> rms, largest;
+        for (const std::size_t c : cycles) {
+          rms.push_back(r.cycle_rms[c]);
+          largest.push_back(r.cycle_max_abs[c]);
+        }
+        const std::size_t steady_from =
+            rms.size() > steady_cycles_ ? rms.size() - steady_cycles_ : 0;
+        text += row(r, rms_of_cycles(rms, 0), rms_of_cycles(rms, steady_from),
+                    *std::max_element(largest.begin(), largest.end()));
+      }
+    }
   }
   text += fmt::format("{} cycles{}\n", cycles(), fell() ? "; the robot FELL" : "");
   if (const std::optional<BalanceSummary> b = balance()) {

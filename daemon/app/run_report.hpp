@@ -22,7 +22,8 @@ namespace jointd::app {
 struct JointResult {
   std::string name;
   std::vector<std::string> stack;
-  std::vector<double> cycle_rms;  // rad
+  std::vector<double> cycle_rms;      // rad
+  std::vector<double> cycle_max_abs;  // rad
   // Per cycle: its learning was frozen in at least one tick (joints with learning stages only).
   std::vector<bool> cycle_learning_frozen;
   double max_abs = 0;   // rad, over all cycles
@@ -90,12 +91,15 @@ class RunReport {
   };
   std::string to_json(const Timing& timing, const SupervisorOutcome& supervisor,
                       const std::string& config_file) const;
-  std::string table() const;  // per joint RMS in degrees, overall and steady
+  // Per joint RMS in degrees, overall and steady; a run of more than one motion (`motions` the
+  // library's names) one such table per motion, each over its own cycles.
+  std::string table(const std::vector<std::string>& motions = {}) const;
 
  private:
   std::size_t steady_cycles_;
   std::vector<JointResult> joints_;
   std::vector<double> cycle_end_times_;
+  std::vector<std::uint32_t> cycle_motion_;
   std::vector<double> cycle_max_tilt_;
   std::vector<double> cycle_min_height_;
   std::vector<core::CycleBalance> cycle_balance_;

@@ -16,10 +16,10 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
   }
   std::fputs("time_s,phase", file_.get());
   for (const auto& joint : joints) {
-    const char* name = joint.info.name.c_str();
-    std::fprintf(file_.get(),
-                 ",%s.desired_rad,%s.measured_rad,%s.error_rad,%s.correction_rad,%s.command", name,
-                 name, name, name, name);
+    for (const char* value : core::kJointSampleNames) {
+      const bool in_rad = std::strcmp(value, "command") != 0;  // the actuator's unit
+      std::fprintf(file_.get(), ",%s.%s%s", joint.info.name.c_str(), value, in_rad ? "_rad" : "");
+    }
   }
   for (const hal::FootInfo& foot : feet) {
     for (std::size_t c = 0; c < foot.cells; ++c) {
@@ -34,9 +34,9 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
 void TelemetryCsv::write(const core::TelemetryRow& row) {
   std::fprintf(file_.get(), "%.3f,%.4f", row.time, row.phase);
   for (std::uint32_t j = 0; j < row.joint_count; ++j) {
-    const core::JointSample& s = row.joints[j];
-    std::fprintf(file_.get(), ",%.6g,%.6g,%.6g,%.6g,%.6g", s.desired, s.measured,
-                 s.desired - s.measured, s.correction, s.command);
+    for (const double value : core::joint_sample_values(row.joints[j])) {
+      std::fprintf(file_.get(), ",%.6g", value);
+    }
   }
   for (std::size_t f = 0; f < cells_.size(); ++f) {
     const hal::FootState& foot = row.feet[f];

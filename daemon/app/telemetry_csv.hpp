@@ -1,8 +1,9 @@
-// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, per joint the desired
-// and measured position, the error, the learned correction (rad) and the command (V for motors,
-// rad for servos), then per foot of the backend each load cell's force, `<foot>.f<cell>_n` (N;
-// empty while the foot's reading is invalid); with a balance estimate, then the centre of pressure
-// and its margin (`cop_x_mm`, `cop_y_mm`, `margin_mm`; empty where it was not measured).
+// Writes the loop's telemetry rows as CSV off the RT thread: time, phase, per joint the values of
+// core::JointSample under their one naming (`<joint>.desired_rad`, `.measured_rad`, `.error_rad`,
+// `.correction_rad`, `.command` in V for motors and rad for servos, `.commanded_rad`), then per
+// foot of the backend each load cell's force, `<foot>.f<cell>_n` (N; empty while the foot's reading
+// is invalid); with a balance estimate, then the centre of pressure and its margin (`cop_x_mm`,
+// `cop_y_mm`, `margin_mm`; empty where it was not measured).
 #pragma once
 
 #include <cstdio>

@@ -8,12 +8,12 @@
 #include <array>
 #include <charconv>
 #include <cstdlib>
-#include <fstream>
 #include <optional>
 #include <sstream>
 #include <tuple>
 
 #include <jointd/settings/read_fields.hpp>
+#include <jointd/settings/spelling.hpp>
 
 #include "core/control_loop.hpp"
 #include "loader/params.hpp"
@@ -36,8 +36,10 @@ std::size_t joint_index(std::span<const hal::JointInfo> joints, const settings::
   const auto found = std::find_if(joints.begin(), joints.end(),
                                   [&](const hal::JointInfo& j) { return j.name == name; });
   if (found == joints.end()) {
-    where.fail("'" + name + "' is not a joint of the HAL config (joints: " + joint_names(joints) +
-               ")");
+    std::vector<std::string> names;
+    for (const hal::JointInfo& joint : joints) names.push_back(joint.name);
+    where.fail("'" + name + "' is not a joint of the HAL config" +
+               settings::did_you_mean(name, names) + " (joints: " + joint_names(joints) + ")");
   }
   return static_cast<std::size_t>(found - joints.begin());
 }
@@ -160,8 +162,8 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
                             "' is not address:port (e.g. 127.0.0.1:8765, [::1]:8765)");
   }
   if (foxglove["parameters"].defined()) foxglove["parameters"].choice({"off", "read", "write"});
-  if (!settings.foxglove.urdf.empty() && !std::ifstream(settings.foxglove.urdf)) {
-    foxglove["urdf"].fail("cannot read " + settings.foxglove.urdf.string());
+  if (!settings.foxglove.urdf.empty()) {
+    foxglove["urdf"].require_readable(settings.foxglove.urdf, "the robot's URDF");
   }
   return settings;
 }
@@ -202,8 +204,7 @@ balance::BalanceSettings parse_balance(const settings::Document& document) {
   balance::BalanceSettings s;
   const settings::ConfigReader section(document.section("balance"), "balance");
   settings::read_fields(section, s, {"guard"});
-  if (!s.urdf.empty() && !std::ifstream(s.urdf))
-    section["urdf"].fail("cannot read " + s.urdf.string());
+  if (!s.urdf.empty()) section["urdf"].require_readable(s.urdf, "the robot's URDF");
   return s;
 }
 
@@ -261,6 +262,7 @@ MotionLibrary parse_motions(const settings::Document& document,
     MotionEntry entry;
     settings::read_fields(motions[name], entry);
     if (entry.file.empty()) motions[name].fail("missing: `file`, the motion file");
+    motions[name]["file"].require_readable(entry.file, "the motion file");
     library.names.push_back(name);
     library.motions.push_back(load_motion_file(entry.file, joints, limits, entry.period_s));
   }
@@ -272,7 +274,8 @@ MotionLibrary parse_motions(const settings::Document& document,
   if (run == library.names.end()) {
     std::string names;
     for (const std::string& n : library.names) names += (names.empty() ? "" : ", ") + n;
-    section["run"].fail("'" + chosen.run + "' is not one of the motions (" + names + ")");
+    section["run"].fail("'" + chosen.run + "' is not one of the motions" +
+                        settings::did_you_mean(chosen.run, library.names) + " (" + names + ")");
   }
   library.run = static_cast<std::size_t>(run - library.names.begin());
   return library;

@@ -18,10 +18,12 @@ namespace {
 
 constexpr double kDegreesPerRadian = 1.0 / settings::kRadiansPerDegree;
 // Samples of each keyframe interval at which the interpolated path is checked.
-constexpr int kChecksPerInterval = 32;
+constexpr std::size_t kChecksPerInterval = 32;
 // Samples of a shape's cycle at which its path is checked.
 constexpr std::size_t kShapeChecks = 512;
-constexpr double kPhaseTolerance = 1e-9;
+// How near a keyframe's `phase` must be to its place on the grid k / N, in cycles: an exporter's
+// six digits (0.083333 for 1/12) are on it.
+constexpr double kPhaseTolerance = 1e-6;
 
 // FNV-1a, 64 bits: a fingerprint of the motion, not a security measure.
 class Fingerprint {
@@ -82,21 +84,31 @@ struct Worst {
   }
 };
 
-// Where a check of the sampled paths points to: the file's entry nearest to a sample of a joint.
+// Where a check of the sampled paths points to: the file's entry that a sample of a joint is
+// blamed on.
 using EntryOf = std::function<settings::ConfigReader(std::size_t sample, std::size_t joint)>;
 
-// Samples each moving joint's path (`samples` over the cycle): its position within range, its
+// `count` phases spread evenly over the cycle.
+std::vector<double> even_samples(std::size_t count) {
+  std::vector<double> phases(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    phases[i] = static_cast<double>(i) / static_cast<double>(count);
+  }
+  return phases;
+}
+
+// Samples each moving joint's path at `samples` (phases): its position within range, its
 // velocity and acceleration within the joint's limits. The worst excess is reported at the
 // entry `entry_of` names, with `hint` at the end.
-void check_paths(const motion::CyclicMotion& motion, std::size_t samples,
+void check_paths(const motion::CyclicMotion& motion, std::span<const double> samples,
                  std::span<const std::size_t> moving, std::span<const hal::JointInfo> joints,
                  std::span<const MotionLimits> limits, const EntryOf& entry_of,
                  const std::string& hint) {
   const std::size_t n = joints.size();
   std::vector<double> position(n), velocity(n), acceleration(n);
   Worst range, fast, sharp;
-  for (std::size_t i = 0; i < samples; ++i) {
-    const double phase = static_cast<double>(i) / static_cast<double>(samples);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double phase = samples[i];
     motion.sample(phase, position, velocity);
     motion.sample_acceleration(phase, acceleration);
     for (const std::size_t j : moving) {
@@ -110,7 +122,7 @@ void check_paths(const motion::CyclicMotion& motion, std::size_t samples,
   const auto at = [&](const Worst& worst) { return entry_of(worst.sample, worst.joint); };
   const auto near = [&](const Worst& worst) {
     std::ostringstream where;
-    where << " near phase " << static_cast<double>(worst.sample) / static_cast<double>(samples);
+    where << " near phase " << samples[worst.sample];
     return where.str();
   };
   if (range.excess > 0) {
@@ -127,6 +139,82 @@ void check_paths(const motion::CyclicMotion& motion, std::size_t samples,
   if (sharp.excess > 0) {
     refuse(sharp, limits[sharp.joint].acceleration, "deg/s²", "acceleration");
   }
+}
+
+// Where each keyframe is in the cycle: on the grid k / N (its `phase`, within kPhaseTolerance, or
+// none), or, in a file whose keyframes have `time_s`, at time_s / period_s, anywhere.
+struct KeyframePhases {
+  bool stamped = false;
+  std::vector<double> phases;  // stamped: each keyframe's
+};
+
+KeyframePhases keyframe_phases(const settings::ConfigReader& root,
+                               const settings::ConfigReader& keyframes) {
+  KeyframePhases at;
+  at.stamped = keyframes[0]["time_s"].defined();
+  // The file's own period: the one its time stamps were taken in (a config's override scales
+  // the motion, as it does a keyframed one).
+  const double period = at.stamped ? root["period_s"].number(0.1, 600) : 0;
+  const std::size_t count = keyframes.size();
+  double previous = -1;
+  for (std::size_t k = 0; k < count; ++k) {
+    const settings::ConfigReader frame = keyframes[k];
+    frame.allow_only({"phase", "time_s", "deg"});
+    const settings::ConfigReader phase_at = frame["phase"];
+    const settings::ConfigReader time_at = frame["time_s"];
+    if (at.stamped != time_at.defined() || (at.stamped && phase_at.defined())) {
+      (time_at.defined() ? time_at : frame)
+          .fail(
+              "every keyframe of a file is at a `time_s` (free spacing) or none is (the grid "
+              "k / N, its `phase` optional): keyframes[0] " +
+              std::string(at.stamped ? "has" : "has no") + " `time_s`");
+    }
+    if (at.stamped) {
+      const double time = time_at.number(0, 600);
+      if (time >= period) {
+        std::ostringstream why;
+        why << "a time is in [0, period_s = " << period << "): the cycle's end is time 0 again";
+        time_at.fail(why.str());
+      }
+      if (time <= previous) time_at.fail("keyframes must be in order of increasing time");
+      previous = time;
+      at.phases.push_back(time / period);
+      continue;
+    }
+    const double grid = static_cast<double>(k) / static_cast<double>(count);
+    if (!phase_at.defined()) {
+      previous = grid;
+      continue;
+    }
+    const double phase = phase_at.number(0, 1);
+    if (phase >= 1) phase_at.fail("a phase is in [0, 1): the cycle's end is phase 0 again");
+    if (phase <= previous) phase_at.fail("keyframes must be in order of increasing phase");
+    previous = phase;
+    if (std::abs(phase - grid) > kPhaseTolerance) {
+      std::ostringstream why;
+      why << "keyframe " << k << " of " << count << " must be at phase " << grid << " (within "
+          << kPhaseTolerance
+          << " of a cycle): the periodic interpolant takes keyframes at equispaced phases k / N; "
+             "keyframes at other times take `time_s` instead of `phase`";
+      phase_at.fail(why.str());
+    }
+  }
+  if (at.stamped && count < 2) keyframes.fail("expected two keyframes or more at `time_s`");
+  return at;
+}
+
+// How far keyframe k of a track is off the line through its two neighbours (rad), at the
+// keyframes' `phases`, around the wrap.
+double off_neighbours(const std::vector<double>& track, const std::vector<double>& phases,
+                      std::size_t k) {
+  const std::size_t n = track.size();
+  if (n < 3) return 0;
+  const std::size_t before = (k + n - 1) % n;
+  const std::size_t after = (k + 1) % n;
+  const double from = phases[before] - (before > k ? 1.0 : 0.0);
+  const double to = phases[after] + (after < k ? 1.0 : 0.0);
+  const double along = (phases[k] - from) / (to - from);
+  return std::abs(track[k] - (track[before] + along * (track[after] - track[before])));
 }
 
 // `keyframes` and `hold_deg`: the periodic interpolant of each keyframed joint.
@@ -151,23 +239,10 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
   keyframes.require_sequence();
   const std::size_t count = keyframes.size();
   if (count == 0) keyframes.fail("expected at least one keyframe");
+  const KeyframePhases at = keyframe_phases(root, keyframes);
   std::vector<std::vector<double>> tracks(keyed.size(), std::vector<double>(count));
   for (std::size_t k = 0; k < count; ++k) {
     const settings::ConfigReader frame = keyframes[k];
-    frame.allow_only({"phase", "deg"});
-    const settings::ConfigReader phase_at = frame["phase"];
-    const double phase = phase_at.number(0, 1);
-    if (phase >= 1) phase_at.fail("a phase is in [0, 1): the cycle's end is phase 0 again");
-    if (k > 0 && phase <= keyframes[k - 1]["phase"].number(0, 1)) {
-      phase_at.fail("keyframes must be in order of increasing phase");
-    }
-    const double grid = static_cast<double>(k) / static_cast<double>(count);
-    if (std::abs(phase - grid) > kPhaseTolerance) {
-      std::ostringstream why;
-      why << "keyframe " << k << " of " << count << " must be at phase " << grid
-          << ": the periodic interpolant takes keyframes at equispaced phases k / N";
-      phase_at.fail(why.str());
-    }
     const std::vector<double> values = frame["deg"].numbers(keyed.size(), -180, 180);
     for (std::size_t c = 0; c < keyed.size(); ++c) {
       tracks[c][k] = values[c] * settings::kRadiansPerDegree;
@@ -187,15 +262,43 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
     }
     const std::vector<double>& track = tracks[static_cast<std::size_t>(column - keyed.begin())];
     for (const double value : track) fingerprint.add(value);
-    paths.emplace_back(track);
+    if (!at.stamped) {
+      paths.emplace_back(track);
+      continue;
+    }
+    for (const double phase : at.phases) fingerprint.add(phase);
+    paths.emplace_back(at.phases, track);
   }
   auto motion = std::make_unique<motion::KeyframedMotion>(std::move(paths), period);
-  // The worst of a path is reported at the keyframe nearest to it (ringing further away is
-  // smaller).
-  const EntryOf nearest_keyframe = [&](std::size_t sample, std::size_t) {
-    return keyframes[(sample + kChecksPerInterval / 2) / kChecksPerInterval % count]["deg"];
+  // kChecksPerInterval samples from each keyframe to the next; the worst of a path is blamed on
+  // the one of the interval's two keyframes that is further off its neighbours (a spike's own
+  // line, not its neighbour's).
+  std::vector<double> samples;
+  samples.reserve(count * kChecksPerInterval);
+  if (at.stamped) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const double from = at.phases[k];
+      const double to = k + 1 < count ? at.phases[k + 1] : at.phases[0] + 1;
+      for (std::size_t i = 0; i < kChecksPerInterval; ++i) {
+        const double phase =
+            from + (to - from) * static_cast<double>(i) / static_cast<double>(kChecksPerInterval);
+        samples.push_back(phase < 1 ? phase : phase - 1);
+      }
+    }
+  } else {
+    samples = even_samples(count * kChecksPerInterval);
+  }
+  const std::vector<double> phases = at.stamped ? at.phases : even_samples(count);
+  const EntryOf off_its_neighbours = [&](std::size_t sample, std::size_t joint) {
+    const std::size_t column =
+        static_cast<std::size_t>(std::find(keyed.begin(), keyed.end(), joint) - keyed.begin());
+    const std::size_t k = sample / kChecksPerInterval;
+    const std::size_t next = (k + 1) % count;
+    const bool next_is_off =
+        off_neighbours(tracks[column], phases, next) > off_neighbours(tracks[column], phases, k);
+    return keyframes[next_is_off ? next : k]["deg"];
   };
-  check_paths(*motion, count * kChecksPerInterval, keyed, joints, limits, nearest_keyframe,
+  check_paths(*motion, samples, keyed, joints, limits, off_its_neighbours,
               "a keyframe far off its neighbours, or a jump?");
   return motion;
 }
@@ -254,7 +357,7 @@ std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::Co
         std::make_unique<motion::TwoHarmonicsMotion>(std::move(rest), std::move(waves), period);
   }
   const EntryOf joint_entry = [&](std::size_t, std::size_t joint) { return map[names[joint]]; };
-  check_paths(*motion, kShapeChecks, named, joints, limits, joint_entry,
+  check_paths(*motion, even_samples(kShapeChecks), named, joints, limits, joint_entry,
               "a smaller amplitude, or a longer period?");
   return motion;
 }

@@ -1,11 +1,13 @@
-// Motion files (docs/motions.md): a cyclic motion as keyframes at equispaced phases, loaded into
-// the periodic interpolant of motion/motion.hpp, or as one of the shapes the paper's motions were
-// written as (raised_cosine, two_harmonics: parameters per joint), validated before anything
-// runs. Each mistake throws ConfigError at the motion file's line: an unknown key or joint, a
-// repeated joint, a keyframe phase outside [0, 1), out of order or off the equispaced grid, a
-// position outside the joint's range (hal.joints[].range), and — sampled densely — a path that
-// leaves the range or exceeds the joint's velocity or acceleration limit (`motion.limits`),
-// which is how a hidden discontinuity (a keyframe far off its neighbours) shows.
+// Motion files (docs/motions.md): a cyclic motion as keyframes at equispaced phases (their
+// `phase` within 1e-6 of a cycle of k / N, or left out), loaded into the periodic interpolant of
+// motion/motion.hpp, or as keyframes at free `time_s` (its periodic spline), or as one of the
+// shapes the paper's motions were written as (raised_cosine, two_harmonics: parameters per
+// joint), validated before anything runs. Each mistake throws ConfigError at the motion file's
+// line: an unknown key or joint, a repeated joint, a keyframe phase outside [0, 1), out of order
+// or off the equispaced grid, a time outside the period or out of order, a position outside the
+// joint's range (hal.joints[].range), and — sampled densely — a path that leaves the range or
+// exceeds the joint's velocity or acceleration limit (`motion.limits`), which is how a hidden
+// discontinuity shows: at the keyframe far off its neighbours.
 //
 //   period_s: 8
 //   joints: [l_knee_pitch, r_knee_pitch]          # the keyframed joints, the columns of `deg`

@@ -39,6 +39,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       board_health_(backend.board_count()),
       foot_states_(backend.feet().size()),
       commands_(joints_.size(), 0.0),
+      commanded_positions_(joints_.size(), 0.0),
       signals_(joints_.size(), jointd_joint_signals{}),
       sequencer_(*trajectory_, joints_.size()),
       stream_(joints_.size(), options_.stream, trajectory_period()),
@@ -71,6 +72,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   balance_guard_ =
       std::make_unique<BalanceGuard>(*supervisor_, guard, options_.supervisor.warmup_cycles);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
+  pending_switch_.store(sequencer_.pending_switch(), std::memory_order_relaxed);
 }
 
 ControlLoop::~ControlLoop() = default;
@@ -234,7 +236,10 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
   if (events.cycle_ended) close_cycle(time);
-  if (events.cycle_started) statistics_.begin(setpoints.cycle, frame_.base);
+  if (events.cycle_started) {
+    statistics_.begin(setpoints.cycle, frame_.base,
+                      static_cast<std::uint32_t>(trajectory_->current()));
+  }
   if (events.motion_started) {
     supervisor_->motion_started();
     balance_guard_->motion_started();
@@ -348,6 +353,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   double commanded = commanded_position(s.position_desired, s.position_correction, joint.info);
   double feedforward = s.velocity_desired;
   if (blending) recovery_.apply(j, commanded, feedforward);
+  commanded_positions_[j] = commanded;
   if (!joint.velocity_stage) {
     // A servo holds its last valid target; with the drives off, where it is, so arming holds it.
     if (valid) {
@@ -394,8 +400,8 @@ void ControlLoop::push_telemetry(double time) noexcept {
   row.joint_count = static_cast<std::uint32_t>(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const jointd_joint_signals& s = signals_[j];
-    row.joints[j] =
-        JointSample{s.position_desired, s.position_measured, s.position_correction, commands_[j]};
+    row.joints[j] = JointSample{s.position_desired, s.position_measured, s.position_correction,
+                                commands_[j], commanded_positions_[j]};
   }
   row.foot_count = static_cast<std::uint32_t>(foot_states_.size());
   std::copy(foot_states_.begin(), foot_states_.end(), row.feet.begin());

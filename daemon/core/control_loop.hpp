@@ -32,6 +32,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <tuple>
@@ -71,12 +72,26 @@ struct JointStack {
   std::unique_ptr<ControllerInstance> velocity_stage;                  // 250 Hz; none for servos
 };
 
+// A joint at a telemetry row: the motion's set-point, the measured position, the position the
+// set-point law commanded (clamped to the range, through the recovery blend: what the joint's
+// loop aimed at), the learned correction (rad), and the actuator's command (V for a DC motor,
+// rad for a servo).
 struct JointSample {
   double desired = 0;
   double measured = 0;
   double correction = 0;
   double command = 0;
+  double commanded = 0;
 };
+
+// The one naming of a JointSample's values, in the telemetry CSV (`<joint>.<name>_rad`, the
+// command `<joint>.command`) and the live view's /jointd/joints (`<name>`); error = desired -
+// measured.
+inline constexpr std::array<const char*, 6> kJointSampleNames{
+    "desired", "measured", "error", "correction", "command", "commanded"};
+inline constexpr std::array<double, 6> joint_sample_values(const JointSample& s) noexcept {
+  return {s.desired, s.measured, s.desired - s.measured, s.correction, s.command, s.commanded};
+}
 
 // The feet the loop reads (Backend::feet()): GuRoo has two; a backend with more is refused.
 inline constexpr std::size_t kMaxFeet = balance::kMaxFeet;
@@ -178,6 +193,20 @@ class ControlLoop {
   void request_motion_start(std::size_t motion) noexcept {
     motion_request_.store(encode(motion::MotionRequest::kStart, motion), std::memory_order_relaxed);
   }
+  // Any thread: request_motion(false), saying which start it cancels, if any: one asked for and
+  // not taken yet, or a switch waiting for the end of the current cycle.
+  std::optional<std::size_t> request_motion_stop() noexcept {
+    const std::uint64_t replaced = motion_request_.exchange(
+        encode(motion::MotionRequest::kStop, motion::kCurrentMotion), std::memory_order_relaxed);
+    const std::uint64_t index = replaced >> 8;
+    if (static_cast<motion::MotionRequest>(replaced & 0xff) == motion::MotionRequest::kStart &&
+        index > 0) {
+      return static_cast<std::size_t>(index - 1);
+    }
+    const std::size_t pending = pending_switch_.load(std::memory_order_relaxed);
+    if (pending != motion::kCurrentMotion) return pending;
+    return std::nullopt;
+  }
   // Any thread: the index of the motion that runs, or ran last.
   std::size_t current_motion() const noexcept {
     return current_motion_.load(std::memory_order_relaxed);
@@ -276,6 +305,7 @@ class ControlLoop {
   std::vector<hal::FootState> foot_states_;
   hal::StateFrame frame_;
   std::vector<double> commands_;
+  std::vector<double> commanded_positions_;  // q_cmd of the last trajectory tick, per joint
   std::vector<jointd_joint_signals> signals_;
   motion::MotionSequencer sequencer_;
   StreamedSetpoints stream_;
@@ -304,6 +334,7 @@ class ControlLoop {
   std::atomic<std::uint64_t> invalid_samples_{0};
   std::atomic<std::uint64_t> motion_request_{0};  // encode()
   std::atomic<std::size_t> current_motion_{0};
+  std::atomic<std::size_t> pending_switch_{motion::kCurrentMotion};
   std::atomic<bool> motion_running_{false};
   std::atomic<bool> motion_waiting_{false};
   std::atomic<DrivesRequest> drives_request_{DrivesRequest::kNone};

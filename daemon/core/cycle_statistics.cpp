@@ -8,9 +8,11 @@ namespace jointd::core {
 CycleStatistics::CycleStatistics(std::size_t joints)
     : sum_sq_(joints, 0.0), max_abs_(joints, 0.0) {}
 
-void CycleStatistics::begin(std::uint64_t cycle, const hal::BaseState& base) noexcept {
+void CycleStatistics::begin(std::uint64_t cycle, const hal::BaseState& base,
+                            std::uint32_t motion) noexcept {
   current_ = CycleRecord{};
   current_.cycle = cycle;
+  current_.motion = motion;
   current_.min_height = base.valid ? base.height : 0;
 }
 

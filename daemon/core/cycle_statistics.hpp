@@ -53,7 +53,8 @@ struct CycleBalance {
 
 // RMS and largest tracking error (rad) of each joint over one motion cycle, at 50 Hz.
 struct CycleRecord {
-  std::uint64_t cycle = 0;
+  std::uint64_t cycle = 0;   // of its motion: counts from 0 again at each start or switch
+  std::uint32_t motion = 0;  // the index of the motion in the trajectory's library
   double end_time = 0;
   std::uint32_t joint_count = 0;
   std::array<double, kMaxJoints> rms{};
@@ -71,8 +72,8 @@ class CycleStatistics {
  public:
   explicit CycleStatistics(std::size_t joints);
 
-  // [RT] Cycle `cycle` begins with the body as `base` shows it.
-  void begin(std::uint64_t cycle, const hal::BaseState& base) noexcept;
+  // [RT] Cycle `cycle` of motion `motion` begins with the body as `base` shows it.
+  void begin(std::uint64_t cycle, const hal::BaseState& base, std::uint32_t motion = 0) noexcept;
   // [RT] Joint `joint`'s learning ran frozen in this cycle.
   void mark_frozen(std::size_t joint) noexcept { current_.learning_frozen |= 1u << joint; }
   // [RT] One trajectory tick: each joint's error q_des - q_meas, and the body.

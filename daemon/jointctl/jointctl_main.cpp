@@ -3,14 +3,22 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+#include <cerrno>
+
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "client.hpp"
+#include "command_words.hpp"
+#include "cycle_view.hpp"
+#include "setpoints.hpp"
 
 namespace {
 
@@ -136,9 +144,13 @@ void print_learning(const Json& result) {
 }
 
 void print_motion(const Json& result) {
-  fmt::print("motion {} requested{} (motion {} now)\n", result["requested"].get<std::string>(),
-             result.contains("motion") ? ": " + result["motion"].get<std::string>() : "",
-             motion_state(result));
+  fmt::print(
+      "motion {} requested{} (motion {} now){}\n", result["requested"].get<std::string>(),
+      result.contains("motion") ? ": " + result["motion"].get<std::string>() : "",
+      motion_state(result),
+      result.contains("cancelled")
+          ? "; the pending start of " + result["cancelled"].get<std::string>() + " is cancelled"
+          : "");
 }
 
 void print_motions(const Json& result) {
@@ -159,23 +171,6 @@ void print_drives(const Json& result) {
 
 void print_stopping(const Json&) {
   fmt::print("jointd stops: commands ramp to zero, tables are saved\n");
-}
-
-void print_cycle(const Json& params) {
-  std::string line = fmt::format("cycle {} at {:.2f} s:", params["cycle"].get<std::uint64_t>(),
-                                 params["end_time_s"].get<double>());
-  for (const auto& [joint, rms] : params["rms_deg"].items()) {
-    line += fmt::format(" {} {:.4f}", joint, rms.get<double>());
-  }
-  fmt::print("{} (RMS, deg)\n", line);
-  if (params.contains("balance")) {
-    const Json& b = params["balance"];
-    fmt::print(
-        "  balance: smallest margin {:.1f} mm, CoP excursion {:.1f} mm, near the edge {:.2f} s\n",
-        b.value("min_margin_mm", 0.0), b.value("cop_excursion_mm", 0.0),
-        b.value("near_edge_s", 0.0));
-  }
-  std::fflush(stdout);
 }
 
 // Runs one request; prints its result with `print` (or as JSON). Returns the exit code.
@@ -204,6 +199,12 @@ int run(const Options& options, const std::string& method, const Json& params,
 
 int watch(const Options& options, std::size_t cycles) {
   Client client(options.socket, std::chrono::milliseconds(std::llround(options.timeout_s * 1000)));
+  const Json joints = client.call("joints.list");
+  std::vector<std::string> names;  // the HAL's order: legs, spine, arms
+  if (joints.contains("result")) {
+    for (const Json& joint : joints["result"]["joints"]) names.push_back(joint["name"]);
+  }
+  jointd::jointctl::CycleView view(std::move(names), ::isatty(STDOUT_FILENO) == 1);
   const Json response = client.call("subscribe", Json{{"stream", "cycles"}});
   if (response.contains("error")) {
     fmt::print(stderr, "jointctl: {}\n", response["error"].value("message", std::string("?")));
@@ -221,15 +222,46 @@ int watch(const Options& options, std::size_t cycles) {
       return kUnreachable;
     }
     if (message.value("method", std::string()) != "cycle") continue;
-    if (options.json) {
-      fmt::print("{}\n", message["params"].dump());
-      std::fflush(stdout);
-    } else {
-      print_cycle(message["params"]);
-    }
+    fmt::print("{}",
+               options.json ? message["params"].dump() + "\n" : view.render(message["params"]));
+    std::fflush(stdout);
     ++seen;
   }
   return kOk;
+}
+
+void print_stream(const Json& result) {
+  if (result.contains("stopped")) {
+    fmt::print("set-point stream {} {}: {} messages, {} refused, {} holds\n",
+               result["session"].get<std::uint64_t>(),
+               result["stopped"].get<bool>() ? "stopped" : "was not on",
+               result["messages"].get<std::uint64_t>(), result["refused"].get<std::uint64_t>(),
+               result["holds"].get<std::uint64_t>());
+    return;
+  }
+  fmt::print(
+      "set-point stream {} started: the joints hold where they are commanded until "
+      "`jointctl setpoints send` moves them (a line every {} s at most)\n",
+      result["session"].get<std::uint64_t>(), number(result["period_s"]));
+}
+
+// `jointctl setpoints send FILE` (or `-`, stdin): exit 1 when the daemon refused any line.
+int send_setpoints(const Options& options, const std::string& from, double period_s) {
+  Client client(options.socket, std::chrono::milliseconds(std::llround(options.timeout_s * 1000)));
+  std::ifstream file;
+  if (from != "-") {
+    file.open(from);
+    if (!file) {
+      fmt::print(stderr, "jointctl: cannot read {}: {}\n", from, std::strerror(errno));
+      return kUsage;
+    }
+  }
+  const jointd::jointctl::StreamOutcome outcome =
+      jointd::jointctl::send_setpoints(client, from == "-" ? std::cin : file,
+                                       std::chrono::nanoseconds(std::llround(period_s * 1e9)));
+  fmt::print("{} set-points sent, {} refused{}\n", outcome.sent, outcome.refused,
+             outcome.refused > 0 ? " (first: " + outcome.first_refusal + ")" : "");
+  return outcome.refused > 0 ? kRejected : kOk;
 }
 
 }  // namespace
@@ -274,12 +306,15 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"on", "frozen", "off"}));
   auto* stats_cmd = cli.add_subcommand("stats", "loop, latency, per-joint RMS, learning, boards");
+  std::string table_motion;
   const auto add_table_command = [&](const char* name, const char* what) {
     auto* cmd = cli.add_subcommand(name, what);
     cmd->add_option("ACTION", action, "save, load or reset")
         ->required()
         ->check(CLI::IsMember({"save", "load", "reset"}));
     cmd->add_option("JOINTS", joints, "joints or groups (default: all)");
+    cmd->add_option("--motion", table_motion,
+                    "the tables of this motion (motion list; default: the one that runs)");
     return cmd;
   };
   auto* fam_cmd = add_table_command("fam", "save, load or reset the FAM tables");
@@ -296,6 +331,18 @@ int main(int argc, char** argv) {
   auto* arm_cmd = cli.add_subcommand("arm", "arm the drives; the joints hold where they are");
   auto* disarm_cmd = cli.add_subcommand("disarm", "disarm the drives at once; the motion waits");
   auto* stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
+  auto* setpoints_cmd = cli.add_subcommand(
+      "setpoints",
+      "stream set-points: start, send FILE (or - for stdin, a JSON object a line), stop");
+  std::string setpoints_from = "-";
+  double setpoints_period_s = 0.02;
+  setpoints_cmd->add_option("ACTION", action, "start, send or stop")
+      ->required()
+      ->check(CLI::IsMember({"start", "send", "stop"}));
+  setpoints_cmd->add_option("FILE", setpoints_from, "send: the set-points, - for stdin");
+  setpoints_cmd->add_option("--period", setpoints_period_s, "send: seconds between two lines")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   auto* call_cmd = cli.add_subcommand("call", "send any method, e.g. call methods");
   call_cmd->add_option("METHOD", method, "the method")->required();
   call_cmd->add_option("PARAMS", raw_params, "its params as a JSON object");
@@ -303,6 +350,14 @@ int main(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const auto unknown = jointd::jointctl::unknown_command(cli, argc, argv)) {
+      fmt::print(stderr, "{}", *unknown);
+      return kUsage;
+    }
+    if (cli.get_subcommands().empty() && e.get_exit_code() != 0) {
+      fmt::print(stderr, "jointctl: a command is needed; {}", jointd::jointctl::command_list(cli));
+      return kUsage;
+    }
     return cli.exit(e) == 0 ? kOk : kUsage;
   }
 
@@ -324,6 +379,7 @@ int main(int argc, char** argv) {
     if (*fam_cmd || *tables_cmd) {
       Json params{{"joints", selection(joints)}};
       if (*fam_cmd) params["controller"] = "fam";
+      if (!table_motion.empty()) params["motion"] = table_motion;
       return run(options, "tables." + action, params, print_tables);
     }
     if (*watch_cmd) return watch(options, cycles);
@@ -336,6 +392,10 @@ int main(int argc, char** argv) {
     if (*arm_cmd) return run(options, "drives.arm", nullptr, print_drives);
     if (*disarm_cmd) return run(options, "drives.disarm", nullptr, print_drives);
     if (*stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);
+    if (*setpoints_cmd) {
+      if (action == "send") return send_setpoints(options, setpoints_from, setpoints_period_s);
+      return run(options, "setpoints." + action, nullptr, print_stream);
+    }
     if (*call_cmd) {
       Json params;
       if (!raw_params.empty()) {

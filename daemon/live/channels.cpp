@@ -27,17 +27,15 @@ Json array_of(Json items) {
 }
 
 Json joints_schema() {
-  Json joint = object({{"name", string()},
-                       {"q", number()},
-                       {"q_des", number()},
-                       {"q_cmd", number()},
-                       {"error", number()},
-                       {"correction", number()},
-                       {"command", number()}});
+  Json values{{"name", string()}};
+  for (const char* value : core::kJointSampleNames) values[value] = number();
+  Json joint = object(std::move(values));
   joint["description"] =
-      "q measured, q_des the motion's set-point, correction the learned one, q_cmd = q_des + "
-      "correction (what the joint's loop aims at), error = q_des - q (rad); command the "
-      "actuator's (V for a DC motor, rad for a servo)";
+      "desired the motion's set-point, measured the joint's position, correction the learned "
+      "one, commanded what the set-point law commanded (desired + correction clamped to the "
+      "joint's range, through the recovery blend after a fault: what the joint's loop aimed "
+      "at), error = desired - measured (rad); command the actuator's (V for a DC motor, rad for "
+      "a servo)";
   Json foot = object(
       {{"name", string()}, {"valid", Json{{"type", "boolean"}}}, {"forces_n", array_of(number())}});
   foot["description"] =
@@ -184,14 +182,10 @@ std::string joints_message(const core::TelemetryRow& row, std::span<const std::s
                            std::span<const hal::FootInfo> feet) {
   Json joints = Json::array();
   for (std::size_t j = 0; j < row.joint_count && j < names.size(); ++j) {
-    const core::JointSample& s = row.joints[j];
-    joints.push_back(Json{{"name", names[j]},
-                          {"q", s.measured},
-                          {"q_des", s.desired},
-                          {"q_cmd", s.desired + s.correction},
-                          {"error", s.desired - s.measured},
-                          {"correction", s.correction},
-                          {"command", s.command}});
+    Json joint{{"name", names[j]}};
+    const auto values = core::joint_sample_values(row.joints[j]);
+    for (std::size_t v = 0; v < values.size(); ++v) joint[core::kJointSampleNames[v]] = values[v];
+    joints.push_back(std::move(joint));
   }
   Json foot_list = Json::array();
   for (std::size_t f = 0; f < row.foot_count && f < feet.size(); ++f) {

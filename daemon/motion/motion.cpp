@@ -1,10 +1,13 @@
 #include "motion.hpp"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_spline.h>
 #include <boost/math/interpolators/cardinal_trigonometric.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 namespace jointd::motion {
@@ -17,9 +20,25 @@ void require_sizes(std::size_t a, std::size_t b, const char* what) {
 }
 }  // namespace
 
-// Built once off the RT path (its coefficients by FFTW); evaluating it is a loop over them.
+// Built once off the RT path (the trigonometric coefficients by FFTW, the spline's by GSL);
+// evaluating either is a loop over them, or a search and a cubic, without allocating.
 struct JointPath::Interpolant {
-  boost::math::interpolators::cardinal_trigonometric<std::vector<double>> spline;
+  struct SplineFree {
+    void operator()(gsl_spline* spline) const noexcept { gsl_spline_free(spline); }
+  };
+  std::optional<boost::math::interpolators::cardinal_trigonometric<std::vector<double>>>
+      trigonometric;
+  // Over [first, first + 1]: the keyframes' phases, then the first's again a cycle later.
+  std::unique_ptr<gsl_spline, SplineFree> spline;
+  double first = 0;
+
+  // The spline's abscissa of `phase`, inside its domain whatever the phase (GSL's out-of-domain
+  // error would call its handler, which aborts): a phase before the first keyframe is the end of
+  // the cycle before.
+  double abscissa(double phase) const noexcept {
+    const double x = phase < first ? phase + 1 : phase;
+    return x > first + 1 ? first + 1 : (x >= first ? x : first);  // NaN: the first keyframe
+  }
 };
 
 JointPath::JointPath(double held) : held_(held) {}
@@ -28,23 +47,55 @@ JointPath::JointPath(const std::vector<double>& keyframes) {
   if (keyframes.empty()) throw std::invalid_argument("a joint path needs a keyframe");
   // Phases 0, 1/N, ...: a period of exactly 1 for every N.
   const double step = 1.0 / static_cast<double>(keyframes.size());
-  interpolant_ = std::make_unique<const Interpolant>(Interpolant{{keyframes, 0.0, step}});
+  auto interpolant = std::make_unique<Interpolant>();
+  interpolant->trigonometric.emplace(keyframes, 0.0, step);
+  interpolant_ = std::move(interpolant);
+}
+
+JointPath::JointPath(const std::vector<double>& phases, const std::vector<double>& keyframes) {
+  if (phases.size() != keyframes.size() || phases.size() < 2) {
+    throw std::invalid_argument("a spline path needs two keyframes or more, each with its phase");
+  }
+  for (std::size_t k = 0; k < phases.size(); ++k) {
+    if (!(phases[k] >= 0 && phases[k] < 1) || (k > 0 && !(phases[k] > phases[k - 1]))) {
+      throw std::invalid_argument("a spline path's phases increase in [0, 1)");
+    }
+  }
+  // GSL's periodic spline wants the period closed: the first keyframe again, a cycle on.
+  std::vector<double> x(phases), y(keyframes);
+  x.push_back(phases.front() + 1);
+  y.push_back(keyframes.front());
+  auto interpolant = std::make_unique<Interpolant>();
+  interpolant->first = phases.front();
+  interpolant->spline.reset(gsl_spline_alloc(gsl_interp_cspline_periodic, x.size()));
+  if (!interpolant->spline ||
+      gsl_spline_init(interpolant->spline.get(), x.data(), y.data(), x.size()) != GSL_SUCCESS) {
+    throw std::invalid_argument("GSL could not build the periodic spline");
+  }
+  interpolant_ = std::move(interpolant);
 }
 
 JointPath::~JointPath() = default;
 JointPath::JointPath(JointPath&&) noexcept = default;
 JointPath& JointPath::operator=(JointPath&&) noexcept = default;
 
+// GSL's evaluations with no accelerator: a binary search of the keyframes, nothing allocated.
 double JointPath::position(double phase) const noexcept {
-  return interpolant_ ? interpolant_->spline(phase) : held_;
+  if (!interpolant_) return held_;
+  if (interpolant_->trigonometric) return (*interpolant_->trigonometric)(phase);
+  return gsl_spline_eval(interpolant_->spline.get(), interpolant_->abscissa(phase), nullptr);
 }
 
 double JointPath::rate(double phase) const noexcept {
-  return interpolant_ ? interpolant_->spline.prime(phase) : 0.0;
+  if (!interpolant_) return 0.0;
+  if (interpolant_->trigonometric) return interpolant_->trigonometric->prime(phase);
+  return gsl_spline_eval_deriv(interpolant_->spline.get(), interpolant_->abscissa(phase), nullptr);
 }
 
 double JointPath::curvature(double phase) const noexcept {
-  return interpolant_ ? interpolant_->spline.double_prime(phase) : 0.0;
+  if (!interpolant_) return 0.0;
+  if (interpolant_->trigonometric) return interpolant_->trigonometric->double_prime(phase);
+  return gsl_spline_eval_deriv2(interpolant_->spline.get(), interpolant_->abscissa(phase), nullptr);
 }
 
 CyclicMotion::CyclicMotion(std::size_t joints, double period_s)

@@ -41,11 +41,15 @@ class CyclicMotion {
 // One joint's path over a cycle, in rad against the phase: held at one position, or the periodic
 // trigonometric interpolant of keyframes at the equispaced phases k / N (Boost.Math's
 // cardinal_trigonometric): infinitely smooth, across the wrap too, and exact for any motion of
-// fewer than N / 2 harmonics — the crouch's one, the gait's two — up to rounding.
+// fewer than N / 2 harmonics — the crouch's one, the gait's two — up to rounding; or, for
+// keyframes at free phases (a capture's, an animation tool's time stamps), GSL's periodic cubic
+// spline through them: continuous in position, velocity and acceleration, across the wrap too.
 class JointPath {
  public:
   explicit JointPath(double held);
   explicit JointPath(const std::vector<double>& keyframes);  // at least one
+  // Keyframes at `phases`, increasing in [0, 1), one value each; at least two.
+  JointPath(const std::vector<double>& phases, const std::vector<double>& keyframes);
   ~JointPath();
   JointPath(JointPath&&) noexcept;
   JointPath& operator=(JointPath&&) noexcept;

@@ -49,6 +49,9 @@ class MotionSequencer {
   const Setpoints& setpoints() const noexcept { return setpoints_; }
   bool held() const noexcept { return held_; }
   bool waiting() const noexcept { return waiting_; }
+  // The motion a switch waits for the end of the current cycle to blend into; kCurrentMotion:
+  // none.
+  std::size_t pending_switch() const noexcept { return next_; }
 
  private:
   void hold_rest_posture() noexcept;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <jointd/settings/spelling.hpp>
 
 #include <algorithm>
 #include <optional>
@@ -42,9 +43,15 @@ void DrivesService::add_methods(Dispatcher& dispatcher) {
     return fmt::format("drives {} requested: now {}", result.at("requested").get<std::string>(),
                        result.at("drives").get<std::string>());
   };
+  // "motion start requested: wave (it was running)"; a stop names the start it cancelled.
   const Audit motion_audit = [](const Json&, const Json& result) {
-    return fmt::format("motion {} requested (it was {})", result.at("requested").get<std::string>(),
-                       result.at("motion_running").get<bool>() ? "running" : "stopped");
+    return fmt::format(
+        "motion {} requested{} (it was {}){}", result.at("requested").get<std::string>(),
+        result.contains("motion") ? ": " + result["motion"].get<std::string>() : "",
+        result.at("motion_running").get<bool>() ? "running" : "stopped",
+        result.contains("cancelled")
+            ? "; the pending start of " + result["cancelled"].get<std::string>() + " cancelled"
+            : "");
   };
   dispatcher.add({"drives.arm", "",
                   "arm the drives; the joints hold where they are (the motion waits for "
@@ -124,8 +131,9 @@ Json DrivesService::motion_start(const std::optional<std::string>& name) {
   if (name) {
     const auto found = std::find(names.begin(), names.end(), *name);
     if (found == names.end()) {
-      throw RpcError(kInvalidParams, fmt::format("no motion '{}' in the library (motions: {})",
-                                                 *name, fmt::join(names, ", ")));
+      throw RpcError(kInvalidParams,
+                     fmt::format("no motion '{}' in the library{} (motions: {})", *name,
+                                 settings::did_you_mean(*name, names), fmt::join(names, ", ")));
     }
     motion = static_cast<std::size_t>(found - names.begin());
   }
@@ -141,14 +149,17 @@ Json DrivesService::motion_request(bool run, std::size_t motion) {
                                          "jointctl arm)",
                                          drives_name(loop_.drives())));
   }
+  std::optional<std::size_t> cancelled;
   if (run) {
     loop_.request_motion_start(motion);
   } else {
-    loop_.request_motion(false);
+    cancelled = loop_.request_motion_stop();
   }
-  return Json{{"requested", run ? "start" : "stop"},
+  Json answer{{"requested", run ? "start" : "stop"},
               {"motion_running", loop_.motion_running()},
               {"motion_waiting", loop_.motion_waiting()}};
+  if (cancelled) answer["cancelled"] = loop_.trajectory().names()[*cancelled];
+  return answer;
 }
 
 }  // namespace jointd::service

@@ -1,6 +1,7 @@
 #include "service/joint_selector.hpp"
 
 #include <fmt/format.h>
+#include <jointd/settings/spelling.hpp>
 
 #include <algorithm>
 
@@ -73,9 +74,12 @@ JointSelector::Resolved JointSelector::resolve(const std::string& name) const {
   if (joint == joints_.end()) {
     std::vector<std::string> group_names;
     for (const auto& [group_name, members] : groups_) group_names.push_back(group_name);
-    throw RpcError(kInvalidParams, fmt::format("no joint or group \"{}\" (joints: {}; groups: {})",
-                                               name, joined(joints_),
-                                               group_names.empty() ? "none" : joined(group_names)));
+    std::vector<std::string> every_name(joints_.begin(), joints_.end());
+    every_name.insert(every_name.end(), group_names.begin(), group_names.end());
+    throw RpcError(kInvalidParams,
+                   fmt::format("no joint or group \"{}\"{} (joints: {}; groups: {})", name,
+                               settings::did_you_mean(name, every_name), joined(joints_),
+                               group_names.empty() ? "none" : joined(group_names)));
   }
   found.is_joint = true;
   found.joints.push_back(static_cast<std::size_t>(joint - joints_.begin()));

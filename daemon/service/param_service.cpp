@@ -1,6 +1,7 @@
 #include "service/param_service.hpp"
 
 #include <fmt/format.h>
+#include <jointd/settings/spelling.hpp>
 
 #include <chrono>
 #include <memory>
@@ -50,12 +51,17 @@ std::vector<ParamService::ParamRef> ParamService::find(const Selection& selectio
   const std::string_view controller = dot == std::string_view::npos ? "" : name.substr(0, dot);
   const std::string_view param = dot == std::string_view::npos ? name : name.substr(dot + 1);
   std::vector<ParamRef> found;
+  std::vector<std::string> declared;  // by the selected joints' stages: PARAM and CONTROLLER.PARAM
   for (std::size_t j : selection.joints) {
     std::vector<ParamRef> in_joint;
     std::vector<std::string> stack;
     for (core::ControllerInstance* stage : stages_of(loop_.joints()[j])) {
       const jointd_controller_descriptor& d = stage->descriptor();
       stack.push_back(d.name);
+      for (std::size_t p = 0; p < d.param_count; ++p) {
+        declared.push_back(controller.empty() ? d.params[p].name
+                                              : fmt::format("{}.{}", d.name, d.params[p].name));
+      }
       if (!controller.empty() && controller != d.name) continue;
       if (const auto index = loader::find_param(d, param)) in_joint.push_back({j, stage, *index});
     }
@@ -68,15 +74,16 @@ std::vector<ParamService::ParamRef> ParamService::find(const Selection& selectio
     }
     if (in_joint.empty() && selection.one_joint) {
       throw RpcError(kInvalidParams,
-                     fmt::format("joint {} has no parameter \"{}\" (its stack: {})", joint, name,
+                     fmt::format("joint {} has no parameter \"{}\"{} (its stack: {})", joint, name,
+                                 settings::did_you_mean(name, declared),
                                  stack.empty() ? "empty" : joined(stack)));
     }
     found.insert(found.end(), in_joint.begin(), in_joint.end());
   }
   if (found.empty()) {
     throw RpcError(kInvalidParams,
-                   fmt::format("none of the joints selected by \"{}\" has a parameter \"{}\"",
-                               selection.text, name));
+                   fmt::format("none of the joints selected by \"{}\" has a parameter \"{}\"{}",
+                               selection.text, name, settings::did_you_mean(name, declared)));
   }
   return found;
 }

@@ -129,6 +129,8 @@ Json StatusService::cycle_notification(const core::CycleRecord& record) const {
     largest[stacks[j].info.name] = settings::degrees(record.max_abs[j]);
   }
   Json params{{"cycle", record.cycle},
+              {"motion", loop_.trajectory().names()[record.motion]},
+              {"drives", drives_name(loop_.drives())},
               {"end_time_s", record.end_time},
               {"rms_deg", std::move(rms)},
               {"max_deg", std::move(largest)}};

@@ -1,6 +1,7 @@
 #include "service/table_service.hpp"
 
 #include <fmt/format.h>
+#include <jointd/settings/spelling.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -157,8 +158,8 @@ std::size_t TableService::motion_of(const Params& params) const {
   if (found == names.end()) {
     std::string list;
     for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw RpcError(kInvalidParams,
-                   fmt::format("\"motion\": '{}' is not one of the motions ({})", *name, list));
+    throw RpcError(kInvalidParams, fmt::format("\"motion\": '{}' is not one of the motions{} ({})",
+                                               *name, settings::did_you_mean(*name, names), list));
   }
   return static_cast<std::size_t>(found - names.begin());
 }

@@ -222,6 +222,7 @@ SimConfig parse_sim_config(const settings::ConfigReader& hal,
                   "motor", "servo", "joint_stop", "contact", "sensors", "foot_sensors", "can",
                   "events", "seed"});
   SimConfig config;
+  sim["model"].require_readable(sim["model"].path_value(), "the robot's URDF");
   config.robot = load_robot_description(sim["model"].path_value());
   config.drives = match_joints(hal, sim["model"], config.robot, joints);
   config.substeps = static_cast<int>(sim["substeps"].integer(1, 1000));

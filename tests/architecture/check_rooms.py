@@ -32,6 +32,7 @@ PACKAGES = {
     "spdlog": ("spdlog/",),
     "nlohmann-json": ("nlohmann/",),
     "boost": ("boost/",),
+    "gsl": ("gsl/",),
     "cli11": ("CLI/",),
     "libsystemd": ("systemd/",),
     "simbody": ("Simbody.h", "SimTK", "simbody/"),

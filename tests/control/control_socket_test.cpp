@@ -803,15 +803,19 @@ TEST(ControlSocket, ASecondDaemonOnTheSameSocketIsRefused) {
   EXPECT_TRUE(client->call("stats").contains("result"));  // the first one is untouched
 }
 
-Outcome jointctl(const fs::path& socket, const std::string& args) {
-  const std::string command =
-      std::string(JOINTCTL_BINARY) + " --socket " + socket.string() + " " + args + " 2>&1";
+// `command`'s exit code and standard output.
+Outcome run_shell(const std::string& command) {
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string output;
   char buffer[4096];
   while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
   const int status = ::pclose(pipe);
   return Outcome{WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+Outcome jointctl(const fs::path& socket, const std::string& args) {
+  return run_shell(std::string(JOINTCTL_BINARY) + " --socket " + socket.string() + " " + args +
+                   " 2>&1");
 }
 
 TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
@@ -833,15 +837,26 @@ TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
   expect("set knee fam.alpha 50", 1, "fam.alpha: 50 is outside [0, 10]");
   expect("set knee fam.update_rule sometimes", 1, "is not one of every_active, weighted, max_only");
   expect("set knee fam.alpha", 2, "VALUE is required");
-  expect("frobnicate", 2, "subcommand");
+  expect("frobnicate", 2, "'frobnicate' is not a command; the commands:");
+  expect("status", 2, "'status' is not a command (did you mean 'stats'?); the commands:");
+  expect("daemon stop", 2, "  stop       controlled stop: ramp down, save tables, exit");
+  expect("", 2, "a command is needed; the commands:");
+  expect("get kne fam.alpha", 1, "no joint or group \"kne\" (did you mean 'knee'?)");
+  expect("get knee fam.alhpa", 1, "(did you mean 'fam.alpha'?)");
   expect("learning knee frozen", 0, "knee learning frozen");
   expect("params hip", 0, "hip pi.output_limit = 12 V");
   expect("stats", 0, "board 1: online armed");
   expect("fam save", 0, "knee fam: done at tick");
+  expect("tables save --motion crouch", 0, "knee fam: done at tick");
+  expect("tables save --motion crouhc", 1, "(did you mean 'crouch'?)");
   EXPECT_TRUE(fs::exists(dir.table()));
   expect("fam load knee", 0, "knee fam: done at tick");
   expect("tables reset", 0, "knee fam: done at tick");
-  expect("watch --cycles 1", 0, "(RMS, deg)");
+  // Piped: a header of the columns with their units, then a line per cycle.
+  const std::string watched = expect("watch --cycles 1", 0,
+                                     "motion cycle time_s drives margin_mm knee_deg hip_deg "
+                                     "elbow_deg\ncrouch ");
+  EXPECT_NE(watched.find(" armed - "), std::string::npos) << watched;
   expect("motion stop", 0, "motion stop requested");
   expect("call methods", 0, "\"params.set\"");
   expect("call stats '{\"x\": 1}'", 1, "unknown parameter \"x\"");
@@ -853,6 +868,43 @@ TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
   expect("stop", 0, "jointd stops");
   EXPECT_EQ(daemon.wait().exit_code, 0);
   expect("stats", 3, "cannot connect");
+}
+
+// The output of a shell command (its standard error too).
+std::string shell(const std::string& command) {
+  return run_shell(command + " 2>&1").output;
+}
+
+// `jointctl watch` on a real terminal, tmux's 100 columns: the table is drawn over itself each
+// cycle (one on the screen after two cycles), every line within the 100 columns.
+TEST(ControlSocket, JointctlWatchRedrawsItsTableInPlaceOnATerminal) {
+  TempDir dir;
+  Daemon daemon(dir, dir.config());
+  ASSERT_TRUE(connect(dir.socket()));
+  const std::string session = "jointd-watch-" + std::to_string(::getpid());
+  const std::string socket_option = "-L " + session;  // a tmux server of the test's own
+  shell("tmux " + socket_option + " new-session -d -s watch -x 100 -y 30 '" + JOINTCTL_BINARY +
+        " --socket " + dir.socket().string() + " watch --cycles 2; echo watched; sleep 60'");
+  std::string screen;
+  const auto give_up = std::chrono::steady_clock::now() + 20s;
+  while (screen.find("watched") == std::string::npos &&
+         std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(200ms);
+    screen = shell("tmux " + socket_option + " capture-pane -p -t watch");
+  }
+  shell("tmux " + socket_option + " kill-server");
+  ASSERT_NE(screen.find("watched"), std::string::npos) << screen;
+  std::size_t tables = 0;
+  for (std::size_t at = 0; (at = screen.find("motion crouch  cycle ", at)) != std::string::npos;
+       ++at) {
+    ++tables;
+  }
+  EXPECT_EQ(tables, 1u) << "redrawn in place:\n" << screen;
+  EXPECT_NE(screen.find("drives armed  balance margin - mm"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("RMS tracking error of the cycle per joint [deg]"), std::string::npos);
+  EXPECT_NE(screen.find("  knee"), std::string::npos) << screen;
+  std::istringstream lines(screen);
+  for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 100u) << line;
 }
 
 // Blocks until `stats` satisfies `done` (the daemon runs in real time), at most 10 s.

@@ -4,6 +4,7 @@ jointd_add_test(recovery_blend_test SOURCES recovery_blend_test.cpp LIBS jointd_
 jointd_add_test(cycle_statistics_test SOURCES cycle_statistics_test.cpp LIBS jointd_loop)
 jointd_add_test(stop_ramp_test SOURCES stop_ramp_test.cpp LIBS jointd_loop)
 jointd_add_test(setpoint_law_test SOURCES setpoint_law_test.cpp LIBS jointd_loop)
+jointd_add_test(run_report_test SOURCES run_report_test.cpp LIBS jointd_app)
 jointd_add_test(daemon_cli_test SOURCES daemon_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_cli_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
@@ -65,7 +66,8 @@ target_compile_definitions(watchdog_test PRIVATE
   JOINTD_BINARY="$<TARGET_FILE:jointd>"
   JOINTD_SLOW_IO_SHIM="$<TARGET_FILE:jointd_slow_io_shim>")
 add_dependencies(watchdog_test jointd jointd_fam jointd_pi jointd_slow_io_shim)
-jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp LIBS jointd_app jointd_socketcan)
+jointd_add_test(fatal_signals_test SOURCES fatal_signals_test.cpp
+                LIBS jointd_app jointd_socketcan jointd_hal_mock)
 jointd_add_test(real_time_policy_test SOURCES real_time_policy_test.cpp LIBS jointd_app)
 jointd_add_test(balance_physics_test SOURCES balance_physics_test.cpp
                 LIBS jointd_app jointd_backends jointd_kinematics urdfdom::urdfdom_model)

@@ -7,6 +7,7 @@
 // motion; a value that is not a number anywhere in a joint's loop zeroes that joint's motor (a
 // servo holds), is counted and reported once, while the other joints run on.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,9 +16,17 @@
 #include <span>
 #include <vector>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
 #include "app/daemon_app.hpp"
+#include "app/telemetry_csv.hpp"
 #include "backends.hpp"
+#include "core/setpoint_law.hpp"
 #include "faulty_backend.hpp"
+#include "live/channels.hpp"
 
 namespace jointd {
 namespace {
@@ -210,6 +219,57 @@ TEST(ControlLoop, AJointBackFromAFaultBlendsIntoItsMotion) {
       << "rad: back on its trajectory once the blend is done";
   EXPECT_EQ(blended.frozen, (std::vector<bool>{true, true, false, false}))
       << "the cycle of the fault and the blend is not learned from";
+}
+
+// While the knee blends back from a fault, its q_cmd is the blend's, not q_des + c: the telemetry
+// CSV and the live view's /jointd/joints both carry the loop's own, the same value.
+TEST(ControlLoop, TelemetryAndTheLiveViewShowTheCommandTheLoopComputed) {
+  LoopRig rig;
+  rig.run(125 + kTicksPerCycle + 200);
+  rig.backend.failing = true;
+  rig.run(50);
+  rig.backend.failing = false;
+  rig.loop.telemetry().drain([](const core::TelemetryRow&) {});
+  rig.run(25);  // five trajectory ticks into the 0.5 s blend
+
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("jointd-loop-telemetry-" + std::to_string(::getpid()));
+  std::vector<double> live_view;
+  std::vector<double> law_without_blend;
+  {
+    app::TelemetryCsv csv(file, rig.loop.joints(), {}, false);
+    const std::vector<std::string> names{"knee", "hip", "elbow"};
+    rig.loop.telemetry().drain([&](const core::TelemetryRow& row) {
+      csv.write(row);
+      const auto message = nlohmann::json::parse(live::joints_message(row, names, {}));
+      live_view.push_back(message["joints"][kKnee]["commanded"].get<double>());
+      const core::JointSample& knee = row.joints[kKnee];
+      law_without_blend.push_back(
+          core::commanded_position(knee.desired, knee.correction, rig.loop.joints()[kKnee].info));
+      EXPECT_EQ(live_view.back(), knee.commanded);
+    });
+  }
+  ASSERT_EQ(live_view.size(), 5u);
+  std::ifstream in(file);
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> columns;
+  std::stringstream header_cells(header);
+  for (std::string cell; std::getline(header_cells, cell, ',');) columns.push_back(cell);
+  const auto column = std::find(columns.begin(), columns.end(), "knee.commanded_rad");
+  ASSERT_NE(column, columns.end()) << header;
+  std::size_t row = 0;
+  for (std::string line; std::getline(in, line); ++row) {
+    std::vector<std::string> cells;
+    std::stringstream line_cells(line);
+    for (std::string cell; std::getline(line_cells, cell, ',');) cells.push_back(cell);
+    const double in_csv = std::stod(cells.at(static_cast<std::size_t>(column - columns.begin())));
+    EXPECT_NEAR(in_csv, live_view[row], 1e-6 * std::abs(live_view[row])) << row;
+    EXPECT_GT(std::abs(live_view[row] - law_without_blend[row]), 1e-3)
+        << "rad: the blend is active, its command is not q_des + c (row " << row << ")";
+  }
+  EXPECT_EQ(row, 5u);
+  std::filesystem::remove(file);
 }
 
 TEST(ControlLoop, AStopRampsTheMotorsToZeroAndLeavesTheServoAlone) {

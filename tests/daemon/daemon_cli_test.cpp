@@ -118,7 +118,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "motion.limits.kneee: 'kneee' is not a joint of the HAL config (joints: knee, "
                 "hip, elbow)"},
         Mistake{"MotionFileMissing", including("motion:\n  motions: {crouch: {file: no.yaml}}\n"),
-                "", "no.yaml: cannot read the file"},
+                "3:28: motion.motions.crouch.file",
+                "cannot read the motion file " +
+                    (std::filesystem::temp_directory_path() / "jointd-cli-").string()},
+        Mistake{"MotionFileMissingErrno",
+                including("motion:\n  motions: {crouch: {file: no.yaml}}\n"), "",
+                "/no.yaml: No such file or directory (ENOENT)"},
         Mistake{"VelocityLoopNotLast",
                 including("joints:\n  settings:\n    knee: {stack: [pi, fam]}\n"), "4:24",
                 "the 250 Hz velocity-loop controller must come last"},
@@ -155,8 +160,15 @@ INSTANTIATE_TEST_SUITE_P(
                 "", "hal.joints[0].board"},
         Mistake{"GroupOfUnknownJoint", including("joints:\n  groups: {legs: [knee, ankle]}\n"),
                 "3:25", "'ankle' is not a joint"},
-        Mistake{"MissingInclude", "include: nowhere.yaml\n", "",
-                "nowhere.yaml: cannot read the file"},
+        Mistake{"MissingInclude", "include: nowhere.yaml\n", "1:10: include",
+                "cannot read the included file " +
+                    (std::filesystem::temp_directory_path() / "jointd-cli-").string()},
+        Mistake{"MissingIncludeErrno",
+                "include: [" + (kConfigs / "mock_crouch.yaml").string() + ", nowhere.yaml]\n", "",
+                "include[1]: cannot read the included file"},
+        Mistake{"UnreadableUrdf", including("balance: {urdf: " + kConfigs.string() + "}\n"),
+                "2:17: balance.urdf",
+                "cannot read the robot's URDF " + kConfigs.string() + ": Is a directory (EISDIR)"},
         Mistake{"SyntaxError", "motion: {kind: crouch\n", "", "YAML syntax error"}),
     [](const auto& info) { return std::string(info.param.name); });
 
@@ -359,5 +371,52 @@ TEST(Daemon, AnOrderlyStopDisarmsTheDrivesBeforeItSavesTheTables) {
   ASSERT_NE(saved, std::string::npos) << output;
   EXPECT_LT(disarmed, saved) << output;
 }
+
+// An output path that cannot be written ends the run when it starts, with the path and the
+// reason: exit 1 before the drives arm, not an abort, nor a run whose report is lost at its end.
+struct UnwritableOutput {
+  const char* name;
+  std::vector<std::string> args;  // after --config; "DIR" is the test's folder
+  std::string config;             // added to the mock config
+};
+
+void PrintTo(const UnwritableOutput& u, std::ostream* os) {
+  *os << u.name;
+}
+
+class UnwritableOutputs : public ::testing::TestWithParam<UnwritableOutput> {};
+
+TEST_P(UnwritableOutputs, EndTheRunBeforeAnythingMovesWithThePathAndTheReason) {
+  const UnwritableOutput& u = GetParam();
+  TempDir dir;
+  dir.write("plain", "a file, not a folder\n");
+  const std::string under_a_file = (dir.path() / "plain" / "out").string();
+  const auto replace = [&](std::string text) {
+    for (std::size_t at; (at = text.find("UNDER_A_FILE")) != std::string::npos;) {
+      text.replace(at, 12, under_a_file);
+    }
+    return text;
+  };
+  const auto config = dir.write("run.yaml", including(replace(u.config)));
+  std::vector<std::string> args{"--config", config.string(), "--lockstep", "--duration", "3"};
+  for (const std::string& arg : u.args) args.push_back(replace(arg));
+  const Outcome out = run(args);
+  EXPECT_EQ(out.exit_code, 1) << out.output;
+  EXPECT_NE(out.output.find(under_a_file + ": Not a directory (ENOTDIR); nothing moved"),
+            std::string::npos)
+      << out.output;
+  EXPECT_EQ(out.output.find("uncaught"), std::string::npos) << out.output;
+  EXPECT_EQ(out.output.find("fatal signal"), std::string::npos) << out.output;
+  EXPECT_EQ(out.output.find("drives disarmed"), std::string::npos) << "never armed: " << out.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Daemon, UnwritableOutputs,
+    ::testing::Values(UnwritableOutput{"Report", {"--report", "UNDER_A_FILE"}, ""},
+                      UnwritableOutput{"Telemetry", {"--telemetry", "UNDER_A_FILE"}, ""},
+                      UnwritableOutput{"Record", {"--record", "UNDER_A_FILE"}, ""},
+                      UnwritableOutput{
+                          "StateDirectory", {}, "daemon: {state_dir: UNDER_A_FILE}\n"}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

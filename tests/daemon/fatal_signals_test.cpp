@@ -1,9 +1,11 @@
 // The daemon's fatal-signal guard (app/fatal_signals.hpp), in a child process each: a fault, a
 // stack overflow on an RT thread, an abort and an uncaught exception send the socketcan backend's
 // disarm frames on its open bus (one end of a socketpair here) and the process still dies of the
-// signal; without a guard, or after it is gone, nothing is sent.
+// signal; without a guard, or after it is gone, nothing is sent. A backend without a bus (the
+// mock's, the simulation's) is not said to have sent any.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+#include <jointd/hal/mock_backend.hpp>
 #include <jointd/socketcan/disarm.hpp>
 #include <jointd/socketcan/socketcan_backend.hpp>
 
@@ -38,29 +40,47 @@ YAML::Node socketcan_hal() {
 struct Death {
   int signal = 0;                 // the child's terminating signal, 0 if it exited
   std::vector<can_frame> frames;  // what it sent on its bus
+  std::string said;               // its standard error
 };
+
+// Runs `child` in a child process, its standard error into `death.said`, and waits for it.
+void wait_for(Death& death, const std::function<void()>& child) {
+  int pipe_fds[2];
+  ASSERT_EQ(::pipe(pipe_fds), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(pipe_fds[1], STDERR_FILENO);
+    ::close(pipe_fds[0]);
+    child();
+    ::_exit(0);
+  }
+  ::close(pipe_fds[1]);
+  char buffer[512];
+  for (ssize_t n; (n = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0;) {
+    death.said.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(pipe_fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  death.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+}
 
 // In a child: a socketcan backend on one end of a socketpair, then `die` with the backend.
 Death run_child(const std::function<void(hal::Backend&)>& die) {
   const auto [ours, theirs] = socketcan::make_frame_socketpair();
-  const pid_t child = ::fork();
-  if (child == 0) {
-    ::close(ours);
+  Death death;
+  wait_for(death, [&, fd = theirs, other = ours] {
+    ::close(other);
     const YAML::Node node = socketcan_hal();
     auto backend = socketcan::make_socketcan_backend(
-        [fd = theirs](const hal::HalConfig&, const socketcan::HostSettings&) {
+        [fd](const hal::HalConfig&, const socketcan::HostSettings&) {
           return socketcan::adopt_frame_socket(fd);
         },
         false);
     backend->configure({node, kGurooFile});
     die(*backend);
-    ::_exit(0);
-  }
+  });
   ::close(theirs);
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  Death death;
-  death.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   can_frame frame{};
   while (::recv(ours, &frame, sizeof frame, MSG_DONTWAIT) == static_cast<ssize_t>(sizeof frame)) {
     death.frames.push_back(frame);
@@ -145,6 +165,27 @@ TEST(FatalSignals, AnUncaughtExceptionAbortsAndSendsTheDisarmFrames) {
   });
   EXPECT_EQ(death.signal, SIGABRT);
   expect_disarm_frames(death);
+}
+
+TEST(FatalSignals, ABackendWithoutABusIsNotSaidToSendDisarmFrames) {
+  Death death;
+  wait_for(death, [] {
+    const std::unique_ptr<hal::Backend> backend = hal::make_mock_backend();
+    FatalSignalGuard guard(*backend);
+    throws_in_noexcept();
+  });
+  EXPECT_EQ(death.signal, SIGABRT);
+  EXPECT_NE(death.said.find("jointd: fatal signal ABRT: stopped (no drives to disarm)"),
+            std::string::npos)
+      << death.said;
+  EXPECT_EQ(death.said.find("disarm frames"), std::string::npos) << death.said;
+
+  const Death on_a_bus = run_child([](hal::Backend& backend) {
+    FatalSignalGuard guard(backend);
+    std::abort();
+  });
+  EXPECT_NE(on_a_bus.said.find("drives stopped (emergency disarm frames sent)"), std::string::npos)
+      << on_a_bus.said;
 }
 
 TEST(FatalSignals, ASignalFromOutsideSendsThemToo) {

@@ -1,8 +1,10 @@
 // Motion files (config/motions/, docs/motions.md): the project's crouch and gait reproduce the
-// closed forms they replace to well within 1e-9 rad, in position and velocity; a file with a
-// mistake is refused at its line: an unknown joint, a phase outside [0, 1), out of order or off
-// the equispaced grid, a keyframe outside the joint's range, and a hidden discontinuity (one
-// keyframe far off its neighbours) by the velocity or acceleration it asks for.
+// closed forms they replace to well within 1e-9 rad, in position and velocity; phases as an
+// exporter writes them (six digits) or left out are the grid's; keyframes at free `time_s` follow
+// a periodic spline through them; a file with a mistake is refused at its line: an unknown
+// joint, a phase outside [0, 1), out of order or off the equispaced grid, a time outside the
+// period, a keyframe outside the joint's range, and a hidden discontinuity (one keyframe far off
+// its neighbours) by the velocity or acceleration it asks for, at that keyframe's line.
 #include <gtest/gtest.h>
 
 #include <jointd/hal/joint_map.hpp>
@@ -185,6 +187,107 @@ TEST_F(Refused, APhaseOutsideTheCycleOutOfOrderOrOffTheGrid) {
       << error_of(knee_motion(frames));
 }
 
+TEST_F(Refused, PhasesToSixDigitsOrLeftOutAreTheGrids) {
+  // 12 keyframes: 1/12 is 0.083333 to six digits, 3.3e-7 off the grid.
+  std::vector<std::string> exported, bare;
+  for (int k = 0; k < 12; ++k) {
+    const std::string deg = std::to_string(31 - 15 * std::cos(2 * M_PI * k / 12.0));
+    char phase[16];
+    std::snprintf(phase, sizeof phase, "%.6f", k / 12.0);
+    exported.push_back(std::string("{phase: ") + phase + ", deg: [" + deg + "]}");
+    bare.push_back("{deg: [" + deg + "]}");
+  }
+  ASSERT_EQ(error_of(knee_motion(exported)), "accepted");
+  ASSERT_EQ(error_of(knee_motion(bare)), "accepted");
+  EXPECT_EQ(hash_of(knee_motion(exported)), hash_of(knee_motion(bare))) << "the same motion";
+  exported[5] = "{phase: 0.416670, deg: [31]}";  // 3.3e-6 off 5/12
+  EXPECT_NE(error_of(knee_motion(exported))
+                .find("keyframes[5].phase: keyframe 5 of 12 must be at phase 0.416667 (within "
+                      "1e-06 of a cycle)"),
+            std::string::npos)
+      << error_of(knee_motion(exported));
+  EXPECT_NE(error_of(knee_motion(exported)).find("take `time_s`"), std::string::npos);
+}
+
+// A shoulder's time-stamped keyframes at free spacing over a 4 s cycle: `{time_s: t, deg: [d]}`.
+std::string stamped(const std::vector<std::pair<double, double>>& frames) {
+  std::string text = "period_s: 4\njoints: [r_shoulder_roll]\nkeyframes:\n";
+  for (const auto& [time, deg] : frames) {
+    text += "  - {time_s: " + std::to_string(time) + ", deg: [" + std::to_string(deg) + "]}\n";
+  }
+  return text;
+}
+
+TEST_F(Refused, TimeStampedKeyframesFollowAPeriodicSplineThroughThem) {
+  // 20 + 20 sin(2 pi t / 4) at 13 uneven times: the spline goes through each, is continuous in
+  // position, velocity and acceleration across the cycle's end, and near the sine between.
+  const std::vector<double> times{0.0,  0.13, 0.5, 0.61, 1.0,  1.4, 1.45,
+                                  2.05, 2.5,  2.9, 3.1,  3.55, 3.8};
+  std::vector<std::pair<double, double>> frames;
+  const auto sine = [](double t) { return 20 + 20 * std::sin(2 * M_PI * t / 4); };
+  for (const double t : times) frames.emplace_back(t, sine(t));
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("motion_file_stamped_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << stamped(frames);
+  const LoadedMotion loaded = load_motion_file(file, joints_, kDefaultLimits);
+  std::filesystem::remove(file);
+  const std::size_t shoulder = index_of(joints_, "r_shoulder_roll");
+  std::vector<double> q(joints_.size()), v(joints_.size()), a(joints_.size());
+  for (const auto& [time, deg] : frames) {
+    loaded.motion->sample(time / 4, q, v);
+    EXPECT_NEAR(q[shoulder], std::stod(std::to_string(deg)) * kDeg, 1e-12) << time;
+  }
+  double largest = 0;
+  for (int i = 0; i < 4000; ++i) {
+    loaded.motion->sample(i / 4000.0, q, v);
+    largest = std::max(largest, std::abs(q[shoulder] - sine(i / 1000.0) * kDeg));
+  }
+  std::cout << "spline through 13 uneven samples of a sine: largest difference " << largest
+            << " rad\n";
+  EXPECT_LT(largest, 0.5 * kDeg);
+  std::vector<double> q1(q), v1(v), a1(a);
+  loaded.motion->sample(1 - 1e-9, q, v);
+  loaded.motion->sample_acceleration(1 - 1e-9, a);
+  loaded.motion->sample(0, q1, v1);
+  loaded.motion->sample_acceleration(0, a1);
+  EXPECT_NEAR(q[shoulder], q1[shoulder], 1e-8);
+  EXPECT_NEAR(v[shoulder], v1[shoulder], 1e-6);
+  EXPECT_NEAR(a[shoulder], a1[shoulder], 1e-3);
+  EXPECT_NE(hash_of(stamped(frames)), hash_of(stamped({{0, 0}, {1, 30}, {2, 60}, {3, 20}})))
+      << "another motion";
+}
+
+TEST_F(Refused, TimeStampedKeyframesAreCheckedAtTheirLines) {
+  const std::vector<std::pair<double, double>> good{{0, 0}, {0.7, 30}, {1.1, 60}, {2.4, 20}};
+  EXPECT_EQ(error_of(stamped(good)), "accepted");
+  auto frames = good;
+  frames[2].first = 0.5;  // before keyframe 1
+  EXPECT_NE(error_of(stamped(frames))
+                .find("6:14: keyframes[2].time_s: keyframes must be in order of increasing time"),
+            std::string::npos)
+      << error_of(stamped(frames));
+  frames = good;
+  frames[3].first = 4;
+  EXPECT_NE(error_of(stamped(frames)).find("keyframes[3].time_s: a time is in [0, period_s = 4)"),
+            std::string::npos)
+      << error_of(stamped(frames));
+  std::string mixed = stamped(good);
+  mixed.replace(mixed.find("{time_s: 0.700000"), 17, "{phase: 0.25");
+  EXPECT_NE(error_of(mixed).find("keyframes[1]: every keyframe of a file is at a `time_s`"),
+            std::string::npos)
+      << error_of(mixed);
+  // 30 deg in 0.1 s and back: far beyond 180 deg/s, blamed on the keyframe that jumps.
+  frames = {{0, 0}, {0.7, 30}, {0.8, 60}, {0.9, 30}, {2.4, 20}};
+  EXPECT_NE(error_of(stamped(frames))
+                .find("6:29: keyframes[2].deg: r_shoulder_roll: the path's velocity reaches"),
+            std::string::npos)
+      << error_of(stamped(frames));
+  frames = {{0, 0}, {0.7, 30}, {1.1, 150}, {2.4, 20}};
+  EXPECT_NE(error_of(stamped(frames)).find("keyframes[2].deg: r_shoulder_roll: 150 deg"),
+            std::string::npos)
+      << error_of(stamped(frames));
+}
+
 TEST_F(Refused, AKeyframeOutsideTheJointsRange) {
   auto frames = swing();
   frames[4] = "{phase: 0.5, deg: [130]}";  // the knee's range ends at 2.2 rad, 126 deg
@@ -203,19 +306,22 @@ TEST_F(Refused, AHiddenDiscontinuityByTheVelocityItAsksFor) {
     frames.push_back("{phase: " + std::to_string(k / 32.0) + ", deg: [" + (k == 20 ? "55" : "30") +
                      "]}");
   }
-  const std::string error = error_of(knee_motion(frames));
-  // At the spike's line (keyframes[20]) or a neighbour's.
-  EXPECT_TRUE(error.find("keyframes[19].deg") != std::string::npos ||
-              error.find("keyframes[20].deg") != std::string::npos ||
-              error.find("keyframes[21].deg") != std::string::npos)
-      << error;
-  EXPECT_NE(error.find("l_knee_pitch: the path's velocity reaches"), std::string::npos) << error;
-  // With a looser velocity limit, its acceleration is what gives it away.
-  std::vector<MotionLimits> loose(21);
+  // At the spike's own line (keyframes[20]), not a neighbour's, however it gives itself away.
+  std::vector<MotionLimits> loose(21);  // then its acceleration is what does
   for (MotionLimits& l : loose) l.velocity = 1000 * kDeg;
-  EXPECT_NE(error_of(knee_motion(frames), loose).find("the path's acceleration reaches"),
-            std::string::npos)
-      << error_of(knee_motion(frames), loose);
+  for (int spike = 17; spike < 24; ++spike) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      frames[k] = "{phase: " + std::to_string(k / 32.0) + ", deg: [" +
+                  (static_cast<int>(k) == spike ? "55" : "30") + "]}";
+    }
+    const std::string at =
+        "keyframes[" + std::to_string(spike) + "].deg: l_knee_pitch: the path's ";
+    EXPECT_NE(error_of(knee_motion(frames)).find(at + "velocity reaches"), std::string::npos)
+        << error_of(knee_motion(frames));
+    EXPECT_NE(error_of(knee_motion(frames), loose).find(at + "acceleration reaches"),
+              std::string::npos)
+        << error_of(knee_motion(frames), loose);
+  }
 }
 
 // A knee along `shape` with the parameters `knee`, `period` s a cycle.

@@ -10,6 +10,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # Boost.Math's interpolant of motion files
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)  # the time-stamped keyframes' spline
 
 set(daemon ${JOINTD_ROOT}/daemon)
 # Every source of the rooms the daemon is made of (docs/architecture.md), found by folder so that a
@@ -31,6 +32,7 @@ target_include_directories(fuzz_daemon PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(fuzz_daemon PUBLIC
   yaml-cpp fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers PkgConfig::SYSTEMD
   PkgConfig::FFTW3
+  PkgConfig::GSL
   urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} Threads::Threads ${CMAKE_DL_LIBS})
 
 # The plugins the daemon loads by name, instrumented too; a shared object gets no libFuzzer main.

@@ -310,17 +310,18 @@ try {
     }
   }
 
-  // The joints' state: every joint by name, error = q_des - q, q_cmd = q_des + correction.
+  // The joints' state: every joint by name, error = desired - measured, commanded the loop's
+  // q_cmd (desired + correction inside the joint's range, no fault here to blend back from).
   assert.ok(jointsBeforeStop > 0, "joint states on the fast client");
   const names = report.joints.map((j) => j.name).sort();
   for (const row of received["/jointd/joints"]) {
     assert.deepEqual(row.joints.map((j) => j.name).sort(), names);
     for (const j of row.joints) {
-      assert.ok(Math.abs(j.error - (j.q_des - j.q)) <= 1e-12);
-      assert.ok(Math.abs(j.q_cmd - (j.q_des + j.correction)) <= 1e-12);
+      assert.ok(Math.abs(j.error - (j.desired - j.measured)) <= 1e-12);
+      assert.ok(Math.abs(j.commanded - (j.desired + j.correction)) <= 1e-9);
     }
   }
-  const moving = received["/jointd/joints"].some((row) => row.joints.some((j) => j.q_des !== 0));
+  const moving = received["/jointd/joints"].some((row) => row.joints.some((j) => j.desired !== 0));
   assert.ok(moving, "the motion's set-points move");
 
   // Log lines as foxglove.Log: the daemon's own "cycle N done" at level INFO (2).

@@ -87,8 +87,13 @@ TEST_F(ConfigDocument, SyntaxErrorsMissingFilesAndCyclesAreRefused) {
   EXPECT_NE(error_of([&] { Document::load(bad); }).find("YAML syntax error"), std::string::npos);
 
   const auto missing = write("missing.yaml", "include: nowhere.yaml\n");
-  EXPECT_NE(error_of([&] { Document::load(missing); }).find("nowhere.yaml: cannot read the file"),
-            std::string::npos);
+  // At the line and key that named it, the path resolved, and why.
+  EXPECT_NE(error_of([&] { Document::load(missing); })
+                .find(missing.string() + ":1:10: include: cannot read the included file " +
+                      (missing.parent_path() / "nowhere.yaml").string() +
+                      ": No such file or directory (ENOENT)"),
+            std::string::npos)
+      << error_of([&] { Document::load(missing); });
 
   write("a.yaml", "include: b.yaml\n");
   const auto b = write("b.yaml", "include: a.yaml\n");

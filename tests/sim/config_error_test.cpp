@@ -88,7 +88,8 @@ TEST(SimConfigErrors, PostureNamesJointsWithinTheirRange) {
 
 TEST(SimModelErrors, MissingFile) {
   EXPECT_THAT(error_with_model("/nonexistent/guroo.urdf"),
-              HasSubstr("/nonexistent/guroo.urdf: cannot read the robot model"));
+              HasSubstr(": hal.sim.model: cannot read the robot's URDF /nonexistent/guroo.urdf: No "
+                        "such file or directory (ENOENT)"));
 }
 
 TEST(SimModelErrors, NotXmlNamesTheLine) {

@@ -62,6 +62,9 @@ class ConfigReader {
   std::vector<double> numbers(std::size_t count, double min, double max) const;
   // A file name, resolved against the folder of the file that set it.
   std::filesystem::path path_value() const;
+  // Fails at this key unless `file` (what it named, resolved) can be read: "cannot read `what`
+  // /the/absolute/path: No such file or directory (ENOENT)".
+  void require_readable(const std::filesystem::path& file, std::string_view what) const;
 
  private:
   ConfigReader(const ConfigSource& source, YAML::Node node, std::string path,
