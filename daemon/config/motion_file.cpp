@@ -271,8 +271,8 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
   }
   auto motion = std::make_unique<motion::KeyframedMotion>(std::move(paths), period);
   // kChecksPerInterval samples from each keyframe to the next; the worst of a path is blamed on
-  // the one of the interval's two keyframes that is further off its neighbours (a spike's own
-  // line, not its neighbour's).
+  // the keyframe near its interval that is furthest off its neighbours (a spike's own line, not
+  // its neighbour's).
   std::vector<double> samples;
   samples.reserve(count * kChecksPerInterval);
   if (at.stamped) {
@@ -292,11 +292,17 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
   const EntryOf off_its_neighbours = [&](std::size_t sample, std::size_t joint) {
     const std::size_t column =
         static_cast<std::size_t>(std::find(keyed.begin(), keyed.end(), joint) - keyed.begin());
+    // The interval's keyframes and one beside each: a spline rings an interval on from a spike.
     const std::size_t k = sample / kChecksPerInterval;
-    const std::size_t next = (k + 1) % count;
-    const bool next_is_off =
-        off_neighbours(tracks[column], phases, next) > off_neighbours(tracks[column], phases, k);
-    return keyframes[next_is_off ? next : k]["deg"];
+    std::size_t blamed = k;
+    for (const std::size_t step : {count - 1, std::size_t{1}, std::size_t{2}}) {
+      const std::size_t candidate = (k + step) % count;
+      if (off_neighbours(tracks[column], phases, candidate) >
+          off_neighbours(tracks[column], phases, blamed)) {
+        blamed = candidate;
+      }
+    }
+    return keyframes[blamed]["deg"];
   };
   check_paths(*motion, samples, keyed, joints, limits, off_its_neighbours,
               "a keyframe far off its neighbours, or a jump?");

@@ -62,14 +62,14 @@ std::string CycleView::line(const nlohmann::json& cycle) {
   std::string text;
   if (!header_written_) {
     text = "motion cycle time_s drives margin_mm";
-    for (const std::string& joint : joints_) text += " " + joint + "_deg";
+    for (const std::string& joint : joints_) text += fmt::format(" {}_deg", joint);
     text += "\n";
     header_written_ = true;
   }
   text += fmt::format("{} {} {:.2f} {} {}", cycle.value("motion", std::string("?")),
                       cycle["cycle"].get<std::uint64_t>(), cycle["end_time_s"].get<double>(),
                       cycle.value("drives", std::string("?")), margin_text(cycle));
-  for (const std::string& joint : joints_) text += " " + rms_text(cycle, joint);
+  for (const std::string& joint : joints_) text += fmt::format(" {}", rms_text(cycle, joint));
   return text + "\n";
 }
 

@@ -202,7 +202,8 @@ int watch(const Options& options, std::size_t cycles) {
   const Json joints = client.call("joints.list");
   std::vector<std::string> names;  // the HAL's order: legs, spine, arms
   if (joints.contains("result")) {
-    for (const Json& joint : joints["result"]["joints"]) names.push_back(joint["name"]);
+    for (const Json& joint : joints["result"]["joints"])
+      names.push_back(joint["name"].get<std::string>());
   }
   jointd::jointctl::CycleView view(std::move(names), ::isatty(STDOUT_FILENO) == 1);
   const Json response = client.call("subscribe", Json{{"stream", "cycles"}});

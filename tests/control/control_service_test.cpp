@@ -327,13 +327,15 @@ INSTANTIATE_TEST_SUITE_P(
                    "params.get",
                    {{"joints", "kneee"}, {"param", "kp"}},
                    control::kInvalidParams,
-                   "no joint or group \"kneee\" (joints: knee, hip, elbow; groups: legs)"},
-        BadRequest{"UnknownParam",
-                   "params.get",
-                   {{"joints", "knee"}, {"param", "fam.alpah"}},
-                   control::kInvalidParams,
-                   "joint knee has no parameter \"fam.alpah\" (its stack: "
-                   "fam, pi)"},
+                   "no joint or group \"kneee\" (did you mean 'knee'?) (joints: knee, hip, elbow; "
+                   "groups: legs)"},
+        BadRequest{
+            "UnknownParam",
+            "params.get",
+            {{"joints", "knee"}, {"param", "fam.alpah"}},
+            control::kInvalidParams,
+            "joint knee has no parameter \"fam.alpah\" (did you mean 'fam.alpha'?) (its stack: "
+            "fam, pi)"},
         BadRequest{"ParamOfNoSelectedJoint",
                    "params.get",
                    {{"joints", "legs"}, {"param", "nope"}},

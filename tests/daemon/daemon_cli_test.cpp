@@ -98,7 +98,8 @@ INSTANTIATE_TEST_SUITE_P(
     Daemon, ConfigMistakes,
     ::testing::Values(
         Mistake{"UnknownSection", including("moton: {kind: crouch}\n"), "2:8",
-                "moton: unknown key (expected one of: daemon, hal, motion, joints, supervisor, "
+                "moton: unknown key (did you mean 'motion'?) (expected one of: daemon, hal, "
+                "motion, joints, supervisor, "
                 "balance, setpoints)"},
         Mistake{"NotANumber", including("motion:\n  settle_s: fast\n"), "3:13",
                 "motion.settle_s: expected a number in [0.02, 600], found 'fast'"},
@@ -115,8 +116,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "4:25", "alpah"},
         Mistake{"UnknownJoint", including("motion:\n  limits: {kneee: {velocity_deg_s: 10}}\n"),
                 "3:19",
-                "motion.limits.kneee: 'kneee' is not a joint of the HAL config (joints: knee, "
-                "hip, elbow)"},
+                "motion.limits.kneee: 'kneee' is not a joint of the HAL config (did you mean "
+                "'knee'?) (joints: knee, hip, elbow)"},
         Mistake{"MotionFileMissing", including("motion:\n  motions: {crouch: {file: no.yaml}}\n"),
                 "3:28: motion.motions.crouch.file",
                 "cannot read the motion file " +

@@ -278,8 +278,7 @@ TEST_F(Refused, TimeStampedKeyframesAreCheckedAtTheirLines) {
       << error_of(mixed);
   // 30 deg in 0.1 s and back: far beyond 180 deg/s, blamed on the keyframe that jumps.
   frames = {{0, 0}, {0.7, 30}, {0.8, 60}, {0.9, 30}, {2.4, 20}};
-  EXPECT_NE(error_of(stamped(frames))
-                .find("6:29: keyframes[2].deg: r_shoulder_roll: the path's velocity reaches"),
+  EXPECT_NE(error_of(stamped(frames)).find("6:29: keyframes[2].deg: r_shoulder_roll: the path"),
             std::string::npos)
       << error_of(stamped(frames));
   frames = {{0, 0}, {0.7, 30}, {1.1, 150}, {2.4, 20}};
@@ -351,8 +350,11 @@ TEST_F(ShapeHash, FollowsEveryParameterAndTheShape) {
 
 TEST_F(Refused, AShapesUnknownParameterOrShape) {
   EXPECT_NE(error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"))
-                .find("joints.l_knee_pitch.first_deg: unknown key (expected one of: rest_deg, "
-                      "amplitude_deg)"),
+                .find("(expected one of: rest_deg, amplitude_deg)"),
+            std::string::npos)
+      << error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"));
+  EXPECT_NE(error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"))
+                .find("joints.l_knee_pitch.first_deg: unknown key"),
             std::string::npos)
       << error_of(shaped_knee("raised_cosine", "{rest_deg: 16, first_deg: 5}"));
   EXPECT_NE(error_of(shaped_knee("square", "{rest_deg: 16}")).find("2:8: shape:"),

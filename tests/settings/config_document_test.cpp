@@ -68,11 +68,12 @@ TEST_F(ConfigDocument, UnknownKeysAndWrongTypesAreNamed) {
   const auto main = write("main.yaml", "daemon:\n  rt_priorty: 80\n  cpus: one\n");
   const auto doc = Document::load(main);
   const ConfigReader daemon(doc->section("daemon"), "daemon");
-  EXPECT_EQ(
-      error_of([&] {
-        daemon.allow_only({"rt_priority", "cpus"});
-      }),
-      main.string() + ":2:15: daemon.rt_priorty: unknown key (expected one of: rt_priority, cpus)");
+  EXPECT_EQ(error_of([&] {
+              daemon.allow_only({"rt_priority", "cpus"});
+            }),
+            main.string() +
+                ":2:15: daemon.rt_priorty: unknown key (did you mean 'rt_priority'?) (expected one "
+                "of: rt_priority, cpus)");
   EXPECT_EQ(error_of([&] { daemon["cpus"].text_list(); }),
             main.string() + ":3:9: daemon.cpus: expected a list, found 'one'");
   EXPECT_EQ(error_of([&] {
