@@ -68,11 +68,12 @@ TEST_F(ConfigDocument, UnknownKeysAndWrongTypesAreNamed) {
   const auto main = write("main.yaml", "daemon:\n  rt_priorty: 80\n  cpus: one\n");
   const auto doc = Document::load(main);
   const ConfigReader daemon(doc->section("daemon"), "daemon");
-  EXPECT_EQ(
-      error_of([&] {
-        daemon.allow_only({"rt_priority", "cpus"});
-      }),
-      main.string() + ":2:15: daemon.rt_priorty: unknown key (expected one of: rt_priority, cpus)");
+  EXPECT_EQ(error_of([&] {
+              daemon.allow_only({"rt_priority", "cpus"});
+            }),
+            main.string() +
+                ":2:15: daemon.rt_priorty: unknown key (did you mean 'rt_priority'?) (expected one "
+                "of: rt_priority, cpus)");
   EXPECT_EQ(error_of([&] { daemon["cpus"].text_list(); }),
             main.string() + ":3:9: daemon.cpus: expected a list, found 'one'");
   EXPECT_EQ(error_of([&] {
@@ -87,8 +88,13 @@ TEST_F(ConfigDocument, SyntaxErrorsMissingFilesAndCyclesAreRefused) {
   EXPECT_NE(error_of([&] { Document::load(bad); }).find("YAML syntax error"), std::string::npos);
 
   const auto missing = write("missing.yaml", "include: nowhere.yaml\n");
-  EXPECT_NE(error_of([&] { Document::load(missing); }).find("nowhere.yaml: cannot read the file"),
-            std::string::npos);
+  // At the line and key that named it, the path resolved, and why.
+  EXPECT_NE(error_of([&] { Document::load(missing); })
+                .find(missing.string() + ":1:10: include: cannot read the included file " +
+                      (missing.parent_path() / "nowhere.yaml").string() +
+                      ": No such file or directory (ENOENT)"),
+            std::string::npos)
+      << error_of([&] { Document::load(missing); });
 
   write("a.yaml", "include: b.yaml\n");
   const auto b = write("b.yaml", "include: a.yaml\n");
