@@ -1,8 +1,10 @@
 // GuRoo walks (config/guroo-gait.yaml: the project's gait, PI only, the stabiliser on), in
-// lockstep on the Simbody backend through the whole loop: 40 steps of the steady stride after the
-// lead-in's 4, without a fall; the pelvis goes forward by at least 0.08 m a step; the measured
-// ZMP (the feet's load cells) stays within a bound of the planned in single support. A lateral
-// push at the pelvis in mid-stance: survived with the stabiliser on.
+// lockstep through the whole loop on Simbody and on MuJoCo (config/hal/mujoco.yaml); on MuJoCo on a
+// floor of friction 0.3, since at the config's 0.9 its feet grip at touch-down where Simbody's
+// slide and the robot falls in the third stride (docs/results.md, section 13): 40 steps of the
+// steady stride after the lead-in's 4, without a fall; the pelvis goes forward by at least 0.08 m a
+// step; the measured ZMP (the feet's load cells) stays within a bound of the planned in single
+// support. A lateral push at the pelvis in mid-stance: survived with the stabiliser on.
 #include <gtest/gtest.h>
 
 #include <jointd/hal/joint_map.hpp>
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -28,17 +31,34 @@ constexpr double kSettle = 2.0;       // s, config/guroo-crouch.yaml's settle_s
 constexpr int kStrides = 20;          // 40 steps
 constexpr double kStepLength = 0.08;  // m, config/motions/gait.yaml
 
-std::filesystem::path write_config(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("jointd-gait-" + name + "-" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(path) << "include: " << (kSource / "config/guroo-gait.yaml").string() << "\n"
-                      << text;
+// An engine the walk runs on, and the floor it walks on there (a `hal.sim` fragment).
+struct Engine {
+  std::string name;
+  bool mujoco;
+  std::string floor;
+};
+void PrintTo(const Engine& engine, std::ostream* out) {
+  *out << engine.name;
+}
+
+// The gait's config on `engine` (Simbody's as it is, or switched to MuJoCo by its include), with
+// `sim` more of its `hal.sim` section.
+std::filesystem::path write_config(const Engine& engine, const std::string& name,
+                                   const std::string& sim) {
+  const auto path =
+      std::filesystem::temp_directory_path() /
+      ("jointd-gait-" + engine.name + "-" + name + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream out(path);
+  out << "include: [" << (kSource / "config/guroo-gait.yaml").string();
+  if (engine.mujoco) out << ", " << (kSource / "config/hal/mujoco.yaml").string();
+  out << "]\nhal: {sim: {" << engine.floor << (engine.floor.empty() || sim.empty() ? "" : ", ")
+      << sim << "}}\n";
   return path;
 }
 
 struct Walk {
-  explicit Walk(const std::string& name, const std::string& text = "") {
-    const std::filesystem::path config = write_config(name, text);
+  Walk(const Engine& engine, const std::string& name, const std::string& sim = "") {
+    const std::filesystem::path config = write_config(engine, name, sim);
     app::RunOptions options;
     options.config = config;
     options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
@@ -96,8 +116,10 @@ struct Walk {
   std::size_t error_samples = 0;
 };
 
-TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
-  Walk walk("forty");
+class GaitWalk : public ::testing::TestWithParam<Engine> {};
+
+TEST_P(GaitWalk, FortyStepsForwardWithoutAFall) {
+  Walk walk(GetParam(), "forty");
   walk.run_to(walk.walking_from() + kStrides * walk.gait().period());
   EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
   EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
@@ -120,15 +142,25 @@ TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
 
 // 30 N sideways for 0.1 s at the pelvis, in the middle of the right foot's single support (phase
 // 0.25) of the fifth stride: the walk goes on.
-TEST(GaitWalk, SurvivesALateralPushInMidStance) {
+TEST_P(GaitWalk, SurvivesALateralPushInMidStance) {
   const double push_at = kSettle + 3.87 + 5 * 1.4 + 0.25 * 1.4;
-  Walk walk("push", "hal: {sim: {events: [{at: " + std::to_string(push_at) +
-                        ", type: push, link: pelvis, force: [0.0, 30.0, 0.0], duration: 0.1}]}}\n");
+  Walk walk(GetParam(), "push",
+            "events: [{at: " + std::to_string(push_at) +
+                ", type: push, link: pelvis, force: [0.0, 30.0, 0.0], duration: 0.1}]");
   ASSERT_NEAR(walk.walking_from(), kSettle + 3.87, 1e-6);  // the push lands where it is meant to
   walk.run_to(push_at + 5 * walk.gait().period());
   EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
   EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+  std::printf("pushed: largest tilt %.1f deg, lowest pelvis %.3f m\n",
+              walk.tilt / settings::kRadiansPerDegree, walk.lowest);
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Engines, GaitWalk,
+    ::testing::Values(Engine{"simbody", false, ""},
+                      Engine{"mujoco_friction03", true,
+                             "contact: {static_friction: 0.3, dynamic_friction: 0.3}"}),
+    [](const auto& info) { return info.param.name; });
 
 }  // namespace
 }  // namespace jointd
