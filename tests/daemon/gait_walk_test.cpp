@@ -123,15 +123,15 @@ TEST_P(GaitWalk, FortyStepsForwardWithoutAFall) {
   walk.run_to(walk.walking_from() + kStrides * walk.gait().period());
   EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
   EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
-  // At least the plan's 0.08 m a step (the feet slide forward at touch-down: 4.40 m measured of
-  // the plan's 3.2 m), and not a slide of the whole body.
+  // At least the plan's 0.08 m a step (the feet slide forward at touch-down: 4.40 m measured on
+  // Simbody, 4.14 m on MuJoCo, of the plan's 3.2 m), and not a slide of the whole body.
   const double planned = 2 * kStrides * kStepLength;
   EXPECT_GT(walk.end_x - walk.start_x, 0.9 * planned)
       << "walked " << walk.end_x - walk.start_x << " m of " << planned;
   EXPECT_LT(walk.end_x - walk.start_x, 1.6 * planned)
       << "walked " << walk.end_x - walk.start_x << " m of " << planned;
   // The stance foot rolls onto an edge every step and the stabiliser pulls the body back: the
-  // measured ZMP is 49 mm RMS off the plan's in single support.
+  // measured ZMP is 49 mm (Simbody) and 41 mm (MuJoCo) RMS off the plan's in single support.
   EXPECT_LT(walk.zmp_rms(), 0.06) << "ZMP error RMS " << walk.zmp_rms() << " m";
   std::printf(
       "walked %.3f m in %d steps; ZMP error RMS %.1f mm in single support; largest tilt "
