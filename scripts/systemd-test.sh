@@ -19,16 +19,26 @@
 #   - three failed starts (a broken config bound over the installed one) hit StartLimitBurst;
 #   - `systemd-analyze security jointd` on the live unit at most 3.0; `journalctl -p warning`
 #     shows warnings and worse only, and the JOINT= field.
-# The CAN side (ExecStopPost's disarm frames on a bus) needs AF_CAN, which this kernel lacks: the
-# qemu guest of scripts/vcan-test.sh runs jointd-disarm as ExecStopPost does, without systemd. Whatever happens the container is stopped and the
-# staging folder removed; a failed check prints the unit's status and journal.
+# Then the same install under systemd as PID 1 of the qemu guest with Linux CAN that
+# scripts/vcan-test.sh boots too (scripts/lib/qemu-guest.sh; its PID 1 holds every capability):
+# the socketcan backend on vcan0 against the can_board_sim process, the start, the limits applied
+# (RTPRIO 90, MEMLOCK unlimited), the RT thread SCHED_FIFO at its priority and VmLck, the socket;
+# kill -9, judged from candump -L by tests/vcan/judge_candump.py (systemd_kill9): ExecStopPost's
+# jointd-disarm disarmed every page before systemd restarted jointd, which then drove nothing
+# until the operator's `jointctl arm` and `jointctl motion start`. Whatever happens the container
+# and the guest are stopped and the staging folder removed; a failed check prints the unit's
+# status and journal (the guest's console and journal).
 #   Usage: scripts/systemd-test.sh [build dir]      (default: build/release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# --guest SHARE BUILD: the checks under the qemu guest's systemd (run by the guest's test unit;
+# SHARE is the host's folder for the results).
+guest=
+if [[ ${1:-} == --guest ]]; then guest=$2; shift 2; fi
 build=${1:-build/release}
 started=$SECONDS
 
-command -v systemd-nspawn >/dev/null || { echo "systemd-test: no systemd-nspawn (package systemd-container)" >&2; exit 1; }
+[[ -n $guest ]] || command -v systemd-nspawn >/dev/null || { echo "systemd-test: no systemd-nspawn (package systemd-container)" >&2; exit 1; }
 command -v nsenter >/dev/null || { echo "systemd-test: no nsenter (package util-linux)" >&2; exit 1; }
 [[ -x $build/daemon/jointd ]] || { echo "systemd-test: $build/daemon/jointd not built" >&2; exit 1; }
 prefix=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$build/CMakeCache.txt")
@@ -40,26 +50,42 @@ machine=jointd-test-$$
 nspawn=
 leader=
 cursor=
-cleanup() {
+[[ -z $guest ]] || leader=1
+stop_container() {
   if [[ -n $nspawn ]] && kill -0 "$nspawn" 2>/dev/null; then
     kill -TERM "$nspawn" 2>/dev/null  # nspawn shuts the container's systemd down in order
     for _ in $(seq 100); do kill -0 "$nspawn" 2>/dev/null || break; sleep 0.2; done
     kill -KILL "$nspawn" 2>/dev/null || true
     wait "$nspawn" 2>/dev/null || true
   fi
+  leader=
+}
+cleanup() {
+  stop_container
+  if [[ -n $guest && -n ${boards:-} ]]; then
+    echo quit >&3
+    kill "$candump" 2>/dev/null
+    wait "$boards" "$candump" 2>/dev/null
+    cp /run/boards.log "$bus_log" "$guest/"
+  fi
   rm -rf "$work"
 }
 trap cleanup EXIT
 
-# A command in the container, with its environment rather than ours.
+# A command in the container (or the guest), with its environment rather than ours.
 in_container() {
-  nsenter -t "$leader" -a -- env -i PATH=/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"
+  if [[ -n $guest ]]; then
+    env -i PATH=/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"
+  else
+    nsenter -t "$leader" -a -- env -i PATH=/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"
+  fi
 }
 fail() {
   echo "systemd-test: FAILED: $*" >&2
   if [[ -n $leader ]]; then
     in_container systemctl status --no-pager -l jointd >&2 || true
     in_container journalctl --no-pager -n 120 -u jointd >&2 || true
+    [[ -z $guest ]] || in_container journalctl --no-pager -b -n 200 >"$guest/journal.txt" || true
   else
     tail -40 "$work/nspawn.log" >&2 || true
   fi
@@ -89,29 +115,62 @@ mark() {
 log_since_mark() { in_container journalctl --no-pager -o cat -u jointd --after-cursor="$cursor"; }
 stats_json() { in_container jointctl --json stats; }
 
-echo "== installing into $work/stage (cmake --install, as scripts/run.sh does)"
-DESTDIR=$work/stage cmake --install "$build" >/dev/null
-unit_file=$work/stage$prefix/lib/systemd/system/jointd.service
-[[ -f $unit_file ]] || fail "the install put no unit at $prefix/lib/systemd/system"
+# In the guest: the boards of the config on vcan0 (the can_board_sim process, as faults.sh runs
+# it) and candump -L recording the bus from before jointd starts; the installed config with the
+# backend on them (tests/vcan/jointd-vcan.yaml: socketcan on vcan0, the crouch starting by
+# itself) bound over the installed one, and the generator run again for it.
+guest_can_setup() {
+  installed=$prefix
+  state=$(systemctl is-system-running --wait 2>&1) || true
+  [[ $(readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
+  pass "systemd $(systemctl --version | head -1 | cut -d' ' -f2) is PID 1 of the qemu guest ($state) after $(cut -d' ' -f1 /proc/uptime) s"
+  ip link add dev vcan0 type vcan && ip link set vcan0 up || fail "no vcan0"
+  bus_log=/run/systemd_kill9.log
+  chrt -f 50 candump -L -D -d -r 4194304 "vcan0,0:0,#FFFFFFFF" >"$bus_log" 2>/dev/null &
+  candump=$!
+  mkfifo /run/boards.ctl
+  chrt -f 90 "$build/hal/can_board_sim/can_board_sim" --config "$guest/boards.yaml" \
+    --interface vcan0 --idle-period 0.005 </run/boards.ctl >/run/boards.log 2>&1 &
+  boards=$!
+  exec 3>/run/boards.ctl
+  wait_until 300 grep -q ready /run/boards.log || fail "the boards' process: $(cat /run/boards.log)"
+  sed 's|\.\./\.\./config/||g' tests/vcan/jointd-vcan.yaml >/run/jointd-vcan.yaml
+  mount --bind /run/jointd-vcan.yaml "$prefix/etc/jointd/jointd.yaml"
+  systemctl daemon-reload
+  [[ $(property BindsTo) == sys-subsystem-net-devices-vcan0.device ]] ||
+    fail "jointd-generator did not bind the unit to vcan0's device: BindsTo=$(property BindsTo)"
+  pass "boards on vcan0, candump recording; the unit bound to $(property BindsTo)"
+}
+# A marker frame on the bus for the judge (judge_candump.py's MARKS).
+bus_mark() { cansend vcan0 "7F0#$1"; }
+if [[ -z $guest ]]; then
+  echo "== installing into $work/stage (cmake --install, as scripts/run.sh does)"
+  DESTDIR=$work/stage cmake --install "$build" >/dev/null
+  installed=$work/stage$prefix
+  unit_file=$installed/lib/systemd/system/jointd.service
+  [[ -f $unit_file ]] || fail "the install put no unit at $prefix/lib/systemd/system"
 
-echo "== booting systemd in container $machine (the host's /usr, $prefix from the install)"
-systemd-nspawn --quiet --directory=/ --volatile=yes --boot --register=no --keep-unit \
-  --machine="$machine" --console=pipe --bind-ro="$work/stage$prefix:$prefix" \
-  --bind-ro=/etc/alternatives --bind-ro=/etc/ld.so.cache \
-  </dev/null >"$work/nspawn.log" 2>&1 &
-nspawn=$!
-container_init() {
-  leader=$(cat /proc/"$nspawn"/task/*/children 2>/dev/null | awk '{print $1}')
-  [[ -n $leader && $(cat /proc/"$leader"/comm 2>/dev/null) == systemd ]]
-}
-wait_until 300 container_init || { leader=; fail "systemd never came up in the container"; }
-booted() {
-  state=$(timeout 120 nsenter -t "$leader" -a -- systemctl is-system-running --wait 2>&1) || true
-  [[ $state == running || $state == degraded ]]
-}
-wait_until 300 booted || fail "the container's boot: $state"
-[[ $(in_container readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
-pass "systemd $(in_container systemctl --version | head -1 | cut -d' ' -f2) is PID 1 ($state) after $((SECONDS - started)) s"
+  echo "== booting systemd in container $machine (the host's /usr, $prefix from the install)"
+  systemd-nspawn --quiet --directory=/ --volatile=yes --boot --register=no --keep-unit \
+    --machine="$machine" --console=pipe --bind-ro="$work/stage$prefix:$prefix" \
+    --bind-ro=/etc/alternatives --bind-ro=/etc/ld.so.cache \
+    </dev/null >"$work/nspawn.log" 2>&1 &
+  nspawn=$!
+  container_init() {
+    leader=$(cat /proc/"$nspawn"/task/*/children 2>/dev/null | awk '{print $1}')
+    [[ -n $leader && $(cat /proc/"$leader"/comm 2>/dev/null) == systemd ]]
+  }
+  wait_until 300 container_init || { leader=; fail "systemd never came up in the container"; }
+  booted() {
+    state=$(timeout 120 nsenter -t "$leader" -a -- systemctl is-system-running --wait 2>&1) || true
+    [[ $state == running || $state == degraded ]]
+  }
+  wait_until 300 booted || fail "the container's boot: $state"
+  [[ $(in_container readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
+  pass "systemd $(in_container systemctl --version | head -1 | cut -d' ' -f2) is PID 1 ($state) after $((SECONDS - started)) s"
+else
+  guest_can_setup
+fi
 
 in_container systemd-sysusers
 jointd_uid=$(in_container id -u jointd) || fail "systemd-sysusers made no jointd user"
@@ -137,7 +196,7 @@ limits=$(in_container cat /proc/"$pid"/limits)
 rtprio=$(awk '/^Max realtime priority/ {print $4 ":" $5}' <<<"$limits")
 memlock=$(awk '/^Max locked memory/ {print $4 ":" $5}' <<<"$limits")
 echo "   /proc/$pid/limits: RTPRIO $rtprio, MEMLOCK $memlock"
-rt_priority=$(sed -nE 's/^ *rt_priority: *([0-9]+).*/\1/p' "$work/stage$prefix/etc/jointd/guroo-crouch.yaml")
+rt_priority=$(sed -nE 's/^ *rt_priority: *([0-9]+).*/\1/p' "$installed/etc/jointd/guroo-crouch.yaml")
 if [[ $rtprio == 90:90 && $memlock == unlimited:unlimited ]]; then
   pass "LimitRTPRIO=90 and LimitMEMLOCK=infinity applied"
   rt_task=$(in_container sh -c "grep -l '^jointd-rt\$' /proc/$pid/task/*/comm" | cut -d/ -f5)
@@ -175,20 +234,56 @@ refusal=$(as_alice set l_knee_pitch pi.kp 5 2>&1) && fail "a reader changed a pa
 grep -q "uid 1400 may only read" <<<"$refusal" || fail "the peer is not known by its uid: $refusal"
 pass "a member of group jointd (uid 1400) reads and is refused a change as uid 1400"
 
+# What ExecStopPost's jointd-disarm logs: the simulation has no bus; on vcan0 every frame sent.
+if [[ -z $guest ]]; then
+  disarm_line="jointd-disarm: backend sim drives no CAN bus: nothing to disarm"
+else
+  disarm_line="jointd-disarm: ([0-9]+) of \\1 disarm frames sent to [0-9]+ boards on vcan0"
+  # The crouch started by itself: armed command frames of board 0 on the bus.
+  armed_on_the_bus() { grep -qE ' 100#[0-9A-F]{14}1[1357]$' "$bus_log"; }
+  wait_until 600 armed_on_the_bus || fail "jointd never armed the boards"
+  sleep 1
+  bus_mark 01
+fi
 echo "== kill -9"
 restarts=$(property NRestarts)
 mark
 in_container kill -KILL "$pid"
+if [[ -n $guest ]]; then
+  # ExecStopPost done, RestartSec (2 s) to go: whatever disarmed the boards so far was jointd-disarm.
+  restart_pending() { [[ $(property SubState) == auto-restart ]]; }
+  wait_until 300 restart_pending || fail "no auto-restart after kill -9"
+  bus_mark 03
+fi
 wait_until 300 running_again "$pid" || fail "not restarted after kill -9"
+[[ -z $guest ]] || bus_mark 06
 (($(property NRestarts) == restarts + 1)) || fail "NRestarts did not count the restart"
-log_since_mark | grep -q "jointd-disarm: backend sim drives no CAN bus: nothing to disarm" ||
+log_since_mark | grep -qE "$disarm_line" ||
   fail "ExecStopPost's jointd-disarm did not run after the kill"
 invocation_log | grep -q "the drives stay disarmed and the motion waits for an operator" ||
   fail "the restarted jointd does not wait for an operator"
 stats=$(stats_json) || fail "jointctl stats after the restart"
 python3 -c 'import json, sys; s = json.load(sys.stdin); sys.exit(0 if s["motion_waiting"] else 1)' \
   <<<"$stats" || fail "the motion is not waiting: $stats"
-pass "restarted (pid $pid -> $(property MainPID)), jointd-disarm ran, drives disarmed, the motion waits for an operator"
+pass "restarted (pid $pid -> $(property MainPID)), jointd-disarm ran ($(log_since_mark | grep -oE "$disarm_line")), drives disarmed, the motion waits for an operator"
+
+if [[ -n $guest ]]; then
+  # The operator's start, as faults.sh's operator_starts: the judge sees disarmed exchanges until
+  # `jointctl arm`, then the hold, then the crouch.
+  log_since_mark | grep -q "Main process exited, code=killed, status=9/KILL" ||
+    fail "systemd did not see jointd killed by SIGKILL"
+  echo "jointd exit 137" >"$guest/systemd_kill9.exit"
+  sleep 1.5
+  bus_mark 04
+  in_container jointctl arm >/dev/null || fail "jointctl arm"
+  sleep 1
+  bus_mark 05
+  in_container jointctl motion start >/dev/null || fail "jointctl motion start"
+  sleep 2
+  in_container systemctl stop jointd
+  echo "systemd-test: guest checks passed in $((SECONDS - started)) s" | tee "$guest/status"
+  exit 0
+fi
 
 echo "== SIGSTOP: the watchdog"
 pid=$(property MainPID)
@@ -304,4 +399,78 @@ in_container umount "$prefix/etc/jointd/jointd.yaml"
 in_container systemctl reset-failed jointd
 pass "the start limit after $starts failed starts (StartLimitBurst=$burst), the unit failed"
 
+pass "the container's checks in $((SECONDS - started)) s"
+stop_container
+
+# The same unit under the systemd of the qemu guest with Linux CAN (scripts/lib/qemu-guest.sh),
+# whose PID 1 holds every capability: the RT limits applied, and kill -9 on a bus. Its root is a
+# tmpfs over the host's /usr (9p, read-only), the install over $prefix, this tree at its path (the
+# script and the boards' process) and $work/share for the results; /etc holds a machine-id
+# (no first-boot questions), the libraries' alternatives and the test unit, which runs this
+# script with --guest and powers the guest off.
+echo "== the qemu guest: systemd as PID 1, the socketcan backend on vcan0"
+guest_started=$SECONDS
+source scripts/lib/qemu-guest.sh
+guest_name=systemd-test
+guest_require
+root=$work/root
+share=$work/share
+modules="$guest_can_modules fs/netfs/netfs.ko fs/fscache/fscache.ko net/9p/9pnet.ko
+  net/9p/9pnet_virtio.ko fs/9p/9p.ko"
+# shellcheck disable=SC2086
+guest_root $modules
+mkdir -p "$root/newroot" "$share/etc/systemd/system/multi-user.target.wants"
+guest_boards_configs "$share"
+tr -d - </proc/sys/kernel/random/uuid >"$share/etc/machine-id"
+cp -a /etc/alternatives /etc/ld.so.cache "$share/etc/"
+cat >"$share/etc/systemd/system/jointd-guest-test.service" <<UNIT
+[Unit]
+Description=scripts/systemd-test.sh's checks under the guest's systemd
+After=multi-user.target
+[Service]
+Type=oneshot
+StandardOutput=journal+console
+StandardError=journal+console
+ExecStart=$PWD/scripts/systemd-test.sh --guest /share $build
+ExecStopPost=/usr/bin/systemctl poweroff --no-block
+UNIT
+ln -s ../jointd-guest-test.service "$share/etc/systemd/system/multi-user.target.wants/"
+nine_p="-t 9p -o trans=virtio,version=9p2000.L,msize=512000"
+{
+  echo '#!/bin/busybox sh'
+  echo '/bin/busybox --install -s /bin'
+  echo 'export PATH=/bin'
+  echo 'mount -t proc proc /proc && mount -t sysfs sysfs /sys && mount -t devtmpfs devtmpfs /dev'
+  # shellcheck disable=SC2086
+  guest_insmod_line $modules
+  echo 'mount -t tmpfs -o mode=0755 root /newroot'
+  echo "mkdir -p /newroot/usr /newroot/share /newroot/etc /newroot$PWD"
+  echo "mount $nine_p,cache=loose,ro usr /newroot/usr"
+  echo "mount $nine_p,cache=loose,ro stage /newroot$prefix"
+  echo "mount $nine_p,ro source /newroot$PWD"
+  echo "mount $nine_p share /newroot/share"
+  echo 'for link in bin sbin lib lib64; do ln -s usr/$link /newroot/$link; done'
+  echo 'cp -a /newroot/share/etc/. /newroot/etc/'
+  echo 'echo "GUEST: systemd from the host'"'"'s /usr, $(cut -d" " -f1 /proc/uptime) s after boot"'
+  echo 'umount /proc /sys /dev'
+  echo 'exec switch_root /newroot /lib/systemd/systemd'
+} >"$root/init"
+chmod +x "$root/init"
+virtfs() { echo "local,path=$1,mount_tag=$2,security_model=none${3:+,$3}"; }
+guest_console_filter='(GUEST:|systemd-test:)'
+guest_boot "${SYSTEMD_GUEST_TIMEOUT:-480}" \
+  "systemd.unit=multi-user.target systemd.firstboot=off systemd.mask=serial-getty@ttyS0.service" \
+  -virtfs "$(virtfs /usr usr readonly=on)" -virtfs "$(virtfs "$installed" stage readonly=on)" \
+  -virtfs "$(virtfs "$PWD" source readonly=on)" -virtfs "$(virtfs "$share" share)"
+guest_failed() {
+  echo "systemd-test: FAILED in the guest: $*" >&2
+  tail -60 "$work/console.log" >&2
+  [[ ! -f $share/journal.txt ]] || { echo "== the guest's journal" >&2; cat "$share/journal.txt" >&2; }
+  exit 1
+}
+[[ -f $share/status ]] || guest_failed "its checks did not pass"
+echo "== kill -9 under the guest's systemd, judged from candump ($share/systemd_kill9.log)"
+python3 tests/vcan/judge_candump.py "$share" tests/vcan/jointd-vcan.yaml systemd_kill9 ||
+  guest_failed "the bus says the boards were not disarmed and held as they must be"
+pass "the qemu guest's checks in $((SECONDS - guest_started)) s"
 echo "systemd-test: passed in $((SECONDS - started)) s"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The socketcan backend on real Linux CAN. This machine's kernel has no AF_CAN, so this boots
 # Debian's kernel (linux-image-amd64) under qemu-system-x86_64 with TCG (no KVM) from a small
-# initramfs: busybox-static, the can, can-raw, can-dev, vcan and sch_tbf modules (and virtio_blk),
+# initramfs (scripts/lib/qemu-guest.sh, shared with scripts/systemd-test.sh's guest): busybox-static, the can, can-raw, can-dev, vcan and sch_tbf modules (and virtio_blk),
 # iproute2's ip and tc, can-utils' candump, cansend and cangen, and the build's binaries with their
 # shared libraries. The guest creates vcan0 and runs
 #   - tests/vcan's vcan_test against the can_board_sim process there;
@@ -18,15 +18,10 @@ build=${1:-build/release}
 timeout_s=${VCAN_TEST_TIMEOUT:-900}
 results=${VCAN_RESULTS:-$build/vcan-results}
 
-fail() { echo "vcan-test: $*" >&2; exit 1; }
-command -v qemu-system-x86_64 >/dev/null || fail "qemu-system-x86_64 missing (package qemu-system-x86)"
-command -v cpio >/dev/null || fail "cpio missing (package cpio)"
-[[ -x /bin/busybox ]] && ! ldd /bin/busybox >/dev/null 2>&1 ||
-  fail "no static /bin/busybox (package busybox-static)"
-kernel=$(ls /boot/vmlinuz-* 2>/dev/null | sort -V | tail -1)
-[[ -n $kernel ]] || fail "no kernel in /boot (package linux-image-amd64)"
-version=${kernel#/boot/vmlinuz-}
-modules=/lib/modules/$version/kernel
+source scripts/lib/qemu-guest.sh
+guest_name=vcan-test
+fail() { guest_fail "$@"; }
+guest_require
 for tool in candump cansend cangen; do
   command -v $tool >/dev/null || fail "$tool missing (package can-utils)"
 done
@@ -41,24 +36,10 @@ done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 root=$work/root
-mkdir -p "$root"/{bin,sbin,usr/local/sbin,dev,proc,sys,tmp,modules,lib64}
-cp /bin/busybox "$root/bin/busybox"
-
-# Modules in load order (the .deb's modules.dep is not needed: the order is fixed here).
-for module in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko \
-  drivers/net/can/vcan.ko net/sched/sch_tbf.ko drivers/virtio/virtio_ring.ko \
-  drivers/virtio/virtio.ko drivers/virtio/virtio_pci_legacy_dev.ko \
-  drivers/virtio/virtio_pci_modern_dev.ko drivers/virtio/virtio_pci.ko \
-  drivers/block/virtio_blk.ko; do
-  found=$(ls "$modules/$module"* 2>/dev/null | head -1)
-  [[ -n $found ]] || fail "module $module missing from $modules"
-  case $found in
-    *.ko) cp "$found" "$root/modules/" ;;
-    *.ko.xz) xz -dc "$found" >"$root/modules/$(basename "${found%.xz}")" ;;
-    *.ko.zst) zstd -qdc "$found" >"$root/modules/$(basename "${found%.zst}")" ;;
-    *) fail "unknown module format $found" ;;
-  esac
-done
+modules="$guest_can_modules net/sched/sch_tbf.ko drivers/block/virtio_blk.ko"
+# shellcheck disable=SC2086
+guest_root $modules
+mkdir -p "$root"/{sbin,usr/local/sbin,lib64}
 
 # Dynamic binaries with the libraries they load, at the same paths.
 copy_with_libraries() {
@@ -88,22 +69,7 @@ for plugin in "$build"/plugins/jointd_*.so; do
 done
 cp -r config "$root/jointd/config"
 cp tests/vcan/jointd-vcan*.yaml tests/vcan/faults.sh "$root/jointd/tests/vcan/"
-# The boards' process reads one file (no includes): GuRoo's joint map with the boards' section.
-# boards-feet.yaml adds the foot sensor boards of jointd-vcan-feet.yaml, reading the mock plant's
-# feet: standing, GuRoo's weight (34.7 kg x 9.81 m/s², docs/guroo-model.md) on their eight cells.
-python3 - config/hal/guroo.yaml tests/vcan/jointd-vcan-feet.yaml "$root/jointd" <<'PY'
-import sys, yaml
-hal = yaml.safe_load(open(sys.argv[1]))["hal"]
-hal.pop("sim", None)
-# Ten idle periods (faults.sh: 5 ms) before a board's watchdog trips: the emulated machine's
-# exchanges come 10 ms apart one time in ten, 20 ms one in a hundred.
-hal["can_sim"] = {"inner": "mock", "watchdog_ticks": 10}
-yaml.safe_dump({"hal": hal}, open(f"{sys.argv[3]}/boards.yaml", "w"))
-feet = yaml.safe_load(open(sys.argv[2]))["hal"]["socketcan"]["feet"]
-hal["socketcan"] = {"feet": feet}
-hal["mock"] = {"feet": [foot["name"] for foot in feet], "foot_cells": 4, "weight_n": 340.4}
-yaml.safe_dump({"hal": hal}, open(f"{sys.argv[3]}/boards-feet.yaml", "w"))
-PY
+guest_boards_configs "$root/jointd"
 # The tests read GuRoo's joint map from the source tree, by the path they were built with (which
 # may lie under /tmp: the initramfs root is writable, so no tmpfs is mounted over /tmp).
 mkdir -p "$root$PWD/config/hal"
@@ -120,10 +86,10 @@ export PATH=/sbin:/bin
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev
-for module in can can-raw can-dev vcan sch_tbf virtio_ring virtio virtio_pci_legacy_dev \
-  virtio_pci_modern_dev virtio_pci virtio_blk; do
-  insmod /modules/$module.ko || echo "VCAN-TEST: insmod $module failed"
-done
+INIT
+# shellcheck disable=SC2086
+guest_insmod_line $modules >>"$root/init"
+cat >>"$root/init" <<'INIT'
 ip link add dev vcan0 type vcan && ip link set vcan0 up
 echo "VCAN-TEST: guest up, $(cat /proc/uptime | cut -d' ' -f1) s after boot"
 JOINTD_CAN_INTERFACE=vcan0 JOINTD_CAN_BOARD_SIM=/bin/can_board_sim JOINTD_TC=/usr/local/sbin/tc \
@@ -135,18 +101,9 @@ mkdir -p /results
 poweroff -f
 INIT
 chmod +x "$root/init"
-(cd "$root" && find . | cpio -o -H newc --quiet | gzip -1) >"$work/initramfs.gz"
 truncate -s 64M "$work/results.img"
-
-echo "== qemu (TCG): $kernel, $(du -h "$work/initramfs.gz" | cut -f1) initramfs"
-start=$(date +%s%N)
-timeout "$timeout_s" qemu-system-x86_64 -accel tcg -m 1024 -smp 1 -nographic -no-reboot \
-  -kernel "$kernel" -initrd "$work/initramfs.gz" \
-  -drive "file=$work/results.img,format=raw,if=virtio" \
-  -append "console=ttyS0 panic=-1 quiet loglevel=3" </dev/null | tee "$work/console.log" |
-  grep -E '^(\[ |\[=|\[-|VCAN-|.*Failure|.*Expected|.*Actual|.*Which is)' || true
-elapsed_ms=$((($(date +%s%N) - start) / 1000000))
-echo "== qemu run: $((elapsed_ms / 1000)).$((elapsed_ms % 1000 / 100)) s"
+guest_console_filter='^(\[ |\[=|\[-|VCAN-|GUEST:|.*Failure|.*Expected|.*Actual|.*Which is)'
+guest_boot "$timeout_s" "" -drive "file=$work/results.img,format=raw,if=virtio"
 grep -q '^VCAN-RESULTS: written' "$work/console.log" || {
   tail -40 "$work/console.log" >&2
   fail "the guest wrote no results (or never got to run the tests)"

@@ -259,19 +259,23 @@ def expect_killed_by(run: Run, signal: int) -> None:
         raise Failed(f"{run.name}: jointd exit status {run.exit_status}, expected {128 + signal}")
 
 
-@scenario
-def kill9(run: Run) -> str:
+def disarmed_by_stop_post(run: Run, who: str) -> str:
+    """Killed by SIGKILL while driving; between the kill and the stop_post marker jointd-disarm's
+    disarm frames reached every page."""
     expect_killed_by(run, 9)
     killed = run.mark("fault")
     stop_post = run.mark("stop_post")
-    jointd_disarm = lambda c: c.time > killed and c.flags == 0 and c.sequence < 3
-    last = last_command(run, jointd_disarm)
+    jointd_disarm = lambda c: killed < c.time < stop_post and c.flags == 0 and c.sequence < 3
+    last = last_command(run, lambda c: c.time > killed)
     off = disarmed_after(run, killed, only=jointd_disarm)
-    if off > stop_post:
-        raise Failed(f"{run.name}: the disarm frames came after jointd-disarm said it was done")
     return (f"the last armed command, then jointd-disarm's disarm frames for all "
             f"{len(run.pages)} pages | {ms(off - last.time)} after the last armed command "
-            f"(ExecStopPost as run by the harness)")
+            f"(ExecStopPost as run by {who})")
+
+
+@scenario
+def kill9(run: Run) -> str:
+    return disarmed_by_stop_post(run, "the harness")
 
 
 def last_command(run: Run, stop_frame=lambda c: False) -> Command:
@@ -646,6 +650,14 @@ def waits_for_operator(run: Run) -> str:
 def unclean_restart(run: Run) -> str:
     last_armed_before(run, run.mark("start"))  # the killed run drove, started by itself
     return f"after kill -9 with motion.start auto: {operator_start(run)}"
+
+
+@scenario
+def systemd_kill9(run: Run) -> str:
+    """scripts/systemd-test.sh's qemu guest: jointd.service killed by SIGKILL, systemd's
+    ExecStopPost, then the jointd systemd restarted waits for the operator."""
+    return (f"{disarmed_by_stop_post(run, 'systemd')}; restarted by systemd: "
+            f"{operator_start(run)}")
 
 
 def foot_answers(run: Run, exchanges: list[Exchange]) -> list[dict[int, list[FootForces]]]:

@@ -107,6 +107,16 @@ class Kill9(unittest.TestCase):
         with self.assertRaisesRegex(judge.Failed, r"\(5, 1\)"):
             judge.kill9(bus.run("kill9", 137))
 
+    def test_disarm_frames_after_jointd_disarm_was_done_fail(self):
+        bus = Bus()
+        driving(bus)
+        bus.mark("fault")
+        bus.mark("stop_post")
+        for sequence in range(3):  # a restarted jointd's, not jointd-disarm's
+            bus.stop_frames(sequence)
+        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
+            judge.kill9(bus.run("kill9", 137))
+
     def test_a_process_that_did_not_die_of_sigkill_fails(self):
         bus = Bus()
         driving(bus)
