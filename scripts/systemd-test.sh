@@ -121,7 +121,7 @@ stats_json() { in_container jointctl --json stats; }
 # itself) bound over the installed one, and the generator run again for it.
 guest_can_setup() {
   installed=$prefix
-  state=$(systemctl is-system-running --wait 2>&1) || true
+  state=$(systemctl is-system-running 2>&1) || true  # "starting": this script is a boot job
   [[ $(readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
   pass "systemd $(systemctl --version | head -1 | cut -d' ' -f2) is PID 1 of the qemu guest ($state) after $(cut -d' ' -f1 /proc/uptime) s"
   ip link add dev vcan0 type vcan && ip link set vcan0 up || fail "no vcan0"
@@ -254,6 +254,8 @@ if [[ -n $guest ]]; then
   restart_pending() { [[ $(property SubState) == auto-restart ]]; }
   wait_until 300 restart_pending || fail "no auto-restart after kill -9"
   bus_mark 03
+  # How the killed process ended, as systemd saw it: code 2 (CLD_KILLED), signal 9.
+  ended=$(property ExecMainCode):$(property ExecMainStatus)
 fi
 wait_until 300 running_again "$pid" || fail "not restarted after kill -9"
 [[ -z $guest ]] || bus_mark 06
@@ -270,8 +272,7 @@ pass "restarted (pid $pid -> $(property MainPID)), jointd-disarm ran ($(log_sinc
 if [[ -n $guest ]]; then
   # The operator's start, as faults.sh's operator_starts: the judge sees disarmed exchanges until
   # `jointctl arm`, then the hold, then the crouch.
-  log_since_mark | grep -q "Main process exited, code=killed, status=9/KILL" ||
-    fail "systemd did not see jointd killed by SIGKILL"
+  [[ $ended == 2:9 ]] || fail "systemd saw jointd end with code:status $ended, not killed by SIGKILL"
   echo "jointd exit 137" >"$guest/systemd_kill9.exit"
   sleep 1.5
   bus_mark 04
@@ -468,9 +469,12 @@ guest_failed() {
   [[ ! -f $share/journal.txt ]] || { echo "== the guest's journal" >&2; cat "$share/journal.txt" >&2; }
   exit 1
 }
+results=${SYSTEMD_GUEST_RESULTS:-$build/systemd-guest-results}
+rm -rf "$results" && mkdir -p "$results"
+cp "$share"/*.log "$share"/*.exit "$share"/*.txt "$work/console.log" "$results/" 2>/dev/null || true
 [[ -f $share/status ]] || guest_failed "its checks did not pass"
-echo "== kill -9 under the guest's systemd, judged from candump ($share/systemd_kill9.log)"
-python3 tests/vcan/judge_candump.py "$share" tests/vcan/jointd-vcan.yaml systemd_kill9 ||
+echo "== kill -9 under the guest's systemd, judged from candump ($results/systemd_kill9.log)"
+python3 tests/vcan/judge_candump.py "$results" tests/vcan/jointd-vcan.yaml systemd_kill9 ||
   guest_failed "the bus says the boards were not disarmed and held as they must be"
 pass "the qemu guest's checks in $((SECONDS - guest_started)) s"
 echo "systemd-test: passed in $((SECONDS - started)) s"

@@ -228,10 +228,11 @@ def last_armed_before(run: Run, t: float) -> Command:
     return armed[-1]
 
 
-def disarmed_after(run: Run, t: float, only=lambda c: True) -> float:
+def disarmed_after(run: Run, t: float, only=lambda c: True, until=float("inf")) -> float:
     """When every page has had a disarmed command (of those `only` picks) after `t` and no armed
-    command followed it: the time of the last page's. Fails naming the pages left out."""
-    later = [c for c in run.commands if c.time > t]
+    command followed it before `until`: the time of the last page's. Fails naming the pages left
+    out."""
+    later = [c for c in run.commands if t < c.time < until]
     first_disarm: dict[tuple[int, int], float] = {}
     for c in later:
         if not c.armed and only(c):
@@ -259,15 +260,15 @@ def expect_killed_by(run: Run, signal: int) -> None:
         raise Failed(f"{run.name}: jointd exit status {run.exit_status}, expected {128 + signal}")
 
 
-def disarmed_by_stop_post(run: Run, who: str) -> str:
+def disarmed_by_stop_post(run: Run, who: str, until=float("inf")) -> str:
     """Killed by SIGKILL while driving; between the kill and the stop_post marker jointd-disarm's
-    disarm frames reached every page."""
+    disarm frames reached every page, and nothing armed a board again before `until`."""
     expect_killed_by(run, 9)
     killed = run.mark("fault")
     stop_post = run.mark("stop_post")
     jointd_disarm = lambda c: killed < c.time < stop_post and c.flags == 0 and c.sequence < 3
     last = last_command(run, lambda c: c.time > killed)
-    off = disarmed_after(run, killed, only=jointd_disarm)
+    off = disarmed_after(run, killed, only=jointd_disarm, until=until)
     return (f"the last armed command, then jointd-disarm's disarm frames for all "
             f"{len(run.pages)} pages | {ms(off - last.time)} after the last armed command "
             f"(ExecStopPost as run by {who})")
@@ -656,7 +657,8 @@ def unclean_restart(run: Run) -> str:
 def systemd_kill9(run: Run) -> str:
     """scripts/systemd-test.sh's qemu guest: jointd.service killed by SIGKILL, systemd's
     ExecStopPost, then the jointd systemd restarted waits for the operator."""
-    return (f"{disarmed_by_stop_post(run, 'systemd')}; restarted by systemd: "
+    disarmed = disarmed_by_stop_post(run, "systemd", until=run.mark("arm"))
+    return (f"{disarmed}; restarted by systemd: "
             f"{operator_start(run)}")
 
 

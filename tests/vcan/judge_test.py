@@ -362,6 +362,24 @@ class OperatorStart(unittest.TestCase):
         with self.assertRaisesRegex(judge.Failed, "no armed command"):
             judge.unclean_restart(self.start().run("unclean_restart"))
 
+    def test_systemd_kill9_disarms_before_the_restart_which_waits_for_the_operator(self):
+        bus = Bus()
+        driving(bus)
+        bus.mark("fault")
+        for sequence in range(3):
+            bus.stop_frames(sequence)
+        bus.mark("stop_post")
+        self.start(bus=bus)
+        self.assertIn("restarted by systemd: only disarmed commands",
+                      judge.systemd_kill9(bus.run("systemd_kill9", 137)))
+        unarmed = Bus()  # jointd-disarm never ran: only the restarted jointd's disarmed commands
+        driving(unarmed)
+        unarmed.mark("fault")
+        unarmed.mark("stop_post")
+        self.start(bus=unarmed)
+        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
+            judge.systemd_kill9(unarmed.run("systemd_kill9", 137))
+
 
 class FootSilence(unittest.TestCase):
     """Board 1 (the right foot) silent for 150 exchanges; 213 counts a cell: 340.8 N on both."""
