@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 ctest --preset release
 # jointd-tune's cluster backend: munged, slurmctld and slurmd started here, a 2-task array study.
 ./scripts/slurm-test.sh build/release
-./scripts/systemd-test.sh build/release  # the installed unit under systemd as PID 1 (a container)
+./scripts/systemd-test.sh build/release  # the installed unit under systemd as PID 1 (a container, then the qemu guest on vcan0)
 # Real Linux CAN in a qemu guest (this kernel has no AF_CAN), then the protocol's fuzz targets.
 ./scripts/vcan-test.sh build/release
 FUZZ_SECONDS=30 ./scripts/fuzz.sh

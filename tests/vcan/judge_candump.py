@@ -267,7 +267,7 @@ def disarmed_by_stop_post(run: Run, who: str, until=float("inf")) -> str:
     killed = run.mark("fault")
     stop_post = run.mark("stop_post")
     jointd_disarm = lambda c: killed < c.time < stop_post and c.flags == 0 and c.sequence < 3
-    last = last_command(run, lambda c: c.time > killed)
+    last = last_command(run, lambda c: jointd_disarm(c) or c.time > stop_post)
     off = disarmed_after(run, killed, only=jointd_disarm, until=until)
     return (f"the last armed command, then jointd-disarm's disarm frames for all "
             f"{len(run.pages)} pages | {ms(off - last.time)} after the last armed command "
