@@ -50,7 +50,7 @@ machine=jointd-test-$$
 nspawn=
 leader=
 cursor=
-[[ -z $guest ]] || leader=1
+[[ -z $guest ]] || leader=1  # the guest's own PID 1: fail() shows the unit's status and journal
 stop_container() {
   if [[ -n $nspawn ]] && kill -0 "$nspawn" 2>/dev/null; then
     kill -TERM "$nspawn" 2>/dev/null  # nspawn shuts the container's systemd down in order

@@ -79,14 +79,19 @@ def driving(bus, exchanges=10):
         bus.exchange(sequence)
 
 
+def killed_then_disarmed(bus: Bus) -> Bus:
+    """A crouch killed by SIGKILL, then jointd-disarm's three rounds of disarm frames."""
+    driving(bus)
+    bus.mark("fault")
+    for sequence in range(3):
+        bus.stop_frames(sequence)
+    bus.mark("stop_post")
+    return bus
+
+
 class Kill9(unittest.TestCase):
     def test_disarm_frames_after_the_last_armed_command_pass(self):
-        bus = Bus()
-        driving(bus)
-        bus.mark("fault")
-        for sequence in range(3):
-            bus.stop_frames(sequence)
-        bus.mark("stop_post")
+        bus = killed_then_disarmed(Bus())
         self.assertIn("7 pages", judge.kill9(bus.run("kill9", 137)))
 
     def test_no_disarm_frames_fail(self):
@@ -363,13 +368,7 @@ class OperatorStart(unittest.TestCase):
             judge.unclean_restart(self.start().run("unclean_restart"))
 
     def test_systemd_kill9_disarms_before_the_restart_which_waits_for_the_operator(self):
-        bus = Bus()
-        driving(bus)
-        bus.mark("fault")
-        for sequence in range(3):
-            bus.stop_frames(sequence)
-        bus.mark("stop_post")
-        self.start(bus=bus)
+        bus = self.start(bus=killed_then_disarmed(Bus()))
         self.assertIn("restarted by systemd: only disarmed commands",
                       judge.systemd_kill9(bus.run("systemd_kill9", 137)))
         unarmed = Bus()  # jointd-disarm never ran: only the restarted jointd's disarmed commands
