@@ -124,7 +124,7 @@ guest_can_setup() {
   state=$(systemctl is-system-running 2>&1) || true  # "starting": this script is a boot job
   [[ $(readlink /proc/1/exe) == */systemd ]] || fail "PID 1 is not systemd"
   pass "systemd $(systemctl --version | head -1 | cut -d' ' -f2) is PID 1 of the qemu guest ($state) after $(cut -d' ' -f1 /proc/uptime) s"
-  ip link add dev vcan0 type vcan && ip link set vcan0 up || fail "no vcan0"
+  { ip link add dev vcan0 type vcan && ip link set vcan0 up; } || fail "no vcan0"
   bus_log=/run/systemd_kill9.log
   chrt -f 50 candump -L -D -d -r 4194304 "vcan0,0:0,#FFFFFFFF" >"$bus_log" 2>/dev/null &
   candump=$!

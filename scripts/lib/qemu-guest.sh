@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2154,SC2034  # root, work and the filter are the caller's; the module list is its
 # The qemu guest with Linux CAN that scripts/vcan-test.sh and scripts/systemd-test.sh boot (sourced
 # by both): Debian's kernel (linux-image-amd64) under qemu-system-x86_64 with TCG (no KVM, no
 # AF_CAN needed on this machine) from a small initramfs whose /init is busybox-static's shell.
