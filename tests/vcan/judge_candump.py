@@ -7,7 +7,8 @@ parsed log, the exit status jointd died with, the settings of the config) and re
 the report, "what the robot did | time to drives off", or raises Failed.
 
     judge_candump.py RESULTS_DIR CONFIG.yaml [SCENARIO...]
-        judge each scenario (default: every one) from its log there; exit 1 on a failure
+        judge each scenario (default: every one faults.sh runs) from its log there; exit 1 on a
+        failure
 """
 from __future__ import annotations
 
@@ -830,11 +831,13 @@ def load_config(path: pathlib.Path) -> dict:
 
 # Scenarios whose jointd ran a config of its own (faults.sh), beside the one given.
 SCENARIO_CONFIGS = {"foot_silence": "jointd-vcan-feet.yaml"}
+# Judged only when named: scripts/systemd-test.sh's guest records it, not faults.sh.
+NOT_FAULTS_SH = {"systemd_kill9"}
 
 
 def main(argv: list[str]) -> int:
     results, config_path = pathlib.Path(argv[1]), pathlib.Path(argv[2])
-    names = argv[3:] or list(SCENARIOS)
+    names = argv[3:] or [n for n in SCENARIOS if n not in NOT_FAULTS_SH]
     unknown = [n for n in names if n not in SCENARIOS]
     if unknown:
         print(f"judge_candump: no judge for {unknown}")
