@@ -11,7 +11,7 @@ ctest --preset release
 # jointd-tune's cluster backend: munged, slurmctld, slurmd and PostgreSQL started here, a 2-task
 # array study on each storage, one task cancelled mid-trial.
 ./scripts/slurm-test.sh build/release
-./scripts/systemd-test.sh build/release  # the installed unit under systemd as PID 1 (a container)
+./scripts/systemd-test.sh build/release  # the installed unit under systemd as PID 1 (a container, then the qemu guest on vcan0)
 # Real Linux CAN in a qemu guest (this kernel has no AF_CAN), then the protocol's fuzz targets.
 ./scripts/vcan-test.sh build/release
 FUZZ_SECONDS=30 ./scripts/fuzz.sh

@@ -7,7 +7,8 @@ parsed log, the exit status jointd died with, the settings of the config) and re
 the report, "what the robot did | time to drives off", or raises Failed.
 
     judge_candump.py RESULTS_DIR CONFIG.yaml [SCENARIO...]
-        judge each scenario (default: every one) from its log there; exit 1 on a failure
+        judge each scenario (default: every one faults.sh runs) from its log there; exit 1 on a
+        failure
 """
 from __future__ import annotations
 
@@ -228,10 +229,11 @@ def last_armed_before(run: Run, t: float) -> Command:
     return armed[-1]
 
 
-def disarmed_after(run: Run, t: float, only=lambda c: True) -> float:
+def disarmed_after(run: Run, t: float, only=lambda c: True, until=float("inf")) -> float:
     """When every page has had a disarmed command (of those `only` picks) after `t` and no armed
-    command followed it: the time of the last page's. Fails naming the pages left out."""
-    later = [c for c in run.commands if c.time > t]
+    command followed it before `until`: the time of the last page's. Fails naming the pages left
+    out."""
+    later = [c for c in run.commands if t < c.time < until]
     first_disarm: dict[tuple[int, int], float] = {}
     for c in later:
         if not c.armed and only(c):
@@ -259,19 +261,23 @@ def expect_killed_by(run: Run, signal: int) -> None:
         raise Failed(f"{run.name}: jointd exit status {run.exit_status}, expected {128 + signal}")
 
 
-@scenario
-def kill9(run: Run) -> str:
+def disarmed_by_stop_post(run: Run, who: str, until=float("inf")) -> str:
+    """Killed by SIGKILL while driving; between the kill and the stop_post marker jointd-disarm's
+    disarm frames reached every page, and nothing armed a board again before `until`."""
     expect_killed_by(run, 9)
     killed = run.mark("fault")
     stop_post = run.mark("stop_post")
-    jointd_disarm = lambda c: c.time > killed and c.flags == 0 and c.sequence < 3
-    last = last_command(run, jointd_disarm)
-    off = disarmed_after(run, killed, only=jointd_disarm)
-    if off > stop_post:
-        raise Failed(f"{run.name}: the disarm frames came after jointd-disarm said it was done")
+    jointd_disarm = lambda c: killed < c.time < stop_post and c.flags == 0 and c.sequence < 3
+    last = last_command(run, lambda c: jointd_disarm(c) or c.time > stop_post)
+    off = disarmed_after(run, killed, only=jointd_disarm, until=until)
     return (f"the last armed command, then jointd-disarm's disarm frames for all "
             f"{len(run.pages)} pages | {ms(off - last.time)} after the last armed command "
-            f"(ExecStopPost as run by the harness)")
+            f"(ExecStopPost as run by {who})")
+
+
+@scenario
+def kill9(run: Run) -> str:
+    return disarmed_by_stop_post(run, "the harness")
 
 
 def last_command(run: Run, stop_frame=lambda c: False) -> Command:
@@ -648,6 +654,15 @@ def unclean_restart(run: Run) -> str:
     return f"after kill -9 with motion.start auto: {operator_start(run)}"
 
 
+@scenario
+def systemd_kill9(run: Run) -> str:
+    """scripts/systemd-test.sh's qemu guest: jointd.service killed by SIGKILL, systemd's
+    ExecStopPost, then the jointd systemd restarted waits for the operator."""
+    disarmed = disarmed_by_stop_post(run, "systemd", until=run.mark("arm"))
+    return (f"{disarmed}; restarted by systemd: "
+            f"{operator_start(run)}")
+
+
 def foot_answers(run: Run, exchanges: list[Exchange]) -> list[dict[int, list[FootForces]]]:
     """Each exchange's foot forces frames by sensor board: those after its first command frame and
     before the next exchange's."""
@@ -816,11 +831,13 @@ def load_config(path: pathlib.Path) -> dict:
 
 # Scenarios whose jointd ran a config of its own (faults.sh), beside the one given.
 SCENARIO_CONFIGS = {"foot_silence": "jointd-vcan-feet.yaml"}
+# Judged only when named: scripts/systemd-test.sh's guest records it, not faults.sh.
+NOT_FAULTS_SH = {"systemd_kill9"}
 
 
 def main(argv: list[str]) -> int:
     results, config_path = pathlib.Path(argv[1]), pathlib.Path(argv[2])
-    names = argv[3:] or list(SCENARIOS)
+    names = argv[3:] or [n for n in SCENARIOS if n not in NOT_FAULTS_SH]
     unknown = [n for n in names if n not in SCENARIOS]
     if unknown:
         print(f"judge_candump: no judge for {unknown}")

@@ -79,14 +79,19 @@ def driving(bus, exchanges=10):
         bus.exchange(sequence)
 
 
+def killed_then_disarmed(bus: Bus) -> Bus:
+    """A crouch killed by SIGKILL, then jointd-disarm's three rounds of disarm frames."""
+    driving(bus)
+    bus.mark("fault")
+    for sequence in range(3):
+        bus.stop_frames(sequence)
+    bus.mark("stop_post")
+    return bus
+
+
 class Kill9(unittest.TestCase):
     def test_disarm_frames_after_the_last_armed_command_pass(self):
-        bus = Bus()
-        driving(bus)
-        bus.mark("fault")
-        for sequence in range(3):
-            bus.stop_frames(sequence)
-        bus.mark("stop_post")
+        bus = killed_then_disarmed(Bus())
         self.assertIn("7 pages", judge.kill9(bus.run("kill9", 137)))
 
     def test_no_disarm_frames_fail(self):
@@ -105,6 +110,16 @@ class Kill9(unittest.TestCase):
             bus.command(board, page, 0, 0)
         bus.mark("stop_post")
         with self.assertRaisesRegex(judge.Failed, r"\(5, 1\)"):
+            judge.kill9(bus.run("kill9", 137))
+
+    def test_disarm_frames_after_jointd_disarm_was_done_fail(self):
+        bus = Bus()
+        driving(bus)
+        bus.mark("fault")
+        bus.mark("stop_post")
+        for sequence in range(3):  # a restarted jointd's, not jointd-disarm's
+            bus.stop_frames(sequence)
+        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
             judge.kill9(bus.run("kill9", 137))
 
     def test_a_process_that_did_not_die_of_sigkill_fails(self):
@@ -351,6 +366,18 @@ class OperatorStart(unittest.TestCase):
         self.assertIn("after kill -9", judge.unclean_restart(bus.run("unclean_restart")))
         with self.assertRaisesRegex(judge.Failed, "no armed command"):
             judge.unclean_restart(self.start().run("unclean_restart"))
+
+    def test_systemd_kill9_disarms_before_the_restart_which_waits_for_the_operator(self):
+        bus = self.start(bus=killed_then_disarmed(Bus()))
+        self.assertIn("restarted by systemd: only disarmed commands",
+                      judge.systemd_kill9(bus.run("systemd_kill9", 137)))
+        unarmed = Bus()  # jointd-disarm never ran: only the restarted jointd's disarmed commands
+        driving(unarmed)
+        unarmed.mark("fault")
+        unarmed.mark("stop_post")
+        self.start(bus=unarmed)
+        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
+            judge.systemd_kill9(unarmed.run("systemd_kill9", 137))
 
 
 class FootSilence(unittest.TestCase):
