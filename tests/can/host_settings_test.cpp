@@ -116,7 +116,7 @@ TEST(HostSettings, CanSimRefusesAnInterface) {
             std::string::npos)
       << why;
   EXPECT_NE(refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)
-                .find("unknown key (expected one of: interface, bitrate, reply_timeout_s,"),
+                .find("unknown key (did you mean 'interface'?) (expected one of: interface, bitrate,"),
             std::string::npos);
 }
 

@@ -32,6 +32,6 @@ endif()
 execute_process(COMMAND ${JOINTD} --config ${CONFIG} --lockstep --duration 1
                         --record ${OUT}.missing/run.mcap
                 RESULT_VARIABLE refused ERROR_VARIABLE refusal)
-if(NOT refused EQUAL 1 OR NOT refusal MATCHES "cannot record: create .*run.mcap: No such file")
+if(NOT refused EQUAL 1 OR NOT refusal MATCHES "--record: cannot write .*run.mcap: No such file or directory \\(ENOENT\\); nothing moved")
   message(FATAL_ERROR "--record into a missing folder: exit ${refused}, ${refusal}")
 endif()

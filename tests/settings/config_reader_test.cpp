@@ -58,7 +58,8 @@ TEST(ConfigReader, UnknownKeyListsTheAllowedOnes) {
                      [](const ConfigReader& hal) {
                        hal.allow_only({"period_s", "boards"});
                      }),
-            "dir/cfg.yaml:2:11: hal.period: unknown key (expected one of: period_s, boards)");
+            "dir/cfg.yaml:2:11: hal.period: unknown key (did you mean 'period_s'?) (expected one of: "
+            "period_s, boards)");
 }
 
 TEST(ConfigReader, ChoiceAndListShape) {

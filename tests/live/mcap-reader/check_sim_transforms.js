@@ -145,7 +145,7 @@ async function main() {
       assert.ok(joints && transforms, "a joints and a transforms message for every row");
       conforms(transforms, FOXGLOVE_SCHEMAS["foxglove.FrameTransforms"], "/jointd/transforms");
       const byChild = new Map(transforms.transforms.map((t) => [t.child_frame_id, t]));
-      const q = joints.joints.find((j) => j.name === "r_knee_pitch").q;
+      const q = joints.joints.find((j) => j.name === "r_knee_pitch").measured;
       const shank = byChild.get("r_shank");
       assert.equal(shank.parent_frame_id, "r_thigh");
       const angle = 2 * Math.atan2(shank.rotation.y, shank.rotation.w);  // about +y, the axis
