@@ -68,6 +68,8 @@ std::string config_reference(std::string_view backend_sections, std::string_view
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
   text += settings::counter_rows<core::StreamCounters>("setpoints.", "the set-point stream");
   text += settings::counter_rows<core::StabiliserCounters>("stabiliser.", "the gait's stabiliser");
+  text += settings::counter_rows<core::CycleGait>(
+      "gait.", "a gait's cycles (the report sums them; `stats` has the last as `last_cycle_gait`)");
   text += backend_counters;
   return text;
 }

@@ -49,6 +49,21 @@ void RunReport::add(const core::CycleRecord& record) {
   cycle_max_tilt_.push_back(record.max_tilt);
   cycle_min_height_.push_back(record.min_height);
   cycle_balance_.push_back(record.balance);
+  cycle_gait_.push_back(record.gait);
+}
+
+std::optional<GaitSummary> RunReport::gait() const {
+  GaitSummary out;
+  double error_sq = 0;
+  for (const core::CycleGait& g : cycle_gait_) {
+    out.distance += g.distance;
+    out.steps += g.steps;
+    out.zmp_measured_s += g.zmp_measured_s;
+    error_sq += g.zmp_error * g.zmp_error * g.zmp_measured_s;
+  }
+  if (out.steps == 0) return std::nullopt;
+  if (out.zmp_measured_s > 0) out.zmp_error = std::sqrt(error_sq / out.zmp_measured_s);
+  return out;
 }
 
 std::optional<BalanceSummary> RunReport::balance() const {
@@ -60,6 +75,8 @@ std::optional<BalanceSummary> RunReport::balance() const {
     const core::CycleBalance& b = cycle_balance_[c];
     if (b.measured_s <= 0) continue;
     out.min_margin = measured == 0 ? b.min_margin : std::min(out.min_margin, b.min_margin);
+    out.stance_min_margin =
+        measured == 0 ? b.stance_min_margin : std::min(out.stance_min_margin, b.stance_min_margin);
     sum_sq += b.cop_excursion * b.cop_excursion;
     out.near_edge_s += b.near_edge_s;
     ++measured;
@@ -142,6 +159,12 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
     out["balance"] = control::fields_json(*summary);
     out["balance"]["cycles"] = std::move(per_cycle);
   }
+  if (const std::optional<GaitSummary> summary = gait()) {
+    nlohmann::json per_cycle = nlohmann::json::array();
+    for (const core::CycleGait& g : cycle_gait_) per_cycle.push_back(control::fields_json(g));
+    out["gait"] = control::fields_json(*summary);
+    out["gait"]["cycles"] = std::move(per_cycle);
+  }
   return out.dump(2) + "\n";
 }
 
@@ -158,6 +181,11 @@ std::string RunReport::table() const {
                         settings::degrees(steady_rms(j)), settings::degrees(r.max_abs));
   }
   text += fmt::format("{} cycles{}\n", cycles(), fell() ? "; the robot FELL" : "");
+  if (const std::optional<GaitSummary> g = gait()) {
+    text += fmt::format(
+        "gait: walked {:.3f} m in {} steps, ZMP error {:.1f} mm RMS in single support\n",
+        g->distance, g->steps, g->zmp_error * 1e3);
+  }
   if (const std::optional<BalanceSummary> b = balance()) {
     text +=
         fmt::format("balance: smallest margin {:.1f} mm (steady {:.1f}), CoP excursion {:.1f} mm\n",

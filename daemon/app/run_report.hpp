@@ -33,6 +33,7 @@ struct JointResult {
 struct BalanceSummary {
   double min_margin = 0;            // m, over every cycle
   double steady_min_margin = 0;     // m, over the steady cycles
+  double stance_min_margin = 0;     // m, over every cycle's stance phases
   double cop_excursion = 0;         // m, RMS of the cycles' excursions
   double steady_cop_excursion = 0;  // m, the same over the steady cycles
   double near_edge_s = 0;           // s, over every cycle
@@ -45,6 +46,10 @@ struct BalanceSummary {
                          "smallest margin of the centre of pressure in any cycle", 0.001),
         settings::number("steady_min_margin_mm", &B::steady_min_margin, -inf, inf, "mm",
                          "smallest margin in the steady cycles", 0.001),
+        settings::number("stance_min_margin_mm", &B::stance_min_margin, -inf, inf, "mm",
+                         "smallest margin in any cycle's stance phases (a gait's single "
+                         "supports; every tick of other motions)",
+                         0.001),
         settings::number("cop_excursion_mm", &B::cop_excursion, 0, inf, "mm",
                          "RMS over the cycles of the centre of pressure's excursion", 0.001),
         settings::number("steady_cop_excursion_mm", &B::steady_cop_excursion, 0, inf, "mm",
@@ -54,6 +59,10 @@ struct BalanceSummary {
     };
   }
 };
+
+// A walk over a run's gait cycles, for the report: the cycles' figures (core::CycleGait) summed,
+// the ZMP error as the RMS over all their single-support time.
+using GaitSummary = core::CycleGait;
 
 // The learning supervisor at the end of the run.
 struct SupervisorOutcome {
@@ -77,6 +86,8 @@ class RunReport {
   bool fell() const noexcept;
   // The balance over the cycles that measured it; nullopt when none did.
   std::optional<BalanceSummary> balance() const;
+  // The walk over the gait cycles; nullopt when no cycle took a step.
+  std::optional<GaitSummary> gait() const;
 
   struct Timing {
     double simulated_s = 0;
@@ -100,6 +111,7 @@ class RunReport {
   std::vector<double> cycle_max_tilt_;
   std::vector<double> cycle_min_height_;
   std::vector<core::CycleBalance> cycle_balance_;
+  std::vector<core::CycleGait> cycle_gait_;
 };
 
 }  // namespace jointd::app

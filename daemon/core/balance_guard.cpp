@@ -52,7 +52,7 @@ void BalanceGuard::cycle_finished(const CycleBalance& balance) noexcept {
   const bool learned = guarding();
   ++cycles_;
   if (!settings_.enabled || balance.measured_s <= 0) return;
-  const double margin = balance.min_margin;
+  const double margin = balance.stance_min_margin;  // a gait: its single supports only
   if (supervisor_.balance_held()) {
     clean_cycles_ = shrunk(margin) ? 0 : clean_cycles_ + 1;
     if (clean_cycles_ >= settings_.release_cycles && holds_ < settings_.holds_to_freeze) {

@@ -205,7 +205,8 @@ void ControlLoop::run_velocity_loops(double time) noexcept {
 // record while the motion is cyclic.
 void ControlLoop::record_balance() noexcept {
   if (!balance_ || !sequencer_.setpoints().cyclic) return;
-  statistics_.accumulate_balance(balance_->sample(), period_, balance_->settings().near_edge_m);
+  statistics_.accumulate_balance(balance_->sample(), period_, balance_->settings().near_edge_m,
+                                 stabiliser_.plan());
 }
 
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
@@ -245,6 +246,9 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   stabiliser_.tick(trajectory_->current(), setpoints,
                    balance_ && !stream_.active() ? &balance_->sample() : nullptr,
                    trajectory_period());
+  if (setpoints.cyclic && stabiliser_.plan() != nullptr) {
+    statistics_.accumulate_gait(*stabiliser_.plan());
+  }
   motion_running_.store(setpoints.cyclic, std::memory_order_relaxed);
 
   const TickInputs inputs{
@@ -372,7 +376,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
 
 void ControlLoop::close_cycle(double time) noexcept {
   CycleRecord record;
-  if (!statistics_.close(time, record)) return;
+  if (!statistics_.close(time, frame_.base, record)) return;
   supervisor_->stamp(time, tick_, record.cycle);
   balance_guard_->cycle_finished(record.balance);
   supervisor_->cycle_finished(record.rms.data(), joints_.size());
@@ -380,6 +384,7 @@ void ControlLoop::close_cycle(double time) noexcept {
     last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);
   }
   last_cycle_balance_.store(record.balance);
+  last_cycle_gait_.store(record.gait);
   if (!cycles_->try_push(record)) cycles_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

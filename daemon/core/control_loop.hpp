@@ -218,6 +218,7 @@ class ControlLoop {
   }
   // Any thread: the balance of the last completed cycle (measured_s 0 without an estimate).
   CycleBalance last_cycle_balance() const noexcept { return last_cycle_balance_.load(); }
+  CycleGait last_cycle_gait() const noexcept { return last_cycle_gait_.load(); }
   bool balance_estimated() const noexcept { return balance_ != nullptr; }
   // Any thread: each board's health as of the last trajectory tick.
   std::size_t board_count() const noexcept { return board_health_.size(); }
@@ -314,6 +315,7 @@ class ControlLoop {
   std::atomic<hal::Drives> drives_published_{hal::Drives::kDisarmed};
   std::array<std::atomic<double>, kMaxJoints> last_cycle_rms_{};
   rt::Seqlock<CycleBalance> last_cycle_balance_;
+  rt::Seqlock<CycleGait> last_cycle_gait_;
   std::unique_ptr<rt::Seqlock<hal::BoardHealth>[]> published_health_;
   rt::Mailbox mailbox_;
 

@@ -12,6 +12,14 @@ void CycleStatistics::begin(std::uint64_t cycle, const hal::BaseState& base) noe
   current_ = CycleRecord{};
   current_.cycle = cycle;
   current_.min_height = base.valid ? base.height : 0;
+  start_base_ = base;
+}
+
+void CycleStatistics::accumulate_gait(const motion::GaitPoint& plan) noexcept {
+  // The stride's plan counts its steps on, and wraps back by one stride at the cycle's end.
+  const auto step = static_cast<long>(std::floor(plan.step));
+  if (last_step_ >= 0 && step > last_step_) current_.gait.steps += step - last_step_;
+  last_step_ = step;
 }
 
 void CycleStatistics::accumulate(std::span<const jointd_joint_signals> signals,
@@ -29,10 +37,22 @@ void CycleStatistics::accumulate(std::span<const jointd_joint_signals> signals,
 }
 
 void CycleStatistics::accumulate_balance(const balance::BalanceSample& sample, double period,
-                                         double near_edge) noexcept {
+                                         double near_edge, const motion::GaitPoint* plan) noexcept {
   if (!sample.valid) return;
   CycleBalance& b = current_.balance;
   b.min_margin = balance_samples_ == 0 ? sample.margin : std::min(b.min_margin, sample.margin);
+  const bool single_support = plan != nullptr && plan->support != 0;
+  if (plan == nullptr || single_support) {
+    b.stance_min_margin =
+        stance_samples_ == 0 ? sample.margin : std::min(b.stance_min_margin, sample.margin);
+    ++stance_samples_;
+  }
+  if (single_support) {
+    const double ex = sample.cop.x - plan->zmp_x, ey = sample.cop.y - plan->zmp_y;
+    zmp_error_sq_ += ex * ex + ey * ey;
+    ++zmp_samples_;
+    current_.gait.zmp_measured_s += period;
+  }
   b.measured_s += period;
   if (sample.margin < near_edge) b.near_edge_s += period;
   cop_sum_x_ += sample.cop.x;
@@ -41,9 +61,14 @@ void CycleStatistics::accumulate_balance(const balance::BalanceSample& sample, d
   ++balance_samples_;
 }
 
-bool CycleStatistics::close(double end_time, CycleRecord& out) noexcept {
+bool CycleStatistics::close(double end_time, const hal::BaseState& base,
+                            CycleRecord& out) noexcept {
   if (samples_ == 0) return false;
   out = current_;
+  if (current_.gait.steps > 0 && start_base_.placed && base.placed) {
+    out.gait.distance = std::hypot(base.x - start_base_.x, base.y - start_base_.y);
+  }
+  if (zmp_samples_ > 0) out.gait.zmp_error = std::sqrt(zmp_error_sq_ / zmp_samples_);
   out.end_time = end_time;
   out.joint_count = static_cast<std::uint32_t>(sum_sq_.size());
   for (std::size_t j = 0; j < sum_sq_.size(); ++j) {
@@ -65,6 +90,9 @@ void CycleStatistics::discard() noexcept {
   std::fill(max_abs_.begin(), max_abs_.end(), 0.0);
   samples_ = 0;
   balance_samples_ = 0;
+  stance_samples_ = 0;
+  zmp_error_sq_ = 0;
+  zmp_samples_ = 0;
   cop_sum_x_ = cop_sum_y_ = cop_sum_sq_ = 0;
 }
 

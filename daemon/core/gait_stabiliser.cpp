@@ -17,14 +17,18 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
                           const balance::BalanceSample* balance, double dt) noexcept {
   const motion::GaitMotion* gait = current < gaits_.size() ? gaits_[current] : nullptr;
   const bool walking = setpoints.cyclic || setpoints.lead_in >= 0;
-  if (!settings_.enabled || gait == nullptr || !walking) {
+  walking_ = gait != nullptr && walking;
+  if (walking_) {
+    plan_ = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
+                                   : gait->planned(setpoints.phase);
+  }
+  if (!settings_.enabled || !walking_) {
     active_ = false;
     shift_ = {};
     error_ = {};
     return;
   }
-  const motion::GaitPoint plan = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
-                                                        : gait->planned(setpoints.phase);
+  const motion::GaitPoint& plan = plan_;
   const double leak = dt / settings_.leak_s;
   shift_.x -= leak * shift_.x;
   shift_.y -= leak * shift_.y;

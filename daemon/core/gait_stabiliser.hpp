@@ -72,6 +72,8 @@ class GaitStabiliser {
   // [RT] Whether change() has anything to add this tick, and what, per joint (rad).
   bool active() const noexcept { return active_; }
   double change(std::size_t joint) const noexcept { return change_[joint]; }
+  // [RT] The plan's balance at this tick while a gait walks (on or off), else nullptr.
+  const motion::GaitPoint* plan() const noexcept { return walking_ ? &plan_ : nullptr; }
   // The last ZMP error (m, measured less planned) and shift.
   balance::Point error() const noexcept { return error_; }
   balance::Point shift() const noexcept { return shift_; }
@@ -85,6 +87,8 @@ class GaitStabiliser {
   std::vector<const motion::GaitMotion*> gaits_;  // per motion, nullptr if not a gait
   std::vector<double> change_;
   balance::Point error_, shift_;
+  motion::GaitPoint plan_;
+  bool walking_ = false;
   bool active_ = false;
   std::atomic<std::uint64_t> corrected_{0}, saturated_{0};
 };

@@ -115,6 +115,7 @@ Json StatusService::stats() const {
   if (loop_.balance_estimated()) {
     stats["last_cycle_balance"] = control::fields_json(loop_.last_cycle_balance());
   }
+  stats["last_cycle_gait"] = control::fields_json(loop_.last_cycle_gait());
   control::add_fields(stats, loop);
   control::add_fields(stats, clock);
   for (const auto& [key, source] : stats_sections_) stats[key] = source();
@@ -134,6 +135,7 @@ Json StatusService::cycle_notification(const core::CycleRecord& record) const {
               {"rms_deg", std::move(rms)},
               {"max_deg", std::move(largest)}};
   if (loop_.balance_estimated()) params["balance"] = control::fields_json(record.balance);
+  if (record.gait.steps > 0) params["gait"] = control::fields_json(record.gait);
   return control::notification_message("cycle", std::move(params));
 }
 

@@ -39,7 +39,7 @@ class Guard : public ::testing::Test {
     }
     CycleBalance b;
     b.measured_s = kTick * static_cast<double>(margins_mm.size());
-    b.min_margin = smallest * kMm;
+    b.min_margin = b.stance_min_margin = smallest * kMm;  // not a gait: every tick is stance
     guard_.cycle_finished(b);
     const double rms = 0.01;
     supervisor_.cycle_finished(&rms, 1);

@@ -26,9 +26,9 @@ TEST(CycleStatistics, NoRecordBeforeACycleHadATick) {
   CycleStatistics statistics(2);
   CycleRecord record;
   record.cycle = 99;
-  EXPECT_FALSE(statistics.close(1.0, record));
+  EXPECT_FALSE(statistics.close(1.0, {}, record));
   statistics.begin(0, body(0, 0, 0.8));
-  EXPECT_FALSE(statistics.close(1.0, record));
+  EXPECT_FALSE(statistics.close(1.0, {}, record));
   EXPECT_EQ(record.cycle, 99u) << "untouched";
 }
 
@@ -39,7 +39,7 @@ TEST(CycleStatistics, RmsMaxTiltHeightAndFrozenJointsOfACycle) {
   statistics.mark_frozen(1);
   statistics.accumulate(errors(-0.3, 0.0), body(0.2, 0.0, 0.75));
   CycleRecord record;
-  ASSERT_TRUE(statistics.close(12.5, record));
+  ASSERT_TRUE(statistics.close(12.5, {}, record));
   EXPECT_EQ(record.cycle, 3u);
   EXPECT_EQ(record.end_time, 12.5);
   EXPECT_EQ(record.joint_count, 2u);
@@ -58,13 +58,13 @@ TEST(CycleStatistics, EachCycleStartsAfresh) {
   statistics.mark_frozen(0);
   statistics.accumulate(errors(0.5, 0.5), body(0.3, 0.3, 0.6));
   CycleRecord first;
-  ASSERT_TRUE(statistics.close(2.0, first));
-  EXPECT_FALSE(statistics.close(2.0, first)) << "one record a cycle";
+  ASSERT_TRUE(statistics.close(2.0, {}, first));
+  EXPECT_FALSE(statistics.close(2.0, {}, first)) << "one record a cycle";
 
   statistics.begin(1, hal::BaseState{});
   statistics.accumulate(errors(0.1, 0.0), hal::BaseState{});
   CycleRecord second;
-  ASSERT_TRUE(statistics.close(4.0, second));
+  ASSERT_TRUE(statistics.close(4.0, {}, second));
   EXPECT_EQ(second.cycle, 1u);
   EXPECT_NEAR(second.rms[0], 0.1, 1e-12);
   EXPECT_EQ(second.max_abs[1], 0.0);
@@ -86,23 +86,56 @@ TEST(CycleStatistics, BalanceOfACycle) {
   statistics.begin(0, body(0, 0, 0.8));
   statistics.accumulate(errors(0, 0), body(0, 0, 0.8));
   // The centre of pressure at (0.01 ± 0.003, 0.002): an excursion of 3 mm about its mean.
-  statistics.accumulate_balance(balance_at(0.013, 0.002, 0.05), 0.004, 0.01);
-  statistics.accumulate_balance(balance_at(0.007, 0.002, 0.008), 0.004, 0.01);
-  statistics.accumulate_balance(balance::BalanceSample{}, 0.004, 0.01);  // unmeasured: ignored
+  statistics.accumulate_balance(balance_at(0.013, 0.002, 0.05), 0.004, 0.01, nullptr);
+  statistics.accumulate_balance(balance_at(0.007, 0.002, 0.008), 0.004, 0.01, nullptr);
+  statistics.accumulate_balance(balance::BalanceSample{}, 0.004, 0.01,
+                                nullptr);  // unmeasured: ignored
   CycleRecord record;
-  ASSERT_TRUE(statistics.close(1.0, record));
+  ASSERT_TRUE(statistics.close(1.0, {}, record));
   EXPECT_NEAR(record.balance.measured_s, 0.008, 1e-12);
   EXPECT_NEAR(record.balance.min_margin, 0.008, 1e-12);
+  EXPECT_NEAR(record.balance.stance_min_margin, 0.008, 1e-12) << "no gait: every tick is stance";
   EXPECT_NEAR(record.balance.cop_excursion, 0.003, 1e-9);
   EXPECT_NEAR(record.balance.near_edge_s, 0.004, 1e-12);
   // The next cycle starts from nothing.
   statistics.begin(1, body(0, 0, 0.8));
   statistics.accumulate(errors(0, 0), body(0, 0, 0.8));
-  statistics.accumulate_balance(balance_at(0.1, 0.1, 0.04), 0.004, 0.01);
-  ASSERT_TRUE(statistics.close(2.0, record));
+  statistics.accumulate_balance(balance_at(0.1, 0.1, 0.04), 0.004, 0.01, nullptr);
+  ASSERT_TRUE(statistics.close(2.0, {}, record));
   EXPECT_NEAR(record.balance.min_margin, 0.04, 1e-12);
   EXPECT_NEAR(record.balance.cop_excursion, 0.0, 1e-9);
   EXPECT_EQ(record.balance.near_edge_s, 0.0);
+}
+
+// A gait's cycle: the stance margin and the ZMP error over its single supports only, the steps
+// its plan began (not the wrap back to the stride's start), the pelvis's travel.
+TEST(CycleStatistics, GaitOfACycle) {
+  CycleStatistics statistics(2);
+  hal::BaseState start = body(0, 0, 0.8), end = start;
+  start.placed = end.placed = true;
+  start.x = 1.0;
+  end.x = 1.3;
+  end.y = 0.04;
+  const motion::GaitPoint double_support{0.0, 0.0, 0, 2.5};
+  const motion::GaitPoint left{0.01, 0.05, 1, 3.2};
+  const motion::GaitPoint right{0.02, -0.05, 2, 4.1};
+  statistics.accumulate_gait(right);  // the previous cycle's last tick
+  statistics.begin(0, start);
+  statistics.accumulate(errors(0, 0), start);
+  statistics.accumulate_gait(double_support);  // the wrap: no step
+  statistics.accumulate_balance(balance_at(0.0, 0.0, 0.001), 0.004, 0.01, &double_support);
+  statistics.accumulate_gait(left);
+  statistics.accumulate_balance(balance_at(0.013, 0.05, 0.02), 0.004, 0.01, &left);
+  statistics.accumulate_gait(right);
+  statistics.accumulate_balance(balance_at(0.02, -0.046, 0.03), 0.004, 0.01, &right);
+  CycleRecord record;
+  ASSERT_TRUE(statistics.close(1.4, end, record));
+  EXPECT_NEAR(record.balance.min_margin, 0.001, 1e-12);
+  EXPECT_NEAR(record.balance.stance_min_margin, 0.02, 1e-12);
+  EXPECT_EQ(record.gait.steps, 2u);
+  EXPECT_NEAR(record.gait.distance, std::hypot(0.3, 0.04), 1e-12);
+  EXPECT_NEAR(record.gait.zmp_error, std::sqrt((0.003 * 0.003 + 0.004 * 0.004) / 2), 1e-12);
+  EXPECT_NEAR(record.gait.zmp_measured_s, 0.008, 1e-12);
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // lockstep on the Simbody backend through the whole loop: 40 steps of the steady stride after the
 // lead-in's 4, without a fall; the pelvis goes forward by at least 0.08 m a step; the measured
 // ZMP (the feet's load cells) stays within a bound of the planned in single support. A lateral
-// push at the pelvis in mid-stance: survived with the stabiliser on.
+// push at the pelvis in mid-stance: survived with the stabiliser on. The run report's walk (the
+// distance, the steps, the ZMP error from the loop's cycle records) agrees with what the test
+// measures itself from the backend's base pose and the telemetry.
 #include <gtest/gtest.h>
 
 #include <jointd/hal/joint_map.hpp>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "app/daemon_app.hpp"
+#include "app/run_report.hpp"
 #include "backends.hpp"
 #include "config/motion_file.hpp"
 #include "faulty_backend.hpp"
@@ -61,6 +64,7 @@ struct Walk {
         limits[j].acceleration = 3600 * settings::kRadiansPerDegree;
     }
     plan = config::load_motion_file(kSource / "config/motions/gait.yaml", joints, limits).motion;
+    report = std::make_unique<app::RunReport>(loop->joints(), 5);
   }
   const motion::GaitMotion& gait() const { return dynamic_cast<const motion::GaitMotion&>(*plan); }
   double walking_from() const { return kSettle + gait().lead_in_s(); }
@@ -84,16 +88,30 @@ struct Walk {
         error_sq += ex * ex + ey * ey;
         ++error_samples;
       });
+      core::CycleRecord record;
+      while (loop->cycles().try_pop(record)) {
+        report->add(record);
+        cycles_end_x = end_x;  // the base the cycle closed with
+        closed_error_sq = error_sq;
+        closed_error_samples = error_samples;
+      }
     }
   }
   double zmp_rms() const { return std::sqrt(error_sq / static_cast<double>(error_samples)); }
+  // Over the closed cycles only.
+  double closed_zmp_rms() const {
+    return std::sqrt(closed_error_sq / static_cast<double>(closed_error_samples));
+  }
 
   app::Assembly assembly;
   std::unique_ptr<test::FaultyBackend> tap;
   std::unique_ptr<core::ControlLoop> loop;
   std::unique_ptr<motion::CyclicMotion> plan;
+  std::unique_ptr<app::RunReport> report;
   double tilt = 0, lowest = 1e9, start_x = 0, end_x = 0, error_sq = 0;
   std::size_t error_samples = 0;
+  double cycles_end_x = 0, closed_error_sq = 0;  // as of the last closed cycle
+  std::size_t closed_error_samples = 0;
 };
 
 TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
@@ -111,6 +129,25 @@ TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
   // The stance foot rolls onto an edge every step and the stabiliser pulls the body back: the
   // measured ZMP is 49 mm RMS off the plan's in single support.
   EXPECT_LT(walk.zmp_rms(), 0.06) << "ZMP error RMS " << walk.zmp_rms() << " m";
+  // The report's walk over its closed cycles against the test's own figures over the same span.
+  const std::optional<app::GaitSummary> reported = walk.report->gait();
+  ASSERT_TRUE(reported.has_value()) << "the report has no walk";
+  EXPECT_GE(walk.report->cycles(), static_cast<std::size_t>(kStrides - 1));
+  EXPECT_EQ(reported->steps, 2 * walk.report->cycles()) << "two steps a stride";
+  const double measured = walk.cycles_end_x - walk.start_x;
+  EXPECT_NEAR(reported->distance, measured, 0.02 * measured)
+      << "the report walked " << reported->distance << " m, the base pose says " << measured;
+  EXPECT_NEAR(reported->zmp_error, walk.closed_zmp_rms(), 0.05 * walk.closed_zmp_rms());
+  const std::optional<app::BalanceSummary> balance = walk.report->balance();
+  ASSERT_TRUE(balance.has_value());
+  // The stance foot rolls onto its edge in single support too: both are about 0 mm on this walk.
+  EXPECT_GE(balance->stance_min_margin, balance->min_margin);
+  std::printf(
+      "report: walked %.3f m (base pose %.3f m) in %llu steps over %zu cycles; ZMP error %.1f mm "
+      "(test %.1f mm); smallest margin %.1f mm, in stance %.1f mm\n",
+      reported->distance, measured, static_cast<unsigned long long>(reported->steps),
+      walk.report->cycles(), reported->zmp_error * 1000, walk.closed_zmp_rms() * 1000,
+      balance->min_margin * 1000, balance->stance_min_margin * 1000);
   std::printf(
       "walked %.3f m in %d steps; ZMP error RMS %.1f mm in single support; largest tilt "
       "%.1f deg\n",
