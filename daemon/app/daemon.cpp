@@ -101,6 +101,11 @@ std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
       return fmt::format(
           "learning faster again after calm cycles (RMS {:.3f} deg): 1/{} of its rate", value,
           1u << event.count);
+    case Kind::kStabiliserSaturated:
+      return fmt::format(
+          "gait stabiliser saturated in {} trajectory ticks: it asked to shift the pelvis by "
+          "{:.1f} mm and was held at its {:.1f} mm (balance.stabiliser.max_shift_mm)",
+          event.count, event.value * 1e3, event.reference * 1e3);
     case Kind::kCount:
       break;
   }

@@ -379,6 +379,11 @@ void ControlLoop::close_cycle(double time) noexcept {
   if (!statistics_.close(time, frame_.base, record)) return;
   supervisor_->stamp(time, tick_, record.cycle);
   balance_guard_->cycle_finished(record.balance);
+  std::uint32_t saturated_ticks = 0;
+  double asked = 0;
+  if (stabiliser_.take_saturation(saturated_ticks, asked)) {
+    supervisor_->stabiliser_saturated(asked, stabiliser_.limit(), saturated_ticks);
+  }
   supervisor_->cycle_finished(record.rms.data(), joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     last_cycle_rms_[j].store(record.rms[j], std::memory_order_relaxed);

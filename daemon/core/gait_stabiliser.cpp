@@ -38,12 +38,26 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
     shift_.y += settings_.zmp_gain * error_.y * dt;
   }
   const double limit = settings_.max_shift;
-  const bool saturated = std::abs(shift_.x) > limit || std::abs(shift_.y) > limit;
+  const double asked = std::max(std::abs(shift_.x), std::abs(shift_.y));
+  const bool saturated = asked > limit;
   shift_ = {std::clamp(shift_.x, -limit, limit), std::clamp(shift_.y, -limit, limit)};
   gait->shift(setpoints.phase, setpoints.lead_in, shift_.x, shift_.y, change_);
   active_ = true;
   corrected_.fetch_add(1, std::memory_order_relaxed);
-  if (saturated) saturated_.fetch_add(1, std::memory_order_relaxed);
+  if (saturated) {
+    saturated_.fetch_add(1, std::memory_order_relaxed);
+    ++unreported_ticks_;
+    unreported_largest_ = std::max(unreported_largest_, asked);
+  }
+}
+
+bool GaitStabiliser::take_saturation(std::uint32_t& ticks, double& largest) noexcept {
+  if (unreported_ticks_ == 0) return false;
+  ticks = unreported_ticks_;
+  largest = unreported_largest_;
+  unreported_ticks_ = 0;
+  unreported_largest_ = 0;
+  return true;
 }
 
 }  // namespace jointd::core

@@ -77,6 +77,10 @@ class GaitStabiliser {
   // The last ZMP error (m, measured less planned) and shift.
   balance::Point error() const noexcept { return error_; }
   balance::Point shift() const noexcept { return shift_; }
+  // [RT] The ticks it saturated since the last call and the largest shift asked for in them (m);
+  // false, nothing changed, when none did. The loop turns them into one event a cycle.
+  bool take_saturation(std::uint32_t& ticks, double& largest) noexcept;
+  double limit() const noexcept { return settings_.max_shift; }
   // Any thread: the counts so far.
   StabiliserCounters counters() const noexcept {
     return {corrected_.load(std::memory_order_relaxed), saturated_.load(std::memory_order_relaxed)};
@@ -87,6 +91,8 @@ class GaitStabiliser {
   std::vector<const motion::GaitMotion*> gaits_;  // per motion, nullptr if not a gait
   std::vector<double> change_;
   balance::Point error_, shift_;
+  std::uint32_t unreported_ticks_ = 0;  // saturated since take_saturation()
+  double unreported_largest_ = 0;       // m
   motion::GaitPoint plan_;
   bool walking_ = false;
   bool active_ = false;

@@ -33,6 +33,8 @@ const char* kind_name(SupervisorEventKind kind) noexcept {
       return "slowed_down";
     case SupervisorEventKind::kSpedUp:
       return "sped_up";
+    case SupervisorEventKind::kStabiliserSaturated:
+      return "stabiliser_saturated";
     case SupervisorEventKind::kCount:
       break;
   }

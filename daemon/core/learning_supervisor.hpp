@@ -138,13 +138,18 @@ enum class SupervisorEventKind : std::uint8_t {
   // The slow-down (max_slowdown > 0), one joint; count: its halvings now:
   kSlowedDown,  // value: the cycle's RMS, reference: the best's
   kSpedUp,      // value: the cycle's RMS; restore_cycles calm cycles gave back one halving
+  // The gait's stabiliser (core/gait_stabiliser), all joints, at most one a cycle: its shift was
+  // held at its limit; value the largest shift it asked for (m), reference the limit (m), count
+  // the saturated trajectory ticks since the last.
+  kStabiliserSaturated,
   kCount
 };
 // "rolled_back", "guard_tripped_error", ...: the event's kind in JSON and the log.
 const char* kind_name(SupervisorEventKind kind) noexcept;
-// The balance guard's kinds, whose figures are margins (m).
+// The balance guard's and the stabiliser's kinds, whose figures are lengths (m), not angles.
 constexpr bool is_balance_event(SupervisorEventKind kind) noexcept {
   return kind == SupervisorEventKind::kBalanceHeld ||
+         kind == SupervisorEventKind::kStabiliserSaturated ||
          kind == SupervisorEventKind::kBalanceReleased ||
          kind == SupervisorEventKind::kBalanceSlowed;
 }
@@ -192,6 +197,11 @@ class LearningSupervisor {
   // [RT] The balance guard saw the margin shrink, short of a hold: every learning joint's rate is
   // halved (up to max_slowdown; nothing when it is 0). `margin`, `reference` (m) for the event.
   void slow_down_all(double margin, double reference) noexcept;
+  // [RT] The gait's stabiliser saturated `ticks` trajectory ticks since the last such event,
+  // asking for at most `shift` against its `limit` (m): an event, nothing else.
+  void stabiliser_saturated(double shift, double limit, std::uint32_t ticks) noexcept {
+    tell(SupervisorEventKind::kStabiliserSaturated, kAllJoints, shift, limit, ticks);
+  }
   // [RT] A joint's halvings of its learning rate now (0 when it learns at its own).
   std::uint32_t slowdown(std::size_t joint) const noexcept { return joints_[joint].slowdown; }
 

@@ -94,6 +94,7 @@ struct Walk {
         cycles_end_x = end_x;  // the base the cycle closed with
         closed_error_sq = error_sq;
         closed_error_samples = error_samples;
+        closed_saturated_ticks = loop->stabiliser_counters().saturated_ticks;
       }
     }
   }
@@ -112,6 +113,7 @@ struct Walk {
   std::size_t error_samples = 0;
   double cycles_end_x = 0, closed_error_sq = 0;  // as of the last closed cycle
   std::size_t closed_error_samples = 0;
+  std::uint64_t closed_saturated_ticks = 0;
 };
 
 TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
@@ -142,6 +144,24 @@ TEST(GaitWalk, FortyStepsForwardWithoutAFall) {
   ASSERT_TRUE(balance.has_value());
   // The stance foot rolls onto its edge in single support too: both are about 0 mm on this walk.
   EXPECT_GE(balance->stance_min_margin, balance->min_margin);
+  // The stabiliser's saturation as supervisor events, at most one a cycle, their counts the
+  // saturated ticks (those of the closing tick itself are the next event's).
+  std::size_t events = 0;
+  std::uint64_t told = 0;
+  core::SupervisorEvent event;
+  while (walk.loop->supervisor().events().try_pop(event)) {
+    if (event.kind != core::SupervisorEventKind::kStabiliserSaturated) continue;
+    ++events;
+    told += event.count;
+    EXPECT_GT(event.value, event.reference) << "a saturated shift asks for more than the limit";
+    EXPECT_DOUBLE_EQ(event.reference, 0.03);
+  }
+  EXPECT_GT(events, 0u) << "the walk saturates the stabiliser";
+  EXPECT_LE(events, walk.report->cycles());
+  EXPECT_LE(told, walk.closed_saturated_ticks);
+  EXPECT_GE(told + 1, walk.closed_saturated_ticks);
+  std::printf("stabiliser: %zu saturation events for %llu saturated ticks\n", events,
+              static_cast<unsigned long long>(told));
   std::printf(
       "report: walked %.3f m (base pose %.3f m) in %llu steps over %zu cycles; ZMP error %.1f mm "
       "(test %.1f mm); smallest margin %.1f mm, in stance %.1f mm\n",
