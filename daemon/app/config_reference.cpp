@@ -80,6 +80,8 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "stage_timing.stages[i].",
       "each stage of the tick, and each controller plugin in "
       "`stage_timing.controllers[i]`");
+  text += settings::counter_rows<core::CycleGait>(
+      "gait.", "a gait's cycles (the report sums them; `stats` has the last as `last_cycle_gait`)");
   text += backend_counters;
   return text;
 }

@@ -17,14 +17,18 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
                           const balance::BalanceSample* balance, double dt) noexcept {
   const motion::GaitMotion* gait = current < gaits_.size() ? gaits_[current] : nullptr;
   const bool walking = setpoints.cyclic || setpoints.lead_in >= 0;
-  if (!settings_.enabled || gait == nullptr || !walking) {
+  walking_ = gait != nullptr && walking;
+  if (walking_) {
+    plan_ = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
+                                   : gait->planned(setpoints.phase);
+  }
+  if (!settings_.enabled || !walking_) {
     active_ = false;
     shift_ = {};
     error_ = {};
     return;
   }
-  const motion::GaitPoint plan = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
-                                                        : gait->planned(setpoints.phase);
+  const motion::GaitPoint& plan = plan_;
   const double leak = dt / settings_.leak_s;
   shift_.x -= leak * shift_.x;
   shift_.y -= leak * shift_.y;
@@ -34,12 +38,26 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
     shift_.y += settings_.zmp_gain * error_.y * dt;
   }
   const double limit = settings_.max_shift;
-  const bool saturated = std::abs(shift_.x) > limit || std::abs(shift_.y) > limit;
+  const double asked = std::max(std::abs(shift_.x), std::abs(shift_.y));
+  const bool saturated = asked > limit;
   shift_ = {std::clamp(shift_.x, -limit, limit), std::clamp(shift_.y, -limit, limit)};
   gait->shift(setpoints.phase, setpoints.lead_in, shift_.x, shift_.y, change_);
   active_ = true;
   corrected_.fetch_add(1, std::memory_order_relaxed);
-  if (saturated) saturated_.fetch_add(1, std::memory_order_relaxed);
+  if (saturated) {
+    saturated_.fetch_add(1, std::memory_order_relaxed);
+    ++unreported_ticks_;
+    unreported_largest_ = std::max(unreported_largest_, asked);
+  }
+}
+
+bool GaitStabiliser::take_saturation(std::uint32_t& ticks, double& largest) noexcept {
+  if (unreported_ticks_ == 0) return false;
+  ticks = unreported_ticks_;
+  largest = unreported_largest_;
+  unreported_ticks_ = 0;
+  unreported_largest_ = 0;
+  return true;
 }
 
 }  // namespace jointd::core
