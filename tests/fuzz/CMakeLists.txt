@@ -29,7 +29,8 @@ add_library(fuzz_protocol STATIC
   ${JOINTD_ROOT}/settings/config_reader.cpp
   ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
-  ${JOINTD_ROOT}/rt/loop_clock.cpp)
+  ${JOINTD_ROOT}/rt/loop_clock.cpp
+  ${JOINTD_ROOT}/rt/syscall_filter.cpp)
 target_include_directories(fuzz_protocol PUBLIC
   ${JOINTD_ROOT}/hal/include ${JOINTD_ROOT}/hal/can/include ${JOINTD_ROOT}/hal/socketcan/include
   ${JOINTD_ROOT}/hal/can_board_sim/include ${JOINTD_ROOT}/rt/include ${JOINTD_ROOT}/settings/include)
