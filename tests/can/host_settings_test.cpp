@@ -115,9 +115,10 @@ TEST(HostSettings, CanSimRefusesAnInterface) {
                      "foot_silent_limit_ticks, feet)"),
             std::string::npos)
       << why;
-  EXPECT_NE(refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)
-                .find("unknown key (did you mean 'interface'?) (expected one of: interface, bitrate,"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal("{period_s: 0.004, socketcan: {interfase: can0}}", true)
+          .find("unknown key (did you mean 'interface'?) (expected one of: interface, bitrate,"),
+      std::string::npos);
 }
 
 TEST(HostSettings, TheArmTimeoutIsAtLeastThePeriod) {

@@ -60,13 +60,16 @@ TEST_F(Selector, AListEachJointOnceInTheOrderNamed) {
 
 TEST_F(Selector, AnUnknownNameListsTheJointsAndGroups) {
   const Json name("kneee");
-  EXPECT_EQ(refusal(&name), "no joint or group \"kneee\" (did you mean 'knee'?) (joints: knee, hip, elbow; groups: legs)");
+  EXPECT_EQ(refusal(&name),
+            "no joint or group \"kneee\" (did you mean 'knee'?) (joints: knee, hip, elbow; groups: "
+            "legs)");
   const JointSelector no_groups({"knee"}, {});
   try {
     no_groups.select(&name);
     ADD_FAILURE() << "selected kneee";
   } catch (const control::RpcError& e) {
-    EXPECT_STREQ(e.what(), "no joint or group \"kneee\" (did you mean 'knee'?) (joints: knee; groups: none)");
+    EXPECT_STREQ(e.what(),
+                 "no joint or group \"kneee\" (did you mean 'knee'?) (joints: knee; groups: none)");
   }
 }
 

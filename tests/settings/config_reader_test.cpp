@@ -34,9 +34,11 @@ TEST(ConfigReader, AMissingSectionIsAMessageNotAYamlCppError) {
   EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n",
                      [](const ConfigReader& hal) { hal["joints"].text_list(); }),
             "dir/cfg.yaml:2:3: hal.joints: expected a list, found nothing");
-  EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n", [](const ConfigReader& hal) {
-              if (hal["joints"].is_sequence() || hal["joints"].size() != 0) hal.fail("seen");
-            }),
+  EXPECT_EQ(error_of("hal:\n  period_s: 0.004\n",
+                     [](const ConfigReader& hal) {
+                       if (hal["joints"].is_sequence() || hal["joints"].size() != 0)
+                         hal.fail("seen");
+                     }),
             "no error");
 }
 
@@ -54,12 +56,13 @@ TEST(ConfigReader, MissingKeyIsReportedAtItsParent) {
 }
 
 TEST(ConfigReader, UnknownKeyListsTheAllowedOnes) {
-  EXPECT_EQ(error_of("hal:\n  period: 0.004\n",
-                     [](const ConfigReader& hal) {
-                       hal.allow_only({"period_s", "boards"});
-                     }),
-            "dir/cfg.yaml:2:11: hal.period: unknown key (did you mean 'period_s'?) (expected one of: "
-            "period_s, boards)");
+  EXPECT_EQ(
+      error_of("hal:\n  period: 0.004\n",
+               [](const ConfigReader& hal) {
+                 hal.allow_only({"period_s", "boards"});
+               }),
+      "dir/cfg.yaml:2:11: hal.period: unknown key (did you mean 'period_s'?) (expected one of: "
+      "period_s, boards)");
 }
 
 TEST(ConfigReader, ChoiceAndListShape) {

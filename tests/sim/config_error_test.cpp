@@ -56,7 +56,8 @@ TEST(SimConfigErrors, MissingParameterNamesFileLineAndKey) {
 
 TEST(SimConfigErrors, MisspeltKeyIsRefused) {
   EXPECT_THAT(error_of([](YAML::Node& hal) { hal["sim"]["substep"] = 2; }),
-              HasSubstr("hal.sim.substep: unknown key (did you mean 'substeps'?) (expected one of: model, substeps"));
+              HasSubstr("hal.sim.substep: unknown key (did you mean 'substeps'?) (expected one of: "
+                        "model, substeps"));
 }
 
 TEST(SimConfigErrors, JointMapAndModelMustAgree) {
