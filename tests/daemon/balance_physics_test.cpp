@@ -13,9 +13,7 @@
 #include <sstream>
 #include <vector>
 
-#include "app/daemon_app.hpp"
-#include "backends.hpp"
-#include "faulty_backend.hpp"
+#include "assembled_sim_loop.hpp"
 #include "kinematics/robot_model.hpp"
 
 namespace jointd {
@@ -31,22 +29,8 @@ std::filesystem::path write_config(const std::string& name, const std::string& t
   return path;
 }
 
-struct SimRun {
-  explicit SimRun(const std::filesystem::path& config) {
-    app::RunOptions options;
-    options.config = config;
-    options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-    assembly = app::assemble(options, app::backend_registry());
-    std::filesystem::remove(config);
-    std::string why;
-    if (!assembly.backend->arm(why)) throw std::runtime_error(why);
-    tap = std::make_unique<test::FaultyBackend>(*assembly.backend, 0);
-    loop = std::make_unique<core::ControlLoop>(*tap, std::move(assembly.stacks),
-                                               std::move(assembly.trajectory),
-                                               core::ControlLoop::Options{});
-    loop->attach_balance(app::balance_estimator(config::parse_balance(*assembly.document), *tap));
-    loop->prepare();
-  }
+struct SimRun : test::AssembledSimLoop {
+  explicit SimRun(const std::filesystem::path& config) : AssembledSimLoop(config, false) {}
   // Ticks until just after the trajectory tick at `time` s: the last telemetry row is its.
   core::TelemetryRow run_to(double time) {
     core::TelemetryRow last;
@@ -62,9 +46,6 @@ struct SimRun {
     return last;
   }
 
-  app::Assembly assembly;
-  std::unique_ptr<test::FaultyBackend> tap;
-  std::unique_ptr<core::ControlLoop> loop;
   std::vector<core::TelemetryRow> rows;
   std::vector<hal::BaseState> bases;  // the body at each row
   std::vector<double> tilts;          // rad, at each row

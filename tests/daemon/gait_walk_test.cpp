@@ -21,9 +21,8 @@
 
 #include "app/daemon_app.hpp"
 #include "app/run_report.hpp"
-#include "backends.hpp"
+#include "assembled_sim_loop.hpp"
 #include "config/motion_file.hpp"
-#include "faulty_backend.hpp"
 #include "motion/gait_motion.hpp"
 
 namespace jointd {
@@ -59,23 +58,9 @@ std::filesystem::path write_config(const Engine& engine, const std::string& name
   return path;
 }
 
-struct Walk {
-  Walk(const Engine& engine, const std::string& name, const std::string& sim = "") {
-    const std::filesystem::path config = write_config(engine, name, sim);
-    app::RunOptions options;
-    options.config = config;
-    options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
-    assembly = app::assemble(options, app::backend_registry());
-    std::filesystem::remove(config);
-    std::string why;
-    if (!assembly.backend->arm(why)) throw std::runtime_error(why);
-    tap = std::make_unique<test::FaultyBackend>(*assembly.backend, 0);
-    core::ControlLoop::Options loop_options;
-    loop_options.stabiliser = assembly.stabiliser;
-    loop = std::make_unique<core::ControlLoop>(*tap, std::move(assembly.stacks),
-                                               std::move(assembly.trajectory), loop_options);
-    loop->attach_balance(app::balance_estimator(config::parse_balance(*assembly.document), *tap));
-    loop->prepare();
+struct Walk : test::AssembledSimLoop {
+  Walk(const Engine& engine, const std::string& name, const std::string& sim = "")
+      : AssembledSimLoop(write_config(engine, name, sim), true) {
     const auto document = settings::Document::load(kSource / "config/hal/guroo.yaml");
     const auto joints = hal::parse_hal_config(document->section("hal")).joints;
     std::vector<config::MotionLimits> limits(joints.size());
@@ -124,9 +109,6 @@ struct Walk {
     return std::sqrt(closed_error_sq / static_cast<double>(closed_error_samples));
   }
 
-  app::Assembly assembly;
-  std::unique_ptr<test::FaultyBackend> tap;
-  std::unique_ptr<core::ControlLoop> loop;
   std::unique_ptr<motion::CyclicMotion> plan;
   std::unique_ptr<app::RunReport> report;
   double tilt = 0, lowest = 1e9, start_x = 0, end_x = 0, error_sq = 0;
