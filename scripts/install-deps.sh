@@ -25,7 +25,7 @@ packages=(
   systemd python3 python3-matplotlib socat
   # the unit under a real PID 1 (scripts/systemd-test.sh) and its system-call audit
   systemd-container strace
-  # `jointctl watch` on a real terminal (tests/control/control_socket_test.cpp)
+  # `jointctl watch` on a real terminal (tests/control/control_socket_jointctl_test.cpp)
   tmux
   # benchmark peers: cyclictest for the wake-up latency comparison
   rt-tests
