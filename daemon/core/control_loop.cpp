@@ -288,6 +288,8 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   serve_stream(time, armed, request == motion::MotionRequest::kStart);
   const motion::MotionEvents events = sequencer_.advance(time, request, motion);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
+  // What request_motion_stop() says it cancels: a switch taken here that waits for the cycle end.
+  pending_switch_.store(sequencer_.pending_switch(), std::memory_order_relaxed);
   motion_waiting_.store(sequencer_.waiting() && !stream_.active(), std::memory_order_relaxed);
   const motion::Setpoints& setpoints =
       stream_.active() ? stream_.advance(time) : sequencer_.setpoints();

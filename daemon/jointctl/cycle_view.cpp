@@ -27,13 +27,32 @@ CycleView::CycleView(std::vector<std::string> joints, bool terminal)
     : joints_(std::move(joints)), terminal_(terminal) {}
 
 std::string CycleView::render(const nlohmann::json& cycle) {
-  if (!terminal_) return line(cycle);
+  const std::string note = restart_note(cycle);
+  if (!terminal_) return (note.empty() ? "" : "# " + note + "\n") + line(cycle);
   std::string text;
-  // Back to the table's first line and clear from there: the new one replaces it.
+  // Back to the table's first line and clear from there: the new one replaces it. A note goes
+  // above it and stays.
   if (drawn_lines_ > 0) text = fmt::format("\x1b[{}F\x1b[J", drawn_lines_);
+  if (!note.empty()) text += note + "\n";
   const std::string drawn = table(cycle);
   drawn_lines_ = static_cast<std::size_t>(std::count(drawn.begin(), drawn.end(), '\n'));
   return text + drawn;
+}
+
+std::string CycleView::restart_note(const nlohmann::json& cycle) {
+  const std::string motion = cycle.value("motion", std::string("?"));
+  const std::uint64_t number = cycle["cycle"].get<std::uint64_t>();
+  std::string note;
+  if (!last_motion_.empty() && motion != last_motion_) {
+    note = fmt::format("motion switch: {} -> {} after {}'s cycle {}; {}'s cycles count from 0",
+                       last_motion_, motion, last_motion_, last_cycle_, motion);
+  } else if (!last_motion_.empty() && number <= last_cycle_) {
+    note = fmt::format("{} started again after its cycle {}; its cycles count from 0", motion,
+                       last_cycle_);
+  }
+  last_motion_ = motion;
+  last_cycle_ = number;
+  return note;
 }
 
 std::string CycleView::table(const nlohmann::json& cycle) const {

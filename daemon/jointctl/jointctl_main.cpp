@@ -83,8 +83,9 @@ void print_changes(const Json& result) {
   for (const Json& c : result["changes"]) {
     fmt::print("{} {}.{} = {} (was {}), in effect from tick {} ({:.3f} s)\n",
                c["joint"].get<std::string>(), c["controller"].get<std::string>(),
-               c["param"].get<std::string>(), c["text"].get<std::string>(), number(c["previous"]),
-               c["tick"].get<std::uint64_t>(), c["time_s"].get<double>());
+               c["param"].get<std::string>(), c["text"].get<std::string>(),
+               c["previous_text"].get<std::string>(), c["tick"].get<std::uint64_t>(),
+               c["time_s"].get<double>());
   }
 }
 

@@ -184,11 +184,12 @@ ParamService::Change ParamService::checked_change(const ParamRef& ref, const Jso
 std::string ParamService::audit(const Json&, const Json& result) {
   std::string text;
   for (const Json& change : result.at("changes")) {
-    text += fmt::format("{}{} {}.{} {} -> {} from tick {}", text.empty() ? "" : "; ",
-                        change.at("joint").get<std::string>(),
-                        change.at("controller").get<std::string>(),
-                        change.at("param").get<std::string>(), change.at("previous").dump(),
-                        change.at("value").dump(), change.at("tick").get<std::uint64_t>());
+    // As a person writes them: an enum's choice by name, not its index.
+    text += fmt::format(
+        "{}{} {}.{} {} -> {} from tick {}", text.empty() ? "" : "; ",
+        change.at("joint").get<std::string>(), change.at("controller").get<std::string>(),
+        change.at("param").get<std::string>(), change.at("previous_text").get<std::string>(),
+        change.at("text").get<std::string>(), change.at("tick").get<std::uint64_t>());
   }
   return text;
 }
@@ -204,6 +205,8 @@ Reply ParamService::publish(std::vector<Change> changes) {
     const std::uint64_t generation = change.ref.stage->publish_params(change.values);
     Json entry = describe(change.ref, false);
     entry["previous"] = change.previous;
+    entry["previous_text"] = loader::format_param_value(
+        change.ref.stage->descriptor().params[change.ref.index], change.previous);
     published->push_back({change.ref.stage, generation, std::move(entry)});
   }
   const auto deadline = std::chrono::steady_clock::now() + kRtTimeout;

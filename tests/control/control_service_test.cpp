@@ -143,6 +143,43 @@ TEST_F(ControlService, MotionListNamesTheLibraryAndAStartOfAnUnknownMotionIsRefu
   EXPECT_EQ(result_of(daemon_.call("motion.start", {{"name", "crouch"}}))["motion"], "crouch");
 }
 
+// A motion.stop while a start of another motion is pending cancels it: one not yet taken by the
+// loop, and one the loop took and that waits for the end of the current cycle. The answer and the
+// audit line name the start cancelled; the motion that ran stays.
+TEST(ControlServiceMotions, AStopCancelsAPendingSwitchAndItsAnswerAndAuditLineSaySo) {
+  TempDir dir;
+  LocalDaemon daemon(
+      std::filesystem::path(JOINTD_SOURCE_DIR) / "tests/control/configs/control_two_motions.yaml",
+      JOINTD_PLUGIN_BUILD_DIR, dir.path());
+  std::ostringstream text;
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
+      "test", std::make_shared<spdlog::sinks::ostream_sink_mt>(text)));
+  daemon.tick(kSettleTicks + 10);
+  ASSERT_EQ(result_of(daemon.call("motion.list"))["motions"].size(), 2u);
+  for (const std::size_t ticks_between : {std::size_t{0}, std::size_t{10}}) {
+    EXPECT_EQ(result_of(daemon.call("motion.start", {{"name", "again"}}))["motion"], "again");
+    daemon.tick(ticks_between);  // 10: taken by the loop, waiting for the end of the cycle
+    const Json stopped = result_of(daemon.call("motion.stop"));
+    EXPECT_EQ(stopped.value("cancelled", ""), "again") << ticks_between << ": " << stopped;
+    daemon.tick(1);
+    EXPECT_EQ(result_of(daemon.call("motion.start"))["motion"], "crouch");  // runs on
+    daemon.tick(10);
+  }
+  daemon.tick(kTicksPerCycle);
+  EXPECT_EQ(result_of(daemon.call("motion.list"))["current"], "crouch");
+  spdlog::set_default_logger(previous);
+  const std::string log = text.str();
+  std::size_t cancelled = 0;
+  for (std::size_t at = 0; (at = log.find("motion.stop: motion stop requested (it was running); "
+                                          "the pending start of again cancelled",
+                                          at)) != std::string::npos;
+       ++at) {
+    ++cancelled;
+  }
+  EXPECT_EQ(cancelled, 2u) << log;
+}
+
 TEST_F(ControlService, JointsListShowsStacksHardwareAndGroups) {
   const Json list = result_of(daemon_.call("joints.list"));
   ASSERT_EQ(list["joints"].size(), 3u);

@@ -177,4 +177,27 @@ TEST(ControlSocket, JointctlWatchRedrawsItsTableInPlaceOnATerminal) {
   for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 100u) << line;
 }
 
+// A motion switch while `jointctl watch` runs: each motion's cycles are counted from 0, as the
+// daemon counts them, and the watch says where the count starts again and why.
+TEST(ControlSocket, JointctlWatchSaysWhereAMotionSwitchStartsTheCountAgain) {
+  TempDir dir;
+  const fs::path second =
+      fs::path(JOINTD_SOURCE_DIR) / "tests/daemon/configs/mock_crouch_motion.yaml";
+  Daemon daemon(dir, dir.config("", "motion: {motions: {again: {file: " + second.string() +
+                                        "}}, run: crouch}\n"));
+  auto client = connect(dir.socket());
+  ASSERT_TRUE(client);
+  Outcome watched;
+  std::thread watch([&] { watched = run_jointctl(dir.socket(), "watch --cycles 2"); });
+  wait_for_time(*client, 0.7);  // past the settle, in crouch's cycle 0
+  EXPECT_EQ(result_of(client->call("motion.start", {{"name", "again"}}))["motion"], "again");
+  watch.join();
+  EXPECT_EQ(watched.exit_code, 0) << watched.output;
+  const std::string note =
+      "\n# motion switch: crouch -> again after crouch's cycle 0; again's cycles count from 0\n"
+      "again 0 ";
+  EXPECT_NE(watched.output.find("\ncrouch 0 "), std::string::npos) << watched.output;
+  EXPECT_NE(watched.output.find(note), std::string::npos) << watched.output;
+}
+
 }  // namespace
