@@ -1,15 +1,22 @@
-# The configuration reference of DOC (docs/configuration.md), between its markers, is what
-# `jointd --describe-config` prints from the declarations. MODE=check fails, showing the difference,
-# when the two differ; MODE=update rewrites the block.
+# A generated block of a doc, between its markers, is what its generator prints: by default the
+# configuration reference of DOC (docs/configuration.md), from `jointd --describe-config`; with
+# BLOCK, GENERATOR and SHOWN another block (docs/control-socket.md's method-reference). MODE=check
+# fails, showing the difference, when the two differ; MODE=update rewrites the block (the build
+# target named BLOCK does).
 #
 #   cmake -DJOINTD=path/to/jointd -DDOC=docs/configuration.md -DMODE=check|update -P this file
-set(begin_marker "<!-- config-reference:begin (generated: jointd --describe-config) -->")
-set(end_marker "<!-- config-reference:end -->")
+#   cmake -DBLOCK=NAME -DGENERATOR=path -DSHOWN="what it is" -DDOC=... -DMODE=... -P this file
+if(NOT DEFINED BLOCK)
+  set(BLOCK config-reference)
+  set(GENERATOR ${JOINTD} --describe-config)
+  set(SHOWN "jointd --describe-config")
+endif()
+set(begin_marker "<!-- ${BLOCK}:begin (generated: ${SHOWN}) -->")
+set(end_marker "<!-- ${BLOCK}:end -->")
 
-execute_process(COMMAND ${JOINTD} --describe-config
-                OUTPUT_VARIABLE generated RESULT_VARIABLE status)
+execute_process(COMMAND ${GENERATOR} OUTPUT_VARIABLE generated RESULT_VARIABLE status)
 if(NOT status EQUAL 0)
-  message(FATAL_ERROR "${JOINTD} --describe-config failed (${status})")
+  message(FATAL_ERROR "${SHOWN} failed (${status})")
 endif()
 file(READ ${DOC} doc)
 string(FIND "${doc}" "${begin_marker}" begin)
@@ -26,7 +33,7 @@ set(expected "${head}${begin_marker}\n\n${generated}\n${end_marker}${tail}")
 if(MODE STREQUAL "update")
   if(NOT expected STREQUAL doc)
     file(WRITE ${DOC} "${expected}")
-    message(STATUS "${DOC}: reference rewritten")
+    message(STATUS "${DOC}: ${BLOCK} rewritten")
   endif()
 elseif(NOT expected STREQUAL doc)
   get_filename_component(name ${DOC} NAME)
@@ -36,7 +43,6 @@ elseif(NOT expected STREQUAL doc)
   if(DIFF)
     execute_process(COMMAND ${DIFF} -u ${DOC} ${generated_doc})
   endif()
-  message(FATAL_ERROR "${DOC} differs from what `jointd --describe-config` declares (above, "
-                      "+ is declared); rewrite it: cmake --build build/release --target "
-                      "config-reference")
+  message(FATAL_ERROR "${DOC} differs from what `${SHOWN}` prints (above, + is generated); "
+                      "rewrite it: cmake --build build/release --target ${BLOCK}")
 endif()

@@ -76,7 +76,9 @@ void DrivesService::add_methods(Dispatcher& dispatcher) {
   dispatcher.add({"motion.list", "", "the motions of the library, the default and the current one",
                   Access::kReadOnly},
                  without_params([this] { return Reply(motion_list()); }));
-  dispatcher.add({"motion.stop", "", "finish the current cycle and hold the rest posture",
+  dispatcher.add({"motion.stop", "",
+                  "finish the current cycle and hold the rest posture; a start still pending is "
+                  "cancelled (the answer's `cancelled` names it)",
                   Access::kOperator, motion_audit},
                  without_params([this] { return Reply(motion_request(false, 0)); }));
 }
