@@ -22,11 +22,7 @@ TEST(ControlSocket, JointctlSpeaksTheProtocolWithItsExitCodes) {
   ASSERT_TRUE(connect(dir.socket()));
   const fs::path s = dir.socket();
   const auto expect = [&](const std::string& args, int code, const std::string& words) {
-    const Outcome out = run_jointctl(s, args);
-    EXPECT_EQ(out.exit_code, code) << "jointctl " << args << "\n" << out.output;
-    EXPECT_NE(out.output.find(words), std::string::npos) << "jointctl " << args << "\n"
-                                                         << out.output;
-    return out.output;
+    return expect_jointctl(s, args, code, words);
   };
   expect("joints", 0, "knee               dc_motor  board 0 ch 0  stack [fam, pi]  learning on");
   expect("get knee fam.alpha", 0, "knee fam.alpha = 0.05");

@@ -138,10 +138,7 @@ TEST(ControlSocket, AfterAKillNineTheNextStartWaitsForJointctlArmAndMotionStart)
   ASSERT_TRUE(client);
   const fs::path s = dir.socket();
   const auto expect = [&](const std::string& args, int code, const std::string& words) {
-    const Outcome out = run_jointctl(s, args);
-    EXPECT_EQ(out.exit_code, code) << "jointctl " << args << "\n" << out.output;
-    EXPECT_NE(out.output.find(words), std::string::npos) << "jointctl " << args << "\n"
-                                                         << out.output;
+    return expect_jointctl(s, args, code, words);
   };
   wait_for_time(*client, 1.0);  // longer than the motion's 0.5 s settle
   Json stats = result_of(client->call("stats"));

@@ -185,6 +185,16 @@ inline Outcome run_jointctl(const fs::path& socket, const std::string& args) {
                    " 2>&1");
 }
 
+// jointctl `args` on `socket` exits with `code` and prints `words` (among other things); what it
+// printed.
+inline std::string expect_jointctl(const fs::path& socket, const std::string& args, int code,
+                                   const std::string& words) {
+  const Outcome out = run_jointctl(socket, args);
+  EXPECT_EQ(out.exit_code, code) << "jointctl " << args << "\n" << out.output;
+  EXPECT_NE(out.output.find(words), std::string::npos) << "jointctl " << args << "\n" << out.output;
+  return out.output;
+}
+
 // The output of a shell command (its standard error too).
 inline std::string shell(const std::string& command) {
   return run_shell(command + " 2>&1").output;

@@ -89,8 +89,8 @@ def code_blocks(lines: list[str]):
             yield start + 1, block, marker
             marker = None
             continue
-        if line.strip():
-            marker = None if not line.lstrip().startswith("<!--") else marker
+        if line.strip() and not line.lstrip().startswith("<!--"):
+            marker = None  # a marker is for the block right after it
         i += 1
 
 
