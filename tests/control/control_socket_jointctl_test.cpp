@@ -143,29 +143,40 @@ TEST(ControlSocket, ASlowStageIsCountedShownAndLoggedAtABoundedRate) {
 
 // `jointctl watch` on a real terminal, tmux's 100 columns: the table is drawn over itself each
 // cycle (one on the screen after two cycles), every line within the 100 columns.
-TEST(ControlSocket, JointctlWatchRedrawsItsTableInPlaceOnATerminal) {
-  TempDir dir;
-  Daemon daemon(dir, dir.config());
-  ASSERT_TRUE(connect(dir.socket()));
-  const std::string session = "jointd-watch-" + std::to_string(::getpid());
-  const std::string socket_option = "-L " + session;  // a tmux server of the test's own
-  shell("tmux " + socket_option + " new-session -d -s watch -x 100 -y 30 '" + JOINTCTL_BINARY +
-        " --socket " + dir.socket().string() + " watch --cycles 2; echo watched; sleep 60'");
+// The screen of `jointctl watch --cycles N` run on a real terminal, tmux's 100 columns, once it
+// ended ("" if it did not within 20 s).
+std::string watch_on_terminal(const fs::path& socket, int cycles) {
+  static int sessions = 0;
+  // A tmux server of the test's own.
+  const std::string server =
+      "-L jointd-watch-" + std::to_string(::getpid()) + "-" + std::to_string(sessions++);
+  shell("tmux " + server + " new-session -d -s watch -x 100 -y 30 '" + JOINTCTL_BINARY +
+        " --socket " + socket.string() + " watch --cycles " + std::to_string(cycles) +
+        "; echo watched; sleep 60'");
   std::string screen;
   const auto give_up = std::chrono::steady_clock::now() + 20s;
   while (screen.find("watched") == std::string::npos &&
          std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(200ms);
-    screen = shell("tmux " + socket_option + " capture-pane -p -t watch");
+    screen = shell("tmux " + server + " capture-pane -p -t watch");
   }
-  shell("tmux " + socket_option + " kill-server");
-  ASSERT_NE(screen.find("watched"), std::string::npos) << screen;
-  std::size_t tables = 0;
-  for (std::size_t at = 0; (at = screen.find("motion crouch  cycle ", at)) != std::string::npos;
-       ++at) {
-    ++tables;
-  }
-  EXPECT_EQ(tables, 1u) << "redrawn in place:\n" << screen;
+  shell("tmux " + server + " kill-server");
+  return screen.find("watched") == std::string::npos ? std::string() : screen;
+}
+
+std::size_t count_of(const std::string& text, const std::string& words) {
+  std::size_t count = 0;
+  for (std::size_t at = 0; (at = text.find(words, at)) != std::string::npos; ++at) ++count;
+  return count;
+}
+
+TEST(ControlSocket, JointctlWatchRedrawsItsTableInPlaceOnATerminal) {
+  TempDir dir;
+  Daemon daemon(dir, dir.config());
+  ASSERT_TRUE(connect(dir.socket()));
+  const std::string screen = watch_on_terminal(dir.socket(), 2);
+  ASSERT_FALSE(screen.empty()) << "watch did not end";
+  EXPECT_EQ(count_of(screen, "motion crouch  cycle "), 1u) << "redrawn in place:\n" << screen;
   EXPECT_NE(screen.find("drives armed  balance margin - mm"), std::string::npos) << screen;
   EXPECT_NE(screen.find("RMS tracking error of the cycle per joint [deg]"), std::string::npos);
   EXPECT_NE(screen.find("  knee"), std::string::npos) << screen;
@@ -173,8 +184,9 @@ TEST(ControlSocket, JointctlWatchRedrawsItsTableInPlaceOnATerminal) {
   for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 100u) << line;
 }
 
-// A motion switch while `jointctl watch` runs: each motion's cycles are counted from 0, as the
-// daemon counts them, and the watch says where the count starts again and why.
+// A motion switch while `jointctl watch` runs, piped and on a terminal: each motion's cycles are
+// counted from 0, as the daemon counts them, and the watch says where the count starts again and
+// why; on the terminal that line stays above the table redrawn in place.
 TEST(ControlSocket, JointctlWatchSaysWhereAMotionSwitchStartsTheCountAgain) {
   TempDir dir;
   const fs::path second =
@@ -184,16 +196,26 @@ TEST(ControlSocket, JointctlWatchSaysWhereAMotionSwitchStartsTheCountAgain) {
   auto client = connect(dir.socket());
   ASSERT_TRUE(client);
   Outcome watched;
+  std::string screen;
   std::thread watch([&] { watched = run_jointctl(dir.socket(), "watch --cycles 2"); });
+  std::thread terminal([&] { screen = watch_on_terminal(dir.socket(), 2); });
   wait_for_time(*client, 0.7);  // past the settle, in crouch's cycle 0
   EXPECT_EQ(result_of(client->call("motion.start", {{"name", "again"}}))["motion"], "again");
   watch.join();
+  terminal.join();
   EXPECT_EQ(watched.exit_code, 0) << watched.output;
   const std::string note =
       "\n# motion switch: crouch -> again after crouch's cycle 0; again's cycles count from 0\n"
       "again 0 ";
   EXPECT_NE(watched.output.find("\ncrouch 0 "), std::string::npos) << watched.output;
   EXPECT_NE(watched.output.find(note), std::string::npos) << watched.output;
+  ASSERT_FALSE(screen.empty()) << "watch did not end";
+  EXPECT_EQ(count_of(screen,
+                     "motion switch: crouch -> again after crouch's cycle 0; again's "
+                     "cycles count from 0\nmotion again  cycle 0 "),
+            1u)
+      << screen;
+  EXPECT_EQ(count_of(screen, "motion crouch  cycle "), 0u) << "redrawn over:\n" << screen;
 }
 
 }  // namespace
