@@ -26,6 +26,7 @@ PAPER_WITHOUT = {"hip_pitch": 0.34, "knee_pitch": 2.85, "ankle_pitch": 0.19}
 PAPER_WITH = {"hip_pitch": 0.30, "knee_pitch": 1.87, "ankle_pitch": 0.17}
 PAPER_KNEE_ONLY_KNEE = 1.93
 LOAD_CYCLE = 5  # the payload arrives at 42 s: the start of cycle 5, after five cycles
+GAIT_STRIDES = 16  # the walk's figures show strides 16-18: learned, before FAM and ILC fall
 RECOVERED = 1.10  # back within 10 % of the pre-load RMS
 
 
@@ -356,6 +357,56 @@ def errors_vs_time(run, title, folder, name, limit):
     save(fig, folder, name)
 
 
+def stride_window(run, first, count):
+    """The start and end (s) of strides first .. first + count - 1 of a gait run: its cycles."""
+    ends = [c["end_s"] for c in run.report["cycle_summary"]]
+    if len(ends) < first + count:
+        sys.exit(f"plot_results: {run.folder} has {len(ends)} strides, not {first + count}")
+    return ends[first - 1], ends[first + count - 1]
+
+
+def gait_strides(runs, title, folder, name, first, count=3):
+    """The left leg's pitch joints over strides first .. first + count - 1 of each gait run (a
+    column each): the angle desired (dashed) against measured, and the error beneath."""
+    columns = [f"l_{j}.{v}_rad" for j in JOINTS for v in ("desired", "measured", "error")]
+    fig, axes = plt.subplots(2, len(runs), figsize=(4.6 * len(runs) + 1.4, 6), sharex="col",
+                             squeeze=False)
+    for (label, run), (angle, error) in zip(runs, zip(*axes)):
+        begin, end = stride_window(run, first, count)
+        time, data = run.telemetry(columns)
+        rows = [i for i, t in enumerate(time) if begin < t <= end]
+        t = [time[i] for i in rows]
+        for j in JOINTS:
+            deg = {v: [math.degrees(data[f"l_{j}.{v}_rad"][i]) for i in rows]
+                   for v in ("desired", "measured", "error")}
+            angle.plot(t, deg["desired"], "--", lw=0.9, color=COLOURS[j])
+            angle.plot(t, deg["measured"], lw=0.9, color=COLOURS[j], label=LABELS[j])
+            error.plot(t, deg["error"], lw=0.8, color=COLOURS[j], label=LABELS[j])
+        for k in range(count + 1):  # the strides' boundaries
+            for ax in (angle, error):
+                ax.axvline(begin + (end - begin) * k / count, color="k", lw=0.4, alpha=0.4)
+        angle.set_title(f"{label}: strides {first}-{first + count - 1}", fontsize=9)
+        angle.set_ylabel("angle (deg; dashed: desired)")
+        error.set_ylabel("position error (deg)")
+        error.set_xlabel("time (s)")
+        for ax in (angle, error):
+            ax.grid(alpha=0.3)
+        angle.legend(fontsize=7, loc="upper right")
+    fig.suptitle(title)
+    save(fig, folder, name)
+
+
+def gait_figures(r, folder):
+    """The paper's figures 12 and 13 on the walking gait (section 13): the joints over three
+    strides late in the walk, learning off and with the learners, before any of them fell."""
+    gait_strides([("learning off", r["gait-off"])],
+                 "Fig. 12: walking forward, learning off (left leg)", folder, "fig12_gait_off",
+                 GAIT_STRIDES)
+    gait_strides([("default FAM", r["gait-fam"]), ("ILC", r["gait-ilc"])],
+                 "Fig. 13: walking forward with the learners (left leg)", folder,
+                 "fig13_gait_learners", GAIT_STRIDES)
+
+
 def rms_per_cycle(ax, run, style="-", suffix=""):
     for j in JOINTS:
         rms = run.cycles(j)
@@ -435,6 +486,7 @@ def balance_figures(r, folder):
 def figures(r, folder):
     os.makedirs(folder, exist_ok=True)
     balance_figures(r, folder)
+    gait_figures(r, folder)
     off, fam = r["crouch-off"], r["crouch-fam"]
     limit = 1.1 * max(max(run.joints[f"l_{j}"]["max_deg"] for j in JOINTS) for run in (off, fam))
     errors_vs_time(off, "Fig. 6: joint position errors, crouch, FAM off", folder,

@@ -240,6 +240,11 @@ std::optional<int> Daemon::open_live_view() {
         spdlog::warn("joint {} is not in {}: left out of /jointd/transforms", name,
                      settings.urdf.string());
       }
+      if (!assembly_.backend->feet().empty()) {
+        balance_scene_.emplace(
+            *robot_poses_, assembly_.backend->feet(),
+            assembly_.balance ? assembly_.balance->settings().min_foot_load_n : 0.0);
+      }
     }
     if (settings.listen.empty()) return std::nullopt;  // the robot's model for a recording only
     live_ = std::make_unique<live::FoxgloveServer>(settings,
@@ -467,19 +472,22 @@ void Daemon::drain() {
       [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
   const bool joints_wanted = wanted(live::kJoints);
   const bool transforms_wanted = robot_poses_ && wanted(live::kTransforms);
+  const bool balance_wanted = balance_scene_ && wanted(live::kBalance);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
     if (csv_) csv_->write(row);
     if (joints_wanted)
       publish(live::kJoints, row.time, live::joints_message(row, joint_names_, feet_));
     if (transforms_wanted) publish_transforms(row);
+    if (balance_wanted) publish_balance(row);
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {
     report_->add(record);
     log_cycle(record);
     systemd_->status(fmt::format("cycle {} done", record.cycle));
     if (server_) server_->publish("cycles", service_->cycle_notification(record));
+    walked_.add(record.gait);
     if (wanted(live::kCycles)) {
-      publish(live::kCycles, record.end_time, live::cycle_message(record, joint_names_));
+      publish(live::kCycles, record.end_time, live::cycle_message(record, joint_names_, walked_));
     }
   });
   const bool supervisor_wanted = wanted(live::kSupervisor);
@@ -517,6 +525,17 @@ void Daemon::publish_transforms(const core::TelemetryRow& row) {
   if (live_ && live_->subscribed(live::kTransforms)) {
     live_->publish(live::kTransforms, live::unix_now_ns(),
                    robot_poses_->message(row, live_start_ns_ + loop_ns));
+  }
+}
+
+// Stamped as the transforms are, which place the robot it is drawn beside.
+void Daemon::publish_balance(const core::TelemetryRow& row) {
+  const auto loop_ns = static_cast<std::uint64_t>(row.time * 1e9);
+  const kinematics::BasePose base = robot_poses_->base(row);
+  if (recorder_) record(live::kBalance, row.time, balance_scene_->message(row, base, loop_ns));
+  if (live_ && live_->subscribed(live::kBalance)) {
+    live_->publish(live::kBalance, live::unix_now_ns(),
+                   balance_scene_->message(row, base, live_start_ns_ + loop_ns));
   }
 }
 

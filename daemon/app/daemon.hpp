@@ -54,6 +54,7 @@
 #include "control/dispatcher.hpp"
 #include "control/server.hpp"
 #include "core/control_loop.hpp"
+#include "live/balance_scene.hpp"
 #include "live/foxglove_server.hpp"
 #include "live/log_sink.hpp"
 #include "live/recorder.hpp"
@@ -114,6 +115,7 @@ class Daemon {
   void publish(live::Channel channel, double loop_time_s, std::string payload);
   void record(live::Channel channel, double loop_time_s, std::string_view payload);
   void publish_transforms(const core::TelemetryRow& row);
+  void publish_balance(const core::TelemetryRow& row);
   void record_log_lines();
   void close_recording();
   void log_cycle(const core::CycleRecord& record);
@@ -146,10 +148,12 @@ class Daemon {
   std::optional<live::Recorder> recorder_;  // --record, until the recording fails or closes
   bool recording_failed_ = false;           // an error exit at the end
   Clock::time_point next_health_;
-  std::vector<std::string> joint_names_;         // for the live view's messages
-  std::vector<hal::FootInfo> feet_;              // the backend's, for the live view's messages
-  std::optional<live::RobotPoses> robot_poses_;  // with daemon.foxglove.urdf
-  std::uint64_t live_start_ns_ = 0;              // the loop's time 0 on the Unix clock
+  std::vector<std::string> joint_names_;             // for the live view's messages
+  std::vector<hal::FootInfo> feet_;                  // the backend's, for the live view's messages
+  std::optional<live::RobotPoses> robot_poses_;      // with daemon.foxglove.urdf
+  std::optional<live::BalanceScene> balance_scene_;  // with it and the backend's feet
+  live::WalkTotals walked_;                          // the cycles' steps and distance so far
+  std::uint64_t live_start_ns_ = 0;                  // the loop's time 0 on the Unix clock
   std::optional<core::ControlLoop> loop_;
   std::optional<tables::LearnerGateway> learners_;
   std::optional<tables::LearnedTables> tables_;

@@ -487,6 +487,13 @@ void ControlLoop::push_telemetry(double time) noexcept {
     row.balance_valid = true;
     row.cop = balance_->sample().cop;
     row.margin = balance_->sample().margin;
+    const auto vertices = balance_->support().vertices();
+    row.support_count = static_cast<std::uint32_t>(std::min(vertices.size(), row.support.size()));
+    std::copy_n(vertices.begin(), row.support_count, row.support.begin());
+  }
+  if (const motion::GaitPoint* plan = stabiliser_.plan()) {
+    row.walking = true;
+    row.plan = *plan;
   }
   if (!telemetry_->try_push(row)) telemetry_dropped_.fetch_add(1, std::memory_order_relaxed);
 }

@@ -111,6 +111,13 @@ struct TelemetryRow {
   bool balance_valid = false;
   balance::Point cop;  // m, in the ground frame under the pelvis (balance/balance_estimator.hpp)
   double margin = 0;   // m
+  // The support polygon's vertices in the same frame, counter-clockwise (with balance_valid).
+  std::uint32_t support_count = 0;
+  std::array<balance::Point, balance::kMaxSupportPoints> support{};
+  // A walking gait's plan at the row's tick, in the same frame (the stabiliser's, for the live
+  // view): valid only while walking.
+  bool walking = false;
+  motion::GaitPoint plan;
 };
 
 struct LoopCounters {

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <type_traits>
 
+#include "control/field_json.hpp"
+
 namespace jointd::live {
 
 using Json = nlohmann::json;
@@ -50,7 +52,27 @@ Json joints_schema() {
                  {"feet", array_of(std::move(foot))}});
 }
 
+// A struct's declared fields (settings/fields.hpp) as a schema's properties, under their keys.
+template <class Struct>
+Json fields_schema() {
+  Json properties = Json::object();
+  settings::for_each_field<Struct>([&](const auto& field) {
+    properties[std::string(field.key)] =
+        std::is_floating_point_v<typename std::decay_t<decltype(field)>::value_type> ? number()
+                                                                                     : integer();
+  });
+  return object(std::move(properties));
+}
+
 Json cycles_schema() {
+  Json gait = fields_schema<core::CycleGait>();
+  gait["properties"]["steps_total"] = integer();
+  gait["properties"]["distance_total_m"] = number();
+  gait["description"] =
+      "a gait's cycle (a stride): the steps its plan began and the pelvis's travel in it, the "
+      "run's totals so far, and the measured ZMP's RMS error from the planned in single support";
+  Json balance = fields_schema<core::CycleBalance>();
+  balance["description"] = "the cycle's balance from the feet's load cells (docs/balance.md)";
   return object({{"cycle", integer()},
                  {"end_time_s", number()},
                  {"max_tilt_deg", number()},
@@ -58,7 +80,9 @@ Json cycles_schema() {
                  {"joints", array_of(object({{"name", string()},
                                              {"rms_deg", number()},
                                              {"max_deg", number()},
-                                             {"learning_frozen", Json{{"type", "boolean"}}}}))}});
+                                             {"learning_frozen", Json{{"type", "boolean"}}}}))},
+                 {"balance", std::move(balance)},
+                 {"gait", std::move(gait)}});
 }
 
 // Foxglove's well-known foxglove.Log (its JSON Schema, trimmed of descriptions and of the
@@ -78,13 +102,9 @@ Json log_schema() {
 
 // One stage's or controller's figures (core::StageSummary) with its name.
 Json stage_figures_schema() {
-  Json properties{{"name", string()}};
-  settings::for_each_field<core::StageSummary>([&](const auto& field) {
-    properties[std::string(field.key)] =
-        std::is_floating_point_v<typename std::decay_t<decltype(field)>::value_type> ? number()
-                                                                                     : integer();
-  });
-  return object(std::move(properties));
+  Json schema = fields_schema<core::StageSummary>();
+  schema["properties"]["name"] = string();
+  return schema;
 }
 
 Json stage_timing_schema() {
@@ -153,19 +173,30 @@ Json time_schema() {
                 {"nsec", Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}}};
 }
 
+// One of Foxglove's well-known schemas: its properties, all of them required.
+Json foxglove_object(const char* title, Json properties) {
+  Json schema = object(std::move(properties));
+  schema["title"] = title;
+  schema["required"] = Json::array();
+  for (const auto& [key, value] : schema["properties"].items()) schema["required"].push_back(key);
+  return schema;
+}
+
+Json xyz(const char* title) {
+  return foxglove_object(title, {{"x", number()}, {"y", number()}, {"z", number()}});
+}
+Json quaternion_schema() {
+  return foxglove_object("foxglove.Quaternion",
+                         {{"x", number()}, {"y", number()}, {"z", number()}, {"w", number()}});
+}
+
 // Foxglove's well-known foxglove.FrameTransforms (its JSON Schema, trimmed of descriptions).
 Json frame_transforms_schema() {
-  Json vector3 = object({{"x", number()}, {"y", number()}, {"z", number()}});
-  vector3["title"] = "foxglove.Vector3";
-  vector3["required"] = {"x", "y", "z"};
-  Json quaternion = object({{"x", number()}, {"y", number()}, {"z", number()}, {"w", number()}});
-  quaternion["title"] = "foxglove.Quaternion";
-  quaternion["required"] = {"x", "y", "z", "w"};
   Json transform = object({{"timestamp", time_schema()},
                            {"parent_frame_id", string()},
                            {"child_frame_id", string()},
-                           {"translation", std::move(vector3)},
-                           {"rotation", std::move(quaternion)}});
+                           {"translation", xyz("foxglove.Vector3")},
+                           {"rotation", quaternion_schema()}});
   transform["title"] = "foxglove.FrameTransform";
   transform["required"] = {"timestamp", "parent_frame_id", "child_frame_id", "translation",
                            "rotation"};
@@ -175,19 +206,83 @@ Json frame_transforms_schema() {
   return schema;
 }
 
+// Foxglove's well-known foxglove.SceneUpdate (its JSON Schema, trimmed of descriptions), with the
+// primitives the balance scene draws (lines, triangles, spheres) in full and the others it sends
+// empty as bare arrays.
+Json scene_update_schema() {
+  const Json boolean{{"type", "boolean"}};
+  const Json pose = foxglove_object("foxglove.Pose", {{"position", xyz("foxglove.Vector3")},
+                                                      {"orientation", quaternion_schema()}});
+  const Json color = foxglove_object(
+      "foxglove.Color", {{"r", number()}, {"g", number()}, {"b", number()}, {"a", number()}});
+  const Json points = array_of(xyz("foxglove.Point3"));
+  const Json indices = array_of(Json{{"type", "integer"}, {"minimum", 0}});
+  const auto enumeration = [](const char* title, std::initializer_list<const char*> names) {
+    Json choices = Json::array();
+    int value = 0;
+    for (const char* name : names) choices.push_back(Json{{"title", name}, {"const", value++}});
+    return Json{{"title", title}, {"oneOf", std::move(choices)}};
+  };
+  const Json line = foxglove_object(
+      "foxglove.LinePrimitive",
+      {{"type", enumeration("foxglove.LineType", {"LINE_STRIP", "LINE_LOOP", "LINE_LIST"})},
+       {"pose", pose},
+       {"thickness", number()},
+       {"scale_invariant", boolean},
+       {"points", points},
+       {"color", color},
+       {"colors", array_of(color)},
+       {"indices", indices}});
+  const Json triangles =
+      foxglove_object("foxglove.TriangleListPrimitive", {{"pose", pose},
+                                                         {"points", points},
+                                                         {"color", color},
+                                                         {"colors", array_of(color)},
+                                                         {"indices", indices}});
+  const Json sphere =
+      foxglove_object("foxglove.SpherePrimitive",
+                      {{"pose", pose}, {"size", xyz("foxglove.Vector3")}, {"color", color}});
+  Json duration = time_schema();
+  duration["title"] = "duration";
+  duration["properties"]["sec"].erase("minimum");
+  const Json entity = foxglove_object(
+      "foxglove.SceneEntity",
+      {{"timestamp", time_schema()},
+       {"frame_id", string()},
+       {"id", string()},
+       {"lifetime", std::move(duration)},
+       {"frame_locked", boolean},
+       {"metadata", array_of(foxglove_object("foxglove.KeyValuePair",
+                                             {{"key", string()}, {"value", string()}}))},
+       {"arrows", Json{{"type", "array"}}},
+       {"cubes", Json{{"type", "array"}}},
+       {"spheres", array_of(sphere)},
+       {"cylinders", Json{{"type", "array"}}},
+       {"lines", array_of(line)},
+       {"triangles", array_of(triangles)},
+       {"texts", Json{{"type", "array"}}},
+       {"models", Json{{"type", "array"}}}});
+  const Json deletion = foxglove_object(
+      "foxglove.SceneEntityDeletion",
+      {{"timestamp", time_schema()},
+       {"type", enumeration("foxglove.SceneEntityDeletionType", {"MATCHING_ID", "ALL"})},
+       {"id", string()}});
+  return foxglove_object("foxglove.SceneUpdate",
+                         {{"deletions", array_of(deletion)}, {"entities", array_of(entity)}});
+}
+
 Json robot_description_schema() {
   Json schema = object({{"data", string()}});
   schema["description"] = "the robot's URDF, for Foxglove's 3D panel";
   return schema;
 }
 
-constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
+}  // namespace
 
 Json timestamp(std::int64_t unix_ns) {
+  constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
   return Json{{"sec", unix_ns / kNanosPerSecond}, {"nsec", unix_ns % kNanosPerSecond}};
 }
-
-}  // namespace
 
 const std::vector<ChannelDescriptor>& channels() {
   static const std::vector<ChannelDescriptor> list{
@@ -198,6 +293,7 @@ const std::vector<ChannelDescriptor>& channels() {
       {"/jointd/supervisor", "jointd.SupervisorEvent", supervisor_schema().dump()},
       {"/jointd/transforms", "foxglove.FrameTransforms", frame_transforms_schema().dump()},
       {"/robot_description", "std_msgs/String", robot_description_schema().dump()},
+      {"/jointd/balance", "foxglove.SceneUpdate", scene_update_schema().dump()},
   };
   return list;
 }
@@ -234,7 +330,13 @@ std::string joints_message(const core::TelemetryRow& row, std::span<const std::s
       .dump();
 }
 
-std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names) {
+void WalkTotals::add(const core::CycleGait& cycle) noexcept {
+  steps += cycle.steps;
+  distance += cycle.distance;
+}
+
+std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names,
+                          const WalkTotals& walked) {
   Json joints = Json::array();
   for (std::size_t j = 0; j < record.joint_count && j < names.size(); ++j) {
     joints.push_back(Json{{"name", names[j]},
@@ -242,12 +344,18 @@ std::string cycle_message(const core::CycleRecord& record, std::span<const std::
                           {"max_deg", settings::degrees(record.max_abs[j])},
                           {"learning_frozen", ((record.learning_frozen >> j) & 1U) != 0}});
   }
-  return Json{{"cycle", record.cycle},
-              {"end_time_s", record.end_time},
-              {"max_tilt_deg", settings::degrees(record.max_tilt)},
-              {"min_height_m", record.min_height},
-              {"joints", joints}}
-      .dump();
+  Json message{{"cycle", record.cycle},
+               {"end_time_s", record.end_time},
+               {"max_tilt_deg", settings::degrees(record.max_tilt)},
+               {"min_height_m", record.min_height},
+               {"joints", joints}};
+  if (record.balance.measured_s > 0) message["balance"] = control::fields_json(record.balance);
+  if (record.gait.steps > 0) {  // a walk's cycle, as the control socket's notification has it
+    Json& gait = message["gait"] = control::fields_json(record.gait);
+    gait["steps_total"] = walked.steps;
+    gait["distance_total_m"] = walked.distance;
+  }
+  return message.dump();
 }
 
 std::string log_message(const LogLine& line) {
@@ -319,10 +427,7 @@ RobotPoses::RobotPoses(kinematics::RobotModel model, std::span<const std::string
   }
 }
 
-std::string RobotPoses::message(const core::TelemetryRow& row, std::uint64_t unix_ns) {
-  for (std::size_t j = 0; j < positions_.size() && j < row.joint_count; ++j) {
-    positions_[j] = row.joints[j].measured;
-  }
+kinematics::BasePose RobotPoses::base(const core::TelemetryRow& row) const noexcept {
   kinematics::BasePose base;
   base.position.z = standing_height_;
   if (row.base.valid) {
@@ -333,7 +438,14 @@ std::string RobotPoses::message(const core::TelemetryRow& row, std::uint64_t uni
     base.position = {row.base.x, row.base.y, row.base.height};
     base.yaw = row.base.yaw;
   }
-  model_.update(order_, positions_, base, transforms_);
+  return base;
+}
+
+std::string RobotPoses::message(const core::TelemetryRow& row, std::uint64_t unix_ns) {
+  for (std::size_t j = 0; j < positions_.size() && j < row.joint_count; ++j) {
+    positions_[j] = row.joints[j].measured;
+  }
+  model_.update(order_, positions_, base(row), transforms_);
   return transforms_message(transforms_, unix_ns);
 }
 

@@ -27,6 +27,7 @@ enum Channel : std::uint32_t {
   kSupervisor,        // the learning supervisor's decisions
   kTransforms,        // foxglove.FrameTransforms, the links' poses (needs a URDF)
   kRobotDescription,  // {"data": URDF text}, what Foxglove's 3D panel draws (needs a URDF)
+  kBalance,           // foxglove.SceneUpdate: feet, ZMPs, support polygon (needs a URDF)
   kChannelCount
 };
 
@@ -39,6 +40,9 @@ struct ChannelDescriptor {
 const std::vector<ChannelDescriptor>& channels();
 // The channels to advertise: every one with a robot model, without one those before kTransforms.
 std::vector<ChannelDescriptor> channels_for(bool robot_model);
+
+// Foxglove's time (`{sec, nsec}`) of a time in nanoseconds.
+nlohmann::json timestamp(std::int64_t unix_ns);
 
 // foxglove.Log's levels.
 enum class LogLevel : std::uint8_t { kUnknown, kDebug, kInfo, kWarning, kError, kFatal };
@@ -56,8 +60,17 @@ struct LogLine {
 // backend has them (`feet`: Backend::feet(), the row's order).
 std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names,
                            std::span<const hal::FootInfo> feet);
-// /jointd/cycles: one finished cycle's RMS and largest error per joint.
-std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names);
+// The walk so far: every cycle's steps and distance, summed as the run report sums them.
+struct WalkTotals {
+  std::uint64_t steps = 0;
+  double distance = 0;  // m
+  void add(const core::CycleGait& cycle) noexcept;
+};
+
+// /jointd/cycles: one finished cycle's RMS and largest error per joint, its balance where the
+// feet are measured and, a gait's, its walk with `walked` (this cycle included).
+std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names,
+                          const WalkTotals& walked);
 // /jointd/log: foxglove.Log.
 std::string log_message(const LogLine& line);
 // /jointd/supervisor: one decision of the learning supervisor; `names` by joint index.
@@ -86,9 +99,11 @@ class RobotPoses {
   // The base's height when it is not measured: standing straight, the lowest link frame (GuRoo's
   // ankles) on the floor.
   double standing_height() const noexcept { return standing_height_; }
-  // The row's measured angles and its base: where the backend placed it (the simulator) the
-  // pelvis at its x, y, height and roll, pitch, yaw; with only the attitude known (an IMU) roll
-  // and pitch at standing_height(); unmeasured level at standing_height(). Stamped `unix_ns`.
+  // The row's base: where the backend placed it (the simulator) the pelvis at its x, y, height
+  // and roll, pitch, yaw; with only the attitude known (an IMU) roll and pitch at
+  // standing_height(); unmeasured level at standing_height().
+  kinematics::BasePose base(const core::TelemetryRow& row) const noexcept;
+  // The row's measured angles at its base(). Stamped `unix_ns`.
   std::string message(const core::TelemetryRow& row, std::uint64_t unix_ns);
 
  private:

@@ -186,7 +186,9 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
     if (row.balance_valid) {
       ++balanced;
       EXPECT_GT(row.margin, 0.02) << "standing: the centre of pressure well inside both soles";
+      EXPECT_GE(row.support_count, 4u) << "the live view's support polygon: both soles' hull";
     }
+    EXPECT_FALSE(row.walking) << "a crouch has no gait plan";
     ++rows;
   });
   EXPECT_EQ(rows, 50u);
@@ -218,6 +220,11 @@ TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
   EXPECT_TRUE(loop.motion_running()) << "the stride has begun";
   EXPECT_GT(loop.stabiliser_counters().corrected_ticks, 200u) << "the stabiliser acted";
+  double last_step = 0;  // the plan the rows carry to the live view, its steps counting up
+  loop.telemetry().drain([&](const core::TelemetryRow& row) {
+    if (row.walking) last_step = row.plan.step;
+  });
+  EXPECT_GE(last_step, 3.0) << "the lead-in's steps and the stride's first";
   loop.shut_down();
 }
 

@@ -51,6 +51,17 @@ add_test(NAME live_sim_transforms_read_by_mcap_core
 set_tests_properties(live_sim_transforms_read_by_mcap_core PROPERTIES TIMEOUT 300
                      FIXTURES_SETUP sim_recording)
 
+# The simulated GuRoo's walk recorded with its URDF: the balance scene (the soles, the support
+# polygon, the measured and planned ZMP) is Foxglove's SceneUpdate, where the transforms and the
+# load cells put it, and the cycles carry the steps and distance the report has.
+add_test(NAME live_sim_balance_read_by_mcap_core
+         COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
+                 -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/configs/sim_gait_urdf.yaml -DDURATION=8
+                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/mcap-reader/check_sim_balance.js
+                 -DCHECK_ARGS=20 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sim_balance
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/jointd_record_read_by_mcap_core.cmake)
+set_tests_properties(live_sim_balance_read_by_mcap_core PROPERTIES TIMEOUT 300)
+
 # The committed Foxglove layout names only what that recording (the advertised channels) has.
 add_test(NAME live_foxglove_layout
          COMMAND ${NODE_EXECUTABLE}

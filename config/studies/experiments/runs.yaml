@@ -39,5 +39,9 @@ motions:
   load-fam-paper: {config: ../../experiments/load-fam-paper.yaml, duration_s: 154}
   load-fam-paper-noqueue: {config: ../../experiments/load-fam-paper-noqueue.yaml, duration_s: 154}
   walk-fam-paper-noqueue: {config: ../../experiments/walk-fam-paper-noqueue.yaml, duration_s: 116}
+  # walking forward (docs/results.md, 13): 60 strides after the lead-in, for figures 12 and 13
+  gait-off: {config: ../../experiments/gait-off.yaml, duration_s: 90}
+  gait-fam: {config: ../../experiments/gait-fam.yaml, duration_s: 90}
+  gait-ilc: {config: ../../experiments/gait-ilc.yaml, duration_s: 90}
 objective: {joints: [l_knee_pitch]}
 run: {dir: "{motion}", telemetry: true}

@@ -3,9 +3,10 @@
 // server take the same list, daemon/live/channels.hpp): the layout is Foxglove's exported form
 // (configById, globalVariables, userNodes, playbackConfig, and a layout tree of "Type!id" panels,
 // each configured exactly once); the panels are a 3D panel in the `world` frame drawing
-// /robot_description with /jointd/transforms, plots of the six pitch joints' errors, a Parameters
-// and a Log panel; every topic the layout names is a channel of the recording, and every joint a
-// plot picks by name is in the recorded /jointd/joints messages.
+// /robot_description with /jointd/transforms and the balance scene (/jointd/balance), plots of the
+// six pitch joints' errors, a Parameters and a Log panel; every topic the layout names is a channel
+// of the recording, and every joint a plot picks by name is in the recorded /jointd/joints
+// messages.
 //
 //   node check_foxglove_layout.js LAYOUT.json RUN.mcap
 "use strict";
@@ -44,6 +45,7 @@ async function main() {
   assert.equal(urdf.topic, "/robot_description");
   topics.push(urdf.topic, ...Object.keys(threeD.topics));
   assert.ok(threeD.topics["/jointd/transforms"]?.visible, "the transforms are not shown");
+  assert.ok(threeD.topics["/jointd/balance"]?.visible, "the balance scene is not shown");
 
   const plotted = [];
   for (const plot of ofType("Plot")) {
