@@ -357,12 +357,13 @@ def errors_vs_time(run, title, folder, name, limit):
     save(fig, folder, name)
 
 
-def stride_window(run, first, count):
-    """The start and end (s) of strides first .. first + count - 1 of a gait run: its cycles."""
+def stride_bounds(run, first, count):
+    """Where strides first .. first + count - 1 of a gait run (its cycles) begin, and the last ends
+    (s)."""
     ends = [c["end_s"] for c in run.report["cycle_summary"]]
     if len(ends) < first + count:
         sys.exit(f"plot_results: {run.folder} has {len(ends)} strides, not {first + count}")
-    return ends[first - 1], ends[first + count - 1]
+    return ends[first - 1:first + count]
 
 
 def gait_strides(runs, title, folder, name, first, count=3):
@@ -370,9 +371,10 @@ def gait_strides(runs, title, folder, name, first, count=3):
     column each): the angle desired (dashed) against measured, and the error beneath."""
     columns = [f"l_{j}.{v}_rad" for j in JOINTS for v in ("desired", "measured", "error")]
     fig, axes = plt.subplots(2, len(runs), figsize=(4.6 * len(runs) + 1.4, 6), sharex="col",
-                             squeeze=False)
+                             sharey="row", squeeze=False)
     for (label, run), (angle, error) in zip(runs, zip(*axes)):
-        begin, end = stride_window(run, first, count)
+        bounds = stride_bounds(run, first, count)
+        begin, end = bounds[0], bounds[-1]
         time, data = run.telemetry(columns)
         rows = [i for i, t in enumerate(time) if begin < t <= end]
         t = [time[i] for i in rows]
@@ -382,9 +384,9 @@ def gait_strides(runs, title, folder, name, first, count=3):
             angle.plot(t, deg["desired"], "--", lw=0.9, color=COLOURS[j])
             angle.plot(t, deg["measured"], lw=0.9, color=COLOURS[j], label=LABELS[j])
             error.plot(t, deg["error"], lw=0.8, color=COLOURS[j], label=LABELS[j])
-        for k in range(count + 1):  # the strides' boundaries
+        for bound in bounds:
             for ax in (angle, error):
-                ax.axvline(begin + (end - begin) * k / count, color="k", lw=0.4, alpha=0.4)
+                ax.axvline(bound, color="k", lw=0.4, alpha=0.4)
         angle.set_title(f"{label}: strides {first}-{first + count - 1}", fontsize=9)
         angle.set_ylabel("angle (deg; dashed: desired)")
         error.set_ylabel("position error (deg)")

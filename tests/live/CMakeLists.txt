@@ -56,7 +56,7 @@ set_tests_properties(live_sim_transforms_read_by_mcap_core PROPERTIES TIMEOUT 30
 # load cells put it, and the cycles carry the steps and distance the report has.
 add_test(NAME live_sim_balance_read_by_mcap_core
          COMMAND ${CMAKE_COMMAND} -DJOINTD=$<TARGET_FILE:jointd>
-                 -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/configs/sim_gait_urdf.yaml -DDURATION=8
+                 -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/configs/sim_gait_urdf.yaml -DDURATION=9
                  -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/mcap-reader/check_sim_balance.js
                  -DCHECK_ARGS=20 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sim_balance
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/jointd_record_read_by_mcap_core.cmake)

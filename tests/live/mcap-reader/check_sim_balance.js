@@ -5,13 +5,13 @@
 //    name), and the schema the file advertises names only what that schema has, the same way;
 //  - one scene per telemetry row; each sole's outline is the foot's load cells (the URDF's contact
 //    spheres, from the recorded /robot_description) where the same row's /jointd/transforms put
-//    them, chained from the world; a loaded foot's sole lies on the floor;
-//  - the support polygon is the convex hull of the loaded feet's cells (a foot with at least
+//    them, chained from the world; a loaded foot's lowest cell is on the floor;
+//  - the support polygon is the convex hull of the loaded feet's cells (its corners; a foot with at least
 //    MIN_LOAD_N on its cells in the row's /jointd/joints), and the measured ZMP is the
 //    force-weighted mean of those cells and, back in the ground frame under the pelvis, the
 //    telemetry's cop_x_mm, cop_y_mm, with its margin_mm;
-//  - the planned ZMP is there while walking, under the stance foot in single support, its step
-//    counting up; and /jointd/cycles carries each stride's steps and distance with running totals
+//  - the planned ZMP is there while walking, under the stance foot in single support, the single
+//    supports going from one foot to the other; and /jointd/cycles carries each stride's steps and distance with running totals
 //    that end at the run report's gait.steps and gait.distance_m.
 //
 //   node check_sim_balance.js RUN.mcap REPORT.json TELEMETRY.csv MIN_LOAD_N
@@ -121,6 +121,16 @@ function hull(points) {
   };
   return [...half(p), ...half([...p].reverse())];
 }
+// A convex polygon without the vertices that lie on the line of their neighbours (to 0.1 µm):
+// rounding decides whether a hull keeps such a one.
+function corners(polygon) {
+  return polygon.filter((v, i) => {
+    const a = polygon[(i + polygon.length - 1) % polygon.length];
+    const b = polygon[(i + 1) % polygon.length];
+    const cross = (b.x - a.x) * (v.y - a.y) - (b.y - a.y) * (v.x - a.x);
+    return Math.abs(cross) / Math.hypot(b.x - a.x, b.y - a.y) > 1e-7;
+  });
+}
 const inside = (polygon, q) => polygon.every((a, i) => {
   const b = polygon[(i + 1) % polygon.length];
   return (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x) >= 0;
@@ -197,7 +207,9 @@ async function main() {
     assert.equal(samples.length, telemetry.length, "one sample per telemetry row");
 
     let worst = { foot: 0, floor: 0, polygon: 0, zmp: 0, cop: 0 };
-    let walking = 0, singleSupport = 0, plannedUnderFoot = 0, lastStep = -1;
+    let walking = 0, singleSupport = 0, plannedUnderFoot = 0, alternations = 0;
+    let lastSingle, previous;  // the last single support's foot, the last row's support
+    const planSteps = new Set();  // the plan's steps drawn
     samples.forEach(({ joints, transforms, balance }, row) => {
       assert.ok(joints && transforms && balance, `row ${row}: joints, transforms and balance`);
       validate(balance, SceneUpdate, "/jointd/balance");
@@ -224,7 +236,8 @@ async function main() {
         }
         const footLoad = foot.forces_n.reduce((a, b) => a + b, 0);
         if (!foot.valid || footLoad < minLoad) return;
-        for (const p of outline) worst.floor = Math.max(worst.floor, Math.abs(p.z));
+        // It may roll onto an edge, but its lowest cell is on the floor.
+        worst.floor = Math.max(worst.floor, Math.abs(Math.min(...outline.map((p) => p.z))));
         loadedCells.push(...world);
         world.forEach((w, c) => {
           weighted.x += foot.forces_n[c] * w.x;
@@ -237,7 +250,7 @@ async function main() {
         assert.ok(!Number.isFinite(csv.cop_x_mm), `row ${row}: the balance measured, no polygon drawn`);
       } else {
         const polygon = entity.get("support_polygon").lines[0].points;
-        samePoints(polygon, hull(loadedCells), 1e-6, `row ${row} support polygon`);
+        samePoints(corners(polygon), corners(hull(loadedCells)), 1e-6, `row ${row} support polygon`);
         const zmp = entity.get("measured_zmp").spheres[0].pose.position;
         const expected = { x: weighted.x / load, y: weighted.y / load };
         worst.zmp = Math.max(worst.zmp, Math.hypot(zmp.x - expected.x, zmp.y - expected.y));
@@ -255,9 +268,13 @@ async function main() {
       if (entity.has("planned_zmp")) {
         ++walking;
         const meta = Object.fromEntries(entity.get("planned_zmp").metadata.map((kv) => [kv.key, kv.value]));
-        const step = Number(meta.step);
-        assert.ok(step >= lastStep, `row ${row}: step ${step} after ${lastStep}`);
-        lastStep = step;
+        planSteps.add(meta.plan_step);
+        if (meta.support !== "double" && previous === "double") {  // a single support begins
+          assert.ok(meta.support !== lastSingle, `row ${row}: ${meta.support} foot again`);
+          if (lastSingle !== undefined) ++alternations;
+          lastSingle = meta.support;
+        }
+        previous = meta.support;
         if (meta.support !== "double") {
           ++singleSupport;
           const stance = meta.support === "left" ? "l_foot" : "r_foot";
@@ -268,11 +285,12 @@ async function main() {
       }
     });
     assert.ok(worst.foot < 1e-9, `a sole's outline is ${worst.foot} m off its cells`);
-    assert.ok(worst.floor < 0.01, `a loaded sole is ${worst.floor} m off the floor`);
+    assert.ok(worst.floor < 0.005, `a loaded sole's lowest cell is ${worst.floor} m off the floor`);
     assert.ok(worst.zmp < 1e-6, `the measured ZMP is ${worst.zmp} m off the cells' weighted mean`);
     assert.ok(worst.cop < 0.008, `the measured ZMP is ${worst.cop} mm off the telemetry's`);  // %.2f mm
     assert.ok(walking > samples.length / 2, `the plan was drawn in ${walking} of ${samples.length} rows`);
-    assert.ok(lastStep >= 3, `the plan reached step ${lastStep} only`);
+    assert.ok(planSteps.size >= 4 && alternations >= 4,
+              `the plan drew ${planSteps.size} steps, its single supports changed feet ${alternations} times`);
     assert.ok(singleSupport > 0 && plannedUnderFoot >= 0.9 * singleSupport,
               `the planned ZMP was under the stance foot in ${plannedUnderFoot} of ${singleSupport} single-support rows`);
 
@@ -290,10 +308,10 @@ async function main() {
     assert.ok(cycles.length > 0 && steps === report.gait.steps, `${steps} steps, the report ${report.gait.steps}`);
     assert.ok(Math.abs(distance - report.gait.distance_m) < 1e-9, `${distance} m, the report ${report.gait.distance_m}`);
     console.log(`${file}: ${samples.length} scenes of Foxglove's SceneUpdate; soles within ` +
-                `${worst.foot.toExponential(1)} m of their cells, loaded ones within ` +
+                `${worst.foot.toExponential(1)} m of their cells, loaded ones' lowest within ` +
                 `${(worst.floor * 1000).toFixed(1)} mm of the floor; measured ZMP within ` +
                 `${worst.cop.toFixed(3)} mm of the telemetry; planned ZMP under the stance foot in ` +
-                `${plannedUnderFoot} of ${singleSupport} single-support rows, up to step ${lastStep}; ` +
+                `${plannedUnderFoot} of ${singleSupport} single-support rows, ${alternations} changes of foot; ` +
                 `${cycles.length} cycles, ${steps} steps, ${distance.toFixed(3)} m`);
   } finally {
     await handle.close();
