@@ -247,8 +247,8 @@ std::optional<int> Daemon::open_live_view() {
       }
     }
     if (settings.listen.empty()) return std::nullopt;  // the robot's model for a recording only
-    live_ = std::make_unique<live::FoxgloveServer>(settings,
-                                                   live::channels_for(robot_poses_.has_value()));
+    live_ = std::make_unique<live::FoxgloveServer>(
+        settings, live::channels_for(robot_poses_.has_value(), balance_scene_.has_value()));
     if (robot_poses_) {
       live_->latch(live::kRobotDescription,
                    live::robot_description_message(robot_poses_->model().urdf()));
@@ -264,7 +264,8 @@ std::optional<int> Daemon::open_live_view() {
 std::optional<int> Daemon::open_recording() {
   if (options_.record.empty()) return std::nullopt;
   try {
-    recorder_.emplace(options_.record, live::channels_for(robot_poses_.has_value()));
+    recorder_.emplace(options_.record,
+                      live::channels_for(robot_poses_.has_value(), balance_scene_.has_value()));
     if (robot_poses_) {
       record(live::kRobotDescription, 0.0,
              live::robot_description_message(robot_poses_->model().urdf()));

@@ -206,7 +206,7 @@ std::string BalanceScene::message(const core::TelemetryRow& row, const kinematic
         sphere(on_floor(base, {row.plan.zmp_x, row.plan.zmp_y}), kPlanned));
     planned["metadata"].push_back(key_value("support", support_name(row.plan.support)));
     planned["metadata"].push_back(
-        key_value("step", std::to_string(static_cast<long long>(row.plan.step))));
+        key_value("plan_step", std::to_string(static_cast<long long>(row.plan.step))));
     planned["metadata"].push_back(key_value("phase", std::to_string(row.phase)));
     entities.push_back(std::move(planned));
   }

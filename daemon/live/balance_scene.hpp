@@ -29,7 +29,8 @@ class BalanceScene {
   // entity (what the row does not measure disappears), then the entities `feet` (a line loop per
   // sole, green while the foot carries `min_load_n`, grey when not), and with the balance measured
   // `support_polygon` (its outline and a translucent fill) and `measured_zmp` (a sphere), and
-  // while a gait walks `planned_zmp` (a sphere; its support and step as metadata).
+  // while a gait walks `planned_zmp` (a sphere; its support, the plan's step and the phase as
+  // metadata).
   std::string message(const core::TelemetryRow& row, const kinematics::BasePose& base,
                       std::uint64_t unix_ns);
 

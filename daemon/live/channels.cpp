@@ -298,9 +298,10 @@ const std::vector<ChannelDescriptor>& channels() {
   return list;
 }
 
-std::vector<ChannelDescriptor> channels_for(bool robot_model) {
+std::vector<ChannelDescriptor> channels_for(bool robot_model, bool feet) {
   const std::vector<ChannelDescriptor>& all = channels();
-  return {all.begin(), robot_model ? all.end() : all.begin() + kTransforms};
+  const Channel end = !robot_model ? kTransforms : !feet ? kBalance : kChannelCount;
+  return {all.begin(), all.begin() + end};
 }
 
 std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names,

@@ -18,7 +18,8 @@
 namespace jointd::live {
 
 // Indices into channels(); a channel's id on the wire is its index. The robot's channels come
-// last, so the list without a URDF (channels_for(false)) is a prefix of the whole one.
+// last, its feet's last of all, so the list without a URDF or without feet (channels_for()) is a
+// prefix of the whole one.
 enum Channel : std::uint32_t {
   kJoints,
   kCycles,
@@ -27,7 +28,7 @@ enum Channel : std::uint32_t {
   kSupervisor,        // the learning supervisor's decisions
   kTransforms,        // foxglove.FrameTransforms, the links' poses (needs a URDF)
   kRobotDescription,  // {"data": URDF text}, what Foxglove's 3D panel draws (needs a URDF)
-  kBalance,           // foxglove.SceneUpdate: feet, ZMPs, support polygon (needs a URDF)
+  kBalance,           // foxglove.SceneUpdate: feet, ZMPs, support polygon (a URDF and feet)
   kChannelCount
 };
 
@@ -38,8 +39,9 @@ struct ChannelDescriptor {
 };
 
 const std::vector<ChannelDescriptor>& channels();
-// The channels to advertise: every one with a robot model, without one those before kTransforms.
-std::vector<ChannelDescriptor> channels_for(bool robot_model);
+// The channels to advertise: every one with a robot model and feet, without feet all but
+// kBalance, without a robot model those before kTransforms.
+std::vector<ChannelDescriptor> channels_for(bool robot_model, bool feet);
 
 // Foxglove's time (`{sec, nsec}`) of a time in nanoseconds.
 nlohmann::json timestamp(std::int64_t unix_ns);

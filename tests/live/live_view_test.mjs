@@ -205,7 +205,6 @@ try {
   assert.deepEqual(fast.serverInfo.supportedEncodings, ["json"]);
   const byTopic = Object.fromEntries(fast.channels.map((c) => [c.topic, c]));
   assert.deepEqual(Object.keys(byTopic).sort(), [
-    "/jointd/balance",
     "/jointd/cycles",
     "/jointd/health",
     "/jointd/joints",
@@ -221,7 +220,6 @@ try {
   }
   assert.equal(byTopic["/jointd/log"].schemaName, "foxglove.Log");
   assert.equal(byTopic["/jointd/transforms"].schemaName, "foxglove.FrameTransforms");
-  assert.equal(byTopic["/jointd/balance"].schemaName, "foxglove.SceneUpdate");
   const received = Object.fromEntries(fast.channels.map((c) => [c.topic, []]));
   const topicOf = new Map();
   for (const channel of fast.channels) topicOf.set(fast.client.subscribe(channel.id), channel.topic);

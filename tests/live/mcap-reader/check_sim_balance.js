@@ -21,6 +21,7 @@ const fs = require("node:fs");
 const { McapIndexedReader } = require("@mcap/core");
 const { FileHandleReadable } = require("@mcap/nodejs");
 const { SceneUpdate } = require("@foxglove/schemas/jsonschema");
+const { apply, inWorld } = require("./frames");
 
 // A value against a JSON Schema of the subset Foxglove's schemas use (type, properties, required,
 // items, oneOf of consts, minimum, maximum); fields the schema does not name are refused.
@@ -79,31 +80,6 @@ function schemaWithin(ours, theirs, where) {
   } else if (theirs.type === "array" && ours.items) {
     schemaWithin(ours.items, theirs.items, `${where}[]`);
   }
-}
-
-// Rigid transforms of FrameTransforms, as check_sim_transforms.js chains them.
-const qmul = (a, b) => ({
-  w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-  x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-  y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-  z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-});
-const rotate = (q, v) => {
-  const r = qmul(qmul(q, { w: 0, ...v }), { w: q.w, x: -q.x, y: -q.y, z: -q.z });
-  return { x: r.x, y: r.y, z: r.z };
-};
-const apply = (t, p) => {
-  const r = rotate(t.rotation, p);
-  return { x: r.x + t.translation.x, y: r.y + t.translation.y, z: r.z + t.translation.z };
-};
-const compose = (a, b) => ({ translation: apply(a, b.translation), rotation: qmul(a.rotation, b.rotation) });
-function inWorld(byChild, link) {
-  let chain = byChild.get(link);
-  for (let t = chain; t.parent_frame_id !== "world";) {
-    t = byChild.get(t.parent_frame_id);
-    chain = compose(t, chain);
-  }
-  return chain;
 }
 
 // Convex hull (Andrew's monotone chain) of 2-D points, counter-clockwise.

@@ -15,6 +15,7 @@ const assert = require("node:assert/strict");
 const fs = require("node:fs");
 const { McapIndexedReader } = require("@mcap/core");
 const { FileHandleReadable } = require("@mcap/nodejs");
+const { inWorld } = require("./frames");
 
 // foxglove.FrameTransforms and foxglove.Log as Foxglove's JSON Schemas define them
 // (the foxglove/foxglove-sdk repository, schemas/jsonschema/FrameTransforms.json at commit
@@ -80,24 +81,6 @@ function schemaMatches(schema, shape, where) {
   }
 }
 
-// Quaternion rotations and rigid transforms, enough to chain FrameTransforms.
-const qmul = (a, b) => ({
-  w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-  x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-  y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-  z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-});
-const rotate = (q, v) => {
-  const r = qmul(qmul(q, { w: 0, ...v }), { w: q.w, x: -q.x, y: -q.y, z: -q.z });
-  return { x: r.x, y: r.y, z: r.z };
-};
-const compose = (a, b) => {  // parent <- a <- b
-  const t = rotate(a.rotation, b.translation);
-  return {
-    translation: { x: a.translation.x + t.x, y: a.translation.y + t.y, z: a.translation.z + t.z },
-    rotation: qmul(a.rotation, b.rotation),
-  };
-};
 const range = (values) => Math.max(...values) - Math.min(...values);
 const deg = (rad) => (rad * 180) / Math.PI;
 
@@ -154,12 +137,7 @@ async function main() {
       const base = transforms.transforms[0];
       assert.deepEqual([base.parent_frame_id, base.child_frame_id], ["world", "pelvis"]);
       pelvis.push([joints.time_s, base.translation.z]);
-      let chain = byChild.get("r_foot");
-      for (let link = chain; link.parent_frame_id !== "world";) {
-        link = byChild.get(link.parent_frame_id);
-        chain = compose(link, chain);
-      }
-      foot.push(chain.translation.z);
+      foot.push(inWorld(byChild, "r_foot").translation.z);
     }
     assert.ok(deg(range(knee)) > 25, `the knee bent only ${deg(range(knee))} deg`);
     const heights = pelvis.map(([, z]) => z);
