@@ -129,16 +129,22 @@ study_on() {
   url=journal:$study/journal.log
   [[ $storage == postgresql ]] && url=$pg_url
   local start=$EPOCHREALTIME
-  "${tune[@]}" submit "$spec" --dir "$study" --storage "$url" --wait --tasks 2 "${plots[@]}" \
-    "${where[@]}" >"$tmp/log/submit-$storage.log" 2>&1 &
+  local hold=$tmp/hold-$storage  # the real jointd, held at a trial's start on request
+  HELD_JOINTD=$jointd HELD_JOINTD_HOLD=$hold "${tune[@]}" submit "$spec" --dir "$study" \
+    --storage "$url" --wait --tasks 2 "${plots[@]}" --plugin-dir "$build/plugins" \
+    --jointd "$repo/tools/tune/tests/held_jointd.py" >"$tmp/log/submit-$storage.log" 2>&1 &
   local submit=$!
   if [[ -z ${NO_KILL:-} ]]; then
     local found
-    found=$(/usr/bin/python3 "$repo/tools/tune/tests/mid_trial.py" "$spec" "$url" \
-      ", Slurm task " 300) || fail "$storage: no array task was seen mid-trial"
+    local held=("$repo/tools/tune/tests/mid_trial.py")
+    found=$(/usr/bin/python3 "${held[@]}" hold "$spec" "$url" "$hold" 300) ||
+      fail "$storage: no array task was held mid-trial"
     killed=${found##*Slurm task }
     scancel "$killed"
-    echo "slurm-test: $storage: cancelled array task $killed (seen in trial ${found%%$'\t'*})"
+    local pid=${found##* pid }
+    /usr/bin/python3 "${held[@]}" release "$hold" "${pid%%,*}" 60 ||
+      fail "$storage: the cancelled task's worker (pid ${pid%%,*}) did not exit"
+    echo "slurm-test: $storage: cancelled array task $killed (held in trial ${found%%$'\t'*})"
   fi
   wait "$submit" || { cat "$tmp/log/submit-$storage.log"; fail "$storage: the study is incomplete"; }
   cat "$tmp/log/submit-$storage.log"

@@ -1,45 +1,91 @@
-"""Waits until a worker is mid-trial, for the kill tests: a trial RUNNING on a worker whose name
-(the trial's `worker` attribute: host, pid, Slurm task) contains a given text, after at least one
-trial has finished. Prints the trial's number and its worker's name, tab-separated.
+"""Holds a worker mid-trial, for the kill tests: once a trial of the study has finished, creates
+the hold file that held_jointd.py waits on, waits until a trial's run is held there, and prints
+that trial's number and its worker's name (the trial's `worker` attribute: host, pid, Slurm
+task), tab-separated. The trial cannot end before the caller kills its worker (SIGKILL, scancel)
+and releases the hold once that worker is gone, which lets the other workers' held runs go on.
 
-    python3 mid_trial.py SPEC STORAGE_URL MATCH [TIMEOUT_S]
+    python3 mid_trial.py hold SPEC STORAGE_URL HOLD_FILE [TIMEOUT_S]
+    python3 mid_trial.py release HOLD_FILE WORKER_PID [TIMEOUT_S]
 """
 from __future__ import annotations
 
 import os
+import re
 import sys
 import time
+from typing import Callable, Optional, TypeVar
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import optuna  # noqa: E402
-from optuna.trial import TrialState  # noqa: E402
+from optuna.trial import FrozenTrial, TrialState  # noqa: E402
 
 from jointd_tune.spec import load  # noqa: E402
 from jointd_tune.storage import open_storage  # noqa: E402
 
+Found = TypeVar("Found")
 
-def wait(spec_path: str, url: str, match: str, timeout_s: float = 300) -> tuple[int, str]:
+
+def poll(what: str, look: Callable[[], Optional[Found]], deadline: float) -> Found:
+    while time.monotonic() < deadline:
+        found = look()
+        if found is not None:
+            return found
+        time.sleep(0.1)
+    raise TimeoutError(f"{what}: not seen in time")
+
+
+def hold(spec_path: str, url: str, hold_file: str, timeout_s: float = 300) -> tuple[int, str]:
     spec = load(spec_path, jointd="unused")
     deadline = time.monotonic() + timeout_s
-    study = None
-    while time.monotonic() < deadline:
+
+    def study():
         try:
-            study = study or optuna.load_study(study_name=spec.name,
-                                               storage=open_storage(url, spec.heartbeat))
+            return optuna.load_study(study_name=spec.name,
+                                     storage=open_storage(url, spec.heartbeat))
         except KeyError:  # not created yet
-            time.sleep(0.2)
-            continue
-        trials = study.get_trials(deepcopy=False)
-        if any(t.state == TrialState.COMPLETE for t in trials):
-            for t in trials:
-                if t.state == TrialState.RUNNING and match in t.user_attrs.get("worker", ""):
-                    return t.number, t.user_attrs["worker"]
-        time.sleep(0.2)
-    raise TimeoutError(f"no trial running on a worker matching {match!r} in {timeout_s:g} s")
+            return None
+
+    loaded = poll("the study", study, deadline)
+
+    def trials(state: TrialState) -> list[FrozenTrial]:
+        return [t for t in loaded.get_trials(deepcopy=False) if t.state == state]
+
+    poll("a finished trial", lambda: trials(TrialState.COMPLETE) or None, deadline)
+    open(hold_file, "w").close()
+    def first_held() -> Optional[str]:
+        try:
+            with open(hold_file + ".held") as f:
+                return f.readline().strip() or None
+        except FileNotFoundError:
+            return None
+
+    pid = poll("a trial held", first_held, deadline)
+    on_pid = re.compile(rf" pid {pid}(,|$)")
+    trial = poll(f"the trial of worker pid {pid}", lambda: next(
+        (t for t in trials(TrialState.RUNNING) if on_pid.search(t.user_attrs.get("worker", ""))),
+        None), deadline)
+    return trial.number, trial.user_attrs["worker"]
+
+
+def release(hold_file: str, worker_pid: int, timeout_s: float = 60) -> None:
+    """Removes the hold once the killed worker has exited (gone, or a zombie its parent has not
+    reaped): its own held run must not go on, only the other workers'."""
+    def gone():
+        try:
+            with open(f"/proc/{worker_pid}/stat") as f:
+                return f.read().rsplit(")", 1)[1].split()[0] == "Z" or None
+        except FileNotFoundError:
+            return True
+
+    poll(f"the exit of worker pid {worker_pid}", gone, time.monotonic() + timeout_s)
+    os.remove(hold_file)
 
 
 if __name__ == "__main__":
-    number, worker = wait(sys.argv[1], sys.argv[2], sys.argv[3],
-                          float(sys.argv[4]) if len(sys.argv) > 4 else 300)
-    print(f"{number}\t{worker}")
+    timeout = [float(a) for a in sys.argv[5 if sys.argv[1] == "hold" else 4:]]
+    if sys.argv[1] == "hold":
+        number, worker = hold(*sys.argv[2:5], *timeout)
+        print(f"{number}\t{worker}")
+    else:
+        release(sys.argv[2], int(sys.argv[3]), *timeout)

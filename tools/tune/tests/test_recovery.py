@@ -13,11 +13,13 @@ import unittest
 
 import optuna
 
-from tests.mid_trial import wait as wait_mid_trial
+from tests.mid_trial import hold as hold_mid_trial, release as release_held
 from tests.pg_cluster import Cluster
 from tests.test_tune import BASIC, FAKE, TOOL, StudyFolder
 
 from jointd_tune import study as studies
+
+HELD = os.path.join(os.path.dirname(FAKE), "held_jointd.py")  # FAKE, held mid-trial on request
 
 # Six one-second trials on two workers; a worker silent for 3 s is dead.
 KILLED = BASIC.replace("trials: 12", "trials: 6") + "heartbeat: {interval_s: 1, grace_s: 3}\n"
@@ -32,13 +34,17 @@ class KillAWorker:
     def test_a_worker_killed_mid_trial_loses_no_trial(self):
         spec = self.spec(KILLED)
         url = self.storage()
+        hold = os.path.join(self.dir, "hold")
         run = subprocess.Popen([sys.executable, TOOL, "run", spec.path, "--workers", "2", "--dir",
-                                "out", "--storage", url, "--no-plots", "--jointd", FAKE],
+                                "out", "--storage", url, "--no-plots", "--jointd", HELD],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               cwd=self.dir, env=dict(os.environ, FAKE_JOINTD_RUN_S="1"))
+                               cwd=self.dir, env=dict(os.environ, FAKE_JOINTD_RUN_S="1",
+                                                      HELD_JOINTD=FAKE, HELD_JOINTD_HOLD=hold))
         try:
-            number, worker = wait_mid_trial(spec.path, url, " pid ", timeout_s=120)
-            os.kill(int(re.search(r" pid (\d+)", worker).group(1)), signal.SIGKILL)
+            number, worker = hold_mid_trial(spec.path, url, hold, timeout_s=120)
+            pid = int(re.search(r" pid (\d+)", worker).group(1))
+            os.kill(pid, signal.SIGKILL)
+            release_held(hold, pid)
             out, err = run.communicate(timeout=300)
         finally:
             run.kill()
