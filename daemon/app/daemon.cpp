@@ -109,6 +109,11 @@ std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
           "gait stabiliser saturated in {} trajectory ticks: it asked to shift the pelvis by "
           "{:.1f} mm and was held at its {:.1f} mm (balance.stabiliser.max_shift_mm)",
           event.count, event.value * 1e3, event.reference * 1e3);
+    case Kind::kDelayEstimated:
+      return fmt::format(
+          "actuator delay measured: {} trajectory ticks (correlation {:.2f}, measured up to the "
+          "start of cycle {}; estimate {} of the joint)",
+          static_cast<std::uint32_t>(event.value), event.reference, event.cycle, event.count);
     case Kind::kCount:
       break;
   }
@@ -670,12 +675,14 @@ int Daemon::write_report() {
   timing.backend = service::backend_counters_json(loop_->backend());
   timing.stage_timing = service::stage_timing_json(loop_->stage_timing());
   if (live_) timing.foxglove = live_->stats();
-  SupervisorOutcome supervisor{loop_->supervisor().counters(), loop_->balance_guard_counters(), {}};
+  SupervisorOutcome supervisor{
+      loop_->supervisor().counters(), loop_->balance_guard_counters(), {}, {}};
   for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
     if (loop_->supervisor().frozen(j)) {
       supervisor.frozen_joints.push_back(loop_->joints()[j].info.name);
     }
   }
+  supervisor.delay_estimates = service::delay_estimates_json(loop_->supervisor(), loop_->joints());
   if (!options_.report.empty()) {
     std::ofstream out(options_.report);
     out << report_->to_json(timing, supervisor, options_.config.string());

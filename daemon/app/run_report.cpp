@@ -145,6 +145,7 @@ std::string RunReport::to_json(const Timing& timing, const SupervisorOutcome& su
   out["stabiliser"] = control::fields_json(timing.stabiliser);
   control::add_fields(out["supervisor"], supervisor.balance_guard);
   out["supervisor"]["frozen_joints"] = supervisor.frozen_joints;
+  if (!supervisor.delay_estimates.is_null()) out["delay_estimates"] = supervisor.delay_estimates;
   out["backend"] = timing.backend;
   out["stage_timing"] = timing.stage_timing;
   if (!timing.foxglove.is_null()) out["foxglove"] = timing.foxglove;

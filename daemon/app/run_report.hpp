@@ -70,6 +70,7 @@ struct SupervisorOutcome {
   core::SupervisorCounters counters;
   core::BalanceGuardCounters balance_guard;
   std::vector<std::string> frozen_joints;
+  nlohmann::json delay_estimates;  // the learners' measured actuator delays, per joint
 };
 
 class RunReport {

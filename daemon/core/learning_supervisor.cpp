@@ -35,6 +35,8 @@ const char* kind_name(SupervisorEventKind kind) noexcept {
       return "sped_up";
     case SupervisorEventKind::kStabiliserSaturated:
       return "stabiliser_saturated";
+    case SupervisorEventKind::kDelayEstimated:
+      return "delay_estimated";
     case SupervisorEventKind::kCount:
       break;
   }
@@ -49,8 +51,11 @@ LearningSupervisor::LearningSupervisor(std::vector<std::vector<ControllerInstanc
       enabled_(new std::atomic<bool>[learners_.size()]),
       bypassed_(new std::atomic<bool>[learners_.size()]),
       frozen_(new std::atomic<bool>[learners_.size()]),
-      events_(std::make_unique<rt::SpscRing<SupervisorEvent, 256>>()) {
+      events_(std::make_unique<rt::SpscRing<SupervisorEvent, 256>>()),
+      delays_(new rt::Seqlock<JointDelayEstimate>[learners_.size()]),
+      delay_counts_(learners_.size()) {
   for (std::size_t j = 0; j < learners_.size(); ++j) {
+    delay_counts_[j].assign(learners_[j].size(), 0);
     enabled_[j].store(true);
     bypassed_[j].store(false);
     frozen_[j].store(false);
@@ -66,6 +71,10 @@ void LearningSupervisor::tell(SupervisorEventKind kind, std::size_t joint, doubl
   event.count = count;
   event.value = value;
   event.reference = reference;
+  publish(event);
+}
+
+void LearningSupervisor::publish(const SupervisorEvent& event) noexcept {
   // A full ring loses the line, never the decision or its count.
   if (!events_->try_push(event)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
@@ -256,7 +265,39 @@ void LearningSupervisor::release_balance_hold(double margin, std::uint32_t clean
   tell(SupervisorEventKind::kBalanceReleased, kAllJoints, margin, 0, clean_cycles);
 }
 
+// Every learner that measures a delay reports a new one by a new count: the last is published and
+// told. Polled at a cycle's end, when a measurement's window closes (at a cycle's first tick, so
+// it is read at the end of that cycle); O(learners), one indirect call each.
+void LearningSupervisor::read_delay_estimates() noexcept {
+  for (std::size_t j = 0; j < learners_.size(); ++j) {
+    for (std::size_t k = 0; k < learners_[j].size(); ++k) {
+      const ControllerInstance& learner = *learners_[j][k];
+      const auto read = learner.learner()->delay_estimate;
+      jointd_delay_estimate e{};
+      if (read == nullptr || read(learner.handle(), &e) != 0 || e.count == delay_counts_[j][k]) {
+        continue;
+      }
+      delay_counts_[j][k] = e.count;
+      delays_[j].store(JointDelayEstimate{true, e.delay_ticks, e.confidence, e.samples, e.count,
+                                          e.cycle, now_.time});
+      SupervisorEvent told = now_;
+      told.cycle = e.cycle;
+      told.joint = static_cast<std::uint32_t>(j);
+      told.kind = SupervisorEventKind::kDelayEstimated;
+      told.count = e.count;
+      told.value = e.delay_ticks;
+      told.reference = e.confidence;
+      publish(told);
+    }
+  }
+}
+
+JointDelayEstimate LearningSupervisor::delay_estimate(std::size_t joint) const noexcept {
+  return delays_[joint].load();
+}
+
 void LearningSupervisor::cycle_finished(const double* rms, std::size_t joints) noexcept {
+  read_delay_estimates();
   ++cycles_since_start_;
   // A cycle the balance guard held (in part) ran on restored tables: it says nothing of learning.
   const bool balance_held = balance_held_this_cycle_;

@@ -35,10 +35,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <tuple>
 #include <vector>
 
+#include <jointd/rt/seqlock.hpp>
 #include <jointd/rt/spsc_ring.hpp>
 #include <jointd/settings/fields.hpp>
 
@@ -142,6 +144,10 @@ enum class SupervisorEventKind : std::uint8_t {
   // held at its limit; value the largest shift it asked for (m), reference the limit (m), count
   // the saturated trajectory ticks since the last.
   kStabiliserSaturated,
+  // A learner measured its actuator delay (jointd_learner_ops::delay_estimate), one joint: value
+  // the delay in trajectory ticks, reference the confidence (-1..1), count its estimates so far;
+  // the event's cycle is the one whose start closed the measurement.
+  kDelayEstimated,
   kCount
 };
 // "rolled_back", "guard_tripped_error", ...: the event's kind in JSON and the log.
@@ -154,7 +160,42 @@ constexpr bool is_balance_event(SupervisorEventKind kind) noexcept {
          kind == SupervisorEventKind::kBalanceSlowed;
 }
 
+// A figure in trajectory ticks and a correlation, neither an angle nor a length.
+constexpr bool is_delay_event(SupervisorEventKind kind) noexcept {
+  return kind == SupervisorEventKind::kDelayEstimated;
+}
+
 inline constexpr std::uint32_t kAllJoints = ~std::uint32_t{0};
+
+// A joint's last measured actuator delay, as the supervisor last read it from its learner.
+struct JointDelayEstimate {
+  bool valid = false;  // a learner of the joint has measured one
+  std::uint32_t delay_ticks = 0;
+  double confidence = 0;
+  std::uint32_t samples = 0;
+  std::uint32_t estimates = 0;
+  std::uint64_t cycle = 0;  // its window closed at this motion cycle's start
+  double time = 0;          // s, when the supervisor read it (that cycle's end)
+
+  static constexpr auto fields() {
+    using D = JointDelayEstimate;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    return std::tuple{
+        settings::number("delay_ticks", &D::delay_ticks, 0, 1000, "ticks",
+                         "the measured actuator delay, in trajectory ticks"),
+        settings::number("confidence", &D::confidence, -1, 1, "",
+                         "the normalised correlation of the command's and the response's changes "
+                         "at that delay"),
+        settings::number("samples", &D::samples, 0, 1e9, "ticks", "ticks it was measured over"),
+        settings::number("estimates", &D::estimates, 0, 1e9, "",
+                         "delays this joint's learner has measured"),
+        settings::number("cycle", &D::cycle, 0, 1e18, "",
+                         "the motion cycle whose start closed the measurement"),
+        settings::number("time_s", &D::time, 0, inf, "s",
+                         "when the supervisor read it (the end of that cycle)"),
+    };
+  }
+};
 
 // One decision: when (the loop's time and tick, the motion cycle it concerns), which joint
 // (kAllJoints for all), and the figures behind it (rad; what they are depends on the kind).
@@ -186,7 +227,8 @@ class LearningSupervisor {
   // [RT] After they ran: trips the guard on a large error or tilt; true if the correction must
   // be zeroed this tick.
   bool guard(std::size_t joint, double error, double tilt) noexcept;
-  // [RT] A cycle ended with these per-joint RMS errors (rad).
+  // [RT] A cycle ended with these per-joint RMS errors (rad). Also reads the learners' new delay
+  // estimates (an event each), whether or not the supervisor is enabled.
   void cycle_finished(const double* rms, std::size_t joints) noexcept;
   // [RT] The balance guard's hold: every learning joint's table rolled back to its best (where it
   // has one) and learning frozen, until release_balance_hold(). Held cycles are not judged.
@@ -212,6 +254,7 @@ class LearningSupervisor {
   bool bypassed(std::size_t joint) const noexcept;
   bool frozen(std::size_t joint) const noexcept;
   SupervisorCounters counters() const noexcept;
+  JointDelayEstimate delay_estimate(std::size_t joint) const noexcept;
   // The main thread: the decisions, in order.
   rt::SpscRing<SupervisorEvent, 256>& events() noexcept { return *events_; }
 
@@ -243,6 +286,8 @@ class LearningSupervisor {
   void judge_speed(std::size_t joint, bool rise, double rms) noexcept;
   void tell(SupervisorEventKind kind, std::size_t joint, double value, double reference,
             std::uint32_t count = 0) noexcept;
+  void publish(const SupervisorEvent& event) noexcept;
+  void read_delay_estimates() noexcept;
 
   std::vector<std::vector<ControllerInstance*>> learners_;
   SupervisorSettings settings_;
@@ -255,6 +300,9 @@ class LearningSupervisor {
   SupervisorEvent now_;  // time, tick and cycle of the next event
   std::unique_ptr<rt::SpscRing<SupervisorEvent, 256>> events_;
   std::atomic<std::uint64_t> events_dropped_{0};
+  // The last delay estimate per joint, written on the RT thread, read by any.
+  std::unique_ptr<rt::Seqlock<JointDelayEstimate>[]> delays_;
+  std::vector<std::vector<std::uint32_t>> delay_counts_;  // per joint, per learner: last seen
   bool balance_held_ = false;
   bool balance_held_this_cycle_ = false;
   std::atomic<std::uint64_t> checkpoints_{0};

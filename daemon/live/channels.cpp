@@ -131,17 +131,21 @@ Json supervisor_schema() {
                         {"reference_deg", number()},
                         {"value_mm", number()},
                         {"reference_mm", number()},
+                        {"delay_ticks", integer()},
+                        {"confidence", number()},
                         {"count", integer()}});
   schema["description"] =
       "one decision of the learning supervisor: its kind (warmup_ended, rolled_back, "
       "rebaselined, frozen, relearning, guard_tripped_error, guard_tripped_tilt, guard_resumed, "
-      "balance_held, balance_released, balance_slowed, slowed_down, sped_up), "
+      "balance_held, balance_released, balance_slowed, slowed_down, sped_up, "
+      "stabiliser_saturated, delay_estimated), "
       "the joint (empty for all), the motion cycle it concerns and the figures behind it: value "
       "and reference are a cycle's RMS and the best (roll-backs, freezes), |error| and max_error "
       "or the tilt and max_tilt (guard trips), in degrees; the balance guard's in mm: the support "
       "margin that set off a hold and the level it fell below, or the clean cycle's smallest "
       "margin of a release; count the roll-backs, rises, holds or clean cycles behind it, or a "
-      "slow-down's halvings of the learning rate now";
+      "slow-down's halvings of the learning rate now; a learner's measured actuator delay in "
+      "trajectory ticks and the correlation at it (delay_estimated, count its estimates)";
   return schema;
 }
 
@@ -268,7 +272,10 @@ std::string supervisor_message(const core::SupervisorEvent& event,
                {"joint", event.joint < names.size() ? names[event.joint] : std::string()},
                {"kind", core::kind_name(event.kind)},
                {"count", event.count}};
-  if (core::is_balance_event(event.kind)) {  // a margin, not an angle
+  if (core::is_delay_event(event.kind)) {
+    message["delay_ticks"] = static_cast<std::uint32_t>(event.value);
+    message["confidence"] = event.reference;
+  } else if (core::is_balance_event(event.kind)) {  // a margin, not an angle
     message["value_mm"] = event.value * 1e3;
     message["reference_mm"] = event.reference * 1e3;
   } else {
@@ -280,9 +287,9 @@ std::string supervisor_message(const core::SupervisorEvent& event,
 
 std::string health_message(const nlohmann::json& stats) {
   Json health = Json::object();
-  for (const char* key :
-       {"time_s", "drives", "ticks", "overruns", "missed_periods", "telemetry_dropped",
-        "invalid_joint_samples", "non_finite_faults", "backend", "stage_timing", "boards"}) {
+  for (const char* key : {"time_s", "drives", "ticks", "overruns", "missed_periods",
+                          "telemetry_dropped", "invalid_joint_samples", "non_finite_faults",
+                          "backend", "stage_timing", "boards", "delay_estimates"}) {
     if (stats.contains(key)) health[key] = stats[key];
   }
   return health.dump();

@@ -54,11 +54,12 @@ std::string json_number(double value) {
 std::string param_json(const jointd_param_decl& decl) {
   std::string out = fmt::format(
       R"({{"name": {}, "type": "{}", "unit": {}, "min": {}, "max": {}, "default": {}, "doc": {}, )"
-      R"("runtime": {}, "limit": {})",
+      R"("runtime": {}, "limit": {}, "auto": {})",
       json_string(decl.name), param_type_name(decl.type), json_string(decl.unit),
       json_number(decl.min_value), json_number(decl.max_value), json_number(decl.default_value),
       json_string(decl.doc), (decl.flags & JOINTD_PARAM_RUNTIME) != 0 ? "true" : "false",
-      (decl.flags & JOINTD_PARAM_LIMIT) != 0 ? "true" : "false");
+      (decl.flags & JOINTD_PARAM_LIMIT) != 0 ? "true" : "false",
+      (decl.flags & JOINTD_PARAM_AUTO) != 0 ? "true" : "false");
   if (decl.type == JOINTD_PARAM_ENUM && decl.choices != nullptr) {
     std::vector<std::string> choices;
     for (const char* const* c = decl.choices; *c != nullptr; ++c)

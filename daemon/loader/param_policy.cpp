@@ -88,6 +88,10 @@ ParamVerdict ParamPolicy::admit(double value, ParamChange when,
   return check_value(value, when, configured);
 }
 
+bool param_is_auto(const jointd_param_decl& decl, double value) {
+  return (decl.flags & JOINTD_PARAM_AUTO) != 0u && value == JOINTD_PARAM_AUTO_VALUE;
+}
+
 ParamVerdict ParamPolicy::refuse(ParamRule rule, std::string_view why) const {
   return {0.0, rule, fmt::format("{}.{}: {}", descriptor_.name, decl_.name, why)};
 }
@@ -104,6 +108,9 @@ ParamVerdict ParamPolicy::check_runtime(ParamChange when) const {
 
 ParamVerdict ParamPolicy::parse(std::string_view raw) const {
   const std::string_view text = trimmed(raw);
+  if ((decl_.flags & JOINTD_PARAM_AUTO) != 0u && text == "auto") {
+    return accept(JOINTD_PARAM_AUTO_VALUE);
+  }
   switch (decl_.type) {
     case JOINTD_PARAM_BOOL:
       if (text == "1" || equals_ignoring_case(text, "true")) return accept(1.0);
@@ -126,13 +133,16 @@ ParamVerdict ParamPolicy::parse(std::string_view raw) const {
   double value = 0.0;
   const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   if (digits.empty() || error != std::errc() || end != digits.data() + digits.size()) {
-    return refuse(ParamRule::kType, fmt::format("\"{}\" is not a number", text));
+    return refuse(ParamRule::kType,
+                  fmt::format("\"{}\" is not a number{}", text,
+                              (decl_.flags & JOINTD_PARAM_AUTO) != 0u ? " or auto" : ""));
   }
   return accept(value);
 }
 
 ParamVerdict ParamPolicy::check_value(double value, ParamChange when,
                                       std::optional<double> configured) const {
+  if (param_is_auto(decl_, value)) return accept(value);
   if (const std::string problem = type_problem(decl_, value); !problem.empty()) {
     return refuse(ParamRule::kType, problem);
   }

@@ -1,7 +1,8 @@
 // Every rule a controller parameter's value must keep, in one place for the YAML (at configure)
 // and the control socket (while the controller runs):
 //   runtime  while running, only a JOINTD_PARAM_RUNTIME parameter changes;
-//   type     text parses as the declared type (a number, true/false/1/0, a choice name), a number
+//   type     text parses as the declared type (a number, true/false/1/0, a choice name, `auto`
+//            for a JOINTD_PARAM_AUTO parameter), a number
 //            is finite, whole for an int, 0 or 1 for a bool, a choice index for an enum;
 //   range    within the declared [min, max];
 //   limit    while running, a JOINTD_PARAM_LIMIT parameter never rises above the value it was
@@ -54,6 +55,8 @@ class ParamPolicy {
   const jointd_param_decl& decl_;
 };
 
+// The value is the parameter's `auto` (JOINTD_PARAM_AUTO: the controller measures it).
+bool param_is_auto(const jointd_param_decl& decl, double value);
 // An enum's choices: validated descriptors have min_value 0 and max_value count − 1.
 std::size_t param_choice_count(const jointd_param_decl& decl);
 // "a, b, c" of an enum's choice names, each between `quote`s.

@@ -56,6 +56,7 @@ std::string cell(std::string_view text) {
 }
 
 std::string range_cell(const jointd_param_decl& p) {
+  const std::string or_auto = (p.flags & JOINTD_PARAM_AUTO) != 0u ? ", or auto" : "";
   switch (p.type) {
     case JOINTD_PARAM_BOOL:
       return "false, true";
@@ -65,7 +66,7 @@ std::string range_cell(const jointd_param_decl& p) {
     case JOINTD_PARAM_INT:
       break;
   }
-  return fmt::format("[{}, {}]", p.min_value, p.max_value);
+  return fmt::format("[{}, {}]{}", p.min_value, p.max_value, or_auto);
 }
 
 }  // namespace
@@ -115,6 +116,7 @@ std::string set_param(const jointd_controller_descriptor& descriptor, std::span<
 }
 
 std::string format_param_value(const jointd_param_decl& decl, double value) {
+  if (param_is_auto(decl, value)) return "auto";
   switch (decl.type) {
     case JOINTD_PARAM_BOOL:
       return value != 0.0 ? "true" : "false";

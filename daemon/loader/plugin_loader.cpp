@@ -98,9 +98,15 @@ std::string param_problem(const jointd_param_decl& p) {
   } else if (p.choices != nullptr) {
     return "choices is set, but only an enum has choices";
   }
-  if ((p.flags & ~(JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT)) != 0u) {
+  if ((p.flags & ~(JOINTD_PARAM_RUNTIME | JOINTD_PARAM_LIMIT | JOINTD_PARAM_AUTO)) != 0u) {
     return fmt::format(
-        "flags 0x{:x} has bits other than JOINTD_PARAM_RUNTIME and JOINTD_PARAM_LIMIT", p.flags);
+        "flags 0x{:x} has bits other than JOINTD_PARAM_RUNTIME, JOINTD_PARAM_LIMIT and "
+        "JOINTD_PARAM_AUTO",
+        p.flags);
+  }
+  if ((p.flags & JOINTD_PARAM_AUTO) != 0u && p.type != JOINTD_PARAM_INT &&
+      p.type != JOINTD_PARAM_DOUBLE) {
+    return "JOINTD_PARAM_AUTO on a parameter that is not a number";
   }
   return {};
 }

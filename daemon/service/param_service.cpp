@@ -106,6 +106,7 @@ Json ParamService::describe(const ParamRef& ref, bool with_declaration) const {
   entry["default"] = p.default_value;
   entry["runtime"] = (p.flags & JOINTD_PARAM_RUNTIME) != 0u;
   entry["limit"] = (p.flags & JOINTD_PARAM_LIMIT) != 0u;
+  entry["auto"] = (p.flags & JOINTD_PARAM_AUTO) != 0u;
   entry["doc"] = p.doc;
   if (p.type == JOINTD_PARAM_ENUM) {
     Json choices = Json::array();

@@ -86,6 +86,19 @@ Json StatusService::joints_list() const {
   return Json{{"joints", std::move(joints)}, {"groups", std::move(groups)}};
 }
 
+Json delay_estimates_json(const core::LearningSupervisor& supervisor,
+                          const std::vector<core::JointStack>& joints) {
+  Json estimates = Json::array();
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const core::JointDelayEstimate estimate = supervisor.delay_estimate(j);
+    if (!estimate.valid) continue;
+    Json entry = control::fields_json(estimate);
+    entry["joint"] = joints[j].info.name;
+    estimates.push_back(std::move(entry));
+  }
+  return estimates;
+}
+
 Json StatusService::joints_stats() const {
   Json joints = Json::array();
   const auto& stacks = loop_.joints();
@@ -133,6 +146,7 @@ Json StatusService::stats() const {
              {"joints", joints_stats()},
              {"boards", boards_stats()}};
   control::add_fields(stats["supervisor"], loop_.balance_guard_counters());
+  stats["delay_estimates"] = delay_estimates_json(loop_.supervisor(), loop_.joints());
   stats["stabiliser"] = control::fields_json(loop_.stabiliser_counters());
   if (loop_.balance_estimated()) {
     stats["last_cycle_balance"] = control::fields_json(loop_.last_cycle_balance());

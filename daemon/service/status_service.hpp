@@ -22,6 +22,10 @@ namespace jointd::service {
 // duplicated frames, recoveries, latches, ...) as an object of key → value; {} for a backend
 // without any. `stats` and the run report show it as "backend".
 control::Json backend_counters_json(const hal::Backend& backend);
+// The learners' measured actuator delays, one entry per joint that has one (stats, the report,
+// /jointd/health).
+control::Json delay_estimates_json(const core::LearningSupervisor& supervisor,
+                                   const std::vector<core::JointStack>& joints);
 
 // Where the loop's ticks spend their time (core/stage_timing.hpp): each stage and each controller
 // plugin with its figures (core::StageSummary), in tick order. `stats`, the run report and the

@@ -1,6 +1,7 @@
 // The FAM as a jointd controller plugin: runs in the 50 Hz trajectory task and adds its position
 // correction to the joint's signals. Parameters and their reasons: docs/fam.md.
 #include <jointd/controller_plugin.hpp>
+#include <jointd/delay_estimator.hpp>
 #include <jointd/learned_state.hpp>
 #include <jointd/param_decls.hpp>
 
@@ -46,8 +47,9 @@ constexpr auto kParams = plugin::declare_params({
      JOINTD_PARAM_RUNTIME},
     {"actuator_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.actuator_delay_ticks),
-     "activity queues 2 and 3: errors are credited to the inputs this many ticks ago", nullptr,
-     JOINTD_PARAM_RUNTIME},
+     "activity queues 2 and 3: errors are credited to the inputs this many ticks ago; auto: "
+     "measured in the settle and the first motion cycle (no learning until then)",
+     nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_AUTO},
     {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, kDefaults.leak,
      "fraction of its value a learning cell forgets per update (0 = none)", nullptr,
      JOINTD_PARAM_RUNTIME},
@@ -94,7 +96,8 @@ Settings settings_from(std::span<const double> v) noexcept {
   s.alpha_mode = static_cast<AlphaMode>(v[kAlphaMode]);
   s.rule = static_cast<UpdateRule>(v[kUpdateRule]);
   s.sensor_delay_ticks = static_cast<std::uint32_t>(v[kSensorDelay]);
-  s.actuator_delay_ticks = static_cast<std::uint32_t>(v[kActuatorDelay]);
+  // auto (JOINTD_PARAM_AUTO_VALUE) is the controller's to fill in.
+  s.actuator_delay_ticks = static_cast<std::uint32_t>(std::max(v[kActuatorDelay], 0.0));
   s.leak = v[kLeak];
   s.leak_repeat_ratio = v[kLeakRepeatRatio];
   s.max_correction = v[kMaxCorrection];
@@ -116,13 +119,21 @@ class FamController : public learned::TableLearner<FamController> {
   std::string configure(std::span<const double> values) {
     learner_.emplace(static_cast<std::uint32_t>(values[kPhaseSets]),
                      static_cast<std::uint32_t>(values[kErrorSets]), values[kErrorRange]);
-    learner_->set(settings_from(values));
+    set_params(values);
     size_checkpoint();
     return {};
   }
-  void activate() { learner_->clear_history(); }
+  void activate() {
+    learner_->clear_history();
+    delay_.restart();
+  }
   void deactivate() {}
-  void set_params(std::span<const double> values) noexcept { learner_->set(settings_from(values)); }
+  void set_params(std::span<const double> values) noexcept {
+    Settings settings = settings_from(values);
+    delay_.set_auto(plugin::is_auto(kParams[kActuatorDelay], values[kActuatorDelay]));
+    if (delay_.is_auto()) settings.actuator_delay_ticks = delay_.ticks();
+    learner_->set(settings);
+  }
 
   void update(jointd_joint_signals& io) noexcept {
     const bool moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;
@@ -134,10 +145,17 @@ class FamController : public learned::TableLearner<FamController> {
     in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
     in.cycle = io.motion_cycle;
     in.moving = moving;
-    in.learn = moving && !frozen;
+    // Until an `auto` delay is measured, the queue has no length to learn with.
+    if (delay_.observe(io) && delay_.is_auto()) {
+      Settings settings = learner_->settings();
+      settings.actuator_delay_ticks = delay_.ticks();
+      learner_->set(settings);
+    }
+    in.learn = moving && !frozen && delay_.known();
     in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
   }
+  bool delay_estimate(jointd_delay_estimate& out) const noexcept { return delay_.report(out); }
 
   // The table's shape, cells and bookkeeping, for learned::TableLearner.
   learned::Shape shape() const noexcept {
@@ -149,12 +167,15 @@ class FamController : public learned::TableLearner<FamController> {
   std::span<const double> cells() const noexcept { return learner_->table().cells(); }
   std::uint64_t update_count() const noexcept { return learner_->counters().updates; }
   void set_update_count(std::uint64_t updates) noexcept { learner_->set_updates(updates); }
-  void state_replaced() noexcept {}
+  // A roll-back (or a reset, an import) starts a new measurement: the cycle after a roll-back is
+  // the supervisor's trial of whether the plant changed, and it is measured like the warm-up.
+  void state_replaced() noexcept { delay_.restart(); }
 
  private:
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
+  plugin::AutoDelay delay_;
 };
 
 }  // namespace

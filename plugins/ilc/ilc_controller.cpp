@@ -2,6 +2,7 @@
 // cycle and adds its position correction to the joint's signals. Parameters and their reasons:
 // docs/ilc.md.
 #include <jointd/controller_plugin.hpp>
+#include <jointd/delay_estimator.hpp>
 #include <jointd/learned_state.hpp>
 #include <jointd/param_decls.hpp>
 
@@ -40,8 +41,9 @@ constexpr auto kParams = plugin::declare_params({
      "L of u += L * e(phase + lead), per cycle", nullptr, JOINTD_PARAM_RUNTIME},
     {"lead_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.lead_ticks),
-     "the error is read this far ahead of the node it corrects (actuator delay)", nullptr,
-     JOINTD_PARAM_RUNTIME},
+     "the error is read this far ahead of the node it corrects (actuator delay); auto: measured "
+     "in the settle and the first motion cycle (no update until then)",
+     nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_AUTO},
     {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.sensor_delay_ticks),
      "delay of the desired position to match the measured one (as FAM's queue 1)", nullptr,
@@ -72,7 +74,8 @@ Settings settings_from(std::span<const double> v) noexcept {
   Settings s;
   s.harmonics = static_cast<std::uint32_t>(v[kHarmonics]);
   s.learning_gain = v[kLearningGain];
-  s.lead_ticks = static_cast<std::uint32_t>(v[kLeadTicks]);
+  // auto (JOINTD_PARAM_AUTO_VALUE) is the controller's to fill in.
+  s.lead_ticks = static_cast<std::uint32_t>(std::max(v[kLeadTicks], 0.0));
   s.sensor_delay_ticks = static_cast<std::uint32_t>(v[kSensorDelay]);
   s.max_correction = v[kMaxCorrection];
   s.rate_limit = v[kRateLimit];
@@ -94,18 +97,32 @@ class IlcController : public learned::TableLearner<IlcController> {
 
   std::string configure(std::span<const double> values) {
     learner_.emplace(static_cast<std::uint32_t>(values[kNodes]));
-    learner_->set(settings_from(values));
+    set_params(values);
     size_checkpoint();
     return {};
   }
-  void activate() { learner_->restart(); }
+  void activate() {
+    learner_->restart();
+    delay_.restart();
+  }
   void deactivate() {}
-  void set_params(std::span<const double> values) noexcept { learner_->set(settings_from(values)); }
+  void set_params(std::span<const double> values) noexcept {
+    Settings settings = settings_from(values);
+    delay_.set_auto(plugin::is_auto(kParams[kLeadTicks], values[kLeadTicks]));
+    if (delay_.is_auto()) settings.lead_ticks = delay_.ticks();
+    learner_->set(settings);
+  }
 
   void update(jointd_joint_signals& io) noexcept {
     Learner::Inputs in;
     in.moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;
-    in.frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0;
+    if (delay_.observe(io) && delay_.is_auto()) {
+      Settings settings = learner_->settings();
+      settings.lead_ticks = delay_.ticks();
+      learner_->set(settings);
+    }
+    // Until an `auto` lead is measured, a cycle is not learned from.
+    in.frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0 || !delay_.known();
     in.phase = in.moving ? io.phase : 0.0;
     in.position_desired = io.position_desired;
     in.position_measured = io.position_measured;
@@ -114,6 +131,7 @@ class IlcController : public learned::TableLearner<IlcController> {
     in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
   }
+  bool delay_estimate(jointd_delay_estimate& out) const noexcept { return delay_.report(out); }
 
   // The table's shape, cells and bookkeeping, for learned::TableLearner.
   learned::Shape shape() const noexcept {
@@ -125,12 +143,18 @@ class IlcController : public learned::TableLearner<IlcController> {
   std::uint64_t update_count() const noexcept { return learner_->counters().updates; }
   void set_update_count(std::uint64_t updates) noexcept { learner_->set_updates(updates); }
   // The cycle in progress was accumulated under another table: it must not drive an update.
-  void state_replaced() noexcept { learner_->discard_cycle(); }
+  // A roll-back (or a reset, an import) also starts a new measurement of the lead: the cycle after
+  // a roll-back is the supervisor's trial of whether the plant changed.
+  void state_replaced() noexcept {
+    learner_->discard_cycle();
+    delay_.restart();
+  }
 
  private:
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
+  plugin::AutoDelay delay_;
 };
 
 }  // namespace

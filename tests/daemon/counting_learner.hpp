@@ -20,6 +20,7 @@ const jointd_learner_ops kOps{
     [](void*) {},
     [](void* self) { ++static_cast<CountingLearner*>(self)->checkpoints; },
     [](void* self) { ++static_cast<CountingLearner*>(self)->rollbacks; },
+    nullptr,
 };
 
 const jointd_controller_descriptor kDescriptor{

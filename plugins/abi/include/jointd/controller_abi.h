@@ -21,7 +21,7 @@
 extern "C" {
 #endif
 
-#define JOINTD_CONTROLLER_ABI_VERSION 1u
+#define JOINTD_CONTROLLER_ABI_VERSION 2u
 #define JOINTD_CONTROLLER_ENTRY_SYMBOL "jointd_controller_entry"
 #define JOINTD_MAX_PARAMS 32u
 
@@ -37,6 +37,10 @@ typedef enum jointd_param_type {
 /* An upper bound (an output clamp, a largest correction): at runtime it may be lowered, but never
  * raised above the value the daemon's configuration gave it. */
 #define JOINTD_PARAM_LIMIT 2u
+/* The controller may measure the value itself: besides its range, the parameter takes
+ * JOINTD_PARAM_AUTO_VALUE, written `auto` in a config or on the control socket. */
+#define JOINTD_PARAM_AUTO 4u
+#define JOINTD_PARAM_AUTO_VALUE (-1.0)
 
 typedef struct jointd_param_decl {
   const char* name;
@@ -47,7 +51,7 @@ typedef struct jointd_param_decl {
   double default_value;
   const char* doc;            /* one line */
   const char* const* choices; /* NULL-terminated names, JOINTD_PARAM_ENUM only */
-  uint32_t flags;             /* JOINTD_PARAM_RUNTIME, JOINTD_PARAM_LIMIT */
+  uint32_t flags;             /* JOINTD_PARAM_RUNTIME, JOINTD_PARAM_LIMIT, JOINTD_PARAM_AUTO */
 } jointd_param_decl;
 
 /* Which task runs the controller: the 50 Hz trajectory task or the 250 Hz joint loop. */
@@ -86,6 +90,15 @@ typedef struct jointd_create_info {
   double period_s; /* period of the task the controller runs in */
 } jointd_create_info;
 
+/* A delay a learner measured on line (its `auto` parameters): in ticks of its task. */
+typedef struct jointd_delay_estimate {
+  uint32_t delay_ticks;
+  double confidence; /* -1..1: the normalised correlation at that delay */
+  uint32_t samples;  /* ticks the estimate was made from */
+  uint32_t count;    /* estimates made since configure; a new one is a new count */
+  uint64_t cycle;    /* the motion cycle whose first tick closed its window */
+} jointd_delay_estimate;
+
 /* Optional operations of a learning controller (FAM, ILC). All [RT] except state_size. */
 typedef struct jointd_learner_ops {
   /* Size in bytes of the exported state; fixed after configure. */
@@ -99,6 +112,9 @@ typedef struct jointd_learner_ops {
   void (*reset)(void* self);      /* [RT] forget everything learned */
   void (*checkpoint)(void* self); /* [RT] remember the current state as the one to roll back to */
   void (*rollback)(void* self);   /* [RT] return to the last checkpoint */
+  /* [RT] Optional (may be NULL): the delay it measured, 0 when it has one, -1 when it has none
+   * (no `auto` parameter, or not measured yet). */
+  int (*delay_estimate)(const void* self, jointd_delay_estimate* out);
 } jointd_learner_ops;
 
 typedef struct jointd_controller_descriptor {

@@ -7,7 +7,8 @@
 // a constructor from jointd_create_info; std::string configure(std::span<const double>) returning
 // "" or a reason; activate(); deactivate(); set_params(span) noexcept; update(signals&) noexcept.
 // A learning controller adds state_size(), export_state(), import_state(), reset(), checkpoint()
-// and rollback(), detected at compile time.
+// and rollback(), detected at compile time, and one that measures a delay itself
+// delay_estimate(jointd_delay_estimate&) noexcept -> bool.
 #pragma once
 
 #include <jointd/controller_abi.h>
@@ -35,6 +36,7 @@ inline bool declared_param_problem(const char* controller, std::span<const joint
   for (std::size_t i = 0; i < decls.size(); ++i) {
     const jointd_param_decl& d = decls[i];
     const double v = values[i];
+    if ((d.flags & JOINTD_PARAM_AUTO) != 0u && v == JOINTD_PARAM_AUTO_VALUE) continue;
     const char* format = nullptr;
     if (!std::isfinite(v)) {
       format = "%s.%s: %g is not a finite number";
@@ -69,6 +71,16 @@ concept Learner = requires(C& c, const C& cc, std::span<std::byte> out,
   c.checkpoint();
   c.rollback();
 };
+
+template <class C>
+concept DelayMeasuring = requires(const C& cc, jointd_delay_estimate& out) {
+  { cc.delay_estimate(out) } -> std::same_as<bool>;
+};
+
+// Whether a declared parameter's value is its `auto` (JOINTD_PARAM_AUTO).
+inline bool is_auto(const jointd_param_decl& decl, double value) noexcept {
+  return (decl.flags & JOINTD_PARAM_AUTO) != 0u && value == JOINTD_PARAM_AUTO_VALUE;
+}
 
 template <class C>
 struct Adapter {
@@ -116,9 +128,20 @@ struct Adapter {
   static void reset(void* p) noexcept { self(p).reset(); }
   static void checkpoint(void* p) noexcept { self(p).checkpoint(); }
   static void rollback(void* p) noexcept { self(p).rollback(); }
+  static int delay_estimate(const void* p, jointd_delay_estimate* out) noexcept {
+    return self(p).delay_estimate(*out) ? 0 : -1;
+  }
+  static constexpr auto delay_estimate_op() noexcept {
+    if constexpr (DelayMeasuring<C>) {
+      return &delay_estimate;
+    } else {
+      return static_cast<int (*)(const void*, jointd_delay_estimate*)>(nullptr);
+    }
+  }
 
-  static inline const jointd_learner_ops learner_ops{&state_size, &export_state, &import_state,
-                                                     &reset,      &checkpoint,   &rollback};
+  static inline const jointd_learner_ops learner_ops{
+      &state_size, &export_state, &import_state,      &reset,
+      &checkpoint, &rollback,     delay_estimate_op()};
 
   static constexpr const jointd_learner_ops* learner() noexcept {
     if constexpr (Learner<C>) {

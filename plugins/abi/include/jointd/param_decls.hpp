@@ -52,7 +52,9 @@ consteval std::array<jointd_param_decl, N> declare_params(const jointd_param_dec
     for (std::size_t j = 0; j < i; ++j) {
       if (std::string_view(d.name) == decls[j].name) parameter_declared_twice();
     }
-    if (!(d.min_value <= d.default_value && d.default_value <= d.max_value)) {
+    const bool auto_default =
+        (d.flags & JOINTD_PARAM_AUTO) != 0u && d.default_value == JOINTD_PARAM_AUTO_VALUE;
+    if (!auto_default && !(d.min_value <= d.default_value && d.default_value <= d.max_value)) {
       default_outside_its_range();
     }
     if (d.type == JOINTD_PARAM_ENUM &&

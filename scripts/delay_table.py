@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""Tables of scripts/delay-experiments.sh's reports (docs/results.md, section 14).
+
+  scripts/delay_table.py RESULTS
+
+Steady state = the report's steady_rms_deg (last 3 cycles), both legs' mean, degrees; the pitch
+mean square is the mean of the six pitch joints' squared steady RMS. The sweep's best queue is the
+one of the smallest pitch mean square; the plateau is every queue within 1 % of it.
+"""
+import json
+import pathlib
+import re
+import sys
+
+JOINTS = ("hip_pitch", "knee_pitch", "ankle_pitch")
+
+
+def load(path):
+    r = json.loads(path.read_text())
+    steady = {j["name"]: j["steady_rms_deg"] for j in r["joints"]}
+    legs = {k: (steady[f"l_{k}"] + steady[f"r_{k}"]) / 2 for k in JOINTS}
+    pms = sum(steady[f"{s}_{k}"] ** 2 for s in "lr" for k in JOINTS) / 6
+    delays = {d["joint"]: d for d in r.get("delay_estimates", [])}
+    return {"legs": legs, "pms": pms, "fell": r["fell"], "delays": delays}
+
+
+def estimates(run):
+    """The measured delay per pitch joint, 'l/r' when the legs differ."""
+    out = []
+    for k in JOINTS:
+        pair = [run["delays"].get(f"{s}_{k}") for s in "lr"]
+        if None in pair:
+            out.append("-")
+            continue
+        ticks = [p["delay_ticks"] for p in pair]
+        conf = min(p["confidence"] for p in pair)
+        out.append(f"{ticks[0]}" if ticks[0] == ticks[1] else f"{ticks[0]}/{ticks[1]}")
+        out[-1] += f" ({conf:.2f})"
+    return out
+
+
+def sweep(runs):
+    print("## Sweep: the crouch, 19 cycles; knee steady RMS (deg) per queue, fall marked\n")
+    pattern = re.compile(r"sweep-bus(\d+)-(.+)-q(\w+)$")
+    table = {}
+    for name, run in runs.items():
+        m = pattern.match(name)
+        if m:
+            table.setdefault((int(m[1]), m[2]), {})[m[3]] = run
+    if not table:
+        return
+    queues = sorted({q for row in table.values() for q in row if q != "auto"}, key=int)
+    print("| bus (each way) | learner | " + " | ".join(queues) +
+          " | best (pitch m.s.) | plateau (1 %) | auto: hip, knee, ankle (confidence) | auto knee |")
+    print("|---|---|" + "---|" * len(queues) + "---|---|---|---|")
+    for (bus, learner), row in sorted(table.items()):
+        cells = []
+        for q in queues:
+            run = row.get(q)
+            cells.append("" if run is None else
+                         f"{run['legs']['knee_pitch']:.3f}" + (" (fell)" if run["fell"] else ""))
+        swept = {q: row[q] for q in queues if q in row and not row[q]["fell"]}
+        best = min(swept, key=lambda q: swept[q]["pms"]) if swept else "-"
+        plateau = [q for q in swept if swept[q]["pms"] <= swept[best]["pms"] * 1.01] if swept else []
+        span = f"{min(plateau, key=int)}–{max(plateau, key=int)}" if plateau else "-"
+        auto = row.get("auto")
+        auto_cells = ", ".join(estimates(auto)) if auto else "-"
+        auto_knee = (f"{auto['legs']['knee_pitch']:.3f}" + (" (fell)" if auto["fell"] else "")
+                     if auto else "-")
+        print(f"| {bus} | {learner} | " + " | ".join(cells) +
+              f" | {best} | {span} | {auto_cells} | {auto_knee} |")
+    print()
+
+
+def hand_vs_auto(runs):
+    print("## Hand-set (12 ticks) against auto; steady RMS (deg), both legs' mean\n")
+    print("| motion | learner | delay | hip | knee | ankle | pitch mean square | "
+          "auto vs hand (pitch m.s.) | measured (confidence) | robot |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for motion in ("crouch", "load", "walk"):
+        off = runs.get(f"auto-{motion}-off")
+        if off:
+            l = off["legs"]
+            print(f"| {motion} | off | | {l['hip_pitch']:.4f} | {l['knee_pitch']:.4f} | "
+                  f"{l['ankle_pitch']:.4f} | {off['pms']:.4f} | | | "
+                  f"{'falls' if off['fell'] else 'stands'} |")
+        for learner in ("fam", "ilc"):
+            hand = runs.get(f"auto-{motion}-{learner}-q12")
+            auto = runs.get(f"auto-{motion}-{learner}-qauto")
+            for label, run in (("12", hand), ("auto", auto)):
+                if run is None:
+                    continue
+                l = run["legs"]
+                ratio = (f"{100 * (auto['pms'] / hand['pms'] - 1):+.1f} %"
+                         if label == "auto" and hand else "")
+                print(f"| {motion} | {learner} | {label} | {l['hip_pitch']:.4f} | "
+                      f"{l['knee_pitch']:.4f} | {l['ankle_pitch']:.4f} | {run['pms']:.4f} | "
+                      f"{ratio} | {', '.join(estimates(run))} | "
+                      f"{'falls' if run['fell'] else 'stands'} |")
+    print()
+
+
+def main():
+    folder = pathlib.Path(sys.argv[1])
+    runs = {p.stem: load(p) for p in sorted(folder.glob("*.json"))}
+    sweep(runs)
+    hand_vs_auto(runs)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,210 @@
+// The actuator delay measured on line (plugins/abi delay_estimator.hpp) and the learners' `auto`
+// delay (FAM's actuator_delay_ticks, ILC's lead_ticks): the estimator on the delayed-joint plant,
+// the plugins through the C ABI as the daemon drives them, and their [RT] calls with `auto`
+// touching no heap.
+#include <gtest/gtest.h>
+#include <jointd/controller_abi.h>
+#include <jointd/delay_estimator.hpp>
+#include <jointd/learned_state.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "delayed_joint_plant.hpp"
+#include "params.hpp"
+#include "plugin_loader.hpp"
+
+namespace jointd::test {
+namespace {
+
+// The set-point the plant's last step sent (it acts delay_ticks later).
+double last_sent(const DelayedJointPlant& plant) {
+  return plant.pending[(plant.head + plant.pending.size() - 1) % plant.pending.size()];
+}
+
+// Measures the plant's delay over `cycles` of its motion, the learner's correction zero.
+plugin::DelayEstimate measure(std::size_t delay_ticks, std::size_t cycles = 1) {
+  DelayedJointPlant::Config config;
+  config.delay_ticks = delay_ticks;
+  DelayedJointPlant plant(config);
+  plugin::DelayEstimator estimator;
+  estimator.restart(plugin::AutoDelay::kMaxLag);
+  for (std::size_t t = 0; t < cycles * plant.ticks_per_cycle(); ++t) {
+    if (t > 0) estimator.observe(last_sent(plant), plant.velocity);
+    plant.step(0.0);
+  }
+  EXPECT_TRUE(estimator.finish(plugin::AutoDelay::kMinSamples));
+  return estimator.estimate();
+}
+
+// A set-point sent in one step acts in the step after delay_ticks more: its effect is measured
+// delay_ticks + 1 ticks after it was sent, and the velocity loop's own lag at the motion's
+// frequency comes on top (5 ticks on this plant: 6 measured at delay 0). What the learners need
+// is the whole lag; what shows that it is measured, not assumed, is that it moves tick for tick
+// with the plant's dead time.
+TEST(DelayEstimator, FollowsTheDelayOfTheDelayedJointPlantToATick) {
+  const double undelayed = measure(0).delay_ticks;
+  EXPECT_GE(undelayed, 1.0);
+  for (const std::size_t delay : {1u, 2u, 4u, 6u, 12u}) {
+    const plugin::DelayEstimate e = measure(delay);
+    EXPECT_LE(std::abs(e.delay_ticks - undelayed - static_cast<double>(delay)), 1.0)
+        << "plant delay " << delay << ": measured " << e.delay_ticks << ", at 0 " << undelayed;
+    EXPECT_GT(e.confidence, 0.5) << "plant delay " << delay;
+  }
+}
+
+TEST(DelayEstimator, NeedsEnoughTicksAndAChangingCommand) {
+  plugin::DelayEstimator estimator;
+  estimator.restart(plugin::AutoDelay::kMaxLag);
+  for (int t = 0; t < 200; ++t) estimator.observe(0.5, 0.5);  // nothing changes
+  EXPECT_FALSE(estimator.finish(plugin::AutoDelay::kMinSamples));
+  estimator.restart(plugin::AutoDelay::kMaxLag);
+  for (int t = 0; t < 40; ++t) estimator.observe(std::sin(t * 0.3), std::sin((t - 3) * 0.3));
+  EXPECT_FALSE(estimator.finish(plugin::AutoDelay::kMinSamples)) << "40 ticks < kMinSamples";
+  EXPECT_EQ(estimator.estimates(), 0u);
+}
+
+const loader::ControllerPlugin& plugin_named(const char* name) {
+  static const std::array dirs{std::filesystem::path(JOINTD_PLUGIN_BUILD_DIR)};
+  static const loader::ControllerPlugin fam = loader::load_controller_plugin_by_name("fam", dirs);
+  static const loader::ControllerPlugin ilc = loader::load_controller_plugin_by_name("ilc", dirs);
+  return std::string(name) == "fam" ? fam : ilc;
+}
+
+// A learner plugin on the delayed-joint plant, driven tick by tick as the daemon's trajectory task
+// drives it: io.velocity_setpoint holds the set-point the last tick sent.
+class PluginOnPlant {
+ public:
+  PluginOnPlant(const char* controller, const char* delay_param, std::size_t plant_delay)
+      : d_(plugin_named(controller).descriptor()),
+        values_(loader::default_param_values(d_)),
+        plant_([&] {
+          DelayedJointPlant::Config config;
+          config.delay_ticks = plant_delay;
+          return config;
+        }()) {
+    EXPECT_EQ(loader::set_param(d_, values_, delay_param, std::string_view("auto")), "");
+    const jointd_create_info info{"l_knee_pitch", DelayedJointPlant::kTrajectoryDt};
+    self_ = d_.create(&info);
+    std::array<char, 256> err{};
+    EXPECT_EQ(d_.configure(self_, values_.data(), err.data(), err.size()), 0) << err.data();
+    d_.activate(self_);
+  }
+  ~PluginOnPlant() { d_.destroy(self_); }
+  PluginOnPlant(const PluginOnPlant&) = delete;
+  PluginOnPlant& operator=(const PluginOnPlant&) = delete;
+
+  void tick() {
+    const double t = plant_.time;
+    io_.phase = plant_.phase();
+    io_.motion_period_s = plant_.cfg.period_s;
+    io_.motion_cycle = static_cast<std::uint64_t>(t / plant_.cfg.period_s + 1e-9);
+    io_.position_desired = plant_.desired(t);
+    io_.velocity_desired = plant_.desired_velocity(t);
+    io_.position_measured = plant_.position;
+    io_.velocity_measured = plant_.velocity;
+    io_.flags = JOINTD_SIGNAL_MOTION_ACTIVE;
+    io_.position_correction = 0;
+    d_.update(self_, &io_);
+    plant_.step(io_.position_correction);
+    io_.velocity_setpoint = last_sent(plant_);
+  }
+  void run_ticks(std::size_t ticks) {
+    for (std::size_t i = 0; i < ticks; ++i) tick();
+  }
+  void run_cycles(std::size_t cycles) { run_ticks(cycles * ticks_per_cycle()); }
+  std::size_t ticks_per_cycle() const { return plant_.ticks_per_cycle(); }
+  bool estimate(jointd_delay_estimate& out) const {
+    return d_.learner->delay_estimate(self_, &out) == 0;
+  }
+  std::uint64_t updates() const {
+    std::vector<std::byte> blob(d_.learner->state_size(self_));
+    EXPECT_EQ(d_.learner->export_state(self_, blob.data(), blob.size()), 0);
+    std::uint64_t count = 0;
+    std::memcpy(&count, blob.data() + offsetof(learned::Header, updates), sizeof count);
+    return count;
+  }
+  const jointd_controller_descriptor& d() const { return d_; }
+  void* self() const { return self_; }
+
+ private:
+  const jointd_controller_descriptor& d_;
+  std::vector<double> values_;
+  DelayedJointPlant plant_;
+  void* self_ = nullptr;
+  jointd_joint_signals io_{};
+};
+
+TEST(AutoDelay, BothLearnersMeasureThePlantAndLearnOnlyOnceTheyHave) {
+  for (const auto& [controller, param] :
+       {std::pair{"fam", "actuator_delay_ticks"}, std::pair{"ilc", "lead_ticks"}}) {
+    for (const std::size_t delay : {2u, 8u}) {
+      PluginOnPlant learner(controller, param, delay);
+      jointd_delay_estimate e{};
+      learner.run_ticks(learner.ticks_per_cycle());  // cycle 0
+      EXPECT_FALSE(learner.estimate(e)) << controller << ": the window closes at cycle 1's start";
+      EXPECT_EQ(learner.updates(), 0u) << controller << ": nothing learned without a delay";
+      learner.tick();
+      ASSERT_TRUE(learner.estimate(e)) << controller;
+      EXPECT_EQ(e.count, 1u);
+      EXPECT_EQ(e.cycle, 1u);
+      EXPECT_EQ(e.delay_ticks, measure(delay).delay_ticks)
+          << controller << " on the " << delay << "-tick plant measures what the estimator does";
+      learner.run_cycles(2);
+      EXPECT_GT(learner.updates(), 0u) << controller << " learns once the delay is measured";
+      // A roll-back (the supervisor's) starts a new measurement, closed by the next cycle's start.
+      learner.d().learner->rollback(learner.self());
+      learner.run_cycles(1);
+      learner.tick();
+      ASSERT_TRUE(learner.estimate(e));
+      EXPECT_EQ(e.count, 2u) << controller << ": measured again after the roll-back";
+    }
+  }
+}
+
+TEST(AutoDelay, TicksEstimatesAndRollBacksAllocateNothing) {
+  for (const auto& [controller, param] :
+       {std::pair{"fam", "actuator_delay_ticks"}, std::pair{"ilc", "lead_ticks"}}) {
+    PluginOnPlant learner(controller, param, 4);
+    learner.tick();
+    jointd_delay_estimate e{};
+    std::size_t allocations = 0;
+    {
+      const AllocationScope scope;
+      learner.run_cycles(3);  // the window, the estimate at cycle 1's start, learning after
+      learner.d().learner->rollback(learner.self());
+      learner.run_cycles(2);
+      learner.estimate(e);
+      allocations = scope.count();
+    }
+    EXPECT_EQ(allocations, 0u) << controller;
+    EXPECT_EQ(e.count, 2u) << controller;
+  }
+}
+
+TEST(AutoDelay, IsAValueOnlyOfTheDelayParameters) {
+  const jointd_controller_descriptor& fam = plugin_named("fam").descriptor();
+  std::vector<double> values = loader::default_param_values(fam);
+  EXPECT_EQ(loader::set_param(fam, values, "actuator_delay_ticks", std::string_view("auto")), "");
+  const std::size_t index = *loader::find_param(fam, "actuator_delay_ticks");
+  EXPECT_EQ(values[index], JOINTD_PARAM_AUTO_VALUE);
+  EXPECT_EQ(loader::format_param_value(fam.params[index], values[index]), "auto");
+  EXPECT_EQ(loader::set_param(fam, values, "alpha", std::string_view("auto")),
+            "fam.alpha: \"auto\" is not a number");
+  EXPECT_EQ(loader::set_param(fam, values, "actuator_delay_ticks", std::string_view("-2")),
+            "fam.actuator_delay_ticks: -2 is outside [0, 63] ticks");
+  const jointd_controller_descriptor& ilc = plugin_named("ilc").descriptor();
+  std::vector<double> ilc_values = loader::default_param_values(ilc);
+  EXPECT_EQ(loader::set_param(ilc, ilc_values, "lead_ticks", std::string_view("auto")), "");
+  EXPECT_NE(loader::set_param(ilc, ilc_values, "sensor_delay_ticks", std::string_view("auto")), "");
+}
+
+}  // namespace
+}  // namespace jointd::test
