@@ -6,10 +6,12 @@
 #   scripts/delay-experiments.sh [sweep|auto|all] [RESULTS]
 #
 # sweep: the crouch (19 cycles) with the simulated bus's delay set to 0, 1, 2, 4 and 6 ticks each
-# way (hal.sim.can), and at each the default FAM, the default FAM without its leak and the ILC
-# with the actuator queue (lead) swept over QUEUES (default 0 1 2 3 4 6 8 12 16) and on `auto`.
-# auto: the crouch, the 5 kg load (19 cycles) and stepping in place (60 cycles) with the default
-# FAM and the ILC, hand-set (12 ticks) against `auto`, on the shipped bus (2 ticks each way).
+# way (hal.sim.can), and at each the default FAM without its leak with the actuator queue swept
+# over QUEUES (default 0 2 4 ... 16 20 24: the one learner whose figures the queue moves, section
+# 3), the default FAM and the ILC over FLAT_QUEUES (default 0 12 24: the sweeps of sections 4 and
+# 10 are flat), each also on `auto`.
+# auto: the crouch, the 5 kg load and stepping in place (19 cycles each) with the default FAM and
+# the ILC, hand-set (12 ticks) against `auto`, on the shipped bus (2 ticks each way).
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,20 +19,13 @@ what=${1:-all}
 out=$(realpath -m "${2:-results/delay}")
 jointd=$(realpath "${JOINTD:-build/release/daemon/jointd}")
 jobs=${JOBS:-2}
-queues=${QUEUES:-0 1 2 3 4 6 8 12 16}
+queues=${QUEUES:-0 2 4 6 8 10 12 14 16 20 24}
+flat_queues=${FLAT_QUEUES:-0 12 24}
 repo=$(pwd)
 mkdir -p "$out/configs"
 
-run() {  # name, config, duration (s)
-  [[ -s "$out/$1.json" ]] && return 0
-  nice -n 5 "$jointd" --config "$2" --lockstep --duration "$3" --log-level info \
-    --report "$out/$1.json" >"$out/$1.log" 2>&1 || echo "run $1 failed (see $out/$1.log)" >&2
-}
-
-config() {  # name, YAML body; writes $out/configs/<name>.yaml, prints its path
-  printf '%s\n' "$2" >"$out/configs/$1.yaml"
-  echo "$out/configs/$1.yaml"
-}
+# shellcheck source=lib/lockstep_runs.sh
+source scripts/lib/lockstep_runs.sh
 
 # The learner's delay setting in YAML: FAM's actuator queue or ILC's lead.
 delay_yaml() {  # learner, value
@@ -52,8 +47,10 @@ base_config() {  # learner of the sweep, motion
 plan() {
   if [[ $what == sweep || $what == all ]]; then
     for bus in 0 1 2 4 6; do
-      for learner in fam fam-noleak ilc; do
-        for queue in $queues auto; do
+      for learner in fam-noleak fam ilc; do
+        local swept=$queues
+        [[ $learner != fam-noleak ]] && swept=$flat_queues
+        for queue in $swept auto; do
           local name=sweep-bus$bus-$learner-q$queue
           echo "$name $(config "$name" "include: $repo/config/experiments/$(base_config "$learner" crouch).yaml
 hal: {sim: {can: {sensor_delay_ticks: $bus, command_latency_ticks: $bus}}}
@@ -65,7 +62,7 @@ $(delay_yaml "$learner" "$queue")") 154"
   if [[ $what == auto || $what == all ]]; then
     for motion in crouch load walk; do
       local duration=154
-      [[ $motion == walk ]] && duration=362
+      [[ $motion == walk ]] && duration=116
       for learner in off fam ilc; do
         if [[ $learner == off ]]; then
           echo "auto-$motion-off $repo/config/experiments/$motion-off.yaml $duration"
@@ -82,6 +79,6 @@ $(delay_yaml "$learner" "$queue")") $duration"
 }
 
 export -f run
-export out jointd
+export out jointd LOG_LEVEL
 plan | xargs -P "$jobs" -L 1 bash -c 'run "$@"' _
 python3 scripts/delay_table.py "$out"

@@ -20,16 +20,8 @@ jobs=${JOBS:-2}
 repo=$(pwd)
 mkdir -p "$out/configs"
 
-run() {  # name, config, duration (s)
-  [[ -s "$out/$1.json" ]] && return 0
-  nice -n 5 "$jointd" --config "$2" --lockstep --duration "$3" --log-level warn \
-    --report "$out/$1.json" >"$out/$1.log" 2>&1 || echo "run $1 failed (see $out/$1.log)" >&2
-}
-
-config() {  # name, YAML body; writes $out/configs/<name>.yaml, prints its path
-  printf '%s\n' "$2" >"$out/configs/$1.yaml"
-  echo "$out/configs/$1.yaml"
-}
+# shellcheck source=lib/lockstep_runs.sh
+source scripts/lib/lockstep_runs.sh
 
 # A gait of section 6: period (s), sway (deg, the rolls), lift (deg, the knee; hip and ankle half).
 gait() {
@@ -97,6 +89,6 @@ supervisor: {max_slowdown: 4, restore_cycles: 3}") $duration"
 }
 
 export -f run
-export out jointd
+export out jointd LOG_LEVEL
 plan | xargs -P "$jobs" -L 1 bash -c 'run "$@"' _
 python3 scripts/self_tuning_table.py "$out"

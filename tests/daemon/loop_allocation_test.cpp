@@ -113,6 +113,9 @@ TEST(ControlLoopAllocation, RtThreadAllocatesNothingAfterActivation) {
   EXPECT_EQ(loop.drives(), hal::Drives::kArmed);
   EXPECT_TRUE(loop.motion_running()) << "started again after the disarm";
   EXPECT_EQ(fam.params_acknowledged().generation, 1u);
+  // The FAM measured its delay (over the settle and cycle 0) and the supervisor read it, on the
+  // RT thread, inside the count above; the import after it started a new measurement.
+  EXPECT_GE(loop.supervisor().delay_estimate(0).estimates, 1u);
   // ... and every tick was timed, over its budget.
   const core::StageSummary tick = loop.stage_timing().stage(core::Stage::kTick);
   EXPECT_EQ(tick.samples, loop.counters().ticks);
@@ -147,8 +150,9 @@ TEST(ControlLoopAllocation, SupervisorEventsAllocateNothing) {
     EXPECT_GT(event.tick, 0u);
   });
   using Kind = core::SupervisorEventKind;
-  EXPECT_EQ(kinds,
-            (std::vector{Kind::kWarmupEnded, Kind::kGuardTrippedError, Kind::kGuardResumed}));
+  // The knee's FAM measured its delay over the settle and cycle 0: told at cycle 1's end.
+  EXPECT_EQ(kinds, (std::vector{Kind::kWarmupEnded, Kind::kGuardTrippedError, Kind::kDelayEstimated,
+                                Kind::kGuardResumed}));
   EXPECT_EQ(loop.supervisor().counters().events_dropped, 0u);
   loop.shut_down();
 }

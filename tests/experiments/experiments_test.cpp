@@ -6,10 +6,15 @@
 // without a fall, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include <unistd.h>
 
 #include "jointd_run.hpp"
 
@@ -118,6 +123,47 @@ TEST(Experiments, TheSlowDownLetsThePapersFamLearnWithoutAFall) {
   const double off_knee = cycles_rms(off(), "l_knee_pitch", kCycles - 1, kCycles);
   for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
     EXPECT_LT(cycles_rms(slowed, knee, 40, 60), 0.66 * off_knee) << knee << ", off " << off_knee;
+  }
+}
+
+// The crouch with the default FAM's actuator queue on `auto`, the simulated bus `bus_ticks` joint
+// periods late each way, for the settle and two cycles: the delay is measured over the settle and
+// cycle 0 and read by the supervisor at the end of cycle 1. Each joint's measured delay (ticks).
+std::map<std::string, double> measured_delays(int bus_ticks) {
+  const auto config =
+      std::filesystem::temp_directory_path() / ("jointd-auto-delay-" + std::to_string(::getpid()) +
+                                                "-" + std::to_string(bus_ticks) + ".yaml");
+  std::ofstream(config) << "include: " << (kExperiments / "crouch-fam-auto.yaml").string()
+                        << "\nhal: {sim: {can: {sensor_delay_ticks: " << bus_ticks
+                        << ", command_latency_ticks: " << bus_ticks << "}}}\n";
+  const nlohmann::json report = jointd::test::run_jointd(config, 2 + 2 * 8 + 1);
+  std::filesystem::remove(config);
+  std::map<std::string, double> delays;
+  for (const auto& e : report["delay_estimates"]) {
+    // Unrelated signals would correlate to about 1 / sqrt(samples), 0.05 over these ~450 ticks.
+    EXPECT_GT(e["confidence"].get<double>(), 0.2) << e["joint"];
+    EXPECT_EQ(e["cycle"], 1) << e["joint"] << ": measured over the settle and cycle 0";
+    delays[e["joint"].get<std::string>()] = e["delay_ticks"].get<double>();
+  }
+  return delays;
+}
+
+TEST(Experiments, TheMeasuredActuatorDelayIsTheLoopsDeadTimeToATrajectoryTick) {
+  // docs/results.md, 14. A velocity set-point formed at trajectory tick t drives the motor from
+  // joint tick 5t + the command latency, and what it does reaches the daemon the sensor delay
+  // later: with b joint periods each way the response first shows at trajectory tick
+  // t + ceil(2b / 5), and at t + 1 at the earliest. The estimate must be that to a tick. (At 6
+  // periods each way the robot falls in the settle, whatever learns: the ankle's loop rings.)
+  const auto dead_time = [](int bus) { return std::max(1.0, std::ceil(2.0 * bus / 5.0)); };
+  std::map<int, std::map<std::string, double>> measured;
+  for (const int bus : {0, 4}) {
+    measured[bus] = measured_delays(bus);
+    ASSERT_EQ(measured[bus].size(), 6u) << "every learning joint measures its delay";
+    for (const auto& [joint, ticks] : measured[bus]) {
+      EXPECT_LE(std::abs(ticks - dead_time(bus)), 1.0)
+          << joint << " with " << bus << " periods each way: " << ticks << " ticks, dead time "
+          << dead_time(bus);
+    }
   }
 }
 

@@ -275,7 +275,8 @@ TEST(DescriptorProblem, NamesTheInvalidField) {
       [](void*, const void*, size_t, char*, size_t) { return 0; },
       [](void*) {},
       [](void*) {},
-      nullptr};
+      nullptr,   // rollback
+      nullptr};  // delay_estimate: optional
   static const char* const kOneChoice[] = {"only", nullptr};
   static const char* const kBadChoice[] = {"Slow", "fast", nullptr};
   const std::vector<Spoiled> cases{
@@ -324,9 +325,11 @@ TEST(DescriptorProblem, NamesTheInvalidField) {
        "params[3] (\"mode\"): choices[0] \"Slow\" must be lower-case letters, digits and '_'"},
       {"choices on a double", [](auto& s) { s.params[0].choices = test::kSampleModes; },
        "params[0] (\"gain\"): choices is set, but only an enum has choices"},
-      {"flags", [](auto& s) { s.params[0].flags = 0x6; },
-       "params[0] (\"gain\"): flags 0x6 has bits other than JOINTD_PARAM_RUNTIME and "
-       "JOINTD_PARAM_LIMIT"},
+      {"flags", [](auto& s) { s.params[0].flags = 0xa; },
+       "params[0] (\"gain\"): flags 0xa has bits other than JOINTD_PARAM_RUNTIME, "
+       "JOINTD_PARAM_LIMIT and JOINTD_PARAM_AUTO"},
+      {"auto on an enum", [](auto& s) { s.params[3].flags = JOINTD_PARAM_AUTO; },
+       "params[3] (\"mode\"): JOINTD_PARAM_AUTO on a parameter that is not a number"},
   };
   for (const Spoiled& c : cases) {
     test::SampleDescriptor sample;

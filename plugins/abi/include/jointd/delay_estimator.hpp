@@ -1,10 +1,12 @@
 // The actuator delay of a joint, measured on line from the loop's own command and response, for
 // the learners whose credit assignment needs it (FAM's actuator queue, ILC's lead): the lag, in
-// ticks of the task that feeds it, at which the change of the command best explains the change
-// of the response — the peak of the normalised cross-correlation of their first differences.
-// Differences, because a slow cyclic motion correlates with itself at every lag; its changes
-// from tick to tick do not. Header-only, allocation-free, [RT]: a tick costs O(kMaxLag)
-// multiply-adds, and the estimate an O(kMaxLag) search at the end of a window.
+// ticks of the task that feeds it, at which the command's change of slope best explains the
+// response's — the peak of the normalised cross-correlation of their second differences. A slow
+// cyclic motion, and its first differences, correlate with themselves at every lag, and their
+// peak is the loop's lag at the motion's frequency, moved by how the load shapes the response;
+// the second differences are what the loop adds tick by tick (its feedback's corrections), and
+// their peak is the dead time. Header-only, allocation-free, [RT]: a tick costs O(max_lag)
+// multiply-adds, and the estimate an O(max_lag) search at the end of a window.
 #pragma once
 
 #include <array>
@@ -38,21 +40,26 @@ class DelayEstimator {
     response_energy_ = 0;
     samples_ = 0;
     have_last_ = false;
+    differenced_ = 0;
   }
 
   // [RT] One tick: `command` is what the last tick sent (in force since then), `response` what is
-  // measured now. Lag k pairs this response's change with the change of the command sent k ticks
-  // ago (k >= 1). A tick counts once max_lag changes of the command are known, so that every lag
+  // measured now. Lag k pairs this response's second difference with that of the command sent k
+  // ticks ago (k >= 1). A tick counts once max_lag of the command's are known, so that every lag
   // is summed over the same ticks.
   void observe(double command, double response) noexcept {
     if (!std::isfinite(command) || !std::isfinite(response)) return;
     const bool had_last = have_last_;
-    const double command_change = command - last_command_;
-    const double change = response - last_response_;
+    const double command_slope = command - last_command_;
+    const double response_slope = response - last_response_;
+    const double command_change = command_slope - last_command_slope_;
+    const double change = response_slope - last_response_slope_;
     last_command_ = command;
     last_response_ = response;
+    last_command_slope_ = command_slope;
+    last_response_slope_ = response_slope;
     have_last_ = true;
-    if (!had_last) return;
+    if (!had_last || ++differenced_ < 2) return;
     history_.push(command_change);
     if (history_ticks_ < max_lag_) {
       ++history_ticks_;
@@ -95,12 +102,15 @@ class DelayEstimator {
   std::uint32_t estimates() const noexcept { return estimates_; }
 
  private:
-  DelayLine<double, kMaxLag> history_;  // the command's changes, newest first
+  DelayLine<double, kMaxLag> history_;  // the command's second differences, newest first
   std::array<double, kMaxLag + 1> cross_{};
   std::array<double, kMaxLag + 1> command_energy_{};
   double response_energy_ = 0;
   double last_command_ = 0;
   double last_response_ = 0;
+  double last_command_slope_ = 0;
+  double last_response_slope_ = 0;
+  std::uint32_t differenced_ = 0;
   std::uint32_t max_lag_ = kMaxLag;
   std::uint32_t history_ticks_ = 0;
   std::uint32_t samples_ = 0;
