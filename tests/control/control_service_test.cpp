@@ -149,7 +149,8 @@ TEST_F(ControlService, AValueOutsideItsDeclaredRangeIsRefusedAndNothingChanges) 
   EXPECT_EQ(value("knee", "fam.alpha"), 0.05);
   EXPECT_EQ(fam().params_acknowledged().generation, 0u);  // nothing was published
 
-  for (const Json& bad : {Json(-1), Json(1.5), Json("fast")}) {
+  // -1 is the queue's `auto` (JOINTD_PARAM_AUTO_VALUE), so the number below the range is -2.
+  for (const Json& bad : {Json(-2), Json(1.5), Json("fast")}) {
     const Json r = daemon_.call(
         "params.set", {{"joints", "knee"}, {"param", "fam.actuator_delay_ticks"}, {"value", bad}});
     EXPECT_EQ(error_code(r), control::kInvalidParams) << bad;
