@@ -81,6 +81,7 @@ add_library(jointd_app STATIC
   app/journal_sink.cpp
   app/foxglove_parameters.cpp
   app/output_paths.cpp
+  app/loop_log.cpp
   app/daemon.cpp)
 target_link_libraries(jointd_app PUBLIC
   jointd_config jointd_service jointd_tables jointd_loop jointd_loader jointd_control_server

@@ -15,6 +15,8 @@ packages=(
   libgsl-dev
   # the live view's link poses (daemon/kinematics/); it brings libeigen3-dev
   liborocos-kdl-dev
+  # the sizes of functions (tests/architecture/check_sizes.py: readability-function-size)
+  clang-tidy-14
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libfuzzylite-dev libmujoco-dev libqhull-dev
   # the CAN tests: a qemu guest with Debian's kernel (vcan) and busybox; clang's libFuzzer

@@ -18,7 +18,10 @@
 
 namespace jointd::app {
 
-std::string config_reference(std::string_view backend_sections, std::string_view backend_counters) {
+namespace {
+
+// The process's sections: itself, its control socket, its live view, its stages' timing.
+std::string process_sections() {
   std::string text = settings::section_table<config::DaemonSettings>(
       "daemon", "The process and its real-time thread.", config::kDaemonExtraKeys);
   text += settings::section_table<control::ControlSettings>(
@@ -32,7 +35,12 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "of each controller plugin (all its instances in a tick). A stage over its budget is "
       "counted (`over_budget` in `stage_timing` of stats and the report) and logged, at most "
       "every 5 s.");
-  text += settings::section_table<config::MotionSettings>(
+  return text;
+}
+
+// What the loop drives and how: the motions, the supervisor, the balance, streamed set-points.
+std::string loop_sections() {
+  std::string text = settings::section_table<config::MotionSettings>(
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(
       "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
@@ -65,12 +73,12 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "setpoints",
       "Set-points streamed from outside over the control socket (docs/motions.md, "
       "\"Streaming\"); each joint's velocity limit is its `motion.limits` one.");
-  text += backend_sections;
-  text +=
-      "### Counters\n\n"
-      "Published by `jointctl stats` and written to the run report under these keys.\n\n"
-      "| key | counted by | meaning |\n|---|---|---|\n";
-  text += settings::counter_rows<core::LoopCounters>("", "the loop");
+  return text;
+}
+
+// The counters of the daemon's own parts, as rows of the counters' table.
+std::string daemon_counter_rows() {
+  std::string text = settings::counter_rows<core::LoopCounters>("", "the loop");
   text += settings::counter_rows<rt::ClockCounters>("", "the clock");
   text += settings::counter_rows<core::SupervisorCounters>("supervisor.", "the supervisor");
   text += settings::counter_rows<core::BalanceGuardCounters>("supervisor.", "the balance guard");
@@ -82,6 +90,19 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "`stage_timing.controllers[i]`");
   text += settings::counter_rows<core::CycleGait>(
       "gait.", "a gait's cycles (the report sums them; `stats` has the last as `last_cycle_gait`)");
+  return text;
+}
+
+}  // namespace
+
+std::string config_reference(std::string_view backend_sections, std::string_view backend_counters) {
+  std::string text = process_sections() + loop_sections();
+  text += backend_sections;
+  text +=
+      "### Counters\n\n"
+      "Published by `jointctl stats` and written to the run report under these keys.\n\n"
+      "| key | counted by | meaning |\n|---|---|---|\n";
+  text += daemon_counter_rows();
   text += backend_counters;
   return text;
 }

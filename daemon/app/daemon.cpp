@@ -17,6 +17,7 @@
 #include <span>
 #include <string>
 
+#include "app/loop_log.hpp"
 #include "app/output_paths.hpp"
 #include "app/real_time_policy.hpp"
 
@@ -24,13 +25,12 @@
 #include "live/channels.hpp"
 #include "live/log_sink.hpp"
 #include "loader/plugin_loader.hpp"
+#include "service/service_support.hpp"
 
 namespace jointd::app {
 
 namespace {
 
-// A table export waits for one RT tick; this bounds a save when the loop is stuck.
-constexpr std::chrono::seconds kTableExportTimeout{2};
 // How often the main thread may warn about overruns or dropped telemetry.
 constexpr std::chrono::seconds kWarningInterval{5};
 // How long the main thread waits for a stop signal between two drains.
@@ -40,80 +40,6 @@ constexpr const char* kRunningMarker = "jointd.running";
 // How often /jointd/health is published while a client subscribes to it.
 constexpr std::chrono::seconds kHealthInterval{1};
 constexpr const char* kHowToStart = "`jointctl arm`, then `jointctl motion start`";
-
-// A supervisor event's decision and its figures, for the log.
-std::string what_the_supervisor_did(const core::SupervisorEvent& event) {
-  using Kind = core::SupervisorEventKind;
-  const double value = settings::degrees(event.value);
-  const double reference = settings::degrees(event.reference);
-  switch (event.kind) {
-    case Kind::kWarmupEnded:
-      return fmt::format("warm-up over after {} cycles: learning starts", event.count);
-    case Kind::kRolledBack:
-      return fmt::format(
-          "table rolled back to its best: RMS {:.3f} deg rose above the best's "
-          "{:.3f} deg (roll-back {} since that best)",
-          value, reference, event.count);
-    case Kind::kRebaselined:
-      return fmt::format(
-          "the plant changed: the restored best table ran at {:.3f} deg, not back "
-          "towards its {:.3f} deg, and is the new best",
-          value, reference);
-    case Kind::kFrozen:
-      return fmt::format(
-          "learning frozen on the best table ({:.3f} deg; this trial {:.3f} deg) "
-          "after {} roll-backs without a new best",
-          reference, value, event.count);
-    case Kind::kRelearning:
-      return fmt::format(
-          "learns again: its frozen table's RMS {:.3f} deg rose above the best's "
-          "{:.3f} deg {} cycles in a row (the plant changed)",
-          value, reference, event.count);
-    case Kind::kGuardTrippedError:
-    case Kind::kGuardTrippedTilt:
-      return fmt::format(
-          "guard tripped: {} {:.2f} deg > {:.2f} deg; correction zeroed, learning "
-          "frozen",
-          event.kind == Kind::kGuardTrippedError ? "|error|" : "tilt", value, reference);
-    case Kind::kGuardResumed:
-      return fmt::format(
-          "guard resumed: a whole cycle inside its range (RMS {:.3f} deg), "
-          "learning again",
-          value);
-    case Kind::kBalanceHeld:
-      return fmt::format(
-          "balance guard: the support margin fell to {:.1f} mm (below {:.1f} mm): every table "
-          "rolled back to its best, learning held (hold {} since the motion started)",
-          event.value * 1e3, event.reference * 1e3, event.count);
-    case Kind::kBalanceReleased:
-      return fmt::format(
-          "balance guard released after {} clean cycles (smallest margin {:.1f} mm): learning "
-          "again",
-          event.count, event.value * 1e3);
-    case Kind::kBalanceSlowed:
-      return fmt::format(
-          "balance guard: the support margin shrank to {:.1f} mm (below {:.1f} mm): every "
-          "learning rate halved (at most 1/{} of its own now)",
-          event.value * 1e3, event.reference * 1e3, 1u << event.count);
-    case Kind::kSlowedDown:
-      return fmt::format(
-          "learning slowed: RMS {:.3f} deg rose above the best's {:.3f} deg; it learns at 1/{} "
-          "of its rate",
-          value, reference, 1u << event.count);
-    case Kind::kSpedUp:
-      return fmt::format(
-          "learning faster again after calm cycles (RMS {:.3f} deg): 1/{} of its rate", value,
-          1u << event.count);
-    case Kind::kStabiliserSaturated:
-      return fmt::format(
-          "gait stabiliser saturated in {} trajectory ticks: it asked to shift the pelvis by "
-          "{:.1f} mm and was held at its {:.1f} mm (balance.stabiliser.max_shift_mm)",
-          event.count, event.value * 1e3, event.reference * 1e3);
-    case Kind::kCount:
-      break;
-  }
-  return core::kind_name(event.kind);
-}
 
 sigset_t stop_signals() {
   sigset_t set;
@@ -331,20 +257,7 @@ void Daemon::write_running_marker() const {
 
 std::optional<int> Daemon::prepare_loop() {
   hal::Backend& backend = *assembly_.backend;
-  core::ControlLoop::Options loop_options;
-  loop_options.trajectory_divider = core::kTrajectoryDivider;
-  loop_options.duration_s = options_.duration_s;
-  loop_options.supervisor = assembly_.supervisor;
-  loop_options.balance_guard = assembly_.balance_guard;
-  loop_options.stabiliser = assembly_.stabiliser;
-  loop_options.stream = assembly_.stream;
-  loop_options.stage_timing = daemon_settings().stage_timing;
-  loop_options.telemetry_every =
-      config::telemetry_every(daemon_settings().telemetry_rate_hz, trajectory_period_s(backend));
-  loop_.emplace(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory),
-                loop_options);
-  if (assembly_.balance) loop_->attach_balance(std::move(assembly_.balance));
-  loop_->prepare();
+  loop_ = build_loop(assembly_, loop_options(assembly_, options_), backend);
   learners_.emplace(*loop_);
   tables_.emplace(*learners_, daemon_settings().state_dir, std::move(assembly_.motion_hashes));
   try {
@@ -430,7 +343,7 @@ void Daemon::start_loop() {
   }
   if (tables_->kept() && daemon_settings().save_period_s > 0) {
     saver_.emplace(*tables_, std::chrono::duration<double>(daemon_settings().save_period_s),
-                   kTableExportTimeout);
+                   service::kRtTimeout);
   }
 }
 
@@ -464,7 +377,7 @@ void Daemon::drain() {
     for (const std::string& line : service_->stream_events()) spdlog::warn("{}", line);
   }
   loop_->joint_fault_events().drain(
-      [&](const core::JointFaultEvent& event) { log_joint_fault(event); });
+      [&](const core::JointFaultEvent& event) { log_joint_fault(event, loop_->joints()); });
   const bool joints_wanted = wanted(live::kJoints);
   const bool transforms_wanted = robot_poses_ && wanted(live::kTransforms);
   loop_->telemetry().drain([&](const core::TelemetryRow& row) {
@@ -475,7 +388,7 @@ void Daemon::drain() {
   });
   loop_->cycles().drain([&](const core::CycleRecord& record) {
     report_->add(record);
-    log_cycle(record);
+    log_cycle(record, loop_->joints());
     systemd_->status(fmt::format("cycle {} done", record.cycle));
     if (server_) server_->publish("cycles", service_->cycle_notification(record));
     if (wanted(live::kCycles)) {
@@ -484,7 +397,7 @@ void Daemon::drain() {
   });
   const bool supervisor_wanted = wanted(live::kSupervisor);
   loop_->supervisor().events().drain([&](const core::SupervisorEvent& event) {
-    log_supervisor_event(event);
+    log_supervisor_event(event, joint_names_);
     if (supervisor_wanted) {
       publish(live::kSupervisor, event.time, live::supervisor_message(event, joint_names_));
     }
@@ -559,36 +472,6 @@ void Daemon::close_recording() {
   recorder_.reset();
 }
 
-void Daemon::log_cycle(const core::CycleRecord& record) {
-  std::string line;
-  for (std::size_t j = 0; j < loop_->joints().size(); ++j) {
-    if (loop_->joints()[j].trajectory_stages.empty()) continue;
-    line +=
-        fmt::format(" {} {:.3f}", loop_->joints()[j].info.name, settings::degrees(record.rms[j]));
-  }
-  spdlog::info("cycle {} done at {:.1f} s; learning joints' RMS [deg]:{}", record.cycle,
-               record.end_time, line.empty() ? " none" : line);
-}
-
-void Daemon::log_joint_fault(const core::JointFaultEvent& event) const {
-  const core::JointStack& joint = loop_->joints()[event.joint];
-  if (event.cause == core::NonFinite::kNone) {
-    spdlog::info("joint {}: every value finite again at {:.3f} s; it blends back into its motion",
-                 joint.info.name, event.time);
-    return;
-  }
-  spdlog::error("joint {}: its {} is not a number at {:.3f} s: {}, learning frozen until it is",
-                joint.info.name, core::describe(event.cause), event.time,
-                joint.velocity_stage ? "0 V to its motor" : "its servo holds its last target");
-}
-
-void Daemon::log_supervisor_event(const core::SupervisorEvent& event) const {
-  const std::string joint =
-      event.joint < joint_names_.size() ? joint_names_[event.joint] : "every joint";
-  spdlog::info("supervisor: {} at {:.3f} s (cycle {}): {}", joint, event.time, event.cycle,
-               what_the_supervisor_did(event));
-}
-
 void Daemon::warn(Warnings& warnings, Clock::time_point now) const {
   const rt::ClockCounters clock_counts = clock_->counters();
   if (const auto report = warnings.overruns.poll(clock_counts.overruns, now)) {
@@ -630,7 +513,7 @@ void Daemon::disarm() {
 void Daemon::save_tables() {
   saver_.reset();  // a periodic save in progress finishes first
   if (!tables_->kept() || rt_failed()) return;
-  const std::size_t saved = tables_->save_all(kTableExportTimeout);
+  const std::size_t saved = tables_->save_all(service::kRtTimeout);
   spdlog::info("saved {} of {} learned tables ({} motion(s)) in {}", saved,
                learners_->learners().size() * tables_->motion_count(), tables_->motion_count(),
                tables_->state_dir().string());

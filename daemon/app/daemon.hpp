@@ -116,9 +116,6 @@ class Daemon {
   void publish_transforms(const core::TelemetryRow& row);
   void record_log_lines();
   void close_recording();
-  void log_cycle(const core::CycleRecord& record);
-  void log_joint_fault(const core::JointFaultEvent& event) const;
-  void log_supervisor_event(const core::SupervisorEvent& event) const;
   // The state directory's marker of a running daemon; empty without a state directory.
   std::filesystem::path running_marker() const;
   void write_running_marker() const;
@@ -150,7 +147,7 @@ class Daemon {
   std::vector<hal::FootInfo> feet_;              // the backend's, for the live view's messages
   std::optional<live::RobotPoses> robot_poses_;  // with daemon.foxglove.urdf
   std::uint64_t live_start_ns_ = 0;              // the loop's time 0 on the Unix clock
-  std::optional<core::ControlLoop> loop_;
+  std::unique_ptr<core::ControlLoop> loop_;
   std::optional<tables::LearnerGateway> learners_;
   std::optional<tables::LearnedTables> tables_;
   std::unique_ptr<rt::LoopClock> clock_;

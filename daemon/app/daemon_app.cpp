@@ -110,7 +110,9 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
     backend_name.fail(e.what());
   }
   a.backend->configure(document.section("hal"));
-  config::check_telemetry_rate(document, a.settings, trajectory_period_s(*a.backend));
+  const double trajectory_period =
+      core::ControlLoop::Options{}.trajectory_period(a.backend->period());
+  config::check_telemetry_rate(document, a.settings, trajectory_period);
   const std::vector<hal::JointInfo> joints(a.backend->joints().begin(), a.backend->joints().end());
 
   std::vector<std::filesystem::path> dirs = options.plugin_dirs;
@@ -132,10 +134,32 @@ Assembly assemble(const RunOptions& options, const hal::Registry& backends) {
                                                       library.run, library.settle_s);
   a.stream = config::parse_stream_settings(document, library.limits);
   a.motion_start = config::parse_motion_settings(document).start_for(a.backend->drives_hardware());
-  a.stacks =
-      build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period_s(*a.backend));
+  a.stacks = build_stacks(joints, std::move(specs), a.backend->period(), trajectory_period);
   a.balance = balance_estimator(config::parse_balance(document), *a.backend);
   return a;
+}
+
+core::ControlLoop::Options loop_options(const Assembly& assembly, const RunOptions& run) {
+  core::ControlLoop::Options options;
+  options.duration_s = run.duration_s;
+  options.supervisor = assembly.supervisor;
+  options.balance_guard = assembly.balance_guard;
+  options.stabiliser = assembly.stabiliser;
+  options.stream = assembly.stream;
+  options.stage_timing = assembly.settings.stage_timing;
+  options.telemetry_every = config::telemetry_every(
+      assembly.settings.telemetry_rate_hz, options.trajectory_period(assembly.backend->period()));
+  return options;
+}
+
+std::unique_ptr<core::ControlLoop> build_loop(Assembly& assembly,
+                                              const core::ControlLoop::Options& options,
+                                              hal::Backend& backend) {
+  auto loop = std::make_unique<core::ControlLoop>(backend, std::move(assembly.stacks),
+                                                  std::move(assembly.trajectory), options);
+  if (assembly.balance) loop->attach_balance(std::move(assembly.balance));
+  loop->prepare();
+  return loop;
 }
 
 }  // namespace jointd::app

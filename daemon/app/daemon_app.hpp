@@ -35,11 +35,6 @@ enum ExitCode : int { kExitOk = 0, kExitRuntimeError = 1, kExitConfigError = 2 }
 // the executable in the build tree, and the install prefix's lib/jointd/plugins.
 std::vector<std::filesystem::path> default_plugin_dirs();
 
-// The trajectory task's period: kTrajectoryDivider joint periods of `backend`.
-inline double trajectory_period_s(const hal::Backend& backend) {
-  return backend.period() * core::kTrajectoryDivider;
-}
-
 // Everything a run is made of, validated and configured, before anything moves.
 struct Assembly {
   std::unique_ptr<settings::Document> document;
@@ -68,6 +63,17 @@ std::unique_ptr<balance::BalanceEstimator> balance_estimator(
 // controller instance per joint and stage. Throws settings::ConfigError (located) or
 // loader::PluginLoadError.
 Assembly assemble(const RunOptions& options, const hal::Registry& backends);
+
+// The control loop's options as jointd runs `assembly` for `run`: the config's supervisor,
+// balance guard, stabiliser, streaming, stage timing and telemetry rate, the run's duration.
+core::ControlLoop::Options loop_options(const Assembly& assembly, const RunOptions& run);
+
+// The control loop of `assembly` over `backend` (the assembly's, or a test's tap in front of it),
+// the joint stacks, trajectory and balance estimate moved into it, prepared: the one assembly of
+// the loop, for jointd and the tests' daemons alike.
+std::unique_ptr<core::ControlLoop> build_loop(Assembly& assembly,
+                                              const core::ControlLoop::Options& options,
+                                              hal::Backend& backend);
 
 // A whole run (Daemon::run): the process's exit code.
 int run_daemon(const RunOptions& options, const hal::Registry& backends);

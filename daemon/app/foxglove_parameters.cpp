@@ -173,71 +173,89 @@ live::ParameterPoll FoxgloveParameters::get(const std::vector<std::string>& name
   };
 }
 
-live::ParameterPoll FoxgloveParameters::set(const Json& parameters, const std::string& client) {
-  // The set batch, then a params.get of every named parameter: the reply carries the values in
-  // effect, a refused one unchanged.
-  struct Setting {
-    std::vector<std::string> names;  // by call id
-    std::vector<std::string> reread;
-    std::unique_ptr<Request> request;
-    std::shared_ptr<Named> reading;
-    std::vector<std::pair<std::string, std::string>> problems;  // name, why
-  };
-  auto setting = std::make_shared<Setting>();
-  Json batch = Json::array();
-  for (const Json& parameter : parameters) {
-    if (!parameter.is_object() || !parameter.contains("name") || !parameter["name"].is_string()) {
-      setting->problems.emplace_back("setParameters", "a parameter without a name");
-      continue;
+// A set batch, then a params.get of every parameter it named: the reply carries the values in
+// effect, a refused one unchanged.
+struct FoxgloveParameters::Setting {
+  std::vector<std::string> names;  // by call id
+  std::vector<std::string> reread;
+  std::unique_ptr<Request> request;  // null: nothing to set, or answered
+  std::shared_ptr<Named> reading;
+  std::vector<std::pair<std::string, std::string>> problems;  // name, why
+
+  // The params.set batch of Foxglove's `parameters`; a parameter that cannot be set is a
+  // problem.
+  Json batch_of(const Json& parameters) {
+    Json batch = Json::array();
+    for (const Json& parameter : parameters) {
+      if (!parameter.is_object() || !parameter.contains("name") || !parameter["name"].is_string()) {
+        problems.emplace_back("setParameters", "a parameter without a name");
+        continue;
+      }
+      const std::string name = parameter["name"].get<std::string>();
+      const auto split = split_name(name);
+      if (!split) {
+        problems.emplace_back(name, kNameForm);
+        continue;
+      }
+      reread.push_back(name);
+      const Json value = parameter.value("value", Json());
+      if (!value.is_number() && !value.is_boolean() && !value.is_string()) {
+        problems.emplace_back(name, value.is_null()
+                                        ? std::string("jointd's parameters cannot be unset")
+                                        : fmt::format("{} is not a single value", value.dump()));
+        continue;
+      }
+      batch.push_back(
+          rpc(names.size(), "params.set",
+              Json{{"joints", split->first}, {"param", split->second}, {"value", value}}));
+      names.push_back(name);
     }
-    const std::string name = parameter["name"].get<std::string>();
-    const auto split = split_name(name);
-    if (!split) {
-      setting->problems.emplace_back(name, kNameForm);
-      continue;
-    }
-    setting->reread.push_back(name);
-    const Json value = parameter.value("value", Json());
-    if (!value.is_number() && !value.is_boolean() && !value.is_string()) {
-      setting->problems.emplace_back(
-          name, value.is_null() ? std::string("jointd's parameters cannot be unset")
-                                : fmt::format("{} is not a single value", value.dump()));
-      continue;
-    }
-    batch.push_back(
-        rpc(setting->names.size(), "params.set",
-            Json{{"joints", split->first}, {"param", split->second}, {"value", value}}));
-    setting->names.push_back(name);
+    return batch;
   }
+
+  // Whether the set batch has its answers; each refusal a problem.
+  bool set_answered() {
+    if (!request) return true;
+    const std::optional<Json> answers = request->poll();
+    if (!answers) return false;
+    for (const Json& answer : *answers) {
+      if (!answer.contains("error")) continue;
+      problems.emplace_back(names.at(answer.at("id").get<std::size_t>()),
+                            answer["error"]["message"].get<std::string>());
+    }
+    request.reset();
+    return true;
+  }
+
+  // Once `reading` answered: the values, the set's problems and the read's others.
+  live::ParameterAnswer answer() {
+    live::ParameterAnswer out{std::move(reading->parameters), {}};
+    for (const auto& [name, why] : problems) {
+      out.problems.push_back(fmt::format("{} not set: {}", name, why));
+    }
+    // A name the set refused already says why; its read would say it again.
+    for (const auto& [name, why] : reading->problems) {
+      bool told = false;
+      for (const auto& problem : problems) told = told || problem.first == name;
+      if (!told) out.problems.push_back(fmt::format("{}: {}", name, why));
+    }
+    return out;
+  }
+};
+
+live::ParameterPoll FoxgloveParameters::set(const Json& parameters, const std::string& client) {
+  auto setting = std::make_shared<Setting>();
+  const Json batch = setting->batch_of(parameters);
   if (!batch.empty()) {
     setting->request = std::make_unique<Request>(dispatcher_, access_, client, batch);
   }
   return [this, setting, client]() -> std::optional<live::ParameterAnswer> {
     if (!setting->reading) {
-      if (setting->request) {
-        const std::optional<Json> answers = setting->request->poll();
-        if (!answers) return std::nullopt;
-        for (const Json& answer : *answers) {
-          if (!answer.contains("error")) continue;
-          setting->problems.emplace_back(setting->names.at(answer.at("id").get<std::size_t>()),
-                                         answer["error"]["message"].get<std::string>());
-        }
-        setting->request.reset();
-      }
+      if (!setting->set_answered()) return std::nullopt;
       setting->reading = get_named(setting->reread, client);
     }
     if (!setting->reading->poll()) return std::nullopt;
-    live::ParameterAnswer out{std::move(setting->reading->parameters), {}};
-    for (const auto& [name, why] : setting->problems) {
-      out.problems.push_back(fmt::format("{} not set: {}", name, why));
-    }
-    // A name the set refused already says why; its read would say it again.
-    for (const auto& [name, why] : setting->reading->problems) {
-      bool told = false;
-      for (const auto& problem : setting->problems) told = told || problem.first == name;
-      if (!told) out.problems.push_back(fmt::format("{}: {}", name, why));
-    }
-    return out;
+    return setting->answer();
   };
 }
 

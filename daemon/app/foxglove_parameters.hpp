@@ -41,6 +41,7 @@ class FoxgloveParameters final : public live::ParameterStore {
 
  private:
   struct Named;
+  struct Setting;
   // The values of `names` by params.get; each problem with the name it belongs to.
   std::shared_ptr<Named> get_named(const std::vector<std::string>& names,
                                    const std::string& client);

@@ -62,47 +62,9 @@ Exchange Dispatcher::handle(std::string_view line, Session& session) {
     return exchange;
   }
   exchange.batch_ = parsed.batch;
-  const Peer& peer = session.peer();
-  for (Envelope& request : parsed.requests) {
+  for (const Envelope& request : parsed.requests) {
     requests_.fetch_add(1, std::memory_order_relaxed);
-    Exchange::Call call;
-    call.id = request.id;
-    call.notification = request.notification;
-    const auto found = methods_.find(request.method);
-    // Not a request at all; else the method, who may call it, then its params.
-    if (request.error && request.error->code() != kInvalidParams) {
-      call.message = error_message(request.id, *request.error);
-    } else if (found == methods_.end()) {
-      call.message = error_message(
-          request.id, RpcError(kMethodNotFound, fmt::format("no method \"{}\" (\"methods\" lists "
-                                                            "them)",
-                                                            request.method)));
-    } else if (found->second.info.access == Access::kOperator && peer.access != Access::kOperator) {
-      spdlog::warn("control: {} refused {}: read-only peer", peer_name(peer), request.method);
-      call.message = error_message(
-          request.id,
-          RpcError(
-              kNotPermitted,
-              fmt::format("{} is for operators ({}); {} may only read", request.method, operators_,
-                          peer.name.empty() ? fmt::format("uid {}", peer.uid) : peer.name),
-              Json{{"needs", access_name(Access::kOperator)}}));
-    } else if (request.error) {
-      call.message = error_message(request.id, *request.error);
-    } else {
-      const Method& method = found->second;
-      if (method.info.access == Access::kOperator && method.info.audit_each_call) {
-        call.method = &method.info;
-        call.peer = peer;
-        call.params = request.params;
-      }
-      call.message = answer_of(request.id, [&]() -> std::optional<Json> {
-        const Params params(request.params);
-        Reply reply = method.handler(params, session);
-        if (reply.result_) return std::move(reply.result_);
-        call.pending = std::move(reply.poll_);
-        return std::nullopt;
-      });
-    }
+    Exchange::Call call = start_call(request, session);
     if (call.message) {
       if (is_error(*call.message)) errors_.fetch_add(1, std::memory_order_relaxed);
       Exchange::audit(call);
@@ -172,6 +134,49 @@ std::string Exchange::response() const {
   }
   if (answers.empty()) return {};
   return serialize(batch_ ? answers : answers.front());
+}
+
+// Not a request at all; else the method, who may call it, then its params; then its handler.
+Exchange::Call Dispatcher::start_call(const Envelope& request, Session& session) {
+  const Peer& peer = session.peer();
+  Exchange::Call call;
+  call.id = request.id;
+  call.notification = request.notification;
+  const auto found = methods_.find(request.method);
+  if (request.error && request.error->code() != kInvalidParams) {
+    call.message = error_message(request.id, *request.error);
+  } else if (found == methods_.end()) {
+    call.message = error_message(
+        request.id, RpcError(kMethodNotFound, fmt::format("no method \"{}\" (\"methods\" lists "
+                                                          "them)",
+                                                          request.method)));
+  } else if (found->second.info.access == Access::kOperator && peer.access != Access::kOperator) {
+    spdlog::warn("control: {} refused {}: read-only peer", peer_name(peer), request.method);
+    call.message = error_message(
+        request.id,
+        RpcError(
+            kNotPermitted,
+            fmt::format("{} is for operators ({}); {} may only read", request.method, operators_,
+                        peer.name.empty() ? fmt::format("uid {}", peer.uid) : peer.name),
+            Json{{"needs", access_name(Access::kOperator)}}));
+  } else if (request.error) {
+    call.message = error_message(request.id, *request.error);
+  } else {
+    const Method& method = found->second;
+    if (method.info.access == Access::kOperator && method.info.audit_each_call) {
+      call.method = &method.info;
+      call.peer = peer;
+      call.params = request.params;
+    }
+    call.message = answer_of(request.id, [&]() -> std::optional<Json> {
+      const Params params(request.params);
+      Reply reply = method.handler(params, session);
+      if (reply.result_) return std::move(reply.result_);
+      call.pending = std::move(reply.poll_);
+      return std::nullopt;
+    });
+  }
+  return call;
 }
 
 }  // namespace jointd::control

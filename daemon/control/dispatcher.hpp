@@ -162,6 +162,8 @@ class Dispatcher {
     MethodInfo info;
     Handler handler;
   };
+  // One request of a line, refused or handed to its method.
+  Exchange::Call start_call(const Envelope& request, Session& session);
 
   ParseLimits limits_;
   std::map<std::string, Method, std::less<>> methods_;  // nodes stay put: calls point at them

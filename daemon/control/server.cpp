@@ -3,6 +3,8 @@
 
 #include "control/server.hpp"
 
+#include "control/request_poller.hpp"
+
 #include <jointd/rt/syscall_filter.hpp>
 
 #include <fmt/format.h>
@@ -38,7 +40,6 @@ using Socket = asio::local::stream_protocol::socket;
 
 namespace {
 
-constexpr auto kPollInterval = std::chrono::milliseconds(1);
 // A connection stops being read while this much of its output is unsent, and drops stream
 // notifications beyond the second bound; answers are never dropped.
 constexpr std::size_t kReadPauseBytes = 256 * 1024;
@@ -157,7 +158,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
   Connection(ControlServer::Impl& server, Socket socket, Peer peer)
       : server_(server),
         socket_(std::move(socket)),
-        poll_timer_(server.io),
+        poller_(server.io.get_executor()),
         idle_timer_(server.io),
         peer_(peer) {}
 
@@ -190,7 +191,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
   void close() {
     if (closed_) return;
     closed_ = true;
-    poll_timer_.cancel();
+    poller_.cancel();
     idle_timer_.cancel();
     if (pending_) pending_->abandon();
     if (serving_) {
@@ -265,7 +266,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
         respond(exchange);
       } else {
         pending_.emplace(std::move(exchange));
-        schedule_poll();
+        poller_.add([self = shared_from_this()] { return self->answer_pending(); });
       }
     }
   }
@@ -277,20 +278,16 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
                                                    server_.settings.max_line_bytes)));
   }
 
-  void schedule_poll() {
-    poll_timer_.expires_after(kPollInterval);
-    poll_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& error) {
-      if (error || self->closed_ || !self->pending_) return;
-      if (!self->pending_->poll()) {
-        self->schedule_poll();
-        return;
-      }
-      self->respond(*self->pending_);
-      self->pending_.reset();
-      self->process_lines();
-      self->read_more();
-      self->finish_if_done();
-    });
+  // The request waiting for the RT thread, polled: once answered, the lines after it.
+  bool answer_pending() {
+    if (closed_ || !pending_) return true;
+    if (!pending_->poll()) return false;
+    respond(*pending_);
+    pending_.reset();
+    process_lines();
+    read_more();
+    finish_if_done();
+    return true;
   }
 
   void respond(const Exchange& exchange) {
@@ -377,7 +374,7 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
 
   ControlServer::Impl& server_;
   Socket socket_;
-  asio::steady_timer poll_timer_;
+  RequestPoller poller_;  // pending_, until it answers
   asio::steady_timer idle_timer_;
   Peer peer_;
   std::chrono::steady_clock::time_point last_active_;

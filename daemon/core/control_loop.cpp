@@ -268,6 +268,20 @@ void ControlLoop::record_balance() noexcept {
 
 // The 50 Hz task: the motion's setpoints, the cycle they belong to, each joint's command.
 void ControlLoop::trajectory_tick(double time) noexcept {
+  const StageTiming::Time motion_start = timing_.now();
+  const MotionStep step = advance_motion(time);
+  const StageTiming::Time supervisor_start = timing_.record(Stage::kMotion, motion_start);
+  supervise(step, time);
+  timing_.record(Stage::kSupervisor, supervisor_start);
+  command_joints(step, time);
+  publish_board_health();
+  push_telemetry(time);
+  ++trajectory_ticks_;
+}
+
+// The motion's part of the tick: the operator's request taken, the stream served, the sequencer
+// advanced.
+ControlLoop::MotionStep ControlLoop::advance_motion(double time) noexcept {
   const bool armed = drives_ == hal::Drives::kArmed;
   if ((drives_ == hal::Drives::kDisarmed || drives_ == hal::Drives::kLatched) &&
       !sequencer_.waiting()) {
@@ -284,28 +298,36 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // A waiting motion starts only with the drives armed; a start before is dropped, not kept.
   if (sequencer_.waiting() && !armed) request = motion::MotionRequest::kNone;
   const std::size_t motion_before = trajectory_->current();
-  const StageTiming::Time motion_start = timing_.now();
   serve_stream(time, armed, request == motion::MotionRequest::kStart);
   const motion::MotionEvents events = sequencer_.advance(time, request, motion);
   current_motion_.store(trajectory_->current(), std::memory_order_relaxed);
   motion_waiting_.store(sequencer_.waiting() && !stream_.active(), std::memory_order_relaxed);
-  const motion::Setpoints& setpoints =
-      stream_.active() ? stream_.advance(time) : sequencer_.setpoints();
-  const StageTiming::Time supervisor_start = timing_.record(Stage::kMotion, motion_start);
+  return {stream_.active() ? stream_.advance(time) : sequencer_.setpoints(), events, motion_before};
+}
+
+// The cycles' part: the cycle ended closed, the next begun, the supervisor and the balance guard
+// told.
+void ControlLoop::supervise(const MotionStep& step, double time) noexcept {
+  const motion::Setpoints& setpoints = step.setpoints;
   // Closed before the learning stages run, so a checkpoint keeps the table that produced the
   // cycle just ended, not the one a cycle-wise learner (ILC) derives from it at this very tick.
-  if (events.cycle_ended) close_cycle(time);
-  if (events.cycle_started) {
+  if (step.events.cycle_ended) close_cycle(time);
+  if (step.events.cycle_started) {
     statistics_.begin(setpoints.cycle, frame_.base,
                       static_cast<std::uint32_t>(trajectory_->current()));
   }
-  if (events.motion_started) {
+  if (step.events.motion_started) {
     supervisor_->motion_started();
     balance_guard_->motion_started();
   }
   supervisor_->stamp(time, tick_, setpoints.cycle);
   if (setpoints.cyclic && balance_) balance_guard_->tick(balance_->sample(), trajectory_period());
-  timing_.record(Stage::kSupervisor, supervisor_start);
+}
+
+// The joints' part: the stabiliser's shift, each joint's command, the learners handed over to a
+// new motion's tables, the cycle's statistics.
+void ControlLoop::command_joints(const MotionStep& step, double time) noexcept {
+  const motion::Setpoints& setpoints = step.setpoints;
   // The stabiliser is timed with the trajectory task as a whole (Stage::kTrajectory).
   stabiliser_.tick(trajectory_->current(), setpoints,
                    balance_ && !stream_.active() ? &balance_->sample() : nullptr,
@@ -328,15 +350,12 @@ void ControlLoop::trajectory_tick(double time) noexcept {
   // learner (ILC) has folded the cycle just ended into the motion it belongs to, and the blend
   // into the new motion runs on the new motion's table, as a settle does.
   handover_.advance();
-  if (events.motion_changed) {
-    tables_.switch_motion(motion_before, trajectory_->current());
+  if (step.events.motion_changed) {
+    tables_.switch_motion(step.motion_before, trajectory_->current());
     handover_.start(signals_);  // the correction fades from this tick's over the blend
   }
   if (setpoints.cyclic) statistics_.accumulate(signals_, frame_.base);
   if (!all_valid) invalid_samples_.fetch_add(1, std::memory_order_relaxed);
-  publish_board_health();
-  push_telemetry(time);
-  ++trajectory_ticks_;
 }
 
 // Set-points from outside start, end or go on before the sequencer advances: the sequencer waits
@@ -368,7 +387,7 @@ void ControlLoop::serve_stream(double time, bool armed, bool motion_start) noexc
 // then q_cmd for a servo or v_sp for the velocity loop — when the joint is driven.
 void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double time) noexcept {
   const motion::Setpoints& setpoints = inputs.setpoints;
-  JointStack& joint = joints_[j];
+  const JointStack& joint = joints_[j];
   jointd_joint_signals& s = signals_[j];
   const hal::JointState& state = joint_states_[j];
   const bool armed = drives_ == hal::Drives::kArmed;
@@ -402,18 +421,7 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
     s.velocity_measured = state.velocity;
     s.motor_current = state.current;
   }
-  s.position_correction = 0;
-  // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
-  for (std::size_t k = 0; k < joint.trajectory_stages.size(); ++k) {
-    const StageTiming::Time start = timing_.now();
-    joint.trajectory_stages[k]->update(s, tick_);
-    timing_.add_controller(trajectory_slots_[j][k], start);
-  }
-  if (!std::isfinite(s.position_correction)) {
-    if (found == NonFinite::kNone) found = NonFinite::kCorrection;
-    s.position_correction = 0;
-  }
-  s.position_correction = handover_.apply(j, s.position_correction);
+  run_trajectory_stages(j, found);
   faults_.set_trajectory(j, found, time);
   const bool valid = driven && found == NonFinite::kNone;
   if (!valid) recovery_.lose(j);  // when it is driven again, it blends in from where it is
@@ -426,12 +434,40 @@ void ControlLoop::command_joint(std::size_t j, const TickInputs& inputs, double 
   double feedforward = s.velocity_desired;
   if (blending) recovery_.apply(j, commanded, feedforward);
   commanded_positions_[j] = commanded;
+  command_output(j, commanded, feedforward, valid, measured && !armed);
+}
+
+// The joint's trajectory-rate stages on its signals, each timed; a correction that is not a
+// number is none, and `found` says so unless something before it was not a number either.
+void ControlLoop::run_trajectory_stages(std::size_t j, NonFinite& found) noexcept {
+  const JointStack& joint = joints_[j];
+  jointd_joint_signals& s = signals_[j];
+  s.position_correction = 0;
+  // Parameters are acknowledged with the joint-loop tick: one time base for every stage.
+  for (std::size_t k = 0; k < joint.trajectory_stages.size(); ++k) {
+    const StageTiming::Time start = timing_.now();
+    joint.trajectory_stages[k]->update(s, tick_);
+    timing_.add_controller(trajectory_slots_[j][k], start);
+  }
+  if (!std::isfinite(s.position_correction)) {
+    if (found == NonFinite::kNone) found = NonFinite::kCorrection;
+    s.position_correction = 0;
+  }
+  s.position_correction = handover_.apply(j, s.position_correction);
+}
+
+// What the joint's q_cmd becomes: a servo's target, or the velocity loop's set-point.
+// `valid`: the joint is driven with every value finite; `held`: measured with the drives off.
+void ControlLoop::command_output(std::size_t j, double commanded, double feedforward, bool valid,
+                                 bool held) noexcept {
+  const JointStack& joint = joints_[j];
+  jointd_joint_signals& s = signals_[j];
   if (!joint.velocity_stage) {
     // A servo holds its last valid target; with the drives off, where it is, so arming holds it.
     if (valid) {
       commands_[j] = commanded;
-    } else if (measured && !armed) {
-      commands_[j] = state.position;
+    } else if (held) {
+      commands_[j] = joint_states_[j].position;
     }
   } else if (valid) {
     s.velocity_setpoint =

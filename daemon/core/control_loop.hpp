@@ -153,6 +153,13 @@ class ControlLoop {
     StabiliserSettings stabiliser;       // a gait motion's, with a balance estimate
     StreamSettings stream;
     StageTimingSettings stage_timing;  // measured only: the loop does the same without it
+
+    // The trajectory task's period (s) on a joint loop of `joint_period_s`: the divider's joint
+    // periods. The one place it is worked out: the trajectory-rate controllers, the telemetry
+    // rate and the streamed set-points all take it from here.
+    double trajectory_period(double joint_period_s) const noexcept {
+      return joint_period_s * trajectory_divider;
+    }
   };
 
   // Work a non-RT thread hands to the RT thread through mailbox(): Request.target is
@@ -267,8 +274,8 @@ class ControlLoop {
   const StageTiming& stage_timing() const noexcept { return timing_; }
   double time() const noexcept { return current_time_.load(std::memory_order_relaxed); }
   double period() const noexcept { return period_; }
-  // The trajectory task's period (s): the joint loop's times the divider.
-  double trajectory_period() const noexcept { return period_ * options_.trajectory_divider; }
+  // The trajectory task's period (s) of this loop (Options::trajectory_period).
+  double trajectory_period() const noexcept { return options_.trajectory_period(period_); }
   const std::vector<JointStack>& joints() const noexcept { return joints_; }
   std::vector<JointStack>& joints() noexcept { return joints_; }
   const motion::Trajectory& trajectory() const noexcept { return *trajectory_; }
@@ -285,6 +292,15 @@ class ControlLoop {
 
   void serve_drives_request() noexcept;
   void trajectory_tick(double time) noexcept;
+  // The motion's part of a trajectory tick, for the parts after it.
+  struct MotionStep {
+    const motion::Setpoints& setpoints;
+    motion::MotionEvents events;
+    std::size_t motion_before;  // the motion that ran before this tick
+  };
+  MotionStep advance_motion(double time) noexcept;
+  void supervise(const MotionStep& step, double time) noexcept;
+  void command_joints(const MotionStep& step, double time) noexcept;
   // What every joint's command of one trajectory tick shares, worked out once for all of them.
   struct TickInputs {
     const motion::Setpoints& setpoints;
@@ -294,6 +310,9 @@ class ControlLoop {
   };
   void serve_stream(double time, bool armed, bool motion_start) noexcept;
   void command_joint(std::size_t joint, const TickInputs& inputs, double time) noexcept;
+  void run_trajectory_stages(std::size_t joint, NonFinite& found) noexcept;
+  void command_output(std::size_t joint, double commanded, double feedforward, bool valid,
+                      bool held) noexcept;
   void close_cycle(double time) noexcept;
   void run_velocity_loops(double time) noexcept;
   void record_balance() noexcept;

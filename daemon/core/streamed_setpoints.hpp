@@ -105,6 +105,8 @@ struct StreamStatus {
 
 class StreamedSetpoints {
  public:
+  // `trajectory_period_s`: the loop's (ControlLoop::trajectory_period), which the stream's ticks
+  // are counted in.
   StreamedSetpoints(std::size_t joints, StreamSettings settings, double trajectory_period_s);
 
   // Writer side. Asks the loop to enter the mode (a new session, numbered by the returned
@@ -117,7 +119,6 @@ class StreamedSetpoints {
   StreamCounters counters() const noexcept;
   const StreamSettings& settings() const noexcept { return settings_; }
   double velocity_limit(std::size_t joint) const noexcept { return limits_[joint]; }
-  double trajectory_period() const noexcept { return period_; }
 
   // [RT] What serve() found for this trajectory tick.
   enum class Change { kNone, kEnter, kLeft };
@@ -137,7 +138,7 @@ class StreamedSetpoints {
   void set_state(StreamState state, StreamEnd end, double time) noexcept;
 
   StreamSettings settings_;
-  double period_;
+  double period_;  // s, the loop's trajectory period
   std::uint64_t timeout_ticks_;
   std::vector<double> limits_;  // rad/s
   rt::TripleBuffer<StreamFrame> frames_{StreamFrame{}};

@@ -290,21 +290,8 @@ int send_setpoints(const Options& options, const std::string& from, double perio
   return outcome.refused > 0 ? kRejected : kOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App cli{"jointctl: inspect and tune a running jointd over its control socket"};
-  cli.require_subcommand(1);
-  Options options;
-  const char* env_socket = std::getenv("JOINTD_SOCKET");
-  options.socket = env_socket != nullptr ? env_socket : "/run/jointd/control.sock";
-  cli.add_option("-s,--socket", options.socket, "the control socket ($JOINTD_SOCKET)")
-      ->capture_default_str();
-  cli.add_flag("--json", options.json, "print the daemon's JSON result");
-  cli.add_option("--timeout", options.timeout_s, "seconds to wait for an answer")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-
+// The command line's words: each subcommand, and what they take.
+struct Command {
   std::vector<std::string> joints;
   std::string joint;
   std::string param;
@@ -313,66 +300,168 @@ int main(int argc, char** argv) {
   std::string mode;
   std::string method;
   std::string raw_params;
+  std::string table_motion;
+  std::string motion_name;
+  std::string setpoints_from = "-";
+  double setpoints_period_s = 0.02;
   std::size_t cycles = 0;
+  CLI::App* joints_cmd = nullptr;
+  CLI::App* params_cmd = nullptr;
+  CLI::App* get_cmd = nullptr;
+  CLI::App* set_cmd = nullptr;
+  CLI::App* learning_cmd = nullptr;
+  CLI::App* stats_cmd = nullptr;
+  CLI::App* fam_cmd = nullptr;
+  CLI::App* tables_cmd = nullptr;
+  CLI::App* watch_cmd = nullptr;
+  CLI::App* motion_cmd = nullptr;
+  CLI::App* arm_cmd = nullptr;
+  CLI::App* disarm_cmd = nullptr;
+  CLI::App* stop_cmd = nullptr;
+  CLI::App* setpoints_cmd = nullptr;
+  CLI::App* call_cmd = nullptr;
+};
 
-  auto* joints_cmd = cli.add_subcommand("joints", "list the joints, their stacks and groups");
-  auto* params_cmd = cli.add_subcommand("params", "every parameter of the joints' controllers");
-  params_cmd->add_option("JOINTS", joints, "joints or groups (default: all)");
-  auto* get_cmd = cli.add_subcommand("get", "read a parameter, e.g. get knees fam.alpha");
-  get_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
-  get_cmd->add_option("PARAM", param, "CONTROLLER.PARAM or PARAM")->required();
-  auto* set_cmd = cli.add_subcommand("set", "set a runtime parameter, e.g. set knee fam.alpha 0.1");
-  set_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
-  set_cmd->add_option("PARAM", param, "CONTROLLER.PARAM or PARAM")->required();
-  set_cmd->add_option("VALUE", value, "a number, true/false or a choice name")->required();
-  auto* learning_cmd =
+void declare_options(CLI::App& cli, Options& options) {
+  const char* env_socket = std::getenv("JOINTD_SOCKET");
+  options.socket = env_socket != nullptr ? env_socket : "/run/jointd/control.sock";
+  cli.add_option("-s,--socket", options.socket, "the control socket ($JOINTD_SOCKET)")
+      ->capture_default_str();
+  cli.add_flag("--json", options.json, "print the daemon's JSON result");
+  cli.add_option("--timeout", options.timeout_s, "seconds to wait for an answer")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
+
+// The commands of the joints and their controllers: parameters, learning, tables, stats.
+void declare_joint_commands(CLI::App& cli, Command& c) {
+  c.joints_cmd = cli.add_subcommand("joints", "list the joints, their stacks and groups");
+  c.params_cmd = cli.add_subcommand("params", "every parameter of the joints' controllers");
+  c.params_cmd->add_option("JOINTS", c.joints, "joints or groups (default: all)");
+  c.get_cmd = cli.add_subcommand("get", "read a parameter, e.g. get knees fam.alpha");
+  c.get_cmd->add_option("JOINT", c.joint, "a joint, a group or all")->required();
+  c.get_cmd->add_option("PARAM", c.param, "CONTROLLER.PARAM or PARAM")->required();
+  c.set_cmd = cli.add_subcommand("set", "set a runtime parameter, e.g. set knee fam.alpha 0.1");
+  c.set_cmd->add_option("JOINT", c.joint, "a joint, a group or all")->required();
+  c.set_cmd->add_option("PARAM", c.param, "CONTROLLER.PARAM or PARAM")->required();
+  c.set_cmd->add_option("VALUE", c.value, "a number, true/false or a choice name")->required();
+  c.learning_cmd =
       cli.add_subcommand("learning", "switch learning: on, frozen (keep the table) or off");
-  learning_cmd->add_option("JOINT", joint, "a joint, a group or all")->required();
-  learning_cmd->add_option("MODE", mode, "on, frozen or off")
+  c.learning_cmd->add_option("JOINT", c.joint, "a joint, a group or all")->required();
+  c.learning_cmd->add_option("MODE", c.mode, "on, frozen or off")
       ->required()
       ->check(CLI::IsMember({"on", "frozen", "off"}));
-  auto* stats_cmd = cli.add_subcommand("stats", "loop, latency, per-joint RMS, learning, boards");
-  std::string table_motion;
+  c.stats_cmd = cli.add_subcommand("stats", "loop, latency, per-joint RMS, learning, boards");
   const auto add_table_command = [&](const char* name, const char* what) {
     auto* cmd = cli.add_subcommand(name, what);
-    cmd->add_option("ACTION", action, "save, load or reset")
+    cmd->add_option("ACTION", c.action, "save, load or reset")
         ->required()
         ->check(CLI::IsMember({"save", "load", "reset"}));
-    cmd->add_option("JOINTS", joints, "joints or groups (default: all)");
-    cmd->add_option("--motion", table_motion,
+    cmd->add_option("JOINTS", c.joints, "joints or groups (default: all)");
+    cmd->add_option("--motion", c.table_motion,
                     "the tables of this motion (motion list; default: the one that runs)");
     return cmd;
   };
-  auto* fam_cmd = add_table_command("fam", "save, load or reset the FAM tables");
-  auto* tables_cmd = add_table_command("tables", "save, load or reset every learner's table");
-  auto* watch_cmd = cli.add_subcommand("watch", "print each motion cycle's RMS per joint");
-  watch_cmd->add_option("--cycles", cycles, "stop after this many cycles (0 = never)");
-  auto* motion_cmd =
+  c.fam_cmd = add_table_command("fam", "save, load or reset the FAM tables");
+  c.tables_cmd = add_table_command("tables", "save, load or reset every learner's table");
+}
+
+// The commands of the robot as a whole: the cycles watched, the motion, the drives, the daemon,
+// streamed set-points, and any method.
+void declare_robot_commands(CLI::App& cli, Command& c) {
+  c.watch_cmd = cli.add_subcommand("watch", "print each motion cycle's RMS per joint");
+  c.watch_cmd->add_option("--cycles", c.cycles, "stop after this many cycles (0 = never)");
+  c.motion_cmd =
       cli.add_subcommand("motion", "list the motions, start one (the default without NAME), stop");
-  std::string motion_name;
-  motion_cmd->add_option("ACTION", action, "list, start or stop")
+  c.motion_cmd->add_option("ACTION", c.action, "list, start or stop")
       ->required()
       ->check(CLI::IsMember({"list", "start", "stop"}));
-  motion_cmd->add_option("NAME", motion_name, "the motion to start (motion list)");
-  auto* arm_cmd = cli.add_subcommand("arm", "arm the drives; the joints hold where they are");
-  auto* disarm_cmd = cli.add_subcommand("disarm", "disarm the drives at once; the motion waits");
-  auto* stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
-  auto* setpoints_cmd = cli.add_subcommand(
+  c.motion_cmd->add_option("NAME", c.motion_name, "the motion to start (motion list)");
+  c.arm_cmd = cli.add_subcommand("arm", "arm the drives; the joints hold where they are");
+  c.disarm_cmd = cli.add_subcommand("disarm", "disarm the drives at once; the motion waits");
+  c.stop_cmd = cli.add_subcommand("stop", "controlled stop: ramp down, save tables, exit");
+  c.setpoints_cmd = cli.add_subcommand(
       "setpoints",
       "stream set-points: start, send FILE (or - for stdin, a JSON object a line), stop");
-  std::string setpoints_from = "-";
-  double setpoints_period_s = 0.02;
-  setpoints_cmd->add_option("ACTION", action, "start, send or stop")
+  c.setpoints_cmd->add_option("ACTION", c.action, "start, send or stop")
       ->required()
       ->check(CLI::IsMember({"start", "send", "stop"}));
-  setpoints_cmd->add_option("FILE", setpoints_from, "send: the set-points, - for stdin");
-  setpoints_cmd->add_option("--period", setpoints_period_s, "send: seconds between two lines")
+  c.setpoints_cmd->add_option("FILE", c.setpoints_from, "send: the set-points, - for stdin");
+  c.setpoints_cmd->add_option("--period", c.setpoints_period_s, "send: seconds between two lines")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  auto* call_cmd = cli.add_subcommand("call", "send any method, e.g. call methods");
-  call_cmd->add_option("METHOD", method, "the method")->required();
-  call_cmd->add_option("PARAMS", raw_params, "its params as a JSON object");
+  c.call_cmd = cli.add_subcommand("call", "send any method, e.g. call methods");
+  c.call_cmd->add_option("METHOD", c.method, "the method")->required();
+  c.call_cmd->add_option("PARAMS", c.raw_params, "its params as a JSON object");
+}
 
+// `call METHOD [PARAMS]`.
+int call_method(const Options& options, const Command& c) {
+  Json params;
+  if (!c.raw_params.empty()) {
+    params = Json::parse(c.raw_params, nullptr, false);
+    if (params.is_discarded() || !params.is_object()) {
+      fmt::print(stderr,
+                 "jointctl: PARAMS must be a JSON object, e.g. '{{\"joints\": "
+                 "\"knee\"}}'\n");
+      return kUsage;
+    }
+  }
+  return run(options, c.method, params, nullptr);
+}
+
+// The parsed command, run. Throws Unreachable, Json::exception.
+int run_command(const Options& options, const Command& c) {
+  if (*c.joints_cmd) return run(options, "joints.list", nullptr, print_joints);
+  if (*c.params_cmd)
+    return run(options, "params.list", Json{{"joints", selection(c.joints)}}, print_params);
+  if (*c.get_cmd) {
+    return run(options, "params.get", Json{{"joints", c.joint}, {"param", c.param}}, print_params);
+  }
+  if (*c.set_cmd) {
+    return run(options, "params.set",
+               Json{{"joints", c.joint}, {"param", c.param}, {"value", c.value}}, print_changes);
+  }
+  if (*c.learning_cmd) {
+    return run(options, "learning.set", Json{{"joints", c.joint}, {"mode", c.mode}},
+               print_learning);
+  }
+  if (*c.stats_cmd) return run(options, "stats", nullptr, print_stats);
+  if (*c.fam_cmd || *c.tables_cmd) {
+    Json params{{"joints", selection(c.joints)}};
+    if (*c.fam_cmd) params["controller"] = "fam";
+    if (!c.table_motion.empty()) params["motion"] = c.table_motion;
+    return run(options, "tables." + c.action, params, print_tables);
+  }
+  if (*c.watch_cmd) return watch(options, c.cycles);
+  if (*c.motion_cmd) {
+    if (c.action == "list") return run(options, "motion.list", nullptr, print_motions);
+    const Json params = c.action == "start" && !c.motion_name.empty()
+                            ? Json{{"name", c.motion_name}}
+                            : Json(nullptr);
+    return run(options, "motion." + c.action, params, print_motion);
+  }
+  if (*c.arm_cmd) return run(options, "drives.arm", nullptr, print_drives);
+  if (*c.disarm_cmd) return run(options, "drives.disarm", nullptr, print_drives);
+  if (*c.stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);
+  if (*c.setpoints_cmd) {
+    if (c.action == "send") return send_setpoints(options, c.setpoints_from, c.setpoints_period_s);
+    return run(options, "setpoints." + c.action, nullptr, print_stream);
+  }
+  if (*c.call_cmd) return call_method(options, c);
+  return kUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"jointctl: inspect and tune a running jointd over its control socket"};
+  cli.require_subcommand(1);
+  Options options;
+  declare_options(cli, options);
+  Command command;
+  declare_joint_commands(cli, command);
+  declare_robot_commands(cli, command);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -386,55 +475,8 @@ int main(int argc, char** argv) {
     }
     return cli.exit(e) == 0 ? kOk : kUsage;
   }
-
   try {
-    if (*joints_cmd) return run(options, "joints.list", nullptr, print_joints);
-    if (*params_cmd)
-      return run(options, "params.list", Json{{"joints", selection(joints)}}, print_params);
-    if (*get_cmd) {
-      return run(options, "params.get", Json{{"joints", joint}, {"param", param}}, print_params);
-    }
-    if (*set_cmd) {
-      return run(options, "params.set", Json{{"joints", joint}, {"param", param}, {"value", value}},
-                 print_changes);
-    }
-    if (*learning_cmd) {
-      return run(options, "learning.set", Json{{"joints", joint}, {"mode", mode}}, print_learning);
-    }
-    if (*stats_cmd) return run(options, "stats", nullptr, print_stats);
-    if (*fam_cmd || *tables_cmd) {
-      Json params{{"joints", selection(joints)}};
-      if (*fam_cmd) params["controller"] = "fam";
-      if (!table_motion.empty()) params["motion"] = table_motion;
-      return run(options, "tables." + action, params, print_tables);
-    }
-    if (*watch_cmd) return watch(options, cycles);
-    if (*motion_cmd) {
-      if (action == "list") return run(options, "motion.list", nullptr, print_motions);
-      const Json params =
-          action == "start" && !motion_name.empty() ? Json{{"name", motion_name}} : Json(nullptr);
-      return run(options, "motion." + action, params, print_motion);
-    }
-    if (*arm_cmd) return run(options, "drives.arm", nullptr, print_drives);
-    if (*disarm_cmd) return run(options, "drives.disarm", nullptr, print_drives);
-    if (*stop_cmd) return run(options, "daemon.stop", nullptr, print_stopping);
-    if (*setpoints_cmd) {
-      if (action == "send") return send_setpoints(options, setpoints_from, setpoints_period_s);
-      return run(options, "setpoints." + action, nullptr, print_stream);
-    }
-    if (*call_cmd) {
-      Json params;
-      if (!raw_params.empty()) {
-        params = Json::parse(raw_params, nullptr, false);
-        if (params.is_discarded() || !params.is_object()) {
-          fmt::print(stderr,
-                     "jointctl: PARAMS must be a JSON object, e.g. '{{\"joints\": "
-                     "\"knee\"}}'\n");
-          return kUsage;
-        }
-      }
-      return run(options, method, params, nullptr);
-    }
+    return run_command(options, command);
   } catch (const Unreachable& e) {
     fmt::print(stderr, "jointctl: {}\n", e.what());
     return kUnreachable;
@@ -442,5 +484,4 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "jointctl: unexpected answer from jointd: {}\n", e.what());
     return kUnreachable;
   }
-  return kUsage;
 }

@@ -20,6 +20,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "control/request_poller.hpp"
+
 namespace jointd::live {
 
 namespace asio = boost::asio;
@@ -41,8 +43,6 @@ constexpr std::size_t kMaxClientMessageBytes = 1 << 20;
 // Parameter requests of one client waiting for their answers (a set waits for the RT thread's
 // acknowledgement); one more is refused with a status.
 constexpr std::size_t kMaxPendingParameterRequests = 16;
-// How often a waiting parameter request is polled.
-constexpr auto kParameterPollInterval = std::chrono::milliseconds(1);
 enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 
 // The 13 bytes before a messageData payload.
@@ -147,7 +147,10 @@ struct FoxgloveServer::Impl {
 class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Session> {
  public:
   Session(Impl& server, tcp::socket socket, std::uint64_t number)
-      : server_(server), ws_(std::move(socket)), parameter_timer_(server.io), number_(number) {
+      : server_(server),
+        ws_(std::move(socket)),
+        parameter_poller_(server.io.get_executor()),
+        number_(number) {
     beast::error_code error;
     const tcp::endpoint remote = ws_.next_layer().remote_endpoint(error);
     address_ = error ? std::string("unknown address")
@@ -351,17 +354,22 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     send_text(message);
   }
 
-  // Polls `poll` now and then every kParameterPollInterval until it answers, then calls `done`:
-  // this thread never waits for the RT thread.
+  // Tries `poll` now, then polls it (control/request_poller.hpp) until it answers, and calls
+  // `done` with the answer: this thread never waits for the RT thread.
   void await_parameters(ParameterPoll poll, std::function<void(ParameterAnswer)> done) {
     if (std::optional<ParameterAnswer> answer = answer_of(poll)) return done(std::move(*answer));
-    if (waiting_parameters_.size() >= kMaxPendingParameterRequests) {
+    if (parameter_poller_.waiting() >= kMaxPendingParameterRequests) {
       return status(kError, fmt::format("more than {} parameter requests waiting; not taking "
                                         "another",
                                         kMaxPendingParameterRequests));
     }
-    waiting_parameters_.push_back({std::move(poll), std::move(done)});
-    poll_parameters_later();
+    parameter_poller_.add(
+        [self = shared_from_this(), poll = std::move(poll), done = std::move(done)] {
+          if (self->ended_) return true;
+          std::optional<ParameterAnswer> answer = answer_of(poll);
+          if (answer) done(std::move(*answer));
+          return answer.has_value();
+        });
   }
 
   // A store's failure (a bug) answers its request, not the server's thread.
@@ -371,28 +379,6 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
     } catch (const std::exception& e) {
       return ParameterAnswer{Json::array(), {fmt::format("internal error: {}", e.what())}};
     }
-  }
-
-  void poll_parameters_later() {
-    if (parameter_timer_armed_ || waiting_parameters_.empty()) return;
-    parameter_timer_armed_ = true;
-    parameter_timer_.expires_after(kParameterPollInterval);
-    parameter_timer_.async_wait([self = shared_from_this()](beast::error_code error) {
-      self->parameter_timer_armed_ = false;
-      if (error || self->ended_) return;
-      std::vector<std::pair<std::function<void(ParameterAnswer)>, ParameterAnswer>> answered;
-      auto& waiting = self->waiting_parameters_;
-      for (auto it = waiting.begin(); it != waiting.end();) {
-        if (std::optional<ParameterAnswer> answer = answer_of(it->poll)) {
-          answered.emplace_back(std::move(it->done), std::move(*answer));
-          it = waiting.erase(it);
-        } else {
-          ++it;
-        }
-      }
-      for (auto& [done, answer] : answered) done(std::move(answer));
-      self->poll_parameters_later();
-    });
   }
 
   void status(int level, const std::string& message) {
@@ -434,8 +420,7 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
       server_.subscribers[channel].fetch_sub(1, std::memory_order_relaxed);
     }
     subscriptions_.clear();
-    parameter_timer_.cancel();
-    waiting_parameters_.clear();  // abandoned: the log says so for a set still waiting
+    parameter_poller_.cancel();  // abandoned: the log says so for a set still waiting
     if (accepted_) {
       server_.clients.fetch_sub(1, std::memory_order_relaxed);
       spdlog::info("foxglove: client {} gone ({}), {} messages lost to a full queue", endpoint(),
@@ -449,14 +434,9 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
   // The client in the control log's audit lines.
   std::string client() const { return fmt::format("foxglove client {}", address_); }
 
-  struct WaitingParameters {
-    ParameterPoll poll;
-    std::function<void(ParameterAnswer)> done;
-  };
-
   Impl& server_;
   websocket::stream<tcp::socket> ws_;
-  asio::steady_timer parameter_timer_;
+  control::RequestPoller parameter_poller_;  // parameter requests waiting for their answers
   std::uint64_t number_;
   std::string address_;  // the client's address:port
   beast::flat_buffer buffer_;
@@ -464,10 +444,8 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
   beast::flat_buffer incoming_;
   std::map<std::uint32_t, std::uint32_t> subscriptions_;  // subscription id → channel
   std::deque<Outgoing> queue_;
-  std::vector<WaitingParameters> waiting_parameters_;
   std::set<std::string> parameter_subscriptions_;
   std::uint64_t dropped_ = 0;
-  bool parameter_timer_armed_ = false;
   bool writing_ = false;
   bool accepted_ = false;
   bool ended_ = false;

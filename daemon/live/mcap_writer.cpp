@@ -264,6 +264,46 @@ void McapWriter::flush_chunk() {
   chunk_ = OpenChunk{};
 }
 
+// The statistics record: the counts of everything, and of each channel's messages.
+void McapWriter::append_statistics(std::vector<std::byte>& out) const {
+  Record statistics(out, kStatistics);
+  statistics.u64(message_count_);
+  statistics.u16(static_cast<std::uint16_t>(schema_records_.size()));
+  statistics.u32(static_cast<std::uint32_t>(channel_records_.size()));
+  statistics.u32(0);  // attachments
+  statistics.u32(0);  // metadata
+  statistics.u32(static_cast<std::uint32_t>(chunk_indexes_.size()));
+  statistics.u64(start_time_);
+  statistics.u64(end_time_);
+  statistics.prefixed([&] {
+    for (std::size_t i = 0; i < channel_message_counts_.size(); ++i) {
+      statistics.u16(static_cast<std::uint16_t>(i + 1));
+      statistics.u64(channel_message_counts_[i]);
+    }
+  });
+}
+
+// One chunk index record per chunk written, with its message indexes' offsets.
+void McapWriter::append_chunk_indexes(std::vector<std::byte>& out) const {
+  for (const ChunkIndex& c : chunk_indexes_) {
+    Record index(out, kChunkIndex);
+    index.u64(c.start_time);
+    index.u64(c.end_time);
+    index.u64(c.offset);
+    index.u64(c.length);
+    index.prefixed([&] {
+      for (const auto& [channel_id, offset] : c.message_index_offsets) {
+        index.u16(channel_id);
+        index.u64(offset);
+      }
+    });
+    index.u64(c.message_index_length);
+    index.string("");
+    index.u64(c.records_size);  // compressed_size
+    index.u64(c.records_size);  // uncompressed_size
+  }
+}
+
 void McapWriter::close() {
   if (fd_ < 0) return;
   flush_chunk();
@@ -292,42 +332,8 @@ void McapWriter::close() {
   };
   group(kSchema, [&] { copy_all(schema_records_); });
   group(kChannel, [&] { copy_all(channel_records_); });
-  group(kStatistics, [&] {
-    Record statistics(out, kStatistics);
-    statistics.u64(message_count_);
-    statistics.u16(static_cast<std::uint16_t>(schema_records_.size()));
-    statistics.u32(static_cast<std::uint32_t>(channel_records_.size()));
-    statistics.u32(0);  // attachments
-    statistics.u32(0);  // metadata
-    statistics.u32(static_cast<std::uint32_t>(chunk_indexes_.size()));
-    statistics.u64(start_time_);
-    statistics.u64(end_time_);
-    statistics.prefixed([&] {
-      for (std::size_t i = 0; i < channel_message_counts_.size(); ++i) {
-        statistics.u16(static_cast<std::uint16_t>(i + 1));
-        statistics.u64(channel_message_counts_[i]);
-      }
-    });
-  });
-  group(kChunkIndex, [&] {
-    for (const ChunkIndex& c : chunk_indexes_) {
-      Record index(out, kChunkIndex);
-      index.u64(c.start_time);
-      index.u64(c.end_time);
-      index.u64(c.offset);
-      index.u64(c.length);
-      index.prefixed([&] {
-        for (const auto& [channel_id, offset] : c.message_index_offsets) {
-          index.u16(channel_id);
-          index.u64(offset);
-        }
-      });
-      index.u64(c.message_index_length);
-      index.string("");
-      index.u64(c.records_size);  // compressed_size
-      index.u64(c.records_size);  // uncompressed_size
-    }
-  });
+  group(kStatistics, [&] { append_statistics(out); });
+  group(kChunkIndex, [&] { append_chunk_indexes(out); });
   const std::uint64_t summary_offset_start = summary_start + out.size();
   for (const Group& g : groups) {
     Record offset(out, kSummaryOffset);

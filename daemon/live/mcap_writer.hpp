@@ -90,6 +90,8 @@ class McapWriter {
   void require_open() const;
   void write_out(std::span<const std::byte> bytes);
   void flush_chunk();
+  void append_statistics(std::vector<std::byte>& out) const;
+  void append_chunk_indexes(std::vector<std::byte>& out) const;
 
   std::filesystem::path path_;
   std::size_t chunk_size_;

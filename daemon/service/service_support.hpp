@@ -11,8 +11,8 @@
 namespace jointd::service {
 
 // A parameter is taken at the stage's next tick (at most 20 ms at 50 Hz), a learner operation at
-// the next joint-loop tick; this covers an overrunning loop with a wide margin and still answers
-// a stuck one.
+// the next joint-loop tick (a table's export for a save too); this covers an overrunning loop with
+// a wide margin and still answers a stuck one.
 inline constexpr std::chrono::seconds kRtTimeout{2};
 
 inline void refuse_if_stopped(const core::ControlLoop& loop) {

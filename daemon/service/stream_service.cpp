@@ -174,7 +174,7 @@ Reply StreamService::start() {
     return Json{{"session", session_},
                 {"posture_rad", std::move(posture)},
                 {"velocity_limit_rad_s", std::move(limits)},
-                {"period_s", stream_.trajectory_period()},
+                {"period_s", loop_.trajectory_period()},
                 {"timeout_s", stream_.settings().timeout_s}};
   });
 }
@@ -195,7 +195,6 @@ Json StreamService::send(const Params& params) {
   if (!joints.is_object() || joints.empty()) refuse(kInvalidParams, shape);
   core::StreamFrame sample = frame_;
   const auto& stacks = loop_.joints();
-  const double period = stream_.trajectory_period();
   for (const auto& [name, value] : joints.items()) {
     std::size_t j = 0;
     while (j < stacks.size() && stacks[j].info.name != name) ++j;
@@ -209,32 +208,7 @@ Json StreamService::send(const Params& params) {
     if (!value.is_number() && !pair) refuse(kInvalidParams, fmt::format("{}: {}", name, shape));
     const double q = pair ? value[0].get<double>() : value.get<double>();
     const double v = pair ? value[1].get<double>() : 0.0;
-    const hal::JointInfo& info = stacks[j].info;
-    const double limit = stream_.velocity_limit(j);
-    if (q < info.position_min || q > info.position_max) {
-      refuse(kRefused,
-             fmt::format("{}: {:.4f} rad is outside its range [{:.4f}, {:.4f}] rad "
-                         "(hal.joints[].range)",
-                         name, q, info.position_min, info.position_max),
-             Json{{"joint", name}, {"limit", "range"}});
-    }
-    if (std::abs(v) > limit) {
-      refuse(kRefused,
-             fmt::format("{}: {:.3f} rad/s is beyond its velocity limit of {:.3f} rad/s "
-                         "(motion.limits)",
-                         name, v, limit),
-             Json{{"joint", name}, {"limit", "velocity"}});
-    }
-    // The loop takes one sample a trajectory tick: the set-point moves this far within one.
-    const double rate = std::abs(q - frame_.position[j]) / period;
-    if (rate > limit * (1 + 1e-9)) {
-      refuse(kRefused,
-             fmt::format("{}: {:.4f} rad from its last sample within one trajectory tick "
-                         "({} s) is {:.3f} rad/s, beyond its velocity limit of {:.3f} rad/s "
-                         "(motion.limits)",
-                         name, q - frame_.position[j], period, rate, limit),
-             Json{{"joint", name}, {"limit", "velocity"}});
-    }
+    check_sample(j, name, q, v);
     sample.position[j] = q;
     sample.velocity[j] = v;
     sample.named |= std::uint32_t{1} << j;
@@ -254,6 +228,38 @@ Json StreamService::send(const Params& params) {
   }
   holds_answered_ = holds;
   return answer;
+}
+
+// A joint's sample against its range, its velocity limit, and the velocity its step from the last
+// sample within one trajectory tick would take.
+void StreamService::check_sample(std::size_t j, const std::string& name, double q, double v) {
+  const hal::JointInfo& info = loop_.joints()[j].info;
+  const double period = loop_.trajectory_period();
+  const double limit = stream_.velocity_limit(j);
+  if (q < info.position_min || q > info.position_max) {
+    refuse(kRefused,
+           fmt::format("{}: {:.4f} rad is outside its range [{:.4f}, {:.4f}] rad "
+                       "(hal.joints[].range)",
+                       name, q, info.position_min, info.position_max),
+           Json{{"joint", name}, {"limit", "range"}});
+  }
+  if (std::abs(v) > limit) {
+    refuse(kRefused,
+           fmt::format("{}: {:.3f} rad/s is beyond its velocity limit of {:.3f} rad/s "
+                       "(motion.limits)",
+                       name, v, limit),
+           Json{{"joint", name}, {"limit", "velocity"}});
+  }
+  // The loop takes one sample a trajectory tick: the set-point moves this far within one.
+  const double rate = std::abs(q - frame_.position[j]) / period;
+  if (rate > limit * (1 + 1e-9)) {
+    refuse(kRefused,
+           fmt::format("{}: {:.4f} rad from its last sample within one trajectory tick "
+                       "({} s) is {:.3f} rad/s, beyond its velocity limit of {:.3f} rad/s "
+                       "(motion.limits)",
+                       name, q - frame_.position[j], period, rate, limit),
+           Json{{"joint", name}, {"limit", "velocity"}});
+  }
 }
 
 Reply StreamService::stop() {

@@ -36,6 +36,8 @@ class StreamService {
  private:
   control::Reply start();
   control::Json send(const control::Params& params);
+  // Refuses a sample of joint `j` (`name`) at `q` rad, `v` rad/s outside its limits.
+  void check_sample(std::size_t j, const std::string& name, double q, double v);
   control::Reply stop();
   using Deadline = std::chrono::steady_clock::time_point;
   // The stream's status once the loop has served request `number`; nullopt until then, an

@@ -34,12 +34,7 @@ LocalDaemon::LocalDaemon(const std::filesystem::path& config,
   assembly_ = app::assemble(options, mock_only());
   std::string why_not;
   if (!assembly_.backend->arm(why_not)) throw std::runtime_error(why_not);
-  core::ControlLoop::Options loop_options;
-  loop_options.supervisor = assembly_.supervisor;
-  loop_options.stream = assembly_.stream;
-  loop_ = std::make_unique<core::ControlLoop>(*assembly_.backend, std::move(assembly_.stacks),
-                                              std::move(assembly_.trajectory), loop_options);
-  loop_->prepare();
+  loop_ = app::build_loop(assembly_, app::loop_options(assembly_, options), *assembly_.backend);
   clock_ = std::make_unique<rt::LockstepClock>(
       std::chrono::nanoseconds(std::llround(loop_->period() * 1e9)), [] {});
   gateway_ = std::make_unique<tables::LearnerGateway>(*loop_);

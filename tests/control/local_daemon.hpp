@@ -1,7 +1,8 @@
 // The daemon's control plane in-process, on the mock backend, with the RT loop ticked by the
-// caller: the dispatcher with every method, the control loop, the learner gateway and the table
-// files. A request waiting for the RT thread (a parameter's acknowledgement, a table export) gets
-// loop ticks until it is answered — deterministic, so tests and the fuzzer can check exact ticks.
+// caller: the dispatcher with every method, the control loop as jointd builds it
+// (app::build_loop), the learner gateway and the table files. A request waiting for the RT thread
+// (a parameter's acknowledgement, a table export) gets loop ticks until it is answered —
+// deterministic, so tests and the fuzzer can check exact ticks.
 #pragma once
 
 #include <jointd/rt/loop_clock.hpp>

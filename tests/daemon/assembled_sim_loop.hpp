@@ -1,6 +1,7 @@
 // The daemon's loop on a simulated robot, assembled from a config as jointd assembles it, armed,
 // with a FaultyBackend tap between loop and backend that keeps the body the loop read
-// (tap->base_read), and the balance estimator attached. For tests that tick it themselves.
+// (tap->base_read), and the balance estimator attached: app::build_loop, the loop jointd runs. For
+// tests that tick it themselves.
 #pragma once
 
 #include <filesystem>
@@ -15,8 +16,8 @@
 namespace jointd::test {
 
 struct AssembledSimLoop {
-  // `with_stabiliser`: the loop gets the config's gait stabiliser, as the daemon's does. The config
-  // file is removed once read (the tests write theirs to a temporary path).
+  // `with_stabiliser`: the loop keeps the config's gait stabiliser, as the daemon's does. The
+  // config file is removed once read (the tests write theirs to a temporary path).
   AssembledSimLoop(const std::filesystem::path& config, bool with_stabiliser) {
     app::RunOptions options;
     options.config = config;
@@ -26,12 +27,9 @@ struct AssembledSimLoop {
     std::string why;
     if (!assembly.backend->arm(why)) throw std::runtime_error(why);
     tap = std::make_unique<FaultyBackend>(*assembly.backend, 0);
-    core::ControlLoop::Options loop_options;
-    if (with_stabiliser) loop_options.stabiliser = assembly.stabiliser;
-    loop = std::make_unique<core::ControlLoop>(*tap, std::move(assembly.stacks),
-                                               std::move(assembly.trajectory), loop_options);
-    loop->attach_balance(app::balance_estimator(config::parse_balance(*assembly.document), *tap));
-    loop->prepare();
+    core::ControlLoop::Options loop_options = app::loop_options(assembly, options);
+    if (!with_stabiliser) loop_options.stabiliser = {};
+    loop = app::build_loop(assembly, loop_options, *tap);
   }
 
   app::Assembly assembly;
