@@ -266,7 +266,11 @@ class Connection final : public Session, public std::enable_shared_from_this<Con
         respond(exchange);
       } else {
         pending_.emplace(std::move(exchange));
-        poller_.add([self = shared_from_this()] { return self->answer_pending(); });
+        // Held weakly: the connection is the server's until close(), which drops the poll.
+        poller_.add([weak = weak_from_this()] {
+          const auto self = weak.lock();
+          return !self || self->answer_pending();
+        });
       }
     }
   }

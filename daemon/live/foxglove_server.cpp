@@ -363,9 +363,11 @@ class FoxgloveServer::Impl::Session : public std::enable_shared_from_this<Sessio
                                         "another",
                                         kMaxPendingParameterRequests));
     }
+    // Held weakly: the session is the server's until end(), which drops the poll.
     parameter_poller_.add(
-        [self = shared_from_this(), poll = std::move(poll), done = std::move(done)] {
-          if (self->ended_) return true;
+        [weak = weak_from_this(), poll = std::move(poll), done = std::move(done)] {
+          const auto self = weak.lock();
+          if (!self || self->ended_) return true;
           std::optional<ParameterAnswer> answer = answer_of(poll);
           if (answer) done(std::move(*answer));
           return answer.has_value();
