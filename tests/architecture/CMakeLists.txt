@@ -13,4 +13,4 @@ add_test(NAME source_sizes
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes.py
                  --root ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
 # clang-tidy runs on every core: ctest holds them for it.
-set_tests_properties(source_sizes PROPERTIES PROCESSORS 2)
+set_tests_properties(source_sizes PROPERTIES PROCESSORS 2 TIMEOUT 1200)
