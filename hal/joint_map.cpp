@@ -1,26 +1,27 @@
 #include <jointd/hal/joint_map.hpp>
+#include <jointd/settings/read_fields.hpp>
+
+#include <tuple>
 
 namespace jointd::hal {
 
 namespace {
 
-constexpr double kLargestVoltage = 1000.0;  // V: guards against a unit slip (mV), not a spec
-constexpr double kLargestAngle = 100.0;     // rad
-
 JointInfo parse_joint(const settings::ConfigReader& entry, std::size_t boards) {
-  entry.allow_only({"name", "board", "channel", "actuator", "command_limit", "range"});
+  entry.allow_only(settings::declared_keys<JointInfo>({kJointExtraKeys[0].key}));
+  constexpr auto fields = declared_fields(static_cast<const JointInfo*>(nullptr));
   JointInfo joint;
-  joint.name = entry["name"].text();
+  settings::read_field(entry["name"], std::get<0>(fields), joint);
   if (joint.name.empty()) entry["name"].fail("expected a joint name, found ''");
-  joint.actuator = entry["actuator"].choice({"dc_motor", "servo"}) == 0 ? ActuatorKind::kDcMotor
-                                                                        : ActuatorKind::kServo;
-  joint.board = static_cast<std::uint8_t>(entry["board"].integer(0, static_cast<long>(boards) - 1));
-  const std::uint8_t channels =
-      joint.actuator == ActuatorKind::kDcMotor ? kDcMotorChannels : kServoChannels;
-  joint.channel = static_cast<std::uint8_t>(entry["channel"].integer(0, channels - 1));
+  settings::read_field(entry["actuator"], std::get<1>(fields), joint);
   const bool motor = joint.actuator == ActuatorKind::kDcMotor;
-  joint.command_limit = entry["command_limit"].number(0, motor ? kLargestVoltage : kLargestAngle);
-  if (joint.command_limit <= 0) entry["command_limit"].fail("expected a limit above 0");
+  settings::read_field(entry["board"], settings::within(std::get<2>(fields), 0, boards - 1), joint);
+  const std::uint8_t channels = motor ? kDcMotorChannels : kServoChannels;
+  settings::read_field(entry["channel"], settings::within(std::get<3>(fields), 0, channels - 1),
+                       joint);
+  settings::read_field(
+      entry["command_limit"],
+      settings::within(std::get<4>(fields), 0, motor ? kLargestVoltage : kLargestAngle), joint);
   const std::vector<double> range = entry["range"].numbers(2, -kLargestAngle, kLargestAngle);
   if (range[0] >= range[1]) entry["range"].fail("expected [min, max] with min < max");
   joint.position_min = range[0];
@@ -32,12 +33,8 @@ JointInfo parse_joint(const settings::ConfigReader& entry, std::size_t boards) {
 
 HalConfig parse_hal_config(const settings::ConfigSource& source) {
   const settings::ConfigReader hal(source);
-  hal.allow_only(
-      {"backend", "period_s", "boards", "joints", "sim", "mock", "socketcan", "can_sim"});
   HalConfig config;
-  config.backend = hal["backend"].text();
-  config.period_s = hal["period_s"].number(1e-4, 1.0);
-  config.boards = static_cast<std::size_t>(hal["boards"].integer(1, 255));
+  settings::read_fields(hal, config, kHalExtraKeys);
 
   const settings::ConfigReader joints = hal["joints"];
   joints.require_sequence();

@@ -1,6 +1,6 @@
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/hal/mock_backend.hpp>
-#include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/read_fields.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -16,15 +16,12 @@ class MockBackend final : public Backend {
   void configure(const settings::ConfigSource& source) override {
     HalConfig config = parse_hal_config(source);
     const settings::ConfigReader mock = settings::ConfigReader(source)["mock"];
-    if (mock.defined()) {
-      mock.allow_only(
-          {"speed_per_volt", "time_constant_s", "amps_per_volt", "feet", "foot_cells", "weight_n"});
-    }
-    speed_per_volt_ = mock["speed_per_volt"].number_or(0.1, 1e-6, 1e3);
-    const double time_constant = mock["time_constant_s"].number_or(0.02, 1e-6, 1e3);
-    amps_per_volt_ = mock["amps_per_volt"].number_or(0.5, 0, 1e3);
+    MockSettings settings;
+    settings::read_fields(mock, settings, kMockExtraKeys);
+    speed_per_volt_ = settings.speed_per_volt;
+    amps_per_volt_ = settings.amps_per_volt;
     period_ = config.period_s;
-    lag_ = 1.0 - std::exp(-period_ / time_constant);
+    lag_ = 1.0 - std::exp(-period_ / settings.time_constant_s);
     joints_ = std::move(config.joints);
     boards_ = config.boards;
     position_.assign(joints_.size(), 0.0);
@@ -34,7 +31,7 @@ class MockBackend final : public Backend {
     for (std::size_t j = 0; j < joints_.size(); ++j) {
       position_[j] = std::clamp(0.0, joints_[j].position_min, joints_[j].position_max);
     }
-    configure_feet(mock);
+    configure_feet(mock, settings);
     hold_servos();
     ticks_ = 0;
     configured_ = true;
@@ -110,15 +107,14 @@ class MockBackend final : public Backend {
 
  private:
   // No geometry, no contact: every cell of every foot carries an equal share of the weight.
-  void configure_feet(const settings::ConfigReader& mock) {
+  void configure_feet(const settings::ConfigReader& mock, const MockSettings& settings) {
     feet_.clear();
     standing_ = FootState{};
     const settings::ConfigReader names = mock["feet"];
     if (!names.defined()) return;
     const std::vector<std::string> declared = names.text_list();
-    const auto cells = static_cast<std::size_t>(
-        mock["foot_cells"].integer_or(4, 1, static_cast<long>(kMaxFootCells)));
-    const double weight = mock["weight_n"].number_or(340.0, 0.0, 1e5);
+    const std::size_t cells = settings.foot_cells;
+    const double weight = settings.weight_n;
     for (const std::string& name : declared) {
       FootInfo foot;
       foot.name = foot.link = name;

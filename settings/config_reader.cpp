@@ -216,10 +216,13 @@ std::vector<std::string> ConfigReader::text_list() const {
 }
 
 std::size_t ConfigReader::choice(std::initializer_list<std::string_view> choices) const {
-  const std::span<const std::string_view> names(choices.begin(), choices.size());
-  const std::string value = scalar("one of " + join(names));
+  return choice(std::span<const std::string_view>(choices.begin(), choices.size()));
+}
+
+std::size_t ConfigReader::choice(std::span<const std::string_view> choices) const {
+  const std::string value = scalar("one of " + join(choices));
   const auto found = std::find(choices.begin(), choices.end(), value);
-  if (found == choices.end()) fail("expected one of " + join(names) + ", found '" + value + "'");
+  if (found == choices.end()) fail("expected one of " + join(choices) + ", found '" + value + "'");
   return static_cast<std::size_t>(found - choices.begin());
 }
 

@@ -18,7 +18,7 @@ add_library(jointd_sim_core STATIC
 target_include_directories(jointd_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jointd_sim_core PUBLIC jointd_hal
-                                      PRIVATE jointd_hal_joint_map urdfdom::urdfdom_model
+                                      PRIVATE jointd_hal_joint_map fmt::fmt urdfdom::urdfdom_model
                                               ${JOINTD_TINYXML_LIBRARY})
 
 add_library(jointd_sim_plant OBJECT src/plant.cpp)

@@ -40,6 +40,15 @@ std::string config_reference(std::string_view backend_sections, std::string_view
       "motion.limits.<joint>",
       "A joint's limits, which every motion file's path is checked against when it is loaded; "
       "`motion.limits.defaults` for every joint first.");
+  text += settings::section_table<settings::NoFields>(
+      "joints", "Each joint's controllers and their parameters (docs/running.md), in layers.",
+      config::kJointsExtraKeys);
+  text += settings::section_table<config::JointSpec>(
+      "joints.<layer>",
+      "A layer of joint settings: `joints.defaults` (every joint) or "
+      "`joints.settings.<group or joint>`. A key a layer leaves out keeps what the layers before "
+      "set.",
+      config::kJointLayerExtraKeys);
   text += settings::section_table<core::SupervisorSettings>(
       "supervisor", "The learning supervisor, which guards every learning stage.");
   static constexpr std::array kBalanceExtraKeys{

@@ -98,20 +98,12 @@ std::vector<Id> account_ids(const settings::ConfigReader& list, const char* what
   return ids;
 }
 
-// Reads the declared fields of `Struct` from `section`, allowing `hand_read` beside them.
-template <class Struct, std::size_t N>
-void read_section(const settings::ConfigReader& section, Struct& into,
-                  const std::array<settings::ExtraKey, N>& hand_read) {
-  std::apply([&](const auto&... other) { settings::read_fields(section, into, {other.key...}); },
-             hand_read);
-}
-
 control::ControlSettings parse_control(const settings::ConfigReader& control) {
   control::ControlSettings settings;
   const std::filesystem::path runtime_dir = systemd_directory("RUNTIME_DIRECTORY");
   if (!runtime_dir.empty()) settings.socket = runtime_dir / "control.sock";
   settings.group = ::getegid();
-  read_section(control, settings, kControlExtraKeys);
+  settings::read_fields(control, settings, kControlExtraKeys);
   if (control["group"].defined()) {
     settings.group = account_id<gid_t>(control["group"], "group", group_named);
   }
@@ -140,7 +132,7 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
   const settings::ConfigReader daemon(document.section("daemon"), "daemon");
   DaemonSettings settings;
   settings.state_dir = systemd_directory("STATE_DIRECTORY");
-  read_section(daemon, settings, kDaemonExtraKeys);
+  settings::read_fields(daemon, settings, kDaemonExtraKeys);
   if (daemon["plugin_dirs"].defined()) {
     const settings::ConfigReader dirs = daemon["plugin_dirs"];
     for (std::size_t i = 0; i < dirs.text_list().size(); ++i) {
@@ -233,7 +225,7 @@ core::StreamSettings parse_stream_settings(const settings::Document& document,
 MotionSettings parse_motion_settings(const settings::Document& document) {
   const settings::ConfigReader motion(document.section("motion"), "motion");
   MotionSettings s;
-  read_section(motion, s, kMotionExtraKeys);
+  settings::read_fields(motion, s, kMotionExtraKeys);
   if (motion["start"].defined()) motion["start"].choice({"auto", "on_request"});
   return s;
 }
@@ -352,20 +344,24 @@ std::vector<Layer> joint_layers(const settings::ConfigReader& section,
   return layers;
 }
 
-// A layer's keys are `stack`, `position_gain` or a plugin name with its parameters: the last
+// A layer's keys are JointSpec's fields, `stack` or a plugin name with its parameters: the last
 // layer naming a joint's stack is where its stack comes from.
 void read_layer(const Layer& layer, const PluginResolver& resolve,
                 std::vector<const settings::ConfigReader*>& stack_source,
                 std::vector<JointSpec>& specs) {
   layer.cursor.require_map();
+  for (std::size_t j : layer.joints) {
+    settings::for_each_field<JointSpec>(
+        [&](const auto& field) { settings::read_field(layer.cursor[field.key], field, specs[j]); });
+  }
+  const std::vector<std::string_view> declared = settings::declared_keys<JointSpec>({});
   for (const std::string& key : layer.cursor.keys()) {
     const settings::ConfigReader value = layer.cursor[key];
     if (key == "stack") {
       value.text_list();
       for (std::size_t j : layer.joints) stack_source[j] = &layer.cursor;
-    } else if (key == "position_gain") {
-      const double gain = value.number(0, 1000);
-      for (std::size_t j : layer.joints) specs[j].position_gain = gain;
+    } else if (std::find(declared.begin(), declared.end(), key) != declared.end()) {
+      continue;  // read above
     } else {
       try {
         resolve(key);
@@ -436,7 +432,8 @@ std::vector<JointSpec> parse_joints(const settings::Document& document,
                                     const PluginResolver& resolve) {
   const settings::ConfigReader section(document.section("joints"), "joints");
   if (!section.defined()) section.fail("missing: the joints' controller stacks");
-  section.allow_only({"defaults", "groups", "settings"});
+  settings::NoFields only_hand_read;
+  settings::read_fields(section, only_hand_read, kJointsExtraKeys);
   const settings::ConfigReader groups = section["groups"];
   check_groups(groups, joints);
   const std::vector<Layer> layers = joint_layers(section, groups, joints);

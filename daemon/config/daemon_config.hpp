@@ -208,9 +208,38 @@ struct StageSpec {
   std::vector<double> params;  // declaration order
 };
 
+// A joint's settings, layer by layer (`joints.defaults`, then `joints.settings.<group or joint>`
+// in file order): the declared fields, its `stack` and each controller's parameters.
 struct JointSpec {
   std::vector<StageSpec> stack;  // trajectory-rate stages first, then at most one joint-rate stage
-  double position_gain = 0;      // 1/s: v_sp = v_des + gain * (q_des + correction - q_meas)
+  double position_gain = 0;
+
+  static constexpr auto fields() {
+    using S = JointSpec;
+    return std::tuple{
+        settings::number("position_gain", &S::position_gain, 0, 1000, "1/s",
+                         "the velocity loop's set-point is v_des + position_gain · (q_des + "
+                         "correction - q_meas)"),
+    };
+  }
+};
+
+inline constexpr std::array kJointsExtraKeys{
+    settings::ExtraKey{"defaults", "map", "", "every joint's settings, first: `joints.<layer>`"},
+    settings::ExtraKey{"groups", "map name: list of joints", "",
+                       "named groups of joints (not named like a joint)"},
+    settings::ExtraKey{"settings", "map group or joint: settings", "",
+                       "then each group's or joint's settings in file order, each overriding what "
+                       "came before: `joints.<layer>`"},
+};
+
+inline constexpr std::array kJointLayerExtraKeys{
+    settings::ExtraKey{"stack", "list of controller plugins", "required for a DC motor",
+                       "the joint's controllers in order, the 250 Hz velocity loop (e.g. `pi`) "
+                       "last; each at most once"},
+    settings::ExtraKey{"<plugin>", "map parameter: value", "the plugin's defaults",
+                       "the parameters of a controller of the stack (docs/fam.md, docs/ilc.md, "
+                       "plugins/pi/pi_params.cpp)"},
 };
 
 // Finds a controller plugin by name (loading it on first use); throws loader::PluginLoadError.

@@ -1,6 +1,6 @@
 #include <linux/can/error.h>
 #include <jointd/can_board_sim/board_simulator.hpp>
-#include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/read_fields.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +10,11 @@ namespace jointd::can_board_sim {
 
 BoardSettings parse_board_settings(const settings::ConfigSource& source) {
   const settings::ConfigReader section = settings::ConfigReader(source)["can_sim"];
-  section.allow_only({"inner", "watchdog_ticks", "freeze_limit", "supply_voltage"});
   BoardSettings s;
-  s.inner = section["inner"].text();
+  settings::read_fields(section, s);
   if (s.inner == "can_sim" || s.inner == "socketcan") {
     section["inner"].fail("expected a plant backend (sim, mock), found '" + s.inner + "'");
   }
-  s.watchdog_ticks = static_cast<std::uint32_t>(section["watchdog_ticks"].integer_or(2, 1, 1000));
-  s.freeze_limit = static_cast<std::uint32_t>(section["freeze_limit"].integer_or(3, 2, 1000));
-  s.supply_voltage = section["supply_voltage"].number_or(48.0, 0.0, 63.5);
   return s;
 }
 

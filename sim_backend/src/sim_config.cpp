@@ -1,16 +1,17 @@
 #include "sim_config.hpp"
 
+#include <jointd/settings/field_table.hpp>
+
 #include <jointd/settings/read_fields.hpp>
+#include <jointd/sim/sim_backend.hpp>
 
 #include <algorithm>
 #include <limits>
-#include <numbers>
+#include <tuple>
 
 namespace jointd::sim {
 
 namespace {
-
-constexpr double kHuge = 1e12;
 
 Vec3 vec3(const settings::ConfigReader& node, double min, double max) {
   const std::vector<double> v = node.numbers(3, min, max);
@@ -19,75 +20,22 @@ Vec3 vec3(const settings::ConfigReader& node, double min, double max) {
 
 double positive(const settings::ConfigReader& node, double max) {
   const double value = node.number(0, max);
-  if (value <= 0) node.fail("expected a value above 0");
+  if (value <= 0) node.fail(settings::above(0));
   return value;
 }
 
-MotorParameters parse_motor(const settings::ConfigReader& node) {
-  node.allow_only({"supply_voltage", "torque_constant", "resistance", "gear_ratio",
-                   "gear_efficiency", "rotor_inertia", "current_limit", "viscous_friction",
-                   "coulomb_friction", "coulomb_velocity"});
-  MotorParameters m;
-  m.supply_voltage = positive(node["supply_voltage"], 1000);
-  m.torque_constant = positive(node["torque_constant"], 10);
-  m.resistance = positive(node["resistance"], 1e4);
-  m.gear_ratio = positive(node["gear_ratio"], 1e5);
-  m.gear_efficiency = positive(node["gear_efficiency"], 1);
-  m.rotor_inertia = node["rotor_inertia"].number(0, 1);
-  m.current_limit = positive(node["current_limit"], 1000);
-  m.viscous_friction = node["viscous_friction"].number(0, 1e4);
-  m.coulomb_friction = node["coulomb_friction"].number(0, 1e4);
-  m.coulomb_velocity = positive(node["coulomb_velocity"], 1e3);
-  return m;
-}
-
-ServoParameters parse_servo(const settings::ConfigReader& node) {
-  node.allow_only({"stiffness", "damping", "torque_limit", "reflected_inertia", "torque_per_amp"});
-  ServoParameters s;
-  s.stiffness = positive(node["stiffness"], 1e6);
-  s.damping = node["damping"].number(0, 1e6);
-  s.torque_limit = positive(node["torque_limit"], 1e4);
-  s.reflected_inertia = node["reflected_inertia"].number(0, 100);
-  s.torque_per_amp = positive(node["torque_per_amp"], 1e4);
-  return s;
+template <class Parameters>
+Parameters parse_parameters(const settings::ConfigReader& node) {
+  Parameters parameters;
+  settings::read_fields(node, parameters);
+  return parameters;
 }
 
 ContactParameters parse_contact(const settings::ConfigReader& node) {
-  node.allow_only({"floor_height", "stiffness", "dissipation", "static_friction",
-                   "dynamic_friction", "transition_velocity"});
-  ContactParameters c;
-  c.floor_height = node["floor_height"].number(-1e3, 1e3);
-  c.stiffness = positive(node["stiffness"], kHuge);
-  c.dissipation = node["dissipation"].number(0, 1e3);
-  c.static_friction = node["static_friction"].number(0, 10);
-  c.dynamic_friction = node["dynamic_friction"].number(0, 10);
+  const auto c = parse_parameters<ContactParameters>(node);
   if (c.dynamic_friction > c.static_friction) {
     node["dynamic_friction"].fail("expected at most static_friction");
   }
-  c.transition_velocity = positive(node["transition_velocity"], 10);
-  return c;
-}
-
-SensorParameters parse_sensors(const settings::ConfigReader& node) {
-  node.allow_only({"encoder_lines", "velocity_filter", "current_resolution", "servo_resolution",
-                   "encoder_noise_deg"});
-  SensorParameters s;
-  s.encoder_lines = positive(node["encoder_lines"], 1e7);
-  s.velocity_filter = positive(node["velocity_filter"], 1);
-  s.current_resolution = positive(node["current_resolution"], 100);
-  s.servo_resolution = positive(node["servo_resolution"], 1);
-  s.encoder_noise = node["encoder_noise_deg"].number_or(0, 0, 10) * std::numbers::pi / 180;
-  return s;
-}
-
-CanParameters parse_can(const settings::ConfigReader& node) {
-  node.allow_only({"sensor_delay_ticks", "command_latency_ticks", "frame_loss_probability",
-                   "stale_limit_ticks"});
-  CanParameters c;
-  c.sensor_delay_ticks = static_cast<int>(node["sensor_delay_ticks"].integer(0, 1000));
-  c.command_latency_ticks = static_cast<int>(node["command_latency_ticks"].integer(0, 1000));
-  c.frame_loss_probability = node["frame_loss_probability"].number(0, 1);
-  c.stale_limit_ticks = static_cast<int>(node["stale_limit_ticks"].integer(0, 1000000));
   return c;
 }
 
@@ -218,31 +166,29 @@ std::vector<hal::FootInfo> foot_cells(const settings::ConfigReader& hal, const S
 SimConfig parse_sim_config(const settings::ConfigReader& hal,
                            std::span<const hal::JointInfo> joints) {
   const settings::ConfigReader sim = hal["sim"];
-  sim.allow_only({"model", "substeps", "gravity", "fixed_base", "base_height", "initial_posture",
-                  "motor", "servo", "joint_stop", "contact", "sensors", "foot_sensors", "can",
-                  "events", "seed"});
+  SimSettings scenario;
+  settings::read_fields(sim, scenario, kSimExtraKeys);
   SimConfig config;
-  sim["model"].require_readable(sim["model"].path_value(), "the robot's URDF");
-  config.robot = load_robot_description(sim["model"].path_value());
+  sim["model"].require_readable(scenario.model, "the robot's URDF");
+  config.robot = load_robot_description(scenario.model);
   config.drives = match_joints(hal, sim["model"], config.robot, joints);
-  config.substeps = static_cast<int>(sim["substeps"].integer(1, 1000));
-  config.gravity = sim["gravity"].number(0, 100);
-  config.fixed_base = sim["fixed_base"].boolean_or(false);
-  if (config.fixed_base) {
-    config.base_height = sim["base_height"].number(-1e3, 1e3);
-  } else if (sim["base_height"].defined()) {
+  config.substeps = scenario.substeps;
+  config.gravity = scenario.gravity;
+  config.fixed_base = scenario.fixed_base;
+  config.base_height = scenario.base_height;
+  config.seed = scenario.seed;
+  if (config.fixed_base && !sim["base_height"].defined()) {
+    sim["base_height"].fail("missing (expected the pinned pelvis's height with fixed_base: true)");
+  } else if (!config.fixed_base && sim["base_height"].defined()) {
     sim["base_height"].fail("applies only with fixed_base: true (a free robot stands on its feet)");
   }
   config.initial_posture = parse_posture(sim["initial_posture"], joints);
-  config.motor = parse_motor(sim["motor"]);
-  config.servo = parse_servo(sim["servo"]);
-  const settings::ConfigReader stop = sim["joint_stop"];
-  stop.allow_only({"stiffness", "damping"});
-  config.joint_stop.stiffness = stop["stiffness"].number(0, kHuge);
-  config.joint_stop.damping = stop["damping"].number(0, kHuge);
+  config.motor = parse_parameters<MotorParameters>(sim["motor"]);
+  config.servo = parse_parameters<ServoParameters>(sim["servo"]);
+  config.joint_stop = parse_parameters<JointStopParameters>(sim["joint_stop"]);
   config.contact = parse_contact(sim["contact"]);
-  config.sensors = parse_sensors(sim["sensors"]);
-  config.can = parse_can(sim["can"]);
+  config.sensors = parse_parameters<SensorParameters>(sim["sensors"]);
+  config.can = parse_parameters<CanParameters>(sim["can"]);
   const settings::ConfigReader events = sim["events"];
   if (events.defined()) {
     events.require_sequence();
@@ -252,9 +198,40 @@ SimConfig parse_sim_config(const settings::ConfigReader& hal,
   }
   std::stable_sort(config.events.begin(), config.events.end(),
                    [](const SimEvent& a, const SimEvent& b) { return a.at < b.at; });
-  config.seed =
-      static_cast<std::uint64_t>(sim["seed"].integer_or(1, 0, std::numeric_limits<long>::max()));
   return config;
+}
+
+std::string config_reference() {
+  return settings::section_table<SimSettings>(
+             "hal.sim",
+             "The simulated GuRoo of the `sim` and `mujoco` backends (docs/guroo-model.md: the "
+             "sources of every figure in config/hal/guroo.yaml). Every physical parameter is "
+             "required: the YAML is the one place it lives.",
+             kSimExtraKeys) +
+         settings::section_table<MotorParameters>(
+             "hal.sim.motor",
+             "Every dc_motor joint: a Maxon RE32-class motor with a planetary "
+             "gearhead, driven in volts.") +
+         settings::section_table<ServoParameters>(
+             "hal.sim.servo", "Every servo joint: a position servo with its own internal loop.") +
+         settings::section_table<JointStopParameters>(
+             "hal.sim.joint_stop", "The hard stops at the model's joint limits.") +
+         settings::section_table<ContactParameters>("hal.sim.contact",
+                                                    "The feet's contact spheres against the floor: "
+                                                    "Hunt–Crossley with Stribeck friction.") +
+         settings::section_table<SensorParameters>("hal.sim.sensors",
+                                                   "What the board firmware measures.") +
+         settings::section_table<FootSensorSettings>(
+             "hal.sim.foot_sensors",
+             "The simulated feet's load cells: a cell per contact sphere of each foot link, "
+             "reading that sphere's normal force (docs/guroo-model.md).") +
+         settings::section_table<CanParameters>("hal.sim.can",
+                                                "The bus between the daemon and the boards.") +
+         settings::section_table<settings::NoFields>(
+             "hal.sim.events[]",
+             "A disturbance at a time (`type` and `at`, then the keys of its type); sorted by "
+             "time.",
+             kEventKeys);
 }
 
 }  // namespace jointd::sim

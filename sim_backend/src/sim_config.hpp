@@ -1,12 +1,12 @@
-// The `hal.sim` section: every physical parameter of the simulated GuRoo. All are required (the
-// YAML is the one place they live); only the scenario keys (fixed_base, base_height,
-// initial_posture, events, seed) are optional.
+// The `hal.sim` section, as sim_fields.hpp declares it: every physical parameter of the simulated
+// GuRoo (all required: the YAML is the one place they live) and the scenario.
 #pragma once
 
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/config_reader.hpp>
 #include <jointd/sim/foot_sensors.hpp>
 
+#include "sim_fields.hpp"
 #include "sim_parameters.hpp"
 
 #include <span>

@@ -12,10 +12,44 @@
 #pragma once
 
 #include <jointd/hal/backend.hpp>
+#include <jointd/settings/fields.hpp>
 
+#include <array>
+#include <cstddef>
 #include <memory>
+#include <tuple>
 
 namespace jointd::hal {
+
+// `hal.mock`, declared once; `feet` (a list of names) is read by hand.
+struct MockSettings {
+  double speed_per_volt = 0.1;
+  double time_constant_s = 0.02;
+  double amps_per_volt = 0.5;
+  std::size_t foot_cells = 4;
+  double weight_n = 340.0;
+
+  static constexpr auto fields() {
+    using S = MockSettings;
+    using settings::number;
+    return std::tuple{
+        number("speed_per_volt", &S::speed_per_volt, 1e-6, 1e3, "rad/s/V",
+               "a DC-motor joint's steady speed per volt"),
+        number("time_constant_s", &S::time_constant_s, 1e-6, 1e3, "s",
+               "of the first-order lag every joint follows its command through"),
+        number("amps_per_volt", &S::amps_per_volt, 0, 1e3, "A/V",
+               "the current of the voltage not balanced by back-EMF"),
+        number("foot_cells", &S::foot_cells, 1, kMaxFootCells, "", "load cells on each foot"),
+        number("weight_n", &S::weight_n, 0.0, 1e5, "N",
+               "the robot's weight, shared evenly by every cell of every foot"),
+    };
+  }
+};
+
+inline constexpr std::array kMockExtraKeys{
+    settings::ExtraKey{"feet", "list of names", "[] (no feet)",
+                       "the feet, each standing on its cells; named as their links"},
+};
 
 std::unique_ptr<Backend> make_mock_backend();
 

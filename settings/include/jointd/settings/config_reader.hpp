@@ -56,6 +56,7 @@ class ConfigReader {
   std::vector<std::string> text_list() const;  // a list of texts
   // Index into `choices` of the value.
   std::size_t choice(std::initializer_list<std::string_view> choices) const;
+  std::size_t choice(std::span<const std::string_view> choices) const;
   std::size_t choice_or(std::size_t fallback,
                         std::initializer_list<std::string_view> choices) const;
   // A list of exactly `count` numbers, each in [min, max].

@@ -39,10 +39,13 @@ inline std::string number_text(double value) {
 }
 
 // A settings field's default as shown (degrees for angles).
+inline constexpr std::string_view kRequired = "required";
+
 template <class F>
 std::string default_text(const F& field) {
   using T = typename F::value_type;
   const typename F::owner_type defaults{};
+  if (field.required) return std::string(kRequired);
   if constexpr (std::is_same_v<T, bool>) {
     return field.of(defaults) ? "true" : "false";
   } else if constexpr (std::is_integral_v<T>) {
@@ -56,17 +59,33 @@ std::string default_text(const F& field) {
   }
 }
 
+template <class Owner, class E, std::size_t N>
+std::string default_text(const Choice<Owner, E, N>& field) {
+  if (field.required) return std::string(kRequired);
+  return code(field.names[static_cast<std::size_t>(field.of(Owner{}))]);
+}
+
+template <class Owner, class E, std::size_t N>
+std::string range_text(const Choice<Owner, E, N>& field) {
+  std::string names;
+  for (const std::string_view name : field.names) {
+    names += (names.empty() ? "" : ", ") + code(name);
+  }
+  return names;
+}
+
 template <class F>
 std::string range_text(const F& field) {
   using T = typename F::value_type;
+  const std::string_view from = field.above_min ? "> " : "";
   if constexpr (std::is_same_v<T, bool>) {
     return "true, false";
   } else if constexpr (std::is_integral_v<T>) {
-    return fmt::format("{} .. {}", static_cast<long long>(field.min),
+    return fmt::format("{}{} .. {}", from, static_cast<long long>(field.min),
                        static_cast<long long>(field.max));
   } else if constexpr (std::is_floating_point_v<T>) {
-    if (std::isinf(field.max)) return "≥ " + number_text(field.min);
-    return number_text(field.min) + " .. " + number_text(field.max);
+    if (std::isinf(field.max)) return (field.above_min ? "> " : "≥ ") + number_text(field.min);
+    return std::string(from) + number_text(field.min) + " .. " + number_text(field.max);
   } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
     return "path";
   } else {

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 namespace jointd::sim {
 
@@ -36,6 +37,10 @@ class SimBackend : public hal::Backend {
   virtual double joint_angle(std::size_t joint) const = 0;      // rad, true (not the encoder)
   virtual double actuator_torque(std::size_t joint) const = 0;  // N·m the actuator applies now
 };
+
+// The reference of `hal.sim` (Markdown tables, settings/field_table.hpp), as its one declaration
+// (sim_fields.hpp) says: for docs/configuration.md.
+std::string config_reference();
 
 // The `sim` backend: Simbody.
 std::unique_ptr<SimBackend> make_sim_backend();

@@ -25,18 +25,38 @@
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/socketcan/host_settings.hpp>
 
+#include <jointd/settings/fields.hpp>
+
 #include <array>
 #include <cstdint>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace jointd::can_board_sim {
 
+// `hal.can_sim`, declared once.
 struct BoardSettings {
-  std::string inner;                 // the backend the boards drive
-  std::uint32_t watchdog_ticks = 2;  // periods without a command before an armed board latches
-  std::uint32_t freeze_limit = 3;    // commands in a row with one sequence before it latches
-  double supply_voltage = 48.0;      // V, reported in the diagnostics
+  std::string inner;
+  std::uint32_t watchdog_ticks = 2;
+  std::uint32_t freeze_limit = 3;
+  double supply_voltage = 48.0;
+
+  static constexpr auto fields() {
+    using S = BoardSettings;
+    using settings::number;
+    return std::tuple{
+        settings::required(settings::text("inner", &S::inner,
+                                          "the plant backend the boards drive (`sim`, `mujoco`, "
+                                          "`mock`), configured from this same `hal` section")),
+        number("watchdog_ticks", &S::watchdog_ticks, 1, 1000, "ticks",
+               "periods without a command before an armed board latches a fault"),
+        number("freeze_limit", &S::freeze_limit, 2, 1000, "",
+               "commands in a row with one sequence number before a board latches a fault"),
+        number("supply_voltage", &S::supply_voltage, 0.0, 63.5, "V",
+               "reported in the boards' diagnostics"),
+    };
+  }
 };
 
 // Reads `hal.can_sim`: {inner: sim, watchdog_ticks: 2, freeze_limit: 3, supply_voltage: 48}.
