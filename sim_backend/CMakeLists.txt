@@ -21,7 +21,7 @@ target_link_libraries(jointd_sim_core PUBLIC jointd_hal
                                       PRIVATE jointd_hal_joint_map fmt::fmt urdfdom::urdfdom_model
                                               ${JOINTD_TINYXML_LIBRARY})
 
-add_library(jointd_sim_plant OBJECT src/plant.cpp)
+add_library(jointd_sim_plant OBJECT src/plant.cpp src/simbody_model.cpp)
 set_target_properties(jointd_sim_plant PROPERTIES CXX_STANDARD 17)
 target_compile_options(jointd_sim_plant PRIVATE -UNDEBUG)
 target_link_libraries(jointd_sim_plant PRIVATE SimTKsimbody)
