@@ -1,5 +1,5 @@
 # The paper's crouch on the simulated GuRoo (config/guroo-crouch.yaml) with the Foxglove live view
-# on this machine's loopback and the robot's model for its 3D panel: docs/live-view.md.
+# on this machine's loopback (its 3D panel shows hal.urdf's model): docs/live-view.md.
 include: guroo-crouch.yaml
 daemon:
-  foxglove: {listen: 127.0.0.1:8765, urdf: guroo.urdf}
+  foxglove: {listen: 127.0.0.1:8765}

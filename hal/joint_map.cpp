@@ -35,6 +35,7 @@ HalConfig parse_hal_config(const settings::ConfigSource& source) {
   const settings::ConfigReader hal(source);
   HalConfig config;
   settings::read_fields(hal, config, kHalExtraKeys);
+  if (!config.urdf.empty()) hal["urdf"].require_readable(config.urdf, "the robot's URDF");
 
   const settings::ConfigReader joints = hal["joints"];
   joints.require_sequence();

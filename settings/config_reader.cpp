@@ -145,6 +145,13 @@ void ConfigReader::require_readable(const std::filesystem::path& file,
        std::strerror(error) + " (" + (name != nullptr ? name : std::to_string(error)) + ")");
 }
 
+void ConfigReader::refuse_moved(std::string_view key, std::string_view to,
+                                std::string_view why) const {
+  const ConfigReader old = (*this)[key];
+  if (!old.defined()) return;
+  old.fail("has moved to `" + std::string(to) + "` (" + std::string(why) + ")");
+}
+
 std::vector<std::string> ConfigReader::keys() const {
   require_map();
   std::vector<std::string> result;

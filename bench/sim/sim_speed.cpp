@@ -177,7 +177,7 @@ class MujocoRig {
     const YAML::Node root = YAML::LoadFile(file);
     const settings::ConfigSource source{root["hal"], file};
     hal_ = hal::parse_hal_config(source);
-    config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_.joints);
+    config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_);
     // The model the mujoco backend steps, without its boards, load cells and laws' damping.
     model_ = sim::mujoco::compile_robot(config_).model.release();
     for (const hal::JointInfo& joint : hal_.joints) {

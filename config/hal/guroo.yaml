@@ -8,6 +8,9 @@ hal:
   backend: sim
   period_s: 0.004
   boards: 6
+  # The robot's model, named once: the simulator builds it, the balance estimate places the feet's
+  # load cells through its chains, the live view draws it.
+  urdf: ../guroo.urdf
   joints:
     - {name: l_hip_yaw, board: 0, channel: 0, actuator: dc_motor, command_limit: 48.0, range: [-0.8, 0.8]}
     - {name: l_hip_roll, board: 0, channel: 1, actuator: dc_motor, command_limit: 48.0, range: [-0.4, 0.6]}
@@ -31,10 +34,9 @@ hal:
     - {name: r_shoulder_roll, board: 5, channel: 4, actuator: servo, command_limit: 2.5, range: [-0.2, 1.6]}
     - {name: r_elbow_pitch, board: 5, channel: 5, actuator: servo, command_limit: 2.5, range: [0.0, 2.2]}
 
-  # The `sim` backend: the robot of ../guroo.urdf in Simbody. Sources and assumptions of every
-  # figure below: docs/guroo-model.md.
+  # The `sim` backend: the robot of hal.urdf in Simbody. Sources and assumptions of every figure
+  # below: docs/guroo-model.md.
   sim:
-    model: ../guroo.urdf
     substeps: 2            # linearly implicit Euler steps per period (2 ms each)
     gravity: 9.81          # m/s², along -z
     fixed_base: false      # true pins the pelvis, level, at base_height (m) above the floor
@@ -97,8 +99,3 @@ hal:
     #   - {at: 10.0, type: push, link: pelvis, force: [40.0, 0.0, 0.0], duration: 0.1}
     #   - {at: 20.0, type: friction, static: 0.5, dynamic: 0.4}
     events: []
-
-# The balance estimate (docs/balance.md): the feet's load cells, where the backend has them,
-# placed through this model's chains from the measured joint angles.
-balance:
-  urdf: ../guroo.urdf

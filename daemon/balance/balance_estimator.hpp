@@ -27,16 +27,13 @@
 namespace jointd::balance {
 
 struct BalanceSettings {
-  std::filesystem::path urdf;  // empty = no balance estimate
+  std::filesystem::path urdf;  // hal.urdf; empty = no balance estimate
   double min_foot_load_n = 20;
   double near_edge_m = 0.01;
 
   static constexpr auto fields() {
     using S = BalanceSettings;
     return std::tuple{
-        settings::text("urdf", &S::urdf,
-                       "the robot's model, whose chains place the feet's load cells; empty = no "
-                       "balance estimate (needs a backend with foot sensors)"),
         settings::number(
             "min_foot_load_n", &S::min_foot_load_n, 0, 1e4, "N",
             "a foot carrying less is left out of the support polygon and the centre of "

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <tuple>
 
+#include <jointd/hal/joint_map.hpp>
 #include <jointd/settings/read_fields.hpp>
 #include <jointd/settings/spelling.hpp>
 
@@ -45,6 +46,13 @@ std::size_t joint_index(std::span<const hal::JointInfo> joints, const settings::
 }
 
 namespace {
+
+// `hal.urdf`, which the HAL checks is readable when it is configured.
+std::filesystem::path robot_urdf(const settings::Document& document) {
+  hal::HalConfig hal;
+  settings::read_declared(settings::ConfigReader(document.section("hal"), "hal"), "urdf", hal);
+  return hal.urdf;
+}
 
 // The first folder of a systemd directory variable ($STATE_DIRECTORY, $RUNTIME_DIRECTORY: a
 // colon-separated list), or empty when it is not set.
@@ -149,15 +157,14 @@ DaemonSettings parse_daemon_settings(const settings::Document& document) {
   settings.control = parse_control(daemon["control"]);
   settings::read_fields(daemon["stage_timing"], settings.stage_timing);
   const settings::ConfigReader foxglove = daemon["foxglove"];
+  foxglove.refuse_moved("urdf", "hal.urdf", hal::kUrdfNamedOnce);
   settings::read_fields(foxglove, settings.foxglove);
   if (!settings.foxglove.listen.empty() && !live::parse_endpoint(settings.foxglove.listen)) {
     foxglove["listen"].fail("'" + settings.foxglove.listen +
                             "' is not address:port (e.g. 127.0.0.1:8765, [::1]:8765)");
   }
   if (foxglove["parameters"].defined()) foxglove["parameters"].choice({"off", "read", "write"});
-  if (!settings.foxglove.urdf.empty()) {
-    foxglove["urdf"].require_readable(settings.foxglove.urdf, "the robot's URDF");
-  }
+  settings.foxglove.urdf = robot_urdf(document);
   return settings;
 }
 
@@ -196,8 +203,9 @@ core::SupervisorSettings parse_supervisor(const settings::Document& document) {
 balance::BalanceSettings parse_balance(const settings::Document& document) {
   balance::BalanceSettings s;
   const settings::ConfigReader section(document.section("balance"), "balance");
+  section.refuse_moved("urdf", "hal.urdf", hal::kUrdfNamedOnce);
   settings::read_fields(section, s, {"guard", "stabiliser"});
-  if (!s.urdf.empty()) section["urdf"].require_readable(s.urdf, "the robot's URDF");
+  s.urdf = robot_urdf(document);
   return s;
 }
 

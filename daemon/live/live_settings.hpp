@@ -23,7 +23,7 @@ struct FoxgloveSettings {
   std::string listen;  // host:port; empty = no server
   std::size_t max_clients = 4;
   std::size_t queue_messages = 256;
-  std::filesystem::path urdf;       // empty = no robot channels
+  std::filesystem::path urdf;       // hal.urdf; empty = no robot channels
   std::string parameters = "read";  // off, read or write (checked by daemon/config)
 
   bool parameters_readable() const noexcept { return parameters != "off"; }
@@ -40,10 +40,6 @@ struct FoxgloveSettings {
         settings::number("queue_messages", &S::queue_messages, 1, 65536, "messages",
                          "messages waiting for one client; a client that falls further behind "
                          "loses the newest (counted: foxglove.messages_dropped)"),
-        settings::text("urdf", &S::urdf,
-                       "the robot's URDF (relative to the file that sets it): its link poses on "
-                       "/jointd/transforms from the measured joint angles, its text on "
-                       "/robot_description for Foxglove's 3D panel; empty = neither channel"),
         settings::text("parameters", &S::parameters,
                        "Foxglove's parameters (JOINT.CONTROLLER.PARAM, e.g. knee.fam.alpha, under "
                        "the control socket's policy): off, not offered; read, a set is refused; "

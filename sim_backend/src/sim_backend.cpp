@@ -35,7 +35,7 @@ class Simulator final : public SimBackend {
 
   void configure(const settings::ConfigSource& source) override {
     hal::HalConfig hal = hal::parse_hal_config(source);
-    SimConfig config = parse_sim_config(settings::ConfigReader(source), hal.joints);
+    SimConfig config = parse_sim_config(settings::ConfigReader(source), hal);
     std::unique_ptr<Plant> plant = make_plant_(config);
     plant->place(config.initial_posture);
     auto firmware =

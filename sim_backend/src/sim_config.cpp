@@ -147,10 +147,9 @@ std::vector<hal::FootInfo> foot_cells(const settings::ConfigReader& hal, const S
   for (const LinkDescription& link : config.robot.links) {
     if (link.spheres.empty()) continue;
     if (link.spheres.size() > hal::kMaxFootCells) {
-      hal["sim"]["model"].fail("link '" + link.name + "' has " +
-                               std::to_string(link.spheres.size()) +
-                               " contact spheres: a foot has at most " +
-                               std::to_string(hal::kMaxFootCells) + " load cells");
+      hal["urdf"].fail("link '" + link.name + "' has " + std::to_string(link.spheres.size()) +
+                       " contact spheres: a foot has at most " +
+                       std::to_string(hal::kMaxFootCells) + " load cells");
     }
     hal::FootInfo foot{link.name, link.name, link.spheres.size(), {}, sensors.saturation_n};
     for (std::size_t c = 0; c < link.spheres.size(); ++c) {
@@ -163,15 +162,17 @@ std::vector<hal::FootInfo> foot_cells(const settings::ConfigReader& hal, const S
   return feet;
 }
 
-SimConfig parse_sim_config(const settings::ConfigReader& hal,
-                           std::span<const hal::JointInfo> joints) {
+SimConfig parse_sim_config(const settings::ConfigReader& hal, const hal::HalConfig& shared) {
+  const std::span<const hal::JointInfo> joints = shared.joints;
   const settings::ConfigReader sim = hal["sim"];
+  sim.refuse_moved("model", "hal.urdf", hal::kUrdfNamedOnce);
   SimSettings scenario;
   settings::read_fields(sim, scenario, kSimExtraKeys);
+  if (shared.urdf.empty())
+    hal["urdf"].fail("missing (expected the robot's URDF, the model simulated)");
   SimConfig config;
-  sim["model"].require_readable(scenario.model, "the robot's URDF");
-  config.robot = load_robot_description(scenario.model);
-  config.drives = match_joints(hal, sim["model"], config.robot, joints);
+  config.robot = load_robot_description(shared.urdf);  // hal.urdf: readable (parse_hal_config)
+  config.drives = match_joints(hal, hal["urdf"], config.robot, joints);
   config.substeps = scenario.substeps;
   config.gravity = scenario.gravity;
   config.fixed_base = scenario.fixed_base;

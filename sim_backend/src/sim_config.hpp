@@ -3,6 +3,7 @@
 #pragma once
 
 #include <jointd/hal/backend.hpp>
+#include <jointd/hal/joint_map.hpp>
 #include <jointd/settings/config_reader.hpp>
 #include <jointd/sim/foot_sensors.hpp>
 
@@ -13,10 +14,9 @@
 
 namespace jointd::sim {
 
-// Parses `hal.sim`, loads the model it names and checks it against the joint map; throws
+// Parses `hal.sim`, loads the model of `hal.urdf` and checks it against the joint map; throws
 // settings::ConfigError naming file:line:column and key path (or the model file and element).
-SimConfig parse_sim_config(const settings::ConfigReader& hal,
-                           std::span<const hal::JointInfo> joints);
+SimConfig parse_sim_config(const settings::ConfigReader& hal, const hal::HalConfig& shared);
 
 // The feet's load cells of `hal.sim.foot_sensors` (optional: an ideal sensor), and what they are:
 // one cell per contact sphere of each link that has spheres, at the sphere's lowest point in the

@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cstdint>
-#include <filesystem>
 #include <tuple>
 
 #include "sim_parameters.hpp"
@@ -20,7 +19,6 @@ inline constexpr double kHuge = 1e12;
 
 // `hal.sim` itself: the model and the scenario.
 struct SimSettings {
-  std::filesystem::path model;
   int substeps = 0;
   double gravity = 0;
   bool fixed_base = false;
@@ -32,9 +30,6 @@ struct SimSettings {
     using settings::number;
     using settings::required;
     return std::tuple{
-        required(settings::text("model", &S::model,
-                                "the robot's URDF (relative to the file that sets it): links, "
-                                "joints, limits, masses and the feet's contact spheres")),
         required(number("substeps", &S::substeps, 1, 1000, "", "integration steps per period")),
         required(number("gravity", &S::gravity, 0, 100, "m/s²", "along -z")),
         settings::flag("fixed_base", &S::fixed_base,

@@ -167,9 +167,13 @@ INSTANTIATE_TEST_SUITE_P(
         Mistake{"MissingIncludeErrno",
                 "include: [" + (kConfigs / "mock_crouch.yaml").string() + ", nowhere.yaml]\n", "",
                 "include[1]: cannot read the included file"},
-        Mistake{"UnreadableUrdf", including("balance: {urdf: " + kConfigs.string() + "}\n"),
-                "2:17: balance.urdf",
+        Mistake{"UnreadableUrdf", including("hal: {urdf: " + kConfigs.string() + "}\n"),
+                "2:13: hal.urdf",
                 "cannot read the robot's URDF " + kConfigs.string() + ": Is a directory (EISDIR)"},
+        Mistake{"BalanceUrdfMoved", including("balance: {urdf: guroo.urdf}\n"),
+                "2:17: balance.urdf", "has moved to `hal.urdf` (the robot's URDF is named once"},
+        Mistake{"FoxgloveUrdfMoved", including("daemon: {foxglove: {urdf: guroo.urdf}}\n"),
+                "2:27: daemon.foxglove.urdf", "has moved to `hal.urdf`"},
         Mistake{"SyntaxError", "motion: {kind: crouch\n", "", "YAML syntax error"}),
     [](const auto& info) { return std::string(info.param.name); });
 

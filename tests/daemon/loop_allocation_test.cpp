@@ -155,7 +155,7 @@ TEST(ControlLoopAllocation, SupervisorEventsAllocateNothing) {
 
 // The simulated GuRoo with its feet's load cells: the loop reads them into its frame, carries them
 // in every telemetry row and estimates the balance from them (through the URDF's chains of
-// config/hal/guroo.yaml's balance.urdf), allocating nothing.
+// config/hal/guroo.yaml's hal.urdf), allocating nothing.
 TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
   app::Assembly assembly = assemble("config/experiments/crouch-fam.yaml");
   ASSERT_EQ(assembly.backend->feet().size(), 2u);

@@ -87,7 +87,8 @@ TEST(LiveViewAllocation, TheRtThreadAllocatesNothingWithAFoxgloveClientAttached)
   std::ofstream(options.config) << "include: " << (source / "tests/daemon/configs/mock_crouch.yaml")
                                 << "\ndaemon:\n  lock_memory: false\n  foxglove: {listen: "
                                    "127.0.0.1:"
-                                << port << ", urdf: " << (source / "config/guroo.urdf") << "}\n";
+                                << port << "}\nhal: {urdf: " << (source / "config/guroo.urdf")
+                                << "}\n";
 
   const std::string counts_file = (dir / "counts.json").string();
   const std::string port_text = std::to_string(port);

@@ -6,7 +6,7 @@
 // cycles and the daemon counts messages dropped for the slow one, jointd is stopped and what the
 // fast client decoded is compared with the run's report.
 //
-// With daemon.foxglove.urdf set, /jointd/transforms must carry every URDF link and
+// With hal.urdf set, /jointd/transforms must carry every URDF link and
 // /robot_description the URDF's text.
 //
 // Parameters (daemon.foxglove.parameters: write): the fast client reads knee.fam.alpha at its
@@ -116,7 +116,7 @@ async function socketValue(socketPath, name) {
 
 // In `dir`: a config of the mock joints waiting for their motion, with the control socket and
 // `foxglove` (YAML flow mappings' content) as daemon.foxglove; its path and the socket's.
-function writeConfig(dir, name, foxglove, daemonExtra = "") {
+function writeConfig(dir, name, foxglove, daemonExtra = "", rest = "") {
   fs.mkdirSync(dir, { recursive: true });
   const socket = path.join(dir, "control.sock");
   const config = path.join(dir, name);
@@ -129,7 +129,7 @@ daemon:
   control: {socket: ${socket}}
   foxglove: {${foxglove}}
 motion: {start: on_request}
-`,
+${rest}`,
   );
   return { config, socket };
 }
@@ -169,8 +169,9 @@ const { config: configPath, socket: socketPath } = writeConfig(
   workDir,
   "live.yaml",
   `listen: 127.0.0.1:${port}, max_clients: ${kMaxClients}, queue_messages: 64,
-             urdf: ${path.resolve(urdfPath)}, parameters: write`,
+             parameters: write`,
   "\n  telemetry_rate_hz: 50",
+  `hal: {urdf: ${path.resolve(urdfPath)}}\n`,
 );
 
 const daemon = spawn(jointd, ["--lockstep", "-c", configPath, "--report", reportPath], {

@@ -44,7 +44,7 @@ std::string broken_model(const std::string& name, const std::string& from, const
 }
 
 std::string error_with_model(const std::string& file) {
-  return error_of([&](YAML::Node& hal) { hal["sim"]["model"] = file; });
+  return error_of([&](YAML::Node& hal) { hal["urdf"] = file; });
 }
 
 TEST(SimConfigErrors, MissingParameterNamesFileLineAndKey) {
@@ -54,17 +54,26 @@ TEST(SimConfigErrors, MissingParameterNamesFileLineAndKey) {
   EXPECT_THAT(error, HasSubstr(": hal.sim.motor.resistance: missing (expected a number"));
 }
 
+// A config from before hal.urdf is told where its model went, at the line that named it.
+TEST(SimConfigErrors, ModelKeyMovedToHalUrdf) {
+  const std::string error =
+      error_of([](YAML::Node& hal) { hal["sim"]["model"] = "../guroo.urdf"; });
+  EXPECT_THAT(error, HasSubstr(": hal.sim.model: has moved to `hal.urdf` (the robot's URDF is "
+                               "named once, for the simulator, the balance estimate and the live "
+                               "view)"));
+}
+
 TEST(SimConfigErrors, MisspeltKeyIsRefused) {
   EXPECT_THAT(error_of([](YAML::Node& hal) { hal["sim"]["substep"] = 2; }),
               HasSubstr("hal.sim.substep: unknown key (did you mean 'substeps'?) (expected one of: "
-                        "model, substeps"));
+                        "substeps, gravity"));
 }
 
 TEST(SimConfigErrors, JointMapAndModelMustAgree) {
   EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"][3]["name"] = "l_knee"; }),
               HasSubstr("hal.joints[3].name: no revolute joint 'l_knee' in"));
   EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"].remove(20); }),
-              HasSubstr("hal.sim.model: joint 'r_elbow_pitch' of the model has no entry in "
+              HasSubstr("hal.urdf: joint 'r_elbow_pitch' of the model has no entry in "
                         "hal.joints"));
   EXPECT_THAT(error_of([](YAML::Node& hal) { hal["joints"][3]["range"][1] = 2.5; }),
               HasSubstr("hal.joints[3].range: exceeds the model's limits [0.000000, 2.200000] of "
@@ -91,7 +100,7 @@ TEST(SimConfigErrors, PostureNamesJointsWithinTheirRange) {
 
 TEST(SimModelErrors, MissingFile) {
   EXPECT_THAT(error_with_model("/nonexistent/guroo.urdf"),
-              HasSubstr(": hal.sim.model: cannot read the robot's URDF /nonexistent/guroo.urdf: No "
+              HasSubstr(": hal.urdf: cannot read the robot's URDF /nonexistent/guroo.urdf: No "
                         "such file or directory (ENOENT)"));
 }
 
@@ -137,7 +146,7 @@ TEST(SimModelErrors, AFootHasAtMostEightLoadCells) {
   for (int k = 0; k < 6; ++k) nine += sphere;
   const std::string file = broken_model("many_cells.urdf", sphere, nine);
   EXPECT_THAT(error_with_model(file),
-              HasSubstr("hal.sim.model: link 'l_foot' has 9 contact spheres: a foot has at most 8 "
+              HasSubstr("hal.urdf: link 'l_foot' has 9 contact spheres: a foot has at most 8 "
                         "load cells"));
 }
 
@@ -161,7 +170,7 @@ TEST(SimConfigErrors, AModelMujocoRefusesNamesTheFileAndMujocosReason) {
   const std::string file =
       broken_model("featherweight.urdf", R"(<mass value="5.5"/>)", R"(<mass value="1e-20"/>)");
   YAML::Node root = YAML::LoadFile(kGurooConfig);
-  root["hal"]["sim"]["model"] = file;
+  root["hal"]["urdf"] = file;
   std::string error = "no error";
   try {
     make_mujoco_backend()->configure({root["hal"], kGurooConfig});

@@ -1,5 +1,3 @@
-# The paper's crouch on the simulated GuRoo (8 s a cycle after 2 s of settling) with the live
-# view's robot model, so a recording has its transforms and URDF.
+# The paper's crouch on the simulated GuRoo (8 s a cycle after 2 s of settling), whose hal.urdf
+# gives the live view its robot model, so a recording has its transforms and URDF.
 include: ../../../config/guroo-crouch.yaml
-daemon:
-  foxglove: {urdf: ../../../config/guroo.urdf}

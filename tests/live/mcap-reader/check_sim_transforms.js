@@ -1,4 +1,4 @@
-// Opens a recording of the simulated GuRoo crouching (`jointd --record` with daemon.foxglove.urdf
+// Opens a recording of the simulated GuRoo crouching (`jointd --record` with hal.urdf
 // set) with @mcap/core and checks the robot's transforms against the run itself:
 //  - one pose per telemetry row; the links move: each /jointd/transforms message's r_thigh -> r_shank rotation is the knee
 //    angle measured in the /jointd/joints message of the same time, and the knee bends through

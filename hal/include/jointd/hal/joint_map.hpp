@@ -5,6 +5,7 @@
 //     backend: sim                # sim | mock | socketcan
 //     period_s: 0.004
 //     boards: 6
+//     urdf: ../guroo.urdf         # the robot's model, for every part that needs it
 //     joints:
 //       - {name: l_hip_pitch, board: 0, channel: 2, actuator: dc_motor, command_limit: 48.0,
 //          range: [-0.6, 1.6]}
@@ -21,6 +22,7 @@
 
 #include <array>
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -38,6 +40,7 @@ struct HalConfig {
   std::string backend;
   double period_s = 0;
   std::size_t boards = 0;
+  std::filesystem::path urdf;  // empty = no model of the robot
   std::vector<JointInfo> joints;
 
   static constexpr auto fields() {
@@ -49,9 +52,19 @@ struct HalConfig {
         required(settings::number("period_s", &S::period_s, 1e-4, 1.0, "s",
                                   "the joint loop's period (0.004 for GuRoo)")),
         required(settings::number("boards", &S::boards, 1, 255, "", "motor boards on the bus")),
+        settings::text("urdf", &S::urdf,
+                       "the robot's URDF (relative to the file that sets it), named once for "
+                       "all that use it: the model the `sim` and `mujoco` backends build "
+                       "(required there), the balance estimate's chains to the feet's load "
+                       "cells, the live view's link poses and 3D model; empty = none of them"),
     };
   }
 };
+
+// Why the keys that named the URDF before `hal.urdf` (hal.sim.model, balance.urdf,
+// daemon.foxglove.urdf) are refused.
+inline constexpr std::string_view kUrdfNamedOnce =
+    "the robot's URDF is named once, for the simulator, the balance estimate and the live view";
 
 inline constexpr std::array kHalExtraKeys{
     settings::ExtraKey{"joints", "list of maps", "", "the joint map: `hal.joints[]` below"},

@@ -66,6 +66,8 @@ class ConfigReader {
   // Fails at this key unless `file` (what it named, resolved) can be read: "cannot read `what`
   // /the/absolute/path: No such file or directory (ENOENT)".
   void require_readable(const std::filesystem::path& file, std::string_view what) const;
+  // Refuses `key` of this section, set in an older config, at its file:line: "moved to `to`".
+  void refuse_moved(std::string_view key, std::string_view to, std::string_view why) const;
 
  private:
   ConfigReader(const ConfigSource& source, YAML::Node node, std::string path,

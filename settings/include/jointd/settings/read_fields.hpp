@@ -36,7 +36,9 @@ void read_field(const ConfigReader& value, const Field<Owner, T>& field, Owner& 
     const auto max = static_cast<long>(field.max);
     member = static_cast<T>(field.required ? value.integer(min, max)
                                            : value.integer_or(static_cast<long>(member), min, max));
-    if (field.above_min && value.defined() && member <= min) value.fail(above(field.min));
+    if (field.above_min && value.defined() && static_cast<long>(member) <= min) {
+      value.fail(above(field.min));
+    }
   } else if constexpr (std::is_floating_point_v<T>) {
     const double shown = field.required
                              ? value.number(field.min, field.max)
@@ -60,8 +62,9 @@ void read_field(const ConfigReader& value, const Choice<Owner, E, N>& field, Own
 template <class Struct>
 std::vector<std::string_view> declared_keys(std::initializer_list<std::string_view> other_keys) {
   std::vector<std::string_view> keys;
+  keys.reserve(field_count<Struct>() + other_keys.size());
   for_each_field<Struct>([&](const auto& field) { keys.push_back(field.key); });
-  keys.insert(keys.end(), other_keys.begin(), other_keys.end());
+  for (const std::string_view key : other_keys) keys.push_back(key);
   return keys;
 }
 
@@ -82,6 +85,15 @@ void read_fields(const ConfigReader& section, Struct& into,
   }
   section.allow_only(declared_keys<Struct>(other_keys));
   for_each_field<Struct>([&](const auto& field) { read_field(section[field.key], field, into); });
+}
+
+// The one declared field of `Struct` named `key`, from its section, for a reader of a key another
+// section owns (hal.urdf, which the daemon's balance estimate and live view read too).
+template <class Struct>
+void read_declared(const ConfigReader& section, std::string_view key, Struct& into) {
+  for_each_field<Struct>([&](const auto& field) {
+    if (field.key == key) read_field(section[field.key], field, into);
+  });
 }
 
 // The same, the keys read by hand declared beside the fields (for the reference) as `hand_read`.
