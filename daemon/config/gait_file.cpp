@@ -167,36 +167,11 @@ void check_limits(const motion::GaitMotion& gait, const motion::GaitPlan& plan,
   }
 }
 
-}  // namespace
-
-std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& root,
-                                                std::span<const hal::JointInfo> joints,
-                                                std::span<const MotionLimits> limits,
-                                                double period_s,
-                                                const std::function<void(double)>& fingerprint) {
-  motion::GaitParameters p;
-  settings::read_fields(root, p, {"shape", "hold_deg"});
-  if (period_s > 0) p.step_period = period_s / 2;
-  if (p.model.empty()) root.fail("missing: `model`, the robot's URDF the legs are solved on");
-  const std::size_t n = joints.size();
-  std::vector<std::string> names;
-  for (const hal::JointInfo& joint : joints) names.push_back(joint.name);
-
-  const auto model = [&] {
-    try {
-      return kinematics::RobotModel::from_file(p.model);
-    } catch (const kinematics::ModelError& e) {
-      root["model"].fail(e.what());
-    }
-  }();
-  const kinematics::JointOrder order = model.order(names);
-  const Legs legs(model, order, leg(model, order, root["left_foot"], p.left_foot),
-                  leg(model, order, root["right_foot"], p.right_foot), p.pelvis_height);
-  std::vector<std::size_t> moving = legs.left_joints();
-  moving.insert(moving.end(), legs.right_joints().begin(), legs.right_joints().end());
-
-  std::vector<double> angles(n, 0.0);
-  const settings::ConfigReader hold = root["hold_deg"];
+// `hold_deg`: the angles of the joints the legs do not move (0 unless held), rad.
+std::vector<double> held_angles(const settings::ConfigReader& hold,
+                                std::span<const std::size_t> moving,
+                                std::span<const hal::JointInfo> joints) {
+  std::vector<double> angles(joints.size(), 0.0);
   for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
     const std::size_t j = joint_index(joints, hold[name], name);
     if (std::find(moving.begin(), moving.end(), j) != moving.end()) {
@@ -207,7 +182,12 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
       hold[name].fail(name + ": held outside the joint's range (hal.joints[].range)");
     }
   }
+  return angles;
+}
 
+// The sole of the left foot, the feet far enough apart for the swing foot to pass the other.
+Sole checked_sole(const settings::ConfigReader& root, const kinematics::RobotModel& model,
+                  const motion::GaitParameters& p) {
   const Sole sole = [&] {
     try {
       return sole_of(model, p.left_foot);
@@ -223,42 +203,28 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
                               " m between them, the swing foot would pass through the stance "
                               "foot");
   }
+  return sole;
+}
 
-  // The standing posture gives the centre of mass's height for the pendulum.
-  const double ankle_height = -sole.centre.z;
-  motion::GaitSample standing;
-  standing.left = {0, 0.5 * p.step_width, ankle_height};
-  standing.right = {0, -0.5 * p.step_width, ankle_height};
-  kinematics::Vector3 offset = model.centre_of_mass(order, angles);
-  // The legs' first seed mid-range: a bent knee, not the straight leg's singularity.
-  for (const std::size_t j : moving)
-    angles[j] = 0.5 * (joints[j].position_min + joints[j].position_max);
-  std::vector<double> seed = angles;
-  if (legs.solve(standing, seed, offset).error > kReachTolerance) {
-    root["pelvis_height_m"].fail("the legs cannot stand with the pelvis " +
-                                 number(p.pelvis_height) + " m above the floor");
-  }
-  const double com_height = p.pelvis_height + offset.z;
+// Every joint's angle at each of the plan's samples (the legs' by their IK, from `seed`), the
+// ZMP against the pelvis, and the legs' Jacobian against the pelvis's place.
+struct SolvedPlan {
+  std::vector<std::vector<double>> tracks;  // per joint, per sample
+  std::vector<motion::GaitPoint> points;
+  std::vector<std::vector<double>> shift_x, shift_y;  // per joint, per sample
+};
 
-  const motion::GaitPlan plan = [&] {
-    try {
-      return motion::plan_gait(p, com_height, kGravity, sole.centre, ankle_height);
-    } catch (const std::exception& e) {
-      root["preview_s"].fail(e.what());
-    }
-  }();
-  if (plan.periodicity_error > kPeriodicTolerance) {
-    root["start_strides"].fail(
-        "the plan has not settled into a periodic stride by then: its "
-        "centre of mass is " +
-        number(plan.periodicity_error * 1000) + " mm off after one stride; more start strides?");
-  }
-
+SolvedPlan solve_plan(const settings::ConfigReader& root, const motion::GaitPlan& plan,
+                      const Legs& legs, std::span<const std::size_t> moving,
+                      std::span<const hal::JointInfo> joints, std::vector<double>& seed,
+                      kinematics::Vector3& offset) {
+  const std::size_t n = joints.size();
   const std::size_t count = plan.samples.size();
-  std::vector<std::vector<double>> tracks(n, std::vector<double>(count));
-  std::vector<motion::GaitPoint> points(count);
-  std::vector<std::vector<double>> shift_x(n, std::vector<double>(count, 0.0));
-  std::vector<std::vector<double>> shift_y = shift_x;
+  SolvedPlan solved_plan{std::vector<std::vector<double>>(n, std::vector<double>(count)),
+                         std::vector<motion::GaitPoint>(count),
+                         std::vector<std::vector<double>>(n, std::vector<double>(count, 0.0)),
+                         {}};
+  solved_plan.shift_y = solved_plan.shift_x;
   for (std::size_t i = 0; i < count; ++i) {
     const motion::GaitSample& at = plan.samples[i];
     const Legs::Solved solved = legs.solve(at, seed, offset);
@@ -277,25 +243,97 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
           number(joints[j].position_max / settings::kRadiansPerDegree) +
           "] deg (hal.joints[].range): a shorter step, or another pelvis_height_m?");
     }
-    for (std::size_t j = 0; j < n; ++j) tracks[j][i] = seed[j];
+    for (std::size_t j = 0; j < n; ++j) solved_plan.tracks[j][i] = seed[j];
     // The legs' Jacobian against the pelvis's place, by finite differences of the IK.
     for (const bool forward : {true, false}) {
       std::vector<double> shifted = seed;
       legs.place(at, solved.pelvis_x + (forward ? kShiftStep : 0.0),
                  solved.pelvis_y + (forward ? 0.0 : kShiftStep), shifted);
       for (const std::size_t j : moving) {
-        (forward ? shift_x : shift_y)[j][i] = (shifted[j] - seed[j]) / kShiftStep;
+        (forward ? solved_plan.shift_x : solved_plan.shift_y)[j][i] =
+            (shifted[j] - seed[j]) / kShiftStep;
       }
     }
-    points[i] = {at.zmp_x - solved.pelvis_x, at.zmp_y - solved.pelvis_y, at.support,
-                 static_cast<double>(at.step)};
+    solved_plan.points[i] = {at.zmp_x - solved.pelvis_x, at.zmp_y - solved.pelvis_y, at.support,
+                             static_cast<double>(at.step)};
   }
-  auto gait =
-      std::make_unique<motion::GaitMotion>(tracks, std::move(points), std::move(shift_x),
-                                           std::move(shift_y), plan.lead_in, plan.stride, plan.dt);
+  return solved_plan;
+}
+
+// The gait's plan, refused at the key to change when it has not settled into a periodic stride.
+motion::GaitPlan periodic_plan(const settings::ConfigReader& root, const motion::GaitParameters& p,
+                               double com_height, const Sole& sole, double ankle_height) {
+  motion::GaitPlan plan = [&] {
+    try {
+      return motion::plan_gait(p, com_height, kGravity, sole.centre, ankle_height);
+    } catch (const std::exception& e) {
+      root["preview_s"].fail(e.what());
+    }
+  }();
+  if (plan.periodicity_error > kPeriodicTolerance) {
+    root["start_strides"].fail(
+        "the plan has not settled into a periodic stride by then: its "
+        "centre of mass is " +
+        number(plan.periodicity_error * 1000) + " mm off after one stride; more start strides?");
+  }
+
+  return plan;
+}
+
+}  // namespace
+
+std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& root,
+                                                std::span<const hal::JointInfo> joints,
+                                                std::span<const MotionLimits> limits,
+                                                double period_s,
+                                                const std::function<void(double)>& fingerprint) {
+  motion::GaitParameters p;
+  settings::read_fields(root, p, {"shape", "hold_deg"});
+  if (period_s > 0) p.step_period = period_s / 2;
+  if (p.model.empty()) root.fail("missing: `model`, the robot's URDF the legs are solved on");
+  std::vector<std::string> names;
+  for (const hal::JointInfo& joint : joints) names.push_back(joint.name);
+
+  const auto model = [&] {
+    try {
+      return kinematics::RobotModel::from_file(p.model);
+    } catch (const kinematics::ModelError& e) {
+      root["model"].fail(e.what());
+    }
+  }();
+  const kinematics::JointOrder order = model.order(names);
+  const Legs legs(model, order, leg(model, order, root["left_foot"], p.left_foot),
+                  leg(model, order, root["right_foot"], p.right_foot), p.pelvis_height);
+  std::vector<std::size_t> moving = legs.left_joints();
+  moving.insert(moving.end(), legs.right_joints().begin(), legs.right_joints().end());
+
+  std::vector<double> angles = held_angles(root["hold_deg"], moving, joints);
+  const Sole sole = checked_sole(root, model, p);
+
+  // The standing posture gives the centre of mass's height for the pendulum.
+  const double ankle_height = -sole.centre.z;
+  motion::GaitSample standing;
+  standing.left = {0, 0.5 * p.step_width, ankle_height};
+  standing.right = {0, -0.5 * p.step_width, ankle_height};
+  kinematics::Vector3 offset = model.centre_of_mass(order, angles);
+  // The legs' first seed mid-range: a bent knee, not the straight leg's singularity.
+  for (const std::size_t j : moving)
+    angles[j] = 0.5 * (joints[j].position_min + joints[j].position_max);
+  std::vector<double> seed = angles;
+  if (legs.solve(standing, seed, offset).error > kReachTolerance) {
+    root["pelvis_height_m"].fail("the legs cannot stand with the pelvis " +
+                                 number(p.pelvis_height) + " m above the floor");
+  }
+  const double com_height = p.pelvis_height + offset.z;
+
+  const motion::GaitPlan plan = periodic_plan(root, p, com_height, sole, ankle_height);
+  SolvedPlan solved = solve_plan(root, plan, legs, moving, joints, seed, offset);
+  auto gait = std::make_unique<motion::GaitMotion>(
+      solved.tracks, std::move(solved.points), std::move(solved.shift_x), std::move(solved.shift_y),
+      plan.lead_in, plan.stride, plan.dt);
   check_limits(*gait, plan, moving, joints, limits, root["step_period_s"]);
   fingerprint(gait->period());
-  for (const std::vector<double>& track : tracks)
+  for (const std::vector<double>& track : solved.tracks)
     for (const double value : track) fingerprint(value);
   return gait;
 }

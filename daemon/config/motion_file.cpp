@@ -218,15 +218,11 @@ double off_neighbours(const std::vector<double>& track, const std::vector<double
   return std::abs(track[k] - (track[before] + along * (track[after] - track[before])));
 }
 
-// `keyframes` and `hold_deg`: the periodic interpolant of each keyframed joint.
-std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReader& root,
-                                                     std::span<const hal::JointInfo> joints,
-                                                     std::span<const MotionLimits> limits,
-                                                     double period, Fingerprint& fingerprint) {
-  root.allow_only({"period_s", "shape", "joints", "hold_deg", "keyframes"});
-  const std::vector<std::size_t> keyed = keyframed_joints(root["joints"], joints);
+// `hold_deg`: the angle of each joint not keyframed (0 unless held), rad.
+std::vector<double> held_angles(const settings::ConfigReader& hold,
+                                std::span<const std::size_t> keyed,
+                                std::span<const hal::JointInfo> joints) {
   std::vector<double> held(joints.size(), 0.0);
-  const settings::ConfigReader hold = root["hold_deg"];
   for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
     const std::size_t j = joint_index(joints, hold[name], name);
     if (std::find(keyed.begin(), keyed.end(), j) != keyed.end()) {
@@ -235,12 +231,14 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
     held[j] = hold[name].number(-180, 180) * settings::kRadiansPerDegree;
     check_in_range(hold[name], joints[j], held[j], "held at ");
   }
+  return held;
+}
 
-  const settings::ConfigReader keyframes = root["keyframes"];
-  keyframes.require_sequence();
+// Each keyframed joint's angle at each keyframe, rad, in its range.
+std::vector<std::vector<double>> keyframe_tracks(const settings::ConfigReader& keyframes,
+                                                 std::span<const std::size_t> keyed,
+                                                 std::span<const hal::JointInfo> joints) {
   const std::size_t count = keyframes.size();
-  if (count == 0) keyframes.fail("expected at least one keyframe");
-  const KeyframePhases at = keyframe_phases(root, keyframes);
   std::vector<std::vector<double>> tracks(keyed.size(), std::vector<double>(count));
   for (std::size_t k = 0; k < count; ++k) {
     const settings::ConfigReader frame = keyframes[k];
@@ -250,6 +248,40 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
       check_in_range(frame["deg"], joints[keyed[c]], tracks[c][k], "");
     }
   }
+  return tracks;
+}
+
+// Where the paths are checked: kChecksPerInterval phases from each keyframe to the next.
+std::vector<double> check_phases(const KeyframePhases& at, std::size_t count) {
+  if (!at.stamped) return even_samples(count * kChecksPerInterval);
+  std::vector<double> samples;
+  samples.reserve(count * kChecksPerInterval);
+  for (std::size_t k = 0; k < count; ++k) {
+    const double from = at.phases[k];
+    const double to = k + 1 < count ? at.phases[k + 1] : at.phases[0] + 1;
+    for (std::size_t i = 0; i < kChecksPerInterval; ++i) {
+      const double phase =
+          from + (to - from) * static_cast<double>(i) / static_cast<double>(kChecksPerInterval);
+      samples.push_back(phase < 1 ? phase : phase - 1);
+    }
+  }
+  return samples;
+}
+
+// `keyframes` and `hold_deg`: the periodic interpolant of each keyframed joint.
+std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReader& root,
+                                                     std::span<const hal::JointInfo> joints,
+                                                     std::span<const MotionLimits> limits,
+                                                     double period, Fingerprint& fingerprint) {
+  root.allow_only({"period_s", "shape", "joints", "hold_deg", "keyframes"});
+  const std::vector<std::size_t> keyed = keyframed_joints(root["joints"], joints);
+  const std::vector<double> held = held_angles(root["hold_deg"], keyed, joints);
+  const settings::ConfigReader keyframes = root["keyframes"];
+  keyframes.require_sequence();
+  const std::size_t count = keyframes.size();
+  if (count == 0) keyframes.fail("expected at least one keyframe");
+  const KeyframePhases at = keyframe_phases(root, keyframes);
+  const std::vector<std::vector<double>> tracks = keyframe_tracks(keyframes, keyed, joints);
 
   std::vector<motion::JointPath> paths;
   paths.reserve(joints.size());
@@ -271,24 +303,9 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
     paths.emplace_back(at.phases, track);
   }
   auto motion = std::make_unique<motion::KeyframedMotion>(std::move(paths), period);
-  // kChecksPerInterval samples from each keyframe to the next; the worst of a path is blamed on
-  // the keyframe near its interval that is furthest off its neighbours (a spike's own line, not
-  // its neighbour's).
-  std::vector<double> samples;
-  samples.reserve(count * kChecksPerInterval);
-  if (at.stamped) {
-    for (std::size_t k = 0; k < count; ++k) {
-      const double from = at.phases[k];
-      const double to = k + 1 < count ? at.phases[k + 1] : at.phases[0] + 1;
-      for (std::size_t i = 0; i < kChecksPerInterval; ++i) {
-        const double phase =
-            from + (to - from) * static_cast<double>(i) / static_cast<double>(kChecksPerInterval);
-        samples.push_back(phase < 1 ? phase : phase - 1);
-      }
-    }
-  } else {
-    samples = even_samples(count * kChecksPerInterval);
-  }
+  // The worst of a path is blamed on the keyframe near its interval that is furthest off its
+  // neighbours (a spike's own line, not its neighbour's).
+  const std::vector<double> samples = check_phases(at, count);
   const std::vector<double> phases = at.stamped ? at.phases : even_samples(count);
   const EntryOf off_its_neighbours = [&](std::size_t sample, std::size_t joint) {
     const std::size_t column =

@@ -247,38 +247,50 @@ void BoardSimulator::advance() noexcept {
 
 void BoardSimulator::inject(const Fault& fault) noexcept {
   const std::uint64_t until = ticks_ + fault.duration_ticks;
+  if (inject_bus_fault(fault, until) || inject_foot_fault(fault, until)) return;
+  if (fault.board < boards_.size()) inject_board_fault(boards_[fault.board], fault, until);
+}
+
+bool BoardSimulator::inject_bus_fault(const Fault& fault, std::uint64_t until) noexcept {
   if (fault.kind == FaultKind::kBusOff || fault.kind == FaultKind::kBusOffQuiet) {
     bus_off_until_ = until;
     announce_restart_ = fault.kind == FaultKind::kBusOff;
     push_error(CAN_ERR_BUSOFF, 0);
-    return;
+    return true;
   }
   if (fault.kind == FaultKind::kLinkDown) {
     link_down_until_ = until;
-    return;
+    return true;
   }
   if (fault.kind == FaultKind::kErrorPassive) {
     passive_ = true;
     passive_until_ = until;
     push_error(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE);
-    return;
+    return true;
   }
-  if (fault.kind == FaultKind::kFootSilence || fault.kind == FaultKind::kFootFault ||
-      fault.kind == FaultKind::kFootNoReading) {
-    const auto foot = std::find_if(feet_.begin(), feet_.end(), [&](const FootSensor& f) {
-      return f.sensor.board == fault.board;
-    });
-    if (foot == feet_.end()) return;
-    if (fault.kind == FaultKind::kFootSilence) foot->silent_until = until;
-    if (fault.kind == FaultKind::kFootFault) foot->fault_until = until;
-    if (fault.kind == FaultKind::kFootNoReading) {
-      foot->no_reading_until = until;
-      foot->no_reading_cell = fault.channel;
-    }
-    return;
+  return false;
+}
+
+bool BoardSimulator::inject_foot_fault(const Fault& fault, std::uint64_t until) noexcept {
+  if (fault.kind != FaultKind::kFootSilence && fault.kind != FaultKind::kFootFault &&
+      fault.kind != FaultKind::kFootNoReading) {
+    return false;
   }
-  if (fault.board >= boards_.size()) return;
-  Board& board = boards_[fault.board];
+  const auto foot = std::find_if(feet_.begin(), feet_.end(), [&](const FootSensor& f) {
+    return f.sensor.board == fault.board;
+  });
+  if (foot == feet_.end()) return true;
+  if (fault.kind == FaultKind::kFootSilence) foot->silent_until = until;
+  if (fault.kind == FaultKind::kFootFault) foot->fault_until = until;
+  if (fault.kind == FaultKind::kFootNoReading) {
+    foot->no_reading_until = until;
+    foot->no_reading_cell = fault.channel;
+  }
+  return true;
+}
+
+void BoardSimulator::inject_board_fault(Board& board, const Fault& fault,
+                                        std::uint64_t until) noexcept {
   switch (fault.kind) {
     case FaultKind::kSilence:
       board.silent_until = until;

@@ -172,6 +172,11 @@ class BoardSimulator {
   void send(std::size_t board, can_frame frame) noexcept;
   void push(const can_frame& frame) noexcept;
   void push_error(canid_t classes, std::uint8_t controller) noexcept;
+  // inject's parts, by what the fault strikes: the bus (false for a fault of another kind), a
+  // foot sensor board (false likewise), a motor board.
+  bool inject_bus_fault(const Fault& fault, std::uint64_t until) noexcept;
+  bool inject_foot_fault(const Fault& fault, std::uint64_t until) noexcept;
+  void inject_board_fault(Board& board, const Fault& fault, std::uint64_t until) noexcept;
   void heartbeat(std::size_t board) noexcept;
   void send_foot_forces(std::uint8_t sequence) noexcept;
   can::Status status_of(const Board& board, std::uint8_t page,
