@@ -1,5 +1,5 @@
 # The HAL's interface (backend.hpp) and the registry of backends by name.
-add_library(jointd_hal STATIC registry.cpp)
+add_library(jointd_hal STATIC arming.cpp registry.cpp)
 target_include_directories(jointd_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jointd_hal PUBLIC jointd_settings)
 

@@ -40,28 +40,20 @@ class MockBackend final : public Backend {
   std::span<const JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
   std::span<const FootInfo> feet() const override { return feet_; }
-  ClockKind clock() const override { return ClockKind::kLockstep; }
   double period() const override { return period_; }
 
-  bool arm(std::string& why_not) override {
-    if (!configured_) {
-      why_not = "mock backend not configured";
-      return false;
-    }
-    hold_servos();
-    armed_ = true;
-    return true;
-  }
-  void disarm() override {
-    armed_ = false;
-    hold_servos();
-  }
   void request_arm() noexcept override {
     if (!configured_ || armed_) return;
     hold_servos();
     armed_ = true;
   }
-  void request_disarm() noexcept override { disarm(); }
+  void request_disarm() noexcept override {
+    armed_ = false;
+    hold_servos();
+  }
+  std::string arming_refusal() const override {
+    return configured_ ? "" : "mock backend not configured";
+  }
   Drives drives() const noexcept override { return armed_ ? Drives::kArmed : Drives::kDisarmed; }
 
   void read(StateFrame& out) noexcept override {

@@ -25,7 +25,7 @@ struct Rig {
     options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
     assembly = jointd::app::assemble(options, jointd::app::backend_registry());
     std::string why;
-    assembly.backend->arm(why);
+    jointd::hal::arm_now(*assembly.backend, why);
     jointd::core::ControlLoop::Options loop_options;
     loop_options.stage_timing.enabled = timed;
     loop.emplace(*assembly.backend, std::move(assembly.stacks), std::move(assembly.trajectory),

@@ -128,7 +128,7 @@ class BackendRig {
     const Targets targets(joints, rest);
     const std::size_t knee = index_of(joints, "l_knee_pitch");
     std::string why;
-    if (!backend->arm(why)) throw std::runtime_error(why);
+    if (!jointd::hal::arm_now(*backend, why)) throw std::runtime_error(why);
     backend->read(frame);
     Run result;
     result.lowest = result.highest = frame.base.height;

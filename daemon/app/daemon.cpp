@@ -302,7 +302,7 @@ std::optional<int> Daemon::arm() {
   }
   if (!waits_for_operator) {
     std::string why_not;
-    if (!assembly_.backend->arm(why_not)) {
+    if (!hal::arm_now(*assembly_.backend, why_not)) {
       spdlog::error("cannot arm the {} backend: {}", "HAL", why_not);
       return kExitRuntimeError;
     }
@@ -352,7 +352,7 @@ std::optional<int> Daemon::prepare_loop() {
   } catch (const tables::TableFileError& e) {
     spdlog::error("{}", e.what());
     loop_->shut_down();
-    assembly_.backend->disarm();
+    hal::disarm_now(*assembly_.backend);
     remove_running_marker();  // stopped in order: nothing moved
     return kExitRuntimeError;
   }
@@ -623,7 +623,7 @@ void Daemon::stop() {
 }
 
 void Daemon::disarm() {
-  assembly_.backend->disarm();
+  hal::disarm_now(*assembly_.backend);
   spdlog::info("drives disarmed");
 }
 

@@ -97,7 +97,7 @@ void serve(const Options& options) {
   const std::unique_ptr<hal::Backend> plant = hal::make_mock_backend();
   plant->configure(source);
   std::string why_not;
-  if (!plant->arm(why_not)) throw std::runtime_error(why_not);
+  if (!jointd::hal::arm_now(*plant, why_not)) throw std::runtime_error(why_not);
   // The host's own section (a jointd config's, its interface and all, or feet alone).
   const socketcan::HostSettings host = socketcan::parse_host_settings(
       source, settings::ConfigReader(source)["socketcan"]["interface"].defined());

@@ -58,22 +58,7 @@ class CanSim final : public CanSimBackend {
   std::span<const hal::FootInfo> feet() const override {
     return host_ ? host_->feet() : std::span<const hal::FootInfo>{};
   }
-  hal::ClockKind clock() const override { return hal::ClockKind::kLockstep; }
   double period() const override { return period_; }
-
-  bool arm(std::string& why_not) override {
-    if (!host_) {
-      why_not = "can_sim backend not configured";
-      return false;
-    }
-    if (!plant_->arm(why_not)) return false;  // the boards' drive power
-    return host_->arm(why_not, true);
-  }
-  void disarm() override {
-    if (!host_) return;
-    host_->disarm();
-    plant_->disarm();
-  }
 
   void read(hal::StateFrame& out) noexcept override {
     host_->read(out);
@@ -81,9 +66,24 @@ class CanSim final : public CanSimBackend {
     out.base = boards_->plant().base;  // the IMU is not on the bus: the plant's own view
   }
   void write(const hal::CommandFrame& commands) noexcept override { host_->write(commands); }
-  void request_arm() noexcept override { host_->request_arm(); }
-  void request_disarm() noexcept override { host_->request_disarm(); }
-  hal::Drives drives() const noexcept override { return host_->drives(); }
+  // The boards' drive power (the plant) first, then the boards over the bus; a disarm is the
+  // boards', the power stays on.
+  void request_arm() noexcept override {
+    if (!host_) return;
+    plant_->request_arm();
+    if (plant_->drives() == hal::Drives::kArmed) host_->request_arm();
+  }
+  void request_disarm() noexcept override {
+    if (host_) host_->request_disarm();
+  }
+  hal::Drives drives() const noexcept override {
+    return host_ ? host_->drives() : hal::Drives::kDisarmed;
+  }
+  std::string arming_refusal() const override {
+    if (!host_) return "can_sim backend not configured";
+    if (plant_->drives() != hal::Drives::kArmed) return plant_->arming_refusal();
+    return host_->why_arming_failed();
+  }
   std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept override {
     return host_ ? host_->read_counters(out) : 0;
   }

@@ -1,11 +1,8 @@
-#include <jointd/rt/loop_clock.hpp>
 #include <jointd/socketcan/can_host.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <ctime>
-#include <optional>
 
 namespace jointd::socketcan {
 
@@ -112,25 +109,6 @@ std::size_t CanHost::read_counters(std::span<hal::CounterReading> out) const noe
   return filled;
 }
 
-bool CanHost::arm(std::string& why_not, bool lockstep) {
-  if (mode() == HostMode::kArmed) return true;
-  const std::uint64_t attempts = arm_attempts();
-  step(SafetyEvent::kArmRequest);
-  std::optional<rt::PeriodicClock> pace;
-  if (!lockstep) {
-    pace.emplace(std::chrono::nanoseconds(std::llround(period_ * 1e9)));
-    pace->start();
-  }
-  for (std::uint64_t attempt = 0; attempt < attempts && mode() != HostMode::kArmed; ++attempt) {
-    write(hal::CommandFrame{});
-    if (pace) pace->wait_next_tick();
-  }
-  if (mode() == HostMode::kArmed) return true;
-  why_not = why_arming_failed();
-  step(SafetyEvent::kArmGivenUp);
-  return false;
-}
-
 std::string CanHost::why_arming_failed() const {
   std::string why;
   const auto add = [&why](const std::string& problem) {
@@ -152,11 +130,6 @@ std::string CanHost::why_arming_failed() const {
   if (safety_.status().bus_off) add("bus-off");
   if (safety_.status().network_down) add("interface down");
   return why.empty() ? "the boards did not stay clean for resync_ticks exchanges" : why;
-}
-
-void CanHost::disarm() noexcept {
-  step(SafetyEvent::kDisarmRequest);
-  write(hal::CommandFrame{});
 }
 
 void CanHost::read(hal::StateFrame& out) const noexcept {

@@ -64,20 +64,8 @@ class SocketCan final : public SocketCanBackend {
   std::span<const hal::FootInfo> feet() const override {
     return host_ ? host_->feet() : std::span<const hal::FootInfo>{};
   }
-  hal::ClockKind clock() const override { return hal::ClockKind::kRealTime; }
   bool drives_hardware() const noexcept override { return true; }
   double period() const override { return period_; }
-
-  bool arm(std::string& why_not) override {
-    if (!host_) {
-      why_not = "socketcan backend not configured";
-      return false;
-    }
-    return host_->arm(why_not, false);
-  }
-  void disarm() override {
-    if (host_) host_->disarm();
-  }
 
   void read(hal::StateFrame& out) noexcept override {
     host_->read(out);
@@ -86,9 +74,18 @@ class SocketCan final : public SocketCanBackend {
   void write(const hal::CommandFrame& commands) noexcept override {
     if (!stopped_.load(std::memory_order_relaxed)) host_->write(commands);
   }
-  void request_arm() noexcept override { host_->request_arm(); }
-  void request_disarm() noexcept override { host_->request_disarm(); }
-  hal::Drives drives() const noexcept override { return host_->drives(); }
+  void request_arm() noexcept override {
+    if (host_) host_->request_arm();
+  }
+  void request_disarm() noexcept override {
+    if (host_) host_->request_disarm();
+  }
+  hal::Drives drives() const noexcept override {
+    return host_ ? host_->drives() : hal::Drives::kDisarmed;
+  }
+  std::string arming_refusal() const override {
+    return host_ ? host_->why_arming_failed() : "socketcan backend not configured";
+  }
   std::size_t read_counters(std::span<hal::CounterReading> out) const noexcept override {
     return host_ ? host_->read_counters(out) : 0;
   }

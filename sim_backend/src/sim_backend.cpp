@@ -77,28 +77,19 @@ class Simulator final : public SimBackend {
   std::span<const hal::JointInfo> joints() const override { return joints_; }
   std::size_t board_count() const override { return boards_; }
   std::span<const hal::FootInfo> feet() const override { return feet_; }
-  hal::ClockKind clock() const override { return hal::ClockKind::kLockstep; }
   double period() const override { return period_; }
 
-  bool arm(std::string& why_not) override {
-    if (!plant_) {
-      why_not = name_ + " backend not configured";
-      return false;
-    }
-    if (faulted_) {
-      why_not = "the simulation has diverged; configure it again";
-      return false;
-    }
-    firmware_->arm();
-    return true;
-  }
-  void disarm() override {
-    if (firmware_) firmware_->disarm();
-  }
   void request_arm() noexcept override {
     if (firmware_ && !faulted_ && !firmware_->armed()) firmware_->arm();
   }
-  void request_disarm() noexcept override { disarm(); }
+  void request_disarm() noexcept override {
+    if (firmware_) firmware_->disarm();
+  }
+  std::string arming_refusal() const override {
+    if (!plant_) return name_ + " backend not configured";
+    if (faulted_) return "the simulation has diverged; configure it again";
+    return "";
+  }
   hal::Drives drives() const noexcept override {
     if (faulted_) return hal::Drives::kLatched;
     return firmware_ && firmware_->armed() ? hal::Drives::kArmed : hal::Drives::kDisarmed;

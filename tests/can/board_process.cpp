@@ -105,7 +105,7 @@ void BoardProcessTest::SetUp() {
 }
 
 void BoardProcessTest::TearDown() {
-  if (backend_) backend_->disarm();
+  if (backend_) jointd::hal::disarm_now(*backend_);
   backend_.reset();
   boards_.reset();
   std::filesystem::remove_all(dir_);
@@ -113,7 +113,7 @@ void BoardProcessTest::TearDown() {
 
 void BoardProcessTest::arm() {
   std::string why;
-  ASSERT_TRUE(backend_->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*backend_, why)) << why;
 }
 
 void BoardProcessTest::tick(int count) {

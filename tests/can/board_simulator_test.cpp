@@ -22,7 +22,7 @@ class BoardSimulatorTest : public ::testing::Test {
     hal_ = hal::parse_hal_config(source);
     plant_->configure(source);
     std::string why;
-    ASSERT_TRUE(plant_->arm(why)) << why;
+    ASSERT_TRUE(jointd::hal::arm_now(*plant_, why)) << why;
     boards_ = std::make_unique<BoardSimulator>(hal_, parse_board_settings(source), *plant_);
     knee_ = can_test::joint_index(*plant_, "l_knee_pitch");    // board 1, channel 0
     elbow_ = can_test::joint_index(*plant_, "r_elbow_pitch");  // board 5, channel 5

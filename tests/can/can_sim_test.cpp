@@ -38,7 +38,7 @@ class CanSimTest : public ::testing::Test {
 
   void arm() {
     std::string why;
-    ASSERT_TRUE(backend_->arm(why)) << why;
+    ASSERT_TRUE(jointd::hal::arm_now(*backend_, why)) << why;
   }
 
   // One daemon tick: read, write, advance.
@@ -126,7 +126,7 @@ TEST_F(CanSimTest, CommandsAreClampedToTheJointLimitsBeforeEncoding) {
   auto reference = hal::make_mock_backend();
   reference->configure({node_, can_test::kGurooFile});
   std::string why;
-  ASSERT_TRUE(reference->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*reference, why));
   can_test::Frame frame(*reference);
   std::vector<double> at_limit(reference->joints().size(), 0.0);
   at_limit[knee_] = backend_->joints()[knee_].command_limit;
@@ -312,7 +312,7 @@ TEST_F(CanSimTest, ASilentBoardDoesNotReadArmed) {
 TEST_F(CanSimTest, AFaultWhileArmingIsCounted) {
   backend_->boards().inject(Fault{FaultKind::kSilence, 4, 1000});
   std::string why;
-  EXPECT_FALSE(backend_->arm(why));
+  EXPECT_FALSE(jointd::hal::arm_now(*backend_, why));
   EXPECT_GT(backend_->counters().arming_faults, 0u);
   EXPECT_EQ(backend_->counters().safe_entries, 0u);
 }
@@ -320,7 +320,7 @@ TEST_F(CanSimTest, AFaultWhileArmingIsCounted) {
 TEST_F(CanSimTest, ArmingFailsNamingASilentBoard) {
   backend_->boards().inject(Fault{FaultKind::kSilence, 4, 1000});
   std::string why;
-  EXPECT_FALSE(backend_->arm(why));
+  EXPECT_FALSE(jointd::hal::arm_now(*backend_, why));
   EXPECT_NE(why.find("board 4: no status reply"), std::string::npos) << why;
   EXPECT_EQ(backend_->mode(), HostMode::kDisarmed);
 }
@@ -489,11 +489,13 @@ TEST(CanSimBusLoad, TrafficSentOverTenSecondsTakesAtMostHalfTheBus) {
   auto plant = hal::make_mock_backend();
   plant->configure(source);
   std::string why;
-  ASSERT_TRUE(plant->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*plant, why));
   BoardSimulator boards(hal, parse_board_settings(source), *plant);
   CountingLink link(boards);
   socketcan::CanHost host(hal, socketcan::parse_host_settings(source, false), link);
-  ASSERT_TRUE(host.arm(why, true)) << why;
+  host.request_arm();
+  while (host.drives() == hal::Drives::kArming) host.write(hal::CommandFrame{});
+  ASSERT_EQ(host.drives(), hal::Drives::kArmed) << host.why_arming_failed();
   const double before = link.bits();
   std::vector<double> commands(hal.joints.size(), 1.0);
   const int ticks = 2500;

@@ -74,7 +74,7 @@ TEST_F(DisarmTest, TheFramesDisarmEveryArmedBoard) {
   const std::unique_ptr<hal::Backend> plant = hal::make_mock_backend();
   plant->configure(source_);
   std::string why;
-  ASSERT_TRUE(plant->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*plant, why)) << why;
   can_board_sim::BoardSimulator boards(hal_, can_board_sim::parse_board_settings(source_), *plant);
   for (const can_frame& frame : disarm_frames(hal_, 1)) {
     can_frame armed = frame;

@@ -33,7 +33,7 @@ LocalDaemon::LocalDaemon(const std::filesystem::path& config,
   options.plugin_dirs = {plugin_dir};
   assembly_ = app::assemble(options, mock_only());
   std::string why_not;
-  if (!assembly_.backend->arm(why_not)) throw std::runtime_error(why_not);
+  if (!jointd::hal::arm_now(*assembly_.backend, why_not)) throw std::runtime_error(why_not);
   core::ControlLoop::Options loop_options;
   loop_options.supervisor = assembly_.supervisor;
   loop_options.stream = assembly_.stream;

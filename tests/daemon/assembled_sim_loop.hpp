@@ -24,7 +24,7 @@ struct AssembledSimLoop {
     assembly = app::assemble(options, app::backend_registry());
     std::filesystem::remove(config);
     std::string why;
-    if (!assembly.backend->arm(why)) throw std::runtime_error(why);
+    if (!jointd::hal::arm_now(*assembly.backend, why)) throw std::runtime_error(why);
     tap = std::make_unique<FaultyBackend>(*assembly.backend, 0);
     core::ControlLoop::Options loop_options;
     if (with_stabiliser) loop_options.stabiliser = assembly.stabiliser;

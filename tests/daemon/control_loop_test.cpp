@@ -98,7 +98,7 @@ class LoopRig {
         loop(backend, std::move(assembly_.stacks), std::move(assembly_.trajectory), options) {
     std::string why;
     if (armed) {
-      EXPECT_TRUE(backend.arm(why)) << why;
+      EXPECT_TRUE(jointd::hal::arm_now(backend, why)) << why;
     }
     loop.prepare();
   }

@@ -32,10 +32,7 @@ class FaultyBackend final : public hal::Backend {
   std::span<const hal::FootInfo> feet() const override {
     return feet_.empty() ? inner_.feet() : std::span<const hal::FootInfo>(feet_);
   }
-  hal::ClockKind clock() const override { return inner_.clock(); }
   double period() const override { return inner_.period(); }
-  bool arm(std::string& why_not) override { return inner_.arm(why_not); }
-  void disarm() override { inner_.disarm(); }
   void read(hal::StateFrame& out) noexcept override {
     inner_.read(out);
     hal::JointState& joint = out.joints[faulty_];
@@ -64,6 +61,7 @@ class FaultyBackend final : public hal::Backend {
   void advance() noexcept override { inner_.advance(); }
   void request_arm() noexcept override { inner_.request_arm(); }
   void request_disarm() noexcept override { inner_.request_disarm(); }
+  std::string arming_refusal() const override { return inner_.arming_refusal(); }
   hal::Drives drives() const noexcept override { return inner_.drives(); }
 
   bool failing = false;

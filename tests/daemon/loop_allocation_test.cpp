@@ -38,7 +38,7 @@ app::Assembly assemble(const char* path) {
 app::Assembly armed_mock_crouch() {
   app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
   std::string why;
-  EXPECT_TRUE(assembly.backend->arm(why)) << why;
+  EXPECT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   return assembly;
 }
 
@@ -160,7 +160,7 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
   app::Assembly assembly = assemble("config/experiments/crouch-fam.yaml");
   ASSERT_EQ(assembly.backend->feet().size(), 2u);
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                          std::move(assembly.trajectory), core::ControlLoop::Options{});
   ASSERT_TRUE(assembly.balance);
@@ -201,7 +201,7 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
 TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   app::Assembly assembly = assemble("config/guroo-gait.yaml");
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop::Options options;
   options.stabiliser = assembly.stabiliser;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
@@ -239,7 +239,7 @@ TEST(ControlLoopAllocation, TheCanHostAllocatesNothingThroughItsFaults) {
   std::filesystem::remove(config);
   auto& can = dynamic_cast<can_board_sim::CanSimBackend&>(*assembly.backend);
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                          std::move(assembly.trajectory), core::ControlLoop::Options{});
   loop.prepare();
@@ -284,7 +284,7 @@ hal::FootInfo sole(const std::string& link) {
 TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
   app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   test::FaultyBackend backend(*assembly.backend, 0, {sole("l_foot"), sole("r_foot")});
   balance::BalanceSettings balance;
   balance.urdf = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf";
@@ -337,7 +337,7 @@ TEST(ControlLoopAllocation, TheShapesAllocateNothing) {
     std::filesystem::remove(config);
     std::filesystem::remove(motion);
     std::string why;
-    ASSERT_TRUE(assembly.backend->arm(why)) << why;
+    ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
     core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                            std::move(assembly.trajectory), core::ControlLoop::Options{});
     loop.prepare();
@@ -373,7 +373,7 @@ TEST(ControlLoopAllocation, ASwitchOfMotionAndTheTablesOfAnotherMotionAllocateNo
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::filesystem::remove(config);
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                          std::move(assembly.trajectory), core::ControlLoop::Options{});
   loop.prepare();

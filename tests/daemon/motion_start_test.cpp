@@ -20,14 +20,12 @@ class HardwareLike final : public hal::Backend {
   void configure(const settings::ConfigSource& config) override { inner_->configure(config); }
   std::span<const hal::JointInfo> joints() const override { return inner_->joints(); }
   std::size_t board_count() const override { return inner_->board_count(); }
-  hal::ClockKind clock() const override { return inner_->clock(); }
   double period() const override { return inner_->period(); }
-  bool arm(std::string& why_not) override { return inner_->arm(why_not); }
-  void disarm() override { inner_->disarm(); }
   void read(hal::StateFrame& out) noexcept override { inner_->read(out); }
   void write(const hal::CommandFrame& commands) noexcept override { inner_->write(commands); }
   void request_arm() noexcept override { inner_->request_arm(); }
   void request_disarm() noexcept override { inner_->request_disarm(); }
+  std::string arming_refusal() const override { return inner_->arming_refusal(); }
   hal::Drives drives() const noexcept override { return inner_->drives(); }
   bool drives_hardware() const noexcept override { return true; }
 

@@ -27,7 +27,7 @@ TEST(MotionTablesSim, CrouchWalkCrouchKeepsBothTablesAndNeverStepsTheCommand) {
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;
-  ASSERT_TRUE(assembly.backend->arm(why)) << why;
+  ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop::Options loop_options;
   loop_options.supervisor = assembly.supervisor;
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),

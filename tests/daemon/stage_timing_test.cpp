@@ -114,7 +114,7 @@ app::Assembly armed_mock_crouch() {
   options.plugin_dirs = {JOINTD_PLUGIN_BUILD_DIR};
   app::Assembly assembly = app::assemble(options, app::backend_registry());
   std::string why;
-  EXPECT_TRUE(assembly.backend->arm(why)) << why;
+  EXPECT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   return assembly;
 }
 

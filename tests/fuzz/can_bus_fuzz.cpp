@@ -58,7 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto plant = hal::make_mock_backend();
   plant->configure(source);
   std::string why;
-  if (!plant->arm(why)) std::abort();
+  if (!jointd::hal::arm_now(*plant, why)) std::abort();
   can_board_sim::BoardSimulator boards(hal, can_board_sim::parse_board_settings(source), *plant);
   FuzzBus bus;
   for (std::size_t at = 0; at + fuzz::kFrameBytes <= size; at += fuzz::kFrameBytes) {

@@ -91,7 +91,7 @@ class Conformance : public ::testing::TestWithParam<BackendCase> {
     }
     void arm() {
       std::string why;
-      ASSERT_TRUE(backend.arm(why)) << why;
+      ASSERT_TRUE(jointd::hal::arm_now(backend, why)) << why;
       for (int k = 0; k < 100 && backend.drives() != Drives::kArmed; ++k) tick(false);
       ASSERT_EQ(backend.drives(), Drives::kArmed);
       backend.read(frame);
@@ -190,7 +190,7 @@ TEST_P(Conformance, ArmsHoldsItsSetPointKeepsEveryJointValidAndDisarms) {
     EXPECT_EQ(board.fault_bits, 0u);
   }
 
-  backend_->disarm();
+  jointd::hal::disarm_now(*backend_);
   // Disarmed, a written command drives nothing: once the bus has carried the disarm, no motor
   // carries the 6 A that 10 V would drive (an open bridge carries none, a braking one what the
   // motion induces).
@@ -238,7 +238,6 @@ TEST_P(Conformance, FeetCarryTheStandingRobot) {
 }
 
 TEST_P(Conformance, AdvancesExactlyOnePeriodInLockstep) {
-  EXPECT_EQ(backend_->clock(), ClockKind::kLockstep);
   Run run(*backend_);
   const double period = backend_->period();
   EXPECT_EQ(run.frame.time, 0.0);

@@ -45,12 +45,11 @@ class MockBackendTest : public ::testing::Test {
 };
 
 TEST_F(MockBackendTest, LockstepClockAndJointMap) {
-  EXPECT_EQ(backend_->clock(), ClockKind::kLockstep);
   EXPECT_DOUBLE_EQ(backend_->period(), 0.004);
   ASSERT_EQ(backend_->joints().size(), 2u);
   EXPECT_EQ(backend_->joints()[1].actuator, ActuatorKind::kServo);
   std::string why;
-  ASSERT_TRUE(backend_->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*backend_, why));
   tick(0, 0, 250);
   EXPECT_NEAR(frame_.time, 1.0, 1e-12);
   EXPECT_TRUE(frame_.boards[0].armed);
@@ -59,7 +58,7 @@ TEST_F(MockBackendTest, LockstepClockAndJointMap) {
 
 TEST_F(MockBackendTest, MotorSpeedFollowsVoltageAndCurrentDecays) {
   std::string why;
-  ASSERT_TRUE(backend_->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*backend_, why));
   tick(10, 0, 1);
   EXPECT_GT(frame_.joints[0].current, 4.0);           // little back-EMF yet: most of 10 V * 0.5 A/V
   tick(10, 0, 100);                                   // 20 time constants
@@ -70,7 +69,7 @@ TEST_F(MockBackendTest, MotorSpeedFollowsVoltageAndCurrentDecays) {
 
 TEST_F(MockBackendTest, CommandsAreClampedAndJointsStopAtTheirRange) {
   std::string why;
-  ASSERT_TRUE(backend_->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*backend_, why));
   tick(1000, 5, 1000);
   EXPECT_DOUBLE_EQ(frame_.joints[0].position, 3.0);
   EXPECT_DOUBLE_EQ(frame_.joints[0].velocity, 0.0);
@@ -83,10 +82,10 @@ TEST_F(MockBackendTest, DisarmedIgnoresCommands) {
   EXPECT_EQ(frame_.joints[1].position, 0.0);
   EXPECT_FALSE(frame_.boards[0].armed);
   std::string why;
-  ASSERT_TRUE(backend_->arm(why));
+  ASSERT_TRUE(jointd::hal::arm_now(*backend_, why));
   tick(0, 1.5, 200);
   EXPECT_NEAR(frame_.joints[1].position, 1.5, 1e-9);
-  backend_->disarm();
+  jointd::hal::disarm_now(*backend_);
   tick(0, 0.5, 200);
   EXPECT_NEAR(frame_.joints[1].position, 1.5, 1e-9);
 }
@@ -126,7 +125,7 @@ TEST(MockBackend, NamedFeetStandWithTheWeightSharedByEveryCell) {
 TEST(MockBackend, RefusesToArmUnconfigured) {
   const auto backend = make_mock_backend();
   std::string why;
-  EXPECT_FALSE(backend->arm(why));
+  EXPECT_FALSE(jointd::hal::arm_now(*backend, why));
   EXPECT_EQ(why, "mock backend not configured");
 }
 

@@ -39,10 +39,7 @@ class RtMarkingBackend final : public hal::Backend {
   std::span<const hal::JointInfo> joints() const override { return inner_->joints(); }
   std::size_t board_count() const override { return inner_->board_count(); }
   std::span<const hal::FootInfo> feet() const override { return inner_->feet(); }
-  hal::ClockKind clock() const override { return inner_->clock(); }
   double period() const override { return inner_->period(); }
-  bool arm(std::string& why_not) override { return inner_->arm(why_not); }
-  void disarm() override { inner_->disarm(); }
   void read(hal::StateFrame& out) noexcept override {
     if (std::this_thread::get_id() != builder_) {
       test::count_allocations_on_this_thread();
@@ -56,6 +53,7 @@ class RtMarkingBackend final : public hal::Backend {
   void advance() noexcept override { inner_->advance(); }
   void request_arm() noexcept override { inner_->request_arm(); }
   void request_disarm() noexcept override { inner_->request_disarm(); }
+  std::string arming_refusal() const override { return inner_->arming_refusal(); }
   hal::Drives drives() const noexcept override { return inner_->drives(); }
 
  private:

@@ -39,7 +39,7 @@ TEST(GurooModel, StartsOnItsFeetAtTheConfiguredPosture) {
 TEST(GurooModel, UnconfiguredBackendRefusesToArmAndReadsNothing) {
   const auto backend = make_sim_backend();
   std::string why;
-  EXPECT_FALSE(backend->arm(why));
+  EXPECT_FALSE(jointd::hal::arm_now(*backend, why));
   EXPECT_EQ(why, "sim backend not configured");
   hal::StateFrame frame;
   frame.time = -1;

@@ -50,7 +50,7 @@ class SimRig {
 
   void arm() {
     std::string why;
-    if (!backend_->arm(why)) throw std::runtime_error(why);
+    if (!jointd::hal::arm_now(*backend_, why)) throw std::runtime_error(why);
   }
 
   // One period: write the commands, advance, read.

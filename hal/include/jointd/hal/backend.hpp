@@ -2,7 +2,9 @@
 // GuRoo, a mock). The HAL knows joints, boards, motors and time; it knows nothing of controllers.
 //
 // Non-RT: configure (parses the backend's YAML, throws settings::ConfigError naming
-// file:line:column and key), arm/disarm. [RT] read, write, advance: noexcept, no allocation, no
+// file:line:column and key). Arming is one API: request_arm/request_disarm, carried out over the
+// next writes (arm_now and disarm_now below carry it out before and after the loop). [RT] read,
+// write, advance: noexcept, no allocation, no
 // locks, no blocking I/O beyond the backend's own bounded deadline. A lockstep backend advances
 // simulated time by exactly one control period in advance(); a real-time backend's advance() does
 // nothing and the daemon's clock sleeps instead.
@@ -96,8 +98,6 @@ struct CommandFrame {
   std::span<const double> commands;  // one per joint, in the units of its ActuatorKind
 };
 
-enum class ClockKind : std::uint8_t { kRealTime, kLockstep };
-
 // Where the drives are, as the backend sees them (Backend::drives).
 enum class Drives : std::uint8_t {
   kDisarmed,  // not driving; arms only on request
@@ -124,22 +124,22 @@ class Backend {
   virtual std::size_t board_count() const = 0;
   // The feet's load cells, where the backend has them (after configure); none by default.
   virtual std::span<const FootInfo> feet() const { return {}; }
-  virtual ClockKind clock() const = 0;
   virtual double period() const = 0;  // s, the joint-loop period (0.004 for GuRoo)
-
-  virtual bool arm(std::string& why_not) = 0;
-  virtual void disarm() = 0;
 
   virtual void read(StateFrame& out) noexcept = 0;
   virtual void write(const CommandFrame& commands) noexcept = 0;
   virtual void advance() noexcept {}
 
-  // [RT] Arming and disarming from the loop thread while it runs (the operator's drives.arm and
-  // drives.disarm; arm() and disarm() above are for before and after the loop). A request is
-  // carried out over the next write()s; drives() tells how far it got.
+  // [RT] Arming and disarming, from the loop thread while it runs (the operator's drives.arm and
+  // drives.disarm) or through arm_now and disarm_now before and after it. A request is carried
+  // out over the next write()s (a real bus synchronises with its boards first); drives() tells how
+  // far it got.
   virtual void request_arm() noexcept = 0;
   virtual void request_disarm() noexcept = 0;
   virtual Drives drives() const noexcept = 0;
+  // Why the drives did not arm on request (not configured, a latched fault, the boards that did
+  // not answer), for a person; empty when nothing stands in the way.
+  virtual std::string arming_refusal() const = 0;
 
   // Async-signal-safe, from a fatal-signal handler: stop every drive now with what was prepared
   // at configure (no allocation, no locks; write(2) and the like only). Nothing else of the
@@ -154,6 +154,13 @@ class Backend {
     return 0;
   }
 };
+
+// Before the loop runs (the daemon's start, a test's rig): request_arm(), then exchanges of no
+// command until the drives are armed or the backend gives up, one a period where they move real
+// hardware (its boards keep wall-clock time). False with the backend's arming_refusal().
+bool arm_now(Backend& backend, std::string& why_not);
+// After the loop: request_disarm(), told to the drives at once by one exchange of no command.
+void disarm_now(Backend& backend) noexcept;
 
 using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 

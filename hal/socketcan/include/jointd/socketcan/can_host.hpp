@@ -5,7 +5,7 @@
 // (host_safety.hpp), carrying out what it decides. The `socketcan` and `can_sim` backends are thin
 // shells around it.
 //
-// Safety. The host starts disarmed and arms only through arm(). Any fault — a board reporting a
+// Safety. The host starts disarmed and arms only on request_arm(). Any fault — a board reporting a
 // latched fault, a board missing `stale_limit_ticks` deadlines in a row, a board of another
 // protocol version or kind, a board that disarmed itself, bus-off, the interface down — puts every
 // board in the safe state: the next command frames go out disarmed (DC drives off, servos holding).
@@ -118,17 +118,15 @@ class CanHost {
  public:
   CanHost(const hal::HalConfig& hal, const HostSettings& settings, Transport& transport);
 
-  // Synchronises with every board (disarmed exchanges until each has answered with the right
-  // protocol and kind and no fault, resync_ticks in a row), then arms. Paces itself to the period
-  // on the RT library's clock unless `lockstep`. False with the boards that failed, and why.
-  bool arm(std::string& why_not, bool lockstep);
-  // Disarms and tells the boards at once (one exchange).
-  void disarm() noexcept;
-  // [RT] The same from the loop thread, carried out over the next write()s: arming synchronises
-  // as arm() does and gives up after arm_timeout_s.
+  // [RT] Arming, carried out over the next write()s: synchronises with every board (disarmed
+  // exchanges until each has answered with the right protocol and kind and no fault,
+  // resync_ticks in a row), then arms; gives up after arm_timeout_s of exchanges (arm_attempts).
+  // A disarm goes out with the next exchange.
   void request_arm() noexcept;
   void request_disarm() noexcept;
   hal::Drives drives() const noexcept;
+  // The boards that stand in the way of arming, and why (hal::Backend::arming_refusal).
+  std::string why_arming_failed() const;
 
   void read(hal::StateFrame& out) const noexcept;
   void write(const hal::CommandFrame& commands) noexcept;
@@ -190,13 +188,12 @@ class CanHost {
   void close_exchange() noexcept;
   // Feeds the state machine and carries out its actions.
   void step(SafetyEvent event, const BoardFindings& findings = {}) noexcept;
-  void log_faults() noexcept;  // on the way into the safe state; arm() reports its own failures
+  void log_faults() noexcept;  // on the way into the safe state; an arming reports its own failures (why_arming_failed)
   BoardFindings findings() const noexcept;
   std::uint32_t board_faults(const Board& board) const noexcept;  // what the host found
   std::uint32_t bus_faults() const noexcept;                      // bus-off, interface down
   std::uint32_t host_faults(const Board& board) const noexcept;   // the board's and the bus's
-  std::string why_arming_failed() const;
-  std::uint64_t arm_attempts() const noexcept;  // exchanges arming may take
+  std::uint64_t arm_attempts() const noexcept;                    // exchanges arming may take
   void schedule_diagnostics() noexcept;
   void emit(HostEvent::Kind kind, int board, std::uint32_t bits) noexcept;
   void take_reading(std::size_t joint, std::uint8_t board, std::uint8_t channel,

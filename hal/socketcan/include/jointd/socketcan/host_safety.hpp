@@ -11,8 +11,8 @@
 // gone it recovers (CLEAR_FAULT, resync_ticks clean exchanges) and re-arms by itself — at most
 // max_rearms times in a sliding window of rearm_window exchanges. A fault with that budget spent
 // latches: every board stays disarmed until an operator arms (an arm request clears the latch and
-// the budget). A fault while arming goes to "arming, safe": counted, not logged (arm() and the
-// given-up request report it). The bus counts as back when the kernel says the controller
+// the budget). A fault while arming goes to "arming, safe": counted, not logged (the refused arming
+// reports it). The bus counts as back when the kernel says the controller
 // restarted or when a board answers a command of this exchange (the evidence that works after
 // `ip link set down/up`, which sends no restart frame).
 #pragma once
@@ -33,7 +33,7 @@ enum class SafetyState : std::uint8_t {
   kArmed,
   kSafe,
   kRecovering,
-  kArming,      // arm() synchronising: reported as kRecovering
+  kArming,      // an arming synchronising: reported as kRecovering
   kArmingSafe,  // a fault while arming: reported as kSafe
   kLatched,     // a fault with the re-arm budget spent: disarmed until an operator arms
 };
@@ -41,7 +41,7 @@ inline constexpr std::size_t kSafetyStateCount = 7;
 
 enum class SafetyEvent : std::uint8_t {
   kArmRequest,
-  kArmGivenUp,  // arm() ran out of attempts
+  kArmGivenUp,  // an arming ran out of attempts
   kDisarmRequest,
   kCommandsDue,     // an exchange begins: what this tick's commands carry (the machine's clock)
   kFramesDrained,   // what came since the last deadline is in: a fault stops this tick's commands

@@ -95,7 +95,7 @@ struct HostSettings {
         settings::number("rearm_window_s", &S::rearm_window_s, 0.0, 86400.0, "s",
                          "the sliding window max_rearms counts in"),
         settings::number("arm_timeout_s", &S::arm_timeout_s, 1e-4, 60.0, "s",
-                         "arm() gives up after this long (at least period_s)"),
+                         "an arming gives up after this long (at least period_s)"),
         settings::number("max_joint_speed_rad_s", &S::max_joint_speed_rad_s, 0.1, 1000.0, "rad/s",
                          "a position further from the last than this speed allows (plus "
                          "position_tolerance_rad) is implausible: that joint invalid"),
