@@ -13,11 +13,11 @@ JointInfo parse_joint(const settings::ConfigReader& entry, std::size_t boards) {
   JointInfo joint;
   settings::read_field(entry["name"], std::get<0>(fields), joint);
   if (joint.name.empty()) entry["name"].fail("expected a joint name, found ''");
-  settings::read_field(entry["actuator"], std::get<1>(fields), joint);
+  settings::read_field(entry["actuator"], std::get<3>(fields), joint);
   const bool motor = joint.actuator == ActuatorKind::kDcMotor;
-  settings::read_field(entry["board"], settings::within(std::get<2>(fields), 0, boards - 1), joint);
+  settings::read_field(entry["board"], settings::within(std::get<1>(fields), 0, boards - 1), joint);
   const std::uint8_t channels = motor ? kDcMotorChannels : kServoChannels;
-  settings::read_field(entry["channel"], settings::within(std::get<3>(fields), 0, channels - 1),
+  settings::read_field(entry["channel"], settings::within(std::get<2>(fields), 0, channels - 1),
                        joint);
   settings::read_field(
       entry["command_limit"],

@@ -152,9 +152,16 @@ void SimbodyPlant::Impl::check_against_simbody() {
   for (int k = 0; k < nu; ++k) s.updU()[k] = next();
   m.system.realize(s, SimTK::Stage::Velocity);
   kinematics(m);
+  check_mass_matrix(m);
+  check_generalized_forces(m);
+  check_contact_velocities(m);
+  m.state = placed;
+  m.system.realize(m.state, SimTK::Stage::Velocity);
+}
 
+void SimbodyPlant::Impl::check_mass_matrix(const Model& m) {
   SimTK::Matrix reference;
-  m.matter.calcM(s, reference);
+  m.matter.calcM(m.state, reference);
   mass_matrix(system_matrix);
   double scale = 0, error = 0;
   for (int i = 0; i < nu; ++i) {
@@ -168,9 +175,11 @@ void SimbodyPlant::Impl::check_against_simbody() {
     throw std::logic_error("sim plant: composite-body mass matrix differs from Simbody's by " +
                            std::to_string(error));
   }
+}
 
-  // Simbody's residual with udot = 0 and gravity applied is (inertial forces) - (gravity); ours
-  // is the generalised gravity minus inertial forces.
+// Simbody's residual with udot = 0 and gravity applied is (inertial forces) - (gravity); ours is
+// the generalised gravity minus inertial forces.
+void SimbodyPlant::Impl::check_generalized_forces(const Model& m) {
   SimTK::Vector_<SpatialVec> weights(m.matter.getNumBodies(),
                                      SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
   for (std::size_t i = 0; i < pose.size(); ++i) {
@@ -179,14 +188,14 @@ void SimbodyPlant::Impl::check_against_simbody() {
     weights[m.bodies[i].getMobilizedBodyIndex()] = SpatialVec(arm % weight, weight);
   }
   SimTK::Vector residual;
-  m.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(nu, 0.0), weights,
+  m.matter.calcResidualForceIgnoringConstraints(m.state, SimTK::Vector(nu, 0.0), weights,
                                                 SimTK::Vector(nu, 0.0), residual);
   const SimTK::Vec3 saved_push = push_force;
   push_force = SimTK::Vec3(0);
   body_forces(m);
   push_force = saved_push;
   generalized_forces(generalized);
-  scale = error = 0;
+  double scale = 0, error = 0;
   for (int k = 0; k < nu; ++k) {
     scale = std::max(scale, std::abs(residual[k]));
     error = std::max(error, std::abs(residual[k] + generalized[static_cast<std::size_t>(k)]));
@@ -197,23 +206,23 @@ void SimbodyPlant::Impl::check_against_simbody() {
         "Simbody's by " +
         std::to_string(error));
   }
+}
 
+void SimbodyPlant::Impl::check_contact_velocities(const Model& m) const {
   for (std::size_t link : foot_links) {
     const SimTK::Vec3 station = to_simtk(config.robot.links[link].spheres.front().center);
     const SimTK::Vec3 point = pose[link] * station;
     SimTK::Vec3 velocity(0);
     for (int k : chain[link]) {
       const SpatialVec& unit = motion[static_cast<std::size_t>(k)];
-      velocity += (unit[1] + unit[0] % point) * s.getU()[k];
+      velocity += (unit[1] + unit[0] % point) * m.state.getU()[k];
     }
-    const SimTK::Vec3 expected = m.bodies[link].findStationVelocityInGround(s, station);
+    const SimTK::Vec3 expected = m.bodies[link].findStationVelocityInGround(m.state, station);
     if (!((velocity - expected).norm() <= 1e-9 * (1 + expected.norm()))) {
       throw std::logic_error("sim plant: contact-point velocity differs from Simbody's on link '" +
                              config.robot.links[link].name + "'");
     }
   }
-  m.state = placed;
-  m.system.realize(m.state, SimTK::Stage::Velocity);
 }
 
 }  // namespace jointd::sim::simbody

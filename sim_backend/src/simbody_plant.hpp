@@ -28,16 +28,22 @@ inline Mat33 to_simtk(const Mat3& m) {
   return Mat33(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]);
 }
 
+// A diagonal matrix written out: GCC 12 takes Mat33's scalar constructor (a strided view of the
+// diagonal) for a write past the matrix once it is inlined across files (-Warray-bounds).
+inline Mat33 diagonal(double value) {
+  return Mat33(value, 0, 0, 0, value, 0, 0, 0, value);
+}
+
 // |d|²·1 − d·dᵀ: the inertia of a unit point mass at d about the origin.
 inline Mat33 point_inertia(const SimTK::Vec3& d) {
-  return Mat33(SimTK::dot(d, d)) - SimTK::outer(d, d);
+  return diagonal(SimTK::dot(d, d)) - SimTK::outer(d, d);
 }
 
 // Mass properties of one link, possibly with a payload point mass on it.
 struct LinkMass {
   double mass = 0;
-  SimTK::Vec3 com{0};    // link frame
-  Mat33 inertia_com{0};  // about the centre of mass, link frame
+  SimTK::Vec3 com{0};               // link frame
+  Mat33 inertia_com = diagonal(0);  // about the centre of mass, link frame
 };
 
 // A payload: a point mass fixed to a link.
@@ -174,6 +180,9 @@ struct SimbodyPlant::Impl {
   bool substep(double h, const std::vector<PlantDrive>& in) noexcept;
   void sample_outputs(const std::vector<PlantDrive>& in) noexcept;
   void check_against_simbody();
+  void check_mass_matrix(const Model& m);
+  void check_generalized_forces(const Model& m);
+  void check_contact_velocities(const Model& m) const;
 };
 
 }  // namespace jointd::sim::simbody

@@ -83,13 +83,13 @@ constexpr auto declared_fields(const JointInfo*) {
   return std::tuple{
       required(settings::text("name", &S::name,
                               "as the URDF, the motions and the `joints` section name it")),
+      required(settings::number("board", &S::board, 0, 254, "", "its motor board, below `boards`")),
+      required(settings::number("channel", &S::channel, 0, kServoChannels - 1, "",
+                                "on that board: 0..2 on a DC-motor board, 0..5 on a servo board")),
       required(settings::choice("actuator", &S::actuator,
                                 std::array<std::string_view, 2>{"dc_motor", "servo"},
                                 "a DC motor (commanded in volts) or a position servo (commanded "
                                 "in radians of target)")),
-      required(settings::number("board", &S::board, 0, 254, "", "its motor board, below `boards`")),
-      required(settings::number("channel", &S::channel, 0, kServoChannels - 1, "",
-                                "on that board: 0..2 on a DC-motor board, 0..5 on a servo board")),
       required(settings::positive("command_limit", &S::command_limit, kLargestVoltage, "V or rad",
                                   "the largest command: volts for a DC motor, radians (at most "
                                   "100) of position target for a servo")),
