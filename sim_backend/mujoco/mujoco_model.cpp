@@ -134,23 +134,12 @@ std::string payload_body_name(std::size_t event, const std::string& link) {
   return "jointd_payload_" + std::to_string(event) + "_" + link;
 }
 
-}  // namespace
-
-CompiledRobot compile_robot(const SimConfig& config) {
+// The MJCF MuJoCo saved from the URDF, with what the URDF cannot say: the floor, a pinned base,
+// each payload event's point masses (massless until their event) and a motor per driven joint.
+// The payload events' indices into config.events go to `payload_events`.
+void add_to_mjcf(std::string& mjcf, const SimConfig& config,
+                 std::vector<std::size_t>& payload_events) {
   const RobotDescription& robot = config.robot;
-  const std::string file = robot.file.string();
-
-  std::string urdf = read_text(robot.file);
-  const std::size_t tag = urdf.find("<robot");
-  if (tag == std::string::npos) throw settings::ConfigError(file + ": not a URDF (no <robot>)");
-  insert_after(urdf, ">", std::string(kCompiler), tag);
-
-  // MuJoCo compiles one model at a time and saves the last one it compiled.
-  static std::mutex compiling;
-  const std::lock_guard lock(compiling);
-  const ModelPointer from_urdf = compile(robot.file.filename().string(), urdf, file);
-  std::string mjcf = saved_mjcf(from_urdf.get());
-
   insert_after(mjcf, "<worldbody>",
                R"(<geom name="jointd_floor" type="plane" size="0 0 1" pos="0 0 )" +
                    number(config.contact.floor_height) + R"("/>)");
@@ -160,7 +149,6 @@ CompiledRobot compile_robot(const SimConfig& config) {
     if (at == std::string::npos) throw std::logic_error("mujoco model: no free joint " + free);
     mjcf.erase(at, free.size());
   }
-  std::vector<std::size_t> payload_events;
   for (std::size_t e = 0; e < config.events.size(); ++e) {
     const SimEvent& event = config.events[e];
     if (event.kind != EventKind::kPayload) continue;
@@ -187,12 +175,10 @@ CompiledRobot compile_robot(const SimConfig& config) {
   const std::size_t end = mjcf.rfind("</mujoco>");
   if (end == std::string::npos) throw std::logic_error("mujoco model: no </mujoco> in the MJCF");
   mjcf.insert(end, motors);
+}
 
-  CompiledRobot out;
-  out.model = compile("guroo.xml", mjcf, file + " (as MJCF)");
-  mjModel& m = *out.model;
-  copy_urdf_values(*from_urdf, m);
-
+// Each link's body and its contact spheres' geoms, checked against the description.
+void index_links(const mjModel& m, const RobotDescription& robot, CompiledRobot& out) {
   for (const LinkDescription& link : robot.links) {
     const int body = mj_name2id(&m, mjOBJ_BODY, link.name.c_str());
     if (body < 0) throw std::logic_error("mujoco model: no body " + link.name);
@@ -215,6 +201,12 @@ CompiledRobot compile_robot(const SimConfig& config) {
     }
     out.sphere_geom.push_back(std::move(geoms));
   }
+}
+
+// The payload events' bodies (massless from now on), the joints' motors and the floor.
+void index_payloads_and_motors(mjModel& m, const SimConfig& config,
+                               const std::vector<std::size_t>& payload_events, CompiledRobot& out) {
+  const RobotDescription& robot = config.robot;
   for (std::size_t e : payload_events) {
     const SimEvent& event = config.events[e];
     std::vector<int> bodies;
@@ -232,7 +224,12 @@ CompiledRobot compile_robot(const SimConfig& config) {
     out.joint_actuator.push_back(mj_name2id(&m, mjOBJ_ACTUATOR, name.c_str()));
   }
   out.floor_geom = mj_name2id(&m, mjOBJ_GEOM, "jointd_floor");
+}
 
+// The shared physics laws' settings: contact pairs and friction, a pinned base, the rotors'
+// armature, the integrator and gravity.
+void set_physics(mjModel& m, const SimConfig& config, const CompiledRobot& out) {
+  const RobotDescription& robot = config.robot;
   // Contacts of the foot spheres with the floor only, as in the Simbody model.
   for (int g = 0; g < m.ngeom; ++g) {
     const bool floor = g == out.floor_geom;
@@ -255,6 +252,36 @@ CompiledRobot compile_robot(const SimConfig& config) {
   m.opt.gravity[0] = m.opt.gravity[1] = 0;
   m.opt.gravity[2] = -config.gravity;
   m.opt.disableflags |= mjDSBL_LIMIT;  // the joint stops are the shared law's
+}
+
+}  // namespace
+
+CompiledRobot compile_robot(const SimConfig& config) {
+  const RobotDescription& robot = config.robot;
+  const std::string file = robot.file.string();
+
+  std::string urdf = read_text(robot.file);
+  const std::size_t tag = urdf.find("<robot");
+  if (tag == std::string::npos) throw settings::ConfigError(file + ": not a URDF (no <robot>)");
+  insert_after(urdf, ">", std::string(kCompiler), tag);
+
+  // MuJoCo compiles one model at a time and saves the last one it compiled.
+  static std::mutex compiling;
+  const std::lock_guard lock(compiling);
+  const ModelPointer from_urdf = compile(robot.file.filename().string(), urdf, file);
+  std::string mjcf = saved_mjcf(from_urdf.get());
+
+  std::vector<std::size_t> payload_events;
+  add_to_mjcf(mjcf, config, payload_events);
+
+  CompiledRobot out;
+  out.model = compile("guroo.xml", mjcf, file + " (as MJCF)");
+  mjModel& m = *out.model;
+  copy_urdf_values(*from_urdf, m);
+
+  index_links(m, robot, out);
+  index_payloads_and_motors(m, config, payload_events, out);
+  set_physics(m, config, out);
 
   mjData* scratch = mj_makeData(&m);
   mj_setConst(&m, scratch);  // what MuJoCo derives from the values copied above

@@ -19,6 +19,9 @@ inline const std::string kGurooFile =
 inline YAML::Node guroo_hal(const std::string& backend, const std::string& extra = "{}") {
   YAML::Node hal = YAML::Clone(YAML::LoadFile(kGurooFile)["hal"]);
   hal["backend"] = backend;
+  // Absolute, so the section still names the model when a test writes it to another folder.
+  hal["urdf"] =
+      (std::filesystem::path(kGurooFile).parent_path() / hal["urdf"].as<std::string>()).string();
   const YAML::Node more = YAML::Load(extra);
   for (auto it = more.begin(); it != more.end(); ++it) hal[it->first.Scalar()] = it->second;
   return hal;
