@@ -145,6 +145,13 @@ void ConfigReader::require_readable(const std::filesystem::path& file,
        std::strerror(error) + " (" + (name != nullptr ? name : std::to_string(error)) + ")");
 }
 
+void ConfigReader::refuse_moved(std::string_view key, std::string_view to,
+                                std::string_view why) const {
+  const ConfigReader old = (*this)[key];
+  if (!old.defined()) return;
+  old.fail("has moved to `" + std::string(to) + "` (" + std::string(why) + ")");
+}
+
 std::vector<std::string> ConfigReader::keys() const {
   require_map();
   std::vector<std::string> result;
@@ -216,10 +223,13 @@ std::vector<std::string> ConfigReader::text_list() const {
 }
 
 std::size_t ConfigReader::choice(std::initializer_list<std::string_view> choices) const {
-  const std::span<const std::string_view> names(choices.begin(), choices.size());
-  const std::string value = scalar("one of " + join(names));
+  return choice(std::span<const std::string_view>(choices.begin(), choices.size()));
+}
+
+std::size_t ConfigReader::choice(std::span<const std::string_view> choices) const {
+  const std::string value = scalar("one of " + join(choices));
   const auto found = std::find(choices.begin(), choices.end(), value);
-  if (found == choices.end()) fail("expected one of " + join(names) + ", found '" + value + "'");
+  if (found == choices.end()) fail("expected one of " + join(choices) + ", found '" + value + "'");
   return static_cast<std::size_t>(found - choices.begin());
 }
 

@@ -128,7 +128,7 @@ class BackendRig {
     const Targets targets(joints, rest);
     const std::size_t knee = index_of(joints, "l_knee_pitch");
     std::string why;
-    if (!backend->arm(why)) throw std::runtime_error(why);
+    if (!jointd::hal::arm_now(*backend, why)) throw std::runtime_error(why);
     backend->read(frame);
     Run result;
     result.lowest = result.highest = frame.base.height;
@@ -177,7 +177,7 @@ class MujocoRig {
     const YAML::Node root = YAML::LoadFile(file);
     const settings::ConfigSource source{root["hal"], file};
     hal_ = hal::parse_hal_config(source);
-    config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_.joints);
+    config_ = sim::parse_sim_config(settings::ConfigReader(source), hal_);
     // The model the mujoco backend steps, without its boards, load cells and laws' damping.
     model_ = sim::mujoco::compile_robot(config_).model.release();
     for (const hal::JointInfo& joint : hal_.joints) {

@@ -147,7 +147,7 @@ class Daemon {
   Clock::time_point next_health_;
   std::vector<std::string> joint_names_;             // for the live view's messages
   std::vector<hal::FootInfo> feet_;                  // the backend's, for the live view's messages
-  std::optional<live::RobotPoses> robot_poses_;      // with daemon.foxglove.urdf
+  std::optional<live::RobotPoses> robot_poses_;      // with hal.urdf
   std::optional<live::BalanceScene> balance_scene_;  // with it and the backend's feet
   live::WalkTotals walked_;                          // the cycles' steps and distance so far
   std::uint64_t live_start_ns_ = 0;                  // the loop's time 0 on the Unix clock

@@ -111,6 +111,32 @@ const char* support_name(int support) {
   return support == 1 ? "left" : support == 2 ? "right" : "double";
 }
 
+// The support polygon on the floor under the base: its outline and, for three vertices or more,
+// its translucent fill.
+Json support_polygon(const core::TelemetryRow& row, const kinematics::BasePose& base,
+                     const Json& stamp) {
+  Json support = entity("support_polygon", stamp);
+  Json outline = Json::array();
+  for (std::size_t v = 0; v < row.support_count; ++v) {
+    outline.push_back(on_floor(base, row.support[v]));
+  }
+  if (row.support_count >= 3) {  // a fan from the first vertex: the hull is convex
+    Json fill = Json::array();
+    for (std::size_t v = 1; v + 1 < row.support_count; ++v) {
+      fill.push_back(outline[0]);
+      fill.push_back(outline[v]);
+      fill.push_back(outline[v + 1]);
+    }
+    support["triangles"].push_back(Json{{"pose", identity_pose()},
+                                        {"points", std::move(fill)},
+                                        {"color", color(kSupportFill)},
+                                        {"colors", Json::array()},
+                                        {"indices", Json::array()}});
+  }
+  support["lines"].push_back(line_loop(std::move(outline), kSupport));
+  return support;
+}
+
 }  // namespace
 
 BalanceScene::BalanceScene(const RobotPoses& poses, std::span<const hal::FootInfo> feet,
@@ -174,26 +200,7 @@ std::string BalanceScene::message(const core::TelemetryRow& row, const kinematic
   Json& entities = update["entities"];
 
   if (row.balance_valid) {
-    Json support = entity("support_polygon", stamp);
-    Json outline = Json::array();
-    for (std::size_t v = 0; v < row.support_count; ++v) {
-      outline.push_back(on_floor(base, row.support[v]));
-    }
-    if (row.support_count >= 3) {  // a fan from the first vertex: the hull is convex
-      Json fill = Json::array();
-      for (std::size_t v = 1; v + 1 < row.support_count; ++v) {
-        fill.push_back(outline[0]);
-        fill.push_back(outline[v]);
-        fill.push_back(outline[v + 1]);
-      }
-      support["triangles"].push_back(Json{{"pose", identity_pose()},
-                                          {"points", std::move(fill)},
-                                          {"color", color(kSupportFill)},
-                                          {"colors", Json::array()},
-                                          {"indices", Json::array()}});
-    }
-    support["lines"].push_back(line_loop(std::move(outline), kSupport));
-    entities.push_back(std::move(support));
+    entities.push_back(support_polygon(row, base, stamp));
 
     Json measured = entity("measured_zmp", stamp);
     measured["spheres"].push_back(sphere(on_floor(base, row.cop), kMeasured));

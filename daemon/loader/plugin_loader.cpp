@@ -47,6 +47,27 @@ std::underlying_type_t<Enum> raw_value(const Enum& field) {
   return raw;
 }
 
+// An enum's choices: NULL-terminated identifiers, one for each value of its range.
+std::string choices_problem(const jointd_param_decl& p) {
+  if (p.choices == nullptr) return "choices is null for an enum";
+  const std::size_t count = count_choices(p.choices);
+  if (count > kMaxChoices) {
+    return fmt::format("choices has no NULL terminator within {} entries", kMaxChoices);
+  }
+  if (count == 0) return "choices is empty for an enum";
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!is_identifier(p.choices[i])) {
+      return fmt::format("choices[{}] \"{}\" must be lower-case letters, digits and '_'", i,
+                         p.choices[i]);
+    }
+  }
+  if (p.min_value != 0.0 || p.max_value != static_cast<double>(count - 1)) {
+    return fmt::format("range [{}, {}] does not match the {} choices (expected [0, {}])",
+                       p.min_value, p.max_value, count, count - 1);
+  }
+  return {};
+}
+
 std::string param_problem(const jointd_param_decl& p) {
   if (p.name == nullptr || !is_identifier(p.name)) {
     return fmt::format("name {} must be lower-case letters, digits and '_'",
@@ -79,22 +100,7 @@ std::string param_problem(const jointd_param_decl& p) {
     return fmt::format("a bool's range must be [0, 1], not [{}, {}]", p.min_value, p.max_value);
   }
   if (p.type == JOINTD_PARAM_ENUM) {
-    if (p.choices == nullptr) return "choices is null for an enum";
-    const std::size_t count = count_choices(p.choices);
-    if (count > kMaxChoices) {
-      return fmt::format("choices has no NULL terminator within {} entries", kMaxChoices);
-    }
-    if (count == 0) return "choices is empty for an enum";
-    for (std::size_t i = 0; i < count; ++i) {
-      if (!is_identifier(p.choices[i])) {
-        return fmt::format("choices[{}] \"{}\" must be lower-case letters, digits and '_'", i,
-                           p.choices[i]);
-      }
-    }
-    if (p.min_value != 0.0 || p.max_value != static_cast<double>(count - 1)) {
-      return fmt::format("range [{}, {}] does not match the {} choices (expected [0, {}])",
-                         p.min_value, p.max_value, count, count - 1);
-    }
+    if (std::string problem = choices_problem(p); !problem.empty()) return problem;
   } else if (p.choices != nullptr) {
     return "choices is set, but only an enum has choices";
   }

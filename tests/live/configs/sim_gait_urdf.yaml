@@ -1,5 +1,3 @@
-# The walk on the simulated GuRoo (config/guroo-gait.yaml) with the live view's robot model, so a
-# recording has its transforms, its URDF and the balance scene.
+# The walk on the simulated GuRoo (config/guroo-gait.yaml), whose hal.urdf gives the live view its
+# robot model, so a recording has its transforms, its URDF and the balance scene.
 include: ../../../config/guroo-gait.yaml
-daemon:
-  foxglove: {urdf: ../../../config/guroo.urdf}

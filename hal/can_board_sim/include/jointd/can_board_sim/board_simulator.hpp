@@ -25,18 +25,38 @@
 #include <jointd/hal/joint_map.hpp>
 #include <jointd/socketcan/host_settings.hpp>
 
+#include <jointd/settings/fields.hpp>
+
 #include <array>
 #include <cstdint>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace jointd::can_board_sim {
 
+// `hal.can_sim`, declared once.
 struct BoardSettings {
-  std::string inner;                 // the backend the boards drive
-  std::uint32_t watchdog_ticks = 2;  // periods without a command before an armed board latches
-  std::uint32_t freeze_limit = 3;    // commands in a row with one sequence before it latches
-  double supply_voltage = 48.0;      // V, reported in the diagnostics
+  std::string inner;
+  std::uint32_t watchdog_ticks = 2;
+  std::uint32_t freeze_limit = 3;
+  double supply_voltage = 48.0;
+
+  static constexpr auto fields() {
+    using S = BoardSettings;
+    using settings::number;
+    return std::tuple{
+        settings::required(settings::text("inner", &S::inner,
+                                          "the plant backend the boards drive (`sim`, `mujoco`, "
+                                          "`mock`), configured from this same `hal` section")),
+        number("watchdog_ticks", &S::watchdog_ticks, 1, 1000, "ticks",
+               "periods without a command before an armed board latches a fault"),
+        number("freeze_limit", &S::freeze_limit, 2, 1000, "",
+               "commands in a row with one sequence number before a board latches a fault"),
+        number("supply_voltage", &S::supply_voltage, 0.0, 63.5, "V",
+               "reported in the boards' diagnostics"),
+    };
+  }
 };
 
 // Reads `hal.can_sim`: {inner: sim, watchdog_ticks: 2, freeze_limit: 3, supply_voltage: 48}.
@@ -152,6 +172,11 @@ class BoardSimulator {
   void send(std::size_t board, can_frame frame) noexcept;
   void push(const can_frame& frame) noexcept;
   void push_error(canid_t classes, std::uint8_t controller) noexcept;
+  // inject's parts, by what the fault strikes: the bus (false for a fault of another kind), a
+  // foot sensor board (false likewise), a motor board.
+  bool inject_bus_fault(const Fault& fault, std::uint64_t until) noexcept;
+  bool inject_foot_fault(const Fault& fault, std::uint64_t until) noexcept;
+  void inject_board_fault(Board& board, const Fault& fault, std::uint64_t until) noexcept;
   void heartbeat(std::size_t board) noexcept;
   void send_foot_forces(std::uint8_t sequence) noexcept;
   can::Status status_of(const Board& board, std::uint8_t page,
