@@ -156,6 +156,51 @@ struct Footsteps {
   }
 };
 
+// The feet and the planned ZMP at one time: under the stance foot's sole in single support, along
+// a straight line from the last stance foot's in double support, between the feet while standing.
+GaitSample planned_sample(const GaitParameters& p, const Footsteps& feet, Vec3 sole, double time) {
+  GaitSample s;
+  s.time = time;
+  s.left = feet.foot(true, s.time);
+  s.right = feet.foot(false, s.time);
+  double x = sole.x, y = 0;
+  if (s.time >= p.standing) {
+    s.step = static_cast<std::size_t>((s.time - p.standing) / p.step_period);
+    const bool left_stands = s.step % 2 == 1;
+    const double stance_x = static_cast<double>(s.step) * p.step_length + sole.x;
+    const double stance_y = (left_stands ? 0.5 : -0.5) * p.step_width;
+    const double prev_x = s.step == 0 ? sole.x : stance_x - p.step_length;
+    const double prev_y = s.step == 0 ? 0.0 : -stance_y;
+    const double u = (s.time - feet.start_of(s.step)) / (p.double_support * p.step_period);
+    if (u < 1) {
+      x = prev_x + (stance_x - prev_x) * u;
+      y = prev_y + (stance_y - prev_y) * u;
+    } else {
+      x = stance_x;
+      y = stance_y;
+      s.support = left_stands ? 1 : 2;
+    }
+  }
+  s.zmp_x = x;
+  s.zmp_y = y;
+  return s;
+}
+
+// The stride's end against its start, moved back by a stride: what the preview has not settled
+// yet (position, velocity and acceleration, scaled to lengths by the step period).
+double periodicity_error(const GaitParameters& p, const std::vector<std::array<double, 3>>& com_x,
+                         const std::vector<std::array<double, 3>>& com_y, const GaitPlan& plan) {
+  const std::size_t a = plan.lead_in, b = plan.lead_in + plan.stride;
+  const double scales[3] = {1, p.step_period, p.step_period * p.step_period};
+  double error = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double dx = com_x[b][k] - com_x[a][k] - (k == 0 ? plan.stride_advance : 0.0);
+    const double dy = com_y[b][k] - com_y[a][k];
+    error = std::max(error, std::max(std::abs(dx), std::abs(dy)) * scales[k]);
+  }
+  return error;
+}
+
 }  // namespace
 
 GaitPlan plan_gait(const GaitParameters& p, double com_height, double gravity, Vec3 sole,
@@ -172,37 +217,12 @@ GaitPlan plan_gait(const GaitParameters& p, double com_height, double gravity, V
   const double origin = stride_start - static_cast<double>(plan.lead_in) * plan.dt;
   const auto preview = static_cast<std::size_t>(std::lround(p.preview / plan.dt));
   const std::size_t planned = plan.lead_in + plan.stride + 1;
-  // The planned ZMP: under the stance foot's sole in single support, along a straight line from
-  // the last stance foot's in double support, between the feet while standing.
   std::vector<double> zmp_x, zmp_y;
   std::vector<GaitSample> samples;
   for (std::size_t i = 0; i < planned + preview; ++i) {
-    GaitSample s;
-    s.time = origin + static_cast<double>(i) * plan.dt;
-    s.left = feet.foot(true, s.time);
-    s.right = feet.foot(false, s.time);
-    double x = sole.x, y = 0;
-    if (s.time >= p.standing) {
-      s.step = static_cast<std::size_t>((s.time - p.standing) / p.step_period);
-      const bool left_stands = s.step % 2 == 1;
-      const double stance_x = static_cast<double>(s.step) * p.step_length + sole.x;
-      const double stance_y = (left_stands ? 0.5 : -0.5) * p.step_width;
-      const double prev_x = s.step == 0 ? sole.x : stance_x - p.step_length;
-      const double prev_y = s.step == 0 ? 0.0 : -stance_y;
-      const double u = (s.time - feet.start_of(s.step)) / (p.double_support * p.step_period);
-      if (u < 1) {
-        x = prev_x + (stance_x - prev_x) * u;
-        y = prev_y + (stance_y - prev_y) * u;
-      } else {
-        x = stance_x;
-        y = stance_y;
-        s.support = left_stands ? 1 : 2;
-      }
-    }
-    s.zmp_x = x;
-    s.zmp_y = y;
-    zmp_x.push_back(x);
-    zmp_y.push_back(y);
+    const GaitSample s = planned_sample(p, feet, sole, origin + static_cast<double>(i) * plan.dt);
+    zmp_x.push_back(s.zmp_x);
+    zmp_y.push_back(s.zmp_y);
     samples.push_back(s);
   }
   const PreviewController controller(com_height, gravity, plan.dt, preview, p.zmp_weight);
@@ -215,16 +235,7 @@ GaitPlan plan_gait(const GaitParameters& p, double com_height, double gravity, V
     samples[i].com_y = com_y[i][0];
   }
   plan.stride_advance = 2 * p.step_length;
-  // The stride's end against its start, moved back by a stride: what the preview has not
-  // settled yet.
-  const std::size_t a = plan.lead_in, b = plan.lead_in + plan.stride;
-  const double scales[3] = {1, p.step_period, p.step_period * p.step_period};
-  for (int k = 0; k < 3; ++k) {
-    const double dx = com_x[b][k] - com_x[a][k] - (k == 0 ? plan.stride_advance : 0.0);
-    const double dy = com_y[b][k] - com_y[a][k];
-    plan.periodicity_error =
-        std::max(plan.periodicity_error, std::max(std::abs(dx), std::abs(dy)) * scales[k]);
-  }
+  plan.periodicity_error = periodicity_error(p, com_x, com_y, plan);
   plan.samples = std::move(samples);
   return plan;
 }
