@@ -70,10 +70,12 @@ done
 cp -r config "$root/jointd/config"
 cp tests/vcan/jointd-vcan*.yaml tests/vcan/faults.sh "$root/jointd/tests/vcan/"
 guest_boards_configs "$root/jointd"
-# The tests read GuRoo's joint map from the source tree, by the path they were built with (which
-# may lie under /tmp: the initramfs root is writable, so no tmpfs is mounted over /tmp).
+# The tests read GuRoo's joint map and its URDF from the source tree, by the path they were built
+# with (which may lie under /tmp: the initramfs root is writable, so no tmpfs is mounted over
+# /tmp); the boards' configs name that URDF by the same path.
 mkdir -p "$root$PWD/config/hal"
 cp config/hal/guroo.yaml "$root$PWD/config/hal/"
+cp config/guroo.urdf "$root$PWD/config/"
 
 # VCAN_SCENARIOS and VCAN_GTEST_FILTER narrow a run down while working on one part.
 {

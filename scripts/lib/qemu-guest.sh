@@ -47,14 +47,15 @@ guest_insmod_line() {
 }
 
 # The boards' process reads one file (no includes): GuRoo's joint map with the boards' section,
-# $1/boards.yaml; $1/boards-feet.yaml adds the foot sensor boards of jointd-vcan-feet.yaml, reading
+# $1/boards.yaml, its hal.urdf by this tree's absolute path (which the guest must hold); $1/boards-feet.yaml adds the foot sensor boards of jointd-vcan-feet.yaml, reading
 # the mock plant's feet: standing, GuRoo's weight (34.7 kg x 9.81 m/s², docs/guroo-model.md) on
 # their eight cells.
 guest_boards_configs() {
   python3 - config/hal/guroo.yaml tests/vcan/jointd-vcan-feet.yaml "$1" <<'PY'
-import sys, yaml
+import os, sys, yaml
 hal = yaml.safe_load(open(sys.argv[1]))["hal"]
 hal.pop("sim", None)
+hal["urdf"] = os.path.abspath(os.path.join(os.path.dirname(sys.argv[1]), hal["urdf"]))
 # Ten idle periods (faults.sh: 5 ms) before a board's watchdog trips: the emulated machine's
 # exchanges come 10 ms apart one time in ten, 20 ms one in a hundred.
 hal["can_sim"] = {"inner": "mock", "watchdog_ticks": 10}
