@@ -24,6 +24,7 @@ add_library(fuzz_protocol STATIC
   ${JOINTD_ROOT}/hal/socketcan/joint_tracker.cpp
   ${JOINTD_ROOT}/hal/socketcan/transport.cpp
   ${JOINTD_ROOT}/hal/can_board_sim/board_simulator.cpp
+  ${JOINTD_ROOT}/hal/arming.cpp
   ${JOINTD_ROOT}/hal/registry.cpp
   ${JOINTD_ROOT}/settings/config_source.cpp
   ${JOINTD_ROOT}/settings/config_reader.cpp

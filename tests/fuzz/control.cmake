@@ -21,7 +21,7 @@ file(GLOB fuzz_daemon_sources CONFIGURE_DEPENDS
   ${daemon}/balance/*.cpp ${daemon}/core/*.cpp ${daemon}/tables/*.cpp ${daemon}/control/*.cpp
   ${daemon}/service/*.cpp ${daemon}/live/*.cpp ${daemon}/kinematics/*.cpp ${daemon}/app/*.cpp)
 add_library(fuzz_daemon STATIC ${fuzz_daemon_sources}
-  ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
+  ${JOINTD_ROOT}/hal/arming.cpp ${JOINTD_ROOT}/hal/registry.cpp ${JOINTD_ROOT}/hal/joint_map.cpp
   ${JOINTD_ROOT}/hal/mock_backend.cpp
   ${JOINTD_ROOT}/tests/control/local_daemon.cpp)
 target_include_directories(fuzz_daemon PUBLIC
