@@ -9,14 +9,15 @@ import sys
 import unittest
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
+import candump_log as log  # noqa: E402
 import judge_candump as judge  # noqa: E402
 
 PAGES = {(0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (5, 0), (5, 1)}
-JOINTS = {"l_hip_pitch": judge.Joint(0, 2, True, (-0.6, 1.6)),
-          "l_knee_pitch": judge.Joint(1, 0, True, (0.0, 2.2)),
-          "l_ankle_pitch": judge.Joint(1, 1, True, (-0.8, 0.9)),
-          "l_ankle_roll": judge.Joint(1, 2, True, (-0.5, 0.5)),
-          "l_elbow_pitch": judge.Joint(5, 2, False, (0.0, 2.2))}
+JOINTS = {"l_hip_pitch": log.Joint(0, 2, True, (-0.6, 1.6)),
+          "l_knee_pitch": log.Joint(1, 0, True, (0.0, 2.2)),
+          "l_ankle_pitch": log.Joint(1, 1, True, (-0.8, 0.9)),
+          "l_ankle_roll": log.Joint(1, 2, True, (-0.5, 0.5)),
+          "l_elbow_pitch": log.Joint(5, 2, False, (0.0, 2.2))}
 
 
 class Bus:
@@ -32,7 +33,7 @@ class Bus:
 
     def command(self, board, page, sequence, flags, volts_raw=1000):
         raws = volts_raw if isinstance(volts_raw, tuple) else (volts_raw,) * 3
-        raws = raws if flags & judge.ARM else (-32768,) * 3
+        raws = raws if flags & log.ARM else (-32768,) * 3
         data = b"".join(raw.to_bytes(2, "little", signed=True) for raw in raws)
         self.frame(0x100 + 0x10 * page + board, data + bytes([sequence & 0xFF, 0x10 | flags]))
 
@@ -42,7 +43,7 @@ class Bus:
             word |= (raw & 0x3FFFF) << (18 * slot)
         self.frame(0x180 + 0x10 * page + board, word.to_bytes(8, "little"))
 
-    def exchange(self, sequence, flags=judge.ARM, pages=PAGES, replies=True,
+    def exchange(self, sequence, flags=log.ARM, pages=PAGES, replies=True,
                  raws=lambda page: 1000, positions=lambda page: (0, 0, 0), twice=()):
         """One exchange; raws and positions per (board, page); the boards in `twice` answer
         twice."""
@@ -50,7 +51,7 @@ class Bus:
         for board, page in sorted(pages, key=lambda p: (p[1], p[0])):
             self.command(board, page, sequence, flags, raws((board, page)))
             for _ in range(2 if board in twice else 1 if replies else 0):
-                self.status(board, page, sequence, bool(flags & judge.ARM),
+                self.status(board, page, sequence, bool(flags & log.ARM),
                             positions((board, page)))
 
     def foot(self, board, sequence, cells=(213,) * 4, fault=False):
@@ -63,14 +64,14 @@ class Bus:
         self.frame(0x700 + board, bytes([1, board == 5, state, faults]))
 
     def mark(self, what):
-        self.frame(judge.MARKER_ID, bytes([judge.MARKS[what]]))
+        self.frame(log.MARKER_ID, bytes([log.MARKS[what]]))
 
     def stop_frames(self, sequence):
         for board, page in sorted(PAGES, key=lambda p: (p[1], p[0])):
             self.command(board, page, sequence, 0)
 
     def run(self, name, exit_status=None):
-        return judge.Run(name, judge.parse("\n".join(self.lines)), exit_status, PAGES, 3, 0.004,
+        return log.Run(name, log.parse("\n".join(self.lines)), exit_status, PAGES, 3, 0.004,
                          joints=JOINTS)
 
 
@@ -99,7 +100,7 @@ class Kill9(unittest.TestCase):
         driving(bus)
         bus.mark("fault")
         bus.mark("stop_post")
-        with self.assertRaises(judge.Failed):
+        with self.assertRaises(log.Failed):
             judge.kill9(bus.run("kill9", 137))
 
     def test_a_page_left_out_fails(self):
@@ -109,7 +110,7 @@ class Kill9(unittest.TestCase):
         for board, page in sorted(PAGES - {(5, 1)}):
             bus.command(board, page, 0, 0)
         bus.mark("stop_post")
-        with self.assertRaisesRegex(judge.Failed, r"\(5, 1\)"):
+        with self.assertRaisesRegex(log.Failed, r"\(5, 1\)"):
             judge.kill9(bus.run("kill9", 137))
 
     def test_disarm_frames_after_jointd_disarm_was_done_fail(self):
@@ -119,7 +120,7 @@ class Kill9(unittest.TestCase):
         bus.mark("stop_post")
         for sequence in range(3):  # a restarted jointd's, not jointd-disarm's
             bus.stop_frames(sequence)
-        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
+        with self.assertRaisesRegex(log.Failed, "got no disarm"):
             judge.kill9(bus.run("kill9", 137))
 
     def test_a_process_that_did_not_die_of_sigkill_fails(self):
@@ -128,7 +129,7 @@ class Kill9(unittest.TestCase):
         bus.mark("fault")
         bus.stop_frames(0)
         bus.mark("stop_post")
-        with self.assertRaisesRegex(judge.Failed, "exit status"):
+        with self.assertRaisesRegex(log.Failed, "exit status"):
             judge.kill9(bus.run("kill9", 0))
 
 
@@ -139,8 +140,8 @@ class FatalSignal(unittest.TestCase):
         bus.mark("fault")
         bus.stop_frames(0)
         self.assertIn("handler", judge.sigsegv(bus.run("sigsegv", 139)))
-        bus.command(0, 0, 21, judge.ARM)
-        with self.assertRaisesRegex(judge.Failed, "armed again"):
+        bus.command(0, 0, 21, log.ARM)
+        with self.assertRaisesRegex(log.Failed, "armed again"):
             judge.sigsegv(bus.run("sigsegv", 139))
 
 
@@ -151,10 +152,10 @@ class Watchdog(unittest.TestCase):
         bus.mark("fault")
         bus.t += 0.1
         for board in range(6):
-            bus.heartbeat(board, judge.BOARD_FAULTED, judge.FAULT_WATCHDOG)
+            bus.heartbeat(board, log.BOARD_FAULTED, log.FAULT_WATCHDOG)
         self.assertIn("watchdog", judge.kill9_watchdog(bus.run("kill9_watchdog", 137)))
-        bus.heartbeat(3, judge.BOARD_ARMED)
-        with self.assertRaisesRegex(judge.Failed, "board 3"):
+        bus.heartbeat(3, log.BOARD_ARMED)
+        with self.assertRaisesRegex(log.Failed, "board 3"):
             judge.kill9_watchdog(bus.run("kill9_watchdog", 137))
 
 
@@ -168,7 +169,7 @@ class BoardSilence(unittest.TestCase):
             bus.exchange(sequence, replies=False)
             sequence += 1
         for _ in range(200):
-            bus.exchange(sequence, judge.CLEAR_FAULT, replies=False)
+            bus.exchange(sequence, log.CLEAR_FAULT, replies=False)
             sequence += 1
         bus.mark("end")
         for _ in range(5):
@@ -180,7 +181,7 @@ class BoardSilence(unittest.TestCase):
         self.assertIn("after 3 armed exchanges", judge.board_silence(self.silent(3)))
 
     def test_armed_longer_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "stale_limit_ticks"):
+        with self.assertRaisesRegex(log.Failed, "stale_limit_ticks"):
             judge.board_silence(self.silent(5))
 
 
@@ -196,7 +197,7 @@ class BusOff(unittest.TestCase):
             bus.exchange(sequence)
             sequence += 1
         for _ in range(20):
-            bus.exchange(sequence, judge.CLEAR_FAULT)
+            bus.exchange(sequence, log.CLEAR_FAULT)
             sequence += 1
         for _ in range(5 if recovers else 0):
             bus.exchange(sequence)
@@ -207,11 +208,11 @@ class BusOff(unittest.TestCase):
         self.assertIn("re-armed", judge.bus_off(self.bus_off()))
 
     def test_armed_too_long_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "more than 2"):
+        with self.assertRaisesRegex(log.Failed, "more than 2"):
             judge.bus_off(self.bus_off(armed_after=4))
 
     def test_stuck_in_the_safe_state_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "stuck in the safe state"):
+        with self.assertRaisesRegex(log.Failed, "stuck in the safe state"):
             judge.bus_off(self.bus_off(recovers=False))
 
 
@@ -221,7 +222,7 @@ class ForeignFlood(unittest.TestCase):
         driving(bus)
         bus.mark("fault")
         for sequence in range(30, 80):
-            bus.exchange(sequence, 0 if sequence == disarm_at else judge.ARM)
+            bus.exchange(sequence, 0 if sequence == disarm_at else log.ARM)
             for can_id in (0x000, 0x120, 0x7EF):
                 bus.frame(can_id, bytes(8))
         bus.mark("end")
@@ -231,7 +232,7 @@ class ForeignFlood(unittest.TestCase):
         self.assertIn("no stop", judge.foreign_flood(self.flood()))
 
     def test_a_disarm_in_the_flood_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "disarmed"):
+        with self.assertRaisesRegex(log.Failed, "disarmed"):
             judge.foreign_flood(self.flood(disarm_at=50))
 
 
@@ -241,7 +242,7 @@ def moving(sequence):
 
 
 class RefusedReading(unittest.TestCase):
-    def refused(self, delay=1, neighbour_stops=False, back=True, reading=judge.POSITION_SENTINEL,
+    def refused(self, delay=1, neighbour_stops=False, back=True, reading=log.POSITION_SENTINEL,
                 joint="l_knee_pitch"):
         """20 exchanges whose statuses carry `reading` for the joint's channel; its commands the
         sentinel from `delay` exchanges after the first."""
@@ -257,9 +258,9 @@ class RefusedReading(unittest.TestCase):
             def raws(page, sequence=sequence, undriven=undriven):
                 values = list(moving(sequence)(page))
                 if page == (1, 0) and undriven:
-                    values[slot] = judge.SENTINEL
+                    values[slot] = log.SENTINEL
                     if neighbour_stops:
-                        values[2 - slot] = judge.SENTINEL
+                        values[2 - slot] = log.SENTINEL
                 return tuple(values)
 
             def positions(page, faulty=faulty):
@@ -276,23 +277,23 @@ class RefusedReading(unittest.TestCase):
         self.assertIn("1 exchange(s) after", judge.no_reading(self.refused(delay=1)))
 
     def test_a_later_stop_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "within 2 exchanges"):
+        with self.assertRaisesRegex(log.Failed, "within 2 exchanges"):
             judge.no_reading(self.refused(delay=3))
 
     def test_the_boards_other_channel_stopping_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "only the faulty joint"):
+        with self.assertRaisesRegex(log.Failed, "only the faulty joint"):
             judge.no_reading(self.refused(neighbour_stops=True))
 
     def test_never_driven_again_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "never driven again"):
+        with self.assertRaisesRegex(log.Failed, "never driven again"):
             judge.no_reading(self.refused(back=False))
 
     def test_out_of_range_reading(self):
-        outside = round(-2.2 / judge.POSITION_RAD)
+        outside = round(-2.2 / log.POSITION_RAD)
         run = self.refused(reading=outside, joint="l_ankle_pitch")
         self.assertIn("outside the joint's range", judge.out_of_range(run))
-        inside = self.refused(reading=round(-0.75 / judge.POSITION_RAD), joint="l_ankle_pitch")
-        with self.assertRaisesRegex(judge.Failed, "no fault"):
+        inside = self.refused(reading=round(-0.75 / log.POSITION_RAD), joint="l_ankle_pitch")
+        with self.assertRaisesRegex(log.Failed, "no fault"):
             judge.out_of_range(inside)
 
 
@@ -316,9 +317,9 @@ class ExtraStatuses(unittest.TestCase):
         self.assertRegex(judge.early(self.faulty(early=True)), r"\d+ early statuses")
 
     def test_a_frozen_voltage_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "held for 100 exchanges"):
+        with self.assertRaisesRegex(log.Failed, "held for 100 exchanges"):
             judge.duplicate(self.faulty(frozen=True))
-        with self.assertRaisesRegex(judge.Failed, "held for 100 exchanges"):
+        with self.assertRaisesRegex(log.Failed, "held for 100 exchanges"):
             judge.early(self.faulty(early=True, frozen=True))
 
     def test_no_extra_statuses_is_no_fault(self):
@@ -327,7 +328,7 @@ class ExtraStatuses(unittest.TestCase):
         bus.mark("fault")
         driving(bus, 100)
         bus.mark("end")
-        with self.assertRaisesRegex(judge.Failed, "no fault"):
+        with self.assertRaisesRegex(log.Failed, "no fault"):
             judge.duplicate(bus.run("duplicate"))
 
 
@@ -336,7 +337,7 @@ class OperatorStart(unittest.TestCase):
         bus = bus or Bus()
         bus.mark("start")
         for sequence in range(300):
-            bus.exchange(sequence, judge.ARM if armed_early and sequence > 200 else judge.CLEAR_FAULT)
+            bus.exchange(sequence, log.ARM if armed_early and sequence > 200 else log.CLEAR_FAULT)
         bus.mark("arm")
         for sequence in range(300, 550):
             bus.exchange(sequence, raws=lambda page: first_raw)
@@ -350,11 +351,11 @@ class OperatorStart(unittest.TestCase):
             self.start().run("waits_for_operator")))
 
     def test_armed_before_the_operator_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "before the operator armed"):
+        with self.assertRaisesRegex(log.Failed, "before the operator armed"):
             judge.waits_for_operator(self.start(armed_early=True).run("waits_for_operator"))
 
     def test_a_step_at_arming_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "a step"):
+        with self.assertRaisesRegex(log.Failed, "a step"):
             judge.waits_for_operator(self.start(first_raw=1000).run("waits_for_operator"))
 
     def test_an_unclean_restart_must_follow_a_run_that_drove(self):
@@ -364,7 +365,7 @@ class OperatorStart(unittest.TestCase):
         bus.mark("stop_post")
         self.start(bus=bus)
         self.assertIn("after kill -9", judge.unclean_restart(bus.run("unclean_restart")))
-        with self.assertRaisesRegex(judge.Failed, "no armed command"):
+        with self.assertRaisesRegex(log.Failed, "no armed command"):
             judge.unclean_restart(self.start().run("unclean_restart"))
 
     def test_systemd_kill9_disarms_before_the_restart_which_waits_for_the_operator(self):
@@ -376,7 +377,7 @@ class OperatorStart(unittest.TestCase):
         unarmed.mark("fault")
         unarmed.mark("stop_post")
         self.start(bus=unarmed)
-        with self.assertRaisesRegex(judge.Failed, "got no disarm"):
+        with self.assertRaisesRegex(log.Failed, "got no disarm"):
             judge.systemd_kill9(unarmed.run("systemd_kill9", 137))
 
 
@@ -390,7 +391,7 @@ class FootSilence(unittest.TestCase):
 
         def exchange(boards):
             nonlocal sequence
-            flags = judge.CLEAR_FAULT if sequence == disarm_at else judge.ARM
+            flags = log.CLEAR_FAULT if sequence == disarm_at else log.ARM
             bus.exchange(sequence, flags)
             for board in boards:
                 bus.foot(board, echo(sequence), right if board == 1 else (213,) * 4)
@@ -420,31 +421,31 @@ class FootSilence(unittest.TestCase):
         self.assertIn("340.8-340.8 N", verdict)
 
     def test_a_sequence_not_echoed_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "with sequence"):
+        with self.assertRaisesRegex(log.Failed, "with sequence"):
             judge.foot_silence(self.run_of(echo=lambda s: s - 1))
 
     def test_a_drive_stopped_for_the_silent_foot_fails(self):
-        with self.assertRaisesRegex(judge.Failed, "must stop no drive"):
+        with self.assertRaisesRegex(log.Failed, "must stop no drive"):
             judge.foot_silence(self.run_of(disarm_at=100))
 
     def test_forces_not_the_standing_robots_fail(self):
-        with self.assertRaisesRegex(judge.Failed, "standing robot"):
+        with self.assertRaisesRegex(log.Failed, "standing robot"):
             judge.foot_silence(self.run_of(right=(100,) * 4))
 
     def test_a_missing_frame_outside_the_silence_fails(self):
         run = self.run_of()
         first_right = next(i for i, f in enumerate(run.frames) if f.can_id == 0x301)
         del run.frames[first_right]
-        with self.assertRaisesRegex(judge.Failed, "without a foot forces frame"):
+        with self.assertRaisesRegex(log.Failed, "without a foot forces frame"):
             judge.foot_silence(run)
 
     def test_missed_frames_not_counted_or_counted_after_fail(self):
-        with self.assertRaisesRegex(judge.Failed, "did not grow"):
+        with self.assertRaisesRegex(log.Failed, "did not grow"):
             judge.foot_silence(self.run_of(missed=(0, 0, 0, 0)))
         self.assertIn("+150", judge.foot_silence(self.run_of(missed=(0, 150, 150, 150))))
-        with self.assertRaisesRegex(judge.Failed, "grew by 20"):
+        with self.assertRaisesRegex(log.Failed, "grew by 20"):
             judge.foot_silence(self.run_of(missed=(0, 10, 20, 20)))
-        with self.assertRaisesRegex(judge.Failed, "after board 1 answered again"):
+        with self.assertRaisesRegex(log.Failed, "after board 1 answered again"):
             judge.foot_silence(self.run_of(missed=(0, 60, 150, 200)))
 
 
@@ -453,13 +454,13 @@ class Parsing(unittest.TestCase):
         text = ("(1.000001) vcan0 115#0080008000800011\n"
                 "DROPCOUNT: dropped 3 CAN frames on 'vcan0' socket (total drops 3)\n"
                 "(1.000002) vcan0 12345678#00\n")
-        frames = judge.parse(text)
+        frames = log.parse(text)
         self.assertEqual(len(frames), 2)
         self.assertTrue(frames[1].extended)
-        command = judge.command(frames[0])
+        command = log.command(frames[0])
         self.assertEqual((command.board, command.page, command.armed), (5, 1, True))
-        self.assertIsNone(judge.command(frames[1]))
-        self.assertEqual(judge.dropped(text), 3)
+        self.assertIsNone(log.command(frames[1]))
+        self.assertEqual(log.dropped(text), 3)
 
 
 if __name__ == "__main__":
