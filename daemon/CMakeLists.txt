@@ -111,6 +111,20 @@ add_custom_target(config-reference
   DEPENDS jointd
   COMMENT "Writing the configuration reference into docs/configuration.md")
 
+# docs/configuration.md's plugin parameter tables, from `jointd --plugin-reference` on the
+# plugins this tree builds; the test plugin_reference_docs fails while the two differ.
+set(JOINTD_PLUGIN_REFERENCE_ARGS
+    -DBLOCK=plugin-reference -DGENERATOR=$<TARGET_FILE:jointd>
+    "-DGENERATOR_ARGS=--plugin-reference ${JOINTD_PLUGIN_BUILD_DIR}"
+    "-DSHOWN=jointd --plugin-reference build/release/plugins"
+    -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md)
+set(JOINTD_PLUGIN_REFERENCE_ARGS ${JOINTD_PLUGIN_REFERENCE_ARGS} PARENT_SCOPE)  # tests/daemon's
+add_custom_target(plugin-reference
+  COMMAND ${CMAKE_COMMAND} ${JOINTD_PLUGIN_REFERENCE_ARGS} -DMODE=update
+          -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake
+  DEPENDS jointd jointd_fam jointd_ilc jointd_pi
+  COMMENT "Writing the plugins' parameter tables into docs/configuration.md")
+
 add_subdirectory(jointctl)
 
 # The robot's link poses for the live view: the URDF's tree in orocos-kdl (Debian's

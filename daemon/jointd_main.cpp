@@ -1,13 +1,16 @@
 // jointd: the joint-control daemon. `jointd --config FILE` runs until SIGTERM; with --lockstep
 // and --duration it runs a simulated experiment to completion (CI, docs/reproducing.md).
 // `jointd --describe-config` prints the configuration reference (docs/configuration.md),
-// `jointd --describe` every loadable plugin's parameter declarations as JSON (jointd-tune).
+// `jointd --describe` every loadable plugin's parameter declarations as JSON (jointd-tune), and
+// `jointd --plugin-reference DIR` those of DIR's plugins as Markdown (docs/configuration.md).
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <span>
 
 #include "app/config_reference.hpp"
 #include "app/daemon_app.hpp"
@@ -40,12 +43,17 @@ int main(int argc, char** argv) {
   std::vector<std::string> plugin_dirs;
   bool describe_config = false;
   bool describe = false;
-  CLI::Option* config =
-      cli.add_option("-c,--config", options.config,
-                     "YAML configuration file (required unless --describe or --describe-config)")
-          ->check(CLI::ExistingFile);
+  CLI::Option* config = cli.add_option("-c,--config", options.config,
+                                       "YAML configuration file (required unless --describe, "
+                                       "--describe-config or --plugin-reference)")
+                            ->check(CLI::ExistingFile);
   cli.add_flag("--describe", describe,
                "print every loadable plugin's parameter declarations as JSON, then exit");
+  std::string plugin_reference_dir;
+  cli.add_option("--plugin-reference", plugin_reference_dir,
+                 "print the parameter tables of the plugins in this folder as Markdown "
+                 "(docs/configuration.md), then exit")
+      ->check(CLI::ExistingDirectory);
   cli.add_flag("--lockstep", options.lockstep,
                "step the simulation as fast as it runs instead of in real time");
   cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
@@ -64,7 +72,7 @@ int main(int argc, char** argv) {
       ->excludes(config);
   try {
     cli.parse(argc, argv);
-    if (!describe_config && !describe && config->count() == 0) {
+    if (!describe_config && !describe && plugin_reference_dir.empty() && config->count() == 0) {
       throw CLI::RequiredError(config->get_name());
     }
   } catch (const CLI::ParseError& e) {
@@ -74,6 +82,11 @@ int main(int argc, char** argv) {
     const std::string reference = jointd::app::config_reference(
         jointd::app::backend_config_reference(), jointd::app::backend_counter_reference());
     std::fputs(reference.c_str(), stdout);
+    return jointd::app::kExitOk;
+  }
+  if (!plugin_reference_dir.empty()) {
+    const std::filesystem::path dir = plugin_reference_dir;
+    std::fputs(jointd::loader::describe_plugins_markdown(std::span(&dir, 1)).c_str(), stdout);
     return jointd::app::kExitOk;
   }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);

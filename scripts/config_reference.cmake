@@ -1,11 +1,13 @@
 # A generated block of a doc, between its markers, is what its generator prints: by default the
 # configuration reference of DOC (docs/configuration.md), from `jointd --describe-config`; with
-# BLOCK, GENERATOR and SHOWN another block (docs/control-socket.md's method-reference). MODE=check
+# BLOCK, GENERATOR (GENERATOR_ARGS: its arguments, space-separated) and SHOWN another block
+# (docs/control-socket.md's method-reference, docs/configuration.md's plugin-reference). MODE=check
 # fails, showing the difference, when the two differ; MODE=update rewrites the block (the build
 # target named BLOCK does).
 #
 #   cmake -DJOINTD=path/to/jointd -DDOC=docs/configuration.md -DMODE=check|update -P this file
-#   cmake -DBLOCK=NAME -DGENERATOR=path -DSHOWN="what it is" -DDOC=... -DMODE=... -P this file
+#   cmake -DBLOCK=NAME -DGENERATOR=path [-DGENERATOR_ARGS="..."] -DSHOWN="what it is" -DDOC=...
+#         -DMODE=... -P this file
 if(NOT DEFINED BLOCK)
   set(BLOCK config-reference)
   set(GENERATOR ${JOINTD} --describe-config)
@@ -14,7 +16,9 @@ endif()
 set(begin_marker "<!-- ${BLOCK}:begin (generated: ${SHOWN}) -->")
 set(end_marker "<!-- ${BLOCK}:end -->")
 
-execute_process(COMMAND ${GENERATOR} OUTPUT_VARIABLE generated RESULT_VARIABLE status)
+separate_arguments(generator_args UNIX_COMMAND "${GENERATOR_ARGS}")
+execute_process(COMMAND ${GENERATOR} ${generator_args} OUTPUT_VARIABLE generated
+                RESULT_VARIABLE status)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "${SHOWN} failed (${status})")
 endif()

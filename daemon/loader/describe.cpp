@@ -121,4 +121,21 @@ std::string describe_plugins_json(std::span<const std::filesystem::path> search_
                      fmt::join(plugins, ",\n  "), fmt::join(refused, ",\n  "));
 }
 
+std::string describe_plugins_markdown(std::span<const std::filesystem::path> search_dirs) {
+  std::vector<std::string> sections;
+  for (const auto& [name, path] : plugin_files(search_dirs)) {
+    try {
+      const ControllerPlugin plugin = load_controller_plugin(path);
+      const auto& d = plugin.descriptor();
+      sections.push_back(fmt::format(
+          "### `{}`\n\n{} (runs at {}).\n\n{}", d.name, d.summary,
+          d.rate == JOINTD_RATE_JOINT ? "the joint loop's rate" : "the trajectory task's rate",
+          param_table_markdown(d)));
+    } catch (const PluginLoadError& e) {
+      sections.push_back(fmt::format("### `{}`\n\nNot loadable: {}\n", name, e.what()));
+    }
+  }
+  return fmt::format("{}", fmt::join(sections, "\n"));
+}
+
 }  // namespace jointd::loader

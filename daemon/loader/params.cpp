@@ -56,7 +56,7 @@ std::string cell(std::string_view text) {
 }
 
 std::string range_cell(const jointd_param_decl& p) {
-  const std::string or_auto = (p.flags & JOINTD_PARAM_AUTO) != 0u ? ", or auto" : "";
+  const std::string or_auto = (p.flags & JOINTD_PARAM_AUTO) != 0u ? ", `auto`" : "";
   switch (p.type) {
     case JOINTD_PARAM_BOOL:
       return "false, true";
@@ -66,7 +66,13 @@ std::string range_cell(const jointd_param_decl& p) {
     case JOINTD_PARAM_INT:
       break;
   }
-  return fmt::format("[{}, {}]{}", p.min_value, p.max_value, or_auto);
+  return fmt::format("{} .. {}{}", p.min_value, p.max_value, or_auto);  // as the config reference
+}
+
+// A limit may change at runtime only downwards (JOINTD_PARAM_LIMIT).
+const char* runtime_cell(const jointd_param_decl& p) {
+  if ((p.flags & JOINTD_PARAM_RUNTIME) == 0u) return "no";
+  return (p.flags & JOINTD_PARAM_LIMIT) != 0u ? "yes, lowered only" : "yes";
 }
 
 }  // namespace
@@ -139,13 +145,12 @@ std::string format_param_value(const jointd_param_decl& decl, double value) {
 
 std::string param_table_markdown(const jointd_controller_descriptor& descriptor) {
   std::string table =
-      "| Parameter | Type | Unit | Range | Default | Runtime | Description |\n"
+      "| key | type | default | range | unit | at runtime | meaning |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const jointd_param_decl& p : decls(descriptor)) {
-    table +=
-        fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", p.name, param_type_name(p.type),
-                    cell(p.unit), range_cell(p), cell(format_param_value(p, p.default_value)),
-                    (p.flags & JOINTD_PARAM_RUNTIME) != 0u ? "yes" : "no", cell(p.doc));
+    table += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} |\n", p.name,
+                         param_type_name(p.type), cell(format_param_value(p, p.default_value)),
+                         range_cell(p), cell(p.unit), runtime_cell(p), cell(p.doc));
   }
   return table;
 }

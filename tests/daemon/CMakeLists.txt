@@ -53,6 +53,12 @@ add_test(NAME config_reference_docs
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md -DMODE=check
                  -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake)
 
+# ... and its plugin parameter tables what `jointd --plugin-reference` prints from the plugins'
+# declarations (rewrite them with `cmake --build build/release --target plugin-reference`).
+add_test(NAME plugin_reference_docs
+         COMMAND ${CMAKE_COMMAND} ${JOINTD_PLUGIN_REFERENCE_ARGS} -DMODE=check
+                 -P ${PROJECT_SOURCE_DIR}/scripts/config_reference.cmake)
+
 jointd_add_test(learned_tables_test SOURCES learned_tables_test.cpp LIBS jointd_local_daemon)
 target_compile_definitions(learned_tables_test PRIVATE JOINTD_BINARY="$<TARGET_FILE:jointd>")
 add_dependencies(learned_tables_test jointd jointd_fam jointd_pi)

@@ -133,12 +133,12 @@ TEST_F(Params, TextRoundTripsThroughFormat) {
 TEST_F(Params, MarkdownTableHasARowPerParameter) {
   EXPECT_EQ(
       param_table_markdown(d()),
-      "| Parameter | Type | Unit | Range | Default | Runtime | Description |\n"
+      "| key | type | default | range | unit | at runtime | meaning |\n"
       "|---|---|---|---|---|---|---|\n"
-      "| `gain` | double | V/(rad/s) | [0, 100] | 10 | yes | proportional gain \\| escaped |\n"
-      "| `queue_ticks` | int | ticks | [0, 50] | 12 | no | queue length |\n"
-      "| `frozen` | bool |  | false, true | false | yes | freeze learning |\n"
-      "| `mode` | enum |  | `slow`, `fast` | fast | yes | update rule |\n");
+      "| `gain` | double | 10 | 0 .. 100 | V/(rad/s) | yes | proportional gain \\| escaped |\n"
+      "| `queue_ticks` | int | 12 | 0 .. 50 | ticks | no | queue length |\n"
+      "| `frozen` | bool | false | false, true |  | yes | freeze learning |\n"
+      "| `mode` | enum | fast | `slow`, `fast` |  | yes | update rule |\n");
 }
 
 // The message the daemon's YAML layer passes on, from the real PI plugin's declarations.
@@ -153,6 +153,10 @@ TEST(ParamsOnPi, OutOfRangeGainNamesControllerParameterRangeAndUnit) {
   for (const char* name : {"kp", "ki", "output_limit", "anti_windup", "tracking_gain"}) {
     EXPECT_NE(table.find(std::string("| `") + name + "` |"), std::string::npos) << name;
   }
+  // A limit may only be lowered while the controller runs (JOINTD_PARAM_LIMIT).
+  EXPECT_NE(table.find("| `output_limit` | double | 24 | 0 .. 48 | V | yes, lowered only |"),
+            std::string::npos)
+      << table;
 }
 
 }  // namespace
