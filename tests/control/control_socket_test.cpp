@@ -180,19 +180,25 @@ TEST(ControlSocket, EightClientsSendingAThousandRequestsGetEveryAnswer) {
 TEST(ControlSocket, StatsAndTheReportShowTheBackendsCounters) {
   TempDir dir;
   const fs::path report = dir.path() / "report.json";
-  // The mock joints through the board protocol: the CAN host's counters.
+  // The mock joints through the board protocol: the CAN host's counters. The test stops the
+  // daemon itself (the duration only bounds a hung run), and counts ticks, not seconds: on a
+  // loaded machine a real-time loop skips the periods it overran.
   Daemon daemon(dir, dir.config("", "hal: {backend: can_sim, can_sim: {inner: mock}}\n"),
-                {"--duration", "1.5", "--report", report.string()});
+                {"--duration", "60", "--report", report.string()});
   auto client = connect(dir.socket());
   ASSERT_TRUE(client);
-  wait_for_time(*client, 0.5);
+  while (ticks(*client) < 125) std::this_thread::sleep_for(20ms);
   const Json stats = result_of(client->call("stats"));
   ASSERT_TRUE(stats.contains("backend")) << stats;
-  EXPECT_GT(stats["backend"]["exchanges"].get<std::uint64_t>(), 100u);
+  // One exchange with the boards a tick.
+  EXPECT_GE(stats["backend"]["exchanges"].get<std::uint64_t>(), stats["ticks"].get<std::uint64_t>())
+      << stats;
   for (const char* key : {"late_replies", "duplicate_replies", "missing_readings", "safe_entries",
                           "recoveries", "latches", "arming_faults"}) {
     EXPECT_EQ(stats["backend"][key], 0) << key;
   }
+  std::this_thread::sleep_for(100ms);  // a few more exchanges for the report than for `stats`
+  EXPECT_EQ(result_of(client->call("daemon.stop"))["stopping"], true);
   client.reset();
   const Outcome out = daemon.wait();
   ASSERT_EQ(out.exit_code, 0) << out.output;
