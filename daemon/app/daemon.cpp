@@ -342,7 +342,8 @@ void Daemon::drain() {
     if (server_) server_->publish("cycles", service_->cycle_notification(record));
     walked_.add(record.gait);
     if (wanted(live::kCycles)) {
-      publish(live::kCycles, record.end_time, live::cycle_message(record, joint_names_, walked_));
+      publish(live::kCycles, record.end_time,
+              live::cycle_message(record, joint_names_, walked_.total()));
     }
   });
   const bool supervisor_wanted = wanted(live::kSupervisor);

@@ -149,7 +149,7 @@ class Daemon {
   std::vector<hal::FootInfo> feet_;                  // the backend's, for the live view's messages
   std::optional<live::RobotPoses> robot_poses_;      // with hal.urdf
   std::optional<live::BalanceScene> balance_scene_;  // with it and the backend's feet
-  live::WalkTotals walked_;                          // the cycles' steps and distance so far
+  core::WalkTotals walked_;                          // the cycles' steps and distance so far
   std::uint64_t live_start_ns_ = 0;                  // the loop's time 0 on the Unix clock
   std::unique_ptr<core::ControlLoop> loop_;
   std::optional<tables::LearnerGateway> learners_;

@@ -55,16 +55,10 @@ void RunReport::add(const core::CycleRecord& record) {
 }
 
 std::optional<GaitSummary> RunReport::gait() const {
-  GaitSummary out;
-  double error_sq = 0;
-  for (const core::CycleGait& g : cycle_gait_) {
-    out.distance += g.distance;
-    out.steps += g.steps;
-    out.zmp_measured_s += g.zmp_measured_s;
-    error_sq += g.zmp_error * g.zmp_error * g.zmp_measured_s;
-  }
+  core::WalkTotals walk;
+  for (const core::CycleGait& g : cycle_gait_) walk.add(g);
+  const GaitSummary out = walk.total();
   if (out.steps == 0) return std::nullopt;
-  if (out.zmp_measured_s > 0) out.zmp_error = std::sqrt(error_sq / out.zmp_measured_s);
   return out;
 }
 

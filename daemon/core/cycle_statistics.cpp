@@ -98,4 +98,17 @@ void CycleStatistics::discard() noexcept {
   cop_sum_x_ = cop_sum_y_ = cop_sum_sq_ = 0;
 }
 
+void WalkTotals::add(const CycleGait& cycle) noexcept {
+  sum_.distance += cycle.distance;
+  sum_.steps += cycle.steps;
+  sum_.zmp_measured_s += cycle.zmp_measured_s;
+  error_sq_s_ += cycle.zmp_error * cycle.zmp_error * cycle.zmp_measured_s;
+}
+
+CycleGait WalkTotals::total() const noexcept {
+  CycleGait out = sum_;
+  if (out.zmp_measured_s > 0) out.zmp_error = std::sqrt(error_sq_s_ / out.zmp_measured_s);
+  return out;
+}
+
 }  // namespace jointd::core

@@ -85,6 +85,19 @@ struct CycleGait {
   }
 };
 
+// The walk so far, summed from its cycles: distance and steps added, the ZMP error's RMS over all
+// the measured single support (each cycle's weighted by its time). The run report and the live
+// view's cycles channel both sum this way.
+class WalkTotals {
+ public:
+  void add(const CycleGait& cycle) noexcept;
+  [[nodiscard]] CycleGait total() const noexcept;
+
+ private:
+  CycleGait sum_;
+  double error_sq_s_ = 0;  // m² s
+};
+
 // RMS and largest tracking error (rad) of each joint over one motion cycle, at 50 Hz.
 struct CycleRecord {
   std::uint64_t cycle = 0;   // of its motion: counts from 0 again at each start or switch

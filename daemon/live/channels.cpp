@@ -335,13 +335,8 @@ std::string joints_message(const core::TelemetryRow& row, std::span<const std::s
       .dump();
 }
 
-void WalkTotals::add(const core::CycleGait& cycle) noexcept {
-  steps += cycle.steps;
-  distance += cycle.distance;
-}
-
 std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names,
-                          const WalkTotals& walked) {
+                          const core::CycleGait& walked) {
   Json joints = Json::array();
   for (std::size_t j = 0; j < record.joint_count && j < names.size(); ++j) {
     joints.push_back(Json{{"name", names[j]},

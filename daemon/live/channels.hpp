@@ -62,17 +62,11 @@ struct LogLine {
 // backend has them (`feet`: Backend::feet(), the row's order).
 std::string joints_message(const core::TelemetryRow& row, std::span<const std::string> names,
                            std::span<const hal::FootInfo> feet);
-// The walk so far: every cycle's steps and distance, summed as the run report sums them.
-struct WalkTotals {
-  std::uint64_t steps = 0;
-  double distance = 0;  // m
-  void add(const core::CycleGait& cycle) noexcept;
-};
-
 // /jointd/cycles: one finished cycle's RMS and largest error per joint, its balance where the
-// feet are measured and, a gait's, its walk with `walked` (this cycle included).
+// feet are measured and, a gait's, its walk with `walked` (core::WalkTotals::total(), this cycle
+// included).
 std::string cycle_message(const core::CycleRecord& record, std::span<const std::string> names,
-                          const WalkTotals& walked);
+                          const core::CycleGait& walked);
 // /jointd/log: foxglove.Log.
 std::string log_message(const LogLine& line);
 // /jointd/supervisor: one decision of the learning supervisor; `names` by joint index.

@@ -138,5 +138,21 @@ TEST(CycleStatistics, GaitOfACycle) {
   EXPECT_NEAR(record.gait.zmp_measured_s, 0.008, 1e-12);
 }
 
+// The run report's and the live view's walk: cycles added, the ZMP error's RMS over all the
+// measured time (a short cycle weighs less), nothing measured leaving it 0.
+TEST(WalkTotals, AddsTheCyclesAndWeighsTheirZmpErrorByTheTimeMeasured) {
+  WalkTotals walk;
+  EXPECT_EQ(walk.total().steps, 0u);
+  EXPECT_EQ(walk.total().zmp_error, 0.0);
+  walk.add(CycleGait{.distance = 0.16, .steps = 2, .zmp_error = 0.010, .zmp_measured_s = 0.9});
+  walk.add(CycleGait{.distance = 0.17, .steps = 2, .zmp_error = 0.020, .zmp_measured_s = 0.3});
+  walk.add(CycleGait{.distance = 0.01, .steps = 0, .zmp_error = 0, .zmp_measured_s = 0});
+  const CycleGait total = walk.total();
+  EXPECT_EQ(total.steps, 4u);
+  EXPECT_NEAR(total.distance, 0.34, 1e-12);
+  EXPECT_NEAR(total.zmp_measured_s, 1.2, 1e-12);
+  EXPECT_NEAR(total.zmp_error, std::sqrt((0.01 * 0.01 * 0.9 + 0.02 * 0.02 * 0.3) / 1.2), 1e-12);
+}
+
 }  // namespace
 }  // namespace jointd::core
