@@ -34,6 +34,44 @@ void set_up_logging(const std::string& level) {
   spdlog::set_default_logger(logger);
 }
 
+// What to print instead of running: the config reference, the plugins' declarations as JSON, or
+// one folder's plugins' parameter tables as Markdown.
+struct Descriptions {
+  bool config = false;
+  bool plugins_json = false;
+  std::string plugin_reference_dir;
+  bool asked() const { return config || plugins_json || !plugin_reference_dir.empty(); }
+};
+
+void add_description_options(CLI::App& cli, Descriptions& describe, CLI::Option* config) {
+  cli.add_flag("--describe", describe.plugins_json,
+               "print every loadable plugin's parameter declarations as JSON, then exit");
+  cli.add_option("--plugin-reference", describe.plugin_reference_dir,
+                 "print the parameter tables of the plugins in this folder as Markdown "
+                 "(docs/configuration.md), then exit")
+      ->check(CLI::ExistingDirectory);
+  cli.add_flag("--describe-config", describe.config,
+               "print the reference of the config sections and counters as Markdown, then exit")
+      ->excludes(config);
+}
+
+int print_descriptions(const Descriptions& describe,
+                       std::vector<std::filesystem::path> plugin_dirs) {
+  if (describe.config) {
+    std::fputs(jointd::app::config_reference(jointd::app::backend_config_reference(),
+                                             jointd::app::backend_counter_reference())
+                   .c_str(),
+               stdout);
+  } else if (!describe.plugin_reference_dir.empty()) {
+    const std::filesystem::path dir = describe.plugin_reference_dir;
+    std::fputs(jointd::loader::describe_plugins_markdown(std::span(&dir, 1)).c_str(), stdout);
+  } else {
+    for (auto& dir : jointd::app::default_plugin_dirs()) plugin_dirs.push_back(std::move(dir));
+    std::fputs(jointd::loader::describe_plugins_json(plugin_dirs).c_str(), stdout);
+  }
+  return jointd::app::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,19 +79,12 @@ int main(int argc, char** argv) {
   jointd::app::RunOptions options;
   std::string log_level = "info";
   std::vector<std::string> plugin_dirs;
-  bool describe_config = false;
-  bool describe = false;
+  Descriptions describe;
   CLI::Option* config = cli.add_option("-c,--config", options.config,
                                        "YAML configuration file (required unless --describe, "
                                        "--describe-config or --plugin-reference)")
                             ->check(CLI::ExistingFile);
-  cli.add_flag("--describe", describe,
-               "print every loadable plugin's parameter declarations as JSON, then exit");
-  std::string plugin_reference_dir;
-  cli.add_option("--plugin-reference", plugin_reference_dir,
-                 "print the parameter tables of the plugins in this folder as Markdown "
-                 "(docs/configuration.md), then exit")
-      ->check(CLI::ExistingDirectory);
+  add_description_options(cli, describe, config);
   cli.add_flag("--lockstep", options.lockstep,
                "step the simulation as fast as it runs instead of in real time");
   cli.add_option("--duration", options.duration_s, "stop after this many seconds (0 = never)")
@@ -67,35 +98,14 @@ int main(int argc, char** argv) {
                  "cycles at the end that count as steady state in the report");
   cli.add_flag("--check", options.check_only, "validate the configuration and plugins, then exit");
   cli.add_option("--log-level", log_level, "trace, debug, info, warn, error");
-  cli.add_flag("--describe-config", describe_config,
-               "print the reference of the config sections and counters as Markdown, then exit")
-      ->excludes(config);
   try {
     cli.parse(argc, argv);
-    if (!describe_config && !describe && plugin_reference_dir.empty() && config->count() == 0) {
-      throw CLI::RequiredError(config->get_name());
-    }
+    if (!describe.asked() && config->count() == 0) throw CLI::RequiredError(config->get_name());
   } catch (const CLI::ParseError& e) {
     return cli.exit(e) == 0 ? 0 : jointd::app::kExitConfigError;
   }
-  if (describe_config) {
-    const std::string reference = jointd::app::config_reference(
-        jointd::app::backend_config_reference(), jointd::app::backend_counter_reference());
-    std::fputs(reference.c_str(), stdout);
-    return jointd::app::kExitOk;
-  }
-  if (!plugin_reference_dir.empty()) {
-    const std::filesystem::path dir = plugin_reference_dir;
-    std::fputs(jointd::loader::describe_plugins_markdown(std::span(&dir, 1)).c_str(), stdout);
-    return jointd::app::kExitOk;
-  }
   for (const auto& dir : plugin_dirs) options.plugin_dirs.emplace_back(dir);
-  if (describe) {
-    auto dirs = options.plugin_dirs;
-    for (auto& dir : jointd::app::default_plugin_dirs()) dirs.push_back(std::move(dir));
-    std::fputs(jointd::loader::describe_plugins_json(dirs).c_str(), stdout);
-    return jointd::app::kExitOk;
-  }
+  if (describe.asked()) return print_descriptions(describe, options.plugin_dirs);
   set_up_logging(log_level);
   return jointd::app::run_daemon(options, jointd::app::backend_registry());
 }
