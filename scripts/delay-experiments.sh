@@ -3,13 +3,16 @@
 # RESULTS (default results/delay/), one report per run, then scripts/delay_table.py prints their
 # tables.
 #
-#   scripts/delay-experiments.sh [sweep|auto|all] [RESULTS]
+#   scripts/delay-experiments.sh [sweep|joints|auto|all] [RESULTS]
 #
 # sweep: the crouch (19 cycles) with the simulated bus's delay set to 0, 1, 2, 4 and 6 ticks each
 # way (hal.sim.can), and at each the default FAM without its leak with the actuator queue swept
 # over QUEUES (default 0 2 4 ... 16 20 24: the one learner whose figures the queue moves, section
 # 3), the default FAM and the ILC over FLAT_QUEUES (default 0 12 24: the sweeps of sections 4 and
 # 10 are flat), each also on `auto`.
+# joints: the crouch on the shipped bus (2 ticks each way), the default FAM without its leak with
+# one joint pair's queue (both hips, both knees or both ankles) swept over JOINT_QUEUES (default
+# 0 4 8 ... 32) and the others' at 12: each joint's own best queue, against its measured delay.
 # auto: the crouch, the 5 kg load and stepping in place (19 cycles each) with the default FAM and
 # the ILC, hand-set (12 ticks) against `auto`, on the shipped bus (2 ticks each way).
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
@@ -21,6 +24,7 @@ jointd=$(realpath "${JOINTD:-build/release/daemon/jointd}")
 jobs=${JOBS:-2}
 queues=${QUEUES:-0 2 4 6 8 10 12 14 16 20 24}
 flat_queues=${FLAT_QUEUES:-0 12 24}
+joint_queues=${JOINT_QUEUES:-0 4 8 12 16 20 24 28 32}
 repo=$(pwd)
 mkdir -p "$out/configs"
 
@@ -58,6 +62,18 @@ $(delay_yaml "$learner" "$queue")") 154"
         done
       done
     done
+  fi
+  if [[ $what == joints || $what == all ]]; then
+    for joint in hip knee ankle; do
+      for queue in $joint_queues; do
+        local name=joint-$joint-q$queue
+        # Joint keys after the groups' (layers apply in file order).
+        echo "$name $(config "$name" "include: $repo/config/experiments/crouch-fam-noleak.yaml
+joints: {settings: {l_${joint}_pitch: {fam: {actuator_delay_ticks: $queue}}, r_${joint}_pitch: {fam: {actuator_delay_ticks: $queue}}}}") 154"
+      done
+    done
+    echo "joint-all-qauto $(config joint-all-qauto "include: $repo/config/experiments/crouch-fam-noleak.yaml
+$(delay_yaml fam auto)") 154"
   fi
   if [[ $what == auto || $what == all ]]; then
     for motion in crouch load walk; do

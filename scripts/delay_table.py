@@ -72,6 +72,39 @@ def sweep(runs):
     print()
 
 
+def per_joint(runs):
+    print("## Per joint: the leak-free FAM, one joint pair's queue swept, the others' at 12; "
+          "that joint's steady RMS (deg, both legs' mean)\n")
+    pattern = re.compile(r"joint-(hip|knee|ankle)-q(\d+)$")
+    table = {}
+    for name, run in runs.items():
+        m = pattern.match(name)
+        if m:
+            table.setdefault(m[1], {})[int(m[2])] = run
+    if not table:
+        return
+    queues = sorted({q for row in table.values() for q in row})
+    auto = runs.get("joint-all-qauto")
+    print("| joint | " + " | ".join(str(q) for q in queues) +
+          " | best | plateau (1 %) | measured on auto (confidence) | on auto |")
+    print("|---|" + "---|" * len(queues) + "---|---|---|---|")
+    for joint in JOINTS:
+        kind = joint.split("_")[0]
+        row = table.get(kind)
+        if not row:
+            continue
+        rms = {q: row[q]["legs"][joint] for q in row if not row[q]["fell"]}
+        cells = [f"{row[q]['legs'][joint]:.4f}" + (" (fell)" if row[q]["fell"] else "")
+                 if q in row else "" for q in queues]
+        best = min(rms, key=rms.get) if rms else "-"
+        plateau = [q for q in rms if rms[q] <= rms[best] * 1.01] if rms else []
+        span = f"{min(plateau)}–{max(plateau)}" if plateau else "-"
+        measured = estimates(auto)[JOINTS.index(joint)] if auto else "-"
+        on_auto = f"{auto['legs'][joint]:.4f}" if auto else "-"
+        print(f"| {kind} | " + " | ".join(cells) + f" | {best} | {span} | {measured} | {on_auto} |")
+    print()
+
+
 def hand_vs_auto(runs):
     print("## Hand-set (12 ticks) against auto; steady RMS (deg), both legs' mean\n")
     print("| motion | learner | delay | hip | knee | ankle | pitch mean square | "
@@ -104,6 +137,7 @@ def main():
     folder = pathlib.Path(sys.argv[1])
     runs = {p.stem: load(p) for p in sorted(folder.glob("*.json"))}
     sweep(runs)
+    per_joint(runs)
     hand_vs_auto(runs)
 
 

@@ -154,6 +154,9 @@ class FamController : public learned::TableLearner<FamController> {
     in.learn = moving && !frozen && delay_.known();
     in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
+    // The loop's answer is measured to the table's feed-forward: the part of the correction that
+    // follows the error (its error axis) is the error's effect, not its cause.
+    if (delay_.is_auto()) delay_.applied(learner_->table().evaluate(in.phase, 0.0));
   }
   bool delay_estimate(jointd_delay_estimate& out) const noexcept { return delay_.report(out); }
 

@@ -129,7 +129,9 @@ class IlcController : public learned::TableLearner<IlcController> {
     in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
     in.cycle = io.motion_cycle;
     in.rate_scale = plugin::learning_rate_scale(io.flags);
-    io.position_correction += learner_->step(in);
+    const double correction = learner_->step(in);
+    delay_.applied(correction);
+    io.position_correction += correction;
   }
   bool delay_estimate(jointd_delay_estimate& out) const noexcept { return delay_.report(out); }
 

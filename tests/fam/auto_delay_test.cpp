@@ -83,14 +83,25 @@ const loader::ControllerPlugin& plugin_named(const char* name) {
 class PluginOnPlant {
  public:
   PluginOnPlant(const char* controller, const char* delay_param, std::size_t plant_delay)
-      : d_(plugin_named(controller).descriptor()),
-        values_(loader::default_param_values(d_)),
-        plant_([&] {
+      : PluginOnPlant(controller, delay_param, [&] {
           DelayedJointPlant::Config config;
           config.delay_ticks = plant_delay;
           return config;
-        }()) {
+        }()) {}
+  PluginOnPlant(const char* controller, const char* delay_param,
+                const DelayedJointPlant::Config& plant)
+      : d_(plugin_named(controller).descriptor()),
+        values_(loader::default_param_values(d_)),
+        plant_(plant) {
     EXPECT_EQ(loader::set_param(d_, values_, delay_param, std::string_view("auto")), "");
+    if (std::string(controller) == "fam") {
+      // The project's default FAM (config/fam-default.yaml): its correction follows the phase.
+      for (const auto& [name, value] :
+           {std::pair{"error_sets", "2"}, std::pair{"alpha", "0.5"},
+            std::pair{"alpha_mode", "per_cycle"}, std::pair{"update_rule", "weighted"}}) {
+        EXPECT_EQ(loader::set_param(d_, values_, name, std::string_view(value)), "") << name;
+      }
+    }
     const jointd_create_info info{"l_knee_pitch", DelayedJointPlant::kTrajectoryDt};
     self_ = d_.create(&info);
     std::array<char, 256> err{};
@@ -142,6 +153,44 @@ class PluginOnPlant {
   jointd_joint_signals io_{};
 };
 
+// AnswerLag on a known loop: a cyclic motion of 400 ticks whose error repeats, a correction that
+// changes from cycle to cycle (its first two harmonics, as a learner's table changes), and a loop
+// answering it `dead` ticks late through a first-order lag of `lag` ticks. The estimate is the
+// delay at which the correction's change explains the error's, at the correction's frequencies:
+// about dead + lag (the centroid of this discrete lag of 10 ticks is 9.5), not the dead time.
+std::uint32_t answer_of_loop(std::uint32_t dead, double lag) {
+  plugin::AnswerLag answer;
+  answer.restart(plugin::AutoDelay::kMaxLag);
+  constexpr int kTicks = 400;
+  std::vector<double> sent;  // the correction of every tick
+  double answered = 0;       // the loop's output
+  const double pole = std::exp(-1.0 / lag);
+  jointd_joint_signals io{};
+  io.flags = JOINTD_SIGNAL_MOTION_ACTIVE;
+  for (int t = 0; t < 3 * kTicks; ++t) {
+    const int cycle = t / kTicks;
+    const double w = 2 * std::numbers::pi * (t % kTicks) / kTicks;
+    const double in_force = t >= static_cast<int>(dead) ? sent[t - dead] : 0.0;  // dead >= 1
+    answered = pole * answered + (1 - pole) * in_force;
+    io.motion_cycle = static_cast<std::uint64_t>(cycle);
+    io.position_desired = 0.3 * std::sin(w);
+    io.position_measured = io.position_desired - (0.02 * std::cos(w) - answered);
+    answer.observe(io, t > 0 ? sent.back() : 0.0);
+    sent.push_back(cycle * 0.01 * (std::sin(w) + 0.5 * std::sin(2 * w + 1)));
+  }
+  plugin::DelayEstimate e;
+  EXPECT_TRUE(answer.correlation().peak(plugin::AutoDelay::kMinSamples, e));
+  EXPECT_GT(e.confidence, 0.9);
+  return e.delay_ticks;
+}
+
+TEST(AnswerLag, IsTheDeadTimePlusTheLoopsLagToATick) {
+  EXPECT_NEAR(answer_of_loop(5, 0.01), 5.0, 1.0) << "a pure delay";
+  EXPECT_NEAR(answer_of_loop(12, 0.01), 12.0, 1.0) << "a pure delay";
+  EXPECT_NEAR(answer_of_loop(1, 10), 1 + 9.5, 1.0) << "a first-order loop";
+  EXPECT_NEAR(answer_of_loop(4, 10), 4 + 9.5, 1.0) << "a first-order loop";
+}
+
 TEST(AutoDelay, BothLearnersMeasureThePlantAndLearnOnlyOnceTheyHave) {
   for (const auto& [controller, param] :
        {std::pair{"fam", "actuator_delay_ticks"}, std::pair{"ilc", "lead_ticks"}}) {
@@ -156,15 +205,28 @@ TEST(AutoDelay, BothLearnersMeasureThePlantAndLearnOnlyOnceTheyHave) {
       EXPECT_EQ(e.count, 1u);
       EXPECT_EQ(e.cycle, 1u);
       EXPECT_EQ(e.delay_ticks, measure(delay).delay_ticks)
-          << controller << " on the " << delay << "-tick plant measures what the estimator does";
+          << controller << " on the " << delay << "-tick plant learns first with the dead time";
+      const std::uint32_t dead_time = e.delay_ticks;
       learner.run_cycles(2);
       EXPECT_GT(learner.updates(), 0u) << controller << " learns once the delay is measured";
-      // A roll-back (the supervisor's) starts a new measurement, closed by the next cycle's start.
+      // Then the loop's answer to its changing correction replaces the dead time.
+      for (int cycle = 0; cycle < 6 && e.count < 2; ++cycle) {
+        learner.run_cycles(1);
+        ASSERT_TRUE(learner.estimate(e));
+      }
+      EXPECT_EQ(e.count, 2u) << controller << ": the loop's answer measured";
+      EXPECT_GT(e.delay_ticks, dead_time)
+          << controller << ": the answer is later than the dead time";
+      EXPECT_GE(e.confidence, plugin::AutoDelay::kMinAnswerCorrelation);
+      // A roll-back (the supervisor's) starts a new measurement: its trial cycle against the one
+      // rolled back from, then the cycles after until one correlates.
       learner.d().learner->rollback(learner.self());
-      learner.run_cycles(1);
-      learner.tick();
-      ASSERT_TRUE(learner.estimate(e));
-      EXPECT_EQ(e.count, 2u) << controller << ": measured again after the roll-back";
+      for (int cycle = 0; cycle < 3 && e.count < 3; ++cycle) {
+        learner.run_cycles(1);
+        ASSERT_TRUE(learner.estimate(e));
+      }
+      EXPECT_EQ(e.count, 3u) << controller << " on the " << delay
+                             << "-tick plant: measured again after the roll-back";
     }
   }
 }
@@ -178,14 +240,15 @@ TEST(AutoDelay, TicksEstimatesAndRollBacksAllocateNothing) {
     std::size_t allocations = 0;
     {
       const AllocationScope scope;
-      learner.run_cycles(3);  // the window, the estimate at cycle 1's start, learning after
+      // The window, the dead time at cycle 1's start, learning after, the loop's answer.
+      learner.run_cycles(8);
       learner.d().learner->rollback(learner.self());
       learner.run_cycles(2);
       learner.estimate(e);
       allocations = scope.count();
     }
     EXPECT_EQ(allocations, 0u) << controller;
-    EXPECT_EQ(e.count, 2u) << controller;
+    EXPECT_EQ(e.count, 3u) << controller << ": the dead time, the answer, the roll-back's";
   }
 }
 

@@ -25,28 +25,91 @@ struct DelayEstimate {
   std::uint32_t samples = 0;      // ticks the window held
 };
 
-class DelayEstimator {
+// The normalised cross-correlation of a command and a later response over lags 1..max_lag, and
+// its peak. [RT]: O(max_lag) a sample and a search, no allocation.
+class LagCorrelation {
  public:
   static constexpr std::size_t kMaxLag = kMaxDelayTicks;
 
-  // [RT] Starts a new window over lags 1..max_lag (at most kMaxLag); the last estimate stays
-  // until the window gives one.
+  // [RT] A new window over lags 1..max_lag (at most kMaxLag).
   void restart(std::uint32_t max_lag) noexcept {
     max_lag_ = max_lag < kMaxLag ? max_lag : kMaxLag;
-    history_.clear();
-    history_ticks_ = 0;
+    break_history();
     cross_.fill(0);
     command_energy_.fill(0);
     response_energy_ = 0;
     samples_ = 0;
+  }
+  // [RT] The commands so far are not followed by the next responses (a gap in the signals).
+  void break_history() noexcept {
+    history_.clear();
+    history_ticks_ = 0;
+  }
+  // [RT] `command` is the newest (lag 1 of `response`). A sample counts once max_lag commands are
+  // known, so that every lag is summed over the same samples.
+  void add(double command, double response) noexcept {
+    history_.push(command);
+    if (history_ticks_ < max_lag_) {
+      ++history_ticks_;
+      return;
+    }
+    for (std::size_t lag = 1; lag <= max_lag_; ++lag) {
+      double sent = 0;
+      history_.delayed(lag - 1, sent);
+      cross_[lag] += sent * response;
+      command_energy_[lag] += sent * sent;
+    }
+    response_energy_ += response * response;
+    ++samples_;
+  }
+  // [RT] The peak over the window, when it held at least `min_samples` in which both signals
+  // changed. O(max_lag).
+  bool peak(std::uint32_t min_samples, DelayEstimate& out) const noexcept {
+    if (samples_ < min_samples || !(response_energy_ > 0)) return false;
+    double best = -2;
+    std::uint32_t best_lag = 0;
+    for (std::size_t lag = 1; lag <= max_lag_; ++lag) {
+      if (!(command_energy_[lag] > 0)) continue;
+      const double r = cross_[lag] / std::sqrt(command_energy_[lag] * response_energy_);
+      if (r > best) {
+        best = r;
+        best_lag = static_cast<std::uint32_t>(lag);
+      }
+    }
+    if (best_lag == 0) return false;
+    out = DelayEstimate{best_lag, best, samples_};
+    return true;
+  }
+  std::uint32_t samples() const noexcept { return samples_; }
+  std::uint32_t max_lag() const noexcept { return max_lag_; }
+
+ private:
+  DelayLine<double, kMaxLag> history_;  // the commands, newest first
+  std::array<double, kMaxLag + 1> cross_{};
+  std::array<double, kMaxLag + 1> command_energy_{};
+  double response_energy_ = 0;
+  std::uint32_t max_lag_ = kMaxLag;
+  std::uint32_t history_ticks_ = 0;
+  std::uint32_t samples_ = 0;
+};
+
+// The dead time: the lag of the peak correlation of the command's and the response's second
+// differences.
+class DelayEstimator {
+ public:
+  static constexpr std::size_t kMaxLag = LagCorrelation::kMaxLag;
+
+  // [RT] Starts a new window over lags 1..max_lag (at most kMaxLag); the last estimate stays
+  // until the window gives one.
+  void restart(std::uint32_t max_lag) noexcept {
+    correlation_.restart(max_lag);
     have_last_ = false;
     differenced_ = 0;
   }
 
   // [RT] One tick: `command` is what the last tick sent (in force since then), `response` what is
   // measured now. Lag k pairs this response's second difference with that of the command sent k
-  // ticks ago (k >= 1). A tick counts once max_lag of the command's are known, so that every lag
-  // is summed over the same ticks.
+  // ticks ago (k >= 1).
   void observe(double command, double response) noexcept {
     if (!std::isfinite(command) || !std::isfinite(response)) return;
     const bool had_last = have_last_;
@@ -60,71 +123,113 @@ class DelayEstimator {
     last_response_slope_ = response_slope;
     have_last_ = true;
     if (!had_last || ++differenced_ < 2) return;
-    history_.push(command_change);
-    if (history_ticks_ < max_lag_) {
-      ++history_ticks_;
-      return;
-    }
-    for (std::size_t lag = 1; lag <= max_lag_; ++lag) {
-      double sent = 0;
-      history_.delayed(lag - 1, sent);
-      cross_[lag] += sent * change;
-      command_energy_[lag] += sent * sent;
-    }
-    response_energy_ += change * change;
-    ++samples_;
+    correlation_.add(command_change, change);
   }
 
   // [RT] Closes the window: true, with the estimate, when it held at least `min_samples` ticks
   // in which both signals changed; the window then restarts. O(max_lag).
   bool finish(std::uint32_t min_samples) noexcept {
-    if (samples_ < min_samples || !(response_energy_ > 0)) return false;
-    double best = -2;
-    std::uint32_t best_lag = 0;
-    for (std::size_t lag = 1; lag <= max_lag_; ++lag) {
-      if (!(command_energy_[lag] > 0)) continue;
-      const double r = cross_[lag] / std::sqrt(command_energy_[lag] * response_energy_);
-      if (r > best) {
-        best = r;
-        best_lag = static_cast<std::uint32_t>(lag);
-      }
-    }
-    if (best_lag == 0) return false;
-    estimate_ = DelayEstimate{best_lag, best, samples_};
+    if (!correlation_.peak(min_samples, estimate_)) return false;
     ++estimates_;
-    restart(max_lag_);
+    restart(correlation_.max_lag());
     return true;
   }
 
-  std::uint32_t samples() const noexcept { return samples_; }
+  std::uint32_t samples() const noexcept { return correlation_.samples(); }
   // The last estimate; estimates() counts them (0: none yet).
   const DelayEstimate& estimate() const noexcept { return estimate_; }
   std::uint32_t estimates() const noexcept { return estimates_; }
 
  private:
-  DelayLine<double, kMaxLag> history_;  // the command's second differences, newest first
-  std::array<double, kMaxLag + 1> cross_{};
-  std::array<double, kMaxLag + 1> command_energy_{};
-  double response_energy_ = 0;
+  LagCorrelation correlation_;
   double last_command_ = 0;
   double last_response_ = 0;
   double last_command_slope_ = 0;
   double last_response_slope_ = 0;
   std::uint32_t differenced_ = 0;
-  std::uint32_t max_lag_ = kMaxLag;
-  std::uint32_t history_ticks_ = 0;
-  std::uint32_t samples_ = 0;
   bool have_last_ = false;
   DelayEstimate estimate_;
   std::uint32_t estimates_ = 0;
 };
 
-// A learner's measured actuator delay (an `auto` parameter, JOINTD_PARAM_AUTO): from the velocity
-// set-point the loop formed in the last tick (io.velocity_setpoint as a trajectory-rate stage
-// finds it) and the velocity measured now, over a window that starts at activation and closes at
-// the end of the first motion cycle — the settle and the supervisor's warm-up — or, after a
-// roll-back, at the end of the trial cycle. It measures whether or not the parameter is auto, so
-// a hand-set value can be compared with what it would measure.
+// The closed loop's answer to a change of the learner's own correction. The motion repeats, so
+// from one cycle to the next the change of the error at a tick of the cycle is the loop's answer
+// to the changes of the correction before it (the learner's learning, a roll-back's) and to
+// whatever else changed (a coupled joint's learning, the plant). The lag at which the
+// correction's change best explains the error's fall is the one a learner's credit must look back
+// by: the dead time plus the time the position loop takes to close, at the frequencies the
+// learner changes its correction at — what a step during the settle cannot show on GuRoo, where
+// the settle's own blend moves the error by 6–27 mrad (docs/results.md, 14). [RT]: O(max_lag) a
+// tick, a cycle of samples held in fixed buffers, no allocation.
+class AnswerLag {
+ public:
+  // Longer cycles (41 s at 50 Hz) are not compared.
+  static constexpr std::uint32_t kMaxCycleTicks = 2048;
+
+  // [RT] A new window over lags 1..max_lag; the cycle recorded before stays the reference.
+  void restart(std::uint32_t max_lag) noexcept { correlation_.restart(max_lag); }
+
+  // [RT] One tick: `error` (desired - measured position) now, `last_correction` what the learner
+  // added in the last tick. True at the first tick of a new motion cycle (the caller may then
+  // read the window's peak).
+  bool observe(const jointd_joint_signals& io, double last_correction) noexcept {
+    if ((io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) == 0u) {
+      reference_ticks_ = 0;
+      whole_ = true;  // a motion that starts now starts a whole cycle
+      started_ = false;
+      correlation_.break_history();
+      return false;
+    }
+    bool new_cycle = false;
+    if (!started_ || io.motion_cycle != cycle_) {
+      reference_ticks_ = started_ && whole_ ? ticks_ : 0;
+      whole_ = whole_ || started_;
+      new_cycle = started_;
+      started_ = true;
+      cycle_ = io.motion_cycle;
+      ticks_ = 0;
+    }
+    const double error = io.position_desired - io.position_measured;
+    if (ticks_ >= kMaxCycleTicks || !std::isfinite(error) || !std::isfinite(last_correction)) {
+      whole_ = false;
+      correlation_.break_history();
+      return new_cycle;
+    }
+    Sample& sample = samples_[ticks_];
+    if (ticks_ < reference_ticks_) {
+      correlation_.add(last_correction - sample.correction, sample.error - error);
+    } else {
+      correlation_.break_history();
+    }
+    sample = Sample{last_correction, error};
+    ++ticks_;
+    return new_cycle;
+  }
+  LagCorrelation& correlation() noexcept { return correlation_; }
+
+ private:
+  struct Sample {
+    double correction;
+    double error;
+  };
+  std::array<Sample, kMaxCycleTicks> samples_{};  // the last cycle's, overwritten tick by tick
+  LagCorrelation correlation_;
+  std::uint64_t cycle_ = 0;
+  std::uint32_t ticks_ = 0;            // into this cycle
+  std::uint32_t reference_ticks_ = 0;  // the last cycle's recorded length, 0: none to compare
+  bool whole_ = false;                 // this cycle is recorded from its first tick
+  bool started_ = false;
+};
+
+// A learner's measured actuator delay (an `auto` parameter, JOINTD_PARAM_AUTO). The dead time,
+// from the velocity set-point the loop formed in the last tick (io.velocity_setpoint as a
+// trajectory-rate stage finds it) and the velocity measured now, over a window that starts at
+// activation and closes at the end of the first motion cycle — the settle and the supervisor's
+// warm-up — or, after a roll-back, at the end of the trial cycle. It is measured whether or not
+// the parameter is auto, so that a hand-set value can be compared with it. On `auto` the dead
+// time is the delay to start learning with, and from then on the estimate is the loop's answer
+// (AnswerLag): at the end of each cycle until one correlates by at least kMinAnswerCorrelation,
+// and again after a roll-back (its trial cycle against the cycle rolled back from).
 class AutoDelay {
  public:
   // The lags searched: 0.64 s at 50 Hz, beyond any bus and loop of GuRoo's (the activity queue
@@ -132,22 +237,59 @@ class AutoDelay {
   static constexpr std::uint32_t kMaxLag = 32;
   // A window shorter than this (1 s at 50 Hz) gives no estimate and stays open.
   static constexpr std::uint32_t kMinSamples = 50;
+  // Below this the error's change is mostly another's doing (a coupled joint's learning).
+  static constexpr double kMinAnswerCorrelation = 0.5;
 
-  void set_auto(bool on) noexcept { auto_ = on; }
+  void set_auto(bool on) noexcept {
+    answer_open_ = answer_open_ || (on && !auto_);
+    auto_ = on;
+  }
   bool is_auto() const noexcept { return auto_; }
   // A delay to learn with: a hand-set one, or an auto one measured.
-  bool known() const noexcept { return !auto_ || estimator_.estimates() > 0; }
-  std::uint32_t ticks() const noexcept { return estimator_.estimate().delay_ticks; }
+  bool known() const noexcept { return !auto_ || count_ > 0; }
+  std::uint32_t ticks() const noexcept { return estimate_.delay_ticks; }
 
   // [RT] Opens a new window (activation, a roll-back); the last estimate stays in use meanwhile.
   void restart() noexcept {
-    estimator_.restart(kMaxLag);
-    open_ = true;
-    saw_cycle_ = false;
+    if (!answered_) {
+      estimator_.restart(kMaxLag);
+      open_ = true;
+      saw_cycle_ = false;
+    }
+    answer_.restart(kMaxLag);
+    answer_open_ = auto_;
   }
 
-  // [RT] One tick; true when it closed the window with a new estimate.
+  // [RT] One tick, before the learner's; true when it made a new estimate.
   bool observe(const jointd_joint_signals& io) noexcept {
+    return observe_answer(io) || observe_dead_time(io);
+  }
+  // [RT] What the learner added to the correction this tick.
+  void applied(double correction) noexcept { last_correction_ = correction; }
+
+  // The last estimate for the daemon (jointd_learner_ops::delay_estimate); false before one.
+  bool report(jointd_delay_estimate& out) const noexcept {
+    if (count_ == 0) return false;
+    out = jointd_delay_estimate{estimate_.delay_ticks, estimate_.confidence, estimate_.samples,
+                                count_, made_in_cycle_};
+    return true;
+  }
+
+ private:
+  bool observe_answer(const jointd_joint_signals& io) noexcept {
+    if (!auto_ || !answer_.observe(io, last_correction_) || !answer_open_) return false;
+    DelayEstimate e;
+    const bool answered =
+        answer_.correlation().peak(kMinSamples, e) && e.confidence >= kMinAnswerCorrelation;
+    answer_.restart(kMaxLag);
+    if (!answered) return false;
+    answer_open_ = false;
+    answered_ = true;
+    open_ = false;
+    return made(e, io.motion_cycle);
+  }
+
+  bool observe_dead_time(const jointd_joint_signals& io) noexcept {
     if (!open_) return false;
     estimator_.observe(io.velocity_setpoint, io.velocity_measured);
     if ((io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) == 0u) return false;
@@ -159,24 +301,26 @@ class AutoDelay {
     if (io.motion_cycle == cycle_) return false;
     cycle_ = io.motion_cycle;
     if (!estimator_.finish(kMinSamples)) return false;
-    made_in_cycle_ = io.motion_cycle;
     open_ = false;
+    return made(estimator_.estimate(), io.motion_cycle);
+  }
+
+  bool made(const DelayEstimate& e, std::uint64_t cycle) noexcept {
+    estimate_ = e;
+    ++count_;
+    made_in_cycle_ = cycle;
     return true;
   }
 
-  // The last estimate for the daemon (jointd_learner_ops::delay_estimate); false before one.
-  bool report(jointd_delay_estimate& out) const noexcept {
-    if (estimator_.estimates() == 0) return false;
-    const DelayEstimate& e = estimator_.estimate();
-    out = jointd_delay_estimate{e.delay_ticks, e.confidence, e.samples, estimator_.estimates(),
-                                made_in_cycle_};
-    return true;
-  }
-
- private:
   DelayEstimator estimator_;
+  AnswerLag answer_;
+  DelayEstimate estimate_;
+  std::uint32_t count_ = 0;
+  double last_correction_ = 0;
   bool auto_ = false;
   bool open_ = false;
+  bool answer_open_ = false;
+  bool answered_ = false;  // the answer replaces the dead time for good
   bool saw_cycle_ = false;
   std::uint64_t cycle_ = 0;
   std::uint64_t made_in_cycle_ = 0;
