@@ -214,19 +214,20 @@ TEST(AutoDelay, BothLearnersMeasureThePlantAndLearnOnlyOnceTheyHave) {
         learner.run_cycles(1);
         ASSERT_TRUE(learner.estimate(e));
       }
-      EXPECT_EQ(e.count, 2u) << controller << ": the loop's answer measured";
+      EXPECT_GE(e.count, 2u) << controller << ": the loop's answer measured";
       EXPECT_GT(e.delay_ticks, dead_time)
           << controller << ": the answer is later than the dead time";
       EXPECT_GE(e.confidence, plugin::AutoDelay::kMinAnswerCorrelation);
       // A roll-back (the supervisor's) starts a new measurement: its trial cycle against the one
       // rolled back from, then the cycles after until one correlates.
+      const std::uint32_t before = e.count;
       learner.d().learner->rollback(learner.self());
-      for (int cycle = 0; cycle < 3 && e.count < 3; ++cycle) {
+      for (int cycle = 0; cycle < 3 && e.count == before; ++cycle) {
         learner.run_cycles(1);
         ASSERT_TRUE(learner.estimate(e));
       }
-      EXPECT_EQ(e.count, 3u) << controller << " on the " << delay
-                             << "-tick plant: measured again after the roll-back";
+      EXPECT_EQ(e.count, before + 1)
+          << controller << " on the " << delay << "-tick plant: measured again after the roll-back";
     }
   }
 }
@@ -238,17 +239,21 @@ TEST(AutoDelay, TicksEstimatesAndRollBacksAllocateNothing) {
     learner.tick();
     jointd_delay_estimate e{};
     std::size_t allocations = 0;
+    std::uint32_t before = 0;
     {
       const AllocationScope scope;
       // The window, the dead time at cycle 1's start, learning after, the loop's answer.
       learner.run_cycles(8);
+      learner.estimate(e);
+      before = e.count;
       learner.d().learner->rollback(learner.self());
-      learner.run_cycles(2);
+      learner.run_cycles(3);
       learner.estimate(e);
       allocations = scope.count();
     }
     EXPECT_EQ(allocations, 0u) << controller;
-    EXPECT_EQ(e.count, 3u) << controller << ": the dead time, the answer, the roll-back's";
+    EXPECT_GE(before, 2u) << controller << ": the dead time, then the answer";
+    EXPECT_GT(e.count, before) << controller << ": the roll-back's answer";
   }
 }
 

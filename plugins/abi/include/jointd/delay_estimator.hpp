@@ -228,8 +228,11 @@ class AnswerLag {
 // warm-up — or, after a roll-back, at the end of the trial cycle. It is measured whether or not
 // the parameter is auto, so that a hand-set value can be compared with it. On `auto` the dead
 // time is the delay to start learning with, and from then on the estimate is the loop's answer
-// (AnswerLag): at the end of each cycle until one correlates by at least kMinAnswerCorrelation,
-// and again after a roll-back (its trial cycle against the cycle rolled back from).
+// (AnswerLag), measured over every cycle: a cycle's answer is taken when it correlates by at
+// least kMinAnswerCorrelation and better than the one in use, so that the estimate settles on
+// the cycles that show it best (the error repeats better as learning converges); a roll-back
+// lowers the bar again (its trial cycle against the cycle rolled back from, the plant may have
+// changed).
 class AutoDelay {
  public:
   // The lags searched: 0.64 s at 50 Hz, beyond any bus and loop of GuRoo's (the activity queue
@@ -240,10 +243,7 @@ class AutoDelay {
   // Below this the error's change is mostly another's doing (a coupled joint's learning).
   static constexpr double kMinAnswerCorrelation = 0.5;
 
-  void set_auto(bool on) noexcept {
-    answer_open_ = answer_open_ || (on && !auto_);
-    auto_ = on;
-  }
+  void set_auto(bool on) noexcept { auto_ = on; }
   bool is_auto() const noexcept { return auto_; }
   // A delay to learn with: a hand-set one, or an auto one measured.
   bool known() const noexcept { return !auto_ || count_ > 0; }
@@ -257,7 +257,8 @@ class AutoDelay {
       saw_cycle_ = false;
     }
     answer_.restart(kMaxLag);
-    answer_open_ = auto_;
+    answer_bar_ = kMinAnswerCorrelation;
+    answer_fresh_ = true;
   }
 
   // [RT] One tick, before the learner's; true when it made a new estimate.
@@ -277,16 +278,19 @@ class AutoDelay {
 
  private:
   bool observe_answer(const jointd_joint_signals& io) noexcept {
-    if (!auto_ || !answer_.observe(io, last_correction_) || !answer_open_) return false;
+    if (!auto_ || !answer_.observe(io, last_correction_)) return false;
     DelayEstimate e;
-    const bool answered =
-        answer_.correlation().peak(kMinSamples, e) && e.confidence >= kMinAnswerCorrelation;
+    const bool answered = answer_.correlation().peak(kMinSamples, e) && e.confidence >= answer_bar_;
     answer_.restart(kMaxLag);
     if (!answered) return false;
-    answer_open_ = false;
+    answer_bar_ = e.confidence;
+    // A first answer (since activation, a roll-back) is reported whatever it is, a later one when
+    // it moves the delay.
+    const bool changed = answer_fresh_ || e.delay_ticks != estimate_.delay_ticks;
+    answer_fresh_ = false;
     answered_ = true;
     open_ = false;
-    return made(e, io.motion_cycle);
+    return changed && made(e, io.motion_cycle);
   }
 
   bool observe_dead_time(const jointd_joint_signals& io) noexcept {
@@ -319,8 +323,9 @@ class AutoDelay {
   double last_correction_ = 0;
   bool auto_ = false;
   bool open_ = false;
-  bool answer_open_ = false;
-  bool answered_ = false;  // the answer replaces the dead time for good
+  double answer_bar_ = kMinAnswerCorrelation;  // what a cycle's answer must correlate by
+  bool answered_ = false;                      // the answer replaces the dead time for good
+  bool answer_fresh_ = true;
   bool saw_cycle_ = false;
   std::uint64_t cycle_ = 0;
   std::uint64_t made_in_cycle_ = 0;
