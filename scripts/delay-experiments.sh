@@ -10,9 +10,10 @@
 # over QUEUES (default 0 2 4 ... 16 20 24: the one learner whose figures the queue moves, section
 # 3), the default FAM and the ILC over FLAT_QUEUES (default 0 12 24: the sweeps of sections 4 and
 # 10 are flat), each also on `auto`.
-# joints: the crouch on the shipped bus (2 ticks each way), the default FAM without its leak with
-# one joint pair's queue (both hips, both knees or both ankles) swept over JOINT_QUEUES (default
-# 0 4 8 ... 32) and the others' at 12: each joint's own best queue, against its measured delay.
+# joints: the crouch with the bus at JOINT_BUS ticks each way (default 2, the shipped), the
+# default FAM without its leak with one pair's queue (both hips, both knees or both ankles: JOINTS,
+# default all three) swept over JOINT_QUEUES (default 0 4 8 ... 32) and the others' at 12: each
+# joint's own best queue, against its measured delay.
 # auto: the crouch, the 5 kg load and stepping in place (19 cycles each) with the default FAM and
 # the ILC, hand-set (12 ticks) against `auto`, on the shipped bus (2 ticks each way).
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
@@ -25,6 +26,8 @@ jobs=${JOBS:-2}
 queues=${QUEUES:-0 2 4 6 8 10 12 14 16 20 24}
 flat_queues=${FLAT_QUEUES:-0 12 24}
 joint_queues=${JOINT_QUEUES:-0 4 8 12 16 20 24 28 32}
+joint_bus=${JOINT_BUS:-2}
+joint_kinds=${JOINTS:-hip knee ankle}
 repo=$(pwd)
 mkdir -p "$out/configs"
 
@@ -64,15 +67,18 @@ $(delay_yaml "$learner" "$queue")") 154"
     done
   fi
   if [[ $what == joints || $what == all ]]; then
-    for joint in hip knee ankle; do
+    local bus_yaml="hal: {sim: {can: {sensor_delay_ticks: $joint_bus, command_latency_ticks: $joint_bus}}}"
+    for joint in $joint_kinds; do
       for queue in $joint_queues; do
-        local name=joint-$joint-q$queue
+        local name=joint-bus$joint_bus-$joint-q$queue
         # Joint keys after the groups' (layers apply in file order).
         echo "$name $(config "$name" "include: $repo/config/experiments/crouch-fam-noleak.yaml
+$bus_yaml
 joints: {settings: {l_${joint}_pitch: {fam: {actuator_delay_ticks: $queue}}, r_${joint}_pitch: {fam: {actuator_delay_ticks: $queue}}}}") 154"
       done
     done
-    echo "joint-all-qauto $(config joint-all-qauto "include: $repo/config/experiments/crouch-fam-noleak.yaml
+    echo "joint-bus$joint_bus-all-qauto $(config "joint-bus$joint_bus-all-qauto" "include: $repo/config/experiments/crouch-fam-noleak.yaml
+$bus_yaml
 $(delay_yaml fam auto)") 154"
   fi
   if [[ $what == auto || $what == all ]]; then

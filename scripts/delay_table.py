@@ -13,6 +13,7 @@ import re
 import sys
 
 JOINTS = ("hip_pitch", "knee_pitch", "ankle_pitch")
+KINDS = tuple(j.split("_")[0] for j in JOINTS)
 
 
 def load(path):
@@ -75,24 +76,21 @@ def sweep(runs):
 def per_joint(runs):
     print("## Per joint: the leak-free FAM, one joint pair's queue swept, the others' at 12; "
           "that joint's steady RMS (deg, both legs' mean)\n")
-    pattern = re.compile(r"joint-(hip|knee|ankle)-q(\d+)$")
+    pattern = re.compile(r"joint-bus(\d+)-(hip|knee|ankle)-q(\d+)$")
     table = {}
     for name, run in runs.items():
         m = pattern.match(name)
         if m:
-            table.setdefault(m[1], {})[int(m[2])] = run
+            table.setdefault((int(m[1]), m[2]), {})[int(m[3])] = run
     if not table:
         return
     queues = sorted({q for row in table.values() for q in row})
-    auto = runs.get("joint-all-qauto")
-    print("| joint | " + " | ".join(str(q) for q in queues) +
+    print("| bus (each way) | joint | " + " | ".join(str(q) for q in queues) +
           " | best | plateau (1 %) | measured on auto (confidence) | on auto |")
-    print("|---|" + "---|" * len(queues) + "---|---|---|---|")
-    for joint in JOINTS:
-        kind = joint.split("_")[0]
-        row = table.get(kind)
-        if not row:
-            continue
+    print("|---|---|" + "---|" * len(queues) + "---|---|---|---|")
+    for (bus, kind), row in sorted(table.items(), key=lambda i: (i[0][0], KINDS.index(i[0][1]))):
+        joint = f"{kind}_pitch"
+        auto = runs.get(f"joint-bus{bus}-all-qauto")
         rms = {q: row[q]["legs"][joint] for q in row if not row[q]["fell"]}
         cells = [f"{row[q]['legs'][joint]:.4f}" + (" (fell)" if row[q]["fell"] else "")
                  if q in row else "" for q in queues]
@@ -101,7 +99,8 @@ def per_joint(runs):
         span = f"{min(plateau)}–{max(plateau)}" if plateau else "-"
         measured = estimates(auto)[JOINTS.index(joint)] if auto else "-"
         on_auto = f"{auto['legs'][joint]:.4f}" if auto else "-"
-        print(f"| {kind} | " + " | ".join(cells) + f" | {best} | {span} | {measured} | {on_auto} |")
+        print(f"| {bus} | {kind} | " + " | ".join(cells) +
+              f" | {best} | {span} | {measured} | {on_auto} |")
     print()
 
 
