@@ -13,6 +13,7 @@ import re
 import sys
 
 JOINTS = ("hip_pitch", "knee_pitch", "ankle_pitch")
+KINDS = tuple(j.split("_")[0] for j in JOINTS)
 
 
 def load(path):
@@ -72,6 +73,37 @@ def sweep(runs):
     print()
 
 
+def per_joint(runs):
+    print("## Per joint: the leak-free FAM, one joint pair's queue swept, the others' at 12; "
+          "that joint's steady RMS (deg, both legs' mean)\n")
+    pattern = re.compile(r"joint-bus(\d+)-(hip|knee|ankle)-q(\d+)$")
+    table = {}
+    for name, run in runs.items():
+        m = pattern.match(name)
+        if m:
+            table.setdefault((int(m[1]), m[2]), {})[int(m[3])] = run
+    if not table:
+        return
+    queues = sorted({q for row in table.values() for q in row})
+    print("| bus (each way) | joint | " + " | ".join(str(q) for q in queues) +
+          " | best | plateau (1 %) | measured on auto (confidence) | on auto |")
+    print("|---|---|" + "---|" * len(queues) + "---|---|---|---|")
+    for (bus, kind), row in sorted(table.items(), key=lambda i: (i[0][0], KINDS.index(i[0][1]))):
+        joint = f"{kind}_pitch"
+        auto = runs.get(f"joint-bus{bus}-all-qauto")
+        rms = {q: row[q]["legs"][joint] for q in row if not row[q]["fell"]}
+        cells = [f"{row[q]['legs'][joint]:.4f}" + (" (fell)" if row[q]["fell"] else "")
+                 if q in row else "" for q in queues]
+        best = min(rms, key=rms.get) if rms else "-"
+        plateau = [q for q in rms if rms[q] <= rms[best] * 1.01] if rms else []
+        span = f"{min(plateau)}–{max(plateau)}" if plateau else "-"
+        measured = estimates(auto)[JOINTS.index(joint)] if auto else "-"
+        on_auto = f"{auto['legs'][joint]:.4f}" if auto else "-"
+        print(f"| {bus} | {kind} | " + " | ".join(cells) +
+              f" | {best} | {span} | {measured} | {on_auto} |")
+    print()
+
+
 def hand_vs_auto(runs):
     print("## Hand-set (12 ticks) against auto; steady RMS (deg), both legs' mean\n")
     print("| motion | learner | delay | hip | knee | ankle | pitch mean square | "
@@ -104,6 +136,7 @@ def main():
     folder = pathlib.Path(sys.argv[1])
     runs = {p.stem: load(p) for p in sorted(folder.glob("*.json"))}
     sweep(runs)
+    per_joint(runs)
     hand_vs_auto(runs)
 
 
