@@ -31,30 +31,43 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
   std::fputc('\n', file_.get());
 }
 
+// A row is formatted into line_ with std::to_chars, which is printf's %.6g / %.Nf to the byte
+// (C locale) at a fraction of its cost, and written with one fwrite: the experiments write
+// ~140 values a row at 50 Hz, and fprintf per value cost more CPU than the rest of the daemon
+// (docs/performance.md, "A lockstep run").
 void TelemetryCsv::write(const core::TelemetryRow& row) {
-  std::fprintf(file_.get(), "%.3f,%.4f", row.time, row.phase);
+  line_.clear();
+  append(row.time, std::chars_format::fixed, 3);
+  line_.push_back(',');
+  append(row.phase, std::chars_format::fixed, 4);
   for (std::uint32_t j = 0; j < row.joint_count; ++j) {
     for (const double value : core::joint_sample_values(row.joints[j])) {
-      std::fprintf(file_.get(), ",%.6g", value);
+      line_.push_back(',');
+      append(value, std::chars_format::general, 6);
     }
   }
   for (std::size_t f = 0; f < cells_.size(); ++f) {
     const hal::FootState& foot = row.feet[f];
     for (std::size_t c = 0; c < cells_[f]; ++c) {
-      if (foot.valid) {
-        std::fprintf(file_.get(), ",%.6g", foot.force[c]);
-      } else {
-        std::fputc(',', file_.get());
-      }
+      line_.push_back(',');
+      if (foot.valid) append(foot.force[c], std::chars_format::general, 6);
     }
   }
-  if (balance_ && row.balance_valid) {
-    std::fprintf(file_.get(), ",%.2f,%.2f,%.2f", row.cop.x * 1e3, row.cop.y * 1e3,
-                 row.margin * 1e3);
-  } else if (balance_) {
-    std::fputs(",,,", file_.get());
+  if (balance_) {
+    for (const double mm : {row.cop.x * 1e3, row.cop.y * 1e3, row.margin * 1e3}) {
+      line_.push_back(',');
+      if (row.balance_valid) append(mm, std::chars_format::fixed, 2);
+    }
   }
-  std::fputc('\n', file_.get());
+  line_.push_back('\n');
+  std::fwrite(line_.data(), 1, line_.size(), file_.get());
+}
+
+void TelemetryCsv::append(double value, std::chars_format format, int precision) {
+  // room for any double: fixed with DBL_MAX is 309 integer digits, a sign, a point and precision
+  char text[320];
+  const char* end = std::to_chars(text, text + sizeof text, value, format, precision).ptr;
+  line_.append(text, static_cast<std::size_t>(end - text));
 }
 
 void TelemetryCsv::flush() {

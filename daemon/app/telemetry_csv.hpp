@@ -6,10 +6,12 @@
 // `cop_y_mm`, `margin_mm`; empty where it was not measured).
 #pragma once
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/control_loop.hpp"
@@ -27,7 +29,10 @@ class TelemetryCsv {
   struct Closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
+  void append(double value, std::chars_format format, int precision);
+
   std::unique_ptr<std::FILE, Closer> file_;
+  std::string line_;                // the row being formatted; its capacity is kept from row to row
   std::vector<std::size_t> cells_;  // per foot
   bool balance_;
 };

@@ -20,6 +20,7 @@ jointd_add_test(balance_guard_test SOURCES balance_guard_test.cpp LIBS jointd_lo
 jointd_add_test(control_loop_test SOURCES control_loop_test.cpp
                 LIBS jointd_app jointd_backends)
 add_dependencies(control_loop_test jointd_fam jointd_pi)
+jointd_add_test(telemetry_csv_test SOURCES telemetry_csv_test.cpp LIBS jointd_app)
 jointd_add_test(motion_start_test SOURCES motion_start_test.cpp LIBS jointd_app jointd_hal_mock)
 add_dependencies(motion_start_test jointd_fam jointd_pi)
 jointd_add_test(sim_crouch_test SOURCES sim_crouch_test.cpp LIBS nlohmann_json::nlohmann_json)
