@@ -90,6 +90,8 @@ run_one() {
   fi
 }
 
+# The longest runs first, so that the last ones to finish are short and both cores stay busy.
+mapfile -t runs < <(printf '%s\n' "${runs[@]}" | sort -k2,2nr -s)
 echo "ilc-experiments: ${#runs[@]} runs, $jobs at a time, on $engine, into $out"
 start=$SECONDS
 failed=0
