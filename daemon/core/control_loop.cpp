@@ -39,12 +39,30 @@ std::vector<TimedController> timed_controllers(const std::vector<JointStack>& jo
   return timed;
 }
 
-std::size_t slot_of(const StageTiming& timing, const ControllerInstance& stage) {
-  const auto& timed = timing.controllers();
-  return static_cast<std::size_t>(
-      std::find_if(timed.begin(), timed.end(),
-                   [&](const TimedController& c) { return c.name == stage.descriptor().name; }) -
-      timed.begin());
+// Every controller instance of the stacks, joint by joint (its trajectory stages, then its
+// velocity stage), with its plugin's slot.
+std::vector<TimedInstance> timed_instances(const std::vector<JointStack>& joints,
+                                           const std::vector<TimedController>& controllers) {
+  std::vector<TimedInstance> instances;
+  const auto add = [&](const JointStack& joint, const ControllerInstance& stage) {
+    const auto controller =
+        std::find_if(controllers.begin(), controllers.end(),
+                     [&](const TimedController& c) { return c.name == stage.descriptor().name; });
+    instances.push_back(
+        {static_cast<std::size_t>(controller - controllers.begin()), joint.info.name});
+  };
+  for (const JointStack& joint : joints) {
+    for (const auto& stage : joint.trajectory_stages) add(joint, *stage);
+    if (joint.velocity_stage) add(joint, *joint.velocity_stage);
+  }
+  return instances;
+}
+
+StageTiming stage_timing_of(const StageTimingSettings& settings,
+                            const std::vector<JointStack>& joints) {
+  std::vector<TimedController> controllers = timed_controllers(joints);
+  std::vector<TimedInstance> instances = timed_instances(joints, controllers);
+  return StageTiming(settings, std::move(controllers), std::move(instances));
 }
 
 std::vector<std::vector<ControllerInstance*>> trajectory_stages(std::vector<JointStack>& joints) {
@@ -63,9 +81,9 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       trajectory_(std::move(trajectory)),
       options_(checked(options, joints_.size(), backend.feet().size())),
       period_(backend.period()),
-      timing_(options_.stage_timing, timed_controllers(joints_)),
+      timing_(stage_timing_of(options_.stage_timing, joints_)),
       trajectory_slots_(joints_.size()),
-      velocity_slots_(joints_.size(), 0),
+      velocity_slots_(joints_.size()),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
       foot_states_(backend.feet().size()),
@@ -90,12 +108,16 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
   frame_.feet = foot_states_;
+  // The slots in the order timed_instances() numbered the instances.
+  std::size_t instance = 0;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    for (const auto& stage : joints_[j].trajectory_stages) {
-      trajectory_slots_[j].push_back(slot_of(timing_, *stage));
+    for (std::size_t k = 0; k < joints_[j].trajectory_stages.size(); ++k, ++instance) {
+      trajectory_slots_[j].push_back({timing_.instances()[instance].controller, instance});
     }
-    if (joints_[j].velocity_stage)
-      velocity_slots_[j] = slot_of(timing_, *joints_[j].velocity_stage);
+    if (joints_[j].velocity_stage) {
+      velocity_slots_[j] = {timing_.instances()[instance].controller, instance};
+      ++instance;
+    }
   }
   std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {

@@ -334,8 +334,8 @@ class ControlLoop {
   double period_;
   StageTiming timing_;
   // Each joint's controllers' slots in timing_: its trajectory stages', its velocity stage's.
-  std::vector<std::vector<std::size_t>> trajectory_slots_;
-  std::vector<std::size_t> velocity_slots_;
+  std::vector<std::vector<TimingSlot>> trajectory_slots_;
+  std::vector<TimingSlot> velocity_slots_;
 
   // Preallocated RT state.
   std::vector<hal::JointState> joint_states_;

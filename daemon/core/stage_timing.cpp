@@ -17,10 +17,12 @@ double microseconds_of(std::chrono::nanoseconds duration) {
 }  // namespace
 
 StageTiming::StageTiming(const StageTimingSettings& settings,
-                         std::vector<TimedController> controllers)
+                         std::vector<TimedController> controllers,
+                         std::vector<TimedInstance> instances)
     : enabled_(settings.enabled),
       controllers_(std::move(controllers)),
-      entries_(std::make_unique<Entry[]>(kStageCount + controllers_.size())),
+      instances_(std::move(instances)),
+      entries_(std::make_unique<Entry[]>(kStageCount + controllers_.size() + instances_.size())),
       pending_(controllers_.size(), Time{-1}) {
   for (std::size_t s = 0; s < kStageCount; ++s) {
     entries_[s].budget = nanoseconds_of(settings.budget(static_cast<Stage>(s)));

@@ -2,11 +2,11 @@
 // controller and per hardware component: the backend's read, write and advance, the balance
 // estimate, the 50 Hz trajectory task (and within it the motion's set-points and the supervisor),
 // the velocity loops, the whole tick, and each controller plugin (all its instances in one tick,
-// e.g. FAM on six joints). Every figure is a log-linear histogram of nanoseconds (1 ns buckets to
-// 16 ns, then 16 a doubling: 6 % resolution, up to 68 s) filled from CLOCK_MONOTONIC reads on the
-// RT thread; a stage over its budget (`daemon.stage_timing`) is counted there and logged from the
-// main thread at a bounded rate (StageBudgetWarnings). Timing only measures: the loop does the same
-// with it on or off.
+// e.g. FAM on six joints) and each of its instances (FAM on the left knee). Every figure is a
+// log-linear histogram of nanoseconds (1 ns buckets to 16 ns, then 16 a doubling: 6 % resolution,
+// up to 68 s) filled from CLOCK_MONOTONIC reads on the RT thread; a stage over its budget
+// (`daemon.stage_timing`) is counted there and logged from the main thread at a bounded rate
+// (StageBudgetWarnings). Timing only measures: the loop does the same with it on or off.
 //
 // [RT] now(), record(), add_controller(), close_tick(): no allocation, no lock, bounded work
 // (two clock reads a stage, one bucket store). Everything else is for other threads: they read
@@ -159,12 +159,26 @@ struct TimedController {
   std::size_t instances = 0;
 };
 
+// One instance of a controller plugin, timed on its own: each of its updates is a sample. It has
+// no budget of its own (the plugin's budget is for all its instances in a tick).
+struct TimedInstance {
+  std::size_t controller = 0;  // its plugin's slot
+  std::string joint;           // the joint it runs on
+};
+
+// Where a controller instance's time goes: its plugin's slot and its own.
+struct TimingSlot {
+  std::size_t controller = 0;
+  std::size_t instance = 0;
+};
+
 class StageTiming {
  public:
   using Time = std::chrono::nanoseconds;  // on CLOCK_MONOTONIC (libstdc++'s steady_clock)
 
-  // Off-RT; `controllers` in the order of the slots add_controller() takes.
-  StageTiming(const StageTimingSettings& settings, std::vector<TimedController> controllers);
+  // Off-RT; `controllers` and `instances` in the order of the slots add_controller() takes.
+  StageTiming(const StageTimingSettings& settings, std::vector<TimedController> controllers,
+              std::vector<TimedInstance> instances);
 
   // [RT] The time now; 0 with timing off.
   Time now() const noexcept {
@@ -178,12 +192,14 @@ class StageTiming {
     entry(static_cast<std::size_t>(stage)).add(end - start);
     return end;
   }
-  // [RT] An instance of the controller in `slot` ran from `start` to now: added to the
-  // controller's total of this tick.
-  void add_controller(std::size_t slot, Time start) noexcept {
+  // [RT] The controller instance in `slot` ran from `start` to now: a sample of the instance,
+  // and added to its controller's total of this tick.
+  void add_controller(TimingSlot slot, Time start) noexcept {
     if (!enabled_) return;
-    Time& pending = pending_[slot];
-    pending = (pending < Time{0} ? Time{0} : pending) + (now() - start);
+    const Time took = now() - start;
+    entries_[instance_entry(slot.instance)].add(took);
+    Time& pending = pending_[slot.controller];
+    pending = (pending < Time{0} ? Time{0} : pending) + took;
   }
   // [RT] The tick is done: each controller that ran in it records its total.
   void close_tick() noexcept;
@@ -196,7 +212,12 @@ class StageTiming {
   StageSummary controller(std::size_t slot) const noexcept {
     return entries_[kStageCount + slot].summary();
   }
-  // A stage's or controller's name, by entry: the stages first, then the controllers.
+  const std::vector<TimedInstance>& instances() const noexcept { return instances_; }
+  StageSummary instance(std::size_t index) const noexcept {
+    return entries_[instance_entry(index)].summary();
+  }
+  // A stage's or controller's name, by entry: the stages first, then the controllers (the
+  // instances, which have no budget, after them are not entries of these).
   std::size_t entry_count() const noexcept { return kStageCount + controllers_.size(); }
   std::string_view entry_name(std::size_t index) const noexcept {
     return index < kStageCount ? kStages[index].name : controllers_[index - kStageCount].name;
@@ -222,10 +243,14 @@ class StageTiming {
     StageSummary summary() const noexcept;
   };
   Entry& entry(std::size_t index) noexcept { return entries_[index]; }
+  std::size_t instance_entry(std::size_t index) const noexcept {
+    return kStageCount + controllers_.size() + index;
+  }
 
   bool enabled_;
   std::vector<TimedController> controllers_;
-  std::unique_ptr<Entry[]> entries_;  // the stages, then the controllers
+  std::vector<TimedInstance> instances_;
+  std::unique_ptr<Entry[]> entries_;  // the stages, the controllers, then the instances
   std::vector<Time> pending_;         // per controller: this tick's total; negative: not run
 };
 

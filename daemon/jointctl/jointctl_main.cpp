@@ -95,7 +95,8 @@ std::string motion_state(const Json& result) {
   return result["motion_running"].get<bool>() ? "running" : "held";
 }
 
-// Where the ticks' time goes: each stage that ran and each controller plugin, in us.
+// Where the ticks' time goes: each stage that ran, each controller plugin and under it each of
+// its instances (by joint), in us.
 void print_stage_timing(const Json& timing) {
   if (!timing.value("enabled", false)) {
     fmt::print("stage timing off (daemon.stage_timing.enabled)\n");
@@ -116,6 +117,9 @@ void print_stage_timing(const Json& timing) {
     row(fmt::format("{} ({} x, {} rate)", c["name"].get<std::string>(),
                     c["instances"].get<std::uint64_t>(), c["rate"].get<std::string>()),
         c);
+    for (const Json& instance : c.value("joints", Json::array())) {
+      row("  " + instance["joint"].get<std::string>(), instance);
+    }
   }
 }
 

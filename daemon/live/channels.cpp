@@ -111,13 +111,19 @@ Json stage_timing_schema() {
   Json controller = stage_figures_schema();
   controller["properties"]["rate"] = string();
   controller["properties"]["instances"] = integer();
+  Json instance = fields_schema<core::StageSummary>();
+  instance["properties"]["joint"] = string();
+  instance["description"] =
+      "one instance of the plugin, on its joint: each update a sample (no budget of its own)";
+  controller["properties"]["joints"] = array_of(std::move(instance));
   Json schema = object({{"enabled", Json{{"type", "boolean"}}},
                         {"stages", array_of(stage_figures_schema())},
                         {"controllers", array_of(std::move(controller))}});
   schema["description"] =
       "where the loop's ticks spend their time since the start: each stage of the tick (read, "
       "balance, trajectory, motion, supervisor, velocity, write, advance, tick) and each "
-      "controller plugin (all its instances in one tick), in us, and the times each took longer "
+      "controller plugin (all its instances in one tick) and each of its instances (per joint), in "
+      "us, and the times each took longer "
       "than its budget (daemon.stage_timing)";
   return schema;
 }

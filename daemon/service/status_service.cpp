@@ -45,6 +45,14 @@ Json stage_timing_json(const core::StageTiming& timing) {
                {"rate", controller.joint_rate ? "joint" : "trajectory"},
                {"instances", controller.instances}};
     control::add_fields(entry, timing.controller(c));
+    Json joints = Json::array();
+    for (std::size_t i = 0; i < timing.instances().size(); ++i) {
+      if (timing.instances()[i].controller != c) continue;
+      Json instance{{"joint", timing.instances()[i].joint}};
+      control::add_fields(instance, timing.instance(i));
+      joints.push_back(std::move(instance));
+    }
+    entry["joints"] = std::move(joints);
     controllers.push_back(std::move(entry));
   }
   return Json{{"enabled", timing.enabled()},

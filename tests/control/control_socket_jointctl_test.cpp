@@ -105,13 +105,25 @@ TEST(ControlSocket, ASlowStageIsCountedShownAndLoggedAtABoundedRate) {
   EXPECT_GT(slow["samples"].get<std::uint64_t>(), 40u);
   EXPECT_EQ(slow["over_budget"], slow["samples"]);
   EXPECT_GE(slow["p50_us"].get<double>(), 300.0 * 15 / 16) << "truncated to its bucket";
+  ASSERT_EQ(slow["joints"].size(), 1u);
+  EXPECT_EQ(slow["joints"][0]["joint"], "hip");
+  EXPECT_EQ(slow["joints"][0]["samples"], slow["samples"]) << "its one instance ran every time";
+  EXPECT_GE(slow["joints"][0]["p50_us"].get<double>(), 300.0 * 15 / 16);
+  EXPECT_EQ(slow["joints"][0]["over_budget"], 0) << "an instance has no budget of its own";
   const Json pi = timed(stats["stage_timing"]["controllers"], "pi");
   ASSERT_FALSE(pi.is_null());
   EXPECT_EQ(pi["instances"], 2);
+  ASSERT_EQ(pi["joints"].size(), 2u);
+  for (const Json& instance : pi["joints"]) {
+    EXPECT_GT(instance["samples"].get<std::uint64_t>(), 0u) << instance;
+    EXPECT_LE(instance["samples"].get<std::uint64_t>(), pi["samples"].get<std::uint64_t>());
+    EXPECT_LE(instance["max_us"].get<double>(), pi["max_us"].get<double>()) << instance;
+  }
   const Json tick = timed(stats["stage_timing"]["stages"], "tick");
   EXPECT_GE(tick["max_us"].get<double>(), 300.0) << "the slow stage is in its ticks";
   const Outcome shown = run_jointctl(dir.socket(), "stats");
   EXPECT_NE(shown.output.find("slow (1 x, trajectory rate)"), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("\n    hip "), std::string::npos) << "its instance on the hip";
   EXPECT_NE(shown.output.find("  tick "), std::string::npos) << shown.output;
 
   // Past the first 5 s of serving: a warning is due.
@@ -138,6 +150,7 @@ TEST(ControlSocket, ASlowStageIsCountedShownAndLoggedAtABoundedRate) {
   EXPECT_EQ(reported["samples"], timed(run["stage_timing"]["stages"], "trajectory")["samples"])
       << "the hip's slow stage ran in every trajectory tick";
   EXPECT_GT(reported["samples"].get<std::uint64_t>(), slow["samples"].get<std::uint64_t>());
+  EXPECT_EQ(reported["joints"][0]["samples"], reported["samples"]);
   EXPECT_EQ(timed(run["stage_timing"]["stages"], "read")["samples"], run["ticks"]);
 }
 

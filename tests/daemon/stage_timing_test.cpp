@@ -1,5 +1,6 @@
 // The loop's stage timing (core/stage_timing.hpp): each stage's time lands in its histogram and a
-// time over its budget is counted; a controller plugin's instances add up into one figure a tick;
+// time over its budget is counted; a controller plugin's instances add up into one figure a tick,
+// each instance having its own figures too;
 // timing off records nothing; the main thread's warnings come at most once an interval and name
 // what grew. On the mock robot (tests/daemon/configs/mock_crouch.yaml), every stage of every tick
 // is timed as often as it ran, and the loop does exactly the same with timing on or off.
@@ -31,7 +32,7 @@ core::StageTimingSettings budgets_of(double read_s, double controller_s) {
 }
 
 TEST(StageTiming, AStageOverItsBudgetIsCounted) {
-  StageTiming timing(budgets_of(20 * kMicrosecond, 0), {});
+  StageTiming timing(budgets_of(20 * kMicrosecond, 0), {}, {});
   // A start 50 us ago is a stage of at least 50 us; one from now is tens of nanoseconds.
   timing.record(Stage::kRead, timing.now() - microseconds(50));
   timing.record(Stage::kRead, timing.now());
@@ -45,39 +46,62 @@ TEST(StageTiming, AStageOverItsBudgetIsCounted) {
   EXPECT_EQ(timing.stage(Stage::kWrite).samples, 0u);
 }
 
-TEST(StageTiming, AControllersInstancesAddUpIntoOneFigureATick) {
-  StageTiming timing(budgets_of(0, 10 * kMicrosecond), {{"fam", false, 2}, {"pi", true, 1}});
+TEST(StageTiming, AControllersInstancesAddUpIntoOneFigureATickAndEachHasItsOwn) {
+  StageTiming timing(budgets_of(0, 10 * kMicrosecond), {{"fam", false, 2}, {"pi", true, 1}},
+                     {{0, "knee"}, {0, "hip"}, {1, "knee"}});
   // Tick 1: both FAM instances take 6 us (12 in the tick: over its 10 us), PI does not run.
-  timing.add_controller(0, timing.now() - microseconds(6));
-  timing.add_controller(0, timing.now() - microseconds(6));
+  timing.add_controller({0, 0}, timing.now() - microseconds(6));
+  timing.add_controller({0, 1}, timing.now() - microseconds(6));
   timing.close_tick();
   // Tick 2: FAM does not run, PI runs quickly.
-  timing.add_controller(1, timing.now());
+  timing.add_controller({1, 2}, timing.now());
+  timing.close_tick();
+  // Tick 3: only the hip's FAM, 30 us.
+  timing.add_controller({0, 1}, timing.now() - microseconds(30));
   timing.close_tick();
   const core::StageSummary fam = timing.controller(0);
-  EXPECT_EQ(fam.samples, 1u);
-  EXPECT_GE(fam.max_us, 12);
-  EXPECT_EQ(fam.over_budget, 1u);
+  EXPECT_EQ(fam.samples, 2u);
+  EXPECT_GE(fam.max_us, 30);
+  EXPECT_LT(fam.p50_us, 30) << "12 us and 30 us: the median is the first's bucket";
+  EXPECT_EQ(fam.over_budget, 2u);
   EXPECT_EQ(timing.controller(1).samples, 1u);
   EXPECT_EQ(timing.controller(1).over_budget, 0u);
   EXPECT_EQ(timing.entry_name(core::kStageCount + 1), "pi");
+  EXPECT_EQ(timing.entry_count(), core::kStageCount + 2) << "the instances are no budget entries";
+
+  ASSERT_EQ(timing.instances().size(), 3u);
+  EXPECT_EQ(timing.instances()[1].joint, "hip");
+  const core::StageSummary knee_fam = timing.instance(0);
+  EXPECT_EQ(knee_fam.samples, 1u);
+  EXPECT_GE(knee_fam.max_us, 6);
+  EXPECT_LT(knee_fam.max_us, 12);
+  const core::StageSummary hip_fam = timing.instance(1);
+  EXPECT_EQ(hip_fam.samples, 2u);
+  EXPECT_GE(hip_fam.max_us, 30);
+  EXPECT_GE(hip_fam.p50_us, 5.5) << "6 us, truncated to its bucket";
+  EXPECT_LT(hip_fam.p50_us, 12);
+  EXPECT_EQ(hip_fam.budget_us, 0);
+  EXPECT_EQ(hip_fam.over_budget, 0u);
+  EXPECT_EQ(timing.instance(2).samples, 1u);
 }
 
 TEST(StageTiming, OffItRecordsNothing) {
   core::StageTimingSettings settings;
   settings.enabled = false;
-  StageTiming timing(settings, {{"pi", true, 1}});
+  StageTiming timing(settings, {{"pi", true, 1}}, {{0, "knee"}});
   EXPECT_EQ(timing.now(), StageTiming::Time{0});
   timing.record(Stage::kTick, timing.now() - microseconds(5000));
-  timing.add_controller(0, timing.now());
+  timing.add_controller({0, 0}, timing.now());
   timing.close_tick();
   EXPECT_EQ(timing.stage(Stage::kTick).samples, 0u);
   EXPECT_EQ(timing.controller(0).samples, 0u);
+  EXPECT_EQ(timing.instance(0).samples, 0u);
 }
 
 // Over budget every 10 ms for 30 s: six lines, at 5, 10, ... 30 s, whose counts add up to all.
 TEST(StageBudgetWarnings, AtMostOneLineAnIntervalNamingWhatGrew) {
-  StageTiming timing(budgets_of(1 * kMicrosecond, 1 * kMicrosecond), {{"slow", false, 1}});
+  StageTiming timing(budgets_of(1 * kMicrosecond, 1 * kMicrosecond), {{"slow", false, 1}},
+                     {{0, "hip"}});
   using Clock = core::StageBudgetWarnings::Clock;
   const Clock::time_point start{};
   core::StageBudgetWarnings warnings(timing, std::chrono::seconds(5), start);
@@ -85,7 +109,7 @@ TEST(StageBudgetWarnings, AtMostOneLineAnIntervalNamingWhatGrew) {
   for (int poll = 1; poll <= 3000; ++poll) {
     timing.record(Stage::kRead, timing.now() - microseconds(10));
     if (poll % 3 == 0) {
-      timing.add_controller(0, timing.now() - microseconds(10));
+      timing.add_controller({0, 0}, timing.now() - microseconds(10));
       timing.close_tick();
     }
     if (auto line = warnings.poll(start + std::chrono::milliseconds(10 * poll))) {
@@ -123,6 +147,8 @@ struct LoopRun {
   std::vector<core::StageSummary> stages;
   std::vector<core::StageSummary> controllers;
   std::vector<core::TimedController> timed;
+  std::vector<core::TimedInstance> instances;
+  std::vector<core::StageSummary> instance_figures;
 };
 
 LoopRun run_mock_crouch(bool timed, int ticks) {
@@ -143,6 +169,10 @@ LoopRun run_mock_crouch(bool timed, int ticks) {
   run.timed = loop.stage_timing().controllers();
   for (std::size_t c = 0; c < run.timed.size(); ++c) {
     run.controllers.push_back(loop.stage_timing().controller(c));
+  }
+  run.instances = loop.stage_timing().instances();
+  for (std::size_t i = 0; i < run.instances.size(); ++i) {
+    run.instance_figures.push_back(loop.stage_timing().instance(i));
   }
   loop.shut_down();
   return run;
@@ -185,6 +215,21 @@ TEST(StageTimingOfTheLoop, EveryStageIsTimedAsOftenAsItRan) {
   EXPECT_EQ(run.controllers[1].samples, std::uint64_t{kTicks}) << "armed from the start";
   EXPECT_GE(stage(run, Stage::kVelocity).max_us, run.controllers[1].max_us);
   EXPECT_GE(stage(run, Stage::kTrajectory).max_us, run.controllers[0].max_us);
+
+  // Each instance, joint by joint: the knee's FAM and PI, the hip's PI; each as often as it ran,
+  // none longer than its plugin's total.
+  ASSERT_EQ(run.instances.size(), 3u);
+  const std::vector<std::pair<std::size_t, std::string>> expected{
+      {0, "knee"}, {1, "knee"}, {1, "hip"}};
+  for (std::size_t i = 0; i < run.instances.size(); ++i) {
+    EXPECT_EQ(run.instances[i].controller, expected[i].first) << i;
+    EXPECT_EQ(run.instances[i].joint, expected[i].second) << i;
+    const core::StageSummary& figures = run.instance_figures[i];
+    EXPECT_EQ(figures.samples, run.controllers[run.instances[i].controller].samples) << i;
+    EXPECT_LE(figures.p50_us, figures.p99_us) << i;
+    EXPECT_LE(figures.p99_us, figures.max_us) << i;
+    EXPECT_LE(figures.max_us, run.controllers[run.instances[i].controller].max_us) << i;
+  }
 }
 
 TEST(StageTimingOfTheLoop, OnOrOffTheLoopDoesTheSame) {

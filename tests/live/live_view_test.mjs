@@ -385,6 +385,13 @@ try {
   }
   assert.ok(stages.tick.max_us >= stages.read.max_us);
   assert.deepEqual(health.stage_timing.controllers.map((c) => c.name), ["fam", "pi"]);
+  // ... and each controller's instances, joint by joint.
+  for (const c of health.stage_timing.controllers) {
+    assert.equal(c.joints.length, c.instances, `${c.name}: one figure an instance`);
+    for (const instance of c.joints) {
+      assert.ok(instance.samples > 0 && instance.max_us <= c.max_us, `${c.name} on ${instance.joint}`);
+    }
+  }
 
   console.log(
     `PASS: ${received["/jointd/cycles"].length} cycles, ${received["/jointd/joints"].length} joint ` +
