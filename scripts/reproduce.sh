@@ -22,7 +22,9 @@ ilc=$!
 failed=0
 wait "$experiments" || { echo "reproduce: experiments.sh failed; see $out/experiments.out" >&2; failed=1; }
 wait "$ilc" || { echo "reproduce: ilc-experiments.sh failed; see $out/ilc-experiments.out" >&2; failed=1; }
-awk -v a="$start" -v b="$EPOCHREALTIME" -v cpu="$(times | tail -1)" \
+times >"$out/.times"  # the builtin in this shell: its second line is the children's CPU
+awk -v a="$start" -v b="$EPOCHREALTIME" -v cpu="$(tail -1 "$out/.times")" \
   'BEGIN { printf "reproduce: both grids in %.1f s wall, %s CPU (user, system)\n", b - a, cpu }'
+rm -f "$out/.times"
 echo "reproduce: tables in $out/tables.md and $out/ilc/table.md, figures in $out/figures/"
 exit $failed
