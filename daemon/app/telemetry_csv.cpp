@@ -34,7 +34,7 @@ TelemetryCsv::TelemetryCsv(const std::filesystem::path& file,
 // A row is formatted into line_ with std::to_chars, which is printf's %.6g / %.Nf to the byte
 // (C locale) at a fraction of its cost, and written with one fwrite: the experiments write
 // ~140 values a row at 50 Hz, and fprintf per value cost more CPU than the rest of the daemon
-// (docs/performance.md, "A lockstep run").
+// (docs/performance.md, "The whole reproduction").
 void TelemetryCsv::write(const core::TelemetryRow& row) {
   line_.clear();
   append(row.time, std::chars_format::fixed, 3);
