@@ -17,13 +17,15 @@ namespace jointd::config {
 
 namespace {
 
-constexpr double kGravity = 9.81;            // m/s², the plan's (the simulation's too)
-constexpr double kReachTolerance = 1e-5;     // m or rad of pose error the legs' IK may leave
-constexpr double kPeriodicTolerance = 1e-3;  // m of the stride's mismatch over a cycle
-constexpr double kSoleClearance = 0.02;      // m between the soles' contact points
-constexpr int kCentreOfMassIterations = 4;   // of placing the pelvis under the planned CoM
-constexpr std::size_t kChecksPerSample = 4;  // of the joints' velocity and acceleration
-constexpr double kShiftStep = 1e-3;          // m, the legs' Jacobian's finite difference
+constexpr double kGravity = 9.81;             // m/s², the plan's (the simulation's too)
+constexpr double kReachTolerance = 1e-5;      // m or rad of pose error the legs' IK may leave
+constexpr double kPeriodicTolerance = 1e-3;   // m of the stride's mismatch over a cycle
+constexpr double kSoleClearance = 0.02;       // m between the soles' contact points
+constexpr int kCentreOfMassIterations = 4;    // of placing the pelvis under the planned CoM
+constexpr std::size_t kChecksPerSample = 4;   // of the joints' velocity and acceleration
+constexpr double kShiftStep = 1e-3;           // m, the legs' Jacobian's finite difference
+constexpr double kRestTolerance = 1e-3;       // m of the stop's CoM state off rest at its end
+constexpr double kRestAngleTolerance = 1e-3;  // rad of its posture off the lead-in's first
 
 std::string number(double value, int precision = 3) {
   std::ostringstream out;
@@ -127,33 +129,40 @@ std::string where(const motion::GaitPlan& plan, std::size_t sample) {
          number(static_cast<double>(sample - plan.lead_in) / static_cast<double>(plan.stride));
 }
 
-// Each moving joint's velocity and acceleration over the lead-in and the stride within its
-// limits, sampled between the plan's samples too.
+// Each moving joint's velocity and acceleration over the lead-in, the stride and the stop steps
+// within its limits, sampled between the plan's samples too.
 void check_limits(const motion::GaitMotion& gait, const motion::GaitPlan& plan,
                   std::span<const std::size_t> moving, std::span<const hal::JointInfo> joints,
                   std::span<const MotionLimits> limits, const settings::ConfigReader& at) {
   const std::size_t n = joints.size();
   std::vector<double> position(n), velocity(n), previous(n), acceleration(n);
-  const std::size_t samples = (plan.lead_in + plan.stride) * kChecksPerSample;
+  const std::size_t walk = (plan.lead_in + plan.stride) * kChecksPerSample;
+  const std::size_t samples = walk + plan.stop * kChecksPerSample;
   const double step = plan.dt / static_cast<double>(kChecksPerSample);
+  const double lead_in = gait.lead_in_s();
   for (std::size_t i = 0; i <= samples; ++i) {
-    const double time = static_cast<double>(i) * step;
-    const double lead_in = gait.lead_in_s();
-    const bool in_lead_in = time < lead_in;
-    const double phase = in_lead_in ? 0.0 : (time - lead_in) / gait.period();
-    if (in_lead_in) {
+    const bool stopping = i > walk;
+    const double time = static_cast<double>(stopping ? i - walk : i) * step;
+    const bool in_lead_in = !stopping && time < lead_in;
+    const double phase = in_lead_in || stopping ? 0.0 : (time - lead_in) / gait.period();
+    if (stopping) {
+      gait.sample_lead_out(time, position, velocity);
+    } else if (in_lead_in) {
       gait.sample_lead_in(time, position, velocity);
     } else {
       gait.sample(std::min(phase, 1.0 - 1e-12), position, velocity);
       gait.sample_acceleration(std::min(phase, 1.0 - 1e-12), acceleration);
     }
+    const std::string place =
+        stopping ? "at " + number(time) + " s into the stop" : where(plan, i / kChecksPerSample);
     for (const std::size_t j : moving) {
-      if (in_lead_in) acceleration[j] = i == 0 ? 0.0 : (velocity[j] - previous[j]) / step;
+      if (in_lead_in || stopping)
+        acceleration[j] = i == 0 ? 0.0 : (velocity[j] - previous[j]) / step;
       const auto refuse = [&](double value, double limit, const char* what, const char* unit) {
         at.fail(joints[j].name + ": the gait's " + what + " reaches " +
-                number(value / settings::kRadiansPerDegree) + " " + unit + " " +
-                where(plan, i / kChecksPerSample) + ", beyond the joint's limit of " +
-                number(limit / settings::kRadiansPerDegree) + " " + unit +
+                number(value / settings::kRadiansPerDegree) + " " + unit + " " + place +
+                ", beyond the joint's limit of " + number(limit / settings::kRadiansPerDegree) +
+                " " + unit +
                 " (motion.limits): a longer step_period_s, or a shorter or lower step?");
       };
       if (std::abs(velocity[j]) > limits[j].velocity) {
@@ -206,31 +215,29 @@ Sole checked_sole(const settings::ConfigReader& root, const kinematics::RobotMod
   return sole;
 }
 
-// Every joint's angle at each of the plan's samples (the legs' by their IK, from `seed`), the
-// ZMP against the pelvis, and the legs' Jacobian against the pelvis's place.
-struct SolvedPlan {
-  std::vector<std::vector<double>> tracks;  // per joint, per sample
-  std::vector<motion::GaitPoint> points;
-  std::vector<std::vector<double>> shift_x, shift_y;  // per joint, per sample
-};
-
-SolvedPlan solve_plan(const settings::ConfigReader& root, const motion::GaitPlan& plan,
-                      const Legs& legs, std::span<const std::size_t> moving,
-                      std::span<const hal::JointInfo> joints, std::vector<double>& seed,
-                      kinematics::Vector3& offset) {
+// Every joint's angle at each of `samples` (the legs' by their IK, from `seed`), the ZMP against
+// the pelvis, and the legs' Jacobian against the pelvis's place; `where` names a sample in an
+// error.
+motion::GaitTables solve_plan(const settings::ConfigReader& root,
+                              std::span<const motion::GaitSample> samples,
+                              const std::function<std::string(std::size_t)>& where,
+                              const Legs& legs, std::span<const std::size_t> moving,
+                              std::span<const hal::JointInfo> joints, std::vector<double>& seed,
+                              kinematics::Vector3& offset) {
   const std::size_t n = joints.size();
-  const std::size_t count = plan.samples.size();
-  SolvedPlan solved_plan{std::vector<std::vector<double>>(n, std::vector<double>(count)),
-                         std::vector<motion::GaitPoint>(count),
-                         std::vector<std::vector<double>>(n, std::vector<double>(count, 0.0)),
-                         {}};
+  const std::size_t count = samples.size();
+  motion::GaitTables solved_plan{
+      std::vector<std::vector<double>>(n, std::vector<double>(count)),
+      std::vector<std::vector<double>>(n, std::vector<double>(count, 0.0)),
+      {},
+      std::vector<motion::GaitPoint>(count)};
   solved_plan.shift_y = solved_plan.shift_x;
   for (std::size_t i = 0; i < count; ++i) {
-    const motion::GaitSample& at = plan.samples[i];
+    const motion::GaitSample& at = samples[i];
     const Legs::Solved solved = legs.solve(at, seed, offset);
     if (solved.error > kReachTolerance) {
       root["step_length_m"].fail(std::string("the ") + (solved.left_worse ? "left" : "right") +
-                                 " leg cannot reach its foot " + where(plan, i) + " (" +
+                                 " leg cannot reach its foot " + where(i) + " (" +
                                  number(solved.error * 1000) +
                                  " mm off): a shorter step, or a lower pelvis_height_m?");
     }
@@ -238,7 +245,7 @@ SolvedPlan solve_plan(const settings::ConfigReader& root, const motion::GaitPlan
       if (seed[j] >= joints[j].position_min && seed[j] <= joints[j].position_max) continue;
       root["step_length_m"].fail(
           joints[j].name + ": the gait needs " + number(seed[j] / settings::kRadiansPerDegree) +
-          " deg " + where(plan, i) + ", outside its range [" +
+          " deg " + where(i) + ", outside its range [" +
           number(joints[j].position_min / settings::kRadiansPerDegree) + ", " +
           number(joints[j].position_max / settings::kRadiansPerDegree) +
           "] deg (hal.joints[].range): a shorter step, or another pelvis_height_m?");
@@ -255,9 +262,45 @@ SolvedPlan solve_plan(const settings::ConfigReader& root, const motion::GaitPlan
       }
     }
     solved_plan.points[i] = {at.zmp_x - solved.pelvis_x, at.zmp_y - solved.pelvis_y, at.support,
-                             static_cast<double>(at.step)};
+                             static_cast<double>(at.step), at.stabilised};
   }
   return solved_plan;
+}
+
+// The stop steps' tables, solved from the stride's first posture: they start there exactly and
+// end in the lead-in's first posture, refused at `stop_standing_s` when the plan or the legs are
+// not at rest there yet.
+motion::GaitTables solve_stop(const settings::ConfigReader& root, const motion::GaitPlan& plan,
+                              const motion::GaitTables& walk, const Legs& legs,
+                              std::span<const std::size_t> moving,
+                              std::span<const hal::JointInfo> joints,
+                              const kinematics::RobotModel& model,
+                              const kinematics::JointOrder& order) {
+  if (plan.stop_rest_error > kRestTolerance) {
+    root["stop_standing_s"].fail(
+        "the stop's centre of mass is " + number(plan.stop_rest_error * 1000) +
+        " mm from rest over the feet's middle at its end: a longer stand?");
+  }
+  std::vector<double> seed(joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) seed[j] = walk.tracks[j][plan.lead_in];
+  kinematics::Vector3 offset = model.centre_of_mass(order, seed);
+  const auto where = [&](std::size_t i) {
+    return "at " + number(static_cast<double>(i) * plan.dt) + " s into the stop";
+  };
+  motion::GaitTables stop =
+      solve_plan(root, plan.stop_samples, where, legs, moving, joints, seed, offset);
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    std::vector<double>& track = stop.tracks[j];
+    const double rest = walk.tracks[j][0];
+    if (std::abs(track[plan.stop] - rest) > kRestAngleTolerance) {
+      root["stop_standing_s"].fail(joints[j].name + ": the stop ends " +
+                                   number((track[plan.stop] - rest) / settings::kRadiansPerDegree) +
+                                   " deg off the standing posture: a longer stand?");
+    }
+    track.front() = walk.tracks[j][plan.lead_in];
+    std::fill(track.end() - 2, track.end(), rest);
+  }
+  return stop;
 }
 
 // The gait's plan, refused at the key to change when it has not settled into a periodic stride.
@@ -327,13 +370,15 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
   const double com_height = p.pelvis_height + offset.z;
 
   const motion::GaitPlan plan = periodic_plan(root, p, com_height, sole, ankle_height);
-  SolvedPlan solved = solve_plan(root, plan, legs, moving, joints, seed, offset);
-  auto gait = std::make_unique<motion::GaitMotion>(
-      solved.tracks, std::move(solved.points), std::move(solved.shift_x), std::move(solved.shift_y),
-      plan.lead_in, plan.stride, plan.dt);
+  const auto walk_where = [&](std::size_t i) { return where(plan, i); };
+  const motion::GaitTables walk =
+      solve_plan(root, plan.samples, walk_where, legs, moving, joints, seed, offset);
+  const motion::GaitTables stop = solve_stop(root, plan, walk, legs, moving, joints, model, order);
+  auto gait = std::make_unique<motion::GaitMotion>(walk, stop, plan.lead_in, plan.stride, plan.stop,
+                                                   plan.dt);
   check_limits(*gait, plan, moving, joints, limits, root["step_period_s"]);
   fingerprint(gait->period());
-  for (const std::vector<double>& track : solved.tracks)
+  for (const std::vector<double>& track : walk.tracks)
     for (const double value : track) fingerprint(value);
   return gait;
 }

@@ -16,12 +16,9 @@ GaitStabiliser::GaitStabiliser(const motion::Trajectory& motions,
 void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoints,
                           const balance::BalanceSample* balance, double dt) noexcept {
   const motion::GaitMotion* gait = current < gaits_.size() ? gaits_[current] : nullptr;
-  const bool walking = setpoints.cyclic || setpoints.lead_in >= 0;
+  const bool walking = setpoints.cyclic || setpoints.lead_in >= 0 || setpoints.lead_out >= 0;
   walking_ = gait != nullptr && walking;
-  if (walking_) {
-    plan_ = setpoints.lead_in >= 0 ? gait->planned_lead_in(setpoints.lead_in)
-                                   : gait->planned(setpoints.phase);
-  }
+  if (walking_) plan_ = gait->planned(setpoints);
   if (!settings_.enabled || !walking_) {
     active_ = false;
     shift_ = {};
@@ -41,7 +38,8 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
   const double asked = std::max(std::abs(shift_.x), std::abs(shift_.y));
   const bool saturated = asked > limit;
   shift_ = {std::clamp(shift_.x, -limit, limit), std::clamp(shift_.y, -limit, limit)};
-  gait->shift(setpoints.phase, setpoints.lead_in, shift_.x, shift_.y, change_);
+  // The stop's stand takes a share falling to none: the held posture after it is the plan's.
+  gait->shift(setpoints, shift_.x * plan.stabilised, shift_.y * plan.stabilised, change_);
   active_ = true;
   corrected_.fetch_add(1, std::memory_order_relaxed);
   if (saturated) {

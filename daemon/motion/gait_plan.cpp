@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace jointd::motion {
@@ -108,16 +109,22 @@ PreviewController::PreviewController(double com_height, double gravity, double d
 }
 
 void PreviewController::track(const std::vector<double>& zmp,
-                              std::vector<std::array<double, 3>>& com) const {
+                              std::vector<PreviewState>& states) const {
+  if (zmp.empty()) throw std::invalid_argument("the ZMP reference is empty");
+  track(zmp, PreviewState{{zmp[0], 0, 0}, 0}, states);
+}
+
+void PreviewController::track(const std::vector<double>& zmp, PreviewState start,
+                              std::vector<PreviewState>& states) const {
   const std::size_t ahead = preview_gain_.size();
   if (zmp.size() <= ahead)
     throw std::invalid_argument("the ZMP reference is shorter than the preview");
   const std::size_t n = zmp.size() - ahead;
-  com.assign(n, {});
-  std::array<double, 3> x{zmp[0], 0, 0};
-  double error_sum = 0;
+  states.assign(n, {});
+  std::array<double, 3> x = start.com;
+  double error_sum = start.error_sum;
   for (std::size_t i = 0; i < n; ++i) {
-    com[i] = x;
+    states[i] = {x, error_sum};
     error_sum += zmp_of(x) - zmp[i];
     double u = -integral_gain_ * error_sum;
     for (int k = 0; k < 3; ++k) u -= state_gain_[k] * x[k];
@@ -131,10 +138,12 @@ void PreviewController::track(const std::vector<double>& zmp,
 namespace {
 
 // Where the feet are: step k stands on the foot at k L and lands the other at (k + 1) L; the
-// first two steps swing from beside the stance foot, every later one from a step behind it.
+// first two steps swing from beside the stance foot, every later one from a step behind it. The
+// `closing` step (a stop's) lands it beside the stance foot instead, and no step follows.
 struct Footsteps {
   const GaitParameters& p;
   double ankle_height;
+  std::size_t closing = std::numeric_limits<std::size_t>::max();
 
   double start_of(std::size_t step) const {
     return p.standing + static_cast<double>(step) * p.step_period;
@@ -144,11 +153,12 @@ struct Footsteps {
     const double y = (left ? 0.5 : -0.5) * p.step_width;
     if (time < p.standing) return {0, y, ankle_height};
     const auto step = static_cast<std::size_t>((time - p.standing) / p.step_period);
-    const bool swings = (step % 2 == 0) == left;  // the left foot swings in the even steps
     const double length = p.step_length;
+    if (step > closing) return {static_cast<double>(closing) * length, y, ankle_height};
+    const bool swings = (step % 2 == 0) == left;  // the left foot swings in the even steps
     if (!swings) return {static_cast<double>(step) * length, y, ankle_height};
     const double from = step < 2 ? 0.0 : static_cast<double>(step - 1) * length;
-    const double to = static_cast<double>(step + 1) * length;
+    const double to = static_cast<double>(step == closing ? step : step + 1) * length;
     const double lift_off = start_of(step) + p.double_support * p.step_period;
     const double s = std::clamp((time - lift_off) / (start_of(step + 1) - lift_off), 0.0, 1.0);
     const double bump = 64 * s * s * s * (1 - s) * (1 - s) * (1 - s);  // 1 at mid-swing
@@ -166,6 +176,15 @@ GaitSample planned_sample(const GaitParameters& p, const Footsteps& feet, Vec3 s
   double x = sole.x, y = 0;
   if (s.time >= p.standing) {
     s.step = static_cast<std::size_t>((s.time - p.standing) / p.step_period);
+  }
+  if (s.time >= p.standing && s.step > feet.closing) {
+    // After the closing step: from its stance foot's sole to the middle of both in one double
+    // support, then there.
+    const double u = std::min(
+        (s.time - feet.start_of(feet.closing + 1)) / (p.double_support * p.step_period), 1.0);
+    x = static_cast<double>(feet.closing) * p.step_length + sole.x;
+    y = (feet.closing % 2 == 1 ? 0.5 : -0.5) * p.step_width * (1 - u);
+  } else if (s.time >= p.standing) {
     const bool left_stands = s.step % 2 == 1;
     const double stance_x = static_cast<double>(s.step) * p.step_length + sole.x;
     const double stance_y = (left_stands ? 0.5 : -0.5) * p.step_width;
@@ -188,17 +207,57 @@ GaitSample planned_sample(const GaitParameters& p, const Footsteps& feet, Vec3 s
 
 // The stride's end against its start, moved back by a stride: what the preview has not settled
 // yet (position, velocity and acceleration, scaled to lengths by the step period).
-double periodicity_error(const GaitParameters& p, const std::vector<std::array<double, 3>>& com_x,
-                         const std::vector<std::array<double, 3>>& com_y, const GaitPlan& plan) {
+double periodicity_error(const GaitParameters& p, const std::vector<PreviewState>& com_x,
+                         const std::vector<PreviewState>& com_y, const GaitPlan& plan) {
   const std::size_t a = plan.lead_in, b = plan.lead_in + plan.stride;
   const double scales[3] = {1, p.step_period, p.step_period * p.step_period};
   double error = 0;
   for (int k = 0; k < 3; ++k) {
-    const double dx = com_x[b][k] - com_x[a][k] - (k == 0 ? plan.stride_advance : 0.0);
-    const double dy = com_y[b][k] - com_y[a][k];
+    const double dx = com_x[b].com[k] - com_x[a].com[k] - (k == 0 ? plan.stride_advance : 0.0);
+    const double dy = com_y[b].com[k] - com_y[a].com[k];
     error = std::max(error, std::max(std::abs(dx), std::abs(dy)) * scales[k]);
   }
   return error;
+}
+
+// The stop steps from the stride's start (`walk`'s state at sample plan.lead_in, time `start`):
+// the samples, their centre of mass by the same preview from that state, and how far the last is
+// from rest over the feet's middle (position, velocity and acceleration as lengths, as above).
+void plan_stop(const GaitParameters& p, const PreviewController& controller, Vec3 sole,
+               double ankle_height, std::size_t preview, double start,
+               const std::array<PreviewState, 2>& walk, GaitPlan& plan) {
+  const std::size_t closing = 2 * static_cast<std::size_t>(p.start_strides);
+  const Footsteps feet{p, ankle_height, closing};
+  const double stand = feet.start_of(closing + 1) + p.double_support * p.step_period;
+  const double end = stand + p.stop_standing;
+  plan.stop = static_cast<std::size_t>(std::ceil((end - start) / plan.dt - 1e-9));
+  const std::size_t planned = plan.stop + 2;
+  std::vector<double> zmp_x, zmp_y;
+  std::vector<GaitSample> samples;
+  for (std::size_t i = 0; i < planned + preview; ++i) {
+    GaitSample s = planned_sample(p, feet, sole, start + static_cast<double>(i) * plan.dt);
+    s.stabilised = 1 - quintic(std::clamp((s.time - stand) / (end - stand), 0.0, 1.0));
+    zmp_x.push_back(s.zmp_x);
+    zmp_y.push_back(s.zmp_y);
+    samples.push_back(s);
+  }
+  std::vector<PreviewState> com_x, com_y;
+  controller.track(zmp_x, walk[0], com_x);
+  controller.track(zmp_y, walk[1], com_y);
+  samples.resize(planned);
+  for (std::size_t i = 0; i < planned; ++i) {
+    samples[i].com_x = com_x[i].com[0];
+    samples[i].com_y = com_y[i].com[0];
+  }
+  const double scales[3] = {1, p.step_period, p.step_period * p.step_period};
+  const double rest_x = static_cast<double>(closing) * p.step_length + sole.x;
+  for (int k = 0; k < 3; ++k) {
+    const double dx = com_x[plan.stop].com[k] - (k == 0 ? rest_x : 0.0);
+    const double dy = com_y[plan.stop].com[k];
+    plan.stop_rest_error =
+        std::max(plan.stop_rest_error, std::max(std::abs(dx), std::abs(dy)) * scales[k]);
+  }
+  plan.stop_samples = std::move(samples);
 }
 
 }  // namespace
@@ -226,16 +285,19 @@ GaitPlan plan_gait(const GaitParameters& p, double com_height, double gravity, V
     samples.push_back(s);
   }
   const PreviewController controller(com_height, gravity, plan.dt, preview, p.zmp_weight);
-  std::vector<std::array<double, 3>> com_x, com_y;
+  std::vector<PreviewState> com_x, com_y;
   controller.track(zmp_x, com_x);
   controller.track(zmp_y, com_y);
   samples.resize(planned);
   for (std::size_t i = 0; i < planned; ++i) {
-    samples[i].com_x = com_x[i][0];
-    samples[i].com_y = com_y[i][0];
+    samples[i].com_x = com_x[i].com[0];
+    samples[i].com_y = com_y[i].com[0];
   }
   plan.stride_advance = 2 * p.step_length;
   plan.periodicity_error = periodicity_error(p, com_x, com_y, plan);
+  plan_stop(p, controller, sole, ankle_height, preview,
+            origin + static_cast<double>(plan.lead_in) * plan.dt,
+            {com_x[plan.lead_in], com_y[plan.lead_in]}, plan);
   plan.samples = std::move(samples);
   return plan;
 }

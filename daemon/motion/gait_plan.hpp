@@ -10,7 +10,9 @@
 // support on it while the other foot swings: the left foot swings in the even steps. The steady
 // stride — one cycle of the motion — runs from the middle of step 2n's double support (n =
 // `start_strides`) to the middle of step 2n + 2's; the plan before it is the motion's lead-in,
-// from standing into the stride.
+// from standing into the stride. The stop steps (the lead-out) leave the stride where each cycle
+// ends: step 2n lands its swing foot beside the stance foot, the ZMP moves to the middle of both
+// feet and the centre of mass comes to rest over it.
 #pragma once
 
 #include <jointd/settings/fields.hpp>
@@ -37,6 +39,7 @@ struct GaitParameters {
   double pelvis_height = 0.74;
   int start_strides = 2;
   double standing = 1.0;
+  double stop_standing = 1.5;
   double preview = 1.6;
   double zmp_weight = 1e6;  // of the ZMP error against the jerk's in the preview's cost
 
@@ -64,6 +67,9 @@ struct GaitParameters {
         settings::number("standing_s", &S::standing, 0, 10, "s",
                          "the lead-in's stand before the first step (the preview starts the "
                          "sway within it)"),
+        settings::number("stop_standing_s", &S::stop_standing, 0.2, 10, "s",
+                         "the stop's stand after its closing step, in which the centre of mass "
+                         "comes to rest over the middle of the feet (then the posture is held)"),
         settings::number("preview_s", &S::preview, 0.2, 5, "s",
                          "how far ahead the preview controller looks at the planned ZMP"),
         settings::number("zmp_weight", &S::zmp_weight, 1, 1e12, "",
@@ -76,6 +82,13 @@ struct Vec3 {
   double x = 0, y = 0, z = 0;
 };
 
+// The preview's state at one sample: the cart's (c, c', c'') and the sum of the ZMP errors before
+// the sample's own.
+struct PreviewState {
+  std::array<double, 3> com{};
+  double error_sum = 0;
+};
+
 // ZMP preview control of the cart-table model, x = (c, c', c''), jerk in, p = c - (z_c / g) c''
 // out, with the optimal gains of the discrete Riccati equation solved at construction.
 class PreviewController {
@@ -84,8 +97,11 @@ class PreviewController {
   PreviewController(double com_height, double gravity, double dt, std::size_t preview_samples,
                     double zmp_weight);
   // The centre of mass that tracks `zmp` (one reference per sample, as many again ahead as the
-  // preview takes: the last is held), from standing still at zmp[0]. Fills com[i] = (c, c', c'').
-  void track(const std::vector<double>& zmp, std::vector<std::array<double, 3>>& com) const;
+  // preview takes: the last is held), from `start` (by default standing still at zmp[0]). Fills
+  // states[i], the state at sample i.
+  void track(const std::vector<double>& zmp, std::vector<PreviewState>& states) const;
+  void track(const std::vector<double>& zmp, PreviewState start,
+             std::vector<PreviewState>& states) const;
   // The ZMP of the cart-table model for a state.
   double zmp_of(const std::array<double, 3>& state) const noexcept {
     return state[0] - height_over_g_ * state[2];
@@ -107,6 +123,7 @@ struct GaitSample {
   double com_x = 0, com_y = 0;  // the centre of mass the preview gives
   int support = 0;              // 0 both feet, 1 left, 2 right
   std::size_t step = 0;         // the step it belongs to (the lead-in's stand: step 0)
+  double stabilised = 1;  // the share of the stabiliser's shift it takes (the stop's stand: to 0)
 };
 
 struct GaitPlan {
@@ -116,6 +133,11 @@ struct GaitPlan {
   std::vector<GaitSample> samples;  // lead-in, then one stride (and its end, the next's start)
   double stride_advance = 0;        // m the stride moves the robot forward
   double periodicity_error = 0;     // m, the CoM state's mismatch over one stride
+  // The stop steps from the stride's start (its sample 0 is samples[lead_in]): `stop` samples,
+  // then two more at rest.
+  std::size_t stop = 0;
+  std::vector<GaitSample> stop_samples;
+  double stop_rest_error = 0;  // m, the CoM state's distance from rest over the feet's middle
 };
 
 // The plan for `p`: `com_height` the centre of mass's over the floor, `sole` the sole's centre

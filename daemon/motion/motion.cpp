@@ -277,6 +277,7 @@ void Trajectory::sample_blend(double time, Setpoints& out) const noexcept {
 
 void Trajectory::sample(double time, Setpoints& out) const noexcept {
   out.lead_in = -1;
+  out.lead_out = -1;
   if (time < settle_s_) {
     out.phase = 0;
     out.cycle = 0;

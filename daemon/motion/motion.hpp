@@ -39,6 +39,14 @@ class CyclicMotion {
   // [RT] Its positions and velocities `time` s into the lead-in.
   virtual void sample_lead_in(double /*time*/, std::span<double> /*position*/,
                               std::span<double> /*velocity*/) const noexcept {}
+  // A motion that cannot stop standing still at its phase 0 — a walk — plays a lead-out at a
+  // stop (or before a switch to another motion): from phase 0, where the cycle ended, into its
+  // rest posture (the lead-in's first), still, which the stop then holds (nothing learns in it).
+  // 0: none, the stop holds phase 0.
+  virtual double lead_out_s() const noexcept { return 0; }
+  // [RT] Its positions and velocities `time` s into the lead-out.
+  virtual void sample_lead_out(double /*time*/, std::span<double> /*position*/,
+                               std::span<double> /*velocity*/) const noexcept {}
 
  protected:
   CyclicMotion(std::size_t joints, double period_s);
@@ -127,8 +135,9 @@ struct Setpoints {
   std::span<double> velocity;
   double phase = 0;
   std::uint64_t cycle = 0;
-  bool cyclic = false;  // false while settling or stopped: no phase, nothing learns
-  double lead_in = -1;  // s into the motion's lead-in (CyclicMotion::lead_in_s), -1 outside it
+  bool cyclic = false;   // false while settling or stopped: no phase, nothing learns
+  double lead_in = -1;   // s into the motion's lead-in (CyclicMotion::lead_in_s), -1 outside it
+  double lead_out = -1;  // s into its lead-out, the stop steps (CyclicMotion::lead_out_s), or -1
 };
 
 // The run's timeline over a library of motions, one of them current: settle from the start

@@ -23,8 +23,11 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
   } else if (request == MotionRequest::kStart && held_) {
     held_ = false;
     if (wanted == before) {
-      // Resume at phase 0 of a new cycle 0, past a lead-in.
-      origin_ = time - trajectory_->settle_time() - trajectory_->motion().lead_in_s();
+      // Resume at phase 0 of a new cycle 0, past a lead-in; a motion whose stop played its
+      // lead-out stands in its rest posture, the lead-in's first: from the lead-in's start.
+      const CyclicMotion& current = trajectory_->motion();
+      origin_ = time - trajectory_->settle_time() -
+                (current.lead_out_s() > 0 ? 0.0 : current.lead_in_s());
     } else {
       trajectory_->blend_from(position_, wanted);  // from the held rest posture, still
       origin_ = time;
@@ -33,7 +36,7 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
     next_ = wanted == before ? kCurrentMotion : wanted;  // the last start asked for wins
     if (next_ != kCurrentMotion) stopping_ = false;
   } else if (request == MotionRequest::kStop && !held_) {
-    stopping_ = true;
+    stopping_ = !leaving_;  // the lead-out ends in the hold by itself
     next_ = kCurrentMotion;
   }
   const bool was_cyclic = setpoints_.cyclic;
@@ -41,11 +44,22 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
   if (held_) {
     hold_rest_posture();
     setpoints_.phase = 0;
+  } else if (leaving_) {
+    setpoints_.phase = 0;
+    play_lead_out(time);
   } else {
     const std::uint64_t cycle_before = setpoints_.cycle;
     trajectory_->sample(time - origin_, setpoints_);
     events.cycle_ended = was_cyclic && setpoints_.cycle != cycle_before;
-    if (events.cycle_ended && stopping_) {
+    const bool leaves = stopping_ || next_ != kCurrentMotion;
+    if (events.cycle_ended && leaves && trajectory_->motion().lead_out_s() > 0) {
+      // The lead-out starts where the cycle ended, a fraction of a tick ago; the phase and the
+      // cycle number stay the trajectory's for this tick, as at a stop.
+      stopping_ = false;
+      leaving_ = true;
+      origin_ = time - setpoints_.phase * trajectory_->motion().period();
+      play_lead_out(time);
+    } else if (events.cycle_ended && stopping_) {
       stopping_ = false;
       held_ = true;
       // The phase and the cycle number stay the trajectory's for this tick (what the loop has
@@ -65,21 +79,54 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
   return events;
 }
 
+// The lead-out `time - origin_` s in, not cyclic; at its end the rest posture held, or the blend
+// into the motion a switch waits for.
+void MotionSequencer::play_lead_out(double time) noexcept {
+  const CyclicMotion& motion = trajectory_->motion();
+  setpoints_.cyclic = false;
+  setpoints_.lead_in = -1;
+  setpoints_.lead_out = time - origin_;
+  if (setpoints_.lead_out < motion.lead_out_s()) {
+    motion.sample_lead_out(setpoints_.lead_out, setpoints_.position, setpoints_.velocity);
+    return;
+  }
+  leaving_ = false;
+  hold_rest_posture();
+  if (next_ == kCurrentMotion) {
+    held_ = true;
+    return;
+  }
+  trajectory_->blend_from(position_, next_);  // from the lead-out's end, still
+  next_ = kCurrentMotion;
+  origin_ = time;
+  trajectory_->sample(0.0, setpoints_);
+}
+
 void MotionSequencer::wait() noexcept {
   waiting_ = true;
   held_ = false;
   stopping_ = false;
+  leaving_ = false;
   next_ = kCurrentMotion;
   std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
   setpoints_.phase = 0;
   setpoints_.cyclic = false;
+  setpoints_.lead_in = -1;
+  setpoints_.lead_out = -1;
 }
 
-// The motion at phase 0, standing still.
+// The motion at phase 0, or at its lead-out's end, standing still.
 void MotionSequencer::hold_rest_posture() noexcept {
-  trajectory_->motion().sample(0.0, setpoints_.position, setpoints_.velocity);
+  const CyclicMotion& motion = trajectory_->motion();
+  if (motion.lead_out_s() > 0) {
+    motion.sample_lead_out(motion.lead_out_s(), setpoints_.position, setpoints_.velocity);
+  } else {
+    motion.sample(0.0, setpoints_.position, setpoints_.velocity);
+  }
   std::fill(setpoints_.velocity.begin(), setpoints_.velocity.end(), 0.0);
   setpoints_.cyclic = false;
+  setpoints_.lead_in = -1;
+  setpoints_.lead_out = -1;
 }
 
 }  // namespace jointd::motion

@@ -1,6 +1,8 @@
 // The motion's state machine of the 50 Hz task: the run's trajectory until a stop is asked for,
 // then the end of the current cycle, then the rest posture held still until a start asks for the
-// motion again from phase 0 of a new cycle 0. A start of another motion of the library while one
+// motion again from phase 0 of a new cycle 0. A motion with a lead-out (a gait's stop steps)
+// plays it from the cycle's end — before a switch too — and holds its end, its rest posture; a
+// start from there plays the lead-in again. A start of another motion of the library while one
 // runs finishes the current cycle and blends from there into the other (Trajectory::blend_into);
 // from the held rest posture it settles into the other's. While it waits (wait(): the drives wait
 // for an operator) it holds a posture the loop keeps where the joints are (follow()), and a start
@@ -55,6 +57,7 @@ class MotionSequencer {
 
  private:
   void hold_rest_posture() noexcept;
+  void play_lead_out(double time) noexcept;
 
   Trajectory* trajectory_;
   std::vector<double> position_;
@@ -63,6 +66,7 @@ class MotionSequencer {
   double origin_ = 0;                  // trajectory time = loop time - origin
   bool stopping_ = false;              // a stop waits for the end of the current cycle
   std::size_t next_ = kCurrentMotion;  // a switch waits for the end of the current cycle
+  bool leaving_ = false;               // playing the motion's lead-out, from origin_
   bool held_ = false;                  // stopped: holding the rest posture
   bool waiting_ = false;               // holding a posture the loop gives until a start
 };

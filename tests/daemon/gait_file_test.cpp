@@ -47,18 +47,18 @@ TEST(PreviewControl, TheCartTablesZmpFollowsASteppedReference) {
   const motion::PreviewController preview(0.7, 9.81, dt, 160, 1e6);
   std::vector<double> zmp;
   for (int i = 0; i < 600; ++i) zmp.push_back(i < 200 ? 0.0 : (i < 400 ? 0.05 : -0.05));
-  std::vector<std::array<double, 3>> com;
+  std::vector<motion::PreviewState> com;
   preview.track(zmp, com);
   ASSERT_EQ(com.size(), 600u - 160u);
   double worst = 0;
   for (std::size_t i = 0; i < com.size(); ++i) {
     // Away from the reference's jumps (which no finite jerk follows) it tracks within a mm.
     if (std::abs(static_cast<int>(i % 200) - 0) < 15 || i % 200 > 185) continue;
-    worst = std::max(worst, std::abs(preview.zmp_of(com[i]) - zmp[i]));
+    worst = std::max(worst, std::abs(preview.zmp_of(com[i].com) - zmp[i]));
   }
   EXPECT_LT(worst, 1e-3);
   // The preview moves the centre of mass towards the next reference before it jumps.
-  EXPECT_GT(com[190][0], 0.005);
+  EXPECT_GT(com[190].com[0], 0.005);
 }
 
 class ProjectGait : public ::testing::Test {
