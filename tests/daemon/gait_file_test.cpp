@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "kinematics/robot_model.hpp"
 #include "motion/gait_motion.hpp"
 #include "motion/gait_plan.hpp"
+#include "motion/motion_sequencer.hpp"
 
 namespace jointd::config {
 namespace {
@@ -117,6 +119,87 @@ TEST_F(ProjectGait, TheStrideIsPeriodicAndTheLeadInRunsIntoIt) {
   // It starts standing still, feet side by side.
   gait_.sample_lead_in(0.0, lead, lead_v);
   for (std::size_t j = 0; j < n; ++j) EXPECT_EQ(lead_v[j], 0.0) << joints_[j].name;
+}
+
+TEST_F(ProjectGait, TheStopStepsLeaveTheStrideAndEndStandingStillWithTheFeetSideBySide) {
+  const std::size_t n = joints_.size();
+  std::vector<double> stride(n), stride_v(n), stop(n), stop_v(n), end(n), end_v(n);
+  gait_.sample(0.0, stride, stride_v);
+  gait_.sample_lead_out(0.0, stop, stop_v);
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_NEAR(stop[j], stride[j], 1e-12) << joints_[j].name;
+    EXPECT_NEAR(stop_v[j], stride_v[j], 1e-9) << joints_[j].name;
+  }
+  // 0.63 s of the closing step, its double support of 0.14 s, the stand of 1.5 s.
+  EXPECT_NEAR(gait_.lead_out_s(), 2.27, 0.011);
+  gait_.sample_lead_out(gait_.lead_out_s(), end, end_v);
+  EXPECT_EQ(end, gait_.rest_posture()) << "the stop ends where the lead-in starts";
+  // Still but for the last sample's IK against the lead-in's posture (0.009 rad/s at most): the
+  // hold's zero velocity is no step to speak of.
+  for (std::size_t j = 0; j < n; ++j) EXPECT_LT(std::abs(end_v[j]), 0.015) << joints_[j].name;
+  std::map<std::string, double> angles;
+  for (std::size_t j = 0; j < n; ++j) angles[joints_[j].name] = end[j];
+  const auto model = kinematics::RobotModel::from_file(kSource / "config/guroo.urdf");
+  const auto left = model.pose_in_base("l_foot", angles).translation;
+  const auto right = model.pose_in_base("r_foot", angles).translation;
+  EXPECT_NEAR(left.x, right.x, 1e-4);
+  EXPECT_NEAR(left.y - right.y, 0.13, 1e-4);
+  // The planned ZMP at the middle of both soles, the stabiliser's share faded out.
+  motion::Setpoints at;
+  at.lead_out = gait_.lead_out_s();
+  const motion::GaitPoint point = gait_.planned(at);
+  EXPECT_EQ(point.support, 0);
+  EXPECT_NEAR(point.zmp_y, 0.0, 1e-3);
+  EXPECT_EQ(point.stabilised, 0.0);
+  at.lead_out = 0.5;  // in the closing step's single support: the stabiliser's whole shift
+  EXPECT_EQ(gait_.planned(at).stabilised, 1.0);
+}
+
+// The sequencer on the gait: a stop plays the stop steps from the cycle's end without a step in
+// the set-points, holds their end still, and a start from there plays the lead-in again.
+TEST_F(ProjectGait, AStopPlaysTheStopStepsAndARestartTheLeadIn) {
+  const std::size_t n = joints_.size();
+  std::vector<std::unique_ptr<motion::CyclicMotion>> motions;
+  motions.push_back(
+      load_motion_file(kSource / "config/motions/gait.yaml", joints_, gait_limits(joints_)).motion);
+  const motion::CyclicMotion& gait = *motions[0];
+  motion::Trajectory trajectory(std::move(motions), {"gait"}, 0, 2.0);
+  motion::MotionSequencer sequencer(trajectory, n);
+  const double dt = 0.02;
+  const double walking = 2.0 + gait.lead_in_s();
+  std::vector<double> last(n);
+  double largest_step = 0;
+  bool stopped_in_steps = false;
+  int t = 0;
+  for (; t * dt < walking + 1.5 * gait.period(); ++t)
+    sequencer.advance(t * dt, motion::MotionRequest::kNone);
+  sequencer.advance(t * dt, motion::MotionRequest::kStop);
+  last.assign(sequencer.setpoints().position.begin(), sequencer.setpoints().position.end());
+  for (++t; !sequencer.held(); ++t) {
+    sequencer.advance(t * dt, motion::MotionRequest::kNone);
+    const motion::Setpoints& s = sequencer.setpoints();
+    stopped_in_steps = stopped_in_steps || s.lead_out >= 0;
+    EXPECT_FALSE(stopped_in_steps && s.cyclic) << "nothing learns in the stop steps";
+    for (std::size_t j = 0; j < n; ++j) {
+      largest_step = std::max(largest_step, std::abs(s.position[j] - last[j]));
+      last[j] = s.position[j];
+    }
+    ASSERT_LT(t * dt, walking + 2 * gait.period() + gait.lead_out_s() + 0.1) << "never held";
+  }
+  EXPECT_TRUE(stopped_in_steps);
+  // A tick's change in the set-points within the joints' velocity limit (180 deg/s): no jump.
+  EXPECT_LT(largest_step, std::numbers::pi * dt);
+  const std::vector<double> rest = gait.rest_posture();
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_EQ(sequencer.setpoints().position[j], rest[j]) << joints_[j].name;
+    EXPECT_EQ(sequencer.setpoints().velocity[j], 0.0) << joints_[j].name;
+  }
+  sequencer.advance(++t * dt, motion::MotionRequest::kStart);
+  EXPECT_GE(sequencer.setpoints().lead_in, 0.0) << "a restart plays the lead-in";
+  EXPECT_LT(sequencer.setpoints().lead_in, 1e-9);
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_EQ(sequencer.setpoints().position[j], rest[j]) << joints_[j].name;
+  }
 }
 
 // The project's gait with one line replaced: the error without the temporary file's name.

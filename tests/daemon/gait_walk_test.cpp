@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "app/run_report.hpp"
 #include "assembled_sim_loop.hpp"
 #include "config/motion_file.hpp"
+#include "kinematics/robot_model.hpp"
 #include "motion/gait_motion.hpp"
 
 namespace jointd {
@@ -192,6 +194,112 @@ TEST_P(GaitWalk, SurvivesALateralPushInMidStance) {
   EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
   std::printf("pushed: largest tilt %.1f deg, lowest pelvis %.3f m\n",
               walk.tilt / settings::kRadiansPerDegree, walk.lowest);
+}
+
+// A vector of the pelvis frame levelled by the body's attitude (R = Ry(pitch) Rx(roll)).
+kinematics::Vector3 levelled(const kinematics::Vector3& v, const hal::BaseState& base) {
+  const double cr = std::cos(base.roll), sr = std::sin(base.roll);
+  const double cp = std::cos(base.pitch), sp = std::sin(base.pitch);
+  const double y = cr * v.y - sr * v.z, z = sr * v.y + cr * v.z;
+  return {cp * v.x + sp * z, y, -sp * v.x + cp * z};
+}
+
+// The z axis of a frame rotated by `q`.
+kinematics::Vector3 z_axis(const kinematics::Quaternion& q) {
+  return {2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x),
+          1 - 2 * (q.x * q.x + q.y * q.y)};
+}
+
+// Walk four strides, stop (motion.stop): the stop steps bring the trailing foot beside the
+// leading one and the body to rest over both; measured from the backend's load cells and body, and
+// the measured joint angles through the URDF (not the plan's angles).
+TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
+  Walk walk(GetParam(), "stop");
+  const double stop_asked = walk.walking_from() + 3.5 * walk.gait().period();
+  walk.run_to(stop_asked);
+  walk.loop->request_motion(false);
+  const double held_from =
+      walk.walking_from() + 4 * walk.gait().period() + walk.gait().lead_out_s();
+  const auto model = kinematics::RobotModel::from_file(kSource / "config/guroo.urdf");
+  std::vector<std::string> names;
+  for (const hal::JointInfo& joint : walk.assembly.backend->joints()) names.push_back(joint.name);
+  const kinematics::JointOrder order = model.order(names);
+  // Over the last second of the stand: the worst of each figure.
+  double separation = 0, tilt = 0, com_off = 0, cop_off = 0, margin = 1e9, speed = 0,
+         lightest = 1e9;
+  std::vector<double> previous(names.size());
+  double previous_time = -1;
+  bool walking_rows = false;
+  while (walk.loop->time() <= held_from + 2.0) {
+    walk.loop->tick();
+    walk.loop->telemetry().drain([&](const core::TelemetryRow& row) {
+      const hal::BaseState& base = walk.tap->base_read;
+      walk.tilt = std::max(walk.tilt, std::max(std::abs(base.roll), std::abs(base.pitch)));
+      walk.lowest = std::min(walk.lowest, base.height);
+      std::vector<double> angles(names.size());
+      std::map<std::string, double> by_name;
+      for (std::size_t j = 0; j < names.size(); ++j) {
+        angles[j] = row.joints[j].measured;
+        by_name[names[j]] = angles[j];
+      }
+      if (row.time >= held_from + 1.0) {
+        walking_rows = walking_rows || row.walking;
+        const auto left = model.pose_in_base("l_foot", by_name);
+        const auto right = model.pose_in_base("r_foot", by_name);
+        separation = std::max(separation, std::abs(levelled(left.translation, base).x -
+                                                   levelled(right.translation, base).x));
+        for (const auto& foot : {left, right}) {
+          tilt = std::max(tilt, std::acos(std::min(1.0, levelled(z_axis(foot.rotation), base).z)));
+        }
+        for (std::size_t f = 0; f < row.foot_count; ++f) {
+          const hal::FootInfo& info = walk.assembly.backend->feet()[f];
+          for (std::size_t c = 0; c < info.cells; ++c)
+            lightest = std::min(lightest, row.feet[f].force[c]);
+        }
+        ASSERT_TRUE(row.balance_valid);
+        double low_x = 1e9, high_x = -1e9, low_y = 1e9, high_y = -1e9;
+        for (std::size_t v = 0; v < row.support_count; ++v) {
+          low_x = std::min(low_x, row.support[v].x);
+          high_x = std::max(high_x, row.support[v].x);
+          low_y = std::min(low_y, row.support[v].y);
+          high_y = std::max(high_y, row.support[v].y);
+        }
+        const double centre_x = 0.5 * (low_x + high_x), centre_y = 0.5 * (low_y + high_y);
+        const kinematics::Vector3 com = levelled(model.centre_of_mass(order, angles), base);
+        com_off = std::max(com_off, std::hypot(com.x - centre_x, com.y - centre_y));
+        cop_off = std::max(cop_off, std::hypot(row.cop.x - centre_x, row.cop.y - centre_y));
+        margin = std::min(margin, row.margin);
+        // The joints' drift over the second (a row's difference is the encoders' quantum).
+        if (previous_time < 0) {
+          previous = angles;
+          previous_time = row.time;
+        } else {
+          for (std::size_t j = 0; j < names.size(); ++j) {
+            speed = std::max(speed, std::abs(angles[j] - previous[j]) / (row.time - previous_time));
+          }
+        }
+      }
+    });
+  }
+  EXPECT_FALSE(walk.loop->motion_running());
+  EXPECT_FALSE(walking_rows) << "the held stand is not a walk: no plan, no stabiliser";
+  EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
+  EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+  EXPECT_LT(separation, 0.01) << "the feet are " << separation << " m apart along x";
+  EXPECT_LT(tilt, 2 * settings::kRadiansPerDegree) << "a foot tilts " << tilt << " rad";
+  EXPECT_GT(lightest, 1.0) << "a load cell of a foot carries " << lightest << " N: not flat";
+  // Measured: CoM 16.0 mm, CoP 20.7 mm off the centre on Simbody (the body leans back 1.3 deg),
+  // 10.8 and 11.6 mm on MuJoCo; joints drift 0.018 and 0.004 rad/s over the last second.
+  EXPECT_LT(com_off, 0.025) << "the CoM is " << com_off << " m off the support polygon's centre";
+  EXPECT_LT(cop_off, 0.025) << "the CoP is " << cop_off << " m off the support polygon's centre";
+  EXPECT_GT(margin, 0.04) << "the stance margin is " << margin << " m";
+  EXPECT_LT(speed, 0.03) << "a joint moves at " << speed << " rad/s";
+  std::printf(
+      "stopped: feet %.1f mm apart along x, tilted %.2f deg at most, lightest cell %.1f N; CoM "
+      "%.1f mm, CoP %.1f mm off the support polygon's centre; margin %.1f mm; fastest joint "
+      "%.4f rad/s; largest body tilt %.1f deg\n",
+      separation * 1000, tilt / settings::kRadiansPerDegree, lightest, com_off * 1000,
+      cop_off * 1000, margin * 1000, speed, walk.tilt / settings::kRadiansPerDegree);
 }
 
 INSTANTIATE_TEST_SUITE_P(
