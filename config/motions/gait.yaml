@@ -1,9 +1,8 @@
 # Walking forward (docs/motions.md, "Gait"): 0.08 m steps of 0.7 s, the centre of mass from ZMP
-# preview control, the legs' joints from inverse kinematics on the URDF; the arms held as in the
-# crouch's rest posture. One cycle is a stride of two steps, from the middle of a double support
-# (the right foot ahead) to the next; the lead-in walks into it from standing.
+# preview, the legs' joints by inverse kinematics on the config's hal.urdf, the arms held as in the
+# crouch's rest. A cycle is a stride of two steps, from the middle of a double support (the right
+# foot ahead) to the next; the lead-in walks into it from standing, the stop steps out of it.
 shape: gait
-model: ../guroo.urdf
 step_length_m: 0.08
 step_width_m: 0.13
 step_period_s: 0.7

@@ -272,7 +272,8 @@ MotionLibrary parse_motions(const settings::Document& document,
     if (entry.file.empty()) motions[name].fail("missing: `file`, the motion file");
     motions[name]["file"].require_readable(entry.file, "the motion file");
     library.names.push_back(name);
-    library.motions.push_back(load_motion_file(entry.file, joints, limits, entry.period_s));
+    library.motions.push_back(
+        load_motion_file(entry.file, joints, limits, entry.period_s, robot_urdf(document)));
   }
   if (chosen.run.empty()) {
     if (library.names.size() > 1) section.fail("missing: `run`, the motion the run starts with");

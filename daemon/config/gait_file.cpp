@@ -329,19 +329,25 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
                                                 std::span<const hal::JointInfo> joints,
                                                 std::span<const MotionLimits> limits,
                                                 double period_s,
+                                                const std::filesystem::path& robot_urdf,
                                                 const std::function<void(double)>& fingerprint) {
   motion::GaitParameters p;
+  root.refuse_moved("model", "hal.urdf",
+                    "the config names the robot's URDF once, for the gait's legs too");
   settings::read_fields(root, p, {"shape", "hold_deg"});
   if (period_s > 0) p.step_period = period_s / 2;
-  if (p.model.empty()) root.fail("missing: `model`, the robot's URDF the legs are solved on");
+  if (robot_urdf.empty()) {
+    root["shape"].fail(
+        "a gait's legs are solved on the robot's URDF, and the config names none (hal.urdf)");
+  }
   std::vector<std::string> names;
   for (const hal::JointInfo& joint : joints) names.push_back(joint.name);
 
   const auto model = [&] {
     try {
-      return kinematics::RobotModel::from_file(p.model);
+      return kinematics::RobotModel::from_file(robot_urdf);
     } catch (const kinematics::ModelError& e) {
-      root["model"].fail(e.what());
+      root["shape"].fail(std::string(e.what()) + " (hal.urdf)");
     }
   }();
   const kinematics::JointOrder order = model.order(names);

@@ -10,6 +10,7 @@
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/config_reader.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <span>
@@ -19,12 +20,15 @@
 
 namespace jointd::config {
 
-// `root` the motion file's; `period_s` > 0 replaces the stride's period (two steps); every value
-// the learners' tables depend on (the stride's samples, the period) goes into `fingerprint`.
+// `root` the motion file's; `period_s` > 0 replaces the stride's period (two steps);
+// `robot_urdf` the config's `hal.urdf`, which the legs are solved on (a `model` key in the file is
+// refused: it moved there); every value the learners' tables depend on (the stride's samples, the
+// period) goes into `fingerprint`.
 std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& root,
                                                 std::span<const hal::JointInfo> joints,
                                                 std::span<const MotionLimits> limits,
                                                 double period_s,
+                                                const std::filesystem::path& robot_urdf,
                                                 const std::function<void(double)>& fingerprint);
 
 }  // namespace jointd::config

@@ -390,15 +390,16 @@ std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::Co
 
 LoadedMotion load_motion_file(const std::filesystem::path& file,
                               std::span<const hal::JointInfo> joints,
-                              std::span<const MotionLimits> limits, double period_s) {
+                              std::span<const MotionLimits> limits, double period_s,
+                              const std::filesystem::path& robot_urdf) {
   const std::unique_ptr<settings::Document> document = settings::Document::load(file);
   const settings::ConfigReader root(document->section(""), "");
   const std::size_t kind =
       root["shape"].choice_or(0, {"keyframes", "raised_cosine", "two_harmonics", "gait"});
   Fingerprint fingerprint;
   if (kind == 3) {  // a walk: its period is two of its steps (config/gait_file.hpp)
-    std::unique_ptr<motion::CyclicMotion> gait =
-        load_gait(root, joints, limits, period_s, [&](double value) { fingerprint.add(value); });
+    std::unique_ptr<motion::CyclicMotion> gait = load_gait(
+        root, joints, limits, period_s, robot_urdf, [&](double value) { fingerprint.add(value); });
     return LoadedMotion{std::move(gait), fingerprint.value()};
   }
   const double period = period_s > 0 ? period_s : root["period_s"].number(0.1, 600);

@@ -63,9 +63,11 @@ struct LoadedMotion {
 };
 
 // Loads `file`; `period_s` > 0 replaces the file's period (a config's override). `limits` has
-// one entry per joint of `joints`.
+// one entry per joint of `joints`; `robot_urdf` is the config's `hal.urdf`, the model a gait's
+// legs are solved on.
 LoadedMotion load_motion_file(const std::filesystem::path& file,
                               std::span<const hal::JointInfo> joints,
-                              std::span<const MotionLimits> limits, double period_s = 0);
+                              std::span<const MotionLimits> limits, double period_s = 0,
+                              const std::filesystem::path& robot_urdf = {});
 
 }  // namespace jointd::config

@@ -19,7 +19,6 @@
 
 #include <array>
 #include <cstddef>
-#include <filesystem>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -28,7 +27,6 @@ namespace jointd::motion {
 
 // A gait motion file's parameters (besides `shape: gait` and `hold_deg`), declared once.
 struct GaitParameters {
-  std::filesystem::path model;
   std::string left_foot = "l_foot";
   std::string right_foot = "r_foot";
   double step_length = 0.08;
@@ -46,9 +44,6 @@ struct GaitParameters {
   static constexpr auto fields() {
     using S = GaitParameters;
     return std::tuple{
-        settings::text("model", &S::model,
-                       "the robot's URDF (relative to the motion file): the legs' inverse "
-                       "kinematics and the centre of mass are solved on it"),
         settings::text("left_foot", &S::left_foot, "the left foot's link in the model"),
         settings::text("right_foot", &S::right_foot, "the right foot's link in the model"),
         settings::number("step_length_m", &S::step_length, 0, 0.5, "m",

@@ -67,7 +67,8 @@ class ProjectGait : public ::testing::Test {
  protected:
   const std::vector<hal::JointInfo> joints_ = guroo_joints();
   const LoadedMotion loaded_ =
-      load_motion_file(kSource / "config/motions/gait.yaml", joints_, gait_limits(joints_));
+      load_motion_file(kSource / "config/motions/gait.yaml", joints_, gait_limits(joints_), 0,
+                       kSource / "config/guroo.urdf");
   const motion::GaitMotion& gait_ = dynamic_cast<const motion::GaitMotion&>(*loaded_.motion);
 
   // The ankles in the pelvis frame for the motion's angles at `phase`, by forward kinematics.
@@ -160,8 +161,9 @@ TEST_F(ProjectGait, TheStopStepsLeaveTheStrideAndEndStandingStillWithTheFeetSide
 TEST_F(ProjectGait, AStopPlaysTheStopStepsAndARestartTheLeadIn) {
   const std::size_t n = joints_.size();
   std::vector<std::unique_ptr<motion::CyclicMotion>> motions;
-  motions.push_back(
-      load_motion_file(kSource / "config/motions/gait.yaml", joints_, gait_limits(joints_)).motion);
+  motions.push_back(load_motion_file(kSource / "config/motions/gait.yaml", joints_,
+                                     gait_limits(joints_), 0, kSource / "config/guroo.urdf")
+                        .motion);
   const motion::CyclicMotion& gait = *motions[0];
   motion::Trajectory trajectory(std::move(motions), {"gait"}, 0, 2.0);
   motion::MotionSequencer sequencer(trajectory, n);
@@ -210,14 +212,13 @@ class RefusedGait : public ::testing::Test {
     std::string text, line;
     while (std::getline(in, line)) {
       if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
-      if (line.rfind("model:", 0) == 0) line = "model: " + (kSource / "config/guroo.urdf").string();
       text += line + "\n";
     }
     const auto file = std::filesystem::temp_directory_path() /
                       ("gait_file_test_" + std::to_string(::getpid()) + ".yaml");
     std::ofstream(file) << text;
     try {
-      load_motion_file(file, joints_, gait_limits(joints_));
+      load_motion_file(file, joints_, gait_limits(joints_), 0, kSource / "config/guroo.urdf");
     } catch (const settings::ConfigError& e) {
       std::filesystem::remove(file);
       const std::string message = e.what();
@@ -235,20 +236,27 @@ TEST_F(RefusedGait, NothingInTheProjectsGait) {
 
 TEST_F(RefusedGait, AStepLongerThanTheLegsReach) {
   const std::string error = error_with("step_length_m", "0.4");
-  EXPECT_EQ(error.rfind("7:", 0), 0u) << error;  // the line of step_length_m
+  EXPECT_EQ(error.rfind("6:", 0), 0u) << error;  // the line of step_length_m
   EXPECT_NE(error.find("leg cannot reach its foot"), std::string::npos) << error;
 }
 
 TEST_F(RefusedGait, FeetThroughEachOther) {
   const std::string error = error_with("step_width_m", "0.09");
-  EXPECT_EQ(error.rfind("8:", 0), 0u) << error;
+  EXPECT_EQ(error.rfind("7:", 0), 0u) << error;
   EXPECT_NE(error.find("pass through the stance foot"), std::string::npos) << error;
 }
 
 TEST_F(RefusedGait, AStepPeriodTheJointsCannotFollow) {
   const std::string error = error_with("step_period_s", "0.3");
-  EXPECT_EQ(error.rfind("9:", 0), 0u) << error;
+  EXPECT_EQ(error.rfind("8:", 0), 0u) << error;
   EXPECT_NE(error.find("beyond the joint's limit"), std::string::npos) << error;
+}
+
+// The URDF is the config's hal.urdf: a gait file's own `model` is refused at its line.
+TEST_F(RefusedGait, AModelOfItsOwn) {
+  const std::string error = error_with("shape", "gait\nmodel: ../guroo.urdf");
+  EXPECT_EQ(error.rfind("6:", 0), 0u) << error;
+  EXPECT_NE(error.find("model: has moved to `hal.urdf`"), std::string::npos) << error;
 }
 
 TEST_F(RefusedGait, AnUnknownParameter) {

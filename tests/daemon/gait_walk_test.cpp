@@ -70,7 +70,9 @@ struct Walk : test::AssembledSimLoop {
       if (joints[j].name.find("knee") != std::string::npos)
         limits[j].acceleration = 3600 * settings::kRadiansPerDegree;
     }
-    plan = config::load_motion_file(kSource / "config/motions/gait.yaml", joints, limits).motion;
+    plan = config::load_motion_file(kSource / "config/motions/gait.yaml", joints, limits, 0,
+                                    kSource / "config/guroo.urdf")
+               .motion;
     report = std::make_unique<app::RunReport>(loop->joints(), 5);
   }
   const motion::GaitMotion& gait() const { return dynamic_cast<const motion::GaitMotion&>(*plan); }

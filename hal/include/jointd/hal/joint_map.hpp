@@ -56,7 +56,8 @@ struct HalConfig {
                        "the robot's URDF (relative to the file that sets it), named once for "
                        "all that use it: the model the `sim` and `mujoco` backends build "
                        "(required there), the balance estimate's chains to the feet's load "
-                       "cells, the live view's link poses and 3D model; empty = none of them"),
+                       "cells, a gait motion's legs, the live view's link poses and 3D model; "
+                       "empty = none of them"),
     };
   }
 };
