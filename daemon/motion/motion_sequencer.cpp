@@ -48,35 +48,42 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
     setpoints_.phase = 0;
     play_lead_out(time);
   } else {
-    const std::uint64_t cycle_before = setpoints_.cycle;
-    trajectory_->sample(time - origin_, setpoints_);
-    events.cycle_ended = was_cyclic && setpoints_.cycle != cycle_before;
-    const bool leaves = stopping_ || next_ != kCurrentMotion;
-    if (events.cycle_ended && leaves && trajectory_->motion().lead_out_s() > 0) {
-      // The lead-out starts where the cycle ended, a fraction of a tick ago; the phase and the
-      // cycle number stay the trajectory's for this tick, as at a stop.
-      stopping_ = false;
-      leaving_ = true;
-      origin_ = time - setpoints_.phase * trajectory_->motion().period();
-      play_lead_out(time);
-    } else if (events.cycle_ended && stopping_) {
-      stopping_ = false;
-      held_ = true;
-      // The phase and the cycle number stay the trajectory's for this tick (what the loop has
-      // always reported at a stop), from the next tick on the phase is 0.
-      hold_rest_posture();
-    } else if (events.cycle_ended && next_ != kCurrentMotion) {
-      // The blend starts where the cycle ended, a fraction of a tick ago.
-      origin_ = time - setpoints_.phase * trajectory_->motion().period();
-      trajectory_->blend_into(next_);
-      next_ = kCurrentMotion;
-      trajectory_->sample(time - origin_, setpoints_);
-    }
+    events.cycle_ended = run_trajectory(time, was_cyclic);
   }
   events.cycle_started = setpoints_.cyclic && (!was_cyclic || events.cycle_ended);
   events.motion_started = setpoints_.cyclic && !was_cyclic;
   events.motion_changed = trajectory_->current() != before;
   return events;
+}
+
+// The trajectory's setpoints at `time`, and at the end of a cycle the stop or switch waiting for
+// it; whether a cycle ended.
+bool MotionSequencer::run_trajectory(double time, bool was_cyclic) noexcept {
+  const std::uint64_t cycle_before = setpoints_.cycle;
+  trajectory_->sample(time - origin_, setpoints_);
+  const bool cycle_ended = was_cyclic && setpoints_.cycle != cycle_before;
+  const bool leaves = stopping_ || next_ != kCurrentMotion;
+  if (cycle_ended && leaves && trajectory_->motion().lead_out_s() > 0) {
+    // The lead-out starts where the cycle ended, a fraction of a tick ago; the phase and the
+    // cycle number stay the trajectory's for this tick, as at a stop.
+    stopping_ = false;
+    leaving_ = true;
+    origin_ = time - setpoints_.phase * trajectory_->motion().period();
+    play_lead_out(time);
+  } else if (cycle_ended && stopping_) {
+    stopping_ = false;
+    held_ = true;
+    // The phase and the cycle number stay the trajectory's for this tick (what the loop has
+    // always reported at a stop), from the next tick on the phase is 0.
+    hold_rest_posture();
+  } else if (cycle_ended && next_ != kCurrentMotion) {
+    // The blend starts where the cycle ended, a fraction of a tick ago.
+    origin_ = time - setpoints_.phase * trajectory_->motion().period();
+    trajectory_->blend_into(next_);
+    next_ = kCurrentMotion;
+    trajectory_->sample(time - origin_, setpoints_);
+  }
+  return cycle_ended;
 }
 
 // The lead-out `time - origin_` s in, not cyclic; at its end the rest posture held, or the blend

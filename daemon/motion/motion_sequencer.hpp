@@ -58,6 +58,7 @@ class MotionSequencer {
  private:
   void hold_rest_posture() noexcept;
   void play_lead_out(double time) noexcept;
+  bool run_trajectory(double time, bool was_cyclic) noexcept;
 
   Trajectory* trajectory_;
   std::vector<double> position_;
