@@ -7,6 +7,7 @@
 
 #include "balance/balance_estimator.hpp"
 #include "config/daemon_config.hpp"
+#include "config/gait_file.hpp"
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
@@ -15,6 +16,7 @@
 #include "core/stage_timing.hpp"
 #include "core/streamed_setpoints.hpp"
 #include "live/live_settings.hpp"
+#include "motion/gait_plan.hpp"
 
 namespace jointd::app {
 
@@ -44,6 +46,12 @@ std::string loop_sections() {
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(
       "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
+  text += settings::section_table<motion::GaitParameters>(
+      "<motion file> (shape: gait)",
+      "A motion file of the walking gait (docs/motions.md, \"Gait\"): the walking pattern, "
+      "planned and solved on `hal.urdf` when the motion is loaded; the motion's `period_s` in "
+      "the config replaces two steps' `step_period_s`.",
+      config::kGaitExtraKeys);
   text += settings::section_table<config::MotionLimits>(
       "motion.limits.<joint>",
       "A joint's limits, which every motion file's path is checked against when it is loaded; "

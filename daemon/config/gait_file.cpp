@@ -334,7 +334,7 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
   motion::GaitParameters p;
   root.refuse_moved("model", "hal.urdf",
                     "the config names the robot's URDF once, for the gait's legs too");
-  settings::read_fields(root, p, {"shape", "hold_deg"});
+  settings::read_fields(root, p, kGaitExtraKeys);
   if (period_s > 0) p.step_period = period_s / 2;
   if (robot_urdf.empty()) {
     root["shape"].fail(

@@ -9,7 +9,9 @@
 
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/config_reader.hpp>
+#include <jointd/settings/fields.hpp>
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -19,6 +21,13 @@
 #include "motion/motion.hpp"
 
 namespace jointd::config {
+
+// A gait file's keys besides motion::GaitParameters' fields (docs/configuration.md's section).
+inline constexpr std::array kGaitExtraKeys{
+    settings::ExtraKey{"shape", "`gait`", "", "this file is a gait"},
+    settings::ExtraKey{"hold_deg", "map joint: deg", "0",
+                       "the angles of the joints the legs do not move, held"},
+};
 
 // `root` the motion file's; `period_s` > 0 replaces the stride's period (two steps);
 // `robot_urdf` the config's `hal.urdf`, which the legs are solved on (a `model` key in the file is
