@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <span>
 
@@ -72,9 +73,7 @@ int print_descriptions(const Descriptions& describe,
   return jointd::app::kExitOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App cli{"jointd: real-time joint control with learning feed-forward controllers"};
   jointd::app::RunOptions options;
   std::string log_level = "info";
@@ -108,4 +107,17 @@ int main(int argc, char** argv) {
   if (describe.asked()) return print_descriptions(describe, options.plugin_dirs);
   set_up_logging(log_level);
   return jointd::app::run_daemon(options, jointd::app::backend_registry());
+}
+
+}  // namespace
+
+// What escapes the run (a description that cannot be printed, memory) is said and exits 1, not
+// std::terminate's abort; the daemon itself catches its own (Daemon::run).
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "jointd: %s\n", e.what());
+    return jointd::app::kExitRuntimeError;
+  }
 }
