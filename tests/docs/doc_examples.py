@@ -2,7 +2,7 @@
 """Runs the examples of the docs against a live jointd, so that they stay true.
 
 jointd runs in lockstep on the shipped config/jointd.yaml (the simulated GuRoo, its 21 joints and
-groups, the default FAM), with a socket and a state directory of this run's own. In every Markdown
+groups, the default FAM; its crouch's cycle 600 s long), with a socket and a state directory of this run's own. In every Markdown
 file given (docs/*.md, README.md), in its code blocks (fenced or indented):
 
   - a line `jointctl ARGS` (a `# comment` after it is not part of it) is run through the real
@@ -197,7 +197,12 @@ class Run:
         self.config = folder / "jointd.yaml"
         self.config.write_text(
             f"include: {args.source / 'config/jointd.yaml'}\n"
-            f"daemon:\n  state_dir: {self.state}\n  control:\n    socket: {self.socket}\n")
+            f"daemon:\n  state_dir: {self.state}\n  control:\n    socket: {self.socket}\n"
+            # In lockstep an 8 s crouch cycle passes in a tenth of a second, so a switch asked
+            # for would be taken between two requests of one batch; a cycle of 600 s keeps it
+            # pending as on the robot.
+            f"motion:\n  motions:\n    crouch:\n"
+            f"      {{file: {args.source / 'config/motions/crouch.yaml'}, period_s: 600}}\n")
         self.logs: list[pathlib.Path] = []
         self.daemon = None
         self.env = dict(os.environ, JOINTD_SOCKET=str(self.socket),
