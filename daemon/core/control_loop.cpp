@@ -19,50 +19,40 @@ const ControlLoop::Options& checked(const ControlLoop::Options& options, std::si
   return options;
 }
 
-// Every controller plugin of the stacks once, with the number of its instances.
-std::vector<TimedController> timed_controllers(const std::vector<JointStack>& joints) {
-  std::vector<TimedController> timed;
-  const auto count = [&](const ControllerInstance& stage) {
+// The stacks' timing in one walk, joint by joint (its trajectory stages, then its velocity stage):
+// every controller plugin once with the number of its instances, every instance with its
+// plugin's slot, and the slots each joint's stages record into.
+struct TimedStacks {
+  std::vector<TimedController> controllers;
+  std::vector<TimedInstance> instances;
+  std::vector<std::vector<TimingSlot>> trajectory_slots;
+  std::vector<TimingSlot> velocity_slots;
+};
+
+TimedStacks timed_stacks(const std::vector<JointStack>& joints) {
+  TimedStacks timed;
+  timed.trajectory_slots.resize(joints.size());
+  timed.velocity_slots.resize(joints.size());
+  const auto slot_of = [&](const JointStack& joint, const ControllerInstance& stage) {
     const std::string name = stage.descriptor().name;
-    auto found = std::find_if(timed.begin(), timed.end(),
+    auto found = std::find_if(timed.controllers.begin(), timed.controllers.end(),
                               [&](const TimedController& c) { return c.name == name; });
-    if (found == timed.end()) {
-      timed.push_back({name, stage.runs_in_joint_loop(), 0});
-      found = timed.end() - 1;
+    if (found == timed.controllers.end()) {
+      timed.controllers.push_back({name, stage.runs_in_joint_loop(), 0});
+      found = timed.controllers.end() - 1;
     }
     ++found->instances;
+    const auto controller = static_cast<std::size_t>(found - timed.controllers.begin());
+    timed.instances.push_back({controller, joint.info.name});
+    return TimingSlot{controller, timed.instances.size() - 1};
   };
-  for (const JointStack& joint : joints) {
-    for (const auto& stage : joint.trajectory_stages) count(*stage);
-    if (joint.velocity_stage) count(*joint.velocity_stage);
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    for (const auto& stage : joints[j].trajectory_stages)
+      timed.trajectory_slots[j].push_back(slot_of(joints[j], *stage));
+    if (joints[j].velocity_stage)
+      timed.velocity_slots[j] = slot_of(joints[j], *joints[j].velocity_stage);
   }
   return timed;
-}
-
-// Every controller instance of the stacks, joint by joint (its trajectory stages, then its
-// velocity stage), with its plugin's slot.
-std::vector<TimedInstance> timed_instances(const std::vector<JointStack>& joints,
-                                           const std::vector<TimedController>& controllers) {
-  std::vector<TimedInstance> instances;
-  const auto add = [&](const JointStack& joint, const ControllerInstance& stage) {
-    const auto controller =
-        std::find_if(controllers.begin(), controllers.end(),
-                     [&](const TimedController& c) { return c.name == stage.descriptor().name; });
-    instances.push_back(
-        {static_cast<std::size_t>(controller - controllers.begin()), joint.info.name});
-  };
-  for (const JointStack& joint : joints) {
-    for (const auto& stage : joint.trajectory_stages) add(joint, *stage);
-    if (joint.velocity_stage) add(joint, *joint.velocity_stage);
-  }
-  return instances;
-}
-
-StageTiming stage_timing_of(const StageTimingSettings& settings,
-                            const std::vector<JointStack>& joints) {
-  std::vector<TimedController> controllers = timed_controllers(joints);
-  std::vector<TimedInstance> instances = timed_instances(joints, controllers);
-  return StageTiming(settings, std::move(controllers), std::move(instances));
 }
 
 std::vector<std::vector<ControllerInstance*>> trajectory_stages(std::vector<JointStack>& joints) {
@@ -81,9 +71,7 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
       trajectory_(std::move(trajectory)),
       options_(checked(options, joints_.size(), backend.feet().size())),
       period_(backend.period()),
-      timing_(stage_timing_of(options_.stage_timing, joints_)),
-      trajectory_slots_(joints_.size()),
-      velocity_slots_(joints_.size()),
+      timing_(options_.stage_timing, {}, {}),
       joint_states_(joints_.size()),
       board_health_(backend.board_count()),
       foot_states_(backend.feet().size()),
@@ -108,17 +96,11 @@ ControlLoop::ControlLoop(hal::Backend& backend, std::vector<JointStack> joints,
   frame_.joints = joint_states_;
   frame_.boards = board_health_;
   frame_.feet = foot_states_;
-  // The slots in the order timed_instances() numbered the instances.
-  std::size_t instance = 0;
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    for (std::size_t k = 0; k < joints_[j].trajectory_stages.size(); ++k, ++instance) {
-      trajectory_slots_[j].push_back({timing_.instances()[instance].controller, instance});
-    }
-    if (joints_[j].velocity_stage) {
-      velocity_slots_[j] = {timing_.instances()[instance].controller, instance};
-      ++instance;
-    }
-  }
+  TimedStacks timed = timed_stacks(joints_);
+  timing_ =
+      StageTiming(options_.stage_timing, std::move(timed.controllers), std::move(timed.instances));
+  trajectory_slots_ = std::move(timed.trajectory_slots);
+  velocity_slots_ = std::move(timed.velocity_slots);
   std::vector<std::vector<ControllerInstance*>> learners(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     for (auto& stage : joints_[j].trajectory_stages) {
