@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole reproduction (docs/reproducing.md): the experiments' grid (scripts/experiments.sh,
-# 69 runs, tables and figures) and the ILC's (scripts/ilc-experiments.sh, 49 runs and its table)
+# 79 runs, tables and figures) and the ILC's (scripts/ilc-experiments.sh, 49 runs and its table)
 # at the same time, each with its JOBS workers. Run one after the other, each grid's last runs
 # and its tables and figures leave a core idle; side by side the other grid's runs fill it (four
 # CPU-bound processes on two cores cost no more CPU than two: docs/performance.md).
