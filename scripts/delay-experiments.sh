@@ -3,7 +3,7 @@
 # RESULTS (default results/delay/), one report per run, then scripts/delay_table.py prints their
 # tables.
 #
-#   scripts/delay-experiments.sh [sweep|joints|auto|all] [RESULTS]
+#   scripts/delay-experiments.sh [sweep|joints|auto|gaits|all] [RESULTS]
 #
 # sweep: the crouch (19 cycles) with the simulated bus's delay set to 0, 1, 2, 4 and 6 ticks each
 # way (hal.sim.can), and at each the default FAM without its leak with the actuator queue swept
@@ -16,6 +16,8 @@
 # joint's own best queue, against its measured delay.
 # auto: the crouch, the 5 kg load and stepping in place (19 cycles each) with the default FAM and
 # the ILC, hand-set (12 ticks) against `auto`, on the shipped bus (2 ticks each way).
+# gaits: the eight stepping gaits of section 6 (60 cycles each: stepping's cycle RMS scatters by
+# about 30 %, so its steady state is cycles 40-59), the same learners hand-set against `auto`.
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -94,6 +96,21 @@ $(delay_yaml fam auto)") 154"
           local name=auto-$motion-$learner-q$queue
           echo "$name $(config "$name" "include: $repo/config/experiments/$(base_config "$learner" "$motion").yaml
 $(delay_yaml "$learner" "$queue")") $duration"
+        done
+      done
+    done
+  fi
+  if [[ $what == gaits || $what == all ]]; then
+    stepping_gaits | while read -r period sway lift; do
+      local file motion
+      file=$(stepping_gait "$period" "$sway" "$lift")
+      motion="motion: {motions: {gait: {file: $file}}, run: gait}"
+      for learner in fam ilc; do
+        for queue in 12 auto; do
+          local name=gaits-$period-$sway-$lift-$learner-q$queue
+          echo "$name $(config "$name" "include: $repo/config/experiments/$(base_config "$learner" walk).yaml
+$motion
+$(delay_yaml "$learner" "$queue")") $((2 + 60 * period))"
         done
       done
     done

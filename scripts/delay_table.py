@@ -5,14 +5,18 @@
 
 Steady state = the report's steady_rms_deg (last 3 cycles), both legs' mean, degrees; the pitch
 mean square is the mean of the six pitch joints' squared steady RMS. The sweep's best queue is the
-one of the smallest pitch mean square; the plateau is every queue within 1 % of it.
+one of the smallest pitch mean square; the plateau is every queue within 1 % of it. The stepping
+gaits' steady state is cycles 40-59 of 60 instead (the root of the mean of the squared cycle RMS):
+stepping's cycle RMS scatters by about 30 %.
 """
 import json
+import math
 import pathlib
 import re
 import sys
 
 JOINTS = ("hip_pitch", "knee_pitch", "ankle_pitch")
+ROLLS = ("hip_roll", "ankle_roll")
 KINDS = tuple(j.split("_")[0] for j in JOINTS)
 
 
@@ -22,7 +26,11 @@ def load(path):
     legs = {k: (steady[f"l_{k}"] + steady[f"r_{k}"]) / 2 for k in JOINTS}
     pms = sum(steady[f"{s}_{k}"] ** 2 for s in "lr" for k in JOINTS) / 6
     delays = {d["joint"]: d for d in r.get("delay_estimates", [])}
-    return {"legs": legs, "pms": pms, "fell": r["fell"], "delays": delays}
+    late = {}
+    for j in r["joints"]:
+        cycles = j["cycle_rms_deg"][40:60]
+        late[j["name"]] = math.sqrt(sum(c * c for c in cycles) / len(cycles)) if cycles else None
+    return {"legs": legs, "pms": pms, "fell": r["fell"], "delays": delays, "late": late}
 
 
 def estimates(run):
@@ -132,12 +140,43 @@ def hand_vs_auto(runs):
     print()
 
 
+def gaits(runs):
+    print("## The eight stepping gaits, 60 cycles: hand-set (12 ticks) against auto; RMS over "
+          "cycles 40-59 (deg), both legs' mean\n")
+    print("| gait (period s, sway, lift deg) | learner | " +
+          " | ".join(f"{k}, 12 → auto" for k in JOINTS + ROLLS) +
+          " | pitch mean square, auto vs 12 | measured on auto (confidence) | robot |")
+    print("|---|---|" + "---|" * (len(JOINTS + ROLLS) + 3))
+    pattern = re.compile(r"gaits-(\d+)-(\d+)-(\d+)-(fam|ilc)-q12$")
+    for name in sorted(runs):
+        m = pattern.match(name)
+        auto = runs.get(name.replace("-q12", "-qauto")) if m else None
+        if not auto:
+            continue
+        hand = runs[name]
+        if any(None in (hand["late"].get(f"{s}_{k}"), auto["late"].get(f"{s}_{k}"))
+               for s in "lr" for k in JOINTS + ROLLS):
+            continue
+        legs = {label: {k: (run["late"][f"l_{k}"] + run["late"][f"r_{k}"]) / 2 for k in JOINTS + ROLLS}
+                for label, run in (("hand", hand), ("auto", auto))}
+        pms = {label: sum(run["late"][f"{s}_{k}"] ** 2 for s in "lr" for k in JOINTS) / 6
+               for label, run in (("hand", hand), ("auto", auto))}
+        cells = [f"{legs['hand'][k]:.3f} → {legs['auto'][k]:.3f} "
+                 f"({100 * (legs['auto'][k] / legs['hand'][k] - 1):+.0f} %)" for k in JOINTS + ROLLS]
+        robot = "/".join("falls" if r["fell"] else "stands" for r in (hand, auto))
+        print(f"| {m[1]}, {m[2]}, {m[3]} | {m[4]} | " + " | ".join(cells) +
+              f" | {100 * (pms['auto'] / pms['hand'] - 1):+.0f} % | {', '.join(estimates(auto))} | "
+              f"{robot} |")
+    print()
+
+
 def main():
     folder = pathlib.Path(sys.argv[1])
     runs = {p.stem: load(p) for p in sorted(folder.glob("*.json"))}
     sweep(runs)
     per_joint(runs)
     hand_vs_auto(runs)
+    gaits(runs)
 
 
 if __name__ == "__main__":

@@ -6,8 +6,9 @@
 #   scripts/self-tuning-experiments.sh [fading|slowdown|all] [RESULTS]
 #
 # fading: the crouch (19 cycles) and the eight gaits of section 6 (periods 6 and 7 s, sways 5 and
-# 6 deg, lifts 4 and 6 deg; 60 cycles each) with learning off, the default FAM and the default
-# FAM with its leak fading as the motion repeats (fam.leak_repeat_ratio). slowdown: the paper's
+# 6 deg, lifts 4 and 6 deg; 60 cycles each) with learning off, the default FAM, the default FAM
+# with its leak fading as the motion repeats (fam.leak_repeat_ratio), and that FAM on the four
+# roll joints too. slowdown: the paper's
 # FAM under the supervisor over 60 crouch cycles without and with the slow-down, and the default
 # FAM and the ILC on the crouch, the load and stepping with and without it (19 cycles).
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
@@ -23,31 +24,17 @@ mkdir -p "$out/configs"
 # shellcheck source=lib/lockstep_runs.sh
 source scripts/lib/lockstep_runs.sh
 
-# A gait of section 6: period (s), sway (deg, the rolls), lift (deg, the knee; hip and ankle half).
+# The default FAM's learning joints and the four rolls.
+rolls_learning="l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pitch, r_ankle_pitch,
+  l_hip_roll, r_hip_roll, l_ankle_roll, r_ankle_roll"
+
+# A gait of section 6 (period s, sway deg, lift deg) learning off, with the default FAM, with its
+# leak fading, and with the fading leak learning the rolls too.
 gait() {
   local period=$1 sway=$2 lift=$3
-  local half
-  half=$(python3 -c "print($lift / 2)")
-  cat >"$out/configs/gait-$period-$sway-$lift.motion.yaml" <<GAIT
-period_s: $period
-shape: two_harmonics
-joints:
-  l_hip_roll: {first_deg: $sway, shift: 0.5}
-  r_hip_roll: {first_deg: $sway}
-  l_ankle_roll: {first_deg: $sway}
-  r_ankle_roll: {first_deg: $sway, shift: 0.5}
-  r_hip_pitch: {rest_deg: 8, first_deg: $half}
-  r_knee_pitch: {rest_deg: 16, first_deg: $lift}
-  r_ankle_pitch: {rest_deg: 8, first_deg: $half}
-  l_hip_pitch: {rest_deg: 8, first_deg: $half, shift: 0.5}
-  l_knee_pitch: {rest_deg: 16, first_deg: $lift, shift: 0.5}
-  l_ankle_pitch: {rest_deg: 8, first_deg: $half, shift: 0.5}
-  l_shoulder_pitch: {rest_deg: 17}
-  r_shoulder_pitch: {rest_deg: 17}
-  l_elbow_pitch: {rest_deg: 73}
-  r_elbow_pitch: {rest_deg: 73}
-GAIT
-  local motion="motion: {motions: {gait: {file: $out/configs/gait-$period-$sway-$lift.motion.yaml}}, run: gait}"
+  local file motion
+  file=$(stepping_gait "$period" "$sway" "$lift")
+  motion="motion: {motions: {gait: {file: $file}}, run: gait}"
   local duration=$((2 + 60 * period))
   local name=gait-$period-$sway-$lift
   echo "$name-off $(config "$name-off" "include: $repo/config/experiments/walk-off.yaml
@@ -56,6 +43,9 @@ $motion") $duration"
 $motion") $duration"
   echo "$name-fading $(config "$name-fading" "include: $repo/config/experiments/walk-fam-fading.yaml
 $motion") $duration"
+  echo "$name-fading-rolls $(config "$name-fading-rolls" "include: $repo/config/experiments/walk-fam-fading.yaml
+$motion
+joints: {groups: {learning: [$rolls_learning]}}") $duration"
 }
 
 plan() {
@@ -64,11 +54,7 @@ plan() {
       load-fam-fading; do
       echo "$name $repo/config/experiments/$name.yaml 154"
     done
-    for period in 6 7; do
-      for sway in 5 6; do
-        for lift in 4 6; do gait "$period" "$sway" "$lift"; done
-      done
-    done
+    stepping_gaits | while read -r period sway lift; do gait "$period" "$sway" "$lift"; done
   fi
   if [[ $what == slowdown || $what == all ]]; then
     echo "crouch-off-long $repo/config/experiments/crouch-off.yaml 482"

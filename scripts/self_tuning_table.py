@@ -69,6 +69,29 @@ def gaits(out):
     print()
 
 
+def rolls_learning(out):
+    print("The fading leak learning the pitch joints only, and the rolls too: the worst leg joint "
+          "of both legs against off, RMS over cycles 40-59 (deg).")
+    print()
+    print("| gait (period s, sway, lift deg) | pitch joints learn | the rolls learn too |")
+    print("|---|---|---|")
+    for period in (6, 7):
+        for sway in (5, 6):
+            for lift in (4, 6):
+                name = f"gait-{period}-{sway}-{lift}"
+                off = load(out, f"{name}-off")
+                runs = [load(out, f"{name}-{k}") for k in ("fading", "fading-rolls")]
+                if off is None or None in runs:
+                    continue
+                cells = []
+                for r in runs:
+                    worst = max((late(r, f"{s}_{j}") - late(off, f"{s}_{j}"), f"{s}_{j}")
+                                for s in "lr" for j in LEG)
+                    cells.append("falls" if r["fell"] else f"{worst[1]} {worst[0]:+.3f}")
+                print(f"| {period}, {sway}, {lift} | " + " | ".join(cells) + " |")
+    print()
+
+
 def slowdown(out):
     off = load(out, "crouch-off-long")
     print("60 crouch cycles: knee over cycles 40-59 (deg), smallest balance margin (mm), "
@@ -112,6 +135,7 @@ def main():
     steady_table(out, ["crouch-off", "crouch-fam", "crouch-fam-noleak", "crouch-fam-fading",
                        "load-off", "load-fam", "load-fam-fading"])
     gaits(out)
+    rolls_learning(out)
     slowdown(out)
 
 
