@@ -7,10 +7,11 @@
 //    derivatives join the mass matrix, so a 2 ms step is stable where explicit methods need far
 //    smaller, error-controlled ones.
 //  - Fixed steps make runs bit-identical and their cost predictable.
-// Simbody supplies the model, its kinematics (realize to Velocity), the velocity-dependent inertial
-// forces and N(q) for the quaternion. The mass matrix (composite rigid bodies) and the transposed
-// Jacobian products are ours, so a step allocates nothing; the constructor checks both against
-// Simbody's own operators.
+// Simbody supplies the model, its position kinematics (realize to Position) and N(q) for the
+// quaternion. The mass matrix (composite rigid bodies) and the transposed Jacobian products are
+// ours, so a step allocates nothing; so is the velocity pass (body velocities, velocity-dependent
+// inertial forces), which is Simbody's arithmetic done here, without realize(Velocity)'s generic
+// per-body overhead, twice a substep. The constructor checks all three against Simbody's own.
 #include "simbody_plant.hpp"
 
 #include <algorithm>
@@ -57,6 +58,13 @@ void cholesky_solve(const std::vector<double>& l, int n, std::vector<double>& x)
   }
 }
 
+// Simbody's gyroscopic force b on a body turning at w
+// (RigidBodyNode::calcJointIndependentKinematicsVel).
+SpatialVec gyroscopic_force(const SimTK::SpatialInertia& inertia, const SimTK::Vec3& w) {
+  return inertia.getMass() *
+         SpatialVec(w % (inertia.getUnitInertia() * w), w % (w % inertia.getMassCenter()));
+}
+
 }  // namespace
 
 void SimbodyPlant::Impl::kinematics(const Model& m) noexcept {
@@ -89,6 +97,92 @@ void SimbodyPlant::Impl::kinematics(const Model& m) noexcept {
       motion[static_cast<std::size_t>(u0)] = SpatialVec(axis, origin % axis);
     }
   }
+  // Simbody's position-stage terms of its velocity pass: the shift from the parent's origin
+  // R_GP·p_PB and a Pin's axis H_PB_G = R_GP·R_PF·z, each as Simbody forms them (X_FM and X_MB
+  // add no translation to p_PB = p_PF here, exact zeros).
+  for (std::size_t i = 0; i < links; ++i) {
+    inertia_in_ground[i] = m.bodies[i].getBodySpatialInertiaInGround(s);
+    if (parent[i] < 0) continue;
+    const SimTK::Rotation& parent_rotation = pose[static_cast<std::size_t>(parent[i])].R();
+    inboard_shift[i] = parent_rotation * inboard_origin[i];
+    joint_axis[i] = parent_rotation * inboard_z[i];
+  }
+}
+
+// Simbody's expressions term for term, less the terms that are exact zeros for a Pin, a Weld and a
+// Free base (a Pin's H_FM and H_MB_F translations, every HDot_FM; a Free's HDot and a Ground
+// parent's motion): adding an exact zero changes no bit, which check_velocity_kinematics() tests.
+void SimbodyPlant::Impl::velocity_kinematics(const Model& m) noexcept {
+  const SimTK::Vector& u = m.state.getU();
+  const SpatialVec rest(SimTK::Vec3(0), SimTK::Vec3(0));
+  for (std::size_t i = 0; i < pose.size(); ++i) {
+    const bool rooted = parent[i] < 0;
+    const SpatialVec& parent_velocity =
+        rooted ? rest : body_velocity[static_cast<std::size_t>(parent[i])];
+    const SpatialVec& parent_coriolis =
+        rooted ? rest : coriolis[static_cast<std::size_t>(parent[i])];
+    const SimTK::Vec3& w_parent = parent_velocity[0];
+    const SimTK::Vec3& v_parent = parent_velocity[1];
+    const int u0 = first_u[i];
+    if (count_u[i] == 6) {
+      free_base_velocity(m, i);
+      continue;
+    }
+    SpatialVec velocity = rest;      // a Weld on Ground
+    SimTK::Vec3 across_rate_dot(0);  // VD_PB_G's angular part; its linear part is zero
+    if (!rooted) {
+      velocity = SpatialVec(w_parent, v_parent + w_parent % inboard_shift[i]);  // ~Phi · V_GP
+      if (count_u[i] == 1) {
+        const double rate = u[u0];
+        velocity[0] += joint_axis[i] * rate;  // + H·u
+        across_rate_dot = (w_parent % joint_axis[i]) * rate;
+      }
+    }
+    body_velocity[i] = velocity;
+    const SimTK::SpatialInertia& inertia = inertia_in_ground[i];
+    const SpatialVec gyroscopic = gyroscopic_force(inertia, velocity[0]);
+    if (rooted) {
+      coriolis[i] = rest;
+      centrifugal[i] = gyroscopic;
+      continue;
+    }
+    const SpatialVec mobilizer(across_rate_dot, w_parent % (velocity[1] - v_parent));
+    coriolis[i] =
+        SpatialVec(parent_coriolis[0], parent_coriolis[1] + parent_coriolis[0] % inboard_shift[i]) +
+        mobilizer;
+    centrifugal[i] = inertia * coriolis[i] + gyroscopic;
+  }
+}
+
+// A Free base on Ground, whose terms are all but exact zeros: Simbody's expressions literally
+// (RigidBodyNodeSpec<6, false, true, true>), so even a zero's sign is Simbody's. With Ground's
+// rotation the identity and its velocity zero, H_PB_G is H_FM bit for bit and HDot_PB_G is zero.
+void SimbodyPlant::Impl::free_base_velocity(const Model& m, std::size_t i) noexcept {
+  using HType = SimTK::Mat<2, 6, SimTK::Vec3>;
+  const SpatialVec ground(SimTK::Vec3(0), SimTK::Vec3(0));  // V_GP and the Coriolis term of Ground
+  const SimTK::Vec6 speeds = SimTK::Vec6::getAs(&m.state.getU()[first_u[i]]);
+  HType across(SimTK::Vec3(0));  // H_FM
+  for (int k = 0; k < 3; ++k) {
+    across(k)[0][k] = 1;
+    across(3 + k)[1][k] = 1;
+  }
+  const SimTK::Rotation& ground_rotation = m.matter.getGround().getBodyTransform(m.state).R();
+  const Transform& x_fm = m.bodies[i].getMobilizerTransform(m.state);
+  const SimTK::PhiMatrix shift(ground_rotation * (inboard_origin[i] + x_fm.p()));
+  const SpatialVec velocity = ~shift * ground + across * speeds;
+  body_velocity[i] = velocity;
+  const SimTK::SpatialInertia& inertia = inertia_in_ground[i];
+  const SpatialVec gyroscopic = gyroscopic_force(inertia, velocity[0]);
+  const SpatialVec across_dot = HType(SimTK::Vec3(0)) * speeds;  // VD_PB_G
+  const SpatialVec mobilizer(across_dot[0], across_dot[1] + ground[0] % (velocity[1] - ground[1]));
+  coriolis[i] = ~shift * ground + mobilizer;
+  centrifugal[i] = inertia * coriolis[i] + gyroscopic;
+}
+
+void SimbodyPlant::Impl::realize_kinematics(Model& m) noexcept {
+  m.system.realize(m.state, SimTK::Stage::Position);
+  kinematics(m);
+  velocity_kinematics(m);
 }
 
 void SimbodyPlant::Impl::mass_matrix(std::vector<double>& out) const noexcept {
@@ -123,8 +217,7 @@ void SimbodyPlant::Impl::body_forces(const Model& m) noexcept {
     const LinkMass& mass = m.links[i];
     const SimTK::Vec3 com = pose[i].p() + pose[i].R() * mass.com;
     const SimTK::Vec3 weight = mass.mass * gravity;
-    const SpatialVec& inertial =
-        m.matter.getTotalCentrifugalForces(m.state, m.bodies[i].getMobilizedBodyIndex());
+    const SpatialVec& inertial = centrifugal[i];
     subtree_force[i] =
         SpatialVec(com % weight - (inertial[0] + pose[i].p() % inertial[1]), weight - inertial[1]);
   }
@@ -176,10 +269,9 @@ void SimbodyPlant::Impl::contacts(const Model& m, double h) noexcept {
   }
 }
 
-void SimbodyPlant::Impl::inertial_forces(const Model& m, std::vector<double>& out) noexcept {
+void SimbodyPlant::Impl::inertial_forces(std::vector<double>& out) noexcept {
   for (std::size_t i = 0; i < pose.size(); ++i) {
-    const SpatialVec& inertial =
-        m.matter.getTotalCentrifugalForces(m.state, m.bodies[i].getMobilizedBodyIndex());
+    const SpatialVec& inertial = centrifugal[i];
     subtree_force[i] = -SpatialVec(inertial[0] + pose[i].p() % inertial[1], inertial[1]);
   }
   generalized_forces(out);
@@ -188,8 +280,8 @@ void SimbodyPlant::Impl::inertial_forces(const Model& m, std::vector<double>& ou
 bool SimbodyPlant::Impl::substep(double h, const std::vector<PlantDrive>& in) noexcept {
   Model& m = model();
   SimTK::State& s = m.state;
-  m.system.realize(s, SimTK::Stage::Velocity);
-  kinematics(m);
+  if (!kinematics_current) realize_kinematics(m);
+  kinematics_current = false;
   mass_matrix(system_matrix);
   body_forces(m);
   std::fill(rhs.begin(), rhs.end(), 0.0);
@@ -218,11 +310,11 @@ bool SimbodyPlant::Impl::substep(double h, const std::vector<PlantDrive>& in) no
   // energy into fast light limbs. Evaluate them again at the predicted mid-step speeds and
   // solve once more with the same factorisation.
   start_speeds = s.getU();
-  inertial_forces(m, inertial_start);
+  inertial_forces(inertial_start);
   SimTK::Vector& midpoint = s.updU();
   for (int k = 0; k < nu; ++k) midpoint[k] += 0.5 * rhs[static_cast<std::size_t>(k)];
-  m.system.realize(s, SimTK::Stage::Velocity);
-  inertial_forces(m, generalized);
+  velocity_kinematics(m);
+  inertial_forces(generalized);
   for (std::size_t k = 0; k < rhs.size(); ++k) {
     rhs[k] = predictor_rhs[k] + h * (generalized[k] - inertial_start[k]);
   }
@@ -255,9 +347,8 @@ void SimbodyPlant::Impl::sample_outputs(const std::vector<PlantDrive>& in) noexc
   // The contact law at the realized state, from Simbody's body velocities: only read, so the
   // motion is the same with or without anyone looking at the feet.
   for (std::size_t f = 0; f < foot_links.size(); ++f) {
-    const SimTK::MobilizedBody& body = m.bodies[foot_links[f]];
-    const Transform& x = body.getBodyTransform(s);
-    const SpatialVec& v = body.getBodyVelocity(s);
+    const Transform& x = pose[foot_links[f]];
+    const SpatialVec& v = body_velocity[foot_links[f]];
     const std::vector<ContactSphere>& spheres = config.robot.links[foot_links[f]].spheres;
     for (std::size_t k = 0; k < spheres.size(); ++k) {
       const auto [penetration, point] = touch(x, spheres[k]);
@@ -299,7 +390,8 @@ void SimbodyPlant::place(const std::vector<double>& joint_positions) {
       base.setQToFitTranslation(s, SimTK::Vec3(0, 0, p.contact.floor_height - lowest));
     }
   }
-  m.system.realize(s, SimTK::Stage::Velocity);
+  p.realize_kinematics(m);
+  p.kinematics_current = true;
   const std::vector<PlantDrive> off(p.drives.size());
   p.sample_outputs(off);
 }
@@ -313,7 +405,8 @@ bool SimbodyPlant::step(double dt, const std::vector<PlantDrive>& drives) noexce
     if (!p.substep(h, drives)) return false;
     s.setTime(start + dt * (i + 1) / p.config.substeps);
   }
-  p.model().system.realize(s, SimTK::Stage::Velocity);
+  p.realize_kinematics(p.model());
+  p.kinematics_current = true;
   p.sample_outputs(drives);
   return true;
 }
@@ -326,7 +419,8 @@ void SimbodyPlant::carry_payload(std::size_t variant) noexcept {
   to.state.updU() = from.getU();
   to.state.setTime(from.getTime());
   p.active = variant;
-  to.system.realize(to.state, SimTK::Stage::Velocity);
+  p.realize_kinematics(to);
+  p.kinematics_current = true;
 }
 
 void SimbodyPlant::set_friction(double static_friction, double dynamic_friction) noexcept {

@@ -99,6 +99,9 @@ void SimbodyPlant::Impl::index_topology() {
     for (int k = 0; k < count_u.back(); ++k) own.push_back(first_u.back() + k);
     chain.push_back(std::move(own));
     if (!config.robot.links[i].spheres.empty()) foot_links.push_back(i);
+    const Transform& inboard = body.getDefaultInboardFrame();
+    inboard_origin.push_back(inboard.p());
+    inboard_z.push_back(inboard.R().z());
   }
   if (!config.fixed_base) base_first_q = model.bodies.front().getFirstQIndex(s);
   for (std::size_t j = 0; j < config.drives.size(); ++j) {
@@ -114,6 +117,12 @@ void SimbodyPlant::Impl::size_scratch() {
   composite.resize(links);
   subtree_force.resize(links);
   motion.resize(static_cast<std::size_t>(nu));
+  inboard_shift.assign(links, SimTK::Vec3(0));
+  joint_axis.assign(links, SimTK::Vec3(0));
+  body_velocity.assign(links, SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+  coriolis = body_velocity;
+  centrifugal = body_velocity;
+  inertia_in_ground.resize(links);
   system_matrix.resize(static_cast<std::size_t>(nu * nu));
   rhs.resize(static_cast<std::size_t>(nu));
   generalized.resize(static_cast<std::size_t>(nu));
@@ -152,11 +161,34 @@ void SimbodyPlant::Impl::check_against_simbody() {
   for (int k = 0; k < nu; ++k) s.updU()[k] = next();
   m.system.realize(s, SimTK::Stage::Velocity);
   kinematics(m);
+  velocity_kinematics(m);
+  check_velocity_kinematics(m);
   check_mass_matrix(m);
   check_generalized_forces(m);
   check_contact_velocities(m);
   m.state = placed;
   m.system.realize(m.state, SimTK::Stage::Velocity);
+}
+
+// Our velocity pass against Simbody's realize(Velocity): equal to the bit (== , so only the sign of
+// a zero may differ), or the step would not be Simbody's.
+void SimbodyPlant::Impl::check_velocity_kinematics(const Model& m) const {
+  auto same = [](const SpatialVec& a, const SpatialVec& b) {
+    for (int k = 0; k < 3; ++k) {
+      if (!(a[0][k] == b[0][k] && a[1][k] == b[1][k])) return false;
+    }
+    return true;
+  };
+  for (std::size_t i = 0; i < pose.size(); ++i) {
+    const SimTK::MobilizedBody& body = m.bodies[i];
+    if (!same(body_velocity[i], body.getBodyVelocity(m.state)) ||
+        !same(centrifugal[i],
+              m.matter.getTotalCentrifugalForces(m.state, body.getMobilizedBodyIndex()))) {
+      throw std::logic_error(
+          "sim plant: velocity kinematics or inertial forces differ from Simbody's on link '" +
+          config.robot.links[i].name + "'");
+    }
+  }
 }
 
 void SimbodyPlant::Impl::check_mass_matrix(const Model& m) {

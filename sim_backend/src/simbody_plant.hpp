@@ -126,7 +126,10 @@ struct SimbodyPlant::Impl {
     int u;
     double armature;
   };
-  std::vector<Drive> drives;                       // per HAL joint
+  std::vector<Drive> drives;  // per HAL joint
+  // The fixed inboard frame X_PF of each link's mobilizer: its origin in the parent, and its z (a
+  // Pin's axis) in the parent.
+  std::vector<SimTK::Vec3> inboard_origin, inboard_z;
   std::vector<std::size_t> foot_links;             // links with contact spheres
   std::vector<std::vector<double>> sphere_normal;  // per foot link, per sphere: end of last step
 
@@ -135,7 +138,15 @@ struct SimbodyPlant::Impl {
   std::vector<SpatialInertia> composite;  // per link
   std::vector<SpatialVec> subtree_force;  // per link, at the world origin
   std::vector<SpatialVec> motion;         // per u: unit motion of the world-origin point
-  std::vector<double> system_matrix;      // nu x nu
+  // Simbody's velocity stage, computed by velocity_kinematics() as Simbody computes it.
+  std::vector<SimTK::Vec3> inboard_shift;  // per link: from the parent's origin, world frame
+  std::vector<SimTK::Vec3> joint_axis;     // per link: a Pin's axis in the world
+  std::vector<SpatialVec> body_velocity;   // per link: V_GB
+  std::vector<SpatialVec> coriolis;        // per link: total Coriolis acceleration
+  std::vector<SpatialVec> centrifugal;     // per link: velocity-dependent inertial force
+  std::vector<SimTK::SpatialInertia> inertia_in_ground;  // per link: Simbody's, about its origin
+  bool kinematics_current = false;    // all of the above is for the state as it is
+  std::vector<double> system_matrix;  // nu x nu
   std::vector<double> rhs;
   std::vector<double> generalized;     // per u
   std::vector<double> predictor_rhs;   // per u: the right-hand side before the midpoint pass
@@ -164,6 +175,14 @@ struct SimbodyPlant::Impl {
   void size_scratch();
   // Poses, composite inertias and unit motions at the world origin, for the realized state.
   void kinematics(const Model& m) noexcept;
+  // What Simbody's realize(Velocity) computes from the realized positions and the state's speeds
+  // (RigidBodyNode::calcJointIndependentKinematicsVel and RigidBodyNodeSpec::realizeVelocity):
+  // body velocities and the velocity-dependent inertial forces, with the same operations in the
+  // same order, so the same bits, for a fraction of the cost of Simbody's generic pass.
+  void velocity_kinematics(const Model& m) noexcept;
+  void free_base_velocity(const Model& m, std::size_t link) noexcept;
+  // realize(Position), kinematics() and velocity_kinematics(): everything a step reads.
+  void realize_kinematics(Model& m) noexcept;
   // M from the composite inertias: M[j][k] = s_jᵀ · I_c(body of k) · s_k for j on k's chain.
   void mass_matrix(std::vector<double>& out) const noexcept;
   // Generalised forces Jᵀ·F of the per-link spatial forces in subtree_force (at the world
@@ -176,13 +195,14 @@ struct SimbodyPlant::Impl {
   // and normal stiffness into the system matrix and right-hand side.
   void contacts(const Model& m, double h) noexcept;
   // The velocity-dependent inertial forces alone, generalised, for the realized velocities.
-  void inertial_forces(const Model& m, std::vector<double>& out) noexcept;
+  void inertial_forces(std::vector<double>& out) noexcept;
   bool substep(double h, const std::vector<PlantDrive>& in) noexcept;
   void sample_outputs(const std::vector<PlantDrive>& in) noexcept;
   void check_against_simbody();
   void check_mass_matrix(const Model& m);
   void check_generalized_forces(const Model& m);
   void check_contact_velocities(const Model& m) const;
+  void check_velocity_kinematics(const Model& m) const;
 };
 
 }  // namespace jointd::sim::simbody
