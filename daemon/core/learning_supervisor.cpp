@@ -195,12 +195,14 @@ void LearningSupervisor::slow_to_the_slowest(std::size_t joint) noexcept {
   }
 }
 
-// A rise halves the joint's rate; restore_cycles calm cycles in a row give one halving back.
+// A rise is not calm (with slow_on_rise it halves the joint's rate); restore_cycles calm cycles
+// in a row give one halving back.
 void LearningSupervisor::judge_speed(std::size_t joint, bool rise, double rms) noexcept {
   if (settings_.max_slowdown == 0) return;
   JointState& s = joints_[joint];
   if (rise) {
-    if (slow_down(joint))
+    s.calm_cycles = 0;
+    if (settings_.slow_on_rise && slow_down(joint))
       tell(SupervisorEventKind::kSlowedDown, joint, rms, s.best_rms, s.slowdown);
   } else if (++s.calm_cycles >= settings_.restore_cycles && s.slowdown > 0) {
     --s.slowdown;
@@ -210,6 +212,7 @@ void LearningSupervisor::judge_speed(std::size_t joint, bool rise, double rms) n
 }
 
 void LearningSupervisor::slow_down_all(double margin, double reference) noexcept {
+  if (!settings_.slow_on_shrink) return;
   std::uint32_t largest = 0;
   bool slowed = false;
   for (std::size_t j = 0; j < joints_.size(); ++j) {

@@ -2,11 +2,16 @@
 //
 // - no learning in the first `warmup_cycles` cycles after the motion (re)starts: the error of a
 //   transition is not the error of the cycle to learn;
-// - per cycle, with `max_slowdown` > 0: a joint whose cycle RMS rises above its best (a rise, as
-//   below) learns at half its rate from then on, down to 2^-max_slowdown, and the balance guard
-//   halves every joint's rate when the margin shrinks (slow_down_all); `restore_cycles` cycles in
-//   a row without either give a joint back one halving. A learner that starts to diverge becomes
-//   a slower one before the roll-back and the freeze below, which stay the last resort;
+// - with `max_slowdown` > 0, the slow-down: a balance hold (below) sends every learning joint to
+//   2^-max_slowdown of its rate, and `restore_cycles` calm cycles in a row (no rise, no shrinking
+//   margin) give a joint back one halving; so a learner that overbalances the robot learns on,
+//   slower, after the hold rather than being held for good at the next. Two earlier triggers are
+//   opt-in, as they also slow the default learners (docs/results.md, 11): `slow_on_rise`, a
+//   joint's cycle RMS rising above its best (a rise, as below) halves its rate (the default
+//   learners' coupled joints rise while the knee learns, and stepping's errors rise cycle to
+//   cycle); `slow_on_shrink`, the balance guard seeing the margin shrink short of a hold halves
+//   every joint's (slow_down_all; the 5 kg load's transient shrinks it too). The roll-back and
+//   the freeze below stay the last resort;
 // - per cycle: the best table so far is checkpointed; when a joint's cycle RMS is
 //   `rises_to_roll_back` cycles in a row more than `rise_fraction` (and above `rms_floor`,
 //   where noise dominates) above the best, its table is rolled back to that best — freezing would
@@ -59,6 +64,8 @@ struct SupervisorSettings {
   double max_tilt = 0.26179939;    // rad (15 deg)
   std::uint32_t max_slowdown = 0;  // halvings of a learner's rate; 0: never slowed
   std::uint32_t restore_cycles = 3;
+  bool slow_on_rise = false;
+  bool slow_on_shrink = false;
 
   static constexpr auto fields() {
     using S = SupervisorSettings;
@@ -81,11 +88,17 @@ struct SupervisorSettings {
         settings::number("max_tilt_deg", &S::max_tilt, 0.01, 90, "deg",
                          "a larger body roll or pitch does the same", deg),
         settings::number("max_slowdown", &S::max_slowdown, 0, 15, "halvings",
-                         "a rise or a shrinking balance margin halves the joint's learning rate, "
-                         "at most this many times (0 = never slowed, only rolled back)"),
+                         "a balance hold sends every learning joint to this many halvings of its "
+                         "learning rate (0 = never slowed: held, rolled back, frozen)"),
         settings::number("restore_cycles", &S::restore_cycles, 1, 1000, "cycles",
                          "cycles in a row without a rise or a shrinking margin that give a "
                          "slowed joint back one halving"),
+        settings::flag("slow_on_rise", &S::slow_on_rise,
+                       "a joint's rise halves its learning rate too (it also slows the default "
+                       "learners' coupled joints and stepping)"),
+        settings::flag("slow_on_shrink", &S::slow_on_shrink,
+                       "the balance margin shrinking short of a hold halves every learning "
+                       "joint's rate too (a load's transient shrinks it as well)"),
     };
   }
 };
@@ -236,8 +249,8 @@ class LearningSupervisor {
   void hold_for_balance(double margin, double reference, std::uint32_t holds) noexcept;
   void release_balance_hold(double margin, std::uint32_t clean_cycles) noexcept;
   bool balance_held() const noexcept { return balance_held_; }
-  // [RT] The balance guard saw the margin shrink, short of a hold: every learning joint's rate is
-  // halved (up to max_slowdown; nothing when it is 0). `margin`, `reference` (m) for the event.
+  // [RT] The balance guard saw the margin shrink, short of a hold: with slow_on_shrink, every
+  // learning joint's rate is halved (up to max_slowdown). `margin`, `reference` (m): the event's.
   void slow_down_all(double margin, double reference) noexcept;
   // [RT] The gait's stabiliser saturated `ticks` trajectory ticks since the last such event,
   // asking for at most `shift` against its `limit` (m): an event, nothing else.
