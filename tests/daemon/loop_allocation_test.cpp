@@ -300,16 +300,19 @@ hal::FootInfo sole(const std::string& link) {
 
 // The balance estimate every tick (the feet through the URDF's chains in KDL, the support
 // polygon, the cycle's balance) and the balance guard holding the learners when the centre of
-// pressure runs to the toes: a FAM roll-back from the RT thread.
+// pressure runs to the toes: a FAM roll-back from the RT thread, and the supervisor's slow-down
+// (the hold sends the learner to its slowest; the shrink before it would halve it).
 TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
-  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch.yaml");
+  app::Assembly assembly = assemble("tests/daemon/configs/mock_crouch_slowed.yaml");
   std::string why;
   ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   test::FaultyBackend backend(*assembly.backend, 0, {sole("l_foot"), sole("r_foot")});
   balance::BalanceSettings balance;
   balance.urdf = std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf";
+  core::ControlLoop::Options options;
+  options.supervisor = assembly.supervisor;
   core::ControlLoop loop(backend, std::move(assembly.stacks), std::move(assembly.trajectory),
-                         core::ControlLoop::Options{});
+                         options);
   loop.attach_balance(app::balance_estimator(balance, backend));
   loop.prepare();
   const std::size_t before = test::allocations_on_marked_threads();
@@ -325,6 +328,7 @@ TEST(ControlLoopAllocation, TheBalanceEstimateAndItsGuardAllocateNothing) {
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
   EXPECT_EQ(loop.balance_guard_counters().fall_holds, 1u);
   EXPECT_TRUE(loop.supervisor().balance_held());
+  EXPECT_EQ(loop.supervisor().slowdown(0), 4u) << "the knee's FAM, at 1/16 of its rate";
   std::vector<core::CycleRecord> cycles;
   loop.cycles().drain([&](const core::CycleRecord& record) { cycles.push_back(record); });
   ASSERT_GE(cycles.size(), 3u);

@@ -4,7 +4,8 @@
 // a rate limit five times the default. Without the supervisor the robot falls; with it each
 // divergence is rolled back while the error is still a fraction of a degree, the joints end frozen
 // on their best tables, and the robot stands. The supervisor's per-joint rules and its balance
-// guard are tested apart: each alone stops the divergence.
+// guard are tested apart: each alone stops the divergence, the guard's hold with the slow-down
+// turning the diverging learner into a slower one that learns on.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -107,7 +108,9 @@ double smallest_margin_mm(const nlohmann::json& report, std::size_t from_cycle) 
 
 // The same divergence with the supervisor's per-joint rules out of the way (no roll-back on a
 // rise, no error or tilt guard): the balance guard alone sees the margin shrink cycle over cycle
-// and holds the learners on their best tables while the robot still has most of its margin.
+// and holds the learners on their best tables while the robot still has most of its margin. With
+// the slow-down (ilc-default.yaml's) the learners are released at 1/16 of their rate and learn on
+// without a second hold (measured: knee 0.063 -> 0.018 deg); without it the second hold is final.
 TEST_F(SupervisorOnTheRobot, TheBalanceGuardAloneStopsAnInjectedDivergence) {
   const fs::path learned = dir_ / "learned";
   const auto learning =
@@ -134,12 +137,13 @@ TEST_F(SupervisorOnTheRobot, TheBalanceGuardAloneStopsAnInjectedDivergence) {
   const double reference = learning["balance"]["cycles"].back()["min_margin_mm"].get<double>();
   EXPECT_GT(smallest_margin_mm(guarded, 0), 0.5 * reference) << "held with margin left";
   EXPECT_LT(largest_cycle_rms(guarded, "l_knee_pitch"), 1.5);
-  const auto& frozen = guarded["supervisor"]["frozen_joints"];
-  EXPECT_NE(std::find(frozen.begin(), frozen.end(), "l_knee_pitch"), frozen.end())
-      << "held for good after the second hold";
+  EXPECT_EQ(guarded["supervisor"]["balance_trend_holds"].get<int>(), 1) << "slower, not held again";
+  EXPECT_EQ(guarded["supervisor"]["balance_releases"].get<int>(), 1);
+  EXPECT_GE(guarded["supervisor"]["slowdowns"].get<int>(), 6) << "every joint slowed";
+  EXPECT_TRUE(guarded["supervisor"]["frozen_joints"].empty()) << "learning at the end";
   EXPECT_LT(jointd::test::steady_rms(guarded, "l_knee_pitch"),
-            1.5 * jointd::test::steady_rms(learning, "l_knee_pitch"))
-      << "on its best table";
+            0.5 * jointd::test::steady_rms(learning, "l_knee_pitch"))
+      << "learned on, below the table it was held on";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The learning supervisor on a stand-in learner that counts what it is asked to do.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <vector>
 
 #include "core/learning_supervisor.hpp"
@@ -247,45 +248,87 @@ TEST_F(Supervisor, NeverSlowsALearnerUnlessAskedTo) {
   EXPECT_EQ(supervisor_.counters().slowdowns, 0u);
 }
 
-TEST(SupervisorSlowdown, ARiseHalvesTheRateAndCalmCyclesRestoreIt) {
-  CountingLearner* learner = nullptr;
-  ControllerInstance instance(kDescriptor, "knee", 0.02, {});
-  learner = static_cast<CountingLearner*>(instance.handle());
-  SupervisorSettings settings;
-  settings.rms_floor = 0.001;
-  settings.max_slowdown = 2;
-  settings.restore_cycles = 2;
-  LearningSupervisor supervisor({{&instance}}, settings);
-  std::uint64_t n = 0;
-  const auto cycle = [&](double rms) {
-    supervisor.stamp(2.0 * static_cast<double>(n + 1), 500 * (n + 1), n);
+// One knee's learner under a supervisor that slows it (max_slowdown 2, restore_cycles 2), with
+// the slow-down's opt-in triggers (a rise, a shrinking margin) or without them, as configured.
+class SupervisorSlowdown : public ::testing::Test {
+ protected:
+  void start(bool on_rise_and_shrink) {
+    SupervisorSettings s;
+    s.rms_floor = 0.001;
+    s.max_slowdown = 2;
+    s.restore_cycles = 2;
+    s.slow_on_rise = s.slow_on_shrink = on_rise_and_shrink;
+    supervisor.emplace(std::vector<std::vector<ControllerInstance*>>{{&instance}}, s);
+    supervisor->motion_started();
+  }
+  void cycle(double rms) {
+    supervisor->stamp(2.0 * static_cast<double>(n + 1), 500 * (n + 1), n);
     ++n;
-    supervisor.cycle_finished(&rms, 1);
-  };
-  supervisor.motion_started();
+    supervisor->cycle_finished(&rms, 1);
+  }
+  std::uint32_t slowdown() const { return slowdown_bits(supervisor->flags(0)); }
+  std::vector<Kind> kinds() {
+    std::vector<Kind> out;
+    supervisor->events().drain([&](const SupervisorEvent& e) { out.push_back(e.kind); });
+    return out;
+  }
+
+  ControllerInstance instance{kDescriptor, "knee", 0.02, {}};
+  CountingLearner& learner = *static_cast<CountingLearner*>(instance.handle());
+  std::optional<LearningSupervisor> supervisor;
+  std::uint64_t n = 0;
+};
+
+TEST_F(SupervisorSlowdown, ARiseHalvesTheRateAndCalmCyclesRestoreIt) {
+  start(true);
   cycle(0.05);  // warm-up
   cycle(0.02);  // the best
   cycle(0.03);  // a rise: half the rate, before any roll-back
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 1u);
-  EXPECT_EQ(learner->rollbacks, 0);
-  supervisor.slow_down_all(0.01, 0.02);  // a shrinking margin: half again
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u);
-  supervisor.slow_down_all(0.01, 0.02);
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u) << "at most max_slowdown halvings";
+  EXPECT_EQ(slowdown(), 1u);
+  EXPECT_EQ(learner.rollbacks, 0);
+  supervisor->slow_down_all(0.01, 0.02);  // a shrinking margin: half again
+  EXPECT_EQ(slowdown(), 2u);
+  supervisor->slow_down_all(0.01, 0.02);
+  EXPECT_EQ(slowdown(), 2u) << "at most max_slowdown halvings";
   cycle(0.019);
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 2u);
+  EXPECT_EQ(slowdown(), 2u);
   cycle(0.018);  // two calm cycles: one halving back
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 1u);
+  EXPECT_EQ(slowdown(), 1u);
   cycle(0.017);
   cycle(0.016);
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 0u);
-  EXPECT_EQ(supervisor.counters().slowdowns, 2u) << "the capped halving is not one";
-  std::vector<Kind> kinds;
-  supervisor.events().drain([&](const SupervisorEvent& e) { kinds.push_back(e.kind); });
-  EXPECT_EQ(kinds, (std::vector<Kind>{Kind::kWarmupEnded, Kind::kSlowedDown, Kind::kBalanceSlowed,
-                                      Kind::kSpedUp, Kind::kSpedUp}));
-  supervisor.motion_started();
-  EXPECT_EQ(slowdown_bits(supervisor.flags(0)), 0u) << "a restart learns at the full rate";
+  EXPECT_EQ(slowdown(), 0u);
+  EXPECT_EQ(supervisor->counters().slowdowns, 2u) << "the capped halving is not one";
+  EXPECT_EQ(kinds(), (std::vector<Kind>{Kind::kWarmupEnded, Kind::kSlowedDown, Kind::kBalanceSlowed,
+                                        Kind::kSpedUp, Kind::kSpedUp}));
+  supervisor->motion_started();
+  EXPECT_EQ(slowdown(), 0u) << "a restart learns at the full rate";
+}
+
+// As the project's configs have it: only a balance hold slows (to the slowest), and a rise, not
+// calm, delays the rate's return.
+TEST_F(SupervisorSlowdown, WithoutItsTriggersOnlyAHoldSlowsAndARiseIsNotCalm) {
+  start(false);
+  cycle(0.05);  // warm-up: the start's tables are kept
+  EXPECT_EQ(learner.checkpoints, 1);
+  cycle(0.02);  // the best
+  cycle(0.03);  // a rise
+  supervisor->slow_down_all(0.01, 0.02);
+  EXPECT_EQ(slowdown(), 0u) << "neither a rise nor a shrink short of a hold slows";
+  supervisor->hold_for_balance(0.01, 0.02, 1);
+  EXPECT_EQ(learner.rollbacks, 1);
+  EXPECT_EQ(supervisor->flags(0), JOINTD_SIGNAL_LEARNING_FROZEN);
+  cycle(0.02);  // held: not judged
+  supervisor->release_balance_hold(0.03, 2);
+  EXPECT_EQ(slowdown(), 2u) << "released at the slowest";
+  cycle(0.02);
+  cycle(0.03);  // a rise: the calm count starts again
+  cycle(0.02);
+  EXPECT_EQ(slowdown(), 2u);
+  cycle(0.02);  // two calm cycles in a row
+  EXPECT_EQ(slowdown(), 1u);
+  EXPECT_EQ(supervisor->counters().slowdowns, 2u);
+  EXPECT_EQ(kinds(), (std::vector<Kind>{Kind::kWarmupEnded, Kind::kBalanceHeld,
+                                        Kind::kBalanceReleased, Kind::kSpedUp}));
 }
 
 }  // namespace

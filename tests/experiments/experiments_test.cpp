@@ -3,7 +3,7 @@
 // and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
 // without its actuator queue topples the robot, a leak that fades as the crouch repeats takes
 // its knee to 0.1 deg, the supervisor's slow-down lets the paper's FAM learn for 60 cycles
-// without a fall, and a lockstep run repeats exactly.
+// without a fall and leaves the default learners alone, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -112,17 +112,42 @@ double cycles_rms(const nlohmann::json& report, const std::string& joint, std::s
 }
 
 TEST(Experiments, TheSlowDownLetsThePapersFamLearnWithoutAFall) {
-  // The paper's FAM, literal, under the supervisor with the slow-down: 60 crouch cycles standing,
-  // the knee over cycles 40-59 at least the paper's 34 % below learning off's (measured: 1.60
-  // against 2.965 deg; without the slow-down the balance guard's hold leaves it at 2.73 deg).
+  // The paper's FAM, literal, under the supervisor as fam-default.yaml sets it, the slow-down
+  // included: 60 crouch cycles standing, the knee over cycles 40-59 at least the paper's 34 % below
+  // learning off's (measured: 1.857 against 2.965 deg, -37.4 %; without the slow-down the balance
+  // guard's second hold is final and leaves it at 2.727 deg), never at the edge (11.2 mm at least).
   const nlohmann::json slowed =
       jointd::test::run_jointd(kExperiments / "crouch-fam-paper-slowed.yaml", 2 + 60 * 8);
   ASSERT_EQ(slowed["cycles"], 60);
   EXPECT_FALSE(slowed["fell"].get<bool>());
+  EXPECT_GT(slowed["balance"]["min_margin_mm"].get<double>(), 5.0);
   // Learning off is the same every cycle: its last of 14 is its cycles 40-59.
   const double off_knee = cycles_rms(off(), "l_knee_pitch", kCycles - 1, kCycles);
   for (const char* knee : {"l_knee_pitch", "r_knee_pitch"}) {
     EXPECT_LT(cycles_rms(slowed, knee, 40, 60), 0.66 * off_knee) << knee << ", off " << off_knee;
+  }
+}
+
+TEST(Experiments, TheSlowDownLeavesTheDefaultLearnersAlone) {
+  // The default FAM and the ILC, whose configs have the slow-down on, where its opt-in triggers
+  // would slow them (docs/results.md, 11): the crouch (the ankle's error rises while the knee
+  // learns), the 5 kg load (its transient shrinks the margin) and stepping (errors that rise
+  // cycle to cycle; measured, halvings with slow_on_rise / slow_on_shrink: FAM 8/0, 12/24, 9/0,
+  // ILC 8/0, 10/24, 17/0). The guard
+  // never holds them, so they learn at their own rate throughout (every figure is the slow-down
+  // off's, to the digit, over 19 and 60 cycles).
+  for (const char* motion :
+       {"crouch-fam", "ilc-crouch", "load-fam", "ilc-load", "walk-fam", "ilc-walk"}) {
+    const bool stepping = std::string(motion).ends_with("walk");
+    const double duration = stepping ? 2 + 12 * 6 : 2 + 8 * 8;  // past the rises and the load
+    const nlohmann::json report =
+        jointd::test::run_jointd(kExperiments / (std::string(motion) + ".yaml"), duration);
+    EXPECT_FALSE(report["fell"].get<bool>()) << motion;
+    EXPECT_EQ(report["supervisor"]["slowdowns"].get<int>(), 0) << motion;
+    EXPECT_EQ(report["supervisor"]["balance_trend_holds"].get<int>() +
+                  report["supervisor"]["balance_fall_holds"].get<int>(),
+              0)
+        << motion;
   }
 }
 
