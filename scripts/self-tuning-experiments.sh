@@ -8,8 +8,10 @@
 # fading: the crouch (19 cycles) and the eight gaits of section 6 (periods 6 and 7 s, sways 5 and
 # 6 deg, lifts 4 and 6 deg; 60 cycles each) with learning off, the default FAM and the default
 # FAM with its leak fading as the motion repeats (fam.leak_repeat_ratio). slowdown: the paper's
-# FAM under the supervisor over 60 crouch cycles without and with the slow-down, and the default
-# FAM and the ILC on the crouch, the load and stepping with and without it (19 cycles).
+# FAM under the supervisor over 60 crouch cycles without the slow-down, with it as the project's
+# configs have it and with its opt-in triggers too, and the default FAM and the ILC on the crouch,
+# the load and stepping (19 cycles) as configured (the slow-down on), with it off, and with each
+# opt-in trigger (supervisor.slow_on_rise, slow_on_shrink).
 # JOBS (default 2) runs at a time, each at nice 5. JOINTD (default build/release/daemon/jointd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -74,6 +76,7 @@ plan() {
     echo "crouch-off-long $repo/config/experiments/crouch-off.yaml 482"
     echo "paper-supervised-long $repo/config/experiments/crouch-fam-paper-supervised.yaml 482"
     echo "paper-slowed-long $repo/config/experiments/crouch-fam-paper-slowed.yaml 482"
+    echo "paper-slowed-all-long $repo/config/experiments/crouch-fam-paper-slowed-all.yaml 482"
     for motion in crouch load walk; do
       local duration=154
       [[ $motion == walk ]] && duration=116
@@ -81,8 +84,13 @@ plan() {
         local base=$motion-$learner
         [[ $learner == ilc ]] && base=ilc-$motion
         echo "$motion-$learner $repo/config/experiments/$base.yaml $duration"
-        echo "$motion-$learner-slowed $(config "$motion-$learner-slowed" "include: $repo/config/experiments/$base.yaml
-supervisor: {max_slowdown: 4, restore_cycles: 3}") $duration"
+        local variant
+        for variant in "unslowed max_slowdown: 0" "rise slow_on_rise: true" \
+          "shrink slow_on_shrink: true"; do
+          local name=$motion-$learner-${variant%% *}
+          echo "$name $(config "$name" "include: $repo/config/experiments/$base.yaml
+supervisor: {${variant#* }}") $duration"
+        done
       done
     done
   fi

@@ -77,7 +77,8 @@ def slowdown(out):
     print("| run | knee c40-59 | vs off | hip c40-59 | ankle c40-59 | smallest margin | "
           "slowdowns | rollbacks | robot |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for name in ("crouch-off-long", "paper-supervised-long", "paper-slowed-long"):
+    for name in ("crouch-off-long", "paper-supervised-long", "paper-slowed-long",
+                 "paper-slowed-all-long"):
         r = load(out, name)
         if r is None:
             continue
@@ -89,21 +90,23 @@ def slowdown(out):
               f"{late(r, 'l_ankle_pitch'):.3f} | {margin:.1f} | {sup.get('slowdowns', '–')} | "
               f"{sup.get('rollbacks', '–')} | {fell(r)} |")
     print()
-    print("The default FAM and the ILC with the slow-down on (max_slowdown 4): steady state, and "
-          "the largest change of a pitch joint's against the same run without it.")
+    print("The default FAM and the ILC as configured (the slow-down on) and with each opt-in "
+          "trigger: steady state, the largest change of a pitch joint's against the same run with "
+          "the slow-down off (max_slowdown 0), and the halvings.")
     print()
     print("| run | hip | knee | ankle | largest change | slowdowns |")
     print("|---|---|---|---|---|---|")
     for motion in ("crouch", "load", "walk"):
         for learner in ("fam", "ilc"):
-            plain = load(out, f"{motion}-{learner}")
-            slowed = load(out, f"{motion}-{learner}-slowed")
-            if plain is None or slowed is None:
-                continue
-            change = max(abs(steady(slowed, p) / steady(plain, p) - 1) for p in PITCH)
-            print(f"| {motion} {learner} slowed | " +
-                  " | ".join(f"{steady(slowed, p):.4f}" for p in PITCH) +
-                  f" | {100 * change:.2f} % | {slowed['supervisor'].get('slowdowns', '–')} |")
+            plain = load(out, f"{motion}-{learner}-unslowed")
+            for variant in ("", "-rise", "-shrink"):
+                slowed = load(out, f"{motion}-{learner}{variant}")
+                if plain is None or slowed is None:
+                    continue
+                change = max(abs(steady(slowed, p) / steady(plain, p) - 1) for p in PITCH)
+                label = f"{motion} {learner}" + (f", slow_on_{variant[1:]}" if variant else "")
+                print(f"| {label} | " + " | ".join(f"{steady(slowed, p):.4f}" for p in PITCH) +
+                      f" | {100 * change:.2f} % | {slowed['supervisor'].get('slowdowns', '–')} |")
     print()
 
 

@@ -110,7 +110,8 @@ double smallest_margin_mm(const nlohmann::json& report, std::size_t from_cycle) 
 // rise, no error or tilt guard): the balance guard alone sees the margin shrink cycle over cycle
 // and holds the learners on their best tables while the robot still has most of its margin. With
 // the slow-down (ilc-default.yaml's) the learners are released at 1/16 of their rate and learn on
-// without a second hold (measured: knee 0.063 -> 0.018 deg); without it the second hold is final.
+// without a second hold (measured: the knee from 0.063 deg in the first cycle to a steady 0.022);
+// without it the second hold is final (0.055).
 TEST_F(SupervisorOnTheRobot, TheBalanceGuardAloneStopsAnInjectedDivergence) {
   const fs::path learned = dir_ / "learned";
   const auto learning =
@@ -141,9 +142,9 @@ TEST_F(SupervisorOnTheRobot, TheBalanceGuardAloneStopsAnInjectedDivergence) {
   EXPECT_EQ(guarded["supervisor"]["balance_releases"].get<int>(), 1);
   EXPECT_GE(guarded["supervisor"]["slowdowns"].get<int>(), 6) << "every joint slowed";
   EXPECT_TRUE(guarded["supervisor"]["frozen_joints"].empty()) << "learning at the end";
-  EXPECT_LT(jointd::test::steady_rms(guarded, "l_knee_pitch"),
-            0.5 * jointd::test::steady_rms(learning, "l_knee_pitch"))
-      << "learned on, below the table it was held on";
+  const double first = jointd::test::joint_result(guarded, "l_knee_pitch")["cycle_rms_deg"][0];
+  EXPECT_LT(jointd::test::steady_rms(guarded, "l_knee_pitch"), 0.5 * first)
+      << "learned on, below the table it started from";
 }
 
 }  // namespace

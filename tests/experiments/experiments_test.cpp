@@ -114,7 +114,7 @@ double cycles_rms(const nlohmann::json& report, const std::string& joint, std::s
 TEST(Experiments, TheSlowDownLetsThePapersFamLearnWithoutAFall) {
   // The paper's FAM, literal, under the supervisor as fam-default.yaml sets it, the slow-down
   // included: 60 crouch cycles standing, the knee over cycles 40-59 at least the paper's 34 % below
-  // learning off's (measured: 1.857 against 2.965 deg, -37.4 %; without the slow-down the balance
+  // learning off's (measured: 1.857 against 2.965 deg, -37.3 %; without the slow-down the balance
   // guard's second hold is final and leaves it at 2.727 deg), never at the edge (11.2 mm at least).
   const nlohmann::json slowed =
       jointd::test::run_jointd(kExperiments / "crouch-fam-paper-slowed.yaml", 2 + 60 * 8);
