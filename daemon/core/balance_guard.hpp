@@ -15,7 +15,7 @@
 //   rule and the supervisor).
 // - Short of a hold, a cycle whose smallest margin shrank below the shrunk level, or a margin
 //   falling below it for `falling_ticks` ticks (once a fall), slows every learner down
-//   (LearningSupervisor::slow_down_all, when its max_slowdown is above 0).
+//   (LearningSupervisor::slow_down_all, with its max_slowdown above 0 and slow_on_shrink).
 // - A hold is released after `release_cycles` cycles whose smallest margin is back within
 //   `shrink_fraction` of the reference; the `holds_to_freeze`-th hold since the motion started is
 //   never released (the learner diverges again each time it is let go).

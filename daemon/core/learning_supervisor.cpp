@@ -211,12 +211,14 @@ void LearningSupervisor::judge_speed(std::size_t joint, bool rise, double rms) n
   }
 }
 
+// A shrink is not calm either (with slow_on_shrink it halves every learning joint's rate).
 void LearningSupervisor::slow_down_all(double margin, double reference) noexcept {
-  if (!settings_.slow_on_shrink) return;
   std::uint32_t largest = 0;
   bool slowed = false;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     if (learners_[j].empty()) continue;
+    joints_[j].calm_cycles = 0;
+    if (!settings_.slow_on_shrink) continue;
     slowed = slow_down(j) || slowed;
     largest = std::max(largest, joints_[j].slowdown);
   }

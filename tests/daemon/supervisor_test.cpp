@@ -304,9 +304,9 @@ TEST_F(SupervisorSlowdown, ARiseHalvesTheRateAndCalmCyclesRestoreIt) {
   EXPECT_EQ(slowdown(), 0u) << "a restart learns at the full rate";
 }
 
-// As the project's configs have it: only a balance hold slows (to the slowest), and a rise, not
-// calm, delays the rate's return.
-TEST_F(SupervisorSlowdown, WithoutItsTriggersOnlyAHoldSlowsAndARiseIsNotCalm) {
+// As the project's configs have it: only a balance hold slows (to the slowest), and a rise or a
+// shrink, not calm, delays the rate's return.
+TEST_F(SupervisorSlowdown, WithoutItsTriggersOnlyAHoldSlowsAndARiseOrShrinkIsNotCalm) {
   start(false);
   cycle(0.05);  // warm-up: the start's tables are kept
   EXPECT_EQ(learner.checkpoints, 1);
@@ -322,6 +322,8 @@ TEST_F(SupervisorSlowdown, WithoutItsTriggersOnlyAHoldSlowsAndARiseIsNotCalm) {
   EXPECT_EQ(slowdown(), 2u) << "released at the slowest";
   cycle(0.02);
   cycle(0.03);  // a rise: the calm count starts again
+  cycle(0.02);
+  supervisor->slow_down_all(0.01, 0.02);  // a shrink: so does it, without slowing
   cycle(0.02);
   EXPECT_EQ(slowdown(), 2u);
   cycle(0.02);  // two calm cycles in a row
