@@ -29,7 +29,8 @@ supervisor:
   max_tilt_deg: 15
   # The slow-down: a balance hold sends every learner to 1/16 of its rate, three calm cycles give
   # back each halving. It never acts on this learner on the crouch, the load or stepping (the guard
-  # never holds it); the paper's FAM learns under it without a fall (docs/results.md, 11). A rise
-  # or a shrink short of a hold do not slow (slow_on_rise, slow_on_shrink): they would here.
+  # never holds it); a diverging ILC (learning gain 4) held once learns on under it instead of
+  # being held for good (docs/results.md, 11). A rise or a shrink short of a hold do not slow
+  # (slow_on_rise, slow_on_shrink): they would here.
   max_slowdown: 4
   restore_cycles: 3
