@@ -344,8 +344,8 @@ void SimbodyPlant::Impl::sample_outputs(const std::vector<PlantDrive>& in) noexc
   for (std::size_t j = 0; j < drives.size(); ++j) {
     outputs[j] = actuate(config, j, in[j], s.getQ()[drives[j].q], s.getU()[drives[j].u]).drive;
   }
-  // The contact law at the realized state, from Simbody's body velocities: only read, so the
-  // motion is the same with or without anyone looking at the feet.
+  // The contact law at the realized state, from the body velocities (Simbody's, bit for bit): only
+  // read, so the motion is the same with or without anyone looking at the feet.
   for (std::size_t f = 0; f < foot_links.size(); ++f) {
     const Transform& x = pose[foot_links[f]];
     const SpatialVec& v = body_velocity[foot_links[f]];

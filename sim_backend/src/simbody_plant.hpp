@@ -194,7 +194,7 @@ struct SimbodyPlant::Impl {
   // Foot spheres on the floor: forces into subtree_force, and the implicit terms of their damping
   // and normal stiffness into the system matrix and right-hand side.
   void contacts(const Model& m, double h) noexcept;
-  // The velocity-dependent inertial forces alone, generalised, for the realized velocities.
+  // The velocity-dependent inertial forces alone, generalised, as velocity_kinematics() left them.
   void inertial_forces(std::vector<double>& out) noexcept;
   bool substep(double h, const std::vector<PlantDrive>& in) noexcept;
   void sample_outputs(const std::vector<PlantDrive>& in) noexcept;
