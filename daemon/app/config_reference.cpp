@@ -8,6 +8,7 @@
 #include "balance/balance_estimator.hpp"
 #include "config/daemon_config.hpp"
 #include "config/gait_file.hpp"
+#include "config/motion_file.hpp"
 #include "control/control_settings.hpp"
 #include "core/balance_guard.hpp"
 #include "core/control_loop.hpp"
@@ -46,6 +47,28 @@ std::string loop_sections() {
       "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
   text += settings::section_table<config::MotionEntry>(
       "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
+  text += settings::section_table<settings::NoFields>(
+      "<motion file> (shape: keyframes)",
+      "A keyframed motion file (docs/motions.md): the periodic interpolant of its keyframes, "
+      "checked against the joints' ranges and `motion.limits` when it is loaded.",
+      config::kKeyframedFileKeys);
+  text += settings::section_table<settings::NoFields>(
+      "<motion file>.keyframes[k]",
+      "Keyframe k of N: on the grid (phase k / N) or, in a file whose every keyframe has "
+      "`time_s`, at time_s / period_s.",
+      config::kKeyframeKeys);
+  text += settings::section_table<settings::NoFields>(
+      "<motion file> (shape: raised_cosine, two_harmonics)",
+      "A motion of one of the shapes the paper's crouch and the stepping gait were written as "
+      "(docs/motions.md), its parameters per joint.",
+      config::kShapedFileKeys);
+  text += settings::section_table<config::RaisedCosineJoint>(
+      "<motion file>.joints.<joint> (raised_cosine)",
+      "The path rest + amplitude (1 − cos 2π phase) / 2, still at phase 0 and 0.5.");
+  text += settings::section_table<config::TwoHarmonicsJoint>(
+      "<motion file>.joints.<joint> (two_harmonics)",
+      "The path rest + first (sin 2π(phase + shift) − sin 2π shift) + second (sin 4π(phase + "
+      "shift) − sin 4π shift), at rest at phase 0.");
   text += settings::section_table<motion::GaitParameters>(
       "<motion file> (shape: gait)",
       "A motion file of the walking gait (docs/motions.md, \"Gait\"): the walking pattern, "

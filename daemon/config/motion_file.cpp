@@ -1,6 +1,7 @@
 #include "config/motion_file.hpp"
 
 #include <jointd/settings/document.hpp>
+#include <jointd/settings/read_fields.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -160,7 +161,7 @@ KeyframePhases keyframe_phases(const settings::ConfigReader& root,
   double previous = -1;
   for (std::size_t k = 0; k < count; ++k) {
     const settings::ConfigReader frame = keyframes[k];
-    frame.allow_only({"phase", "time_s", "deg"});
+    settings::allow_only(frame, kKeyframeKeys);
     const settings::ConfigReader phase_at = frame["phase"];
     const settings::ConfigReader time_at = frame["time_s"];
     if (at.stamped != time_at.defined() || (at.stamped && phase_at.defined())) {
@@ -273,7 +274,7 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
                                                      std::span<const hal::JointInfo> joints,
                                                      std::span<const MotionLimits> limits,
                                                      double period, Fingerprint& fingerprint) {
-  root.allow_only({"period_s", "shape", "joints", "hold_deg", "keyframes"});
+  settings::allow_only(root, kKeyframedFileKeys);
   const std::vector<std::size_t> keyed = keyframed_joints(root["joints"], joints);
   const std::vector<double> held = held_angles(root["hold_deg"], keyed, joints);
   const settings::ConfigReader keyframes = root["keyframes"];
@@ -337,7 +338,7 @@ std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::Co
                                                  std::span<const hal::JointInfo> joints,
                                                  std::span<const MotionLimits> limits,
                                                  double period, Fingerprint& fingerprint) {
-  root.allow_only({"period_s", "shape", "joints"});
+  settings::allow_only(root, kShapedFileKeys);
   const settings::ConfigReader map = root["joints"];
   map.require_map();
   const std::size_t n = joints.size();
@@ -345,24 +346,24 @@ std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::Co
   std::vector<motion::TwoHarmonicsMotion::JointWave> waves(n);
   std::vector<std::size_t> named;
   std::vector<std::string> names(n);  // as the file spells them
-  constexpr double deg = settings::kRadiansPerDegree;
   for (const std::string& name : map.keys()) {
     const settings::ConfigReader entry = map[name];
     const std::size_t j = joint_index(joints, entry, name);
     named.push_back(j);
     names[j] = name;
-    rest[j] = entry["rest_deg"].number_or(0, -180, 180) * deg;
+    if (shape == Shape::kRaisedCosine) {
+      RaisedCosineJoint parameters;
+      settings::read_fields(entry, parameters);
+      rest[j] = parameters.rest;
+      amplitude[j] = parameters.amplitude;
+    } else {
+      TwoHarmonicsJoint parameters;
+      settings::read_fields(entry, parameters);
+      rest[j] = parameters.rest;
+      waves[j] = parameters.wave();
+    }
     check_in_range(entry["rest_deg"].defined() ? entry["rest_deg"] : entry, joints[j], rest[j],
                    "rest at ");
-    if (shape == Shape::kRaisedCosine) {
-      entry.allow_only({"rest_deg", "amplitude_deg"});
-      amplitude[j] = entry["amplitude_deg"].number_or(0, -90, 90) * deg;
-    } else {
-      entry.allow_only({"rest_deg", "first_deg", "second_deg", "shift"});
-      waves[j].first = entry["first_deg"].number_or(0, -90, 90) * deg;
-      waves[j].second = entry["second_deg"].number_or(0, -90, 90) * deg;
-      waves[j].shift = entry["shift"].number_or(0, -1, 1);
-    }
   }
   for (std::size_t j = 0; j < n; ++j) {
     fingerprint.add(joints[j].name);

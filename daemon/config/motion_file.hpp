@@ -25,6 +25,7 @@
 #include <jointd/hal/backend.hpp>
 #include <jointd/settings/fields.hpp>
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -51,6 +52,83 @@ struct MotionLimits {
                          deg),
         settings::number("acceleration_deg_s2", &S::acceleration, 0.01, 1e6, "deg/s²",
                          "the largest acceleration a motion file may ask of the joint", deg),
+    };
+  }
+};
+
+// A keyframed motion file's keys (`shape: keyframes`, the default), read by hand: the reference
+// (docs/configuration.md) and the check for unknown keys both take this list.
+inline constexpr std::array kKeyframedFileKeys{
+    settings::ExtraKey{"period_s", "0.1 .. 600 s", "required unless the config's motion sets it",
+                       "one cycle; the config's `period_s` of the motion replaces it (the file's "
+                       "`time_s` are in its own period)"},
+    settings::ExtraKey{"shape", "`keyframes`", "`keyframes`",
+                       "this file is keyframes, or one of the shapes (`raised_cosine`, "
+                       "`two_harmonics`, `gait`)"},
+    settings::ExtraKey{"joints", "list of joints", "",
+                       "the keyframed joints, each once: `deg`'s columns"},
+    settings::ExtraKey{"hold_deg", "map joint: deg", "0",
+                       "the angles of joints held still; a joint in neither list is at 0"},
+    settings::ExtraKey{"keyframes", "list of keyframes", "", "N of them, at least one"},
+};
+
+// A keyframe's keys (`keyframes[k]`).
+inline constexpr std::array kKeyframeKeys{
+    settings::ExtraKey{"phase", "0 .. 1 (excl.)", "k / N",
+                       "on the grid: within 1e-6 of a cycle of k / N, increasing"},
+    settings::ExtraKey{"time_s", "0 .. `period_s` (excl.) s", "",
+                       "instead of `phase` in every keyframe of the file: any spacing, increasing"},
+    settings::ExtraKey{"deg", "list of deg", "",
+                       "one angle per joint of `joints`, in order, within the joint's range"},
+};
+
+// A shaped motion file's keys (`shape: raised_cosine` or `two_harmonics`), besides its joints'
+// parameters (RaisedCosineJoint, TwoHarmonicsJoint).
+inline constexpr std::array kShapedFileKeys{
+    kKeyframedFileKeys[0],
+    settings::ExtraKey{"shape", "`raised_cosine` or `two_harmonics`", "", "the shape"},
+    settings::ExtraKey{"joints", "map joint: parameters", "",
+                       "each moving or held joint's parameters; a joint not named is at 0"},
+};
+
+// One joint of a `raised_cosine` motion file: rest + amplitude (1 - cos 2 pi phase) / 2.
+struct RaisedCosineJoint {
+  double rest = 0;       // rad
+  double amplitude = 0;  // rad
+
+  static constexpr auto fields() {
+    using S = RaisedCosineJoint;
+    constexpr double deg = settings::kRadiansPerDegree;
+    return std::tuple{
+        settings::number("rest_deg", &S::rest, -180, 180, "deg",
+                         "the angle at phase 0, within the joint's range", deg),
+        settings::number("amplitude_deg", &S::amplitude, -90, 90, "deg",
+                         "the move from rest to phase 0.5, and back", deg),
+    };
+  }
+};
+
+// One joint of a `two_harmonics` motion file: rest + first (sin 2 pi (phase + shift) - sin 2 pi
+// shift) + second (sin 4 pi (phase + shift) - sin 4 pi shift).
+struct TwoHarmonicsJoint {
+  double rest = 0;    // rad
+  double first = 0;   // rad
+  double second = 0;  // rad
+  double shift = 0;   // fraction of a cycle
+
+  motion::TwoHarmonicsMotion::JointWave wave() const noexcept { return {first, second, shift}; }
+
+  static constexpr auto fields() {
+    using S = TwoHarmonicsJoint;
+    constexpr double deg = settings::kRadiansPerDegree;
+    return std::tuple{
+        settings::number("rest_deg", &S::rest, -180, 180, "deg",
+                         "the angle at phase 0, within the joint's range", deg),
+        settings::number("first_deg", &S::first, -90, 90, "deg", "the first harmonic's amplitude",
+                         deg),
+        settings::number("second_deg", &S::second, -90, 90, "deg",
+                         "the second harmonic's amplitude", deg),
+        settings::number("shift", &S::shift, -1, 1, "cycles", "both harmonics' phase shift"),
     };
   }
 };

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -101,6 +102,14 @@ template <class Struct, std::size_t N>
 void read_fields(const ConfigReader& section, Struct& into,
                  const std::array<ExtraKey, N>& hand_read) {
   std::apply([&](const auto&... other) { read_fields(section, into, {other.key...}); }, hand_read);
+}
+
+// A section read wholly by hand: every key must be one of `hand_read`.
+template <std::size_t N>
+void allow_only(const ConfigReader& section, const std::array<ExtraKey, N>& hand_read) {
+  std::array<std::string_view, N> keys;
+  for (std::size_t i = 0; i < N; ++i) keys[i] = hand_read[i].key;
+  section.allow_only(std::span<const std::string_view>(keys));
 }
 
 }  // namespace jointd::settings
