@@ -11,3 +11,6 @@ lift_m: 0.03
 pelvis_height_m: 0.765
 start_strides: 2
 hold_deg: {l_shoulder_pitch: 17, r_shoulder_pitch: 17, l_elbow_pitch: 73, r_elbow_pitch: 73}
+# In the stop's hold the proportional ankles (ki 0) stand 1-1.5 deg short of their set-points and
+# the body leans back on them: the hold's integral brings them back before a restart walks.
+hold_integral_per_s: {l_ankle_pitch: 3, r_ankle_pitch: 3}

@@ -194,6 +194,16 @@ std::vector<double> held_angles(const settings::ConfigReader& hold,
   return angles;
 }
 
+// `hold_integral_per_s`: the stop's hold's integral gain per joint (0 unless listed), 1/s.
+std::vector<double> hold_integrals(const settings::ConfigReader& gains,
+                                   std::span<const hal::JointInfo> joints) {
+  std::vector<double> integral(joints.size(), 0.0);
+  for (const std::string& name : gains.defined() ? gains.keys() : std::vector<std::string>{}) {
+    integral[joint_index(joints, gains[name], name)] = gains[name].number(0, 100);
+  }
+  return integral;
+}
+
 // The sole of the left foot, the feet far enough apart for the swing foot to pass the other.
 Sole checked_sole(const settings::ConfigReader& root, const kinematics::RobotModel& model,
                   const motion::GaitParameters& p) {
@@ -380,8 +390,9 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
   const motion::GaitTables walk =
       solve_plan(root, plan.samples, walk_where, legs, moving, joints, seed, offset);
   const motion::GaitTables stop = solve_stop(root, plan, walk, legs, moving, joints, model, order);
-  auto gait = std::make_unique<motion::GaitMotion>(walk, stop, plan.lead_in, plan.stride, plan.stop,
-                                                   plan.dt);
+  auto gait = std::make_unique<motion::GaitMotion>(
+      walk, stop, plan.lead_in, plan.stride, plan.stop, plan.dt,
+      motion::GaitRestart{hold_integrals(root["hold_integral_per_s"], joints), p.restart_standing});
   check_limits(*gait, plan, moving, joints, limits, root["step_period_s"]);
   fingerprint(gait->period());
   for (const std::vector<double>& track : walk.tracks)

@@ -27,6 +27,11 @@ inline constexpr std::array kGaitExtraKeys{
     settings::ExtraKey{"shape", "`gait`", "", "this file is a gait"},
     settings::ExtraKey{"hold_deg", "map joint: deg", "0",
                        "the angles of the joints the legs do not move, held"},
+    settings::ExtraKey{"hold_integral_per_s", "map joint: 1/s (0 .. 100)", "0",
+                       "for the stop's hold's first restart_standing_s the joint's set-point "
+                       "moves by this gain times its error, integrated, so a proportional loop "
+                       "stands where the plan says; held, then faded out over a restart's "
+                       "lead-in"},
 };
 
 // `root` the motion file's; `period_s` > 0 replaces the stride's period (two steps);

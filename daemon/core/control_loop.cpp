@@ -338,6 +338,8 @@ void ControlLoop::command_joints(const MotionStep& step, double time) noexcept {
   stabiliser_.tick(trajectory_->current(), setpoints,
                    balance_ && !stream_.active() ? &balance_->sample() : nullptr,
                    trajectory_period());
+  stabiliser_.correct_hold(trajectory_->current(), setpoints, joint_states_, sequencer_.held(),
+                           sequencer_.waiting() || stream_.active(), trajectory_period());
   if (setpoints.cyclic && stabiliser_.plan() != nullptr) {
     statistics_.accumulate_gait(*stabiliser_.plan());
   }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/recovery_blend.hpp"
+
 namespace jointd::core {
 
 GaitStabiliser::GaitStabiliser(const motion::Trajectory& motions,
                                const StabiliserSettings& settings, std::size_t joints)
-    : settings_(settings), change_(joints, 0.0) {
+    : settings_(settings), change_(joints, 0.0), hold_(joints, 0.0) {
   for (std::size_t m = 0; m < motions.motion_count(); ++m) {
     gaits_.push_back(dynamic_cast<const motion::GaitMotion*>(&motions.motion_at(m)));
   }
@@ -46,6 +48,40 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
     saturated_.fetch_add(1, std::memory_order_relaxed);
     ++unreported_ticks_;
     unreported_largest_ = std::max(unreported_largest_, asked);
+  }
+}
+
+void GaitStabiliser::correct_hold(std::size_t current, const motion::Setpoints& setpoints,
+                                  std::span<const hal::JointState> joints, bool held,
+                                  bool following, double dt) noexcept {
+  const motion::GaitMotion* gait = current < gaits_.size() ? gaits_[current] : nullptr;
+  if (held && gait != nullptr && !following) {
+    if (!holding_) {  // each hold from none
+      std::fill(hold_.begin(), hold_.end(), 0.0);
+      held_s_ = 0;
+    }
+    holding_ = correcting_ = true;
+    hold_gait_ = gait;
+    hold_share_ = 1;
+    held_s_ += dt;
+    if (held_s_ > gait->restart_standing_s()) return;  // then held
+    for (std::size_t j = 0; j < hold_.size() && j < joints.size(); ++j) {
+      const double gain = gait->hold_integral(j);
+      if (gain > 0 && joints[j].valid && std::isfinite(joints[j].position)) {
+        hold_[j] += gain * dt * (setpoints.position[j] - joints[j].position);
+      }
+    }
+    return;
+  }
+  if (holding_) fading_s_ = 0;  // the hold's first tick after
+  holding_ = false;
+  if (!correcting_) return;
+  fading_s_ += dt;
+  const double lead_in = hold_gait_->lead_in_s();
+  hold_share_ = lead_in > 0 ? 1 - smoothstep(std::min(1.0, fading_s_ / lead_in)) : 0;
+  if (following || hold_share_ <= 0) {
+    correcting_ = false;
+    std::fill(hold_.begin(), hold_.end(), 0.0);
   }
 }
 

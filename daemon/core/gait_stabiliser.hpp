@@ -3,10 +3,14 @@
 // the measured ZMP's error against the plan's — the centre of mass goes where the measured ZMP
 // says it is falling, so the ZMP comes back towards the plan (Choi et al. 2007's ZMP term) — and
 // leaks back to the plan's posture. The shift becomes joint angles through the legs' Jacobian the
-// gait solved when it was loaded (motion::GaitMotion::shift): no solver runs here. Built off the
-// RT path; tick() and change() are [RT].
+// gait solved when it was loaded (motion::GaitMotion::shift): no solver runs here. In the stop's
+// hold it also brings the joints with a hold integral (the gait's hold_integral_per_s: the
+// ankles) to their set-points, and fades that correction out over a restart's lead-in
+// (correct_hold): the restart from a stop walks (docs/motions.md, "Gait"). Built off the RT path;
+// tick(), correct_hold() and change() are [RT].
 #pragma once
 
+#include <jointd/hal/backend.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include <atomic>
@@ -69,9 +73,24 @@ class GaitStabiliser {
   // the tick's measurement (none: nullptr).
   void tick(std::size_t current, const motion::Setpoints& setpoints,
             const balance::BalanceSample* balance, double dt) noexcept;
+  // [RT] After tick(): the stop's hold of a gait. For the hold's first restart_standing_s
+  // (`held`: the sequencer holds its rest posture at `setpoints`) each joint with a hold integral
+  // has its set-point moved by the integral of its error against `joints`' measurement — a
+  // proportional loop stands off its set-point by its load, and the body with it — then the
+  // correction is held. Once the hold ends it fades out along a smoothstep over the gait's
+  // lead-in. `following`: the set-points follow the joints (a wait, a stream), it is dropped.
+  void correct_hold(std::size_t current, const motion::Setpoints& setpoints,
+                    std::span<const hal::JointState> joints, bool held, bool following,
+                    double dt) noexcept;
   // [RT] Whether change() has anything to add this tick, and what, per joint (rad).
-  bool active() const noexcept { return active_; }
-  double change(std::size_t joint) const noexcept { return change_[joint]; }
+  bool active() const noexcept { return active_ || correcting_; }
+  double change(std::size_t joint) const noexcept {
+    return correcting_ ? change_[joint] + hold_share_ * hold_[joint] : change_[joint];
+  }
+  // The hold's correction of `joint` now (rad): its integral times the share the fade leaves.
+  double hold_correction(std::size_t joint) const noexcept {
+    return correcting_ ? hold_share_ * hold_[joint] : 0.0;
+  }
   // [RT] The plan's balance at this tick while a gait walks (on or off), else nullptr.
   const motion::GaitPoint* plan() const noexcept { return walking_ ? &plan_ : nullptr; }
   // The last ZMP error (m, measured less planned) and shift.
@@ -96,6 +115,14 @@ class GaitStabiliser {
   motion::GaitPoint plan_;
   bool walking_ = false;
   bool active_ = false;
+  // The stop's hold: the integral per joint, the gait it belongs to, the fade after the hold.
+  std::vector<double> hold_;
+  const motion::GaitMotion* hold_gait_ = nullptr;
+  bool holding_ = false;
+  double held_s_ = 0;  // since the hold began
+  bool correcting_ = false;
+  double hold_share_ = 1;
+  double fading_s_ = 0;  // since the hold ended
   std::atomic<std::uint64_t> corrected_{0}, saturated_{0};
 };
 

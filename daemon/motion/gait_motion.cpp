@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace jointd::motion {
 
@@ -71,7 +72,7 @@ void SampledTracks::sample(double time, std::span<double> position,
 }
 
 GaitMotion::GaitMotion(const GaitTables& walk, const GaitTables& stop, std::size_t lead_in,
-                       std::size_t stride, std::size_t stop_samples, double dt)
+                       std::size_t stride, std::size_t stop_samples, double dt, GaitRestart restart)
     : CyclicMotion(walk.tracks.size(), static_cast<double>(stride) * dt),
       stride_(stride_paths(walk.tracks, lead_in, stride), static_cast<double>(stride) * dt),
       // The lead-in starts standing still.
@@ -84,7 +85,8 @@ GaitMotion::GaitMotion(const GaitTables& walk, const GaitTables& stop, std::size
       stride_samples_(stride),
       walk_last_(lead_in + stride),
       stop_samples_(stop_samples),
-      dt_(dt) {
+      dt_(dt),
+      restart_(std::move(restart)) {
   require_samples(walk, lead_in + stride + 1, joints_, "plan");
   require_samples(stop, stop_samples + 2, joints_, "stop");
   points_.insert(points_.end(), stop.points.begin(), stop.points.end());

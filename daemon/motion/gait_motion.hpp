@@ -47,13 +47,20 @@ class SampledTracks {
   double dt_;
 };
 
+// A restart from the stop's hold: per joint the hold's integral gain (1/s; none or 0: not
+// corrected), and how long the robot stands in the hold before the lead-in plays again.
+struct GaitRestart {
+  std::vector<double> hold_integral;
+  double standing_s = 0;
+};
+
 class GaitMotion final : public CyclicMotion {
  public:
   // `walk`: the lead-in's `lead_in` samples, then the stride's `stride` and one more (the next
   // stride's first); `stop`: the stop steps' `stop` samples from the stride's first, then two at
   // rest in the lead-in's first posture; every `dt` s.
   GaitMotion(const GaitTables& walk, const GaitTables& stop, std::size_t lead_in,
-             std::size_t stride, std::size_t stop_samples, double dt);
+             std::size_t stride, std::size_t stop_samples, double dt, GaitRestart restart = {});
 
   void sample(double phase, std::span<double> position,
               std::span<double> velocity) const noexcept override;
@@ -64,6 +71,11 @@ class GaitMotion final : public CyclicMotion {
     lead_in_.sample(time, position, velocity);
   }
   double lead_out_s() const noexcept override { return lead_out_.length_s(); }
+  double restart_standing_s() const noexcept override { return restart_.standing_s; }
+  // [RT] The stop's hold's integral gain of `joint` (1/s, 0: its set-point is not corrected).
+  double hold_integral(std::size_t joint) const noexcept {
+    return joint < restart_.hold_integral.size() ? restart_.hold_integral[joint] : 0.0;
+  }
   void sample_lead_out(double time, std::span<double> position,
                        std::span<double> velocity) const noexcept override {
     lead_out_.sample(time, position, velocity);
@@ -92,6 +104,7 @@ class GaitMotion final : public CyclicMotion {
   std::size_t walk_last_;
   std::size_t stop_samples_;
   double dt_;
+  GaitRestart restart_;
 };
 
 }  // namespace jointd::motion

@@ -38,6 +38,7 @@ struct GaitParameters {
   int start_strides = 2;
   double standing = 1.0;
   double stop_standing = 1.5;
+  double restart_standing = 2.0;
   double preview = 1.6;
   double zmp_weight = 1e6;  // of the ZMP error against the jerk's in the preview's cost
 
@@ -65,6 +66,9 @@ struct GaitParameters {
         settings::number("stop_standing_s", &S::stop_standing, 0.2, 10, "s",
                          "the stop's stand after its closing step, in which the centre of mass "
                          "comes to rest over the middle of the feet (then the posture is held)"),
+        settings::number("restart_standing_s", &S::restart_standing, 0, 10, "s",
+                         "the stop's hold's first seconds, in which hold_integral_per_s acts; a "
+                         "start asked earlier plays the lead-in at their end"),
         settings::number("preview_s", &S::preview, 0.2, 5, "s",
                          "how far ahead the preview controller looks at the planned ZMP"),
         settings::number("zmp_weight", &S::zmp_weight, 1, 1e12, "",

@@ -47,6 +47,9 @@ class CyclicMotion {
   // [RT] Its positions and velocities `time` s into the lead-out.
   virtual void sample_lead_out(double /*time*/, std::span<double> /*position*/,
                                std::span<double> /*velocity*/) const noexcept {}
+  // How long the hold lasts before a start plays the lead-in again (a start earlier waits for
+  // it); 0: at once.
+  virtual double restart_standing_s() const noexcept { return 0; }
 
  protected:
   CyclicMotion(std::size_t joints, double period_s);

@@ -21,23 +21,21 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
     trajectory_->restart_from(position_);
     origin_ = time;  // the whole trajectory: settle from the held posture, then cycle 0
   } else if (request == MotionRequest::kStart && held_) {
-    held_ = false;
-    if (wanted == before) {
-      // Resume at phase 0 of a new cycle 0, past a lead-in; a motion whose stop played its
-      // lead-out stands in its rest posture, the lead-in's first: from the lead-in's start.
-      const CyclicMotion& current = trajectory_->motion();
-      origin_ = time - trajectory_->settle_time() -
-                (current.lead_out_s() > 0 ? 0.0 : current.lead_in_s());
-    } else {
-      trajectory_->blend_from(position_, wanted);  // from the held rest posture, still
-      origin_ = time;
-    }
+    restart_waits_ =
+        wanted == before && time - held_since_ < trajectory_->motion().restart_standing_s();
+    if (!restart_waits_) restart(time, wanted);
+  } else if (request == MotionRequest::kStop && held_) {
+    restart_waits_ = false;
   } else if (request == MotionRequest::kStart) {
     next_ = wanted == before ? kCurrentMotion : wanted;  // the last start asked for wins
     if (next_ != kCurrentMotion) stopping_ = false;
   } else if (request == MotionRequest::kStop && !held_) {
     stopping_ = !leaving_;  // the lead-out ends in the hold by itself
     next_ = kCurrentMotion;
+  }
+  if (restart_waits_ && time - held_since_ >= trajectory_->motion().restart_standing_s()) {
+    restart_waits_ = false;
+    restart(time, before);
   }
   const bool was_cyclic = setpoints_.cyclic;
   MotionEvents events;
@@ -56,6 +54,26 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
   return events;
 }
 
+// A start from the held rest posture: of the held motion, or a blend into `wanted`.
+void MotionSequencer::restart(double time, std::size_t wanted) noexcept {
+  held_ = false;
+  if (wanted == trajectory_->current()) {
+    // Resume at phase 0 of a new cycle 0, past a lead-in; a motion whose stop played its
+    // lead-out stands in its rest posture, the lead-in's first: from the lead-in's start.
+    const CyclicMotion& current = trajectory_->motion();
+    origin_ =
+        time - trajectory_->settle_time() - (current.lead_out_s() > 0 ? 0.0 : current.lead_in_s());
+  } else {
+    trajectory_->blend_from(position_, wanted);  // from the held rest posture, still
+    origin_ = time;
+  }
+}
+
+void MotionSequencer::hold_from(double time) noexcept {
+  held_ = true;
+  held_since_ = time;
+}
+
 // The trajectory's setpoints at `time`, and at the end of a cycle the stop or switch waiting for
 // it; whether a cycle ended.
 bool MotionSequencer::run_trajectory(double time, bool was_cyclic) noexcept {
@@ -72,7 +90,7 @@ bool MotionSequencer::run_trajectory(double time, bool was_cyclic) noexcept {
     play_lead_out(time);
   } else if (cycle_ended && stopping_) {
     stopping_ = false;
-    held_ = true;
+    hold_from(time);
     // The phase and the cycle number stay the trajectory's for this tick (what the loop has
     // always reported at a stop), from the next tick on the phase is 0.
     hold_rest_posture();
@@ -100,7 +118,7 @@ void MotionSequencer::play_lead_out(double time) noexcept {
   leaving_ = false;
   hold_rest_posture();
   if (next_ == kCurrentMotion) {
-    held_ = true;
+    hold_from(time);
     return;
   }
   trajectory_->blend_from(position_, next_);  // from the lead-out's end, still
@@ -112,6 +130,7 @@ void MotionSequencer::play_lead_out(double time) noexcept {
 void MotionSequencer::wait() noexcept {
   waiting_ = true;
   held_ = false;
+  restart_waits_ = false;
   stopping_ = false;
   leaving_ = false;
   next_ = kCurrentMotion;

@@ -2,14 +2,15 @@
 // then the end of the current cycle, then the rest posture held still until a start asks for the
 // motion again from phase 0 of a new cycle 0. A motion with a lead-out (a gait's stop steps)
 // plays it from the cycle's end — before a switch too — and holds its end, its rest posture; a
-// start from there plays the lead-in again. A start of another motion of the library while one
-// runs finishes the current cycle and blends from there into the other (Trajectory::blend_into);
-// from the held rest posture it settles into the other's. While it waits (wait(): the drives wait
-// for an operator) it holds a posture the loop keeps where the joints are (follow()), and a start
-// then runs the whole trajectory from that posture: the settle to the rest posture, then the
-// cycles. Pure: time and a request in, setpoints and the events the loop acts on (a cycle ended,
-// one began, the cyclic motion started) out. Built off the RT path; the rest is [RT]: no
-// allocation, no exception.
+// start from there plays the lead-in again, once the hold has lasted the motion's
+// restart_standing_s() (a start earlier waits for it, a stop cancels it). A start of another motion
+// of the library while one runs finishes the current cycle and blends from there into the other
+// (Trajectory::blend_into); from the held rest posture it settles into the other's. While it waits
+// (wait(): the drives wait for an operator) it holds a posture the loop keeps where the joints are
+// (follow()), and a start then runs the whole trajectory from that posture: the settle to the rest
+// posture, then the cycles. Pure: time and a request in, setpoints and the events the loop acts on
+// (a cycle ended, one began, the cyclic motion started) out. Built off the RT path; the rest is
+// [RT]: no allocation, no exception.
 #pragma once
 
 #include <cstddef>
@@ -57,6 +58,8 @@ class MotionSequencer {
 
  private:
   void hold_rest_posture() noexcept;
+  void hold_from(double time) noexcept;
+  void restart(double time, std::size_t wanted) noexcept;
   void play_lead_out(double time) noexcept;
   bool run_trajectory(double time, bool was_cyclic) noexcept;
 
@@ -69,6 +72,8 @@ class MotionSequencer {
   std::size_t next_ = kCurrentMotion;  // a switch waits for the end of the current cycle
   bool leaving_ = false;               // playing the motion's lead-out, from origin_
   bool held_ = false;                  // stopped: holding the rest posture
+  double held_since_ = 0;              // loop time the hold began
+  bool restart_waits_ = false;         // a start of the held motion waits for its standing
   bool waiting_ = false;               // holding a posture the loop gives until a start
 };
 

@@ -157,7 +157,8 @@ TEST_F(ProjectGait, TheStopStepsLeaveTheStrideAndEndStandingStillWithTheFeetSide
 }
 
 // The sequencer on the gait: a stop plays the stop steps from the cycle's end without a step in
-// the set-points, holds their end still, and a start from there plays the lead-in again.
+// the set-points, holds their end still, and a start from there plays the lead-in again once the
+// hold has lasted restart_standing_s.
 TEST_F(ProjectGait, AStopPlaysTheStopStepsAndARestartTheLeadIn) {
   const std::size_t n = joints_.size();
   std::vector<std::unique_ptr<motion::CyclicMotion>> motions;
@@ -196,12 +197,33 @@ TEST_F(ProjectGait, AStopPlaysTheStopStepsAndARestartTheLeadIn) {
     EXPECT_EQ(sequencer.setpoints().position[j], rest[j]) << joints_[j].name;
     EXPECT_EQ(sequencer.setpoints().velocity[j], 0.0) << joints_[j].name;
   }
-  sequencer.advance(++t * dt, motion::MotionRequest::kStart);
+  // A start asked at once waits until the robot has stood restart_standing_s in the hold.
+  const double restart_at = (t - 1) * dt + gait.restart_standing_s();
+  ASSERT_GT(gait.restart_standing_s(), 0.0);
+  sequencer.advance(t * dt, motion::MotionRequest::kStart);
+  while (sequencer.held()) {
+    EXPECT_LT(t * dt, restart_at - 0.5 * dt) << "the start waited past the hold's standing";
+    for (std::size_t j = 0; j < n; ++j) {
+      EXPECT_EQ(sequencer.setpoints().position[j], rest[j]) << joints_[j].name;
+    }
+    sequencer.advance(++t * dt, motion::MotionRequest::kNone);
+  }
+  EXPECT_GT(t * dt, restart_at - 0.5 * dt) << "the start did not wait for the hold's standing";
   EXPECT_GE(sequencer.setpoints().lead_in, 0.0) << "a restart plays the lead-in";
   EXPECT_LT(sequencer.setpoints().lead_in, 1e-9);
   for (std::size_t j = 0; j < n; ++j) {
     EXPECT_EQ(sequencer.setpoints().position[j], rest[j]) << joints_[j].name;
   }
+  // Stopped again, a stop cancels the waiting start: the hold goes on past its standing.
+  sequencer.advance(++t * dt, motion::MotionRequest::kStop);
+  while (!sequencer.held()) sequencer.advance(++t * dt, motion::MotionRequest::kNone);
+  sequencer.advance(++t * dt, motion::MotionRequest::kStart);
+  sequencer.advance(++t * dt, motion::MotionRequest::kStop);
+  for (const int end = t + static_cast<int>(gait.restart_standing_s() / dt) + 5; t < end; ++t)
+    sequencer.advance(t * dt, motion::MotionRequest::kNone);
+  EXPECT_TRUE(sequencer.held()) << "the stop did not cancel the waiting start";
+  sequencer.advance(t * dt, motion::MotionRequest::kStart);
+  EXPECT_GE(sequencer.setpoints().lead_in, 0.0) << "after the standing a start plays at once";
 }
 
 // The project's gait with one line replaced: the error without the temporary file's name.

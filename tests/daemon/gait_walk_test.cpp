@@ -6,7 +6,8 @@
 // step; the measured ZMP (the feet's load cells) stays within a bound of the planned in single
 // support. A lateral push at the pelvis in mid-stance: survived with the stabiliser on.
 // The run report's walk (the distance, the steps, the ZMP error from the loop's cycle records)
-// agrees with what the test measures itself from the backend's base pose and the telemetry.
+// agrees with what the test measures itself from the backend's base pose and the telemetry. A
+// stop stands still; a restart from its hold walks on.
 #include <gtest/gtest.h>
 
 #include <jointd/hal/joint_map.hpp>
@@ -213,8 +214,9 @@ kinematics::Vector3 z_axis(const kinematics::Quaternion& q) {
 }
 
 // Walk four strides, stop (motion.stop): the stop steps bring the trailing foot beside the
-// leading one and the body to rest over both; measured from the backend's load cells and body, and
-// the measured joint angles through the URDF (not the plan's angles).
+// leading one and the body to rest over both, the hold the ankles to their set-points; measured
+// from the backend's load cells and body, and the measured joint angles through the URDF (not the
+// plan's angles).
 TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
   Walk walk(GetParam(), "stop");
   const double stop_asked = walk.walking_from() + 3.5 * walk.gait().period();
@@ -226,13 +228,16 @@ TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
   std::vector<std::string> names;
   for (const hal::JointInfo& joint : walk.assembly.backend->joints()) names.push_back(joint.name);
   const kinematics::JointOrder order = model.order(names);
-  // Over the last second of the stand: the worst of each figure.
+  // Over the window: the worst of each figure.
   double separation = 0, tilt = 0, com_off = 0, cop_off = 0, margin = 1e9, speed = 0,
          lightest = 1e9;
   std::vector<double> previous(names.size());
   double previous_time = -1;
   bool walking_rows = false;
-  while (walk.loop->time() <= held_from + 2.0) {
+  // The hold's first 2 s bring the ankles to their set-points (hold_integral_per_s), the body
+  // rocks on them a little longer: the fourth second.
+  const double window = walk.gait().restart_standing_s() + 2.0;
+  while (walk.loop->time() <= held_from + window + 1.0) {
     walk.loop->tick();
     walk.loop->telemetry().drain([&](const core::TelemetryRow& row) {
       const hal::BaseState& base = walk.tap->base_read;
@@ -244,7 +249,7 @@ TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
         angles[j] = row.joints[j].measured;
         by_name[names[j]] = angles[j];
       }
-      if (row.time >= held_from + 1.0) {
+      if (row.time >= held_from + window) {
         walking_rows = walking_rows || row.walking;
         const auto left = model.pose_in_base("l_foot", by_name);
         const auto right = model.pose_in_base("r_foot", by_name);
@@ -290,8 +295,9 @@ TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
   EXPECT_LT(separation, 0.01) << "the feet are " << separation << " m apart along x";
   EXPECT_LT(tilt, 2 * settings::kRadiansPerDegree) << "a foot tilts " << tilt << " rad";
   EXPECT_GT(lightest, 1.0) << "a load cell of a foot carries " << lightest << " N: not flat";
-  // Measured: CoM 16.0 mm, CoP 20.7 mm off the centre on Simbody (the body leans back 1.3 deg),
-  // 10.8 and 11.6 mm on MuJoCo; joints drift 0.018 and 0.004 rad/s over the last second.
+  // Measured: CoM 0.9 mm, CoP 1.0 mm off the centre on Simbody, 0.3 and 0.5 mm on MuJoCo
+  // (without the hold's integral 16.0 / 20.7 mm and 10.8 / 11.6 mm, the body leaning back
+  // 1.3 deg on Simbody); the joints still to the encoders' quantum.
   EXPECT_LT(com_off, 0.025) << "the CoM is " << com_off << " m off the support polygon's centre";
   EXPECT_LT(cop_off, 0.025) << "the CoP is " << cop_off << " m off the support polygon's centre";
   EXPECT_GT(margin, 0.04) << "the stance margin is " << margin << " m";
@@ -302,6 +308,70 @@ TEST_P(GaitWalk, StopsWithTheFeetSideBySideAndStandsStill) {
       "%.4f rad/s; largest body tilt %.1f deg\n",
       separation * 1000, tilt / settings::kRadiansPerDegree, lightest, com_off * 1000,
       cop_off * 1000, margin * 1000, speed, walk.tilt / settings::kRadiansPerDegree);
+}
+
+// Walk four strides, stop, start again (motion.start) 1 s into the stop's hold: the start waits
+// until the hold has lasted restart_standing_s (2 s), in which its integral brings the ankles to
+// their set-points; then the lead-in plays from the hold, the correction fading, and the robot
+// walks four more strides forward without a fall.
+TEST_P(GaitWalk, RestartsFromItsStopAndWalksOn) {
+  Walk walk(GetParam(), "restart");
+  const double period = walk.gait().period();
+  walk.run_to(walk.walking_from() + 3.5 * period);
+  walk.loop->request_motion(false);
+  const double held_from = walk.walking_from() + 4 * period + walk.gait().lead_out_s();
+  walk.run_to(held_from + 1.0);
+  EXPECT_FALSE(walk.loop->motion_running());
+  const double asked = walk.loop->time();
+  walk.loop->request_motion(true);
+  const double restarted = std::max(asked, held_from + walk.gait().restart_standing_s());
+  const double walking_again = restarted + walk.gait().lead_in_s();
+  std::size_t ankle_l = 0, ankle_r = 0;
+  for (std::size_t j = 0; j < walk.assembly.backend->joints().size(); ++j) {
+    if (walk.assembly.backend->joints()[j].name == "l_ankle_pitch") ankle_l = j;
+    if (walk.assembly.backend->joints()[j].name == "r_ankle_pitch") ankle_r = j;
+  }
+  const std::vector<double> rest = walk.gait().rest_posture();
+  double again_x = 0, end_x = 0, pitch_at_restart = 0;
+  std::size_t early_rows = 0;
+  double ankle_l_err = 0, ankle_r_err = 0, correction_l = 0, correction_r = 0;
+  while (walk.loop->time() <= walking_again + 4 * period) {
+    walk.loop->tick();
+    walk.loop->telemetry().drain([&](const core::TelemetryRow& row) {
+      const hal::BaseState& base = walk.tap->base_read;
+      walk.tilt = std::max(walk.tilt, std::max(std::abs(base.roll), std::abs(base.pitch)));
+      walk.lowest = std::min(walk.lowest, base.height);
+      if (row.walking && row.time < restarted - 0.03) ++early_rows;
+      if (row.time <= restarted) {
+        pitch_at_restart = base.pitch;
+        // The measured ankles against the plan's held set-points, and the hold's correction.
+        ankle_l_err = rest[ankle_l] - row.joints[ankle_l].measured;
+        ankle_r_err = rest[ankle_r] - row.joints[ankle_r].measured;
+        correction_l = row.joints[ankle_l].desired - rest[ankle_l];
+        correction_r = row.joints[ankle_r].desired - rest[ankle_r];
+      }
+      if (row.time <= walking_again) again_x = base.x;
+      end_x = base.x;
+    });
+  }
+  EXPECT_EQ(early_rows, 0u) << "the lead-in began before the hold's standing";
+  // Without the hold's integral they stand 1.5 / 1.1 deg short (Simbody) and the body leans back
+  // 1.3 deg; with it -0.02 / 0.08 deg, corrected by 1.5 / 0.8 deg, the body level.
+  EXPECT_LT(std::abs(ankle_l_err), 0.3 * settings::kRadiansPerDegree) << "the left ankle";
+  EXPECT_LT(std::abs(ankle_r_err), 0.3 * settings::kRadiansPerDegree) << "the right ankle";
+  EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
+  EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+  const double planned = 2 * 4 * kStepLength;
+  EXPECT_GT(end_x - again_x, 0.9 * planned) << "walked " << end_x - again_x << " m of " << planned;
+  EXPECT_LT(end_x - again_x, 1.6 * planned) << "walked " << end_x - again_x << " m of " << planned;
+  std::printf(
+      "restarted: walked %.3f m in 8 steps after the lead-in; largest tilt %.1f deg; at the "
+      "restart the body's pitch %.2f deg, the ankles %.2f / %.2f deg short of the plan's "
+      "set-points, corrected by %.2f / %.2f deg\n",
+      end_x - again_x, walk.tilt / settings::kRadiansPerDegree,
+      pitch_at_restart / settings::kRadiansPerDegree, ankle_l_err / settings::kRadiansPerDegree,
+      ankle_r_err / settings::kRadiansPerDegree, correction_l / settings::kRadiansPerDegree,
+      correction_r / settings::kRadiansPerDegree);
 }
 
 INSTANTIATE_TEST_SUITE_P(

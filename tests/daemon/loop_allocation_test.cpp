@@ -204,7 +204,7 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
 // The gait (config/guroo-gait.yaml) on the simulated GuRoo: its lead-in table, its stride's
 // interpolant, the planned ZMP and the stabiliser's shift through the legs' Jacobian, from the
 // settle through the lead-in into the first stride, then a stop through the stop steps into the
-// hold and a restart into the lead-in, allocating nothing.
+// hold (its integral on the ankles) and a restart into the lead-in, allocating nothing.
 TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   app::Assembly assembly = assemble("config/guroo-gait.yaml");
   std::string why;
@@ -218,6 +218,7 @@ TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   loop.prepare();
   const std::size_t before = test::allocations_on_marked_threads();
   bool stride_began = false, held = false;
+  std::uint64_t held_corrected = 0;
   std::thread rt([&] {
     test::count_allocations_on_this_thread();
     while (loop.time() < 2.0 + 3.87 + 0.5) loop.tick();  // settle, lead-in, into the stride
@@ -225,14 +226,21 @@ TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
     loop.request_motion(false);  // the stride's end, the stop steps (2.27 s), the hold
     while (loop.time() < 2.0 + 3.87 + 1.4 + 2.27 + 0.5) loop.tick();
     held = !loop.motion_running();
-    loop.request_motion(true);  // the lead-in again
-    while (loop.time() < 2.0 + 3.87 + 1.4 + 2.27 + 1.0) loop.tick();
+    held_corrected = loop.stabiliser_counters().corrected_ticks;
+    // The hold's integral on the ankles; the start waits for the hold's 2 s, then the lead-in
+    // again with that correction fading.
+    loop.request_motion(true);
+    while (loop.time() < 2.0 + 3.87 + 1.4 + 2.27 + 3.0) loop.tick();
   });
   rt.join();
   EXPECT_EQ(test::allocations_on_marked_threads() - before, 0u);
   EXPECT_TRUE(stride_began) << "the stride has begun";
   EXPECT_TRUE(held) << "the stop steps end in the hold";
   EXPECT_GT(loop.stabiliser_counters().corrected_ticks, 200u) << "the stabiliser acted";
+  // From 2 s into the hold (9.54 s + 2 s) to 12.54 s: the restart's lead-in, stabilised.
+  EXPECT_NEAR(static_cast<double>(loop.stabiliser_counters().corrected_ticks - held_corrected),
+              50.0, 2.0)
+      << "the restart's lead-in began 2 s into the hold";
   double last_step = 0;  // the plan the rows carry to the live view, its steps counting up
   loop.telemetry().drain([&](const core::TelemetryRow& row) {
     if (row.walking) last_step = std::max(last_step, row.plan.step);
