@@ -41,13 +41,9 @@ std::string process_sections() {
   return text;
 }
 
-// What the loop drives and how: the motions, the supervisor, the balance, streamed set-points.
-std::string loop_sections() {
-  std::string text = settings::section_table<config::MotionSettings>(
-      "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
-  text += settings::section_table<config::MotionEntry>(
-      "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
-  text += settings::section_table<settings::NoFields>(
+// A motion file's keys, by its shape (docs/motions.md).
+std::string motion_file_sections() {
+  std::string text = settings::section_table<settings::NoFields>(
       "<motion file> (shape: keyframes)",
       "A keyframed motion file (docs/motions.md): the periodic interpolant of its keyframes, "
       "checked against the joints' ranges and `motion.limits` when it is loaded.",
@@ -75,6 +71,16 @@ std::string loop_sections() {
       "planned and solved on `hal.urdf` when the motion is loaded; the motion's `period_s` in "
       "the config replaces two steps' `step_period_s`.",
       config::kGaitExtraKeys);
+  return text;
+}
+
+// What the loop drives and how: the motions, the supervisor, the balance, streamed set-points.
+std::string loop_sections() {
+  std::string text = settings::section_table<config::MotionSettings>(
+      "motion", "The motions the run drives (docs/motions.md).", config::kMotionExtraKeys);
+  text += settings::section_table<config::MotionEntry>(
+      "motion.motions.<name>", "One motion of the library: a motion file (docs/motions.md).");
+  text += motion_file_sections();
   text += settings::section_table<config::MotionLimits>(
       "motion.limits.<joint>",
       "A joint's limits, which every motion file's path is checked against when it is loaded; "
