@@ -91,6 +91,14 @@ inline constexpr std::array kShapedFileKeys{
                        "each moving or held joint's parameters; a joint not named is at 0"},
 };
 
+// Both shapes' `rest_deg`: where a joint's cycle starts.
+template <class Joint>
+constexpr auto rest_field() {
+  return settings::number("rest_deg", &Joint::rest, -180, 180, "deg",
+                          "the angle at phase 0, within the joint's range",
+                          settings::kRadiansPerDegree);
+}
+
 // One joint of a `raised_cosine` motion file: rest + amplitude (1 - cos 2 pi phase) / 2.
 struct RaisedCosineJoint {
   double rest = 0;       // rad
@@ -100,8 +108,7 @@ struct RaisedCosineJoint {
     using S = RaisedCosineJoint;
     constexpr double deg = settings::kRadiansPerDegree;
     return std::tuple{
-        settings::number("rest_deg", &S::rest, -180, 180, "deg",
-                         "the angle at phase 0, within the joint's range", deg),
+        rest_field<S>(),
         settings::number("amplitude_deg", &S::amplitude, -90, 90, "deg",
                          "the move from rest to phase 0.5, and back", deg),
     };
@@ -122,8 +129,7 @@ struct TwoHarmonicsJoint {
     using S = TwoHarmonicsJoint;
     constexpr double deg = settings::kRadiansPerDegree;
     return std::tuple{
-        settings::number("rest_deg", &S::rest, -180, 180, "deg",
-                         "the angle at phase 0, within the joint's range", deg),
+        rest_field<S>(),
         settings::number("first_deg", &S::first, -90, 90, "deg", "the first harmonic's amplitude",
                          deg),
         settings::number("second_deg", &S::second, -90, 90, "deg",
