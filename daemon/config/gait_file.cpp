@@ -176,24 +176,6 @@ void check_limits(const motion::GaitMotion& gait, const motion::GaitPlan& plan,
   }
 }
 
-// `hold_deg`: the angles of the joints the legs do not move (0 unless held), rad.
-std::vector<double> held_angles(const settings::ConfigReader& hold,
-                                std::span<const std::size_t> moving,
-                                std::span<const hal::JointInfo> joints) {
-  std::vector<double> angles(joints.size(), 0.0);
-  for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
-    const std::size_t j = joint_index(joints, hold[name], name);
-    if (std::find(moving.begin(), moving.end(), j) != moving.end()) {
-      hold[name].fail("joint '" + name + "' is a leg's: the gait moves it");
-    }
-    angles[j] = hold[name].number(-180, 180) * settings::kRadiansPerDegree;
-    if (angles[j] < joints[j].position_min || angles[j] > joints[j].position_max) {
-      hold[name].fail(name + ": held outside the joint's range (hal.joints[].range)");
-    }
-  }
-  return angles;
-}
-
 // `hold_integral_per_s`: the stop's hold's integral gain per joint (0 unless listed), 1/s.
 std::vector<double> hold_integrals(const settings::ConfigReader& gains,
                                    std::span<const hal::JointInfo> joints) {
@@ -366,7 +348,8 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
   std::vector<std::size_t> moving = legs.left_joints();
   moving.insert(moving.end(), legs.right_joints().begin(), legs.right_joints().end());
 
-  std::vector<double> angles = held_angles(root["hold_deg"], moving, joints);
+  std::vector<double> angles =
+      held_angles(root["hold_deg"], moving, joints, "is a leg's: the gait moves it");
   const Sole sole = checked_sole(root, model, p);
 
   // The standing posture gives the centre of mass's height for the pendulum.

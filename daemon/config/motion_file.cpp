@@ -219,22 +219,6 @@ double off_neighbours(const std::vector<double>& track, const std::vector<double
   return std::abs(track[k] - (track[before] + along * (track[after] - track[before])));
 }
 
-// `hold_deg`: the angle of each joint not keyframed (0 unless held), rad.
-std::vector<double> held_angles(const settings::ConfigReader& hold,
-                                std::span<const std::size_t> keyed,
-                                std::span<const hal::JointInfo> joints) {
-  std::vector<double> held(joints.size(), 0.0);
-  for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
-    const std::size_t j = joint_index(joints, hold[name], name);
-    if (std::find(keyed.begin(), keyed.end(), j) != keyed.end()) {
-      hold[name].fail("joint '" + name + "' is keyframed (in `joints`): it cannot be held too");
-    }
-    held[j] = hold[name].number(-180, 180) * settings::kRadiansPerDegree;
-    check_in_range(hold[name], joints[j], held[j], "held at ");
-  }
-  return held;
-}
-
 // Each keyframed joint's angle at each keyframe, rad, in its range.
 std::vector<std::vector<double>> keyframe_tracks(const settings::ConfigReader& keyframes,
                                                  std::span<const std::size_t> keyed,
@@ -276,7 +260,8 @@ std::unique_ptr<motion::CyclicMotion> load_keyframes(const settings::ConfigReade
                                                      double period, Fingerprint& fingerprint) {
   settings::allow_only(root, kKeyframedFileKeys);
   const std::vector<std::size_t> keyed = keyframed_joints(root["joints"], joints);
-  const std::vector<double> held = held_angles(root["hold_deg"], keyed, joints);
+  const std::vector<double> held = held_angles(root["hold_deg"], keyed, joints,
+                                               "is keyframed (in `joints`): it cannot be held too");
   const settings::ConfigReader keyframes = root["keyframes"];
   keyframes.require_sequence();
   const std::size_t count = keyframes.size();
@@ -388,6 +373,22 @@ std::unique_ptr<motion::CyclicMotion> load_shape(Shape shape, const settings::Co
 }
 
 }  // namespace
+
+std::vector<double> held_angles(const settings::ConfigReader& hold,
+                                std::span<const std::size_t> moved,
+                                std::span<const hal::JointInfo> joints,
+                                std::string_view moved_why) {
+  std::vector<double> held(joints.size(), 0.0);
+  for (const std::string& name : hold.defined() ? hold.keys() : std::vector<std::string>{}) {
+    const std::size_t j = joint_index(joints, hold[name], name);
+    if (std::find(moved.begin(), moved.end(), j) != moved.end()) {
+      hold[name].fail("joint '" + name + "' " + std::string(moved_why));
+    }
+    held[j] = hold[name].number(-180, 180) * settings::kRadiansPerDegree;
+    check_in_range(hold[name], joints[j], held[j], "held at ");
+  }
+  return held;
+}
 
 LoadedMotion load_motion_file(const std::filesystem::path& file,
                               std::span<const hal::JointInfo> joints,

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <jointd/hal/backend.hpp>
+#include <jointd/settings/config_reader.hpp>
 #include <jointd/settings/fields.hpp>
 
 #include <array>
@@ -31,7 +32,9 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <string_view>
 #include <tuple>
+#include <vector>
 
 #include "motion/motion.hpp"
 
@@ -145,6 +148,12 @@ struct LoadedMotion {
   // or shape parameter, the period. Another hash is another motion, whose tables start afresh.
   std::uint64_t hash = 0;
 };
+
+// `hold_deg` of a motion file: each joint's held angle (0 unless held), rad, in the joint's range;
+// a joint the file moves (`moved`) is refused at its line, `moved_why` saying how.
+std::vector<double> held_angles(const settings::ConfigReader& hold,
+                                std::span<const std::size_t> moved,
+                                std::span<const hal::JointInfo> joints, std::string_view moved_why);
 
 // Loads `file`; `period_s` > 0 replaces the file's period (a config's override). `limits` has
 // one entry per joint of `joints`; `robot_urdf` is the config's `hal.urdf`, the model a gait's
