@@ -87,10 +87,6 @@ class GaitStabiliser {
   double change(std::size_t joint) const noexcept {
     return correcting_ ? change_[joint] + hold_share_ * hold_[joint] : change_[joint];
   }
-  // The hold's correction of `joint` now (rad): its integral times the share the fade leaves.
-  double hold_correction(std::size_t joint) const noexcept {
-    return correcting_ ? hold_share_ * hold_[joint] : 0.0;
-  }
   // [RT] The plan's balance at this tick while a gait walks (on or off), else nullptr.
   const motion::GaitPoint* plan() const noexcept { return walking_ ? &plan_ : nullptr; }
   // The last ZMP error (m, measured less planned) and shift.

@@ -21,8 +21,7 @@ MotionEvents MotionSequencer::advance(double time, MotionRequest request,
     trajectory_->restart_from(position_);
     origin_ = time;  // the whole trajectory: settle from the held posture, then cycle 0
   } else if (request == MotionRequest::kStart && held_) {
-    restart_waits_ =
-        wanted == before && time - held_since_ < trajectory_->motion().restart_standing_s();
+    restart_waits_ = wanted == before;  // the held motion: once it has stood long enough, below
     if (!restart_waits_) restart(time, wanted);
   } else if (request == MotionRequest::kStop && held_) {
     restart_waits_ = false;
