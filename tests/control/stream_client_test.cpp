@@ -45,29 +45,33 @@ TEST(StreamClient, StreamsAMotionFileOverTheSocket) {
                                      dir / "jointd.log");
   for (int attempt = 0; attempt < 200 && !fs::exists(dir / "c.sock"); ++attempt) ::usleep(25000);
 
-  // One cycle of the mock crouch at a 1 s period, after the blend into its phase 0.
+  // One cycle of the mock crouch at its own 2 s period, after the blend into its phase 0.
   const auto [status, output] =
       run("python3 " + (source / "scripts/stream-motion.py").string() + " " +
           (source / "tests/daemon/configs/mock_crouch_motion.yaml").string() + " --socket " +
-          (dir / "c.sock").string() + " --cycles 1 --period 1");
+          (dir / "c.sock").string() + " --cycles 1");
   ASSERT_EQ(status, 0) << output << daemon.log();
   const std::string last = output.substr(output.rfind('{'));
   const nlohmann::json stats = nlohmann::json::parse(last);
   EXPECT_EQ(stats["refused"], 0) << output;
   EXPECT_EQ(stats["state"], "off");
-  // 1 s of blend (the rest posture is where the stream starts) and 1 s of the cycle at 50 Hz.
-  EXPECT_EQ(stats["messages"], 100) << output;
+  // 1 s of blend (the rest posture is where the stream starts) and 2 s of the cycle at 50 Hz.
+  EXPECT_EQ(stats["messages"], 150) << output;
   // Paced by the wall clock, so how many ticks took a new sample is the machine's: some, at most
   // one a message.
-  EXPECT_GT(stats["samples"].get<int>(), 0) << output;
-  EXPECT_LE(stats["samples"].get<int>(), 100) << output;
-  EXPECT_EQ(stats["slew_limited"], 0) << output;
+  const int samples = stats["samples"].get<int>();
+  EXPECT_GT(samples, 0) << output;
+  EXPECT_LE(samples, 150) << output;
+  // The client keeps each step within half the limit (the crouch's fastest is 55 of 180 deg/s),
+  // so a step is cut only where a starved client's messages met in one tick, two steps at once:
+  // none when every message was a tick's own, at most one a message that shared its tick.
+  EXPECT_LE(stats["slew_limited"].get<int>(), 150 - samples) << output;
 
   daemon.signal(SIGTERM);
   const jointd::test::Outcome out = daemon.wait();
   EXPECT_EQ(out.exit_code, 0) << out.output;
   EXPECT_NE(out.output.find("setpoints.start: set-point stream"), std::string::npos) << out.output;
-  EXPECT_NE(out.output.find("stopped: 100 messages, 0 refused"), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("stopped: 150 messages, 0 refused"), std::string::npos) << out.output;
   EXPECT_EQ(out.output.find("setpoints.send"), std::string::npos) << out.output;
   fs::remove_all(dir);
 }
