@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -145,13 +146,20 @@ class FamController : public learned::TableLearner<FamController> {
     in.period_ticks = period_s_ > 0 ? io.motion_period_s / period_s_ : 0.0;
     in.cycle = io.motion_cycle;
     in.moving = moving;
-    // Until an `auto` delay is measured, the queue has no length to learn with.
-    if (delay_.observe(io) && delay_.is_auto()) {
+    // An `auto` queue's floor is the spacing of the phase sets: a shorter queue leaves the table
+    // worse on the crouch, where the ankles answer in 4 ticks and do best at 10-12 with 36 sets,
+    // 6-8 with 72, 14-16 with 24 (docs/results.md, 14).
+    if (delay_.is_auto()) {
+      delay_.set_floor(static_cast<std::uint32_t>(
+          std::lround(in.period_ticks / static_cast<double>(learner_->table().phase_sets()))));
+    }
+    delay_.observe(io);
+    if (delay_.is_auto() && learner_->settings().actuator_delay_ticks != delay_.ticks()) {
       Settings settings = learner_->settings();
       settings.actuator_delay_ticks = delay_.ticks();
       learner_->set(settings);
     }
-    in.learn = moving && !frozen && delay_.known();
+    in.learn = moving && !frozen;
     in.rate_scale = plugin::learning_rate_scale(io.flags);
     io.position_correction += learner_->step(in);
     // The loop's answer is measured to the table's feed-forward: the part of the correction that
@@ -178,7 +186,7 @@ class FamController : public learned::TableLearner<FamController> {
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
-  plugin::AutoDelay delay_;
+  plugin::AutoDelay delay_{static_cast<std::uint32_t>(kParams[kActuatorDelay].default_value)};
 };
 
 }  // namespace

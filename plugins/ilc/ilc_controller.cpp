@@ -116,13 +116,13 @@ class IlcController : public learned::TableLearner<IlcController> {
   void update(jointd_joint_signals& io) noexcept {
     Learner::Inputs in;
     in.moving = (io.flags & JOINTD_SIGNAL_MOTION_ACTIVE) != 0;
-    if (delay_.observe(io) && delay_.is_auto()) {
+    delay_.observe(io);
+    if (delay_.is_auto() && learner_->settings().lead_ticks != delay_.ticks()) {
       Settings settings = learner_->settings();
       settings.lead_ticks = delay_.ticks();
       learner_->set(settings);
     }
-    // Until an `auto` lead is measured, a cycle is not learned from.
-    in.frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0 || !delay_.known();
+    in.frozen = (io.flags & JOINTD_SIGNAL_LEARNING_FROZEN) != 0;
     in.phase = in.moving ? io.phase : 0.0;
     in.position_desired = io.position_desired;
     in.position_measured = io.position_measured;
@@ -156,7 +156,7 @@ class IlcController : public learned::TableLearner<IlcController> {
   std::string joint_;
   double period_s_;
   std::optional<Learner> learner_;
-  plugin::AutoDelay delay_;
+  plugin::AutoDelay delay_{static_cast<std::uint32_t>(kParams[kLeadTicks].default_value)};
 };
 
 }  // namespace

@@ -152,9 +152,10 @@ TEST(Experiments, TheSlowDownLeavesTheDefaultLearnersAlone) {
 }
 
 // The crouch with the default FAM's actuator queue on `auto`, the simulated bus `bus_ticks` joint
-// periods late each way, for the settle and four cycles: the dead time is measured over the
-// settle and cycle 0, then the loop's answer to the learned correction cycle against cycle, taken
-// when it correlates better than the one in use (the hip's by cycle 3). Each joint's delay (ticks).
+// periods late each way, for the settle and eight cycles: the loop's answer to the learned
+// correction, cycle against cycle, taken when it explains the error's change (the knees' and the
+// hips' by cycle 4 or 5, the ankles' by cycle 7, at 66 s; until then the learner uses its default).
+// Each joint's delay (ticks).
 std::map<std::string, double> measured_delays(int bus_ticks) {
   const auto config =
       std::filesystem::temp_directory_path() / ("jointd-auto-delay-" + std::to_string(::getpid()) +
@@ -162,7 +163,7 @@ std::map<std::string, double> measured_delays(int bus_ticks) {
   std::ofstream(config) << "include: " << (kExperiments / "crouch-fam-auto.yaml").string()
                         << "\nhal: {sim: {can: {sensor_delay_ticks: " << bus_ticks
                         << ", command_latency_ticks: " << bus_ticks << "}}}\n";
-  const nlohmann::json report = jointd::test::run_jointd(config, 2 + 4 * 8 + 1);
+  const nlohmann::json report = jointd::test::run_jointd(config, 2 + 8 * 8 + 1);
   std::filesystem::remove(config);
   std::map<std::string, double> delays;
   for (const auto& e : report["delay_estimates"]) {
@@ -174,22 +175,20 @@ std::map<std::string, double> measured_delays(int bus_ticks) {
 TEST(Experiments, TheMeasuredActuatorDelayIsTheSweepsBestQueueToATick) {
   // docs/results.md, 14: the queues within 1 % of the best steady RMS of the leak-free FAM (the
   // learner whose figures the queue moves): the knee's of the sweep of every joint's queue at once
-  // (its pitch mean square is the knee's), 12-14 at 0-4 periods each way; the hip's with only the
-  // hips' queue swept, the others at 12. The estimate must be within a tick of them with the bus
-  // at 0 and 4 periods each way (at 6 the robot falls in the settle whatever learns: the ankle's
-  // loop rings). Not the ankles: their error is the hips' and knees' doing, their own answer
-  // hardly shows in it, and what is measured there is the learner's own echo (4 ticks against a
-  // best of 12; section 14).
+  // (its pitch mean square is the knee's), 12-14 at 0-4 periods each way; the hip's and the
+  // ankle's with only that pair's queue swept, the others at 12. The estimate must be within a
+  // tick of them with the bus at 0 and 4 periods each way (at 6 the robot falls in the settle
+  // whatever learns: the ankle's loop rings). The ankles answer their own correction in 4 ticks
+  // (their position gain is 30, the knee's 10) and do best at 10-12: what they use is the FAM's
+  // floor, the spacing of its 36 phase sets over the 400-tick cycle (11); without it, 4.
   const std::map<int, std::map<std::string, std::pair<double, double>>> best_queues{
-      {0, {{"hip_pitch", {10, 12}}, {"knee_pitch", {12, 14}}}},
-      {4, {{"hip_pitch", {11, 13}}, {"knee_pitch", {12, 14}}}}};
+      {0, {{"hip_pitch", {10, 12}}, {"knee_pitch", {12, 14}}, {"ankle_pitch", {10, 12}}}},
+      {4, {{"hip_pitch", {11, 13}}, {"knee_pitch", {12, 14}}, {"ankle_pitch", {10, 12}}}}};
   for (const auto& [bus, best] : best_queues) {
     const std::map<std::string, double> measured = measured_delays(bus);
     ASSERT_EQ(measured.size(), 6u) << "every learning joint measures its delay";
     for (const auto& [joint, ticks] : measured) {
-      const auto queues = best.find(joint.substr(2));
-      if (queues == best.end()) continue;
-      const auto& [low, high] = queues->second;
+      const auto& [low, high] = best.at(joint.substr(2));
       EXPECT_LE(std::abs(ticks - std::clamp(ticks, low, high)), 1.0)
           << joint << " with " << bus << " periods each way: " << ticks << " ticks, best " << low
           << "-" << high;

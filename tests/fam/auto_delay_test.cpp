@@ -79,7 +79,7 @@ const loader::ControllerPlugin& plugin_named(const char* name) {
 }
 
 // A learner plugin on the delayed-joint plant, driven tick by tick as the daemon's trajectory task
-// drives it: io.velocity_setpoint holds the set-point the last tick sent.
+// drives it: io.velocity_setpoint holds the set-point the last tick sent, cycle 0 frozen.
 class PluginOnPlant {
  public:
   PluginOnPlant(const char* controller, const char* delay_param, std::size_t plant_delay)
@@ -121,7 +121,9 @@ class PluginOnPlant {
     io_.velocity_desired = plant_.desired_velocity(t);
     io_.position_measured = plant_.position;
     io_.velocity_measured = plant_.velocity;
-    io_.flags = JOINTD_SIGNAL_MOTION_ACTIVE;
+    // Cycle 0 is the supervisor's warm-up (config/fam-default.yaml): not learned from.
+    io_.flags =
+        JOINTD_SIGNAL_MOTION_ACTIVE | (io_.motion_cycle == 0 ? JOINTD_SIGNAL_LEARNING_FROZEN : 0u);
     io_.position_correction = 0;
     d_.update(self_, &io_);
     plant_.step(io_.position_correction);
@@ -191,33 +193,74 @@ TEST(AnswerLag, IsTheDeadTimePlusTheLoopsLagToATick) {
   EXPECT_NEAR(answer_of_loop(4, 10), 4 + 9.5, 1.0) << "a first-order loop";
 }
 
-TEST(AutoDelay, BothLearnersMeasureThePlantAndLearnOnlyOnceTheyHave) {
+// AutoDelay on `auto` over three cycles of answer_of_loop's motion and correction and the first
+// tick of a fourth (which closes the window of cycle 2 against cycle 1), the loop answering 4
+// ticks late with `gain` times the correction's change (the velocity signals flat: no dead time
+// is measured). The estimate it reports, if any; `ticks` the delay it uses.
+bool auto_answer(double gain, std::uint32_t floor, jointd_delay_estimate& out,
+                 std::uint32_t& ticks) {
+  plugin::AutoDelay delay(12);
+  delay.set_auto(true);
+  delay.set_floor(floor);
+  delay.restart();
+  constexpr int kTicks = 400;
+  constexpr int kDead = 4;
+  std::vector<double> sent;
+  jointd_joint_signals io{};
+  io.flags = JOINTD_SIGNAL_MOTION_ACTIVE;
+  for (int t = 0; t <= 3 * kTicks; ++t) {
+    const double w = 2 * std::numbers::pi * (t % kTicks) / kTicks;
+    io.motion_cycle = static_cast<std::uint64_t>(t / kTicks);
+    io.position_desired = 0.3 * std::sin(w);
+    const double answered = t >= kDead ? gain * sent[t - kDead] : 0.0;
+    io.position_measured = io.position_desired - (0.02 * std::cos(w) - answered);
+    delay.observe(io);
+    sent.push_back(static_cast<double>(io.motion_cycle) * 0.01 *
+                   (std::sin(w) + 0.5 * std::sin(2 * w + 1)));
+    delay.applied(sent.back());
+  }
+  ticks = delay.ticks();
+  return delay.report(out);
+}
+
+TEST(AutoDelay, TakesOnlyAnAnswerOfTheCorrectionsOwnSize) {
+  jointd_delay_estimate e{};
+  std::uint32_t ticks = 0;
+  ASSERT_TRUE(auto_answer(1.0, 0, e, ticks)) << "the loop follows the correction one to one";
+  EXPECT_EQ(e.delay_ticks, 4u);
+  EXPECT_EQ(ticks, 4u);
+  EXPECT_GT(e.confidence, plugin::AutoDelay::kMinAnswerCorrelation);
+  // The error's change three times the correction's (or a third), at the same correlation:
+  // another's doing (a coupled joint's learning, stepping's scatter), not this loop's answer. The
+  // learner keeps its default.
+  for (const double gain : {3.0, 1 / 3.0}) {
+    EXPECT_FALSE(auto_answer(gain, 0, e, ticks)) << gain << ": " << e.delay_ticks << " ticks";
+    EXPECT_EQ(ticks, 12u) << gain;
+  }
+  // A floor (the FAM's: its phase sets' spacing) under the answer in use and reported.
+  ASSERT_TRUE(auto_answer(1.0, 11, e, ticks));
+  EXPECT_EQ(e.delay_ticks, 11u);
+  EXPECT_EQ(ticks, 11u);
+}
+
+TEST(AutoDelay, BothLearnersLearnWithTheirDefaultUntilTheLoopsAnswerIsMeasured) {
   for (const auto& [controller, param] :
        {std::pair{"fam", "actuator_delay_ticks"}, std::pair{"ilc", "lead_ticks"}}) {
     for (const std::size_t delay : {2u, 8u}) {
       PluginOnPlant learner(controller, param, delay);
       jointd_delay_estimate e{};
-      learner.run_ticks(learner.ticks_per_cycle());  // cycle 0
-      EXPECT_FALSE(learner.estimate(e)) << controller << ": the window closes at cycle 1's start";
-      EXPECT_EQ(learner.updates(), 0u) << controller << ": nothing learned without a delay";
+      learner.run_cycles(2);  // the warm-up, then a cycle learned (the ILC's at its end)
       learner.tick();
-      ASSERT_TRUE(learner.estimate(e)) << controller;
-      EXPECT_EQ(e.count, 1u);
-      EXPECT_EQ(e.cycle, 1u);
-      EXPECT_EQ(e.delay_ticks, measure(delay).delay_ticks)
-          << controller << " on the " << delay << "-tick plant learns first with the dead time";
-      const std::uint32_t dead_time = e.delay_ticks;
-      learner.run_cycles(2);
-      EXPECT_GT(learner.updates(), 0u) << controller << " learns once the delay is measured";
-      // Then the loop's answer to its changing correction replaces the dead time.
-      for (int cycle = 0; cycle < 6 && e.count < 2; ++cycle) {
-        learner.run_cycles(1);
-        ASSERT_TRUE(learner.estimate(e));
-      }
-      EXPECT_GE(e.count, 2u) << controller << ": the loop's answer measured";
-      EXPECT_GT(e.delay_ticks, dead_time)
+      EXPECT_FALSE(learner.estimate(e)) << controller << ": the dead time is not what it uses";
+      EXPECT_GT(learner.updates(), 0u) << controller << " learns with its default meanwhile";
+      // Then the loop's answer to its changing correction is what it uses and reports.
+      for (int cycle = 0; cycle < 6 && !learner.estimate(e); ++cycle) learner.run_cycles(1);
+      ASSERT_TRUE(learner.estimate(e)) << controller << ": the loop's answer measured";
+      EXPECT_GE(e.count, 2u) << controller << ": the dead time, then the answer";
+      EXPECT_GT(e.delay_ticks, measure(delay).delay_ticks)
           << controller << ": the answer is later than the dead time";
       EXPECT_GE(e.confidence, plugin::AutoDelay::kMinAnswerCorrelation);
+      EXPECT_NE(e.delay_ticks, 12u) << controller << ": not its default";
       // A roll-back (the supervisor's) starts a new measurement: its trial cycle against the one
       // rolled back from, then the cycles after until one correlates.
       const std::uint32_t before = e.count;

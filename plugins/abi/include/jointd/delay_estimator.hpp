@@ -9,6 +9,7 @@
 // multiply-adds, and the estimate an O(max_lag) search at the end of a window.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -82,6 +83,13 @@ class LagCorrelation {
   }
   std::uint32_t samples() const noexcept { return samples_; }
   std::uint32_t max_lag() const noexcept { return max_lag_; }
+  // The least-squares gain of the response on the command at `lag` (1..max_lag): how much
+  // response a unit of command explains there.
+  double gain(std::uint32_t lag) const noexcept {
+    return lag >= 1 && lag <= max_lag_ && command_energy_[lag] > 0
+               ? cross_[lag] / command_energy_[lag]
+               : 0.0;
+  }
 
  private:
   DelayLine<double, kMaxLag> history_;  // the commands, newest first
@@ -226,13 +234,17 @@ class AnswerLag {
 // trajectory-rate stage finds it) and the velocity measured now, over a window that starts at
 // activation and closes at the end of the first motion cycle — the settle and the supervisor's
 // warm-up — or, after a roll-back, at the end of the trial cycle. It is measured whether or not
-// the parameter is auto, so that a hand-set value can be compared with it. On `auto` the dead
-// time is the delay to start learning with, and from then on the estimate is the loop's answer
-// (AnswerLag), measured over every cycle: a cycle's answer is taken when it correlates by at
-// least kMinAnswerCorrelation and better than the one in use, so that the estimate settles on
-// the cycles that show it best (the error repeats better as learning converges); a roll-back
-// lowers the bar again (its trial cycle against the cycle rolled back from, the plant may have
-// changed).
+// the parameter is auto, so that a hand-set value can be compared with it (it is reported then).
+// On `auto` the learner uses its default (the paper's 12), and reports no estimate, until the
+// loop's answer (AnswerLag, measured over every cycle) is identified: a cycle's answer is
+// taken when the correction's change explains most of the error's change — it correlates by at
+// least kMinAnswerCorrelation, better than the one in use (the estimate settles on the cycles
+// that show it best, as the error repeats better once learning converges), at a gain within
+// kMaxAnswerGain of 1 (the position loop follows a slow correction one to one; a larger gain is a
+// change of the error that is mostly another's doing, stepping's cycle-to-cycle scatter, and the
+// lag where it correlates is the learner's own echo). A roll-back lowers the bar again (its
+// trial cycle against the cycle rolled back from: the plant may have changed). A learner may set
+// a floor under the answer it uses (FAM: the spacing of its phase sets, docs/results.md 14).
 class AutoDelay {
  public:
   // The lags searched: 0.64 s at 50 Hz, beyond any bus and loop of GuRoo's (the activity queue
@@ -240,14 +252,25 @@ class AutoDelay {
   static constexpr std::uint32_t kMaxLag = 32;
   // A window shorter than this (1 s at 50 Hz) gives no estimate and stays open.
   static constexpr std::uint32_t kMinSamples = 50;
-  // Below this the error's change is mostly another's doing (a coupled joint's learning).
-  static constexpr double kMinAnswerCorrelation = 0.5;
+  // Below this (r^2 = 0.81) the error's change is not mostly the correction's doing: the
+  // crouch's answers correlate by 0.96-1.00, stepping's cycles by 0.2-0.9 (docs/results.md 14).
+  static constexpr double kMinAnswerCorrelation = 0.9;
+  // The error's change per unit of the correction's change at the answer's lag, its own answer:
+  // 0.6-1.3 on the crouch's pitch joints, 1.5-7.7 on stepping, where the error's change is the
+  // cycle-to-cycle scatter (docs/results.md 14).
+  static constexpr double kMaxAnswerGain = 1.5;
+
+  // `default_ticks`: the learner's delay until the loop's answer is identified.
+  explicit AutoDelay(std::uint32_t default_ticks) noexcept : default_ticks_(default_ticks) {}
 
   void set_auto(bool on) noexcept { auto_ = on; }
   bool is_auto() const noexcept { return auto_; }
-  // A delay to learn with: a hand-set one, or an auto one measured.
-  bool known() const noexcept { return !auto_ || count_ > 0; }
-  std::uint32_t ticks() const noexcept { return estimate_.delay_ticks; }
+  // The delay to use on auto: the loop's answer, at least the floor, once identified.
+  std::uint32_t ticks() const noexcept {
+    return answered_ ? std::max(estimate_.delay_ticks, floor_) : default_ticks_;
+  }
+  // [RT] The least answer the learner can use, in ticks.
+  void set_floor(std::uint32_t ticks) noexcept { floor_ = ticks; }
 
   // [RT] Opens a new window (activation, a roll-back); the last estimate stays in use meanwhile.
   void restart() noexcept {
@@ -268,11 +291,12 @@ class AutoDelay {
   // [RT] What the learner added to the correction this tick.
   void applied(double correction) noexcept { last_correction_ = correction; }
 
-  // The last estimate for the daemon (jointd_learner_ops::delay_estimate); false before one.
+  // The last estimate for the daemon (jointd_learner_ops::delay_estimate): a hand-set delay's
+  // dead time, an auto one's answer in use; false before one.
   bool report(jointd_delay_estimate& out) const noexcept {
-    if (count_ == 0) return false;
-    out = jointd_delay_estimate{estimate_.delay_ticks, estimate_.confidence, estimate_.samples,
-                                count_, made_in_cycle_};
+    if (count_ == 0 || (auto_ && !answered_)) return false;
+    out = jointd_delay_estimate{answered_ ? ticks() : estimate_.delay_ticks, estimate_.confidence,
+                                estimate_.samples, count_, made_in_cycle_};
     return true;
   }
 
@@ -280,17 +304,23 @@ class AutoDelay {
   bool observe_answer(const jointd_joint_signals& io) noexcept {
     if (!auto_ || !answer_.observe(io, last_correction_)) return false;
     DelayEstimate e;
-    const bool answered = answer_.correlation().peak(kMinSamples, e) && e.confidence >= answer_bar_;
+    const LagCorrelation& correlation = answer_.correlation();
+    const bool answered = correlation.peak(kMinSamples, e) && e.confidence >= answer_bar_ &&
+                          own_answer(correlation.gain(e.delay_ticks));
     answer_.restart(kMaxLag);
     if (!answered) return false;
     answer_bar_ = e.confidence;
     // A first answer (since activation, a roll-back) is reported whatever it is, a later one when
-    // it moves the delay.
-    const bool changed = answer_fresh_ || e.delay_ticks != estimate_.delay_ticks;
+    // it moves the delay in use.
+    const bool changed = answer_fresh_ || std::max(e.delay_ticks, floor_) != ticks();
     answer_fresh_ = false;
     answered_ = true;
     open_ = false;
     return changed && made(e, io.motion_cycle);
+  }
+
+  static bool own_answer(double gain) noexcept {
+    return gain * kMaxAnswerGain >= 1.0 && gain <= kMaxAnswerGain;
   }
 
   bool observe_dead_time(const jointd_joint_signals& io) noexcept {
@@ -320,11 +350,13 @@ class AutoDelay {
   AnswerLag answer_;
   DelayEstimate estimate_;
   std::uint32_t count_ = 0;
+  std::uint32_t default_ticks_;
+  std::uint32_t floor_ = 0;
   double last_correction_ = 0;
   bool auto_ = false;
   bool open_ = false;
   double answer_bar_ = kMinAnswerCorrelation;  // what a cycle's answer must correlate by
-  bool answered_ = false;                      // the answer replaces the dead time for good
+  bool answered_ = false;                      // the answer replaces the default for good
   bool answer_fresh_ = true;
   bool saw_cycle_ = false;
   std::uint64_t cycle_ = 0;
