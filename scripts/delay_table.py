@@ -34,16 +34,17 @@ def load(path):
 
 
 def estimates(run):
-    """The measured delay per pitch joint, 'l/r' when the legs differ."""
+    """The measured delay per pitch joint, 'l/r' when the legs differ, '-' for a leg without one
+    (on auto: no answer identified, the learner's default in use)."""
     out = []
     for k in JOINTS:
         pair = [run["delays"].get(f"{s}_{k}") for s in "lr"]
-        if None in pair:
+        if pair == [None, None]:
             out.append("-")
             continue
-        ticks = [p["delay_ticks"] for p in pair]
-        conf = min(p["confidence"] for p in pair)
-        out.append(f"{ticks[0]}" if ticks[0] == ticks[1] else f"{ticks[0]}/{ticks[1]}")
+        ticks = ["-" if p is None else str(p["delay_ticks"]) for p in pair]
+        conf = min(p["confidence"] for p in pair if p is not None)
+        out.append(ticks[0] if ticks[0] == ticks[1] else f"{ticks[0]}/{ticks[1]}")
         out[-1] += f" ({conf:.2f})"
     return out
 

@@ -48,8 +48,9 @@ constexpr auto kParams = plugin::declare_params({
      JOINTD_PARAM_RUNTIME},
     {"actuator_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.actuator_delay_ticks),
-     "activity queues 2 and 3: errors are credited to the inputs this many ticks ago; auto: "
-     "measured in the settle and the first motion cycle (no learning until then)",
+     "activity queues 2 and 3: errors are credited to the inputs this many ticks ago; auto: the "
+     "loop's answer to the learned correction, cycle against cycle, at least the phase sets' "
+     "spacing (12 until it is identified)",
      nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_AUTO},
     {"leak", JOINTD_PARAM_DOUBLE, "", 0, 1, kDefaults.leak,
      "fraction of its value a learning cell forgets per update (0 = none)", nullptr,

@@ -41,8 +41,8 @@ constexpr auto kParams = plugin::declare_params({
      "L of u += L * e(phase + lead), per cycle", nullptr, JOINTD_PARAM_RUNTIME},
     {"lead_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.lead_ticks),
-     "the error is read this far ahead of the node it corrects (actuator delay); auto: measured "
-     "in the settle and the first motion cycle (no update until then)",
+     "the error is read this far ahead of the node it corrects (actuator delay); auto: the "
+     "loop's answer to the learned correction, cycle against cycle (12 until it is identified)",
      nullptr, JOINTD_PARAM_RUNTIME | JOINTD_PARAM_AUTO},
     {"sensor_delay_ticks", JOINTD_PARAM_INT, "ticks", 0, kMaxDelay,
      static_cast<double>(kDefaults.sensor_delay_ticks),
