@@ -144,6 +144,12 @@ class PluginOnPlant {
     std::memcpy(&count, blob.data() + offsetof(learned::Header, updates), sizeof count);
     return count;
   }
+  // Its parameters with `param` set to `value`, for d().set_params.
+  std::vector<double> values_with(const char* param, std::string_view value) const {
+    std::vector<double> values = values_;
+    EXPECT_EQ(loader::set_param(d_, values, param, value), "");
+    return values;
+  }
   const jointd_controller_descriptor& d() const { return d_; }
   void* self() const { return self_; }
 
@@ -256,7 +262,6 @@ TEST(AutoDelay, BothLearnersLearnWithTheirDefaultUntilTheLoopsAnswerIsMeasured) 
       // Then the loop's answer to its changing correction is what it uses and reports.
       for (int cycle = 0; cycle < 6 && !learner.estimate(e); ++cycle) learner.run_cycles(1);
       ASSERT_TRUE(learner.estimate(e)) << controller << ": the loop's answer measured";
-      EXPECT_GE(e.count, 2u) << controller << ": the dead time, then the answer";
       EXPECT_GT(e.delay_ticks, measure(delay).delay_ticks)
           << controller << ": the answer is later than the dead time";
       EXPECT_GE(e.confidence, plugin::AutoDelay::kMinAnswerCorrelation);
@@ -280,23 +285,32 @@ TEST(AutoDelay, TicksEstimatesAndRollBacksAllocateNothing) {
        {std::pair{"fam", "actuator_delay_ticks"}, std::pair{"ilc", "lead_ticks"}}) {
     PluginOnPlant learner(controller, param, 4);
     learner.tick();
+    const std::vector<double> hand_set = learner.values_with(param, "12");
     jointd_delay_estimate e{};
     std::size_t allocations = 0;
-    std::uint32_t before = 0;
+    std::uint32_t answers = 0;
+    std::uint32_t after_rollback = 0;
     {
       const AllocationScope scope;
-      // The window, the dead time at cycle 1's start, learning after, the loop's answer.
+      // Learning with the default, the loop's answer.
       learner.run_cycles(8);
       learner.estimate(e);
-      before = e.count;
+      answers = e.count;
       learner.d().learner->rollback(learner.self());
       learner.run_cycles(3);
+      learner.estimate(e);
+      after_rollback = e.count;
+      // Hand-set from here: a roll-back's trial cycle measures the dead time.
+      learner.d().set_params(learner.self(), hand_set.data());
+      learner.d().learner->rollback(learner.self());
+      learner.run_cycles(2);
       learner.estimate(e);
       allocations = scope.count();
     }
     EXPECT_EQ(allocations, 0u) << controller;
-    EXPECT_GE(before, 2u) << controller << ": the dead time, then the answer";
-    EXPECT_GT(e.count, before) << controller << ": the roll-back's answer";
+    EXPECT_GE(answers, 1u) << controller << ": the loop's answer";
+    EXPECT_GT(after_rollback, answers) << controller << ": the roll-back's answer";
+    EXPECT_GT(e.count, after_rollback) << controller << ": the dead time, hand-set";
   }
 }
 

@@ -229,22 +229,21 @@ class AnswerLag {
   bool started_ = false;
 };
 
-// A learner's measured actuator delay (an `auto` parameter, JOINTD_PARAM_AUTO). The dead time,
-// from the velocity set-point the loop formed in the last tick (io.velocity_setpoint as a
-// trajectory-rate stage finds it) and the velocity measured now, over a window that starts at
-// activation and closes at the end of the first motion cycle — the settle and the supervisor's
-// warm-up — or, after a roll-back, at the end of the trial cycle. It is measured whether or not
-// the parameter is auto, so that a hand-set value can be compared with it (it is reported then).
-// On `auto` the learner uses its default (the paper's 12), and reports no estimate, until the
-// loop's answer (AnswerLag, measured over every cycle) is identified: a cycle's answer is
-// taken when the correction's change explains most of the error's change — it correlates by at
-// least kMinAnswerCorrelation, better than the one in use (the estimate settles on the cycles
-// that show it best, as the error repeats better once learning converges), at a gain within
-// kMaxAnswerGain of 1 (the position loop follows a slow correction one to one; a larger gain is a
-// change of the error that is mostly another's doing, stepping's cycle-to-cycle scatter, and the
-// lag where it correlates is the learner's own echo). A roll-back lowers the bar again (its
-// trial cycle against the cycle rolled back from: the plant may have changed). A learner may set
-// a floor under the answer it uses (FAM: the spacing of its phase sets, docs/results.md 14).
+// A learner's measured actuator delay (an `auto` parameter, JOINTD_PARAM_AUTO). On `auto` the
+// learner uses its default (the paper's 12), and reports no estimate, until the loop's answer
+// (AnswerLag, measured over every cycle) is identified: a cycle's answer is taken when the
+// correction's change explains most of the error's change — it correlates by at least
+// kMinAnswerCorrelation, better than the one in use (the estimate settles on the cycles that show
+// it best, as the error repeats better once learning converges), at a gain within kMaxAnswerGain
+// of 1 (the position loop follows a slow correction one to one; a larger gain is a change of the
+// error that is mostly another's doing, stepping's cycle-to-cycle scatter, and the lag where it
+// correlates is the learner's own echo). A roll-back lowers the bar again (its trial cycle against
+// the cycle rolled back from: the plant may have changed). A learner may set a floor under the
+// answer it uses (FAM: the spacing of its phase sets, docs/results.md 14). A hand-set delay is
+// compared with the dead time instead: from the velocity set-point the loop formed in the last
+// tick (io.velocity_setpoint as a trajectory-rate stage finds it) and the velocity measured now,
+// over a window that starts at activation and closes at the end of the first motion cycle — the
+// settle and the supervisor's warm-up — or, after a roll-back, at the end of the trial cycle.
 class AutoDelay {
  public:
   // The lags searched: 0.64 s at 50 Hz, beyond any bus and loop of GuRoo's (the activity queue
@@ -274,11 +273,9 @@ class AutoDelay {
 
   // [RT] Opens a new window (activation, a roll-back); the last estimate stays in use meanwhile.
   void restart() noexcept {
-    if (!answered_) {
-      estimator_.restart(kMaxLag);
-      open_ = true;
-      saw_cycle_ = false;
-    }
+    estimator_.restart(kMaxLag);
+    open_ = true;
+    saw_cycle_ = false;
     answer_.restart(kMaxLag);
     answer_bar_ = kMinAnswerCorrelation;
     answer_fresh_ = true;
@@ -286,7 +283,7 @@ class AutoDelay {
 
   // [RT] One tick, before the learner's; true when it made a new estimate.
   bool observe(const jointd_joint_signals& io) noexcept {
-    return observe_answer(io) || observe_dead_time(io);
+    return auto_ ? observe_answer(io) : observe_dead_time(io);
   }
   // [RT] What the learner added to the correction this tick.
   void applied(double correction) noexcept { last_correction_ = correction; }
@@ -302,7 +299,7 @@ class AutoDelay {
 
  private:
   bool observe_answer(const jointd_joint_signals& io) noexcept {
-    if (!auto_ || !answer_.observe(io, last_correction_)) return false;
+    if (!answer_.observe(io, last_correction_)) return false;
     DelayEstimate e;
     const LagCorrelation& correlation = answer_.correlation();
     const bool answered = correlation.peak(kMinSamples, e) && e.confidence >= answer_bar_ &&
@@ -315,7 +312,6 @@ class AutoDelay {
     const bool changed = answer_fresh_ || std::max(e.delay_ticks, floor_) != ticks();
     answer_fresh_ = false;
     answered_ = true;
-    open_ = false;
     return changed && made(e, io.motion_cycle);
   }
 
