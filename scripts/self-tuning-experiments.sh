@@ -7,8 +7,8 @@
 #
 # fading: the crouch (19 cycles) and the eight gaits of section 6 (periods 6 and 7 s, sways 5 and
 # 6 deg, lifts 4 and 6 deg; 60 cycles each) with learning off, the default FAM, the default FAM
-# with its leak fading as the motion repeats (fam.leak_repeat_ratio), and that FAM on the four
-# roll joints too. slowdown: the paper's FAM under the supervisor over 60 crouch cycles without
+# with its leak fading as the motion repeats (fam.leak_repeat_ratio), that FAM on the four roll
+# joints too, and the rolls with a fading-leak FAM of their own (the crouch with it as well). slowdown: the paper's FAM under the supervisor over 60 crouch cycles without
 # the slow-down, with it as the project's configs have it and with its opt-in triggers too, and
 # the default FAM and the ILC on the crouch, the load and stepping (19 cycles) as configured (the
 # slow-down on), with it off, and with each opt-in trigger (supervisor.slow_on_rise,
@@ -31,7 +31,7 @@ rolls_learning="l_hip_pitch, l_knee_pitch, l_ankle_pitch, r_hip_pitch, r_knee_pi
   l_hip_roll, r_hip_roll, l_ankle_roll, r_ankle_roll"
 
 # A gait of section 6 (period s, sway deg, lift deg) learning off, with the default FAM, with its
-# leak fading, and with the fading leak learning the rolls too.
+# leak fading, with the fading leak learning the rolls too, and with the rolls' own FAM.
 gait() {
   local period=$1 sway=$2 lift=$3
   local file motion
@@ -48,12 +48,14 @@ $motion") $duration"
   echo "$name-fading-rolls $(config "$name-fading-rolls" "include: $repo/config/experiments/walk-fam-fading.yaml
 $motion
 joints: {groups: {learning: [$rolls_learning]}}") $duration"
+  echo "$name-rolls-own $(config "$name-rolls-own" "include: $repo/config/experiments/walk-fam-fading-rolls.yaml
+$motion") $duration"
 }
 
 plan() {
   if [[ $what == fading || $what == all ]]; then
-    for name in crouch-off crouch-fam crouch-fam-noleak crouch-fam-fading load-off load-fam \
-      load-fam-fading; do
+    for name in crouch-off crouch-fam crouch-fam-noleak crouch-fam-fading crouch-fam-fading-rolls \
+      load-off load-fam load-fam-fading; do
       echo "$name $repo/config/experiments/$name.yaml 154"
     done
     stepping_gaits | while read -r period sway lift; do gait "$period" "$sway" "$lift"; done

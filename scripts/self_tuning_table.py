@@ -70,24 +70,49 @@ def gaits(out):
 
 
 def rolls_learning(out):
-    print("The fading leak learning the pitch joints only, and the rolls too: the worst leg joint "
-          "of both legs against off, RMS over cycles 40-59 (deg).")
+    print("The fading leak learning the pitch joints only, the pitch joints' FAM on the rolls too, "
+          "and the rolls with their own (fam-fading-rolls.yaml): the worst leg joint of both legs "
+          "against off, RMS over cycles 40-59 (deg), and how many of the ten leg joints are not "
+          "below off.")
     print()
-    print("| gait (period s, sway, lift deg) | pitch joints learn | the rolls learn too |")
-    print("|---|---|---|")
+    print("| gait (period s, sway, lift deg) | pitch joints learn | the rolls learn too | "
+          "the rolls' own FAM |")
+    print("|---|---|---|---|")
+    kinds = ("fading", "fading-rolls", "rolls-own")
     for period in (6, 7):
         for sway in (5, 6):
             for lift in (4, 6):
                 name = f"gait-{period}-{sway}-{lift}"
                 off = load(out, f"{name}-off")
-                runs = [load(out, f"{name}-{k}") for k in ("fading", "fading-rolls")]
+                runs = [load(out, f"{name}-{k}") for k in kinds]
                 if off is None or None in runs:
                     continue
                 cells = []
                 for r in runs:
-                    worst = max((late(r, f"{s}_{j}") - late(off, f"{s}_{j}"), f"{s}_{j}")
-                                for s in "lr" for j in LEG)
-                    cells.append("falls" if r["fell"] else f"{worst[1]} {worst[0]:+.3f}")
+                    changes = [(late(r, f"{s}_{j}") - late(off, f"{s}_{j}"), f"{s}_{j}")
+                               for s in "lr" for j in LEG]
+                    worst = max(changes)
+                    above = sum(1 for change, _ in changes if not change < 0)
+                    cells.append("falls" if r["fell"] else
+                                 f"{worst[1]} {worst[0]:+.3f} ({above} of 10 not below)")
+                print(f"| {period}, {sway}, {lift} | " + " | ".join(cells) + " |")
+    print()
+    print("The rolls' own FAM, RMS over cycles 40-59 (deg), learning off / the rolls' own FAM, "
+          "both legs (left, right).")
+    print()
+    print("| gait (period s, sway, lift deg) | " +
+          " | ".join(f"{s}_{j}" for j in ("hip_roll", "ankle_roll", "knee_pitch") for s in "lr") +
+          " |")
+    print("|---|" + "---|" * 6)
+    for period in (6, 7):
+        for sway in (5, 6):
+            for lift in (4, 6):
+                name = f"gait-{period}-{sway}-{lift}"
+                runs = [load(out, f"{name}-{k}") for k in ("off", "rolls-own")]
+                if None in runs:
+                    continue
+                cells = [" / ".join(f"{late(r, f'{s}_{j}'):.3f}" for r in runs)
+                         for j in ("hip_roll", "ankle_roll", "knee_pitch") for s in "lr"]
                 print(f"| {period}, {sway}, {lift} | " + " | ".join(cells) + " |")
     print()
 
@@ -136,7 +161,7 @@ def slowdown(out):
 def main():
     out = Path(sys.argv[1])
     steady_table(out, ["crouch-off", "crouch-fam", "crouch-fam-noleak", "crouch-fam-fading",
-                       "load-off", "load-fam", "load-fam-fading"])
+                       "crouch-fam-fading-rolls", "load-off", "load-fam", "load-fam-fading"])
     gaits(out)
     rolls_learning(out)
     slowdown(out)

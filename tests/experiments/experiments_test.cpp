@@ -2,7 +2,8 @@
 // the poorly tuned baseline is in the paper's range, the project's default FAM lowers the knee's
 // and the pitch joints' steady-state error by more than 30 % and the robot stands, the paper's FAM
 // without its actuator queue topples the robot, a leak that fades as the crouch repeats takes
-// its knee to 0.1 deg, the supervisor's slow-down lets the paper's FAM learn for 60 cycles
+// its knee to 0.1 deg, the rolls learning with a FAM of their own leave every leg joint of a
+// step below learning off, the supervisor's slow-down lets the paper's FAM learn for 60 cycles
 // without a fall and leaves the default learners alone, and a lockstep run repeats exactly.
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include <unistd.h>
 
@@ -109,6 +111,58 @@ double cycles_rms(const nlohmann::json& report, const std::string& joint, std::s
     sum += cycles[c].get<double>() * cycles[c].get<double>();
   }
   return last > first ? std::sqrt(sum / static_cast<double>(last - first)) : 0.0;
+}
+
+// One of docs/results.md's eight stepping gaits (scripts/lib/lockstep_runs.sh, stepping_gait),
+// run for 60 cycles with `experiment`'s learners: the rolls sway the pelvis by `sway` deg, the knee
+// lifts the foot by `lift` deg (the hip and ankle pitch half of it), a 6 s cycle.
+nlohmann::json stepping(const std::string& experiment, double sway, double lift) {
+  const std::string stem = "jointd-gait-" + std::to_string(::getpid()) + "-" + experiment + "-" +
+                           std::to_string(sway) + "-" + std::to_string(lift);
+  const auto motion = std::filesystem::temp_directory_path() / (stem + ".motion.yaml");
+  const auto config = std::filesystem::temp_directory_path() / (stem + ".yaml");
+  std::ofstream(motion)
+      << "period_s: 6\nshape: two_harmonics\njoints:\n"
+      << "  l_hip_roll: {first_deg: " << sway << ", shift: 0.5}\n"
+      << "  r_hip_roll: {first_deg: " << sway << "}\n"
+      << "  l_ankle_roll: {first_deg: " << sway << "}\n"
+      << "  r_ankle_roll: {first_deg: " << sway << ", shift: 0.5}\n"
+      << "  r_hip_pitch: {rest_deg: 8, first_deg: " << lift / 2 << "}\n"
+      << "  r_knee_pitch: {rest_deg: 16, first_deg: " << lift << "}\n"
+      << "  r_ankle_pitch: {rest_deg: 8, first_deg: " << lift / 2 << "}\n"
+      << "  l_hip_pitch: {rest_deg: 8, first_deg: " << lift / 2 << ", shift: 0.5}\n"
+      << "  l_knee_pitch: {rest_deg: 16, first_deg: " << lift << ", shift: 0.5}\n"
+      << "  l_ankle_pitch: {rest_deg: 8, first_deg: " << lift / 2 << ", shift: 0.5}\n"
+      << "  l_shoulder_pitch: {rest_deg: 17}\n  r_shoulder_pitch: {rest_deg: 17}\n"
+      << "  l_elbow_pitch: {rest_deg: 73}\n  r_elbow_pitch: {rest_deg: 73}\n";
+  std::ofstream(config) << "include: " << (kExperiments / (experiment + ".yaml")).string()
+                        << "\nmotion: {motions: {gait: {file: " << motion.string()
+                        << "}}, run: gait}\n";
+  nlohmann::json report = jointd::test::run_jointd(config, 2 + 60 * 6);
+  std::filesystem::remove(config);
+  std::filesystem::remove(motion);
+  return report;
+}
+
+TEST(Experiments, TheRollsOwnFamKeepsEveryLegJointOfAStepBelowLearningOff) {
+  // docs/results.md, 6: with the pitch joints' fading-leak FAM on the rolls as well, the gait of
+  // 6 deg sway and lift falls and the one of 5 deg sway and 6 deg lift ends with the left hip roll
+  // 0.099 deg above learning off; with the rolls' own FAM (fam-fading-rolls.yaml) every leg joint
+  // of both ends below learning off over cycles 40-59 (the closest: 0.044 and 0.040 deg below).
+  for (const auto& [sway, lift] : {std::pair{6.0, 6.0}, std::pair{5.0, 6.0}}) {
+    const nlohmann::json off = stepping("walk-off", sway, lift);
+    const nlohmann::json learned = stepping("walk-fam-fading-rolls", sway, lift);
+    ASSERT_FALSE(off["fell"].get<bool>());
+    EXPECT_FALSE(learned["fell"].get<bool>()) << "sway " << sway << ", lift " << lift;
+    for (const char* side : {"l_", "r_"}) {
+      for (const char* joint :
+           {"hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"}) {
+        const std::string name = std::string(side) + joint;
+        EXPECT_LT(cycles_rms(learned, name, 40, 60), cycles_rms(off, name, 40, 60))
+            << name << ", sway " << sway << ", lift " << lift;
+      }
+    }
+  }
 }
 
 TEST(Experiments, TheSlowDownLetsThePapersFamLearnWithoutAFall) {
