@@ -65,16 +65,24 @@ const BalanceSample& BalanceEstimator::update(std::span<const hal::JointState> j
       ++points;
     }
     sample_.foot_load[f] = load;
+    const auto origin = transform(level, poses_[f].translation);
+    sample_.foot_origin[f] = {origin[0], origin[1]};
     if (load < settings_.min_foot_load_n) {
       points -= info.cells;  // an unloaded foot supports nothing
       continue;
     }
+    sample_.foot_loaded[f] = true;
     sample_.foot_cop[f] = {foot_x / load, foot_y / load};
     sample_.load += load;
     sum_x += foot_x;
     sum_y += foot_y;
   }
   if (sample_.load <= 0) return sample_;
+  if (std::array<double, 3> com{}; kinematics_->centre_of_mass(angles_, com)) {
+    const auto levelled = transform(level, com);
+    sample_.com = {levelled[0], levelled[1]};
+    sample_.com_valid = true;
+  }
   sample_.cop = {sum_x / sample_.load, sum_y / sample_.load};
   support_.build(std::span(support_points_.data(), points));
   sample_.margin = support_.margin(sample_.cop);

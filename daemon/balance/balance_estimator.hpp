@@ -55,8 +55,14 @@ struct BalanceSample {
   double margin = 0;   // m, cop's signed distance to the support polygon's edge, > 0 inside
   Point support_centre;
   std::size_t feet = 0;
-  std::array<double, kMaxFeet> foot_load{};  // N
-  std::array<Point, kMaxFeet> foot_cop{};    // m, each loaded foot's centre of pressure
+  std::array<double, kMaxFeet> foot_load{};   // N
+  std::array<Point, kMaxFeet> foot_cop{};     // m, each loaded foot's centre of pressure
+  std::array<bool, kMaxFeet> foot_loaded{};   // carrying balance.min_foot_load_n or more
+  std::array<Point, kMaxFeet> foot_origin{};  // m, each foot link's origin (its ankle)
+  // m, the whole body's centre of mass from the model's link masses, levelled like the feet;
+  // com_valid false where the model gives none.
+  bool com_valid = false;
+  Point com;
 };
 
 class BalanceEstimator {

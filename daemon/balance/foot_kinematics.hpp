@@ -1,5 +1,6 @@
-// Where the feet are relative to the body, from the joint angles: the seam between the balance
-// estimate and a kinematic model (daemon/kinematics implements it over the URDF in orocos-kdl).
+// Where the feet are relative to the body, and the body's centre of mass, from the joint angles:
+// the seam between the balance estimate and a kinematic model (daemon/kinematics implements it over
+// the URDF in orocos-kdl).
 #pragma once
 
 #include <array>
@@ -22,6 +23,14 @@ class FootKinematics {
   // [RT] Each foot link's pose in the base link's frame for these joint angles (rad, in the order
   // the model was built for). No allocation.
   virtual void foot_poses(std::span<const double> angles, std::span<Pose> out) const noexcept = 0;
+  // [RT] The whole body's centre of mass in the base link's frame for these angles, from the
+  // model's link masses; false (out untouched) where the model gives none. No allocation.
+  virtual bool centre_of_mass(std::span<const double> angles,
+                              std::array<double, 3>& out) const noexcept {
+    (void)angles;
+    (void)out;
+    return false;
+  }
 };
 
 }  // namespace jointd::balance

@@ -253,8 +253,17 @@ motion::GaitTables solve_plan(const settings::ConfigReader& root,
             (shifted[j] - seed[j]) / kShiftStep;
       }
     }
-    solved_plan.points[i] = {at.zmp_x - solved.pelvis_x, at.zmp_y - solved.pelvis_y, at.support,
-                             static_cast<double>(at.step), at.stabilised};
+    // The model's centre of mass for these angles (offset, from the pelvis) against each ankle.
+    const double com_x = solved.pelvis_x + offset.x, com_y = solved.pelvis_y + offset.y;
+    solved_plan.points[i] = {at.zmp_x - solved.pelvis_x,
+                             at.zmp_y - solved.pelvis_y,
+                             at.support,
+                             static_cast<double>(at.step),
+                             at.stabilised,
+                             com_x - at.left.x,
+                             com_y - at.left.y,
+                             com_x - at.right.x,
+                             com_y - at.right.y};
   }
   return solved_plan;
 }
@@ -370,8 +379,9 @@ std::unique_ptr<motion::CyclicMotion> load_gait(const settings::ConfigReader& ro
 
   const motion::GaitPlan plan = periodic_plan(root, p, com_height, sole, ankle_height);
   const auto walk_where = [&](std::size_t i) { return where(plan, i); };
-  const motion::GaitTables walk =
+  motion::GaitTables walk =
       solve_plan(root, plan.samples, walk_where, legs, moving, joints, seed, offset);
+  walk.pendulum_frequency = std::sqrt(kGravity / com_height);
   const motion::GaitTables stop = solve_stop(root, plan, walk, legs, moving, joints, model, order);
   auto gait = std::make_unique<motion::GaitMotion>(
       walk, stop, plan.lead_in, plan.stride, plan.stop, plan.dt,

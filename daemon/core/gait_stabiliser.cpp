@@ -25,6 +25,7 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
     active_ = false;
     shift_ = {};
     error_ = {};
+    reset_dcm();
     return;
   }
   const motion::GaitPoint& plan = plan_;
@@ -35,6 +36,11 @@ void GaitStabiliser::tick(std::size_t current, const motion::Setpoints& setpoint
     error_ = {balance->cop.x - plan.zmp_x, balance->cop.y - plan.zmp_y};
     shift_.x += settings_.zmp_gain * error_.x * dt;
     shift_.y += settings_.zmp_gain * error_.y * dt;
+    if (settings_.dcm_gain > 0 && estimate_dcm(*balance, plan, gait->pendulum_frequency(), dt)) {
+      shift_.x -= settings_.dcm_gain * dcm_error_.x * dt;
+      shift_.y -= settings_.dcm_gain * dcm_error_.y * dt;
+      dcm_ticks_.fetch_add(1, std::memory_order_relaxed);
+    }
   }
   const double limit = settings_.max_shift;
   const double asked = std::max(std::abs(shift_.x), std::abs(shift_.y));
@@ -83,6 +89,63 @@ void GaitStabiliser::correct_hold(std::size_t current, const motion::Setpoints& 
     correcting_ = false;
     std::fill(hold_.begin(), hold_.end(), 0.0);
   }
+}
+
+// The CoM's error is taken against each loaded foot (the measured CoM less that ankle, against the
+// plan's), weighted by the foot's share of the load: a loaded foot stands still, so the error's
+// rate against it is the body's; a foot that lifts drops out smoothly as its load fades.
+bool GaitStabiliser::estimate_dcm(const balance::BalanceSample& balance,
+                                  const motion::GaitPoint& plan, double pendulum_frequency,
+                                  double dt) noexcept {
+  if (!balance.com_valid || balance.feet != 2 || pendulum_frequency <= 0 || balance.load <= 0) {
+    reset_dcm();
+    return false;
+  }
+  // The left foot is the one further left: the gait refuses a width that crosses the feet.
+  const std::size_t left = balance.foot_origin[0].y >= balance.foot_origin[1].y ? 0 : 1;
+  const std::array<std::size_t, 2> feet{left, 1 - left};
+  const std::array<balance::Point, 2> planned{
+      balance::Point{plan.com_from_left_x, plan.com_from_left_y},
+      balance::Point{plan.com_from_right_x, plan.com_from_right_y}};
+  balance::Point error, rate;
+  double rate_weight = 0;
+  for (std::size_t side = 0; side < 2; ++side) {
+    const std::size_t f = feet[side];
+    if (!balance.foot_loaded[f]) {
+      com_error_known_[side] = false;
+      continue;
+    }
+    const double weight = balance.foot_load[f] / balance.load;
+    const balance::Point e{balance.com.x - balance.foot_origin[f].x - planned[side].x,
+                           balance.com.y - balance.foot_origin[f].y - planned[side].y};
+    error.x += weight * e.x;
+    error.y += weight * e.y;
+    if (com_error_known_[side]) {
+      rate.x += weight * (e.x - com_error_[side].x) / dt;
+      rate.y += weight * (e.y - com_error_[side].y) / dt;
+      rate_weight += weight;
+    }
+    com_error_[side] = e;
+    com_error_known_[side] = true;
+  }
+  if (rate_weight > 0) {
+    rate = {rate.x / rate_weight, rate.y / rate_weight};
+    const double share =
+        com_velocity_known_ ? 1 - std::exp(-2 * M_PI * settings_.velocity_cutoff_hz * dt) : 1.0;
+    com_velocity_.x += share * (rate.x - com_velocity_.x);
+    com_velocity_.y += share * (rate.y - com_velocity_.y);
+    com_velocity_known_ = true;
+  }
+  dcm_error_ = {error.x + com_velocity_.x / pendulum_frequency,
+                error.y + com_velocity_.y / pendulum_frequency};
+  return true;
+}
+
+void GaitStabiliser::reset_dcm() noexcept {
+  dcm_error_ = {};
+  com_error_known_ = {};
+  com_velocity_ = {};
+  com_velocity_known_ = false;
 }
 
 bool GaitStabiliser::take_saturation(std::uint32_t& ticks, double& largest) noexcept {

@@ -12,6 +12,7 @@
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -238,7 +239,24 @@ class KdlFootChains final : public balance::FootKinematics {
     KDL::Segment segment;
     int outside = -1;  // index into foot_poses()' angles, -1 for a fixed or unreached joint
   };
-  explicit KdlFootChains(std::vector<std::vector<Link>> chains) : chains_(std::move(chains)) {}
+  // The whole tree's links with their masses, parents before children, for the centre of mass.
+  struct MassLink {
+    KDL::Segment segment;
+    int outside = -1;       // as Link's
+    int parent_index = -1;  // into the mass links, -1 for the base
+    double mass = 0;
+    KDL::Vector centre;  // of mass, in the link's frame
+  };
+  KdlFootChains(std::vector<std::vector<Link>> chains, std::vector<MassLink> masses,
+                double base_mass, const KDL::Vector& base_centre)
+      : chains_(std::move(chains)),
+        masses_(std::move(masses)),
+        frames_(masses_.size()),
+        base_mass_(base_mass),
+        base_centre_(base_centre) {
+    total_mass_ = base_mass_;
+    for (const MassLink& link : masses_) total_mass_ += link.mass;
+  }
 
   std::size_t feet() const noexcept override { return chains_.size(); }
 
@@ -258,9 +276,44 @@ class KdlFootChains final : public balance::FootKinematics {
     }
   }
 
+  bool centre_of_mass(std::span<const double> angles,
+                      std::array<double, 3>& out) const noexcept override {
+    if (total_mass_ <= 0) return false;
+    KDL::Vector sum = base_mass_ * base_centre_;
+    for (std::size_t i = 0; i < masses_.size(); ++i) {
+      const MassLink& link = masses_[i];
+      const bool moved =
+          link.outside >= 0 && static_cast<std::size_t>(link.outside) < angles.size();
+      const KDL::Frame parent =
+          link.parent_index < 0 ? KDL::Frame::Identity() : frames_[link.parent_index];
+      frames_[i] = parent * link.segment.pose(moved ? angles[link.outside] : 0.0);
+      sum += link.mass * (frames_[i] * link.centre);
+    }
+    out = {sum.x() / total_mass_, sum.y() / total_mass_, sum.z() / total_mass_};
+    return true;
+  }
+
  private:
   std::vector<std::vector<Link>> chains_;
+  std::vector<MassLink> masses_;
+  mutable std::vector<KDL::Frame> frames_;  // per mass link, sized once: no allocation per call
+  double base_mass_;
+  KDL::Vector base_centre_;
+  double total_mass_ = 0;
 };
+
+// Every link below the base (the model's, `Links`) with its mass, its joint's angle at the outside
+// index `model_to_outside` gives it.
+template <class Links>
+std::vector<KdlFootChains::MassLink> mass_links(const Links& links,
+                                                const std::vector<int>& model_to_outside) {
+  std::vector<KdlFootChains::MassLink> out;
+  for (const auto& link : links) {
+    const int outside = link.joint < 0 ? -1 : model_to_outside[link.joint];
+    out.push_back({link.segment, outside, link.parent_index, link.mass, link.centre});
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -282,7 +335,9 @@ std::unique_ptr<balance::FootKinematics> RobotModel::foot_kinematics(
     }
     chains.push_back(std::move(foot));
   }
-  return std::make_unique<KdlFootChains>(std::move(chains));
+  return std::make_unique<KdlFootChains>(std::move(chains),
+                                         mass_links(kdl_->links, order.model_to_outside_),
+                                         kdl_->base_mass, kdl_->base_centre);
 }
 
 namespace {
@@ -342,18 +397,11 @@ std::unique_ptr<LegSolver> RobotModel::leg_solver(const std::string& foot,
 
 Vector3 RobotModel::centre_of_mass(const JointOrder& order,
                                    std::span<const double> positions) const {
-  std::vector<KDL::Frame> frames(kdl_->links.size());
-  KDL::Vector sum = kdl_->base_mass * kdl_->base_centre;
-  for (std::size_t i = 0; i < kdl_->links.size(); ++i) {
-    const Kdl::Link& link = kdl_->links[i];
-    const int outside = link.joint < 0 ? -1 : order.model_to_outside_[link.joint];
-    const KDL::Frame parent =
-        link.parent_index < 0 ? KDL::Frame::Identity() : frames[link.parent_index];
-    frames[i] = parent * link.segment.pose(outside < 0 ? 0.0 : positions[outside]);
-    sum += link.mass * (frames[i] * link.centre);
-  }
-  const double total = mass();
-  return {sum.x() / total, sum.y() / total, sum.z() / total};
+  const KdlFootChains body({}, mass_links(kdl_->links, order.model_to_outside_), kdl_->base_mass,
+                           kdl_->base_centre);
+  std::array<double, 3> com{};
+  body.centre_of_mass(positions, com);
+  return {com[0], com[1], com[2]};
 }
 
 double RobotModel::mass() const noexcept {

@@ -86,6 +86,7 @@ GaitMotion::GaitMotion(const GaitTables& walk, const GaitTables& stop, std::size
       walk_last_(lead_in + stride),
       stop_samples_(stop_samples),
       dt_(dt),
+      pendulum_frequency_(walk.pendulum_frequency),
       restart_(std::move(restart)) {
   require_samples(walk, lead_in + stride + 1, joints_, "plan");
   require_samples(stop, stop_samples + 2, joints_, "stop");
@@ -116,6 +117,10 @@ GaitPoint GaitMotion::point_at(double sample, std::size_t first, std::size_t las
   out.zmp_y = a.zmp_y + (b.zmp_y - a.zmp_y) * u;
   out.step = a.step + (b.step - a.step) * u;
   out.stabilised = a.stabilised + (b.stabilised - a.stabilised) * u;
+  out.com_from_left_x = a.com_from_left_x + (b.com_from_left_x - a.com_from_left_x) * u;
+  out.com_from_left_y = a.com_from_left_y + (b.com_from_left_y - a.com_from_left_y) * u;
+  out.com_from_right_x = a.com_from_right_x + (b.com_from_right_x - a.com_from_right_x) * u;
+  out.com_from_right_y = a.com_from_right_y + (b.com_from_right_y - a.com_from_right_y) * u;
   return out;
 }
 

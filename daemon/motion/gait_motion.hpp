@@ -21,6 +21,10 @@ struct GaitPoint {
   int support = 0;              // 0 both feet, 1 the left, 2 the right
   double step = 0;              // the plan's step, 0 the first (the stand before it too)
   double stabilised = 1;  // the share of the stabiliser's shift taken (the stop's stand: to 0)
+  // m, the centre of mass relative to each ankle (the foot link's origin), as the measurement
+  // gives it from the joints' angles (daemon/balance): the stabiliser's reference for its CoM.
+  double com_from_left_x = 0, com_from_left_y = 0;
+  double com_from_right_x = 0, com_from_right_y = 0;
 };
 
 // Per joint, per sample of a plan: the angle (rad), and how it changes as the pelvis moves
@@ -28,6 +32,8 @@ struct GaitPoint {
 struct GaitTables {
   std::vector<std::vector<double>> tracks, shift_x, shift_y;
   std::vector<GaitPoint> points;
+  // 1/s, the linear inverted pendulum's sqrt(g / the CoM's height) (the walk's tables carry it)
+  double pendulum_frequency = 0;
 };
 
 // Every joint's positions and velocities along samples every `dt` s: a cubic Hermite through
@@ -85,6 +91,8 @@ class GaitMotion final : public CyclicMotion {
   // time, else its phase).
   GaitPoint planned(double phase) const noexcept;
   GaitPoint planned(const Setpoints& at) const noexcept;
+  // The plan's linear inverted pendulum's sqrt(g / the CoM's height), 1/s.
+  double pendulum_frequency() const noexcept { return pendulum_frequency_; }
   // [RT] The joints' angles change for the pelvis moved by (dx, dy) m at `at`'s sample: the legs'
   // Jacobian, solved when the motion was loaded.
   void shift(const Setpoints& at, double dx, double dy, std::span<double> change) const noexcept;
@@ -104,6 +112,7 @@ class GaitMotion final : public CyclicMotion {
   std::size_t walk_last_;
   std::size_t stop_samples_;
   double dt_;
+  double pendulum_frequency_;
   GaitRestart restart_;
 };
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -21,6 +22,21 @@ class SideBySide final : public FootKinematics {
       out[f] = Pose{};
       out[f].translation = {angles[0], f == 0 ? 0.05 : -0.05, -0.7};
     }
+  }
+  // Its centre of mass follows joint 0 too, 10 cm above the base.
+  bool centre_of_mass(std::span<const double> angles,
+                      std::array<double, 3>& out) const noexcept override {
+    out = {0.5 * angles[0], 0.01, 0.1};
+    return true;
+  }
+};
+
+// The same feet, with no centre of mass to give.
+class MasslessSideBySide final : public FootKinematics {
+ public:
+  std::size_t feet() const noexcept override { return 2; }
+  void foot_poses(std::span<const double> angles, std::span<Pose> out) const noexcept override {
+    SideBySide().foot_poses(angles, out);
   }
 };
 
@@ -93,6 +109,41 @@ TEST_F(Estimator, ProjectsThroughThePitchedBody) {
   // A cell's x on the ground: cos(p) x + sin(p) z, with z = -0.76 below the base.
   EXPECT_NEAR(s.cop.x, std::cos(0.1) * 0.03 + std::sin(0.1) * -0.76, 1e-12);
   EXPECT_NEAR(s.margin, std::cos(0.1) * 0.08, 1e-12);
+}
+
+// The centre of mass and the feet's origins (their ankles) are levelled like the cells, for the
+// gait stabiliser's divergent component of motion; which feet carry load is told apart.
+TEST_F(Estimator, LevelsTheCentreOfMassAndTheAnklesThroughThePitchedBody) {
+  states_[0].force = {50, 50, 50, 50};
+  states_[1].force = {1, 1, 1, 1};  // below min_foot_load_n
+  joints_[0].position = 0.02;
+  base_.pitch = 0.1;
+  const BalanceSample& s = update();
+  ASSERT_TRUE(s.com_valid);
+  EXPECT_NEAR(s.com.x, std::cos(0.1) * 0.01 + std::sin(0.1) * 0.1, 1e-12);
+  EXPECT_NEAR(s.com.y, 0.01, 1e-12);
+  for (std::size_t f = 0; f < 2; ++f) {
+    EXPECT_NEAR(s.foot_origin[f].x, std::cos(0.1) * 0.02 + std::sin(0.1) * -0.7, 1e-12);
+    EXPECT_NEAR(s.foot_origin[f].y, f == 0 ? 0.05 : -0.05, 1e-12);
+  }
+  EXPECT_TRUE(s.foot_loaded[0]);
+  EXPECT_FALSE(s.foot_loaded[1]);
+}
+
+TEST(BalanceEstimatorSetUp, AModelWithoutMassesGivesNoCentreOfMass) {
+  const std::vector<hal::FootInfo> feet{sole("l_foot"), sole("r_foot")};
+  BalanceEstimator estimator(feet, std::make_unique<MasslessSideBySide>(), 1, {});
+  std::vector<hal::JointState> joints(1);
+  hal::BaseState base;
+  base.valid = true;
+  std::vector<hal::FootState> states(2);
+  for (auto& foot : states) {
+    foot.valid = true;
+    foot.force = {50, 50, 50, 50};
+  }
+  const BalanceSample& s = estimator.update(joints, base, states);
+  EXPECT_TRUE(s.valid);
+  EXPECT_FALSE(s.com_valid);
 }
 
 TEST_F(Estimator, NothingToTellWithoutAttitudeFeetOrLoad) {

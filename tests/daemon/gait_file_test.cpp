@@ -105,6 +105,30 @@ TEST_F(ProjectGait, AStrideIsTwoStepsAndItsFeetAreWhereThePlanPutsThem) {
   EXPECT_NEAR(point.zmp_y, right_stance.y, 1e-3);
 }
 
+// The stabiliser's reference for its divergent component of motion: the plan's centre of mass
+// against each ankle is the model's (every link's mass) for the motion's own angles, as the
+// balance estimate measures it; and the pendulum's frequency is the plan's CoM height's.
+TEST_F(ProjectGait, ThePlansCentreOfMassAgainstEachAnkleIsTheModelsForItsAngles) {
+  const auto model = kinematics::RobotModel::from_file(kSource / "config/guroo.urdf");
+  std::vector<std::string> names;
+  for (const hal::JointInfo& joint : joints_) names.push_back(joint.name);
+  const kinematics::JointOrder order = model.order(names);
+  std::vector<double> position(joints_.size()), velocity(joints_.size());
+  for (const double phase : {0.0, 0.1, 0.25, 0.5, 0.7, 0.9}) {
+    gait_.sample(phase, position, velocity);
+    const kinematics::Vector3 com = model.centre_of_mass(order, position);
+    const auto [left, right] = ankles(phase);
+    const motion::GaitPoint point = gait_.planned(phase);
+    EXPECT_NEAR(point.com_from_left_x, com.x - left.x, 5e-4) << "phase " << phase;
+    EXPECT_NEAR(point.com_from_left_y, com.y - left.y, 5e-4) << "phase " << phase;
+    EXPECT_NEAR(point.com_from_right_x, com.x - right.x, 5e-4) << "phase " << phase;
+    EXPECT_NEAR(point.com_from_right_y, com.y - right.y, 5e-4) << "phase " << phase;
+  }
+  gait_.sample(0.0, position, velocity);
+  const double height = 0.765 + model.centre_of_mass(order, position).z;
+  EXPECT_NEAR(gait_.pendulum_frequency(), std::sqrt(9.81 / height), 0.01);
+}
+
 TEST_F(ProjectGait, TheStrideIsPeriodicAndTheLeadInRunsIntoIt) {
   const std::size_t n = joints_.size();
   std::vector<double> start(n), start_v(n), end(n), end_v(n), lead(n), lead_v(n);

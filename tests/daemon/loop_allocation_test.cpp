@@ -202,7 +202,8 @@ TEST(ControlLoopAllocation, TheFeetAllocateNothing) {
 }
 
 // The gait (config/guroo-gait.yaml) on the simulated GuRoo: its lead-in table, its stride's
-// interpolant, the planned ZMP and the stabiliser's shift through the legs' Jacobian, from the
+// interpolant, the planned ZMP and the stabiliser's shift through the legs' Jacobian (its DCM
+// term on: the body's centre of mass every tick), from the
 // settle through the lead-in into the first stride, then a stop through the stop steps into the
 // hold (its integral on the ankles) and a restart into the lead-in, allocating nothing.
 TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
@@ -211,6 +212,7 @@ TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   ASSERT_TRUE(jointd::hal::arm_now(*assembly.backend, why)) << why;
   core::ControlLoop::Options options;
   options.stabiliser = assembly.stabiliser;
+  options.stabiliser.dcm_gain = 4;  // its centre of mass measured and differenced too
   core::ControlLoop loop(*assembly.backend, std::move(assembly.stacks),
                          std::move(assembly.trajectory), options);
   ASSERT_TRUE(assembly.balance);
@@ -237,6 +239,7 @@ TEST(ControlLoopAllocation, TheGaitAndItsStabiliserAllocateNothing) {
   EXPECT_TRUE(stride_began) << "the stride has begun";
   EXPECT_TRUE(held) << "the stop steps end in the hold";
   EXPECT_GT(loop.stabiliser_counters().corrected_ticks, 200u) << "the stabiliser acted";
+  EXPECT_GT(loop.stabiliser_counters().dcm_ticks, 200u) << "and its DCM term";
   // From 2 s into the hold (9.54 s + 2 s) to 12.54 s: the restart's lead-in, stabilised.
   EXPECT_NEAR(static_cast<double>(loop.stabiliser_counters().corrected_ticks - held_corrected),
               50.0, 2.0)

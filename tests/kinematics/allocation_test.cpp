@@ -5,6 +5,7 @@
 
 #include <allocation_counter.hpp>
 
+#include <array>
 #include <filesystem>
 
 namespace jointd::kinematics {
@@ -31,7 +32,8 @@ TEST(RobotModelAllocation, UpdateAllocatesNothing) {
 namespace jointd::kinematics {
 namespace {
 
-// The feet's poses run on the RT thread, every tick: nothing allocated after construction.
+// The feet's poses and the body's centre of mass run on the RT thread, every tick: nothing
+// allocated after construction.
 TEST(RobotModelAllocation, FootPosesAllocateNothing) {
   const RobotModel model =
       RobotModel::from_file(std::filesystem::path(JOINTD_SOURCE_DIR) / "config/guroo.urdf");
@@ -44,8 +46,14 @@ TEST(RobotModelAllocation, FootPosesAllocateNothing) {
     angles[2] = 0.05 * i;
     feet->foot_poses(angles, poses);
   }
+  std::array<double, 3> com{};
+  for (int i = 0; i < 10; ++i) {
+    angles[2] = 0.05 * i;
+    EXPECT_TRUE(feet->centre_of_mass(angles, com));
+  }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_NE(poses[0].translation[2], 0.0);
+  EXPECT_NE(com[2], 0.0);
 }
 
 }  // namespace

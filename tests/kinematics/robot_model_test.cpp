@@ -304,3 +304,52 @@ TEST(RobotModel, FootKinematicsAgreesWithTheTreeSolver) {
 
 }  // namespace
 }  // namespace jointd::kinematics
+
+namespace jointd::kinematics {
+namespace {
+
+// The feet's model gives the balance estimate the whole body's centre of mass: every link's mass
+// at its inertial origin, placed by KDL's tree solver and the URDF read with urdfdom here, for
+// angles in an outside order that is not the model's.
+TEST(RobotModel, TheFeetsModelGivesTheBodysCentreOfMass) {
+  const RobotModel model = RobotModel::from_file(kUrdf);
+  const std::vector<std::string> names{"r_knee_pitch",    "l_ankle_pitch", "tail",
+                                       "l_hip_pitch",     "l_knee_pitch",  "r_hip_roll",
+                                       "l_shoulder_pitch"};
+  const std::vector<double> angles{0.4, -0.3, 9.0, 0.5, 0.8, 0.1, 0.7};
+  const std::vector<std::string> links{"l_foot", "r_foot"};
+  const auto feet = model.foot_kinematics(links, model.order(names));
+  std::array<double, 3> com{};
+  ASSERT_TRUE(feet->centre_of_mass(angles, com));
+  std::map<std::string, double> by_name;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] != "tail") by_name[names[i]] = angles[i];
+  const urdf::ModelInterfaceSharedPtr urdf = urdf_model();
+  double mass = 0;
+  std::array<double, 3> sum{};
+  for (const auto& [name, link] : urdf->links_) {
+    if (!link->inertial || name == model.world_frame()) continue;
+    const urdf::Vector3 c = link->inertial->origin.position;
+    std::array<double, 3> p{c.x, c.y, c.z};
+    if (name != model.base_frame()) {
+      const FrameTransform pose = model.pose_in_base(name, by_name);
+      const Quaternion& q = pose.rotation;  // p = q c q* + t
+      const double tx = 2 * (q.y * c.z - q.z * c.y), ty = 2 * (q.z * c.x - q.x * c.z),
+                   tz = 2 * (q.x * c.y - q.y * c.x);
+      p = {c.x + q.w * tx + (q.y * tz - q.z * ty) + pose.translation.x,
+           c.y + q.w * ty + (q.z * tx - q.x * tz) + pose.translation.y,
+           c.z + q.w * tz + (q.x * ty - q.y * tx) + pose.translation.z};
+    }
+    mass += link->inertial->mass;
+    for (int k = 0; k < 3; ++k) sum[k] += link->inertial->mass * p[k];
+  }
+  ASSERT_GT(mass, 30.0);
+  EXPECT_NEAR(model.mass(), mass, 1e-9);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(com[k], sum[k] / mass, 1e-9) << "axis " << k;
+  const Vector3 whole = model.centre_of_mass(model.order(names), angles);
+  EXPECT_EQ(whole.x, com[0]);
+  EXPECT_EQ(whole.z, com[2]);
+}
+
+}  // namespace
+}  // namespace jointd::kinematics
