@@ -8,9 +8,11 @@
 
 #include <jointd/hal/joint_map.hpp>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <set>
@@ -270,22 +272,29 @@ TEST(RobotModel, AFixedBaseModelMovesInAWorldFrameOfItsOwn) {
 namespace jointd::kinematics {
 namespace {
 
+// Angles in an outside order that is not the model's, with a name the model lacks in it ("tail").
+const std::vector<std::string> kOutsideNames{"r_knee_pitch", "l_ankle_pitch",   "tail",
+                                             "l_hip_pitch",  "l_knee_pitch",    "r_hip_roll",
+                                             "l_ankle_roll", "l_shoulder_pitch"};
+const std::vector<double> kOutsideAngles{0.4, -0.3, 9.0, 0.5, 0.8, 0.1, 0.05, 0.7};
+
+std::map<std::string, double> outside_by_name() {
+  std::map<std::string, double> by_name;
+  for (std::size_t i = 0; i < kOutsideNames.size(); ++i)
+    if (kOutsideNames[i] != "tail") by_name[kOutsideNames[i]] = kOutsideAngles[i];
+  return by_name;
+}
+
 // The feet's chains for the balance estimate agree with KDL's tree solver, for angles given in an
-// outside order that is not the model's (and with a name the model lacks in it).
+// outside order.
 TEST(RobotModel, FootKinematicsAgreesWithTheTreeSolver) {
   const RobotModel model = RobotModel::from_file(kUrdf);
-  const std::vector<std::string> names{"r_knee_pitch", "l_ankle_pitch", "tail",
-                                       "l_hip_pitch",  "l_knee_pitch",  "r_hip_roll",
-                                       "l_ankle_roll"};
-  const std::vector<double> angles{0.4, -0.3, 9.0, 0.5, 0.8, 0.1, 0.05};
   const std::vector<std::string> links{"l_foot", "r_foot"};
-  const auto feet = model.foot_kinematics(links, model.order(names));
+  const auto feet = model.foot_kinematics(links, model.order(kOutsideNames));
   ASSERT_EQ(feet->feet(), 2u);
   std::vector<balance::Pose> poses(2);
-  feet->foot_poses(angles, poses);
-  std::map<std::string, double> by_name;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] != "tail") by_name[names[i]] = angles[i];
+  feet->foot_poses(kOutsideAngles, poses);
+  const std::map<std::string, double> by_name = outside_by_name();
   for (std::size_t f = 0; f < 2; ++f) {
     const FrameTransform expected = model.pose_in_base(links[f], by_name);
     EXPECT_NEAR(poses[f].translation[0], expected.translation.x, kTol);
@@ -298,32 +307,20 @@ TEST(RobotModel, FootKinematicsAgreesWithTheTreeSolver) {
     EXPECT_NEAR((r[7] - r[5]) / (4 * w), expected.rotation.x * (expected.rotation.w < 0 ? -1 : 1),
                 1e-9);
   }
-  EXPECT_THROW(model.foot_kinematics(std::vector<std::string>{"hoof"}, model.order(names)),
+  EXPECT_THROW(model.foot_kinematics(std::vector<std::string>{"hoof"}, model.order(kOutsideNames)),
                ModelError);
 }
 
-}  // namespace
-}  // namespace jointd::kinematics
-
-namespace jointd::kinematics {
-namespace {
-
 // The feet's model gives the balance estimate the whole body's centre of mass: every link's mass
 // at its inertial origin, placed by KDL's tree solver and the URDF read with urdfdom here, for
-// angles in an outside order that is not the model's.
+// angles in an outside order.
 TEST(RobotModel, TheFeetsModelGivesTheBodysCentreOfMass) {
   const RobotModel model = RobotModel::from_file(kUrdf);
-  const std::vector<std::string> names{"r_knee_pitch",    "l_ankle_pitch", "tail",
-                                       "l_hip_pitch",     "l_knee_pitch",  "r_hip_roll",
-                                       "l_shoulder_pitch"};
-  const std::vector<double> angles{0.4, -0.3, 9.0, 0.5, 0.8, 0.1, 0.7};
-  const std::vector<std::string> links{"l_foot", "r_foot"};
-  const auto feet = model.foot_kinematics(links, model.order(names));
+  const auto feet = model.foot_kinematics(std::vector<std::string>{"l_foot", "r_foot"},
+                                          model.order(kOutsideNames));
   std::array<double, 3> com{};
-  ASSERT_TRUE(feet->centre_of_mass(angles, com));
-  std::map<std::string, double> by_name;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] != "tail") by_name[names[i]] = angles[i];
+  ASSERT_TRUE(feet->centre_of_mass(kOutsideAngles, com));
+  const std::map<std::string, double> by_name = outside_by_name();
   const urdf::ModelInterfaceSharedPtr urdf = urdf_model();
   double mass = 0;
   std::array<double, 3> sum{};
@@ -346,7 +343,7 @@ TEST(RobotModel, TheFeetsModelGivesTheBodysCentreOfMass) {
   ASSERT_GT(mass, 30.0);
   EXPECT_NEAR(model.mass(), mass, 1e-9);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(com[k], sum[k] / mass, 1e-9) << "axis " << k;
-  const Vector3 whole = model.centre_of_mass(model.order(names), angles);
+  const Vector3 whole = model.centre_of_mass(model.order(kOutsideNames), kOutsideAngles);
   EXPECT_EQ(whole.x, com[0]);
   EXPECT_EQ(whole.z, com[2]);
 }
