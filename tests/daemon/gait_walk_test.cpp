@@ -7,7 +7,7 @@
 // support. A lateral push at the pelvis in mid-stance: survived with the stabiliser on.
 // The run report's walk (the distance, the steps, the ZMP error from the loop's cycle records)
 // agrees with what the test measures itself from the backend's base pose and the telemetry. A
-// stop stands still; a restart from its hold walks on.
+// stop stands still; a restart from its hold walks on. The stabiliser's opt-in DCM term walks too.
 #include <gtest/gtest.h>
 
 #include <jointd/hal/joint_map.hpp>
@@ -47,9 +47,9 @@ void PrintTo(const Engine& engine, std::ostream* out) {
 }
 
 // The gait's config on `engine` (Simbody's as it is, or switched to MuJoCo by its include), with
-// `sim` more of its `hal.sim` section.
+// `sim` more of its `hal.sim` section and `stabiliser` of `balance.stabiliser`.
 std::filesystem::path write_config(const Engine& engine, const std::string& name,
-                                   const std::string& sim) {
+                                   const std::string& sim, const std::string& stabiliser) {
   const auto path =
       std::filesystem::temp_directory_path() /
       ("jointd-gait-" + engine.name + "-" + name + "-" + std::to_string(::getpid()) + ".yaml");
@@ -58,12 +58,14 @@ std::filesystem::path write_config(const Engine& engine, const std::string& name
   if (engine.mujoco) out << ", " << (kSource / "config/hal/mujoco.yaml").string();
   out << "]\nhal: {sim: {" << engine.floor << (engine.floor.empty() || sim.empty() ? "" : ", ")
       << sim << "}}\n";
+  if (!stabiliser.empty()) out << "balance: {stabiliser: {" << stabiliser << "}}\n";
   return path;
 }
 
 struct Walk : test::AssembledSimLoop {
-  Walk(const Engine& engine, const std::string& name, const std::string& sim = "")
-      : AssembledSimLoop(write_config(engine, name, sim), true) {
+  Walk(const Engine& engine, const std::string& name, const std::string& sim = "",
+       const std::string& stabiliser = "")
+      : AssembledSimLoop(write_config(engine, name, sim, stabiliser), true) {
     const auto document = settings::Document::load(kSource / "config/hal/guroo.yaml");
     const auto joints = hal::parse_hal_config(document->section("hal")).joints;
     std::vector<config::MotionLimits> limits(joints.size());
@@ -182,6 +184,32 @@ TEST_P(GaitWalk, FortyStepsForwardWithoutAFall) {
       "%.1f deg\n",
       walk.end_x - walk.start_x, 2 * kStrides, walk.zmp_rms() * 1000,
       walk.tilt / settings::kRadiansPerDegree);
+}
+
+// The stabiliser's DCM term (config/experiments/gait-dcm.yaml's gains: opt-in) walks the 40 steps
+// on Simbody too, its shift held at its limit in a few ticks where the ZMP term alone saturates in
+// dozens (66 in the 40 steps), the feet sliding less. On MuJoCo (friction 0.3) it falls within
+// them: one reason it stays opt-in (docs/results.md, 13).
+TEST(GaitWalkSimbody, TheDcmTermWalksFortyStepsAndSeldomSaturates) {
+  Walk walk(Engine{"simbody", false, ""}, "dcm", "",
+            "dcm_gain: 4, velocity_cutoff_hz: 2, max_shift_mm: 50");
+  walk.run_to(walk.walking_from() + kStrides * walk.gait().period());
+  EXPECT_LT(walk.tilt, 15 * settings::kRadiansPerDegree) << "the body tilted: a fall";
+  EXPECT_GT(walk.lowest, 0.6) << "the pelvis came down: a fall";
+  const double planned = 2 * kStrides * kStepLength;
+  EXPECT_GT(walk.end_x - walk.start_x, 0.9 * planned);
+  EXPECT_LT(walk.end_x - walk.start_x, 1.5 * planned);
+  EXPECT_LT(walk.zmp_rms(), 0.06) << "ZMP error RMS " << walk.zmp_rms() << " m";
+  const core::StabiliserCounters counters = walk.loop->stabiliser_counters();
+  EXPECT_GT(counters.dcm_ticks, 0.9 * counters.corrected_ticks) << "the DCM term acted";
+  EXPECT_LT(counters.saturated_ticks, 20u);
+  std::printf(
+      "DCM term: walked %.3f m in %d steps; ZMP error RMS %.1f mm; largest tilt %.1f deg; "
+      "saturated %llu of %llu ticks\n",
+      walk.end_x - walk.start_x, 2 * kStrides, walk.zmp_rms() * 1000,
+      walk.tilt / settings::kRadiansPerDegree,
+      static_cast<unsigned long long>(counters.saturated_ticks),
+      static_cast<unsigned long long>(counters.corrected_ticks));
 }
 
 // 30 N sideways for 0.1 s at the pelvis, in the middle of the right foot's single support (phase
