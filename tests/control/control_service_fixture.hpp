@@ -15,6 +15,7 @@
 
 #include "control_mock.hpp"
 #include "local_daemon.hpp"
+#include "test_folder.hpp"
 
 namespace jointd::test {
 
@@ -25,9 +26,7 @@ constexpr std::size_t kSettleTicks = 125;
 class TempDir {
  public:
   TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            ("jointd-control-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ = test::test_folder("jointd-control");
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

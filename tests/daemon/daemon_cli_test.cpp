@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "daemon_process.hpp"
+#include "test_folder.hpp"
 
 namespace {
 
@@ -47,9 +48,7 @@ Outcome run(std::vector<std::string> args) {
 class TempDir {
  public:
   TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            ("jointd-cli-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ = jointd::test::test_folder("jointd-cli");
     std::filesystem::create_directories(path_);
   }
   ~TempDir() { std::filesystem::remove_all(path_); }

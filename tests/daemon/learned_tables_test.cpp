@@ -19,6 +19,7 @@
 
 #include "daemon_process.hpp"
 #include "local_daemon.hpp"
+#include "test_folder.hpp"
 
 namespace jointd::test {
 namespace {
@@ -32,9 +33,7 @@ constexpr std::size_t kLearnTicks = 125 + 2 * 500;  // settle, then two 2 s cycl
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("jointd-tables-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ = jointd::test::test_folder("jointd-tables");
     fs::remove_all(path_);
     fs::create_directories(path_ / "crouch");  // the config's one motion's tables
   }

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "daemon_process.hpp"
+#include "test_folder.hpp"
 
 namespace jointd::test {
 namespace {
@@ -37,9 +38,7 @@ constexpr auto kPatience = 20s;
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("jointd-wd-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ = jointd::test::test_folder("jointd-wd");
     fs::remove_all(path_);
     fs::create_directories(path_ / "state");
   }

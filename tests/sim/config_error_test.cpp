@@ -27,21 +27,30 @@ std::string error_of(const std::function<void(YAML::Node& hal)>& edit) {
   return "no error";
 }
 
-// The shipped model with one text replaced, written next to the test's working directory.
-std::string broken_model(const std::string& name, const std::string& from, const std::string& to) {
-  std::ifstream in(kUrdf);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string urdf = text.str();
-  const auto at = urdf.find(from);
-  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the model");
-  urdf.replace(at, from.size(), to);
-  // In the temp folder, never the working directory (tests may run from the source tree).
-  const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                     ("jointd-" + std::to_string(::getpid()) + "-" + name);
-  std::ofstream(file) << urdf;
-  return file.string();
-}
+// The shipped model with one text replaced, in the temp folder (never the working directory: tests
+// may run from the source tree) while the object lives.
+class BrokenModel {
+ public:
+  BrokenModel(const std::string& name, const std::string& from, const std::string& to)
+      : path_(std::filesystem::temp_directory_path() /
+              ("jointd-" + std::to_string(::getpid()) + "-" + name)) {
+    std::ifstream in(kUrdf);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string urdf = text.str();
+    const auto at = urdf.find(from);
+    if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the model");
+    urdf.replace(at, from.size(), to);
+    std::ofstream(path_) << urdf;
+  }
+  ~BrokenModel() { std::filesystem::remove(path_); }
+  BrokenModel(const BrokenModel&) = delete;
+  BrokenModel& operator=(const BrokenModel&) = delete;
+  std::string path() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
 
 std::string error_with_model(const std::string& file) {
   return error_of([&](YAML::Node& hal) { hal["urdf"] = file; });
@@ -105,36 +114,34 @@ TEST(SimModelErrors, MissingFile) {
 }
 
 TEST(SimModelErrors, NotXmlNamesTheLine) {
-  const std::string file =
-      broken_model("not_xml.urdf", "<link name=\"pelvis\">", "<link name=\"pelvis\"");
-  EXPECT_THAT(error_with_model(file), HasSubstr("not_xml.urdf:10:5: not XML: "));
+  const BrokenModel file("not_xml.urdf", "<link name=\"pelvis\">", "<link name=\"pelvis\"");
+  EXPECT_THAT(error_with_model(file.path()), HasSubstr("not_xml.urdf:10:5: not XML: "));
 }
 
 TEST(SimModelErrors, LinkWithoutMassNamesTheLink) {
-  const std::string file =
-      broken_model("massless.urdf", "<mass value=\"0.9\"/>", "<mass value=\"0\"/>");
+  const BrokenModel file("massless.urdf", "<mass value=\"0.9\"/>", "<mass value=\"0\"/>");
   EXPECT_THAT(
-      error_with_model(file),
+      error_with_model(file.path()),
       HasSubstr("massless.urdf:99: link 'l_foot': needs an <inertial> with a mass above 0"));
 }
 
 TEST(SimModelErrors, UnphysicalInertiaNamesTheLink) {
-  const std::string file = broken_model("inertia.urdf", "ixx=\"0.0287833\"", "ixx=\"0.1\"");
-  EXPECT_THAT(error_with_model(file),
+  const BrokenModel file("inertia.urdf", "ixx=\"0.0287833\"", "ixx=\"0.1\"");
+  EXPECT_THAT(error_with_model(file.path()),
               HasSubstr("inertia.urdf:9: link 'pelvis': inertia is not physical"));
 }
 
 TEST(SimModelErrors, UnsupportedJointNamesTheJoint) {
-  const std::string file = broken_model("prismatic.urdf", "name=\"l_knee_pitch\" type=\"revolute\"",
-                                        "name=\"l_knee_pitch\" type=\"prismatic\"");
-  EXPECT_THAT(error_with_model(file),
+  const BrokenModel file("prismatic.urdf", "name=\"l_knee_pitch\" type=\"revolute\"",
+                         "name=\"l_knee_pitch\" type=\"prismatic\"");
+  EXPECT_THAT(error_with_model(file.path()),
               HasSubstr("prismatic.urdf:62: joint 'l_knee_pitch': type not supported"));
 }
 
 TEST(SimModelErrors, ContactGeometryMustBeSpheres) {
-  const std::string file =
-      broken_model("box_foot.urdf", "<sphere radius=\"0.01\"/>", "<box size=\"0.1 0.1 0.1\"/>");
-  EXPECT_THAT(error_with_model(file),
+  const BrokenModel file("box_foot.urdf", "<sphere radius=\"0.01\"/>",
+                         "<box size=\"0.1 0.1 0.1\"/>");
+  EXPECT_THAT(error_with_model(file.path()),
               HasSubstr("box_foot.urdf:99: link 'l_foot': <collision> must be a sphere"));
 }
 
@@ -144,8 +151,8 @@ TEST(SimModelErrors, AFootHasAtMostEightLoadCells) {
       "</geometry></collision>";
   std::string nine;
   for (int k = 0; k < 6; ++k) nine += sphere;
-  const std::string file = broken_model("many_cells.urdf", sphere, nine);
-  EXPECT_THAT(error_with_model(file),
+  const BrokenModel file("many_cells.urdf", sphere, nine);
+  EXPECT_THAT(error_with_model(file.path()),
               HasSubstr("hal.urdf: link 'l_foot' has 9 contact spheres: a foot has at most 8 "
                         "load cells"));
 }
@@ -160,25 +167,24 @@ TEST(SimConfigErrors, FootSensorKeysAreDeclared) {
 }
 
 TEST(SimModelErrors, UrdfdomRefusalsKeepItsReason) {
-  const std::string file =
-      broken_model("orphan.urdf", "<parent link=\"l_shank\"/>", "<parent link=\"l_shin\"/>");
-  EXPECT_THAT(error_with_model(file), HasSubstr("orphan.urdf: not a valid URDF: "));
+  const BrokenModel file("orphan.urdf", "<parent link=\"l_shank\"/>", "<parent link=\"l_shin\"/>");
+  EXPECT_THAT(error_with_model(file.path()), HasSubstr("orphan.urdf: not a valid URDF: "));
 }
 
 // A model our description accepts but MuJoCo does not (a base too light for MuJoCo's solver).
 TEST(SimConfigErrors, AModelMujocoRefusesNamesTheFileAndMujocosReason) {
-  const std::string file =
-      broken_model("featherweight.urdf", R"(<mass value="5.5"/>)", R"(<mass value="1e-20"/>)");
+  const BrokenModel file("featherweight.urdf", R"(<mass value="5.5"/>)",
+                         R"(<mass value="1e-20"/>)");
   YAML::Node root = YAML::LoadFile(kGurooConfig);
-  root["hal"]["urdf"] = file;
+  root["hal"]["urdf"] = file.path();
   std::string error = "no error";
   try {
     make_mujoco_backend()->configure({root["hal"], kGurooConfig});
   } catch (const settings::ConfigError& e) {
     error = e.what();
   }
-  std::filesystem::remove(file);
-  EXPECT_THAT(error, HasSubstr(file + ": MuJoCo refused the model: Error: mass and inertia of "
+  EXPECT_THAT(error,
+              HasSubstr(file.path() + ": MuJoCo refused the model: Error: mass and inertia of "
                                       "moving bodies must be larger than mjMINVAL"));
   EXPECT_THAT(error, HasSubstr("pelvis"));
 }
