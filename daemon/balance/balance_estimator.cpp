@@ -78,7 +78,7 @@ const BalanceSample& BalanceEstimator::update(std::span<const hal::JointState> j
     sum_y += foot_y;
   }
   if (sample_.load <= 0) return sample_;
-  if (std::array<double, 3> com{}; kinematics_->centre_of_mass(angles_, com)) {
+  if (std::array<double, 3> com{}; centre_of_mass_ && kinematics_->centre_of_mass(angles_, com)) {
     const auto levelled = transform(level, com);
     sample_.com = {levelled[0], levelled[1]};
     sample_.com_valid = true;

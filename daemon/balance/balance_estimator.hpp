@@ -78,6 +78,10 @@ class BalanceEstimator {
   const BalanceSample& sample() const noexcept { return sample_; }
   const SupportPolygon& support() const noexcept { return support_; }
   const BalanceSettings& settings() const noexcept { return settings_; }
+  // Whether update() measures the centre of mass (off: com_valid stays false). Only the gait
+  // stabiliser's DCM term reads it, so the 250 Hz tick does the body's forward kinematics only
+  // for a loop that uses it. Before the loop runs.
+  void measure_centre_of_mass(bool on) noexcept { centre_of_mass_ = on; }
 
  private:
   std::vector<hal::FootInfo> feet_;
@@ -88,6 +92,7 @@ class BalanceEstimator {
   std::array<Point, kMaxSupportPoints> support_points_{};
   SupportPolygon support_;
   BalanceSample sample_;
+  bool centre_of_mass_ = false;
 };
 
 }  // namespace jointd::balance

@@ -122,6 +122,7 @@ ControlLoop::~ControlLoop() = default;
 
 void ControlLoop::attach_balance(std::unique_ptr<balance::BalanceEstimator> estimator) {
   balance_ = std::move(estimator);
+  if (balance_) balance_->measure_centre_of_mass(stabiliser_.uses_centre_of_mass());
 }
 
 void ControlLoop::prepare() {

@@ -102,6 +102,8 @@ class GaitStabiliser {
                     double dt) noexcept;
   // [RT] Whether change() has anything to add this tick, and what, per joint (rad).
   bool active() const noexcept { return active_ || correcting_; }
+  // Whether its DCM term reads the balance sample's centre of mass.
+  bool uses_centre_of_mass() const noexcept { return settings_.enabled && settings_.dcm_gain > 0; }
   double change(std::size_t joint) const noexcept {
     return correcting_ ? change_[joint] + hold_share_ * hold_[joint] : change_[joint];
   }

@@ -118,6 +118,7 @@ TEST_F(Estimator, LevelsTheCentreOfMassAndTheAnklesThroughThePitchedBody) {
   states_[1].force = {1, 1, 1, 1};  // below min_foot_load_n
   joints_[0].position = 0.02;
   base_.pitch = 0.1;
+  estimator_.measure_centre_of_mass(true);
   const BalanceSample& s = update();
   ASSERT_TRUE(s.com_valid);
   EXPECT_NEAR(s.com.x, std::cos(0.1) * 0.01 + std::sin(0.1) * 0.1, 1e-12);
@@ -133,6 +134,7 @@ TEST_F(Estimator, LevelsTheCentreOfMassAndTheAnklesThroughThePitchedBody) {
 TEST(BalanceEstimatorSetUp, AModelWithoutMassesGivesNoCentreOfMass) {
   const std::vector<hal::FootInfo> feet{sole("l_foot"), sole("r_foot")};
   BalanceEstimator estimator(feet, std::make_unique<MasslessSideBySide>(), 1, {});
+  estimator.measure_centre_of_mass(true);
   std::vector<hal::JointState> joints(1);
   hal::BaseState base;
   base.valid = true;
